@@ -1,0 +1,31 @@
+# saccade-cli: the headless front end of the engine.
+add_library(saccade_cli_commands STATIC
+  cli/cli_app.cpp
+  cli/commands.cpp
+)
+target_include_directories(saccade_cli_commands PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(saccade_cli_commands PRIVATE ${SACCADE_WARNINGS})
+target_link_libraries(saccade_cli_commands PUBLIC saccade_engine saccade_calibration CLI11::CLI11)
+
+add_executable(saccade-cli cli/main.cpp)
+target_compile_options(saccade-cli PRIVATE ${SACCADE_WARNINGS})
+target_link_libraries(saccade-cli PRIVATE saccade_cli_commands)
+
+if(SACCADE_GUI)
+  set(CMAKE_AUTOMOC ON)
+  set(CMAKE_AUTORCC ON)
+  add_library(saccade_app STATIC
+    gui/app_options.cpp
+    gui/main_window.cpp
+    gui/screenshot.cpp
+    ${PROJECT_SOURCE_DIR}/resources/saccade.qrc
+  )
+  target_include_directories(saccade_app PUBLIC ${PROJECT_SOURCE_DIR})
+  target_compile_options(saccade_app PRIVATE ${SACCADE_WARNINGS})
+  target_link_libraries(saccade_app PUBLIC saccade_widgets saccade_engine saccade_calibration)
+
+  add_executable(saccade gui/main.cpp)
+  target_compile_options(saccade PRIVATE ${SACCADE_WARNINGS})
+  target_link_libraries(saccade PRIVATE saccade_app)
+  vtk_module_autoinit(TARGETS saccade MODULES ${VTK_LIBRARIES})
+endif()

@@ -1,0 +1,16 @@
+#include "app/cli/commands.h"
+
+namespace saccade::cli {
+
+int Command::Fail(const Status& st) const {
+  ctx_.err << "saccade-cli " << (sub_ ? sub_->get_name() : std::string()) << ": " << st.message() << "\n";
+  return ExitCodeFor(st.code());
+}
+
+std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
+  std::vector<std::unique_ptr<Command>> c;
+  (void)ctx;
+  return c;
+}
+
+}  // namespace saccade::cli

@@ -1,0 +1,88 @@
+#include "app/gui/app_options.h"
+
+#include <QCommandLineParser>
+#include <QSize>
+
+#include "engine/core/version.h"
+
+namespace saccade::app {
+
+const char* ModeName(Mode m) {
+  switch (m) {
+    case Mode::kInspect: return "inspect";
+    case Mode::kCalibrate: return "calibrate";
+    case Mode::kAnnotate: return "annotate";
+    case Mode::kDemo: return "demo";
+  }
+  return "inspect";
+}
+
+std::optional<Mode> ParseMode(const QString& name) {
+  for (Mode m : {Mode::kInspect, Mode::kCalibrate, Mode::kAnnotate, Mode::kDemo})
+    if (name == ModeName(m)) return m;
+  return std::nullopt;
+}
+
+bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error, bool* help_shown) {
+  QCommandLineParser p;
+  p.setApplicationDescription("Saccade: analysis workstation for event cameras paired with RGB cameras.");
+  p.addHelpOption();
+  p.addVersionOption();
+  p.addPositionalArgument("input", "Session file or recording to open.", "[SESSION|FILE]");
+  const QCommandLineOption demo("demo", "Open a generated demo scenario.", "SCENARIO");
+  const QCommandLineOption mode("mode", "Start in this mode: inspect, calibrate, annotate or demo.", "MODE", "inspect");
+  const QCommandLineOption at("at", "Put the playhead at this time (microseconds).", "T_US");
+  const QCommandLineOption shot("screenshot", "Save a PNG of the main window once it is drawn.", "PNG");
+  const QCommandLineOption quit("quit", "Quit after start-up (after the screenshot, if any).");
+  const QCommandLineOption size("size", "Window size WIDTHxHEIGHT in pixels.", "WxH", "1600x1000");
+  p.addOptions({demo, mode, at, shot, quit, size});
+  *help_shown = false;
+  if (!p.parse(arguments)) {
+    *error = p.errorText();
+    return false;
+  }
+  if (p.isSet("help")) {
+    *help_shown = true;
+    *error = p.helpText();
+    return false;
+  }
+  if (p.isSet("version")) {
+    *help_shown = true;
+    *error = QString("saccade %1\n").arg(kVersion);
+    return false;
+  }
+  const QStringList pos = p.positionalArguments();
+  if (pos.size() > 1) {
+    *error = "expected at most one SESSION or FILE, got " + QString::number(pos.size());
+    return false;
+  }
+  if (!pos.isEmpty()) o->input = pos.front();
+  o->demo_scenario = p.value(demo);
+  const auto m = ParseMode(p.value(mode));
+  if (!m) {
+    *error = "--mode '" + p.value(mode) + "' is not one of inspect, calibrate, annotate, demo";
+    return false;
+  }
+  o->mode = *m;
+  if (p.isSet(at)) {
+    bool ok = false;
+    const qint64 t = p.value(at).toLongLong(&ok);
+    if (!ok) {
+      *error = "--at '" + p.value(at) + "' is not a whole number of microseconds";
+      return false;
+    }
+    o->at_us = t;
+  }
+  o->screenshot_path = p.value(shot);
+  o->quit = p.isSet(quit);
+  const QStringList wh = p.value(size).split('x');
+  bool okw = false, okh = false;
+  if (wh.size() == 2) o->window_size = QSize(wh[0].toInt(&okw), wh[1].toInt(&okh));
+  if (!okw || !okh || o->window_size.width() < 320 || o->window_size.height() < 240) {
+    *error = "--size '" + p.value(size) + "' must be WIDTHxHEIGHT, at least 320x240";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace saccade::app

@@ -1,0 +1,31 @@
+// Command line of the saccade GUI (also what GUI tests and scripts/demo use):
+//   saccade [SESSION|FILE] [--demo SCENARIO] [--mode inspect|calibrate|annotate|demo]
+//           [--at T_US] [--screenshot PNG] [--quit]
+#pragma once
+
+#include <QSize>
+#include <QString>
+#include <QStringList>
+#include <optional>
+
+namespace saccade::app {
+
+enum class Mode { kInspect, kCalibrate, kAnnotate, kDemo };
+
+const char* ModeName(Mode m);
+std::optional<Mode> ParseMode(const QString& name);
+
+struct AppOptions {
+  QString input;           // session or recording to open
+  QString demo_scenario;   // scenario to generate and open
+  Mode mode = Mode::kInspect;
+  std::optional<qint64> at_us;  // playhead to start at
+  QString screenshot_path;  // grab the main window to this PNG once it is drawn
+  bool quit = false;        // quit after start-up (and after the screenshot)
+  QSize window_size{1600, 1000};
+};
+
+// Parses the arguments; on failure returns false and sets *error to what to print.
+bool ParseAppOptions(const QStringList& arguments, AppOptions* options, QString* error, bool* help_shown);
+
+}  // namespace saccade::app

@@ -1,0 +1,55 @@
+#include <QApplication>
+#include <QFile>
+#include <QSurfaceFormat>
+#include <QTimer>
+#include <QVTKOpenGLNativeWidget.h>
+#include <cstdio>
+
+#include "app/gui/app_options.h"
+#include "app/gui/main_window.h"
+#include "app/gui/screenshot.h"
+
+int main(int argc, char** argv) {
+  Q_INIT_RESOURCE(saccade);  // resources live in a static library
+  // VTK needs its surface format set before QApplication exists.
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QApplication app(argc, argv);
+  QApplication::setApplicationName("Saccade");
+  QApplication::setOrganizationName("Saccade");
+
+  saccade::app::AppOptions options;
+  QString error;
+  bool help_shown = false;
+  if (!saccade::app::ParseAppOptions(QApplication::arguments(), &options, &error, &help_shown)) {
+    std::fprintf(help_shown ? stdout : stderr, "%s%s\n", help_shown ? "" : "saccade: ", qPrintable(error));
+    return help_shown ? 0 : 2;
+  }
+
+  QFile theme(":/saccade/themes/dark.qss");
+  if (theme.open(QIODevice::ReadOnly)) app.setStyleSheet(QString::fromUtf8(theme.readAll()));
+  QApplication::setWindowIcon(QIcon(":/saccade/icons/saccade.svg"));
+
+  saccade::app::MainWindow window;
+  window.resize(options.window_size);
+  window.set_mode(options.mode);
+  window.show();
+
+  int exit_code = 0;
+  if (!options.screenshot_path.isEmpty() || options.quit) {
+    // Let the window lay out and the OpenGL views render before grabbing.
+    QTimer::singleShot(300, &window, [&] {
+      if (!options.screenshot_path.isEmpty()) {
+        QString err;
+        if (saccade::app::SaveScreenshot(&window, options.screenshot_path, &err)) {
+          std::printf("saccade: screenshot written to %s\n", qPrintable(options.screenshot_path));
+        } else {
+          std::fprintf(stderr, "saccade: screenshot failed: %s\n", qPrintable(err));
+          exit_code = 1;
+        }
+      }
+      if (options.quit) QApplication::exit(exit_code);
+    });
+  }
+  const int rc = app.exec();
+  return rc != 0 ? rc : exit_code;
+}

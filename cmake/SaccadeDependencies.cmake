@@ -1,0 +1,50 @@
+# Every third-party package the build uses, found once here. scripts/setup-deps installs them.
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d videoio)
+find_package(Ceres REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+# Only the C library: the serial HDF5 (VTK pulls in the MPI variant, which we do not want).
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+find_package(FlatBuffers REQUIRED)
+
+if(NOT TARGET saccade_opencv)
+  add_library(saccade_opencv INTERFACE)
+  target_include_directories(saccade_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(saccade_opencv INTERFACE ${OpenCV_LIBS})
+  add_library(saccade_hdf5 INTERFACE)
+  target_include_directories(saccade_hdf5 SYSTEM INTERFACE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(saccade_hdf5 INTERFACE ${HDF5_C_LIBRARIES} ${HDF5_LIBRARIES})
+  target_compile_definitions(saccade_hdf5 INTERFACE ${HDF5_DEFINITIONS})
+endif()
+
+if(SACCADE_GUI)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Core Gui Widgets Charts Svg OpenGL Test)
+  find_package(VTK 9 REQUIRED COMPONENTS
+    GUISupportQt RenderingOpenGL2 RenderingCore RenderingAnnotation RenderingFreeType
+    RenderingContextOpenGL2 InteractionStyle InteractionWidgets FiltersSources CommonCore
+    CommonDataModel)
+endif()
+
+if(SACCADE_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(SACCADE_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+# The real recordings shared between checkouts live next to the checkout.
+set(SACCADE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder holding data/real and the notes")
+
+if(SACCADE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()

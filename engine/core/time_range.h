@@ -1,0 +1,36 @@
+// Half-open time interval [begin_us, end_us) in microseconds.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+
+namespace saccade {
+
+struct TimeRange {
+  int64_t begin_us = 0;  // first microsecond inside the range
+  int64_t end_us = 0;    // first microsecond after the range
+
+  TimeRange() = default;
+  constexpr TimeRange(int64_t b, int64_t e) : begin_us(b), end_us(e) {}
+
+  constexpr int64_t duration_us() const { return end_us > begin_us ? end_us - begin_us : 0; }
+  constexpr bool empty() const { return end_us <= begin_us; }
+  constexpr bool contains(int64_t t_us) const { return t_us >= begin_us && t_us < end_us; }
+  constexpr bool overlaps(const TimeRange& o) const {
+    return begin_us < o.end_us && o.begin_us < end_us;
+  }
+  // Intersection; empty (begin == end) when the ranges do not overlap.
+  TimeRange intersect(const TimeRange& o) const {
+    const int64_t b = std::max(begin_us, o.begin_us);
+    const int64_t e = std::min(end_us, o.end_us);
+    return e > b ? TimeRange(b, e) : TimeRange(b, b);
+  }
+  int64_t clamp(int64_t t_us) const {
+    return std::clamp(t_us, begin_us, std::max(begin_us, end_us - 1));
+  }
+  friend bool operator==(const TimeRange& a, const TimeRange& b) {
+    return a.begin_us == b.begin_us && a.end_us == b.end_us;
+  }
+};
+
+}  // namespace saccade

@@ -1,0 +1,25 @@
+# Test support: the gtest main (seeded RNGs), matchers, generators, data paths.
+if(SACCADE_TESTS)
+  add_library(saccade_test_support STATIC support/test_data.cpp support/generators.cpp support/run_process.cpp)
+  target_include_directories(saccade_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(saccade_test_support PUBLIC saccade_engine GTest::gtest GTest::gmock)
+
+  add_library(saccade_test_main STATIC support/gtest_main.cpp)
+  target_link_libraries(saccade_test_main PUBLIC saccade_test_support)
+endif()
+
+if(SACCADE_BENCH)
+  add_executable(saccade-bench bench/bench_main.cpp)
+  target_include_directories(saccade-bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(saccade-bench PRIVATE ${SACCADE_WARNINGS})
+  target_link_libraries(saccade-bench PRIVATE saccade_engine benchmark::benchmark)
+endif()
+
+add_subdirectory(engine)
+add_subdirectory(calibration)
+add_subdirectory(e2e)
+add_subdirectory(cmake)
+if(SACCADE_GUI)
+  add_subdirectory(app)
+endif()
+add_subdirectory(bench)

@@ -1,0 +1,10 @@
+add_library(saccade_gui_test_main STATIC ../support/gui_test_main.cpp)
+target_link_libraries(saccade_gui_test_main PUBLIC saccade_test_support saccade_app Qt5::Test)
+
+saccade_add_test(app_main_window_test GUI SOURCES main_window_test.cpp LIBS saccade_app)
+vtk_module_autoinit(TARGETS app_main_window_test MODULES ${VTK_LIBRARIES})
+
+saccade_add_test(app_screenshot_e2e_test GUI SOURCES screenshot_e2e_test.cpp LIBS saccade_app)
+target_compile_definitions(app_screenshot_e2e_test PRIVATE SACCADE_GUI_PATH="$<TARGET_FILE:saccade>")
+add_dependencies(app_screenshot_e2e_test saccade)
+vtk_module_autoinit(TARGETS app_screenshot_e2e_test MODULES ${VTK_LIBRARIES})

@@ -1,0 +1,1 @@
+saccade_add_test(calibration_board_test SOURCES board_test.cpp LIBS saccade_calibration)

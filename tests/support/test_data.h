@@ -1,0 +1,17 @@
+// Where tests find shared data and where they may write.
+#pragma once
+
+#include <string>
+
+namespace saccade::test {
+
+// ../shared/data/real relative to the checkout (SACCADE_SHARED_DIR overrides).
+std::string RealDataDir();
+// Path of one file under RealDataDir().
+std::string RealData(const std::string& name);
+// A fresh, empty folder under the build tree for this test's outputs.
+std::string ScratchDir(const std::string& name);
+// The seed every test RNG starts from (printed by the test main).
+unsigned TestSeed();
+
+}  // namespace saccade::test

@@ -1,0 +1,12 @@
+set(CMAKE_AUTOMOC ON)
+saccade_add_library(saccade_widgets
+  SOURCES
+    log_view.cpp
+    message_panel.cpp
+    space_time_view.cpp
+  PUBLIC_LIBS
+    saccade_calibration saccade_engine
+    Qt5::Widgets Qt5::Charts Qt5::Svg Qt5::OpenGL
+    ${VTK_LIBRARIES}
+)
+vtk_module_autoinit(TARGETS saccade_widgets MODULES ${VTK_LIBRARIES})

@@ -1,0 +1,92 @@
+#include "widgets/space_time_view.h"
+
+#include <QVBoxLayout>
+#include <QVTKOpenGLNativeWidget.h>
+#include <vtkCamera.h>
+#include <vtkCubeAxesActor.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkProperty.h>
+#include <vtkTextProperty.h>
+#include <algorithm>
+
+namespace saccade::widgets {
+
+SpaceTimeView::SpaceTimeView(QWidget* parent)
+    : QWidget(parent),
+      vtk_widget_(new QVTKOpenGLNativeWidget(this)),
+      window_(vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New()),
+      renderer_(vtkSmartPointer<vtkRenderer>::New()),
+      axes_(vtkSmartPointer<vtkCubeAxesActor>::New()) {
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->addWidget(vtk_widget_);
+  vtk_widget_->setRenderWindow(window_);
+  window_->AddRenderer(renderer_);
+  renderer_->SetBackground(0.118, 0.145, 0.204);  // Metavision dark background, 30,37,52
+  renderer_->SetBackground2(0.07, 0.09, 0.13);
+  renderer_->GradientBackgroundOn();
+
+  axes_->SetCamera(renderer_->GetActiveCamera());
+  axes_->SetXTitle("x (px)");
+  axes_->SetYTitle("y (px)");
+  axes_->SetZTitle("t (ms)");
+  axes_->SetFlyModeToOuterEdges();
+  axes_->SetGridLineLocation(vtkCubeAxesActor::VTK_GRID_LINES_FURTHEST);
+  axes_->DrawXGridlinesOn();
+  axes_->DrawYGridlinesOn();
+  axes_->DrawZGridlinesOn();
+  for (int i = 0; i < 3; ++i) {
+    axes_->GetTitleTextProperty(i)->SetColor(0.85, 0.88, 0.93);
+    axes_->GetLabelTextProperty(i)->SetColor(0.7, 0.75, 0.85);
+  }
+  axes_->GetXAxesLinesProperty()->SetColor(0.6, 0.65, 0.75);
+  axes_->GetYAxesLinesProperty()->SetColor(0.6, 0.65, 0.75);
+  axes_->GetZAxesLinesProperty()->SetColor(0.6, 0.65, 0.75);
+  renderer_->AddActor(axes_);
+  update_axes();
+  reset_camera();
+}
+
+SpaceTimeView::~SpaceTimeView() = default;
+
+void SpaceTimeView::set_sensor_size(int width, int height) {
+  width_ = std::max(1, width);
+  height_ = std::max(1, height);
+  update_axes();
+}
+
+void SpaceTimeView::set_time_window_ms(double t0_ms, double t1_ms) {
+  t0_ms_ = t0_ms;
+  t1_ms_ = std::max(t1_ms, t0_ms + 1e-3);
+  update_axes();
+}
+
+void SpaceTimeView::update_axes() {
+  // The time axis is drawn as long as the sensor's larger side, labelled in ms.
+  const double depth = std::max(width_, height_);
+  axes_->SetBounds(0, width_, 0, height_, 0, depth);
+  axes_->SetXAxisRange(0, width_);
+  axes_->SetYAxisRange(0, height_);
+  axes_->SetZAxisRange(t0_ms_, t1_ms_);
+  window_->Render();
+}
+
+void SpaceTimeView::reset_camera() {
+  // Look at the box from the front-right, slightly above, like a space-time plot in a paper.
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  const double depth = std::max(width_, height_);
+  cam->SetFocalPoint(width_ * 0.5, height_ * 0.5, depth * 0.5);
+  cam->SetPosition(width_ * 0.5, height_ * 0.5, depth * 0.5 + 3 * depth);
+  cam->SetViewUp(0, 1, 0);
+  cam->Azimuth(-50);
+  cam->Elevation(25);
+  cam->OrthogonalizeViewUp();
+  renderer_->ResetCamera(0, width_, 0, height_, 0, depth);
+  cam->Zoom(0.8);
+  window_->Render();
+}
+
+void SpaceTimeView::render() { window_->Render(); }
+
+}  // namespace saccade::widgets
