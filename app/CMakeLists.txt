@@ -2,6 +2,9 @@
 add_library(saccade_cli_commands STATIC
   cli/cli_app.cpp
   cli/commands.cpp
+  cli/convert_command.cpp
+  cli/info_command.cpp
+  cli/input_options.cpp
 )
 target_include_directories(saccade_cli_commands PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(saccade_cli_commands PRIVATE ${SACCADE_WARNINGS})

@@ -27,7 +27,7 @@ function(_saccade_collect_links target out_var)
     foreach(lib IN LISTS links)
       # Strip generator expressions such as $<LINK_ONLY:foo>.
       string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" lib "${lib}")
-      if(lib MATCHES "^\\$<")
+      if(lib STREQUAL "" OR lib MATCHES "^\\$<" OR lib MATCHES "^::@")
         continue()
       endif()
       _saccade_collect_links(${lib} seen)

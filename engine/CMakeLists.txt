@@ -1,5 +1,21 @@
 configure_file(core/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/engine/core/version.h @ONLY)
 
+# AEDAT4 flatbuffer schemas -> C++ headers (generated/engine/io/aedat4/*_generated.h).
+find_program(SACCADE_FLATC flatc REQUIRED)
+set(aedat4_schemas events frame file_data_table imus ioheader triggers)
+set(aedat4_headers "")
+set(aedat4_out ${CMAKE_CURRENT_BINARY_DIR}/generated/engine/io/aedat4)
+foreach(s IN LISTS aedat4_schemas)
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/io/aedat4/${s}.fbs)
+  set(out ${aedat4_out}/${s}_generated.h)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${aedat4_out}
+    COMMAND ${SACCADE_FLATC} --cpp -o ${aedat4_out} ${src}
+    DEPENDS ${src} COMMENT "flatc ${s}.fbs" VERBATIM)
+  list(APPEND aedat4_headers ${out})
+endforeach()
+add_custom_target(saccade_aedat4_schemas DEPENDS ${aedat4_headers})
+
 saccade_add_library(saccade_engine
   SOURCES
     core/camera_model.cpp
@@ -7,10 +23,32 @@ saccade_add_library(saccade_engine
     core/event_span.cpp
     core/log.cpp
     core/mapped_file.cpp
+    core/ms_index.cpp
     core/status.cpp
+    io/aedat4_format.cpp
+    io/aedat4_reader.cpp
+    io/cache_reader.cpp
+    io/dat_reader.cpp
+    io/hdf5_reader.cpp
+    io/hdf5_util.cpp
+    io/native_cache.cpp
+    io/npy.cpp
+    io/npy_reader.cpp
+    io/open.cpp
+    io/raw_decoders.cpp
+    io/raw_header.cpp
+    io/raw_reader.cpp
+    io/read_options.cpp
+    io/reader.cpp
+    io/reader_util.cpp
+    io/recording.cpp
+    io/text_reader.cpp
+    io/writers.cpp
+    ${aedat4_headers}
   PUBLIC_LIBS
     Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt saccade_opencv Threads::Threads
   PRIVATE_LIBS
-    spdlog::spdlog
+    spdlog::spdlog saccade_hdf5 PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers tinyxml2::tinyxml2
 )
+add_dependencies(saccade_engine saccade_aedat4_schemas)
 target_include_directories(saccade_engine PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

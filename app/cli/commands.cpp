@@ -7,9 +7,13 @@ int Command::Fail(const Status& st) const {
   return ExitCodeFor(st.code());
 }
 
+std::unique_ptr<Command> MakeInfoCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeConvertCommand(CommandContext ctx);
+
 std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   std::vector<std::unique_ptr<Command>> c;
-  (void)ctx;
+  c.push_back(MakeInfoCommand(ctx));
+  c.push_back(MakeConvertCommand(ctx));
   return c;
 }
 

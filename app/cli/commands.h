@@ -7,6 +7,7 @@
 #include <ostream>
 #include <vector>
 
+#include "app/cli/cli_app.h"
 #include "engine/core/status.h"
 
 namespace saccade::cli {

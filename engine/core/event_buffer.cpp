@@ -4,45 +4,21 @@
 
 namespace saccade {
 
-namespace {
-// The per-ms index holds one entry per millisecond of the recording's span, so a
-// bogus timestamp far in the future would allocate without bound. 48 hours is
-// far beyond any recording (173 M entries, 1.4 GB of index).
-constexpr int64_t kMaxSpanUs = 48LL * 3600 * 1000 * 1000;
-
-Status SpanTooLong(size_t i, int64_t t, int64_t first) {
-  return Status::BadInput("event " + std::to_string(i) + " at t=" + std::to_string(t) + " us lies " +
-                          std::to_string((t - first) / 3'600'000'000LL) +
-                          " h after the first event: recordings spanning more than 48 h are not supported "
-                          "(is a timestamp corrupt?)");
-}
-}  // namespace
 
 Result<EventBuffer> EventBuffer::FromVector(std::vector<Event> events) {
   EventBuffer b;
-  for (size_t i = 1; i < events.size(); ++i) {
-    if (events[i].t_us < events[i - 1].t_us) {
-      return Status::BadInput("event " + std::to_string(i) + " at t=" +
-                              std::to_string(events[i].t_us) + " us is older than event " +
-                              std::to_string(i - 1) + " at t=" + std::to_string(events[i - 1].t_us) +
-                              " us: events must be time-sorted");
-    }
-  }
-  if (!events.empty() && events.back().t_us - events.front().t_us > kMaxSpanUs)
-    return SpanTooLong(events.size() - 1, events.back().t_us, events.front().t_us);
-  if (!events.empty()) {
-    b.base_us_ = FloorDiv(events.front().t_us, MsIndexView::kBinUs) * MsIndexView::kBinUs;
-    const int64_t last_bin = (events.back().t_us - b.base_us_) / MsIndexView::kBinUs;
-    b.first_in_bin_.resize(static_cast<size_t>(last_bin) + 1);
-    size_t i = 0;
-    for (int64_t k = 0; k <= last_bin; ++k) {
-      const int64_t bin_start = b.base_us_ + k * MsIndexView::kBinUs;
-      while (i < events.size() && events[i].t_us < bin_start) ++i;
-      b.first_in_bin_[static_cast<size_t>(k)] = i;
-    }
+  for (size_t i = 0; i < events.size(); ++i) {
+    if (i > 0 && events[i].t_us < events[i - 1].t_us) return b.OutOfOrder(i, events[i].t_us, events[i - 1].t_us);
+    if (!b.index_.add(events[i].t_us, i)) return MsIndexBuilder::SpanTooLong(i, events[i].t_us, events[0].t_us);
   }
   b.events_ = std::move(events);
   return b;
+}
+
+Status EventBuffer::OutOfOrder(size_t i, int64_t t, int64_t t_prev) {
+  return Status::BadInput("event " + std::to_string(i) + " at t=" + std::to_string(t) +
+                          " us is older than event " + std::to_string(i - 1) + " at t=" +
+                          std::to_string(t_prev) + " us: events must be time-sorted");
 }
 
 Result<EventBuffer> EventBuffer::Map(std::shared_ptr<const MappedFile> file, size_t events_offset,
@@ -64,7 +40,7 @@ Result<EventBuffer> EventBuffer::Map(std::shared_ptr<const MappedFile> file, siz
   b.mapped_index_ = reinterpret_cast<const uint64_t*>(b.mapped_->data() + index_offset);
   b.mapped_count_ = count;
   b.mapped_bins_ = bins;
-  b.base_us_ = index_base_us;
+  b.mapped_base_us_ = index_base_us;
   return b;
 }
 
@@ -75,18 +51,8 @@ void EventBuffer::reserve(size_t n) {
 
 Status EventBuffer::append(const Event& e) {
   SACCADE_CHECK_MSG(!mapped_, "a mapped EventBuffer is read-only");
-  if (events_.empty()) {
-    base_us_ = FloorDiv(e.t_us, MsIndexView::kBinUs) * MsIndexView::kBinUs;
-  } else if (e.t_us < events_.back().t_us) {
-    return Status::BadInput("event " + std::to_string(events_.size()) + " at t=" +
-                            std::to_string(e.t_us) + " us is older than event " +
-                            std::to_string(events_.size() - 1) + " at t=" +
-                            std::to_string(events_.back().t_us) + " us: events must be time-sorted");
-  }
-  if (!events_.empty() && e.t_us - events_.front().t_us > kMaxSpanUs)
-    return SpanTooLong(events_.size(), e.t_us, events_.front().t_us);
-  const uint64_t bin = static_cast<uint64_t>((e.t_us - base_us_) / MsIndexView::kBinUs);
-  while (first_in_bin_.size() <= bin) first_in_bin_.push_back(events_.size());
+  if (!events_.empty() && e.t_us < events_.back().t_us) return OutOfOrder(events_.size(), e.t_us, events_.back().t_us);
+  if (!index_.add(e.t_us, events_.size())) return MsIndexBuilder::SpanTooLong(events_.size(), e.t_us, index_.first_t_us());
   events_.push_back(e);
   return Status::Ok();
 }
@@ -104,14 +70,15 @@ const Event* EventBuffer::data() const { return mapped_ ? mapped_events_ : event
 
 MsIndexView EventBuffer::index() const {
   MsIndexView v;
-  v.base_us = base_us_;
   v.total = count();
   if (mapped_) {
+    v.base_us = mapped_base_us_;
     v.first = mapped_index_;
     v.bins = mapped_bins_;
   } else {
-    v.first = first_in_bin_.data();
-    v.bins = first_in_bin_.size();
+    v.base_us = index_.base_us();
+    v.first = index_.bins().data();
+    v.bins = index_.bins().size();
   }
   return v;
 }
@@ -131,7 +98,7 @@ uint64_t EventBuffer::events_in_bin(uint64_t k) const {
 
 size_t EventBuffer::storage_bytes() const {
   if (mapped_) return mapped_count_ * sizeof(Event) + mapped_bins_ * sizeof(uint64_t);
-  return events_.capacity() * sizeof(Event) + first_in_bin_.capacity() * sizeof(uint64_t);
+  return events_.capacity() * sizeof(Event) + index_.bins().capacity() * sizeof(uint64_t);
 }
 
 }  // namespace saccade

@@ -11,6 +11,7 @@
 
 #include "engine/core/event_span.h"
 #include "engine/core/mapped_file.h"
+#include "engine/core/ms_index.h"
 #include "engine/core/status.h"
 
 namespace saccade {
@@ -61,15 +62,17 @@ class EventBuffer {
   size_t storage_bytes() const;
 
  private:
+  static Status OutOfOrder(size_t i, int64_t t, int64_t t_prev);
+
   std::vector<Event> events_;
-  std::vector<uint64_t> first_in_bin_;  // heap index, grown while appending
-  int64_t base_us_ = 0;
+  MsIndexBuilder index_;  // heap index, grown while appending
 
   std::shared_ptr<const MappedFile> mapped_;
   const Event* mapped_events_ = nullptr;
   const uint64_t* mapped_index_ = nullptr;
   uint64_t mapped_count_ = 0;
   uint64_t mapped_bins_ = 0;
+  int64_t mapped_base_us_ = 0;
 };
 
 }  // namespace saccade

@@ -1,0 +1,64 @@
+// saccade-cli info FILE [--json]: what a recording holds.
+#include <iomanip>
+#include <nlohmann/json.hpp>
+
+#include "app/cli/commands.h"
+#include "app/cli/input_options.h"
+
+namespace saccade::cli {
+
+namespace {
+
+class InfoCommand final : public Command {
+ public:
+  using Command::Command;
+  void Register(CLI::App& app) override {
+    sub_ = app.add_subcommand("info", "Print format, geometry, event count, time range and streams of a recording");
+    sub_->add_option("FILE", path_, "Recording (any readable event format, or a .sxc cache)")->required();
+    sub_->add_flag("--json", json_, "Print one JSON object instead of text");
+    AddInputOptions(sub_, &input_);
+  }
+
+  int Run() override {
+    auto rec = OpenInput(path_, input_, ctx_.err);
+    if (!rec.ok()) return Fail(rec.status());
+    const io::SourceInfo& i = (*rec)->info;
+    if (json_) {
+      nlohmann::json j = i;
+      j["cache"] = (*rec)->cache_path;
+      ctx_.out << j.dump(2) << "\n";
+      return kExitOk;
+    }
+    auto& o = ctx_.out;
+    const auto row = [&](const char* k, const std::string& v) { o << std::left << std::setw(12) << k << v << "\n"; };
+    row("path", i.path);
+    row("format", i.format);
+    row("width", std::to_string(i.width) + (i.geometry_from_data ? " (from data)" : ""));
+    row("height", std::to_string(i.height) + (i.geometry_from_data ? " (from data)" : ""));
+    row("events", std::to_string(i.event_count));
+    row("on_events", std::to_string(i.on_events));
+    row("t_first_us", std::to_string(i.t_first_us));
+    row("t_last_us", std::to_string(i.t_last_us));
+    std::ostringstream dur;
+    dur << std::fixed << std::setprecision(6) << (i.t_last_us - i.t_first_us) * 1e-6;
+    row("duration_s", dur.str());
+    std::string streams;
+    for (const auto& s : i.streams) streams += (streams.empty() ? "" : ", ") + s.name + " (" + std::to_string(s.count) + ")";
+    row("streams", streams);
+    if (!i.metadata.empty()) o << "metadata\n";
+    for (const auto& [k, v] : i.metadata) o << "  " << k << " = " << v << "\n";
+    for (const auto& w : i.warnings) row("warning", w);
+    return kExitOk;
+  }
+
+ private:
+  std::string path_;
+  bool json_ = false;
+  InputArgs input_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> MakeInfoCommand(CommandContext ctx) { return std::make_unique<InfoCommand>(ctx); }
+
+}  // namespace saccade::cli

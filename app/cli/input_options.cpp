@@ -1,0 +1,45 @@
+#include "app/cli/input_options.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace saccade::cli {
+
+void AddInputOptions(CLI::App* app, InputArgs* a) {
+  io::ReadOptions& r = a->open.read;
+  app->add_option("--format", r.format, "Reader: auto, raw, evt2, evt21, evt3, dat, aedat4, hdf5, csv, npy, sxc")
+      ->capture_default_str()->group("Input");
+  app->add_option("--columns", r.columns, "Text/npy column order, a permutation of t,x,y,p (e.g. x,y,p,t)")
+      ->group("Input");
+  app->add_option("--separator", r.separator, "Text field separator: auto, comma, space, tab")
+      ->capture_default_str()->group("Input");
+  app->add_option("--header", r.header, "Text header line: auto, yes, no")->capture_default_str()->group("Input");
+  app->add_option("--time-unit", r.time_unit, "Unit of t in text/npy files: auto (fractional = s, integer = us), s, ms, us")
+      ->capture_default_str()->group("Input");
+  app->add_flag("--subpixel", r.subpixel, "Keep sub-pixel x, y of float coordinates")->group("Input");
+  app->add_option("--size", a->size, "Sensor size WIDTHxHEIGHT for files that do not carry it")->group("Input");
+  app->add_flag("--salvage", r.salvage, "Keep what decodes before the first damage instead of failing")->group("Input");
+  app->add_flag("--no-cache", a->no_cache, "Decode into memory; neither read nor write the native cache")->group("Input");
+  app->add_option("--cache-dir", a->open.cache_dir, "Folder of the native cache (default: XDG cache)")->group("Input");
+}
+
+Result<std::unique_ptr<io::Recording>> OpenInput(const std::string& path, InputArgs& a, std::ostream& err) {
+  if (!a.size.empty()) SACCADE_RETURN_IF_ERROR(a.open.read.set_size(a.size));
+  a.open.use_cache = !a.no_cache;
+  const bool tty = ::isatty(2) != 0;
+  Progress progress;
+  if (tty) {
+    progress = Progress([&err](double f, const std::string& stage) {
+      char line[96];
+      std::snprintf(line, sizeof(line), "\r%s %5.1f%%", stage.c_str(), 100.0 * f);
+      err << line << std::flush;
+      return true;
+    });
+  }
+  auto rec = io::OpenRecording(path, a.open, progress);
+  if (tty) err << "\r                              \r" << std::flush;
+  return rec;
+}
+
+}  // namespace saccade::cli

@@ -1,0 +1,90 @@
+// Where decoders put what they decode. Decoders call the sink with batches in
+// time order; the sink may write a cache file, fill memory, or count.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "engine/core/event.h"
+#include "engine/core/status.h"
+#include "engine/io/recording.h"
+
+namespace saccade::io {
+
+class DecodeSink {
+ public:
+  virtual ~DecodeSink() = default;
+  // Events, time-sorted across calls (decoders guarantee the order). The pointer
+  // is valid only during the call.
+  virtual Status on_events(const Event* events, size_t n) = 0;
+  // Sub-pixel positions for the events of the previous on_events() call (x, y pairs).
+  virtual Status on_subpixel(const float* xy, size_t n) {
+    (void)xy;
+    (void)n;
+    return Status::Ok();
+  }
+  virtual Status on_triggers(const Trigger* t, size_t n) {
+    (void)t;
+    (void)n;
+    return Status::Ok();
+  }
+  virtual Status on_imu(const ImuSample* s, size_t n) {
+    (void)s;
+    (void)n;
+    return Status::Ok();
+  }
+};
+
+// Collects everything in memory (tests, small files, and decoding without a cache).
+class MemorySink final : public DecodeSink {
+ public:
+  Status on_events(const Event* e, size_t n) override { return events.append(e, n); }
+  Status on_subpixel(const float* xy, size_t n) override {
+    subpixel_xy.insert(subpixel_xy.end(), xy, xy + 2 * n);
+    return Status::Ok();
+  }
+  Status on_triggers(const Trigger* t, size_t n) override {
+    triggers.insert(triggers.end(), t, t + n);
+    return Status::Ok();
+  }
+  Status on_imu(const ImuSample* s, size_t n) override {
+    imu.insert(imu.end(), s, s + n);
+    return Status::Ok();
+  }
+
+  EventBuffer events;
+  std::vector<Trigger> triggers;
+  std::vector<ImuSample> imu;
+  std::vector<float> subpixel_xy;
+};
+
+// Decoders fill a fixed batch and hand it to the sink when full. Keeps the inner
+// loops free of virtual calls.
+class EventBatch {
+ public:
+  static constexpr size_t kCapacity = 1 << 15;
+  explicit EventBatch(DecodeSink* sink) : sink_(sink), buf_(kCapacity) {}
+  Event* data() { return buf_.data(); }
+  // Number of free slots at the end.
+  size_t room() const { return kCapacity - n_; }
+  size_t size() const { return n_; }
+  Event* tail() { return buf_.data() + n_; }
+  void commit(size_t k) { n_ += k; }
+  void push(const Event& e) { buf_[n_++] = e; }
+  Status flush() {
+    if (n_ == 0) return Status::Ok();
+    Status st = sink_->on_events(buf_.data(), n_);
+    emitted_ += n_;
+    n_ = 0;
+    return st;
+  }
+  uint64_t emitted() const { return emitted_ + n_; }
+
+ private:
+  DecodeSink* sink_;
+  std::vector<Event> buf_;
+  size_t n_ = 0;
+  uint64_t emitted_ = 0;
+};
+
+}  // namespace saccade::io

@@ -1,0 +1,51 @@
+// Small RAII helpers over the HDF5 C API, shared by the HDF5 reader and writer.
+#pragma once
+
+#include <hdf5.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/core/status.h"
+
+namespace saccade::io::h5 {
+
+// Owns one HDF5 identifier and closes it with the right function.
+class Handle {
+ public:
+  Handle() = default;
+  explicit Handle(hid_t id) : id_(id) {}
+  ~Handle() { reset(); }
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  void reset();
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+};
+
+// Turns off HDF5's own printing of error stacks (once per process).
+void SilenceErrors();
+
+bool Exists(hid_t loc, const std::string& path);
+// Number of elements along the first dimension (-1 on error).
+long long Length(hid_t dataset);
+// Reads attribute `name` of `obj` as int64 / string, if present.
+bool ReadIntAttribute(hid_t obj, const char* name, long long* value);
+
+// The filters a dataset needs that this HDF5 cannot load, as a user message that
+// names the Debian package (or says none exists, for Prophesee's ECF). Empty if fine.
+std::string MissingFilters(hid_t dataset, const std::string& dataset_name);
+
+}  // namespace saccade::io::h5

@@ -1,0 +1,27 @@
+// Opening a recording: the one entry point the CLI and the GUI use. The first
+// open decodes the source into the native cache; later opens map the cache.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "engine/core/progress.h"
+#include "engine/io/read_options.h"
+#include "engine/io/recording.h"
+
+namespace saccade::io {
+
+struct OpenOptions {
+  ReadOptions read;
+  bool use_cache = true;   // false: decode into memory every time
+  std::string cache_dir;   // "" = DefaultCacheDir()
+};
+
+// Opens `path` (any readable event file, or a .sxc cache file itself). Fills
+// info: counts, ON events, time range, geometry (inferred from the data with a
+// warning when the file does not carry it), stream list. Decoding reports to
+// `progress` and stops with kCancelled when it asks to.
+Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const OpenOptions& options,
+                                                 const Progress& progress = Progress());
+
+}  // namespace saccade::io
