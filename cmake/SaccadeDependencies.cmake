@@ -16,6 +16,7 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 find_package(FlatBuffers REQUIRED)
 find_package(tinyxml2 REQUIRED)
+find_package(liblzf REQUIRED)
 
 if(NOT TARGET saccade_opencv)
   add_library(saccade_opencv INTERFACE)

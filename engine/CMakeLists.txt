@@ -48,7 +48,7 @@ saccade_add_library(saccade_engine
   PUBLIC_LIBS
     Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt saccade_opencv Threads::Threads
   PRIVATE_LIBS
-    spdlog::spdlog saccade_hdf5 PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers tinyxml2::tinyxml2
+    spdlog::spdlog saccade_hdf5 PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers tinyxml2::tinyxml2 liblzf::liblzf
 )
 add_dependencies(saccade_engine saccade_aedat4_schemas)
 target_include_directories(saccade_engine PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -4,6 +4,7 @@
 // flatbuffer is checked by the flatbuffers verifier before it is read.
 #include <cmath>
 #include <cstring>
+#include <map>
 
 #include "engine/io/aedat4/events_generated.h"
 #include "engine/io/aedat4/frame_generated.h"
@@ -51,6 +52,7 @@ class Aedat4Reader final : public EventReader {
     std::vector<ImuSample> imu;
     int64_t last_t = INT64_MIN;
     uint64_t frames = 0;
+    std::map<int, uint64_t> packets;  // per stream id
     const uint32_t w = info_.width > 0 ? info_.width : 0xFFFFFFFFu, h = info_.height > 0 ? info_.height : 0xFFFFFFFFu;
     Status damage;
     size_t pos = packets_begin_;
@@ -73,6 +75,7 @@ class Aedat4Reader final : public EventReader {
       const Aedat4Stream* s = stream(stream_id);
       pos = body + static_cast<size_t>(psize);
       if (!s) continue;  // a stream the description does not list: skip it
+      ++packets[stream_id];
       Status dz = DecompressAedat4Packet(compression_, d + body, static_cast<size_t>(psize), &buf);
       const auto bad = [&](const std::string& why) {
         return Status::BadInput("byte " + std::to_string(body - 8) + ": " + s->type + " packet of stream " +
@@ -160,6 +163,9 @@ class Aedat4Reader final : public EventReader {
     SACCADE_RETURN_IF_ERROR(sink.on_triggers(triggers.data(), triggers.size()));
     SACCADE_RETURN_IF_ERROR(sink.on_imu(imu.data(), imu.size()));
     if (frames) info_.metadata["frames"] = std::to_string(frames);
+    std::string pk;
+    for (const auto& [id, n] : packets) pk += (pk.empty() ? "" : ", ") + std::to_string(id) + ":" + std::to_string(n);
+    info_.metadata["aedat4_packets"] = pk;
     return Status::Ok();
   }
 

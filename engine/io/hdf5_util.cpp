@@ -1,7 +1,9 @@
 #include "engine/io/hdf5_util.h"
 
-#include <H5Zpublic.h>
+#include <lzf.h>
 
+#include <cstdlib>
+#include <cstring>
 #include <mutex>
 
 namespace saccade::io::h5 {
@@ -21,9 +23,60 @@ void Handle::reset() {
   id_ = H5I_INVALID_HID;
 }
 
+namespace {
+
+// The LZF filter (id 32000) in the format h5py writes, so M3ED files read without
+// a plugin. Debian 12's packaged LZF plugin does not load into a program that
+// does not itself link liblzf; registering the codec here sidesteps that.
+// cd_values[2], when present, is the uncompressed chunk size.
+size_t LzfFilter(unsigned flags, size_t cd_nelmts, const unsigned cd_values[], size_t nbytes, size_t* buf_size,
+                 void** buf) {
+  if (flags & H5Z_FLAG_REVERSE) {
+    size_t out_size = (cd_nelmts >= 3 && cd_values[2] != 0) ? cd_values[2] : *buf_size * 4;
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      void* out = std::malloc(out_size);
+      if (!out) return 0;
+      const unsigned n = lzf_decompress(*buf, static_cast<unsigned>(nbytes), out, static_cast<unsigned>(out_size));
+      if (n > 0) {
+        std::free(*buf);
+        *buf = out;
+        *buf_size = out_size;
+        return n;
+      }
+      std::free(out);
+      if (errno != E2BIG) return 0;
+      out_size *= 2;
+    }
+    return 0;
+  }
+  const size_t out_size = nbytes;  // no gain: fail, and HDF5 stores the chunk raw (optional filter)
+  void* out = std::malloc(out_size);
+  if (!out) return 0;
+  const unsigned n = lzf_compress(*buf, static_cast<unsigned>(nbytes), out, static_cast<unsigned>(out_size));
+  if (n == 0) {
+    std::free(out);
+    return 0;
+  }
+  std::free(*buf);
+  *buf = out;
+  *buf_size = out_size;
+  return n;
+}
+
+void RegisterLzf() {
+  static const H5Z_class2_t kLzf = {H5Z_CLASS_T_VERS, static_cast<H5Z_filter_t>(32000), 1, 1, "lzf", nullptr,
+                                    nullptr, LzfFilter};
+  H5Zregister(&kLzf);
+}
+
+}  // namespace
+
 void SilenceErrors() {
   static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  std::call_once(once, [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    RegisterLzf();
+  });
 }
 
 bool Exists(hid_t loc, const std::string& path) {
@@ -69,7 +122,7 @@ std::string MissingFilters(hid_t dataset, const std::string& name) {
     std::string what;
     switch (id) {
       case 32001: what = "Blosc (filter 32001): install the Debian package hdf5-filter-plugin-blosc-serial"; break;
-      case 32000: what = "LZF (filter 32000): install the Debian package hdf5-plugin-lzf"; break;
+      case 32000: what = "LZF (filter 32000) is not registered"; break;
       case 32004: what = "LZ4 (filter 32004): install the Debian package hdf5-filter-plugin"; break;
       case 32008: what = "Bitshuffle (filter 32008): install the Debian package hdf5-filter-plugin"; break;
       case 36559:

@@ -35,7 +35,8 @@ class Handle {
   hid_t id_ = H5I_INVALID_HID;
 };
 
-// Turns off HDF5's own printing of error stacks (once per process).
+// Turns off HDF5's own printing of error stacks and registers the built-in LZF
+// filter (once per process). Call before opening HDF5 files.
 void SilenceErrors();
 
 bool Exists(hid_t loc, const std::string& path);

@@ -32,7 +32,7 @@ inline constexpr uint32_t kCacheHeaderBytes = 4096;
 inline constexpr const char* kCacheExtension = ".sxc";
 // Part of every cache key: bump it whenever a decoder's output changes, so that
 // caches written by the old decoder are rebuilt.
-inline constexpr int kDecoderRevision = 2;
+inline constexpr int kDecoderRevision = 3;
 
 struct CacheHeader {
   char magic[8];

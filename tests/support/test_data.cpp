@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 
 namespace saccade::test {
 
@@ -23,8 +24,12 @@ std::string ScratchDir(const std::string& name) {
   std::string leaf = name;
   if (info) leaf = std::string(info->test_suite_name()) + "." + info->name() + (name.empty() ? "" : "." + name);
   const fs::path p = fs::current_path() / "scratch" / leaf;
-  std::error_code ec;
-  fs::remove_all(p, ec);
+  // Emptied the first time a test asks for it, kept for its later calls.
+  static std::set<std::string> prepared;
+  if (prepared.insert(p.string()).second) {
+    std::error_code ec;
+    fs::remove_all(p, ec);
+  }
   fs::create_directories(p);
   return p.string();
 }

@@ -9,7 +9,8 @@ namespace saccade::test {
 std::string RealDataDir();
 // Path of one file under RealDataDir().
 std::string RealData(const std::string& name);
-// A fresh, empty folder under the build tree for this test's outputs.
+// A folder under the build tree for this test's outputs: empty at the test's first
+// call, the same folder on later calls with the same name.
 std::string ScratchDir(const std::string& name);
 // The seed every test RNG starts from (printed by the test main).
 unsigned TestSeed();

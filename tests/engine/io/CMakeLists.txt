@@ -1,0 +1,12 @@
+saccade_add_test(engine_io_test
+  SOURCES
+    cache_test.cpp
+    hdf5_test.cpp
+    npy_test.cpp
+    raw_test.cpp
+    real_samples_test.cpp
+    registry_test.cpp
+    text_test.cpp
+    writers_test.cpp
+  LIBS saccade_engine saccade_hdf5
+)

@@ -1,0 +1,121 @@
+#include <gtest/gtest.h>
+
+#include "tests/engine/io/io_test_util.h"
+#include "tests/support/event_encoders.h"
+#include "tests/support/test_data.h"
+
+namespace saccade::io {
+namespace {
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string p = test::ScratchDir("") + "/" + name;
+  test::WriteFile(p, text);
+  return p;
+}
+
+TEST(TextTest, EventCameraDatasetSecondsAndSpaces) {
+  const std::string p = Write("events.txt", "0.000000 10 20 1\n0.003811 11 21 0\n1.5 239 179 1\n");
+  auto r = test::OpenOrDie(p);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->info.format, "txt");
+  EXPECT_EQ(r->info.metadata.at("time_unit"), "s");
+  const std::vector<Event> want = {Event(0, 10, 20, 1), Event(3811, 11, 21, 0), Event(1500000, 239, 179, 1)};
+  EXPECT_EQ(test::ToVector(r->events.span()), want);
+  EXPECT_TRUE(r->info.geometry_from_data);
+  EXPECT_EQ(r->info.width, 240);
+  EXPECT_EQ(r->info.height, 180);
+}
+
+TEST(TextTest, Paper001EpochHeaderIsMicroseconds) {
+  const std::string p = Write("ev.csv", "epoch,x,y,polarity\n1700000000000000,5,6,1\n1700000000000100,7,8,0\n");
+  auto r = test::OpenOrDie(p);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->info.metadata.at("time_unit"), "us");
+  ASSERT_EQ(r->events.size(), 2u);
+  EXPECT_EQ(r->events.span()[1], Event(1700000000000100, 7, 8, 0));
+}
+
+TEST(TextTest, HeaderGivesTheColumnOrderAndUnit) {
+  const std::string p = Write("h.csv", "x,y,p,t_ms\n3,4,1,1.5\n5,6,-1,2.25\n");
+  auto r = test::OpenOrDie(p);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->info.metadata.at("columns"), "x,y,p,t");
+  EXPECT_EQ(r->info.metadata.at("time_unit"), "ms");
+  const std::vector<Event> want = {Event(1500, 3, 4, 1), Event(2250, 5, 6, 0)};  // -1 is OFF
+  EXPECT_EQ(test::ToVector(r->events.span()), want);
+}
+
+TEST(TextTest, ColumnsOptionTabsAndTimeUnitFlag) {
+  const std::string p = Write("tab.tsv", "7\t8\t1\t100\n9\t10\t0\t250\n");
+  ReadOptions o;
+  o.columns = "x,y,p,t";
+  o.time_unit = "ms";
+  auto r = test::OpenOrDie(p, o);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->info.metadata.at("separator"), "tab");
+  const std::vector<Event> want = {Event(100000, 7, 8, 1), Event(250000, 9, 10, 0)};
+  EXPECT_EQ(test::ToVector(r->events.span()), want);
+}
+
+TEST(TextTest, FloatPixelsAreRoundedAndSubpixelKept) {
+  const std::string p = Write("f.csv", "t,x,y,p\n10,3.4,5.6,1\n20,100.5,0.49,0\n");
+  ReadOptions o;
+  o.subpixel = true;
+  auto r = test::OpenOrDie(p, o);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->events.span()[0], Event(10, 3, 6, 1));
+  EXPECT_EQ(r->events.span()[1].x, 101);  // lround: half away from zero
+  EXPECT_EQ(r->events.span()[1].y, 0);
+  ASSERT_EQ(r->subpixel_xy.size(), 4u);
+  EXPECT_FLOAT_EQ(r->subpixel_xy[0], 3.4f);
+  EXPECT_FLOAT_EQ(r->subpixel_xy[3], 0.49f);
+}
+
+TEST(TextTest, CommentsBlankLinesAndCrLf) {
+  const std::string p = Write("c.csv", "# exported\r\n\r\nt,x,y,p\r\n1,2,3,1\r\n% note\r\n4,5,6,0\r\n");
+  auto r = test::OpenOrDie(p);
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->events.size(), 2u);
+  EXPECT_EQ(r->events.span()[1], Event(4, 5, 6, 0));
+}
+
+TEST(TextTest, BadLinesNameTheLineNumber) {
+  const std::string p = Write("bad.csv", "t,x,y,p\n1,2,3,1\n2,2,oops,1\n3,1,1,1\n");
+  const Status st = test::OpenError(p);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.code(), StatusCode::kBadInput);
+  EXPECT_NE(st.message().find("bad.csv: line 3"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("oops"), std::string::npos) << st.message();
+
+  const Status unsorted = test::OpenError(Write("u.csv", "5,1,1,1\n4,1,1,1\n"));
+  ASSERT_FALSE(unsorted.ok());
+  EXPECT_NE(unsorted.message().find("line 2"), std::string::npos) << unsorted.message();
+  EXPECT_NE(unsorted.message().find("time-sorted"), std::string::npos);
+
+  const Status fields = test::OpenError(Write("few.csv", "1,2,3\n"));
+  ASSERT_FALSE(fields.ok());
+  EXPECT_NE(fields.message().find("expected 4 fields"), std::string::npos) << fields.message();
+
+  const Status header = test::OpenError(Write("hdr.csv", "a,b,c,d\n1,2,3,4\n"));
+  ASSERT_FALSE(header.ok());
+  EXPECT_NE(header.message().find("--columns"), std::string::npos) << header.message();
+
+  ReadOptions salvage;
+  salvage.salvage = true;
+  auto r = test::OpenOrDie(p, salvage);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->events.size(), 1u);
+}
+
+TEST(TextTest, ColumnsOptionIsValidated) {
+  ReadOptions o;
+  o.columns = "t,x,x,p";
+  EXPECT_FALSE(o.Check().ok());
+  o.columns = "t,x,y";
+  EXPECT_FALSE(o.Check().ok());
+  o.columns = "p,t,y,x";
+  EXPECT_TRUE(o.Check().ok());
+}
+
+}  // namespace
+}  // namespace saccade::io
