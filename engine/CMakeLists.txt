@@ -27,8 +27,11 @@ saccade_add_library(saccade_engine
     core/status.cpp
     io/aedat4_format.cpp
     io/aedat4_reader.cpp
+    io/boxes.cpp
+    io/csv_table.cpp
     io/cache_reader.cpp
     io/dat_reader.cpp
+    io/frames.cpp
     io/hdf5_reader.cpp
     io/hdf5_util.cpp
     io/native_cache.cpp
@@ -41,6 +44,7 @@ saccade_add_library(saccade_engine
     io/read_options.cpp
     io/reader.cpp
     io/reader_util.cpp
+    io/sensors.cpp
     io/recording.cpp
     io/text_reader.cpp
     io/writers.cpp

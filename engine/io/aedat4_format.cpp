@@ -6,6 +6,8 @@
 
 #include <cstring>
 
+#include "engine/io/aedat4/ioheader_generated.h"
+
 namespace saccade::io {
 
 namespace {
@@ -51,6 +53,64 @@ Result<std::vector<Aedat4Stream>> ParseAedat4Streams(const std::string& xml) {
   }
   if (streams.empty()) return Status::BadInput("stream description XML lists no streams under outInfo");
   return streams;
+}
+
+const Aedat4Stream* Aedat4Header::stream(int id) const {
+  for (const auto& s : streams)
+    if (s.id == id) return &s;
+  return nullptr;
+}
+
+Result<Aedat4Header> ParseAedat4Header(const uint8_t* d, size_t size) {
+  if (size < kAedat4MagicBytes || std::memcmp(d, kAedat4Magic, kAedat4MagicBytes) != 0)
+    return Status::BadInput("byte 0: not an AEDAT 4.0 file (no '#!AER-DAT4.0' magic)");
+  if (size < kAedat4MagicBytes + 4) return Status::BadInput("byte 14: file ends before the IOHeader: truncated");
+  uint32_t hlen;
+  std::memcpy(&hlen, d + kAedat4MagicBytes, 4);
+  if (hlen > size - kAedat4MagicBytes - 4)
+    return Status::BadInput("byte 14: IOHeader claims " + std::to_string(hlen) +
+                            " bytes, more than the file holds: truncated");
+  flatbuffers::Verifier v(d + kAedat4MagicBytes, 4 + hlen);
+  if (!v.VerifySizePrefixedBuffer<aedat4::IOHeader>("IOHE"))
+    return Status::BadInput("byte 18: IOHeader is not a valid flatbuffer");
+  const auto* ioh = flatbuffers::GetSizePrefixedRoot<aedat4::IOHeader>(d + kAedat4MagicBytes);
+  Aedat4Header h;
+  h.compression = static_cast<int>(ioh->compression());
+  if (h.compression < 0 || h.compression > 4)
+    return Status::BadInput("byte 18: unknown compression type " + std::to_string(h.compression));
+  h.table_pos = ioh->dataTablePosition();
+  h.packets_begin = kAedat4MagicBytes + 4 + hlen;
+  if (!ioh->infoNode()) return Status::BadInput("IOHeader has no stream description");
+  auto streams = ParseAedat4Streams(ioh->infoNode()->str());
+  if (!streams.ok()) return streams.status();
+  h.streams = std::move(streams).value();
+  return h;
+}
+
+std::vector<Aedat4Packet> ListAedat4Packets(const uint8_t* d, size_t size, const Aedat4Header& h, Status* damage) {
+  *damage = Status::Ok();
+  std::vector<Aedat4Packet> out;
+  const size_t end = h.table_pos > 0 && static_cast<size_t>(h.table_pos) <= size ? static_cast<size_t>(h.table_pos) : size;
+  size_t pos = h.packets_begin;
+  while (pos < end) {
+    if (end - pos < 8) {
+      *damage = Status::BadInput("byte " + std::to_string(pos) + ": packet header cut short (" +
+                                 std::to_string(end - pos) + " bytes left): truncated?");
+      break;
+    }
+    int32_t id, bytes;
+    std::memcpy(&id, d + pos, 4);
+    std::memcpy(&bytes, d + pos + 4, 4);
+    if (bytes < 0 || static_cast<size_t>(bytes) > end - pos - 8) {
+      *damage = Status::BadInput("byte " + std::to_string(pos) + ": packet of stream " + std::to_string(id) +
+                                 " claims " + std::to_string(bytes) + " bytes, more than the " +
+                                 std::to_string(end - pos - 8) + " left: truncated or damaged");
+      break;
+    }
+    out.push_back(Aedat4Packet{id, pos, pos + 8, static_cast<size_t>(bytes)});
+    pos += 8 + static_cast<size_t>(bytes);
+  }
+  return out;
 }
 
 Status DecompressAedat4Packet(int compression, const uint8_t* data, size_t size, std::vector<uint8_t>* out) {

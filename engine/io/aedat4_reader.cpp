@@ -9,7 +9,6 @@
 #include "engine/io/aedat4/events_generated.h"
 #include "engine/io/aedat4/frame_generated.h"
 #include "engine/io/aedat4/imus_generated.h"
-#include "engine/io/aedat4/ioheader_generated.h"
 #include "engine/io/aedat4/triggers_generated.h"
 #include "engine/io/aedat4_format.h"
 #include "engine/io/reader.h"
@@ -44,8 +43,10 @@ class Aedat4Reader final : public EventReader {
 
   Status decode(DecodeSink& sink, const Progress& progress) override {
     const uint8_t* d = file_->data();
-    const size_t size = file_->size();
-    const size_t end = table_pos_ > 0 && static_cast<size_t>(table_pos_) <= size ? static_cast<size_t>(table_pos_) : size;
+    Status damage;
+    const std::vector<Aedat4Packet> list = ListAedat4Packets(d, file_->size(), header_, &damage);
+    const Status list_damage = damage;
+    damage = Status::Ok();
     EventBatch batch(&sink);
     std::vector<uint8_t> buf;
     std::vector<Trigger> triggers;
@@ -54,29 +55,14 @@ class Aedat4Reader final : public EventReader {
     uint64_t frames = 0;
     std::map<int, uint64_t> packets;  // per stream id
     const uint32_t w = info_.width > 0 ? info_.width : 0xFFFFFFFFu, h = info_.height > 0 ? info_.height : 0xFFFFFFFFu;
-    Status damage;
-    size_t pos = packets_begin_;
-    while (pos < end) {
-      if (end - pos < 8) {
-        damage = Status::BadInput("byte " + std::to_string(pos) + ": packet header cut short (" +
-                                  std::to_string(end - pos) + " bytes left): truncated?");
-        break;
-      }
-      int32_t stream_id, psize;
-      std::memcpy(&stream_id, d + pos, 4);
-      std::memcpy(&psize, d + pos + 4, 4);
-      if (psize < 0 || static_cast<size_t>(psize) > end - pos - 8) {
-        damage = Status::BadInput("byte " + std::to_string(pos) + ": packet of stream " + std::to_string(stream_id) +
-                                  " claims " + std::to_string(psize) + " bytes, more than the " +
-                                  std::to_string(end - pos - 8) + " left: truncated or damaged");
-        break;
-      }
-      const size_t body = pos + 8;
-      const Aedat4Stream* s = stream(stream_id);
-      pos = body + static_cast<size_t>(psize);
+    for (size_t k = 0; k < list.size(); ++k) {
+      const Aedat4Packet& pk = list[k];
+      const int stream_id = pk.stream_id;
+      const size_t body = pk.body_offset;
+      const Aedat4Stream* s = header_.stream(stream_id);
       if (!s) continue;  // a stream the description does not list: skip it
       ++packets[stream_id];
-      Status dz = DecompressAedat4Packet(compression_, d + body, static_cast<size_t>(psize), &buf);
+      Status dz = DecompressAedat4Packet(header_.compression, d + body, pk.body_bytes, &buf);
       const auto bad = [&](const std::string& why) {
         return Status::BadInput("byte " + std::to_string(body - 8) + ": " + s->type + " packet of stream " +
                                 std::to_string(stream_id) + ": " + why);
@@ -154,8 +140,9 @@ class Aedat4Reader final : public EventReader {
         }
         ++frames;
       }
-      if (!progress.report(static_cast<double>(pos) / end, "decoding")) return CancelledReading(info_.path);
+      if (!progress.report(static_cast<double>(k + 1) / list.size(), "decoding")) return CancelledReading(info_.path);
     }
+    if (damage.ok()) damage = list_damage;
     if (!damage.ok()) SACCADE_RETURN_IF_ERROR(DamageOrSalvage(damage, opts_.salvage, batch.emitted(), &info_));
     SACCADE_RETURN_IF_ERROR(batch.flush());
     std::stable_sort(triggers.begin(), triggers.end(), [](const Trigger& a, const Trigger& b) { return a.t_us < b.t_us; });
@@ -172,38 +159,14 @@ class Aedat4Reader final : public EventReader {
  private:
   Aedat4Reader() = default;
 
-  const Aedat4Stream* stream(int id) const {
-    for (const auto& s : streams_)
-      if (s.id == id) return &s;
-    return nullptr;
-  }
-
   Status read_header(const std::string& path) {
-    const uint8_t* d = file_->data();
-    const size_t size = file_->size();
     info_.path = path;
     info_.format = "aedat4";
-    if (size < kAedat4MagicBytes || std::memcmp(d, kAedat4Magic, kAedat4MagicBytes) != 0)
-      return Status::BadInput(path + ": byte 0: not an AEDAT 4.0 file (no '#!AER-DAT4.0' magic)");
-    if (size < kAedat4MagicBytes + 4)
-      return Status::BadInput(path + ": byte 14: file ends before the IOHeader: truncated");
-    uint32_t hlen;
-    std::memcpy(&hlen, d + kAedat4MagicBytes, 4);
-    if (hlen > size - kAedat4MagicBytes - 4)
-      return Status::BadInput(path + ": byte 14: IOHeader claims " + std::to_string(hlen) +
-                              " bytes, more than the file holds: truncated");
-    const std::vector<uint8_t> hbuf(d + kAedat4MagicBytes, d + kAedat4MagicBytes + 4 + hlen);
-    const auto* ioh = VerifiedRoot<aedat4::IOHeader>(hbuf, "IOHE");
-    if (!ioh) return Status::BadInput(path + ": byte 18: IOHeader is not a valid flatbuffer");
-    compression_ = static_cast<int>(ioh->compression());
-    if (compression_ < 0 || compression_ > 4)
-      return Status::BadInput(path + ": byte 18: unknown compression type " + std::to_string(compression_));
-    table_pos_ = ioh->dataTablePosition();
-    packets_begin_ = kAedat4MagicBytes + 4 + hlen;
-    if (!ioh->infoNode()) return Status::BadInput(path + ": IOHeader has no stream description");
-    auto streams = ParseAedat4Streams(ioh->infoNode()->str());
-    if (!streams.ok()) return streams.status().WithContext(path);
-    streams_ = std::move(streams).value();
+    auto h = ParseAedat4Header(file_->data(), file_->size());
+    if (!h.ok()) return h.status().WithContext(path);
+    header_ = std::move(h).value();
+    const int compression_ = header_.compression;
+    const auto& streams_ = header_.streams;
     static const char* kCompression[] = {"none", "lz4", "lz4-high", "zstd", "zstd-high"};
     info_.metadata["compression"] = kCompression[compression_];
     std::string list;
@@ -225,10 +188,7 @@ class Aedat4Reader final : public EventReader {
 
   std::shared_ptr<const MappedFile> file_;
   ReadOptions opts_;
-  int compression_ = 0;
-  int64_t table_pos_ = -1;
-  size_t packets_begin_ = 0;
-  std::vector<Aedat4Stream> streams_;
+  Aedat4Header header_;
   int event_stream_ = -1;
 };
 

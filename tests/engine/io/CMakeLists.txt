@@ -2,7 +2,9 @@ saccade_add_test(engine_io_test
   SOURCES
     cache_test.cpp
     hdf5_test.cpp
+    frames_test.cpp
     npy_test.cpp
+    sensors_test.cpp
     raw_test.cpp
     real_samples_test.cpp
     registry_test.cpp
