@@ -4,7 +4,11 @@
 
 #include "app/cli/cli_app.h"
 #include "engine/core/version.h"
+#include <nlohmann/json.hpp>
+
+#include "tests/support/event_encoders.h"
 #include "tests/support/run_process.h"
+#include "tests/support/test_data.h"
 
 namespace saccade {
 namespace {
@@ -41,6 +45,113 @@ TEST(CliTest, NoSubcommandPrintsHelpAndIsAUsageError) {
   std::ostringstream out, err;
   EXPECT_EQ(cli::RunCli({"saccade-cli"}, out, err), cli::kExitUsage);
   EXPECT_NE(out.str().find("Usage"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace saccade
+
+namespace saccade {
+namespace {
+
+using test::RunProcess;
+
+std::string Real(const std::string& name) { return test::RealData(name); }
+
+// saccade-cli info --json on a sample, without touching the user's cache.
+nlohmann::json InfoJson(const std::string& path) {
+  const auto r = RunProcess({SACCADE_CLI_PATH, "info", path, "--json", "--no-cache"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
+
+TEST(CliInfoTest, EverySamplePrintsItsFacts) {
+  struct Want {
+    const char* file;
+    const char* format;
+    int width, height;
+    uint64_t events, on;
+    int64_t t_first, t_last;
+  };
+  const Want wants[] = {{"evt3_sample.raw", "evt3", 1280, 720, 219596, 115532, 11718656, 11772513},
+                        {"evt2_sample.raw", "evt2", 640, 480, 539481, 367855, 1317888, 1367888},
+                        {"sample_ncars.dat", "dat", 78, 42, 2009, 1350, 0, 99952},
+                        {"evt3_sample.npy", "npy", 1280, 720, 219596, 115532, 11718656, 11772513}};
+  for (const Want& w : wants) {
+    const auto j = InfoJson(Real(w.file));
+    EXPECT_EQ(j["format"], w.format) << w.file;
+    EXPECT_EQ(j["width"], w.width) << w.file;
+    EXPECT_EQ(j["height"], w.height) << w.file;
+    EXPECT_EQ(j["events"], w.events) << w.file;
+    EXPECT_EQ(j["on_events"], w.on) << w.file;
+    EXPECT_EQ(j["t_first_us"], w.t_first) << w.file;
+    EXPECT_EQ(j["t_last_us"], w.t_last) << w.file;
+    ASSERT_FALSE(j["streams"].empty());
+    EXPECT_EQ(j["streams"][0]["name"], "events");
+  }
+  const auto a = InfoJson(Real("sample.aedat4"));
+  EXPECT_EQ(a["format"], "aedat4");
+  EXPECT_EQ(a["width"], 320);
+  ASSERT_EQ(a["streams"].size(), 2u);
+  EXPECT_EQ(a["streams"][1]["name"], "imu");
+  EXPECT_GT(a["streams"][1]["count"].get<int>(), 0);
+}
+
+TEST(CliInfoTest, TextOutputHasOneFactPerLine) {
+  const auto r = RunProcess({SACCADE_CLI_PATH, "info", Real("evt3_sample.raw"), "--no-cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* line : {"format      evt3\n", "width       1280\n", "events      219596\n",
+                           "on_events   115532\n", "t_first_us  11718656\n", "t_last_us   11772513\n"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << " in\n" << r.out;
+}
+
+TEST(CliConvertTest, CutToCsvAndBackToRaw) {
+  const std::string dir = test::ScratchDir("");
+  const std::string csv = dir + "/cut.csv", raw = dir + "/cut.raw";
+  auto r = RunProcess({SACCADE_CLI_PATH, "convert", Real("evt2_sample.raw"), csv, "--from", "1320000", "--to",
+                       "1330000", "--no-cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote "), std::string::npos);
+  r = RunProcess({SACCADE_CLI_PATH, "convert", csv, raw, "--size", "640x480", "--no-cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto a = InfoJson(csv), b = InfoJson(raw);
+  EXPECT_EQ(a["events"], b["events"]);
+  EXPECT_GE(a["t_first_us"].get<int64_t>(), 1320000);
+  EXPECT_LT(a["t_last_us"].get<int64_t>(), 1330000);
+  EXPECT_EQ(b["format"], "evt2");
+  EXPECT_EQ(b["width"], 640);
+}
+
+TEST(CliBadInputTest, ClearMessageAndExitCode3) {
+  const std::string dir = test::ScratchDir("");
+  test::WriteFile(dir + "/junk.raw", "% evt 3.0\n% end\n" + std::string("\x00\x80\x00\x90", 4));
+  auto r = RunProcess({SACCADE_CLI_PATH, "info", dir + "/junk.raw", "--no-cache"});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("junk.raw"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("byte "), std::string::npos) << r.err;
+
+  r = RunProcess({SACCADE_CLI_PATH, "info", dir + "/missing.raw"});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("no such file"), std::string::npos) << r.err;
+
+  r = RunProcess({SACCADE_CLI_PATH, "info", Real("evt2_sample.raw"), "--size", "huge"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--size"), std::string::npos) << r.err;
+
+  r = RunProcess({SACCADE_CLI_PATH, "convert", Real("sample_ncars.dat"), dir + "/out.mp4", "--no-cache"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(".csv"), std::string::npos) << r.err;
+}
+
+TEST(CliCacheTest, SecondInfoMapsTheCache) {
+  const std::string dir = test::ScratchDir("");
+  const auto a = RunProcess({SACCADE_CLI_PATH, "info", Real("sample_ncars.dat"), "--json", "--cache-dir", dir});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto ja = nlohmann::json::parse(a.out);
+  const std::string cache = ja["cache"];
+  EXPECT_EQ(cache.rfind(dir, 0), 0u) << cache;
+  const auto b = RunProcess({SACCADE_CLI_PATH, "info", cache, "--json"});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_EQ(nlohmann::json::parse(b.out)["events"], 2009);
 }
 
 }  // namespace
