@@ -119,6 +119,45 @@ int ColumnOfName(std::string name, std::string* unit) {
   return -1;
 }
 
+// The common line "t,x,y,p" of integers (in any column order), parsed in one pass
+// with no splitting. Returns false (and consumes nothing) for anything else, which
+// then goes through the general path. On success *p is past the newline.
+inline bool FastIntegerLine(const char*& p, const char* end, char sep, const std::array<int, 4>& col,
+                            int64_t out[4]) {
+  const char* q = p;
+  int64_t v[4];
+  for (int k = 0; k < 4; ++k) {
+    if (sep == ' ')
+      while (q < end && (*q == ' ' || *q == '\t')) ++q;
+    bool neg = false;
+    if (q < end && *q == '-') {
+      neg = true;
+      ++q;
+    }
+    const char* digits = q;
+    int64_t x = 0;
+    while (q < end && static_cast<unsigned>(*q - '0') <= 9) x = x * 10 + (*q++ - '0');
+    if (q == digits || q - digits > 18) return false;
+    v[k] = neg ? -x : x;
+    if (k < 3) {
+      if (sep == ' ') {
+        if (q == end || (*q != ' ' && *q != '\t')) return false;
+      } else {
+        if (q == end || *q != sep) return false;
+        ++q;
+      }
+    }
+  }
+  if (q < end && *q == '\r') ++q;
+  if (q < end) {
+    if (*q != '\n') return false;
+    ++q;
+  }
+  for (int c = 0; c < 4; ++c) out[c] = v[col[c]];
+  p = q;
+  return true;
+}
+
 class TextReader final : public EventReader {
  public:
   static Result<std::unique_ptr<EventReader>> Create(const std::string& path, const ReadOptions& opts) {
@@ -152,7 +191,30 @@ class TextReader final : public EventReader {
       }
       return Status::Ok();
     };
-    while (NextLine(p, end, &l)) {
+    const bool fast = time_scale_ == 1.0 && !opts_.subpixel;
+    int64_t v[4];
+    while (p < end) {
+      if (fast && FastIntegerLine(p, end, sep_, col_, v)) {
+        ++line_no;
+        if (v[kT] < last_t || v[kX] < 0 || v[kY] < 0 || v[kX] > 65535 || v[kY] > 65535) {
+          // Let the general path below produce the message for this line.
+          const char* back = p - 1;
+          while (back > reinterpret_cast<const char*>(file_->data()) && back[-1] != '\n') --back;
+          p = back;
+          --line_no;
+        } else {
+          last_t = v[kT];
+          if (batch.room() == 0) {
+            SACCADE_RETURN_IF_ERROR(flush());
+            if (!progress.report(static_cast<double>(p - reinterpret_cast<const char*>(file_->data())) / file_->size(),
+                                 "parsing"))
+              return CancelledReading(info_.path);
+          }
+          batch.push(Event(v[kT], static_cast<uint16_t>(v[kX]), static_cast<uint16_t>(v[kY]), v[kP] > 0 ? 1 : 0));
+          continue;
+        }
+      }
+      if (!NextLine(p, end, &l)) break;
       const uint64_t this_line = line_no++;
       if (l.begin == l.end || IsBlankOrComment(l)) continue;
       const size_t n = SplitFields(l, sep_, &f);
