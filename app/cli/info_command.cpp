@@ -1,9 +1,12 @@
 // saccade-cli info FILE [--json]: what a recording holds.
+#include <filesystem>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
+#include "engine/io/frames.h"
+#include "engine/io/reader.h"
 
 namespace saccade::cli {
 
@@ -20,6 +23,7 @@ class InfoCommand final : public Command {
   }
 
   int Run() override {
+    if (LooksLikeFrames(path_)) return RunFrames();
     auto rec = OpenInput(path_, input_, ctx_.err);
     if (!rec.ok()) return Fail(rec.status());
     const io::SourceInfo& i = (*rec)->info;
@@ -52,6 +56,32 @@ class InfoCommand final : public Command {
   }
 
  private:
+  static bool LooksLikeFrames(const std::string& path) {
+    if (std::filesystem::is_directory(path)) return true;
+    const std::string ext = io::LowerExtension(path);
+    for (const char* v : {".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm"})
+      if (ext == v) return true;
+    return false;
+  }
+
+  // Frame sources: kind, count, size and time range.
+  int RunFrames() {
+    auto src = io::OpenFrames(path_);
+    if (!src.ok()) return Fail(src.status());
+    const io::FrameSource& f = **src;
+    const int64_t t0 = f.size() ? f.timestamps().front() : 0, t1 = f.size() ? f.timestamps().back() : 0;
+    if (json_) {
+      nlohmann::json j = {{"path", path_}, {"format", f.kind()},   {"width", f.width()}, {"height", f.height()},
+                          {"frames", f.size()}, {"t_first_us", t0}, {"t_last_us", t1}};
+      ctx_.out << j.dump(2) << "\n";
+      return kExitOk;
+    }
+    ctx_.out << "path        " << path_ << "\nformat      " << f.kind() << "\nwidth       " << f.width()
+             << "\nheight      " << f.height() << "\nframes      " << f.size() << "\nt_first_us  " << t0
+             << "\nt_last_us   " << t1 << "\nstreams     frames (" << f.size() << ")\n";
+    return kExitOk;
+  }
+
   std::string path_;
   bool json_ = false;
   InputArgs input_;

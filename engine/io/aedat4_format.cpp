@@ -70,10 +70,12 @@ Result<Aedat4Header> ParseAedat4Header(const uint8_t* d, size_t size) {
   if (hlen > size - kAedat4MagicBytes - 4)
     return Status::BadInput("byte 14: IOHeader claims " + std::to_string(hlen) +
                             " bytes, more than the file holds: truncated");
-  flatbuffers::Verifier v(d + kAedat4MagicBytes, 4 + hlen);
+  // Flatbuffers need aligned memory; the header sits at byte 14 of the file.
+  const std::vector<uint8_t> buf(d + kAedat4MagicBytes, d + kAedat4MagicBytes + 4 + hlen);
+  flatbuffers::Verifier v(buf.data(), buf.size());
   if (!v.VerifySizePrefixedBuffer<aedat4::IOHeader>("IOHE"))
     return Status::BadInput("byte 18: IOHeader is not a valid flatbuffer");
-  const auto* ioh = flatbuffers::GetSizePrefixedRoot<aedat4::IOHeader>(d + kAedat4MagicBytes);
+  const auto* ioh = flatbuffers::GetSizePrefixedRoot<aedat4::IOHeader>(buf.data());
   Aedat4Header h;
   h.compression = static_cast<int>(ioh->compression());
   if (h.compression < 0 || h.compression > 4)

@@ -156,3 +156,24 @@ TEST(CliCacheTest, SecondInfoMapsTheCache) {
 
 }  // namespace
 }  // namespace saccade
+
+namespace saccade {
+namespace {
+
+TEST(CliInfoTest, ImageFolderPrintsFrameFacts) {
+  const std::string dir = test::ScratchDir("");
+  // Two 1x1 PGM images are enough for OpenCV; the timestamps say where they sit.
+  test::WriteFile(dir + "/a.pgm", "P5\n1 1\n255\n\x10");
+  test::WriteFile(dir + "/b.pgm", "P5\n1 1\n255\n\x20");
+  test::WriteFile(dir + "/images.txt", "0.25 a.pgm\n0.5 b.pgm\n");
+  const auto r = test::RunProcess({SACCADE_CLI_PATH, "info", dir, "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["format"], "images");
+  EXPECT_EQ(j["frames"], 2);
+  EXPECT_EQ(j["t_first_us"], 250000);
+  EXPECT_EQ(j["t_last_us"], 500000);
+}
+
+}  // namespace
+}  // namespace saccade
