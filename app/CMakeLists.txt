@@ -3,8 +3,10 @@ add_library(saccade_cli_commands STATIC
   cli/cli_app.cpp
   cli/commands.cpp
   cli/convert_command.cpp
+  cli/demo_command.cpp
   cli/info_command.cpp
   cli/input_options.cpp
+  cli/render_command.cpp
 )
 target_include_directories(saccade_cli_commands PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(saccade_cli_commands PRIVATE ${SACCADE_WARNINGS})

@@ -24,6 +24,7 @@ saccade_add_library(saccade_engine
     core/log.cpp
     core/mapped_file.cpp
     core/ms_index.cpp
+    core/parallel.cpp
     core/status.cpp
     io/aedat4_format.cpp
     io/aedat4_reader.cpp
@@ -48,6 +49,21 @@ saccade_add_library(saccade_engine
     io/recording.cpp
     io/text_reader.cpp
     io/writers.cpp
+    repr/event_frame.cpp
+    session/rig.cpp
+    session/session_file.cpp
+    sim/event_simulator.cpp
+    sim/generate.cpp
+    sim/motion.cpp
+    sim/scenario.cpp
+    sim/scenario_calibration_rig.cpp
+    sim/scenario_car_park.cpp
+    sim/scenario_drone.cpp
+    sim/scenario_forward_collision.cpp
+    sim/scenario_helpers.cpp
+    sim/scenario_slider.cpp
+    sim/scene.cpp
+    sim/texture.cpp
     ${aedat4_headers}
   PUBLIC_LIBS
     Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt saccade_opencv Threads::Threads

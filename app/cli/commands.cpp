@@ -9,11 +9,15 @@ int Command::Fail(const Status& st) const {
 
 std::unique_ptr<Command> MakeInfoCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeConvertCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeDemoCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeRenderCommand(CommandContext ctx);
 
 std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   std::vector<std::unique_ptr<Command>> c;
   c.push_back(MakeInfoCommand(ctx));
   c.push_back(MakeConvertCommand(ctx));
+  c.push_back(MakeDemoCommand(ctx));
+  c.push_back(MakeRenderCommand(ctx));
   return c;
 }
 

@@ -7,6 +7,7 @@
 #include "engine/core/log.h"
 #include "engine/io/native_cache.h"
 #include "engine/io/reader.h"
+#include "engine/session/session_file.h"
 
 namespace saccade::io {
 
@@ -108,6 +109,14 @@ Result<std::unique_ptr<Recording>> DecodeToMemory(EventReader& reader, const Pro
 Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const OpenOptions& options,
                                                  const Progress& progress) {
   SACCADE_RETURN_IF_ERROR(options.read.Check());
+  if (IsSessionFile(path)) {
+    // A session names its event stream; open that.
+    auto session = ReadSessionFile(path);
+    if (!session.ok()) return session.status();
+    const std::string events = session->source("events");
+    if (events.empty()) return Status::BadInput(path + ": the session has no \"events\" source");
+    return OpenRecording(events, options, progress);
+  }
   if (IsCacheFile(path)) return MapCache(path, nullptr);
 
   auto id = IdentifySource(path, options.read.decode_key());

@@ -177,3 +177,56 @@ TEST(CliInfoTest, ImageFolderPrintsFrameFacts) {
 
 }  // namespace
 }  // namespace saccade
+
+namespace saccade {
+namespace {
+
+TEST(CliDemoTest, ListNamesEveryScenarioAndItsOptions) {
+  const auto r = test::RunProcess({SACCADE_CLI_PATH, "demo", "--list"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* s : {"forward-collision", "slider", "calibration-rig", "car-park", "drone-obstacle",
+                        "speed_mm_s=1000", "threshold_pos=0.15", "refractory_us=10"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+}
+
+// Generates each scenario small and renders a picture of it into the build tree
+// (scratch/CliDemoTest.*), for a person to look at.
+TEST(CliDemoTest, EveryScenarioGeneratesOpensAndRenders) {
+  struct Case {
+    const char* name;
+    std::vector<std::string> extra;
+    const char* at_us;
+  };
+  const Case cases[] = {{"forward-collision", {"--duration-s", "0.3"}, "250000"},
+                        {"slider", {"--duration-s", "0.5"}, "450000"},
+                        {"calibration-rig", {"--option", "poses=3", "--option", "hold_s=0.05", "--option", "move_s=0.05"}, "40000"},
+                        {"car-park", {"--duration-s", "0.3"}, "250000"},
+                        {"drone-obstacle", {"--duration-s", "0.4", "--option", "throw_at_s=0.05"}, "300000"}};
+  for (const Case& c : cases) {
+    const std::string dir = test::ScratchDir(c.name);
+    std::vector<std::string> args = {SACCADE_CLI_PATH, "demo", c.name, "-o", dir, "--seed", "1", "--option", "scale=0.25"};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    auto r = test::RunProcess(args);
+    ASSERT_EQ(r.exit_code, 0) << c.name << ": " << r.err;
+    EXPECT_NE(r.out.find("events"), std::string::npos) << r.out;
+    const auto info = test::RunProcess({SACCADE_CLI_PATH, "info", dir + "/session.saccade", "--json", "--no-cache"});
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    EXPECT_GT(nlohmann::json::parse(info.out)["events"].get<int64_t>(), 0) << c.name;
+    const std::string png = dir + "/render.png";
+    r = test::RunProcess({SACCADE_CLI_PATH, "render", dir + "/session.saccade", "-o", png, "--at", c.at_us, "--no-cache"});
+    ASSERT_EQ(r.exit_code, 0) << c.name << ": " << r.err;
+    EXPECT_GT(test::ReadFile(png).size(), 1000u) << c.name;
+  }
+}
+
+TEST(CliDemoTest, BadScenarioOrOptionIsAUsageError) {
+  auto r = test::RunProcess({SACCADE_CLI_PATH, "demo", "moon-landing", "-o", test::ScratchDir("")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--list"), std::string::npos) << r.err;
+  r = test::RunProcess({SACCADE_CLI_PATH, "demo", "slider", "-o", test::ScratchDir(""), "--option", "nonsense"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("key=value"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace saccade

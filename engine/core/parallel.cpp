@@ -1,0 +1,96 @@
+#include "engine/core/parallel.h"
+
+#include <algorithm>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace saccade {
+
+namespace {
+
+class Pool {
+ public:
+  Pool() {
+    const size_t n = std::max<size_t>(1, std::thread::hardware_concurrency());
+    for (size_t i = 1; i < n; ++i) workers_.emplace_back([this, i] { loop(i); });
+    threads_ = n;
+  }
+  ~Pool() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+
+  size_t threads() const { return threads_; }
+
+  void run(size_t n, const std::function<void(size_t, size_t)>& fn) {
+    if (threads_ == 1 || n < 2) {
+      fn(0, n);
+      return;
+    }
+    std::unique_lock<std::mutex> call(call_m_);  // one ParallelFor at a time
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      fn_ = &fn;
+      n_ = n;
+      pending_ = threads_ - 1;
+      ++generation_;
+    }
+    cv_.notify_all();
+    block(0, fn);
+    std::unique_lock<std::mutex> lock(m_);
+    done_cv_.wait(lock, [this] { return pending_ == 0; });
+    fn_ = nullptr;
+  }
+
+ private:
+  void block(size_t k, const std::function<void(size_t, size_t)>& fn) {
+    const size_t b = n_ * k / threads_, e = n_ * (k + 1) / threads_;
+    if (b < e) fn(b, e);
+  }
+
+  void loop(size_t k) {
+    size_t seen = 0;
+    while (true) {
+      const std::function<void(size_t, size_t)>* fn;
+      {
+        std::unique_lock<std::mutex> lock(m_);
+        cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+        fn = fn_;
+      }
+      block(k, *fn);
+      {
+        std::lock_guard<std::mutex> lock(m_);
+        if (--pending_ == 0) done_cv_.notify_one();
+      }
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  size_t threads_ = 1;
+  std::mutex m_, call_m_;
+  std::condition_variable cv_, done_cv_;
+  const std::function<void(size_t, size_t)>* fn_ = nullptr;
+  size_t n_ = 0, pending_ = 0, generation_ = 0;
+  bool stop_ = false;
+};
+
+Pool& GetPool() {
+  static Pool pool;
+  return pool;
+}
+
+}  // namespace
+
+void ParallelFor(size_t n, const std::function<void(size_t, size_t)>& fn) { GetPool().run(n, fn); }
+
+size_t ParallelThreads() { return GetPool().threads(); }
+
+}  // namespace saccade

@@ -1,0 +1,82 @@
+#include "engine/session/session_file.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace saccade {
+
+namespace fs = std::filesystem;
+
+std::string SessionFile::resolve(const std::string& rel) const {
+  if (rel.empty()) return "";
+  const fs::path p(rel);
+  return p.is_absolute() ? p.string() : (fs::path(folder) / p).lexically_normal().string();
+}
+
+std::string SessionFile::source(const std::string& role) const {
+  auto it = sources.find(role);
+  return it == sources.end() ? "" : resolve(it->second);
+}
+
+bool IsSessionFile(const std::string& path) {
+  if (path.size() >= 8 && path.compare(path.size() - 8, 8, kSessionExtension) == 0) return true;
+  std::ifstream f(path, std::ios::binary);
+  char head[64] = {};
+  f.read(head, sizeof(head) - 1);
+  return std::string(head).find("\"saccade_session\"") != std::string::npos;
+}
+
+Result<SessionFile> ReadSessionFile(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return Status::NotFound(path + ": cannot open session file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(f);
+  } catch (const nlohmann::json::parse_error& e) {
+    return Status::BadInput(path + ": not valid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+  }
+  if (!j.is_object() || !j.contains("saccade_session"))
+    return Status::BadInput(path + ": not a Saccade session (no \"saccade_session\" key)");
+  SessionFile s;
+  s.path = fs::absolute(path).lexically_normal().string();
+  s.folder = fs::path(s.path).parent_path().string();
+  try {
+    s.sources = j.value("sources", std::map<std::string, std::string>{});
+    s.rig = j.value("rig", "");
+    s.gt = j.value("gt", std::map<std::string, std::string>{});
+    s.annotations = j.value("annotations", "");
+    s.board = j.value("board", nlohmann::json());
+    s.scenario = j.value("scenario", nlohmann::json());
+    s.view = j.value("view", nlohmann::json());
+  } catch (const nlohmann::json::exception& e) {
+    return Status::BadInput(path + ": " + e.what());
+  }
+  return s;
+}
+
+Status WriteSessionFile(const std::string& path, const SessionFile& s) {
+  nlohmann::json j = {{"saccade_session", 1}, {"sources", s.sources}, {"gt", s.gt}};
+  if (!s.rig.empty()) j["rig"] = s.rig;
+  if (!s.annotations.empty()) j["annotations"] = s.annotations;
+  if (!s.board.is_null()) j["board"] = s.board;
+  if (!s.scenario.is_null()) j["scenario"] = s.scenario;
+  if (!s.view.is_null()) j["view"] = s.view;
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp);
+    if (!f) return Status::IoError("cannot create " + tmp);
+    f << j.dump(2) << "\n";
+    f.flush();
+    if (!f) return Status::IoError("writing " + tmp + " failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return Status::IoError("cannot move " + tmp + " to " + path);
+  }
+  return Status::Ok();
+}
+
+}  // namespace saccade

@@ -1,0 +1,40 @@
+// The session file (`session.saccade`, JSON): where a sequence's streams, rig,
+// ground truth and annotations live, as paths relative to the session file,
+// plus the scenario that generated it and view state. Every saccade-cli
+// subcommand and the GUI accept a session file as INPUT.
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "engine/core/status.h"
+
+namespace saccade {
+
+struct SessionFile {
+  std::string path;    // the file itself (absolute after reading)
+  std::string folder;  // its folder: relative entries resolve from here
+  // Streams by role: "events", "frames", "imu", "depth", "odometry".
+  std::map<std::string, std::string> sources;
+  std::string rig;                             // rig JSON
+  std::map<std::string, std::string> gt;       // "boxes", "ttc", "poses", "corners", "positions"
+  std::string annotations;
+  nlohmann::json board;                        // checkerboard description, if any
+  nlohmann::json scenario;                     // {"name", "seed", "duration_s", "options"} when generated
+  nlohmann::json view;                         // GUI state (playhead, layout), kept as is
+
+  // Absolute path of a relative entry ("" stays "").
+  std::string resolve(const std::string& relative) const;
+  std::string source(const std::string& role) const;  // resolved, "" if absent
+};
+
+inline constexpr const char* kSessionExtension = ".saccade";
+
+// True if `path` names a session file (by extension or by its first bytes).
+bool IsSessionFile(const std::string& path);
+Result<SessionFile> ReadSessionFile(const std::string& path);
+// Writes atomically (temporary file, then rename).
+Status WriteSessionFile(const std::string& path, const SessionFile& s);
+
+}  // namespace saccade

@@ -1,0 +1,194 @@
+#include "engine/sim/event_simulator.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/core/parallel.h"
+
+namespace saccade::sim {
+
+const OptionFields<EventSimOptions>& EventSimOptions::Fields() {
+  static const auto f =
+      OptionFields<EventSimOptions>()
+          .add("threshold_pos", &EventSimOptions::threshold_pos, "log", "ON contrast threshold", 0.01, 5)
+          .add("threshold_neg", &EventSimOptions::threshold_neg, "log", "OFF contrast threshold", 0.01, 5)
+          .add("threshold_sigma", &EventSimOptions::threshold_sigma, "log", "threshold mismatch (std)", 0, 1)
+          .add("refractory_us", &EventSimOptions::refractory_us, "us", "refractory period", 0, 1e6)
+          .add("noise_rate_hz", &EventSimOptions::noise_rate_hz, "Hz", "background activity per pixel", 0, 1e4)
+          .add("hot_pixels", &EventSimOptions::hot_pixels, "pixels", "number of hot pixels", 0, 1e6)
+          .add("hot_rate_hz", &EventSimOptions::hot_rate_hz, "Hz", "rate of each hot pixel", 0, 1e6)
+          .add("log_eps", &EventSimOptions::log_eps, "", "offset inside the log", 1e-6, 1)
+          .add("adaptive_lambda", &EventSimOptions::adaptive_lambda, "", "target change per step / threshold", 0.05, 10)
+          .add("min_step_us", &EventSimOptions::min_step_us, "us", "smallest render step", 1, 1e6)
+          .add("max_step_us", &EventSimOptions::max_step_us, "us", "largest render step", 1, 1e7);
+  return f;
+}
+
+EventSimulator::EventSimulator(const EventSimOptions& o, int w, int h, unsigned seed)
+    : o_(o), width_(w), height_(h), rng_(seed) {
+  c_pos_.create(h, w, CV_32F);
+  c_neg_.create(h, w, CV_32F);
+  std::normal_distribution<double> n(0, 1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      c_pos_.at<float>(y, x) = static_cast<float>(std::max(0.01, o.threshold_pos + o.threshold_sigma * n(rng_)));
+      c_neg_.at<float>(y, x) = static_cast<float>(std::max(0.01, o.threshold_neg + o.threshold_sigma * n(rng_)));
+    }
+  last_event_us_.assign(static_cast<size_t>(w) * h, INT64_MIN / 2);
+  std::uniform_int_distribution<int> pix(0, w * h - 1);
+  for (int i = 0; i < o.hot_pixels; ++i) hot_.push_back(pix(rng_));
+}
+
+void EventSimulator::to_log(const cv::Mat& lum, cv::Mat* out) const {
+  out->create(lum.rows, lum.cols, CV_32F);
+  const float eps = static_cast<float>(o_.log_eps);
+  ParallelFor(static_cast<size_t>(lum.rows), [&](size_t r0, size_t r1) {
+    for (size_t y = r0; y < r1; ++y) {
+      const float* s = lum.ptr<float>(static_cast<int>(y));
+      float* d = out->ptr<float>(static_cast<int>(y));
+      for (int x = 0; x < lum.cols; ++x) d[x] = std::log(eps + std::max(0.0f, s[x]));
+    }
+  });
+}
+
+void EventSimulator::add_noise(int64_t t0, int64_t t1, std::vector<Event>* out) {
+  const double dt_s = (t1 - t0) * 1e-6;
+  std::uniform_int_distribution<int64_t> when(t0, std::max(t0, t1 - 1));
+  std::bernoulli_distribution pol(0.5);
+  if (o_.noise_rate_hz > 0) {
+    std::poisson_distribution<long> count(o_.noise_rate_hz * dt_s * width_ * height_);
+    std::uniform_int_distribution<int> px(0, width_ - 1), py(0, height_ - 1);
+    for (long k = count(rng_); k > 0; --k) {
+      const int x = px(rng_), y = py(rng_);
+      out->emplace_back(when(rng_), static_cast<uint16_t>(x), static_cast<uint16_t>(y), pol(rng_) ? 1 : 0);
+    }
+  }
+  for (int p : hot_) {
+    std::poisson_distribution<long> count(o_.hot_rate_hz * dt_s);
+    for (long k = count(rng_); k > 0; --k)
+      out->emplace_back(when(rng_), static_cast<uint16_t>(p % width_), static_cast<uint16_t>(p / width_), pol(rng_) ? 1 : 0);
+  }
+}
+
+Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, io::DecodeSink* sink,
+                           const Progress& progress) {
+  SACCADE_RETURN_IF_ERROR(o_.Check());
+  cv::Mat lum, prev_log, next_log;
+  render(t0_s, &lum);
+  ++renders_;
+  to_log(lum, &prev_log);
+  if (reference_.empty()) reference_ = prev_log.clone();
+
+  // Per-row outputs: each worker writes only to the rows it owns.
+  std::vector<std::vector<Event>> row_events(static_cast<size_t>(height_));
+  std::vector<float> row_max(static_cast<size_t>(height_));
+  std::vector<float> sample;
+  std::vector<Event> step_events;
+  double t = t0_s;
+  double dt = std::min(o_.max_step_us, 1000.0) * 1e-6;
+  const double min_dt = o_.min_step_us * 1e-6, max_dt = o_.max_step_us * 1e-6;
+  const double c_min = std::min(o_.threshold_pos, o_.threshold_neg);
+  const int64_t refractory = static_cast<int64_t>(std::llround(o_.refractory_us));
+
+  while (t < t1_s) {
+    const double t_next = std::min(t + dt, t1_s);
+    render(t_next, &lum);
+    ++renders_;
+    to_log(lum, &next_log);
+    // Largest change over the step, to check the step and to choose the next.
+    ParallelFor(static_cast<size_t>(height_), [&](size_t r0, size_t r1) {
+      for (size_t y = r0; y < r1; ++y) {
+        const float* a = prev_log.ptr<float>(static_cast<int>(y));
+        const float* b = next_log.ptr<float>(static_cast<int>(y));
+        float mx = 0;
+        for (int x = 0; x < width_; ++x) mx = std::max(mx, std::abs(b[x] - a[x]));
+        row_max[y] = mx;
+      }
+    });
+    const float max_change = *std::max_element(row_max.begin(), row_max.end());
+    // Object silhouettes are hard edges: a pixel they cross jumps whatever the
+    // step, so steps are chosen from a high percentile of the change, not its max.
+    sample.clear();
+    for (int y = 0; y < height_; y += 3) {
+      const float* a = prev_log.ptr<float>(y);
+      const float* b = next_log.ptr<float>(y);
+      for (int x = (y / 3) % 5; x < width_; x += 5) sample.push_back(std::abs(b[x] - a[x]));
+    }
+    const size_t q = static_cast<size_t>(0.995 * (sample.size() - 1));
+    std::nth_element(sample.begin(), sample.begin() + q, sample.end());
+    const float high_change = std::max(sample[q], max_change * 0.02f);
+    const double step = t_next - t;
+    if (high_change > 2 * o_.adaptive_lambda * c_min && step > min_dt * 1.5) {
+      dt = std::max(min_dt, step / 2);  // too coarse: redo with half the step
+      continue;
+    }
+
+    // Events of every pixel for the step [t, t_next].
+    const int64_t t_us0 = static_cast<int64_t>(std::llround(t * 1e6));
+    const int64_t t_us1 = static_cast<int64_t>(std::llround(t_next * 1e6));
+    ParallelFor(static_cast<size_t>(height_), [&](size_t r0, size_t r1) {
+      for (size_t y = r0; y < r1; ++y) {
+        std::vector<Event>& out = row_events[y];
+        out.clear();
+        const float* a = prev_log.ptr<float>(static_cast<int>(y));
+        const float* b = next_log.ptr<float>(static_cast<int>(y));
+        float* ref = reference_.ptr<float>(static_cast<int>(y));
+        const float* cp = c_pos_.ptr<float>(static_cast<int>(y));
+        const float* cn = c_neg_.ptr<float>(static_cast<int>(y));
+        int64_t* last = &last_event_us_[y * static_cast<size_t>(width_)];
+        for (int x = 0; x < width_; ++x) {
+          const float l0 = a[x], l1 = b[x];
+          float r = ref[x];
+          if (l1 >= r + cp[x] || l1 <= r - cn[x]) {
+            const float dl = l1 - l0;
+            while (true) {
+              float level;
+              int8_t p;
+              if (l1 >= r + cp[x]) {
+                level = r + cp[x];
+                p = 1;
+              } else if (l1 <= r - cn[x]) {
+                level = r - cn[x];
+                p = 0;
+              } else {
+                break;
+              }
+              // Linear interpolation of the crossing time inside the step.
+              double frac = std::abs(dl) > 1e-12 ? (level - l0) / dl : 1.0;
+              frac = std::clamp(frac, 0.0, 1.0);
+              const int64_t te = t_us0 + static_cast<int64_t>(std::floor(frac * (t_us1 - t_us0)));
+              r = level;
+              if (te - last[x] >= refractory) {
+                out.emplace_back(te, static_cast<uint16_t>(x), static_cast<uint16_t>(y), p);
+                last[x] = te;
+              }
+            }
+            ref[x] = r;
+          }
+        }
+      }
+    });
+    step_events.clear();
+    for (const auto& v : row_events) step_events.insert(step_events.end(), v.begin(), v.end());
+    add_noise(t_us0, t_us1, &step_events);
+    // A total order, so the output does not depend on how rows were split.
+    std::sort(step_events.begin(), step_events.end(), [](const Event& l, const Event& m) {
+      if (l.t_us != m.t_us) return l.t_us < m.t_us;
+      if (l.y != m.y) return l.y < m.y;
+      if (l.x != m.x) return l.x < m.x;
+      return l.polarity < m.polarity;
+    });
+    if (!step_events.empty()) SACCADE_RETURN_IF_ERROR(sink->on_events(step_events.data(), step_events.size()));
+    events_ += step_events.size();
+
+    std::swap(prev_log, next_log);
+    t = t_next;
+    // ESIM: the next step brings the largest change near lambda x threshold.
+    const double rate = high_change / step;
+    dt = rate > 1e-9 ? std::clamp(o_.adaptive_lambda * c_min / rate, min_dt, max_dt) : max_dt;
+    if (!progress.report((t - t0_s) / (t1_s - t0_s), "simulating events")) return Status::Cancelled();
+  }
+  return Status::Ok();
+}
+
+}  // namespace saccade::sim

@@ -1,0 +1,73 @@
+// The event camera simulator, in the manner of ESIM / v2e: per-pixel log
+// intensity rendered at adaptively chosen times, events at every crossing of a
+// per-pixel contrast threshold with the time interpolated linearly between two
+// renders, polarity-specific thresholds with pixel-to-pixel mismatch, a
+// refractory period, background-activity noise and hot pixels.
+//
+// Adaptive sampling (ESIM): after each step the largest per-pixel change of log
+// intensity (its 99.5th percentile over the pixels: hard outlines jump whatever
+// the step) sets the next step so that it stays near `adaptive_lambda` times the
+// threshold; a step whose change exceeds twice that is redone with half the step. Fast motion near a collision is thus sampled finely and slow
+// motion cheaply.
+#pragma once
+
+#include <functional>
+#include <random>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/core/options.h"
+#include "engine/core/progress.h"
+#include "engine/io/decode_sink.h"
+
+namespace saccade::sim {
+
+struct EventSimOptions {
+  double threshold_pos = 0.15;     // ON contrast threshold, log intensity
+  double threshold_neg = 0.15;     // OFF contrast threshold, log intensity
+  double threshold_sigma = 0.03;   // pixel-to-pixel standard deviation of the thresholds
+  double refractory_us = 10;       // a pixel stays silent this long after an event, us
+  double noise_rate_hz = 0.1;      // background activity per pixel, events/s
+  int hot_pixels = 0;              // number of hot pixels
+  double hot_rate_hz = 200;        // event rate of each hot pixel, events/s
+  double log_eps = 0.02;           // log(eps + intensity): keeps dark pixels from exploding
+  double adaptive_lambda = 1.0;    // target largest log change per step, fraction of the threshold
+  double min_step_us = 20;         // smallest render step, us
+  double max_step_us = 5000;       // largest render step, us
+
+  static const OptionFields<EventSimOptions>& Fields();
+  Status Check() const { return Fields().CheckRanges(*this); }
+};
+
+// Renders the luminance (linear, [0, 1]) of every pixel at time t_s into a CV_32FC1 image.
+using LuminanceFn = std::function<void(double t_s, cv::Mat* luminance)>;
+
+class EventSimulator {
+ public:
+  EventSimulator(const EventSimOptions& options, int width, int height, unsigned seed);
+
+  // Simulates [t0_s, t1_s) and writes the events, time-sorted, to `sink`.
+  Status run(const LuminanceFn& render, double t0_s, double t1_s, io::DecodeSink* sink, const Progress& progress);
+
+  uint64_t events() const { return events_; }
+  uint64_t renders() const { return renders_; }
+  // The per-pixel thresholds drawn from the seed (for tests).
+  const cv::Mat& thresholds_pos() const { return c_pos_; }
+  const cv::Mat& thresholds_neg() const { return c_neg_; }
+
+ private:
+  void to_log(const cv::Mat& lum, cv::Mat* log_i) const;
+  void add_noise(int64_t t0_us, int64_t t1_us, std::vector<Event>* out);
+
+  EventSimOptions o_;
+  int width_, height_;
+  std::mt19937_64 rng_;
+  cv::Mat c_pos_, c_neg_;     // CV_32F per-pixel thresholds
+  cv::Mat reference_;         // CV_32F log intensity at each pixel's last event
+  std::vector<int64_t> last_event_us_;
+  std::vector<int> hot_;      // pixel indices of hot pixels
+  uint64_t events_ = 0, renders_ = 0;
+};
+
+}  // namespace saccade::sim

@@ -1,0 +1,200 @@
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+#include <sstream>
+
+#include "engine/core/log.h"
+#include "engine/io/boxes.h"
+#include "engine/io/native_cache.h"
+#include "engine/sim/scenario.h"
+
+namespace saccade::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Counts the events going to the cache writer, for the file's header.
+class CountingSink final : public io::DecodeSink {
+ public:
+  explicit CountingSink(io::DecodeSink* next) : next_(next) {}
+  Status on_events(const Event* e, size_t n) override {
+    if (n && count == 0) t_first = e[0].t_us;
+    for (size_t i = 0; i < n; ++i) on += e[i].polarity;
+    if (n) t_last = e[n - 1].t_us;
+    count += n;
+    return next_->on_events(e, n);
+  }
+  uint64_t count = 0, on = 0;
+  int64_t t_first = 0, t_last = 0;
+
+ private:
+  io::DecodeSink* next_;
+};
+
+RigidTransform EventCameraPose(const ScenarioSpec& s, double t) { return s.event_camera_motion(t).world_from_body; }
+RigidTransform RgbCameraPose(const ScenarioSpec& s, double t) {
+  return EventCameraPose(s, t) * s.rig.rgb_from_event.inverse();
+}
+
+Status WriteEvents(const ScenarioSpec& spec, unsigned seed, const std::string& dir, const Progress& progress) {
+  const std::string path = (fs::path(dir) / "events.sxc").string();
+  auto writer = io::CacheWriter::Create(path);
+  if (!writer.ok()) return writer.status();
+  CountingSink counter(writer->get());
+  Renderer renderer(spec.rig.event_camera);
+  EventSimulator sim(spec.events, spec.rig.event_camera.width(), spec.rig.event_camera.height(), seed);
+  const LuminanceFn render = [&](double t, cv::Mat* lum) {
+    RenderTargets out;
+    out.luminance = lum;
+    renderer.render(spec.scene, t, EventCameraPose(spec, t), out);
+  };
+  SACCADE_RETURN_IF_ERROR(sim.run(render, 0.0, spec.duration_s, &counter, progress));
+  io::SourceInfo info;
+  info.path = "events.sxc";
+  info.format = "sim";
+  info.width = spec.rig.event_camera.width();
+  info.height = spec.rig.event_camera.height();
+  info.event_count = counter.count;
+  info.on_events = counter.on;
+  info.t_first_us = counter.t_first;
+  info.t_last_us = counter.t_last;
+  info.metadata["scenario"] = spec.name;
+  info.metadata["seed"] = std::to_string(seed);
+  info.metadata["renders"] = std::to_string(sim.renders());
+  info.streams.push_back(io::StreamInfo{"events", "events", counter.count, counter.t_first, counter.t_last});
+  io::SourceIdentity id;  // a generated file has no source to follow
+  id.decode_key = "generated";
+  return (*writer)->finish(info, id);
+}
+
+Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& dir, const Progress& progress) {
+  const fs::path frames = fs::path(dir) / "frames";
+  fs::create_directories(frames);
+  Renderer renderer(spec.rig.rgb_camera);
+  std::mt19937 rng(seed ^ 0x9e3779b9u);
+  std::normal_distribution<float> noise(0.0f, static_cast<float>(spec.rgb_noise));
+  const int n = static_cast<int>(std::floor(spec.duration_s * spec.rgb_fps + 1e-9)) + 1;
+  std::ofstream list(frames / "images.txt");
+  if (!list) return Status::IoError("cannot create " + (frames / "images.txt").string());
+  list << "# t_s path (timestamp: middle of the exposure)\n";
+  cv::Mat acc, rgb, out8;
+  for (int k = 0; k < n; ++k) {
+    const double t = k / spec.rgb_fps + spec.rgb_phase_s;
+    if (t > spec.duration_s) break;
+    acc = cv::Mat::zeros(spec.rig.rgb_camera.height(), spec.rig.rgb_camera.width(), CV_32FC3);
+    for (int s = 0; s < spec.rgb_subframes; ++s) {
+      const double ts = t + spec.rgb_exposure_s * ((s + 0.5) / spec.rgb_subframes - 0.5);
+      RenderTargets o;
+      o.rgb = &rgb;
+      renderer.render(spec.scene, ts, RgbCameraPose(spec, ts), o);
+      acc += rgb;
+    }
+    acc /= static_cast<double>(spec.rgb_subframes);
+    // Display gamma, 8-bit BGR, sensor noise.
+    out8.create(acc.rows, acc.cols, CV_8UC3);
+    for (int y = 0; y < acc.rows; ++y) {
+      const cv::Vec3f* a = acc.ptr<cv::Vec3f>(y);
+      cv::Vec3b* o = out8.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < acc.cols; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const float v = 255.0f * std::pow(std::clamp(a[x][c], 0.0f, 1.0f), 1.0f / 2.2f) + noise(rng);
+          o[x][2 - c] = cv::saturate_cast<uint8_t>(v);
+        }
+    }
+    char name[32];
+    std::snprintf(name, sizeof(name), "frame_%06d.png", k);
+    if (!cv::imwrite((frames / name).string(), out8, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+      return Status::IoError("cannot write " + (frames / name).string());
+    list << std::fixed << std::setprecision(6) << t << " " << name << "\n";
+    if (!progress.report(static_cast<double>(k + 1) / n, "rendering RGB frames")) return Status::Cancelled();
+  }
+  return list ? Status::Ok() : Status::IoError("writing images.txt failed");
+}
+
+Status WriteGroundTruth(const ScenarioSpec& spec, const std::string& dir, SessionFile* session) {
+  const fs::path gt = fs::path(dir) / "gt";
+  fs::create_directories(gt);
+  std::vector<io::Box> boxes;
+  const int steps = static_cast<int>(std::floor(spec.duration_s / spec.gt_period_s + 1e-9));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = k * spec.gt_period_s;
+    for (size_t i = 0; i < spec.scene.objects.size(); ++i) {
+      const Object& ob = spec.scene.objects[i];
+      if (ob.label.empty()) continue;
+      for (int cam = 0; cam < 2; ++cam) {
+        cv::Rect2d b;
+        const bool in = cam == 0 ? ProjectObjectBox(ob, t, EventCameraPose(spec, t), spec.rig.event_camera, &b)
+                                 : ProjectObjectBox(ob, t, RgbCameraPose(spec, t), spec.rig.rgb_camera, &b);
+        if (!in) continue;
+        io::Box box;
+        box.t_us = std::llround(t * 1e6);
+        box.track_id = ob.track_id;
+        box.label = ob.label;
+        box.x = b.x, box.y = b.y, box.w = b.width, box.h = b.height;
+        box.camera = cam == 0 ? "event" : "rgb";
+        boxes.push_back(box);
+      }
+    }
+  }
+  SACCADE_RETURN_IF_ERROR(io::WriteBoxesCsv((gt / "boxes.csv").string(), boxes));
+  session->gt["boxes"] = "gt/boxes.csv";
+  if (spec.ttc_object >= 0) {
+    std::ofstream f(gt / "ttc.csv");
+    f << "t_us,ttc_s,distance_m,closing_speed_mps\n" << std::setprecision(10);
+    const Object& ob = spec.scene.objects[static_cast<size_t>(spec.ttc_object)];
+    for (int k = 0; k <= steps; ++k) {
+      const double t = k * spec.gt_period_s;
+      const MotionState cam = spec.event_camera_motion(t), obj = ob.motion(t);
+      // Distance along the camera's optical axis to the object's facing surface.
+      const Eigen::Vector3d axis = cam.world_from_body.rotation.col(2);
+      const double dist = axis.dot(obj.world_from_body.translation - cam.world_from_body.translation) - spec.ttc_surface_z;
+      const double closing = axis.dot(cam.velocity - obj.velocity);
+      f << std::llround(t * 1e6) << ',';
+      if (closing > 1e-9) f << dist / closing;
+      else f << "inf";
+      f << ',' << dist << ',' << closing << '\n';
+    }
+    if (!f) return Status::IoError("writing gt/ttc.csv failed");
+    session->gt["ttc"] = "gt/ttc.csv";
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status Generate(const Scenario& scenario, const ScenarioParams& params, const std::string& dir,
+                const Progress& progress) {
+  SACCADE_RETURN_IF_ERROR(ValidateOptions(scenario, params));
+  auto spec = scenario.build(params);
+  if (!spec.ok()) return spec.status();
+  SACCADE_RETURN_IF_ERROR(ApplyCommonOptions(params, &spec.value()));
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return Status::IoError("cannot create " + dir + ": " + ec.message());
+
+  SessionFile session;
+  session.sources["events"] = "events.sxc";
+  session.rig = "rig.json";
+  nlohmann::json opts = params.options;
+  session.scenario = {{"name", scenario.name()}, {"seed", params.seed}, {"duration_s", spec->duration_s},
+                      {"options", opts}};
+  session.board = spec->board;
+  SACCADE_RETURN_IF_ERROR(WriteRigJson((fs::path(dir) / "rig.json").string(), spec->rig));
+
+  const double w_events = spec->rgb ? 0.7 : 0.95;
+  SACCADE_RETURN_IF_ERROR(WriteEvents(*spec, params.seed, dir, progress.sub(0.0, w_events)));
+  if (spec->rgb) {
+    SACCADE_RETURN_IF_ERROR(WriteFrames(*spec, params.seed, dir, progress.sub(w_events, 0.95)));
+    session.sources["frames"] = "frames";
+  }
+  SACCADE_RETURN_IF_ERROR(WriteGroundTruth(*spec, dir, &session));
+  for (const auto& extra : spec->extras) SACCADE_RETURN_IF_ERROR(extra(*spec, dir, &session, progress.sub(0.95, 1.0)));
+  SACCADE_RETURN_IF_ERROR(WriteSessionFile((fs::path(dir) / "session.saccade").string(), session));
+  progress.report(1.0, "done");
+  return Status::Ok();
+}
+
+}  // namespace saccade::sim

@@ -1,0 +1,73 @@
+// A scene of textured planes, boxes and spheres moving rigidly over time, and
+// the exact ray caster that renders it for any CameraModel (distortion included).
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/core/camera_model.h"
+#include "engine/sim/motion.h"
+#include "engine/sim/texture.h"
+
+namespace saccade::sim {
+
+enum class ShapeKind {
+  kPlane,   // infinite plane z = 0 of the body frame, (u, v) = (x, y)
+  kRect,    // rectangle [0, size.x] x [0, size.y] in z = 0, front face towards -z
+  kBox,     // box of half extents size centred at the body origin
+  kSphere,  // sphere of radius size.x at the body origin
+};
+
+struct Object {
+  std::string name;
+  ShapeKind shape = ShapeKind::kBox;
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();
+  // Box faces, in order -x, +x, -y, +y, -z, +z; fewer entries repeat the last.
+  std::vector<TexturePtr> textures;
+  Motion motion;
+  std::string label;       // class for ground-truth boxes ("car", "person", "ball"); "" = no box
+  int track_id = -1;
+};
+
+struct Scene {
+  std::vector<Object> objects;
+  Rgb sky{0.55f, 0.62f, 0.72f};     // rays that hit nothing
+  Eigen::Vector3d light_dir{-0.3, -1.0, -0.4};  // towards the light, world frame
+  double ambient = 0.7;             // share of light that does not depend on orientation
+};
+
+// Per-pixel outputs of one render. Any pointer may be null to skip it.
+struct RenderTargets {
+  cv::Mat* rgb = nullptr;        // CV_32FC3, linear reflectance x shading
+  cv::Mat* luminance = nullptr;  // CV_32FC1
+  cv::Mat* object_id = nullptr;  // CV_16SC1, index into Scene::objects, -1 = sky
+  cv::Mat* depth = nullptr;      // CV_32FC1, metres along the optical axis (0 = sky)
+};
+
+// Casts one ray per pixel centre. Rays are computed once from the camera model.
+class Renderer {
+ public:
+  explicit Renderer(const CameraModel& camera);
+  const CameraModel& camera() const { return camera_; }
+
+  // Renders `scene` at time t seen from the camera at `world_from_camera`. Uses
+  // every core; deterministic.
+  void render(const Scene& scene, double t_s, const RigidTransform& world_from_camera, RenderTargets out) const;
+
+ private:
+  CameraModel camera_;
+  std::vector<Eigen::Vector3f> rays_;  // unit directions in the camera frame, row-major
+  float pixel_angle_ = 0;              // radians per pixel near the centre
+};
+
+// Pixel-space box of an object (amodal: occlusion ignored), from its silhouette
+// points projected through the camera; clipped to the image. False if it is not
+// in front of the camera or not in the image.
+bool ProjectObjectBox(const Object& object, double t_s, const RigidTransform& world_from_camera,
+                      const CameraModel& camera, cv::Rect2d* box);
+
+double Luminance(const Rgb& c);
+
+}  // namespace saccade::sim

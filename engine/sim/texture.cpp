@@ -1,0 +1,236 @@
+#include "engine/sim/texture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace saccade::sim {
+
+namespace {
+
+// Integral from 0 to x of the indicator of the square wave of period 2 that is 1
+// on [0, 1) and 0 on [1, 2): one unit per period plus the part of this period.
+double SquareIntegral(double x) {
+  const double periods = std::floor(x / 2.0);
+  return periods + std::min(1.0, x - 2.0 * periods);
+}
+
+// Box-filtered square wave of period 2 over [x - w/2, x + w/2], in [-1, 1].
+double FilteredSquare(double x, double w) {
+  if (w < 1e-6) return (x - 2.0 * std::floor(x / 2.0)) < 1.0 ? 1.0 : -1.0;
+  if (w >= 2.0) return 0.0;
+  return (SquareIntegral(x + w / 2) - SquareIntegral(x - w / 2)) / w * 2.0 - 1.0;
+}
+
+// Box-filtered indicator of [a, b] at x with footprint w, in [0, 1].
+double FilteredStep(double x, double a, double b, double w) {
+  const double lo = std::max(a, x - w / 2), hi = std::min(b, x + w / 2);
+  if (w < 1e-9) return (x >= a && x <= b) ? 1.0 : 0.0;
+  return std::clamp((hi - lo) / w, 0.0, 1.0);
+}
+
+Rgb Mix(const Rgb& a, const Rgb& b, double t) { return a * static_cast<float>(1 - t) + b * static_cast<float>(t); }
+
+class UniformTex final : public Texture {
+ public:
+  explicit UniformTex(Rgb c) : c_(c) {}
+  Rgb at(double, double, double, double) const override { return c_; }
+
+ private:
+  Rgb c_;
+};
+
+class CheckerTex final : public Texture {
+ public:
+  CheckerTex(double cell, Rgb a, Rgb b) : cell_(cell), a_(a), b_(b) {}
+  Rgb at(double u, double v, double fp, double) const override {
+    const double w = fp / cell_;
+    // Product of filtered square waves: +1 on `a` cells.
+    const double s = FilteredSquare(u / cell_, w) * FilteredSquare(v / cell_, w);
+    return Mix(b_, a_, 0.5 + 0.5 * s);
+  }
+
+ private:
+  double cell_;
+  Rgb a_, b_;
+};
+
+class StripesTex final : public Texture {
+ public:
+  StripesTex(double period, Rgb a, Rgb b) : half_(period / 2), a_(a), b_(b) {}
+  Rgb at(double u, double, double fp, double) const override {
+    return Mix(b_, a_, 0.5 + 0.5 * FilteredSquare(u / half_, fp / half_));
+  }
+
+ private:
+  double half_;
+  Rgb a_, b_;
+};
+
+class NoiseTex final : public Texture {
+ public:
+  NoiseTex(double scale, Rgb base, double contrast, unsigned seed) : scale_(scale), base_(base), contrast_(contrast) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> d(-1, 1);
+    for (auto& v : lattice_) v = d(rng);
+  }
+  Rgb at(double u, double v, double fp, double) const override {
+    double sum = 0, amp = 1, norm = 0, s = scale_;
+    for (int o = 0; o < 3; ++o) {
+      // Octaves finer than two pixel footprints are left out (band limit).
+      const double fade = std::clamp((s - 2 * fp) / (2 * fp + 1e-12), 0.0, 1.0);
+      if (fade <= 0) break;
+      sum += amp * fade * value(u / s + 17.3 * o, v / s - 9.1 * o);
+      norm += amp;
+      amp *= 0.55;
+      s *= 0.5;
+    }
+    const double n = norm > 0 ? sum / norm : 0.0;
+    return base_ * static_cast<float>(std::clamp(1.0 + contrast_ * n, 0.02, 2.0));
+  }
+
+ private:
+  float lat(long i, long j) const { return lattice_[static_cast<size_t>((i * 73856093L) ^ (j * 19349663L)) & 1023]; }
+  double value(double x, double y) const {
+    const double fx = std::floor(x), fy = std::floor(y);
+    const long i = static_cast<long>(fx), j = static_cast<long>(fy);
+    double tx = x - fx, ty = y - fy;
+    tx = tx * tx * (3 - 2 * tx);
+    ty = ty * ty * (3 - 2 * ty);
+    const double a = lat(i, j) + (lat(i + 1, j) - lat(i, j)) * tx;
+    const double b = lat(i, j + 1) + (lat(i + 1, j + 1) - lat(i, j + 1)) * tx;
+    return a + (b - a) * ty;
+  }
+  double scale_;
+  Rgb base_;
+  double contrast_;
+  float lattice_[1024];
+};
+
+class RoadTex final : public Texture {
+ public:
+  RoadTex(double lane, unsigned seed) : lane_(lane), asphalt_(0.8, Rgb(0.22f, 0.22f, 0.23f), 0.35, seed) {}
+  Rgb at(double u, double v, double fp, double t) const override {
+    const Rgb base = asphalt_.at(u, v, fp, t);
+    // Lane markings: 0.15 m wide lines at every multiple of lane_, dashed 3 m on / 6 m off along v.
+    const double k = std::round(u / lane_);
+    const double across = FilteredStep(u, k * lane_ - 0.075, k * lane_ + 0.075, fp);
+    const double vv = v - 9.0 * std::floor(v / 9.0);
+    const double along = FilteredStep(vv, 0.0, 3.0, fp);
+    return Mix(base, Rgb(0.85f, 0.85f, 0.8f), across * along);
+  }
+
+ private:
+  double lane_;
+  NoiseTex asphalt_;
+};
+
+class CarRearTex final : public Texture {
+ public:
+  CarRearTex(double w, double h, Rgb body) : w_(w), h_(h), body_(body) {}
+  Rgb at(double u, double v, double fp, double) const override {
+    Rgb c = body_;
+    const auto rect = [&](double u0, double v0, double u1, double v1) {
+      return FilteredStep(u, u0, u1, fp) * FilteredStep(v, v0, v1, fp);
+    };
+    c = Mix(c, Rgb(0.05f, 0.06f, 0.08f), rect(0.15 * w_, 0.58 * h_, 0.85 * w_, 0.92 * h_));  // rear window
+    c = Mix(c, Rgb(0.75f, 0.08f, 0.06f), rect(0.03 * w_, 0.42 * h_, 0.2 * w_, 0.52 * h_));   // left light
+    c = Mix(c, Rgb(0.75f, 0.08f, 0.06f), rect(0.8 * w_, 0.42 * h_, 0.97 * w_, 0.52 * h_));   // right light
+    c = Mix(c, Rgb(0.92f, 0.92f, 0.9f), rect(0.4 * w_, 0.25 * h_, 0.6 * w_, 0.33 * h_));     // plate
+    c = Mix(c, Rgb(0.08f, 0.08f, 0.08f), rect(0.0, 0.1 * h_, w_, 0.2 * h_));                 // bumper
+    c = Mix(c, Rgb(0.02f, 0.02f, 0.02f), rect(0.05 * w_, 0.0, 0.25 * w_, 0.1 * h_));         // tyres
+    c = Mix(c, Rgb(0.02f, 0.02f, 0.02f), rect(0.75 * w_, 0.0, 0.95 * w_, 0.1 * h_));
+    return c;
+  }
+
+ private:
+  double w_, h_;
+  Rgb body_;
+};
+
+class ClothingTex final : public Texture {
+ public:
+  ClothingTex(Rgb top, Rgb bottom, double h, unsigned seed)
+      : top_(top), bottom_(bottom), h_(h), noise_(0.15, Rgb(1, 1, 1), 0.25, seed) {}
+  Rgb at(double u, double v, double fp, double t) const override {
+    const double upper = FilteredStep(v, 0.45 * h_, 0.85 * h_, fp);
+    const double head = FilteredStep(v, 0.85 * h_, h_, fp);
+    Rgb c = Mix(bottom_, top_, upper);
+    c = Mix(c, Rgb(0.75f, 0.6f, 0.5f), head);
+    const Rgb n = noise_.at(u, v, fp, t);
+    return Rgb(c[0] * n[0], c[1] * n[1], c[2] * n[2]);
+  }
+
+ private:
+  Rgb top_, bottom_;
+  double h_;
+  NoiseTex noise_;
+};
+
+class BlinkingBoardTex final : public Texture {
+ public:
+  BlinkingBoardTex(int cols, int rows, double sq, double margin, double period, double ramp)
+      : cols_(cols), rows_(rows), sq_(sq), margin_(margin), period_(period), ramp_(ramp) {}
+  Rgb at(double u, double v, double fp, double t) const override {
+    const Rgb white(0.9f, 0.9f, 0.9f), black(0.08f, 0.08f, 0.08f);
+    // How white the screen is: 0 showing the board, 1 all white; an LCD takes
+    // `ramp_` seconds to switch, in both directions.
+    double to_white = 0;
+    if (period_ > 0) {
+      const double in = (t / period_ - std::floor(t / period_)) * period_;  // seconds into the period
+      const double half = period_ / 2;
+      to_white = in >= half ? std::clamp((in - half) / ramp_, 0.0, 1.0) : 1.0 - std::clamp(in / ramp_, 0.0, 1.0);
+      if (t < ramp_ && in < half) to_white = 0;  // the recording starts on the board
+      if (to_white >= 1) return white;
+    }
+    const double x = u - margin_, y = v - margin_;
+    const double inside = FilteredStep(x, 0, cols_ * sq_, fp) * FilteredStep(y, 0, rows_ * sq_, fp);
+    const double w = fp / sq_;
+    // The cell at (0, 0) is black, as OpenCV's printed boards are.
+    const double s = FilteredSquare(x / sq_, w) * FilteredSquare(y / sq_, w);
+    const Rgb board = Mix(white, Mix(white, black, 0.5 + 0.5 * s), inside);
+    return Mix(board, white, to_white);
+  }
+
+ private:
+  int cols_, rows_;
+  double sq_, margin_, period_, ramp_;
+};
+
+class PatchTex final : public Texture {
+ public:
+  PatchTex(TexturePtr outer, TexturePtr inner, double u0, double v0, double u1, double v1)
+      : outer_(std::move(outer)), inner_(std::move(inner)), u0_(u0), v0_(v0), u1_(u1), v1_(v1) {}
+  Rgb at(double u, double v, double fp, double t) const override {
+    const double m = FilteredStep(u, u0_, u1_, fp) * FilteredStep(v, v0_, v1_, fp);
+    if (m <= 0) return outer_->at(u, v, fp, t);
+    if (m >= 1) return inner_->at(u, v, fp, t);
+    return Mix(outer_->at(u, v, fp, t), inner_->at(u, v, fp, t), m);
+  }
+
+ private:
+  TexturePtr outer_, inner_;
+  double u0_, v0_, u1_, v1_;
+};
+
+}  // namespace
+
+TexturePtr Uniform(Rgb c) { return std::make_shared<UniformTex>(c); }
+TexturePtr Checker(double cell, Rgb a, Rgb b) { return std::make_shared<CheckerTex>(cell, a, b); }
+TexturePtr Stripes(double period, Rgb a, Rgb b) { return std::make_shared<StripesTex>(period, a, b); }
+TexturePtr Noise(double scale, Rgb base, double contrast, unsigned seed) {
+  return std::make_shared<NoiseTex>(scale, base, contrast, seed);
+}
+TexturePtr Road(double lane, unsigned seed) { return std::make_shared<RoadTex>(lane, seed); }
+TexturePtr CarRear(double w, double h, Rgb body) { return std::make_shared<CarRearTex>(w, h, body); }
+TexturePtr Clothing(Rgb top, Rgb bottom, double h, unsigned seed) {
+  return std::make_shared<ClothingTex>(top, bottom, h, seed);
+}
+TexturePtr BlinkingCheckerboard(int cols, int rows, double sq, double margin, double period, double ramp) {
+  return std::make_shared<BlinkingBoardTex>(cols, rows, sq, margin, period, std::max(ramp, 1e-6));
+}
+TexturePtr Patch(TexturePtr outer, TexturePtr inner, double u0, double v0, double u1, double v1) {
+  return std::make_shared<PatchTex>(std::move(outer), std::move(inner), u0, v0, u1, v1);
+}
+
+}  // namespace saccade::sim

@@ -1,0 +1,101 @@
+#include "engine/sim/scene.h"
+
+#include <gtest/gtest.h>
+
+#include "engine/sim/scenarios.h"
+
+namespace saccade::sim {
+namespace {
+
+TEST(TextureTest, FilteredCheckerStaysInRangeAndAveragesOut) {
+  const TexturePtr c = Checker(1.0, Rgb(1, 1, 1), Rgb(0, 0, 0));
+  double sum = 0;
+  int n = 0;
+  for (double u = -3.3; u < 3.3; u += 0.013)
+    for (double v = -2.1; v < 2.1; v += 0.017) {
+      for (double fp : {0.0, 0.05, 0.5, 1.7, 5.0}) {
+        const float x = c->at(u, v, fp, 0)[0];
+        ASSERT_GE(x, -1e-6f);
+        ASSERT_LE(x, 1.0f + 1e-6f);
+      }
+      sum += c->at(u, v, 3.0, 0)[0];
+      ++n;
+    }
+  // Footprints larger than the cells see the average grey.
+  EXPECT_NEAR(sum / n, 0.5, 0.02);
+  // Sharp in the middle of a cell.
+  EXPECT_NEAR(c->at(0.5, 0.5, 0.01, 0)[0], 1.0f, 1e-6);
+  EXPECT_NEAR(c->at(1.5, 0.5, 0.01, 0)[0], 0.0f, 1e-6);
+}
+
+TEST(TextureTest, BlinkingBoardAlternatesWithThePeriod) {
+  const TexturePtr b = BlinkingCheckerboard(4, 3, 0.1, 0.1, 0.01, 0.001);
+  // Inside a black cell (0, 0): black while the board shows, white half a period later.
+  EXPECT_LT(b->at(0.15, 0.15, 0.001, 0.003)[0], 0.2f);
+  EXPECT_GT(b->at(0.15, 0.15, 0.001, 0.008)[0], 0.8f);
+  EXPECT_LT(b->at(0.15, 0.15, 0.001, 0.013)[0], 0.2f);
+}
+
+TEST(SceneTest, ProjectedBoxesEncloseTheRenderedPixels) {
+  Scene scene;
+  scene.objects.push_back(Ground(1.5, Checker(0.5, Rgb(0.6f, 0.6f, 0.6f), Rgb(0.3f, 0.3f, 0.3f))));
+  Object box;
+  box.shape = ShapeKind::kBox;
+  box.size = Eigen::Vector3d(0.4, 0.3, 0.5);
+  box.textures = {Uniform(Rgb(0.9f, 0.2f, 0.2f))};
+  box.motion = ConstantVelocity(Pose(Eigen::Vector3d(-0.5, 0.2, 5.0),
+                                     Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()).toRotationMatrix()),
+                                Eigen::Vector3d(0.8, 0, -1.0));
+  box.label = "box";
+  scene.objects.push_back(box);
+  Object ball;
+  ball.shape = ShapeKind::kSphere;
+  ball.size = Eigen::Vector3d::Constant(0.3);
+  ball.textures = {Uniform(Rgb(0.2f, 0.9f, 0.2f))};
+  ball.motion = Static(Pose(Eigen::Vector3d(1.0, -0.3, 4.0)));
+  ball.label = "ball";
+  scene.objects.push_back(ball);
+  // A distorted camera: boxes must still enclose the pixels.
+  const CameraModel cam(320, 240, 250, 250, 160.5, 119.5, DistortionModel::kRadTan, {-0.2, 0.05, 0.001, 0.0, 0.0});
+  Renderer r(cam);
+  for (double t : {0.0, 0.5, 1.0}) {
+    cv::Mat ids;
+    RenderTargets out;
+    out.object_id = &ids;
+    r.render(scene, t, Pose(Eigen::Vector3d::Zero()), out);
+    for (int id : {1, 2}) {
+      int x0 = 1e9, y0 = 1e9, x1 = -1, y1 = -1;
+      for (int y = 0; y < ids.rows; ++y)
+        for (int x = 0; x < ids.cols; ++x)
+          if (ids.at<int16_t>(y, x) == id) x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+      ASSERT_GE(x1, 0) << "object " << id << " not rendered at t=" << t;
+      cv::Rect2d b;
+      ASSERT_TRUE(ProjectObjectBox(scene.objects[id], t, Pose(Eigen::Vector3d::Zero()), cam, &b));
+      EXPECT_LE(b.x, x0 + 0.01) << id << " t=" << t;
+      EXPECT_LE(b.y, y0 + 0.01) << id << " t=" << t;
+      EXPECT_GE(b.x + b.width, x1 - 0.01) << id << " t=" << t;
+      EXPECT_GE(b.y + b.height, y1 - 0.01) << id << " t=" << t;
+      // And is tight: within 2 px of the pixels.
+      EXPECT_LT(x0 - b.x, 2.0);
+      EXPECT_LT(b.x + b.width - x1, 2.0);
+    }
+  }
+}
+
+TEST(MotionTest, BrakingAndSliderProfilesAreConsistent) {
+  const Motion m = BrakeToStop(Pose(Eigen::Vector3d::Zero()), Eigen::Vector3d::UnitZ(), 8, 2, 4);
+  EXPECT_NEAR(m(1.0).world_from_body.translation.z(), 8.0, 1e-12);
+  EXPECT_NEAR(m(3.0).velocity.z(), 4.0, 1e-12);
+  EXPECT_NEAR(m(10.0).world_from_body.translation.z(), 16 + 8, 1e-9);  // 8 m/s x 2 s + v^2 / 2a
+  const Motion s = SliderProfile(Pose(Eigen::Vector3d::Zero()), Eigen::Vector3d::UnitZ(), 1.0, 4.0, 0.9, 0.1);
+  EXPECT_NEAR(s(5.0).world_from_body.translation.z(), 0.9, 1e-12);
+  EXPECT_NEAR(s(0.6).velocity.z(), 1.0, 1e-12);
+  // Velocity is the derivative of position.
+  for (double t : {0.12, 0.5, 0.95}) {
+    const double num = (s(t + 1e-6).world_from_body.translation.z() - s(t - 1e-6).world_from_body.translation.z()) / 2e-6;
+    EXPECT_NEAR(s(t).velocity.z(), num, 1e-5);
+  }
+}
+
+}  // namespace
+}  // namespace saccade::sim
