@@ -22,6 +22,8 @@ if(SACCADE_GUI)
   add_library(saccade_app STATIC
     gui/app_options.cpp
     gui/main_window.cpp
+    gui/sequence_job.cpp
+    gui/sequence_views.cpp
     gui/screenshot.cpp
     ${PROJECT_SOURCE_DIR}/resources/saccade.qrc
   )

@@ -51,6 +51,7 @@ saccade_add_library(saccade_engine
     io/writers.cpp
     repr/event_frame.cpp
     session/rig.cpp
+    session/sequence.cpp
     session/session_file.cpp
     sim/event_simulator.cpp
     sim/generate.cpp

@@ -1,6 +1,7 @@
 set(CMAKE_AUTOMOC ON)
 saccade_add_library(saccade_widgets
   SOURCES
+    image_view.cpp
     log_view.cpp
     message_panel.cpp
     space_time_view.cpp

@@ -2,7 +2,14 @@
 
 #include <QVBoxLayout>
 #include <QVTKOpenGLNativeWidget.h>
+#include <vtkActor.h>
 #include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkCubeAxesActor.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkRenderer.h>
@@ -17,7 +24,9 @@ SpaceTimeView::SpaceTimeView(QWidget* parent)
       vtk_widget_(new QVTKOpenGLNativeWidget(this)),
       window_(vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New()),
       renderer_(vtkSmartPointer<vtkRenderer>::New()),
-      axes_(vtkSmartPointer<vtkCubeAxesActor>::New()) {
+      axes_(vtkSmartPointer<vtkCubeAxesActor>::New()),
+      cloud_(vtkSmartPointer<vtkPolyData>::New()),
+      cloud_actor_(vtkSmartPointer<vtkActor>::New()) {
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
   layout->addWidget(vtk_widget_);
@@ -44,6 +53,11 @@ SpaceTimeView::SpaceTimeView(QWidget* parent)
   axes_->GetYAxesLinesProperty()->SetColor(0.6, 0.65, 0.75);
   axes_->GetZAxesLinesProperty()->SetColor(0.6, 0.65, 0.75);
   renderer_->AddActor(axes_);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(cloud_);
+  cloud_actor_->SetMapper(mapper);
+  cloud_actor_->GetProperty()->SetPointSize(2);
+  renderer_->AddActor(cloud_actor_);
   update_axes();
   reset_camera();
 }
@@ -88,5 +102,32 @@ void SpaceTimeView::reset_camera() {
 }
 
 void SpaceTimeView::render() { window_->Render(); }
+
+void SpaceTimeView::set_points(const std::vector<Point>& pts) {
+  // Time runs along the depth axis, scaled so the window is as deep as the sensor is wide.
+  const double depth = std::max(width_, height_);
+  const double scale = depth / std::max(1e-6, t1_ms_ - t0_ms_);
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colors->SetNumberOfComponents(3);
+  points->SetNumberOfPoints(static_cast<vtkIdType>(pts.size()));
+  colors->SetNumberOfTuples(static_cast<vtkIdType>(pts.size()));
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const Point& p = pts[i];
+    points->SetPoint(static_cast<vtkIdType>(i), p.x, height_ - p.y, (p.t_ms - t0_ms_) * scale);
+    // Metavision dark palette: ON white, OFF blue.
+    const unsigned char on[3] = {255, 255, 255}, off[3] = {64, 126, 200};
+    colors->SetTypedTuple(static_cast<vtkIdType>(i), p.on ? on : off);
+    verts->InsertNextCell(1);
+    verts->InsertCellPoint(static_cast<vtkIdType>(i));
+  }
+  cloud_->SetPoints(points);
+  cloud_->SetVerts(verts);
+  cloud_->GetPointData()->SetScalars(colors);
+  cloud_->Modified();
+  points_ = pts.size();
+  window_->Render();
+}
 
 }  // namespace saccade::widgets

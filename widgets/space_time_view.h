@@ -6,7 +6,11 @@
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>
 
+#include <vector>
+
 class QVTKOpenGLNativeWidget;
+class vtkActor;
+class vtkPolyData;
 class vtkCubeAxesActor;
 class vtkGenericOpenGLRenderWindow;
 class vtkRenderer;
@@ -27,6 +31,14 @@ class SpaceTimeView : public QWidget {
   // Renders now (for screenshots and tests).
   void render();
 
+  // The events to draw: x, y in pixels, t in ms inside the time window, polarity.
+  struct Point {
+    float x, y, t_ms;
+    bool on;
+  };
+  void set_points(const std::vector<Point>& points);
+  size_t point_count() const { return points_; }
+
   int sensor_width() const { return width_; }
   int sensor_height() const { return height_; }
 
@@ -37,6 +49,9 @@ class SpaceTimeView : public QWidget {
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window_;
   vtkSmartPointer<vtkRenderer> renderer_;
   vtkSmartPointer<vtkCubeAxesActor> axes_;
+  vtkSmartPointer<vtkPolyData> cloud_;
+  vtkSmartPointer<vtkActor> cloud_actor_;
+  size_t points_ = 0;
   int width_ = 640;
   int height_ = 480;
   double t0_ms_ = 0.0;

@@ -34,8 +34,13 @@ int main(int argc, char** argv) {
   window.set_mode(options.mode);
   window.show();
 
+  if (options.at_us) window.set_start_time(*options.at_us);
+  // With no input, the workstation opens on the built-in demo.
+  if (!options.input.isEmpty()) window.open_path(options.input);
+  else window.open_demo(options.demo_scenario.isEmpty() ? "forward-collision" : options.demo_scenario);
+
   int exit_code = 0;
-  if (!options.screenshot_path.isEmpty() || options.quit) {
+  const auto finish = [&] {
     // Let the window lay out and the OpenGL views render before grabbing.
     QTimer::singleShot(300, &window, [&] {
       if (!options.screenshot_path.isEmpty()) {
@@ -48,6 +53,12 @@ int main(int argc, char** argv) {
         }
       }
       if (options.quit) QApplication::exit(exit_code);
+    });
+  };
+  if (!options.screenshot_path.isEmpty() || options.quit) {
+    QObject::connect(&window, &saccade::app::MainWindow::ready, &window, [&](bool ok) {
+      if (!ok && options.quit) exit_code = 1;
+      finish();
     });
   }
   const int rc = app.exec();

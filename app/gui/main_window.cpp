@@ -6,9 +6,18 @@
 #include <QDockWidget>
 #include <QLabel>
 #include <QMenuBar>
+#include <QFileDialog>
 #include <QMessageBox>
+#include <QProgressBar>
 #include <QSplitter>
+#include <QStackedWidget>
 #include <QStatusBar>
+#include <QToolButton>
+
+#include "app/gui/sequence_job.h"
+#include "app/gui/sequence_views.h"
+#include "engine/session/sequence.h"
+#include "widgets/image_view.h"
 
 #include "engine/core/log.h"
 #include "engine/core/version.h"
@@ -22,6 +31,8 @@ namespace {
 const char* kNoSequence = "No sequence loaded";
 }
 
+MainWindow::~MainWindow() = default;
+
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("Saccade");
   setObjectName("MainWindow");
@@ -30,7 +41,26 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   build_docks();
   build_menus();
   mode_label_ = new QLabel(this);
+  progress_ = new QProgressBar(this);
+  progress_->setRange(0, 1000);
+  progress_->setMaximumWidth(260);
+  progress_->setFormat("%p%");
+  progress_->hide();
+  cancel_ = new QToolButton(this);
+  cancel_->setText("Cancel");
+  cancel_->hide();
+  statusBar()->addPermanentWidget(progress_);
+  statusBar()->addPermanentWidget(cancel_);
   statusBar()->addPermanentWidget(mode_label_);
+  job_ = new SequenceJob(this);
+  views_ = std::make_unique<SequenceViews>(event_view_, frame_view_, space_time_);
+  connect(cancel_, &QToolButton::clicked, this, [this] { job_->cancel(); });
+  connect(job_, &SequenceJob::progress, this, [this](double f, const QString& stage) {
+    progress_->setValue(static_cast<int>(f * 1000));
+    statusBar()->showMessage(stage);
+  });
+  connect(job_, &SequenceJob::loaded, this, &MainWindow::on_loaded);
+  connect(job_, &SequenceJob::failed, this, &MainWindow::on_failed);
   statusBar()->showMessage(kNoSequence);
   set_mode(Mode::kInspect);
   LogInfo("Saccade {} started", kVersion);
@@ -45,9 +75,19 @@ void MainWindow::build_central() {
       "The RGB view shows the frame nearest to the playhead, with the same overlays.", this);
   event_panel_->setObjectName("EventView");
   frame_panel_->setObjectName("FrameView");
+  event_view_ = new widgets::ImageView(this);
+  frame_view_ = new widgets::ImageView(this);
+  event_view_->setObjectName("EventImage");
+  frame_view_->setObjectName("FrameImage");
+  event_stack_ = new QStackedWidget(this);
+  event_stack_->addWidget(event_panel_);
+  event_stack_->addWidget(event_view_);
+  frame_stack_ = new QStackedWidget(this);
+  frame_stack_->addWidget(frame_panel_);
+  frame_stack_->addWidget(frame_view_);
   auto* split = new QSplitter(Qt::Horizontal, this);
-  split->addWidget(event_panel_);
-  split->addWidget(frame_panel_);
+  split->addWidget(event_stack_);
+  split->addWidget(frame_stack_);
   split->setStretchFactor(0, 1);
   split->setStretchFactor(1, 1);
   setCentralWidget(split);
@@ -86,6 +126,10 @@ void MainWindow::build_docks() {
 
 void MainWindow::build_menus() {
   QMenu* file = menuBar()->addMenu("&File");
+  QAction* open = file->addAction("&Open...", this, &MainWindow::choose_file);
+  open->setShortcut(QKeySequence::Open);
+  file->addAction("Open the &demo", this, [this] { open_demo("forward-collision"); });
+  file->addSeparator();
   QAction* quit = file->addAction("&Quit", this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);
 
@@ -122,6 +166,59 @@ void MainWindow::set_mode(Mode mode) {
 }
 
 QDockWidget* MainWindow::dock(const QString& name) const { return docks_.value(name, nullptr); }
+
+void MainWindow::open_path(const QString& path) {
+  progress_->setValue(0);
+  progress_->show();
+  cancel_->show();
+  statusBar()->showMessage("Opening " + path);
+  LogInfo("opening {}", path.toStdString());
+  job_->start(path, QString());
+}
+
+void MainWindow::open_demo(const QString& scenario) {
+  progress_->setValue(0);
+  progress_->show();
+  cancel_->show();
+  statusBar()->showMessage("Preparing the " + scenario + " demo");
+  job_->start(QString(), scenario);
+}
+
+bool MainWindow::loading() const { return job_->running(); }
+
+void MainWindow::choose_file() {
+  const QString path = QFileDialog::getOpenFileName(
+      this, "Open a recording or session", QString(),
+      "Sessions and recordings (*.saccade *.raw *.dat *.aedat4 *.h5 *.hdf5 *.csv *.txt *.npy *.sxc);;All files (*)");
+  if (!path.isEmpty()) open_path(path);
+}
+
+void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
+  progress_->hide();
+  cancel_->hide();
+  views_->set_sequence(seq);
+  const auto& info = seq->events->info;
+  const int64_t t = start_time_us_ >= 0 ? start_time_us_
+                                        : info.t_first_us + static_cast<int64_t>(0.6 * (info.t_last_us - info.t_first_us));
+  views_->show(t);
+  event_stack_->setCurrentWidget(event_view_);
+  frame_stack_->setCurrentWidget(seq->frames ? static_cast<QWidget*>(frame_view_) : frame_panel_);
+  if (!seq->frames) frame_panel_->set_message("RGB: no frames", "This sequence has no RGB stream.");
+  statusBar()->showMessage(views_->summary());
+  setWindowTitle("Saccade - " + QString::fromStdString(seq->path));
+  LogInfo("{}", views_->summary().toStdString());
+  emit ready(true);
+}
+
+void MainWindow::on_failed(const QString& message) {
+  progress_->hide();
+  cancel_->hide();
+  statusBar()->showMessage("Could not open: " + message);
+  LogError("{}", message.toStdString());
+  event_panel_->set_message("Could not open the sequence", message);
+  event_stack_->setCurrentWidget(event_panel_);
+  emit ready(false);
+}
 
 void MainWindow::show_about() {
   QMessageBox::about(this, "About Saccade",

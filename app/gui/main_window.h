@@ -4,14 +4,23 @@
 
 #include <QMainWindow>
 #include <QMap>
+#include <memory>
 
 #include "app/gui/app_options.h"
 
 class QActionGroup;
 class QDockWidget;
 class QLabel;
+class QProgressBar;
+class QStackedWidget;
+class QToolButton;
+
+namespace saccade {
+struct Sequence;
+}
 
 namespace saccade::widgets {
+class ImageView;
 class LogView;
 class MessagePanel;
 class SpaceTimeView;
@@ -19,10 +28,23 @@ class SpaceTimeView;
 
 namespace saccade::app {
 
+class SequenceJob;
+class SequenceViews;
+
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
   explicit MainWindow(QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  // Opens a session or recording in the background (progress in the status bar).
+  void open_path(const QString& path);
+  // Opens the built-in demo of `scenario`, generating it into the cache on first use.
+  void open_demo(const QString& scenario);
+  // The playhead to show once the sequence is loaded (default: 60 % into it).
+  void set_start_time(qint64 t_us) { start_time_us_ = t_us; }
+  bool loading() const;
+  SequenceViews* views() const { return views_.get(); }
 
   void set_mode(Mode mode);
   Mode mode() const { return mode_; }
@@ -31,16 +53,32 @@ class MainWindow : public QMainWindow {
   QDockWidget* dock(const QString& name) const;
   widgets::SpaceTimeView* space_time_view() const { return space_time_; }
 
+ signals:
+  // A load finished (`ok` false: it failed or was cancelled); the views are up to date.
+  void ready(bool ok);
+
  private:
   void build_central();
   void build_docks();
   void build_menus();
   QDockWidget* add_dock(const QString& name, const QString& title, QWidget* content, Qt::DockWidgetArea area);
   void show_about();
+  void on_loaded(std::shared_ptr<Sequence> seq);
+  void on_failed(const QString& message);
+  void choose_file();
 
   Mode mode_ = Mode::kInspect;
   widgets::MessagePanel* event_panel_ = nullptr;
   widgets::MessagePanel* frame_panel_ = nullptr;
+  widgets::ImageView* event_view_ = nullptr;
+  widgets::ImageView* frame_view_ = nullptr;
+  QStackedWidget* event_stack_ = nullptr;
+  QStackedWidget* frame_stack_ = nullptr;
+  QProgressBar* progress_ = nullptr;
+  QToolButton* cancel_ = nullptr;
+  SequenceJob* job_ = nullptr;
+  std::unique_ptr<SequenceViews> views_;
+  qint64 start_time_us_ = -1;
   widgets::SpaceTimeView* space_time_ = nullptr;
   widgets::LogView* log_view_ = nullptr;
   QLabel* mode_label_ = nullptr;

@@ -43,7 +43,7 @@ struct ScenarioSpec {
   bool rgb = true;              // write RGB frames
   double rgb_fps = 20;
   double rgb_exposure_s = 0.005;
-  int rgb_subframes = 3;        // renders averaged over the exposure (motion blur)
+  int rgb_subframes = 2;        // renders averaged over the exposure (motion blur)
   double rgb_noise = 2.0;       // Gaussian noise, 8-bit levels
   double rgb_phase_s = 0;       // frame k is exposed around k / rgb_fps + rgb_phase_s
   double gt_period_s = 0.001;   // boxes and TTC every ms

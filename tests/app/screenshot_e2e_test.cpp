@@ -3,6 +3,7 @@
 
 #include <QImage>
 #include <filesystem>
+#include <fstream>
 
 #include "tests/app/image_checks.h"
 #include "tests/support/run_process.h"
@@ -11,15 +12,43 @@
 namespace saccade {
 namespace {
 
-TEST(ScreenshotE2ETest, ScreenshotAndQuitWritesANonBlankPng) {
+// With no arguments the workstation opens on the built-in demo (generated into
+// the cache on first use): events, the RGB frame and the ground-truth boxes show.
+TEST(ScreenshotE2ETest, NoArgumentsOpensTheDemoAndScreenshotShowsIt) {
   const std::string png = test::ScratchDir("") + "/main.png";
   const auto r = test::RunProcess({SACCADE_GUI_PATH, "--screenshot", png, "--quit", "--size", "1280x800"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("screenshot written to"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("forward-collision demo"), std::string::npos) << r.err;
   QImage img(QString::fromStdString(png));
   ASSERT_FALSE(img.isNull()) << "cannot read " << png;
   EXPECT_EQ(img.size(), QSize(1280, 800));
-  EXPECT_GT(test::DistinctColours(img), 50);
+  EXPECT_GT(test::DistinctColours(img), 200);
+  // ON events are white and OFF events blue (Metavision's dark palette) in the event view,
+  // the left half of the central area; the lead car's box is drawn in track 1's green.
+  const QRect event_view(200, 100, 350, 400);
+  EXPECT_GT(test::FractionNear(img, QColor(255, 255, 255), 10, event_view), 0.001);
+  EXPECT_GT(test::FractionNear(img, QColor(64, 126, 200), 10, event_view), 0.0002);
+  EXPECT_GT(test::FractionNear(img, QColor(120, 220, 108), 30, img.rect()), 0.0005);
+}
+
+TEST(ScreenshotE2ETest, OpensARecordingGivenOnTheCommandLine) {
+  const std::string png = test::ScratchDir("") + "/dat.png";
+  const auto r = test::RunProcess(
+      {SACCADE_GUI_PATH, test::RealData("sample_ncars.dat"), "--at", "50000", "--screenshot", png, "--quit"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("2009 events"), std::string::npos) << r.err;
+  QImage img(QString::fromStdString(png));
+  ASSERT_FALSE(img.isNull());
+}
+
+TEST(ScreenshotE2ETest, UnreadableInputFailsWithTheReason) {
+  const std::string bad = test::ScratchDir("") + "/bad.raw";
+  // A TIME_HIGH word, then a word of a type EVT 2.0 does not define.
+  { std::ofstream(bad, std::ios::binary) << "% evt 2.0\n" << std::string("\x00\x00\x00\x80\x00\x00\x00\x30", 8); }
+  const auto r = test::RunProcess({SACCADE_GUI_PATH, bad, "--quit"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("bad.raw"), std::string::npos) << r.err;
 }
 
 TEST(ScreenshotE2ETest, BadFlagsAreUsageErrors) {

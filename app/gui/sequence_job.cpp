@@ -1,0 +1,102 @@
+#include "app/gui/sequence_job.h"
+
+#include <QMetaObject>
+#include <QPointer>
+#include <filesystem>
+
+#include "engine/core/log.h"
+#include "engine/io/native_cache.h"
+#include "engine/sim/scenario.h"
+
+namespace saccade::app {
+
+namespace {
+// Bump when the built-in demo's parameters change, so old caches are not reused.
+constexpr int kDemoRevision = 1;
+
+sim::ScenarioParams DemoParams() {
+  // Short and small enough to be ready in seconds on first start.
+  sim::ScenarioParams p;
+  p.seed = 1;
+  p.duration_s = 3.0;
+  p.options["scale"] = "0.35";
+  return p;
+}
+}  // namespace
+
+SequenceJob::SequenceJob(QObject* parent) : QObject(parent) {
+  qRegisterMetaType<std::shared_ptr<saccade::Sequence>>("std::shared_ptr<saccade::Sequence>");
+}
+
+SequenceJob::~SequenceJob() {
+  cancel();
+  if (worker_.joinable()) worker_.join();
+}
+
+QString SequenceJob::DemoFolder(const QString& scenario) {
+  return QString::fromStdString(io::DefaultCacheDir()) + "/demo/" + scenario + "-r" + QString::number(kDemoRevision);
+}
+
+void SequenceJob::cancel() { cancel_ = true; }
+
+void SequenceJob::start(const QString& path, const QString& demo) {
+  if (worker_.joinable()) {
+    cancel_ = true;
+    worker_.join();
+  }
+  cancel_ = false;
+  running_ = true;
+  const std::string p = path.toStdString(), scenario = demo.toStdString();
+  const std::string folder = DemoFolder(demo).toStdString();
+  QPointer<SequenceJob> self(this);
+  worker_ = std::thread([this, self, p, scenario, folder] {
+    const auto post = [self](auto fn) {
+      QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
+    };
+    const auto report = [this, post](double f, const std::string& stage) {
+      const QString s = QString::fromStdString(stage);
+      post([f, s](SequenceJob* j) { emit j->progress(f, s); });
+      return !cancel_.load();
+    };
+    std::string target = p;
+    Status st;
+    if (target.empty()) {
+      target = folder + "/session.saccade";
+      if (!std::filesystem::exists(target)) {
+        const sim::Scenario* s = sim::FindScenario(scenario);
+        if (!s) {
+          st = Status::InvalidArgument("no demo scenario '" + scenario + "'");
+        } else {
+          LogInfo("generating the {} demo into {}", scenario, folder);
+          const std::string tmp = folder + ".partial";
+          std::error_code ec;
+          std::filesystem::remove_all(tmp, ec);
+          st = sim::Generate(*s, DemoParams(), tmp, Progress(report).sub(0, 0.9));
+          if (st.ok()) {
+            std::filesystem::remove_all(folder, ec);
+            std::filesystem::rename(tmp, folder, ec);
+            if (ec) st = Status::IoError("cannot move the demo into " + folder + ": " + ec.message());
+          } else {
+            std::filesystem::remove_all(tmp, ec);
+          }
+        }
+      }
+    }
+    std::shared_ptr<Sequence> seq;
+    if (st.ok()) {
+      io::OpenOptions o;
+      auto r = LoadSequence(target, o, Progress(report).sub(0.9, 1.0));
+      if (r.ok()) seq = std::shared_ptr<Sequence>(std::move(r).value());
+      else st = r.status();
+    }
+    running_ = false;
+    if (seq) {
+      post([seq](SequenceJob* j) { emit j->loaded(seq); });
+    } else {
+      const QString msg = QString::fromStdString(st.message());
+      post([msg](SequenceJob* j) { emit j->failed(msg); });
+    }
+  });
+}
+
+}  // namespace saccade::app

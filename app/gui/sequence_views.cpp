@@ -1,0 +1,94 @@
+#include "app/gui/sequence_views.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include "engine/repr/event_frame.h"
+#include "widgets/image_view.h"
+#include "widgets/space_time_view.h"
+
+namespace saccade::app {
+
+namespace {
+
+QImage ToQImage(const cv::Mat& bgr) {
+  cv::Mat m = bgr;
+  if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
+  if (m.depth() != CV_8U) m.convertTo(m, CV_8U, m.depth() == CV_16U ? 255.0 / 65535.0 : 255.0);
+  return QImage(m.data, m.cols, m.rows, static_cast<int>(m.step), QImage::Format_BGR888).copy();
+}
+
+// Ground-truth boxes of `camera` at the box time nearest t (within 20 ms).
+std::vector<widgets::OverlayBox> BoxesAt(const std::vector<io::Box>& all, int64_t t, const std::string& camera) {
+  int64_t best = INT64_MAX;
+  for (const auto& b : all)
+    if ((b.camera.empty() || b.camera == camera) && std::llabs(b.t_us - t) < std::llabs(best - t)) best = b.t_us;
+  std::vector<widgets::OverlayBox> out;
+  if (best == INT64_MAX || std::llabs(best - t) > 20000) return out;
+  for (const auto& b : all)
+    if (b.t_us == best && (b.camera.empty() || b.camera == camera))
+      out.push_back({QRectF(b.x, b.y, b.w, b.h), QString::fromStdString(b.label), static_cast<int>(b.track_id)});
+  return out;
+}
+
+}  // namespace
+
+SequenceViews::SequenceViews(widgets::ImageView* e, widgets::ImageView* f, widgets::SpaceTimeView* s)
+    : events_(e), frames_(f), space_time_(s) {}
+
+void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
+  seq_ = std::move(seq);
+  if (!seq_) return;
+  const auto& info = seq_->events->info;
+  space_time_->set_sensor_size(info.width, info.height);
+  space_time_->reset_camera();
+}
+
+void SequenceViews::show(int64_t t, int64_t window_us) {
+  if (!seq_) return;
+  t_us_ = t;
+  const auto& info = seq_->events->info;
+  const EventSpan win = seq_->events->events.slice(t - window_us, t);
+  events_->set_image(ToQImage(repr::PolarityImage(win, info.width, info.height, repr::Palette::kDark)));
+  events_->set_boxes(BoxesAt(seq_->gt_boxes, t, "event"));
+  events_->set_caption(QString("events  t = %1 s  (%2 ms window, %3 events)")
+                           .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
+                           .arg(window_us / 1000.0)
+                           .arg(win.size()));
+  if (seq_->frames && seq_->frames->size() > 0) {
+    const size_t k = seq_->frames->nearest(t);
+    auto img = seq_->frames->read(k);
+    if (img.ok()) {
+      frames_->set_image(ToQImage(*img));
+      frames_->set_boxes(BoxesAt(seq_->gt_boxes, seq_->frames->timestamps()[k], "rgb"));
+      frames_->set_caption(QString("RGB frame %1  t = %2 s").arg(k).arg(seq_->frames->timestamps()[k] * 1e-6, 0, 'f', 3));
+    }
+  }
+  // The 3-D view: the last 30 ms, at most 150 k events (every n-th).
+  const int64_t span = 30000;
+  const EventSpan cloud = seq_->events->events.slice(t - span, t);
+  const size_t step = std::max<size_t>(1, cloud.size() / 150000);
+  std::vector<widgets::SpaceTimeView::Point> pts;
+  pts.reserve(cloud.size() / step + 1);
+  for (size_t i = 0; i < cloud.size(); i += step)
+    pts.push_back({static_cast<float>(cloud[i].x), static_cast<float>(cloud[i].y),
+                   static_cast<float>((cloud[i].t_us - (t - span)) / 1000.0), cloud[i].polarity != 0});
+  space_time_->set_time_window_ms(0, span / 1000.0);
+  space_time_->set_points(pts);
+}
+
+QString SequenceViews::summary() const {
+  if (!seq_) return "No sequence loaded";
+  const auto& i = seq_->events->info;
+  QString s = QString("%1: %2 events, %3x%4, %5 s")
+                  .arg(QString::fromStdString(seq_->session && seq_->session->scenario.contains("name")
+                                                  ? seq_->session->scenario["name"].get<std::string>() + " demo"
+                                                  : i.format))
+                  .arg(i.event_count)
+                  .arg(i.width)
+                  .arg(i.height)
+                  .arg((i.t_last_us - i.t_first_us) * 1e-6, 0, 'f', 2);
+  if (seq_->frames) s += QString(", %1 RGB frames").arg(seq_->frames->size());
+  return s;
+}
+
+}  // namespace saccade::app

@@ -1,0 +1,36 @@
+// SequenceViews: draws a loaded Sequence at one time into the event view, the
+// RGB view and the space-time view (event window, nearest frame, GT boxes).
+#pragma once
+
+#include <QString>
+#include <memory>
+
+#include "engine/session/sequence.h"
+
+namespace saccade::widgets {
+class ImageView;
+class SpaceTimeView;
+}  // namespace saccade::widgets
+
+namespace saccade::app {
+
+class SequenceViews {
+ public:
+  SequenceViews(widgets::ImageView* events, widgets::ImageView* frames, widgets::SpaceTimeView* space_time);
+
+  void set_sequence(std::shared_ptr<Sequence> seq);
+  const std::shared_ptr<Sequence>& sequence() const { return seq_; }
+  // Shows the window of `window_us` ending at t_us.
+  void show(int64_t t_us, int64_t window_us = 10000);
+  int64_t time_us() const { return t_us_; }
+  QString summary() const;
+
+ private:
+  widgets::ImageView* events_;
+  widgets::ImageView* frames_;
+  widgets::SpaceTimeView* space_time_;
+  std::shared_ptr<Sequence> seq_;
+  int64_t t_us_ = 0;
+};
+
+}  // namespace saccade::app

@@ -1,0 +1,39 @@
+#include "engine/session/sequence.h"
+
+namespace saccade {
+
+Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io::OpenOptions& options,
+                                               const Progress& progress) {
+  auto seq = std::make_unique<Sequence>();
+  seq->path = path;
+  if (IsSessionFile(path)) {
+    auto s = ReadSessionFile(path);
+    if (!s.ok()) return s.status();
+    seq->session = *s;
+  }
+  auto rec = io::OpenRecording(path, options, progress.sub(0, 0.9));
+  if (!rec.ok()) return rec.status();
+  seq->events = std::move(rec).value();
+  if (seq->session) {
+    const SessionFile& s = *seq->session;
+    if (const std::string f = s.source("frames"); !f.empty()) {
+      auto frames = io::OpenFrames(f);
+      if (!frames.ok()) return frames.status();
+      seq->frames = std::move(frames).value();
+    }
+    if (auto it = s.gt.find("boxes"); it != s.gt.end()) {
+      auto boxes = io::ReadBoxes(s.resolve(it->second));
+      if (!boxes.ok()) return boxes.status();
+      seq->gt_boxes = std::move(boxes).value();
+    }
+    if (!s.rig.empty()) {
+      auto rig = ReadRigJson(s.resolve(s.rig));
+      if (!rig.ok()) return rig.status();
+      seq->rig = *rig;
+    }
+  }
+  progress.report(1.0, "loaded");
+  return seq;
+}
+
+}  // namespace saccade

@@ -1,0 +1,34 @@
+// A Sequence: what the workstation shows on one timeline. Loaded from a session
+// file (events, frames, ground-truth boxes, rig) or from a single recording.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/core/progress.h"
+#include "engine/io/boxes.h"
+#include "engine/io/frames.h"
+#include "engine/io/open.h"
+#include "engine/session/rig.h"
+#include "engine/session/session_file.h"
+
+namespace saccade {
+
+struct Sequence {
+  std::string path;  // what was opened
+  std::optional<SessionFile> session;
+  std::unique_ptr<io::Recording> events;
+  std::unique_ptr<io::FrameSource> frames;  // null without frames
+  std::vector<io::Box> gt_boxes;
+  std::optional<Rig> rig;
+};
+
+// Opens a session file or a recording (decoding into the cache on first use).
+// Frames, boxes and rig of a session that fail to load are reported as an error:
+// a session that names them must have them.
+Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io::OpenOptions& options,
+                                               const Progress& progress = Progress());
+
+}  // namespace saccade

@@ -1,0 +1,74 @@
+#include "widgets/image_view.h"
+
+#include <QPainter>
+
+namespace saccade::widgets {
+
+QColor TrackColor(int id) {
+  static const QColor kColors[] = {QColor(255, 143, 66), QColor(120, 220, 108), QColor(60, 180, 240),
+                                   QColor(240, 90, 200), QColor(240, 200, 80)};
+  return kColors[static_cast<size_t>(std::max(0, id)) % 5];
+}
+
+ImageView::ImageView(QWidget* parent) : QWidget(parent) { setMinimumSize(160, 120); }
+
+void ImageView::set_image(const QImage& image) {
+  image_ = image;
+  update();
+}
+
+void ImageView::set_boxes(std::vector<OverlayBox> boxes) {
+  boxes_ = std::move(boxes);
+  update();
+}
+
+void ImageView::set_caption(const QString& caption) {
+  caption_ = caption;
+  update();
+}
+
+QRectF ImageView::target_rect() const {
+  if (image_.isNull()) return QRectF();
+  const double s = std::min(width() / static_cast<double>(image_.width()), height() / static_cast<double>(image_.height()));
+  const double w = image_.width() * s, h = image_.height() * s;
+  return QRectF((width() - w) / 2, (height() - h) / 2, w, h);
+}
+
+QPointF ImageView::to_widget(const QPointF& p) const {
+  const QRectF r = target_rect();
+  if (r.isNull()) return QPointF();
+  return QPointF(r.left() + (p.x() + 0.5) * r.width() / image_.width(), r.top() + (p.y() + 0.5) * r.height() / image_.height());
+}
+
+void ImageView::paintEvent(QPaintEvent*) {
+  QPainter p(this);
+  p.fillRect(rect(), QColor(22, 27, 38));
+  if (image_.isNull()) return;
+  const QRectF r = target_rect();
+  p.setRenderHint(QPainter::SmoothPixmapTransform, image_.width() > r.width());
+  p.drawImage(r, image_);
+  p.setRenderHint(QPainter::Antialiasing);
+  QFont f = p.font();
+  f.setPointSizeF(9);
+  f.setBold(true);
+  p.setFont(f);
+  for (const auto& b : boxes_) {
+    const QColor c = TrackColor(b.track_id);
+    const QPointF tl = to_widget(b.rect.topLeft() - QPointF(0.5, 0.5));
+    const QPointF br = to_widget(b.rect.bottomRight() - QPointF(0.5, 0.5));
+    p.setPen(QPen(c, 2));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(QRectF(tl, br));
+    const QString text = b.label + (b.track_id >= 0 ? QString(" #%1").arg(b.track_id) : QString());
+    const QRectF tr(tl.x(), tl.y() - 16, p.fontMetrics().horizontalAdvance(text) + 8, 16);
+    p.fillRect(tr, c);
+    p.setPen(QColor(20, 20, 20));
+    p.drawText(tr, Qt::AlignCenter, text);
+  }
+  if (!caption_.isEmpty()) {
+    p.setPen(QColor(230, 235, 245));
+    p.drawText(QRectF(r.left() + 8, r.top() + 6, r.width() - 16, 20), Qt::AlignLeft | Qt::AlignTop, caption_);
+  }
+}
+
+}  // namespace saccade::widgets
