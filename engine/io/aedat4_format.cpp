@@ -80,10 +80,10 @@ Result<Aedat4Header> ParseAedat4Header(const uint8_t* d, size_t size) {
   h.compression = static_cast<int>(ioh->compression());
   if (h.compression < 0 || h.compression > 4)
     return Status::BadInput("byte 18: unknown compression type " + std::to_string(h.compression));
-  h.table_pos = ioh->dataTablePosition();
+  h.table_pos = ioh->data_table_position();
   h.packets_begin = kAedat4MagicBytes + 4 + hlen;
-  if (!ioh->infoNode()) return Status::BadInput("IOHeader has no stream description");
-  auto streams = ParseAedat4Streams(ioh->infoNode()->str());
+  if (!ioh->info_node()) return Status::BadInput("IOHeader has no stream description");
+  auto streams = ParseAedat4Streams(ioh->info_node()->str());
   if (!streams.ok()) return streams.status();
   h.streams = std::move(streams).value();
   return h;

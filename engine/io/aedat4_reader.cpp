@@ -106,12 +106,12 @@ class Aedat4Reader final : public EventReader {
         for (const aedat4::IMU* m : *pkt->elements()) {
           ImuSample x;
           x.t_us = m->timestamp();
-          x.accel_m_s2[0] = static_cast<float>(m->accelerometerX() * kGravity);
-          x.accel_m_s2[1] = static_cast<float>(m->accelerometerY() * kGravity);
-          x.accel_m_s2[2] = static_cast<float>(m->accelerometerZ() * kGravity);
-          x.gyro_rad_s[0] = static_cast<float>(m->gyroscopeX() * kDegToRad);
-          x.gyro_rad_s[1] = static_cast<float>(m->gyroscopeY() * kDegToRad);
-          x.gyro_rad_s[2] = static_cast<float>(m->gyroscopeZ() * kDegToRad);
+          x.accel_m_s2[0] = static_cast<float>(m->accelerometer_x() * kGravity);
+          x.accel_m_s2[1] = static_cast<float>(m->accelerometer_y() * kGravity);
+          x.accel_m_s2[2] = static_cast<float>(m->accelerometer_z() * kGravity);
+          x.gyro_rad_s[0] = static_cast<float>(m->gyroscope_x() * kDegToRad);
+          x.gyro_rad_s[1] = static_cast<float>(m->gyroscope_y() * kDegToRad);
+          x.gyro_rad_s[2] = static_cast<float>(m->gyroscope_z() * kDegToRad);
           x.temperature_c = m->temperature();
           imu.push_back(x);
         }

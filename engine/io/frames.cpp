@@ -232,7 +232,7 @@ class Aedat4FrameSource final : public FrameSource {
     if (!f.ok()) return f.status();
     const aedat4::Frame* fr = *f;
     const int type = fr->format() == aedat4::FrameFormat_BGR ? CV_8UC3 : fr->format() == aedat4::FrameFormat_BGRA ? CV_8UC4 : CV_8UC1;
-    const int w = fr->sizeX(), h = fr->sizeY();
+    const int w = fr->size_x(), h = fr->size_y();
     const size_t need = static_cast<size_t>(std::max(0, w)) * std::max(0, h) * CV_ELEM_SIZE(type);
     if (w <= 0 || h <= 0 || !fr->pixels() || fr->pixels()->size() < need)
       return Status::BadInput(path_ + ": frame " + std::to_string(i) + " has fewer pixels than its size says");
