@@ -37,6 +37,24 @@ struct Bounds {
   bool outside(uint32_t x, uint32_t y) const { return x >= w || y >= h; }
 };
 
+// EVT 2.x time: TIME_HIGH carries bits 33..6 of a 34-bit microsecond clock.
+// OpenEB declares a wrap (add 2^34) when it falls by nearly the whole range.
+struct TimeHigh34 {
+  static constexpr int64_t kMaxTimestamp = ((int64_t{1} << 28) - 1) << 6;
+  bool valid = false;
+  int64_t base = 0;  // time of the current TIME_HIGH, wraps included
+  void set(uint32_t t_msb) {
+    const int64_t high = static_cast<int64_t>(t_msb & 0x0FFFFFFF) << 6;
+    if (valid && prev_ - high >= kMaxTimestamp - 10000) wraps_ += int64_t{1} << 34;
+    prev_ = high;
+    base = wraps_ + high;
+    valid = true;
+  }
+
+ private:
+  int64_t prev_ = 0, wraps_ = 0;
+};
+
 // ---------------------------------------------------------------- EVT 2.0
 class Evt2Decoder final : public RawDecoder {
  public:
@@ -56,24 +74,19 @@ class Evt2Decoder final : public RawDecoder {
         std::memcpy(&w, data + 4 * i, 4);
         const uint32_t type = w >> 28;
         if (type <= 1) {
-          if (!have_time_) continue;
-          const int64_t t = time_base_ + ((w >> 22) & 0x3F);
+          if (!time_.valid) continue;
+          const int64_t t = time_.base + ((w >> 22) & 0x3F);
           const uint32_t x = (w >> 11) & 0x7FF, y = w & 0x7FF;
           if (t < last_t_) return fail(batch, k, Backwards(off + 4 * i, "EVT2", t, last_t_));
           if (bounds_.outside(x, y)) return fail(batch, k, Outside(off + 4 * i, "EVT2", x, y, width_, height_));
           last_t_ = t;
           out[k++] = Event(t, static_cast<uint16_t>(x), static_cast<uint16_t>(y), static_cast<int8_t>(type));
         } else if (type == 0x8) {
-          const int64_t high = static_cast<int64_t>(w & 0x0FFFFFFF) << 6;
-          // OpenEB: a wrap is a drop of (nearly) the whole 34-bit range.
-          if (have_time_ && prev_high_ - high >= kMaxTimestamp - 10000) wraps_ += int64_t{1} << 34;
-          prev_high_ = high;
-          time_base_ = wraps_ + high;
-          have_time_ = true;
+          time_.set(w);
         } else if (type == 0xA) {
-          if (!have_time_) continue;
+          if (!time_.valid) continue;
           Trigger tr;
-          tr.t_us = time_base_ + ((w >> 22) & 0x3F);
+          tr.t_us = time_.base + ((w >> 22) & 0x3F);
           tr.id = static_cast<uint8_t>((w >> 8) & 0x1F);
           tr.value = static_cast<uint8_t>(w & 1);
           triggers.push_back(tr);
@@ -89,15 +102,13 @@ class Evt2Decoder final : public RawDecoder {
   }
 
  private:
-  static constexpr int64_t kMaxTimestamp = ((int64_t{1} << 28) - 1) << 6;
   static Status fail(EventBatch& batch, size_t k, Status st) {
     batch.commit(k);
     return st;
   }
   Bounds bounds_;
   int width_, height_;
-  bool have_time_ = false;
-  int64_t time_base_ = 0, prev_high_ = 0, wraps_ = 0;
+  TimeHigh34 time_;
   int64_t last_t_ = INT64_MIN;
 };
 
@@ -121,8 +132,8 @@ class Evt21Decoder final : public RawDecoder {
       }
       const uint32_t type = static_cast<uint32_t>(w >> 60);
       if (type <= 1) {
-        if (!have_time_) continue;
-        const int64_t t = time_base_ + static_cast<int64_t>((w >> 54) & 0x3F);
+        if (!time_.valid) continue;
+        const int64_t t = time_.base + static_cast<int64_t>((w >> 54) & 0x3F);
         const uint32_t y = static_cast<uint32_t>((w >> 32) & 0x7FF);
         const uint32_t x0 = static_cast<uint32_t>((w >> 43) & 0x7FF);
         uint32_t valid = static_cast<uint32_t>(w);
@@ -136,15 +147,11 @@ class Evt21Decoder final : public RawDecoder {
           batch.push(Event(t, static_cast<uint16_t>(x), static_cast<uint16_t>(y), static_cast<int8_t>(type)));
         }
       } else if (type == 0x8) {
-        const int64_t high = static_cast<int64_t>((w >> 32) & 0x0FFFFFFF) << 6;
-        if (have_time_ && prev_high_ - high >= kMaxTimestamp - 10000) wraps_ += int64_t{1} << 34;
-        prev_high_ = high;
-        time_base_ = wraps_ + high;
-        have_time_ = true;
+        time_.set(static_cast<uint32_t>(w >> 32));
       } else if (type == 0xA) {
-        if (!have_time_) continue;
+        if (!time_.valid) continue;
         Trigger tr;
-        tr.t_us = time_base_ + static_cast<int64_t>((w >> 54) & 0x3F);
+        tr.t_us = time_.base + static_cast<int64_t>((w >> 54) & 0x3F);
         tr.id = static_cast<uint8_t>((w >> 40) & 0x1F);
         tr.value = static_cast<uint8_t>((w >> 32) & 1);
         triggers.push_back(tr);
@@ -158,12 +165,10 @@ class Evt21Decoder final : public RawDecoder {
   }
 
  private:
-  static constexpr int64_t kMaxTimestamp = ((int64_t{1} << 28) - 1) << 6;
   Bounds bounds_;
   int width_, height_;
   bool legacy_;
-  bool have_time_ = false;
-  int64_t time_base_ = 0, prev_high_ = 0, wraps_ = 0;
+  TimeHigh34 time_;
   int64_t last_t_ = INT64_MIN;
 };
 
