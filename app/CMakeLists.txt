@@ -24,6 +24,8 @@ if(SACCADE_GUI)
     gui/main_window.cpp
     gui/sequence_job.cpp
     gui/sequence_views.cpp
+    gui/timeline_controller.cpp
+    gui/timeline_panel.cpp
     gui/screenshot.cpp
     ${PROJECT_SOURCE_DIR}/resources/saccade.qrc
   )

@@ -5,6 +5,7 @@ saccade_add_library(saccade_widgets
     log_view.cpp
     message_panel.cpp
     space_time_view.cpp
+    timeline_widget.cpp
   PUBLIC_LIBS
     saccade_calibration saccade_engine
     Qt5::Widgets Qt5::Charts Qt5::Svg Qt5::OpenGL

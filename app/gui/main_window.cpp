@@ -16,6 +16,10 @@
 
 #include "app/gui/sequence_job.h"
 #include "app/gui/sequence_views.h"
+#include "app/gui/timeline_controller.h"
+#include "app/gui/timeline_panel.h"
+#include "widgets/timeline_widget.h"
+#include <QTimer>
 #include "engine/session/sequence.h"
 #include "widgets/image_view.h"
 
@@ -60,6 +64,14 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     statusBar()->showMessage(stage);
   });
   connect(job_, &SequenceJob::loaded, this, &MainWindow::on_loaded);
+  cloud_timer_ = new QTimer(this);
+  cloud_timer_->setSingleShot(true);
+  cloud_timer_->setInterval(60);
+  connect(cloud_timer_, &QTimer::timeout, this, [this] { views_->show_cloud(timeline_->time()); });
+  connect(timeline_, &TimelineController::time_changed, this, [this](qint64 t) {
+    views_->show(t);
+    if (!cloud_timer_->isActive()) cloud_timer_->start();
+  });
   connect(job_, &SequenceJob::failed, this, &MainWindow::on_failed);
   statusBar()->showMessage(kNoSequence);
   set_mode(Mode::kInspect);
@@ -104,11 +116,11 @@ QDockWidget* MainWindow::add_dock(const QString& name, const QString& title, QWi
 }
 
 void MainWindow::build_docks() {
-  add_dock("TimelineDock", "Timeline",
-           new widgets::MessagePanel(kNoSequence, "Open a recording to see its event rate over time.", this),
-           Qt::BottomDockWidgetArea);
+  timeline_ = new TimelineController(this);
+  timeline_panel_ = new TimelinePanel(timeline_, this, this);
+  add_dock("TimelineDock", "Timeline", timeline_panel_, Qt::BottomDockWidgetArea);
   add_dock("PlotsDock", "Plots",
-           new widgets::MessagePanel(kNoSequence, "Time series of the sequence and its pipelines appear here.", this),
+           new widgets::MessagePanel("No plots yet", "Time series of the pipelines (TTC, IWE contrast, detections) appear here.", this),
            Qt::BottomDockWidgetArea);
   space_time_ = new widgets::SpaceTimeView(this);
   add_dock("SpaceTimeDock", "Space-time (x, y, t)", space_time_, Qt::RightDockWidgetArea);
@@ -200,7 +212,15 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   const auto& info = seq->events->info;
   const int64_t t = start_time_us_ >= 0 ? start_time_us_
                                         : info.t_first_us + static_cast<int64_t>(0.6 * (info.t_last_us - info.t_first_us));
-  views_->show(t);
+  timeline_panel_->timeline()->set_events(&seq->events->events);
+  if (seq->frames) {
+    const auto& ts = seq->frames->timestamps();
+    timeline_panel_->timeline()->set_markers(std::vector<qint64>(ts.begin(), ts.end()));
+  }
+  timeline_->set_range(info.t_first_us, info.t_last_us);
+  timeline_->seek(t);
+  views_->show(timeline_->time());
+  views_->show_cloud(timeline_->time());
   event_stack_->setCurrentWidget(event_view_);
   frame_stack_->setCurrentWidget(seq->frames ? static_cast<QWidget*>(frame_view_) : frame_panel_);
   if (!seq->frames) frame_panel_->set_message("RGB: no frames", "This sequence has no RGB stream.");

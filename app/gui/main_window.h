@@ -13,6 +13,7 @@ class QDockWidget;
 class QLabel;
 class QProgressBar;
 class QStackedWidget;
+class QTimer;
 class QToolButton;
 
 namespace saccade {
@@ -30,6 +31,8 @@ namespace saccade::app {
 
 class SequenceJob;
 class SequenceViews;
+class TimelineController;
+class TimelinePanel;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -45,6 +48,7 @@ class MainWindow : public QMainWindow {
   void set_start_time(qint64 t_us) { start_time_us_ = t_us; }
   bool loading() const;
   SequenceViews* views() const { return views_.get(); }
+  TimelineController* timeline() const { return timeline_; }
 
   void set_mode(Mode mode);
   Mode mode() const { return mode_; }
@@ -79,6 +83,9 @@ class MainWindow : public QMainWindow {
   SequenceJob* job_ = nullptr;
   std::unique_ptr<SequenceViews> views_;
   qint64 start_time_us_ = -1;
+  TimelineController* timeline_ = nullptr;
+  TimelinePanel* timeline_panel_ = nullptr;
+  QTimer* cloud_timer_ = nullptr;  // throttles the 3-D rebuild while scrubbing
   widgets::SpaceTimeView* space_time_ = nullptr;
   widgets::LogView* log_view_ = nullptr;
   QLabel* mode_label_ = nullptr;

@@ -63,7 +63,11 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
       frames_->set_caption(QString("RGB frame %1  t = %2 s").arg(k).arg(seq_->frames->timestamps()[k] * 1e-6, 0, 'f', 3));
     }
   }
-  // The 3-D view: the last 30 ms, at most 150 k events (every n-th).
+}
+
+void SequenceViews::show_cloud(int64_t t) {
+  if (!seq_) return;
+  // The last 30 ms, at most 150 k events (every n-th).
   const int64_t span = 30000;
   const EventSpan cloud = seq_->events->events.slice(t - span, t);
   const size_t step = std::max<size_t>(1, cloud.size() / 150000);

@@ -20,8 +20,10 @@ class SequenceViews {
 
   void set_sequence(std::shared_ptr<Sequence> seq);
   const std::shared_ptr<Sequence>& sequence() const { return seq_; }
-  // Shows the window of `window_us` ending at t_us.
+  // Shows the window of `window_us` ending at t_us in the event and RGB views.
   void show(int64_t t_us, int64_t window_us = 10000);
+  // Rebuilds the 3-D cloud of the 30 ms before t_us (heavier: callers throttle it).
+  void show_cloud(int64_t t_us);
   int64_t time_us() const { return t_us_; }
   QString summary() const;
 

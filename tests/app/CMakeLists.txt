@@ -8,3 +8,6 @@ saccade_add_test(app_screenshot_e2e_test GUI SOURCES screenshot_e2e_test.cpp LIB
 target_compile_definitions(app_screenshot_e2e_test PRIVATE SACCADE_GUI_PATH="$<TARGET_FILE:saccade>")
 add_dependencies(app_screenshot_e2e_test saccade)
 vtk_module_autoinit(TARGETS app_screenshot_e2e_test MODULES ${VTK_LIBRARIES})
+
+saccade_add_test(app_timeline_test GUI SOURCES timeline_test.cpp LIBS saccade_app)
+vtk_module_autoinit(TARGETS app_timeline_test MODULES ${VTK_LIBRARIES})

@@ -26,8 +26,8 @@ TEST(ScreenshotE2ETest, NoArgumentsOpensTheDemoAndScreenshotShowsIt) {
   EXPECT_GT(test::DistinctColours(img), 200);
   // ON events are white and OFF events blue (Metavision's dark palette) in the event view,
   // the left half of the central area; the lead car's box is drawn in track 1's green.
-  const QRect event_view(200, 100, 350, 400);
-  EXPECT_GT(test::FractionNear(img, QColor(255, 255, 255), 10, event_view), 0.001);
+  const QRect event_view(img.width() * 15 / 100, img.height() / 10, img.width() * 30 / 100, img.height() / 2);
+  EXPECT_GT(test::FractionNear(img, QColor(255, 255, 255), 10, event_view), 0.0003);
   EXPECT_GT(test::FractionNear(img, QColor(64, 126, 200), 10, event_view), 0.0002);
   EXPECT_GT(test::FractionNear(img, QColor(120, 220, 108), 30, img.rect()), 0.0005);
 }

@@ -1,0 +1,102 @@
+#include "app/gui/timeline_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace saccade::app {
+
+TimelineController::TimelineController(QObject* parent) : QObject(parent) {
+  timer_.setInterval(16);  // ~60 fps
+  connect(&timer_, &QTimer::timeout, this, [this] {
+    const double ms = clock_.restart();
+    advance(ms);
+  });
+}
+
+void TimelineController::set_range(qint64 t0, qint64 t1) {
+  range_ = TimeRange(t0, std::max(t1, t0 + 1));
+  visible_ = range_;
+  in_out_ = range_;
+  emit visible_changed(visible_.begin_us, visible_.end_us);
+  emit in_out_changed(in_out_.begin_us, in_out_.end_us);
+  t_us_ = std::clamp<qint64>(t_us_, range_.begin_us, range_.end_us);
+  emit time_changed(t_us_);
+}
+
+void TimelineController::seek(qint64 t) {
+  t = std::clamp<qint64>(t, range_.begin_us, range_.end_us);
+  if (t == t_us_) return;
+  t_us_ = t;
+  // Keep the playhead in view: scroll the visible range when it leaves it.
+  if (t < visible_.begin_us || t > visible_.end_us) {
+    const qint64 w = visible_.duration_us();
+    qint64 b = std::clamp<qint64>(t - w / 2, range_.begin_us, std::max<qint64>(range_.begin_us, range_.end_us - w));
+    set_visible(b, b + w);
+  }
+  emit time_changed(t_us_);
+}
+
+void TimelineController::step(qint64 dt) { seek(t_us_ + dt); }
+
+void TimelineController::set_visible(qint64 t0, qint64 t1) {
+  const qint64 min_w = 100;  // 0.1 ms: the deepest zoom
+  qint64 w = std::clamp<qint64>(t1 - t0, min_w, range_.duration_us());
+  t0 = std::clamp<qint64>(t0, range_.begin_us, range_.end_us - w);
+  if (t0 == visible_.begin_us && t0 + w == visible_.end_us) return;
+  visible_ = TimeRange(t0, t0 + w);
+  emit visible_changed(visible_.begin_us, visible_.end_us);
+}
+
+void TimelineController::zoom(double factor, qint64 around) {
+  const double w = visible_.duration_us() * factor;
+  const double left = (around - visible_.begin_us) * factor;
+  set_visible(static_cast<qint64>(std::llround(around - left)), static_cast<qint64>(std::llround(around - left + w)));
+}
+
+void TimelineController::set_in(qint64 t) {
+  in_out_ = TimeRange(std::clamp<qint64>(t, range_.begin_us, in_out_.end_us - 1), in_out_.end_us);
+  emit in_out_changed(in_out_.begin_us, in_out_.end_us);
+}
+
+void TimelineController::set_out(qint64 t) {
+  in_out_ = TimeRange(in_out_.begin_us, std::clamp<qint64>(t, in_out_.begin_us + 1, range_.end_us));
+  emit in_out_changed(in_out_.begin_us, in_out_.end_us);
+}
+
+void TimelineController::play() {
+  if (playing()) return;
+  if (t_us_ >= in_out_.end_us || t_us_ < in_out_.begin_us) seek(in_out_.begin_us);
+  clock_.start();
+  carry_us_ = 0;
+  timer_.start();
+  emit play_state_changed(true);
+}
+
+void TimelineController::pause() {
+  if (!playing()) return;
+  timer_.stop();
+  emit play_state_changed(false);
+}
+
+void TimelineController::toggle_play() { playing() ? pause() : play(); }
+
+void TimelineController::set_speed(double s) { speed_ = std::clamp(s, 0.001, 10.0); }
+
+void TimelineController::advance(double wall_ms) {
+  carry_us_ += wall_ms * 1000.0 * speed_;
+  const qint64 dt = static_cast<qint64>(std::floor(carry_us_ + 1e-9));  // 1e-9: sums of tenths
+  carry_us_ -= dt;
+  if (dt == 0) return;
+  qint64 t = t_us_ + dt;
+  if (t >= in_out_.end_us) {
+    if (loop_) {
+      t = in_out_.begin_us + (t - in_out_.end_us) % std::max<qint64>(1, in_out_.duration_us());
+    } else {
+      t = in_out_.end_us;
+      pause();
+    }
+  }
+  seek(t);
+}
+
+}  // namespace saccade::app

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <QSignalSpy>
+#include <QTest>
+
+#include "app/gui/timeline_controller.h"
+#include "engine/core/event_buffer.h"
+#include "tests/support/generators.h"
+#include "widgets/timeline_widget.h"
+
+namespace saccade::app {
+namespace {
+
+TEST(TimelineControllerTest, SeekAndStepClampToTheRange) {
+  TimelineController c;
+  c.set_range(1000, 2'001'000);
+  QSignalSpy spy(&c, &TimelineController::time_changed);
+  c.seek(500000);
+  EXPECT_EQ(c.time(), 500000);
+  c.step(-1'000'000);
+  EXPECT_EQ(c.time(), 1000);
+  c.seek(1e9);
+  EXPECT_EQ(c.time(), 2'001'000);
+  const int before = spy.count();
+  c.seek(2'001'000);  // no change, no signal
+  EXPECT_EQ(spy.count(), before);
+}
+
+TEST(TimelineControllerTest, ZoomKeepsThePointUnderTheCursorAndClamps) {
+  TimelineController c;
+  c.set_range(0, 1'000'000);
+  c.zoom(0.5, 250000);
+  EXPECT_EQ(c.visible().begin_us, 125000);
+  EXPECT_EQ(c.visible().end_us, 625000);
+  c.set_visible(-500000, 100000);  // panned past the start
+  EXPECT_EQ(c.visible().begin_us, 0);
+  EXPECT_EQ(c.visible().duration_us(), 600000);
+  c.zoom(1e-9, 300000);  // deepest zoom is 0.1 ms
+  EXPECT_EQ(c.visible().duration_us(), 100);
+  // Seeking outside the visible range scrolls it to the playhead.
+  c.seek(900000);
+  EXPECT_TRUE(c.visible().contains(900000));
+}
+
+TEST(TimelineControllerTest, PlaybackSpeedLoopAndInOut) {
+  TimelineController c;
+  c.set_range(0, 1'000'000);
+  c.set_speed(0.5);
+  c.seek(100000);
+  c.advance(100.0);  // 100 ms of wall time at half speed
+  EXPECT_EQ(c.time(), 150000);
+  c.set_speed(0.001);  // slow motion: sub-microsecond steps accumulate
+  for (int i = 0; i < 10; ++i) c.advance(0.1);
+  EXPECT_EQ(c.time(), 150001);
+  c.set_in(200000);
+  c.set_out(300000);
+  c.set_speed(1.0);
+  c.play();
+  EXPECT_TRUE(c.playing());
+  EXPECT_EQ(c.time(), 200000);  // play starts at the in point when outside the range
+  c.advance(120.0);              // 120 ms later: looped 20 ms past the in point
+  EXPECT_EQ(c.time(), 220000);
+  c.set_loop(false);
+  c.advance(200.0);
+  EXPECT_EQ(c.time(), 300000);
+  EXPECT_FALSE(c.playing());
+  c.set_speed(1000);
+  EXPECT_DOUBLE_EQ(c.speed(), 10.0);
+}
+
+TEST(TimelineWidgetTest, OverviewCountsAndMouseRequests) {
+  auto buf = EventBuffer::FromVector(test::RandomEvents(100000, 64, 48, 0, 1'000'000, 3));
+  ASSERT_TRUE(buf.ok());
+  widgets::TimelineWidget w;
+  w.resize(516, 80);
+  w.set_visible(0, 1'000'000);
+  w.set_events(&buf.value());
+  uint64_t total = 0;
+  for (uint64_t n : w.column_counts()) total += n;
+  EXPECT_NEAR(static_cast<double>(total), 100000.0, 300.0);  // the last column's edge may fall short of the end
+  EXPECT_EQ(w.column_counts().size(), 500u);
+  // Uniform events: every column holds about the same number.
+  EXPECT_NEAR(static_cast<double>(w.column_counts()[250]), 200.0, 60.0);
+
+  QSignalSpy seek(&w, &widgets::TimelineWidget::seek_requested);
+  w.show();
+  QTest::mouseClick(&w, Qt::LeftButton, {}, QPoint(8 + 250, 30));
+  ASSERT_EQ(seek.count(), 1);
+  EXPECT_NEAR(seek[0][0].toLongLong(), 500000, 2000);
+  EXPECT_EQ(w.x_of(500000), 8 + 250);
+}
+
+}  // namespace
+}  // namespace saccade::app

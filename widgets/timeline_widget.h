@@ -1,0 +1,56 @@
+// TimelineWidget: the strip under the views. Draws the event rate over the
+// visible range (one count per pixel column, from the recording's per-ms
+// index: O(1) per column), the time axis, the in/out range, markers and the
+// playhead. Click or drag seeks, the wheel zooms around the cursor, a
+// right-button drag pans. It only requests changes; the owner decides.
+#pragma once
+
+#include <QWidget>
+#include <vector>
+
+#include "engine/core/event_buffer.h"
+
+namespace saccade::widgets {
+
+class TimelineWidget : public QWidget {
+  Q_OBJECT
+ public:
+  explicit TimelineWidget(QWidget* parent = nullptr);
+
+  // Events whose rate is drawn; not owned, must outlive the widget's use (null clears).
+  void set_events(const EventBuffer* events);
+  void set_time(qint64 t_us);
+  void set_visible(qint64 t0_us, qint64 t1_us);
+  void set_in_out(qint64 t0_us, qint64 t1_us);
+  // Times to mark under the strip (RGB frames, ground truth, estimates).
+  void set_markers(std::vector<qint64> t_us);
+
+  qint64 time_at(int x) const;  // widget x -> time
+  int x_of(qint64 t_us) const;  // time -> widget x
+  // Events per pixel column of the current visible range (what the overview draws).
+  const std::vector<uint64_t>& column_counts() const { return counts_; }
+
+ signals:
+  void seek_requested(qint64 t_us);
+  void visible_requested(qint64 t0_us, qint64 t1_us);
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+  void mousePressEvent(QMouseEvent*) override;
+  void mouseMoveEvent(QMouseEvent*) override;
+  void wheelEvent(QWheelEvent*) override;
+  void resizeEvent(QResizeEvent*) override;
+
+ private:
+  void recount();
+  QRect strip() const;
+
+  const EventBuffer* events_ = nullptr;
+  qint64 t_ = 0, v0_ = 0, v1_ = 1, in_ = 0, out_ = 1;
+  std::vector<qint64> markers_;
+  std::vector<uint64_t> counts_;
+  int drag_x_ = -1;
+  qint64 drag_v0_ = 0;
+};
+
+}  // namespace saccade::widgets
