@@ -26,6 +26,7 @@ if(SACCADE_GUI)
     gui/sequence_views.cpp
     gui/timeline_controller.cpp
     gui/timeline_panel.cpp
+    gui/recent_files.cpp
     gui/screenshot.cpp
     ${PROJECT_SOURCE_DIR}/resources/saccade.qrc
   )

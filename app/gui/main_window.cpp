@@ -6,7 +6,10 @@
 #include <QDockWidget>
 #include <QLabel>
 #include <QMenuBar>
+#include <QDragEnterEvent>
+#include <QDropEvent>
 #include <QFileDialog>
+#include <QMimeData>
 #include <QMessageBox>
 #include <QProgressBar>
 #include <QSplitter>
@@ -14,6 +17,7 @@
 #include <QStatusBar>
 #include <QToolButton>
 
+#include "app/gui/recent_files.h"
 #include "app/gui/sequence_job.h"
 #include "app/gui/sequence_views.h"
 #include "app/gui/timeline_controller.h"
@@ -40,6 +44,7 @@ MainWindow::~MainWindow() = default;
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("Saccade");
   setObjectName("MainWindow");
+  setAcceptDrops(true);
   setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks | QMainWindow::AllowNestedDocks);
   build_central();
   build_docks();
@@ -140,6 +145,8 @@ void MainWindow::build_menus() {
   QMenu* file = menuBar()->addMenu("&File");
   QAction* open = file->addAction("&Open...", this, &MainWindow::choose_file);
   open->setShortcut(QKeySequence::Open);
+  recent_ = new RecentFiles(file->addMenu("Open &Recent"), this);
+  connect(recent_, &RecentFiles::open_requested, this, &MainWindow::open_path);
   file->addAction("Open the &demo", this, [this] { open_demo("forward-collision"); });
   file->addSeparator();
   QAction* quit = file->addAction("&Quit", this, &QWidget::close);
@@ -184,8 +191,18 @@ void MainWindow::open_path(const QString& path) {
   progress_->show();
   cancel_->show();
   statusBar()->showMessage("Opening " + path);
+  recent_->add(path);
   LogInfo("opening {}", path.toStdString());
   job_->start(path, QString());
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
+  if (e->mimeData()->hasUrls()) e->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* e) {
+  const QList<QUrl> urls = e->mimeData()->urls();
+  if (!urls.isEmpty() && urls.front().isLocalFile()) open_path(urls.front().toLocalFile());
 }
 
 void MainWindow::open_demo(const QString& scenario) {

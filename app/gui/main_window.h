@@ -29,6 +29,7 @@ class SpaceTimeView;
 
 namespace saccade::app {
 
+class RecentFiles;
 class SequenceJob;
 class SequenceViews;
 class TimelineController;
@@ -61,6 +62,10 @@ class MainWindow : public QMainWindow {
   // A load finished (`ok` false: it failed or was cancelled); the views are up to date.
   void ready(bool ok);
 
+ protected:
+  void dragEnterEvent(QDragEnterEvent* event) override;
+  void dropEvent(QDropEvent* event) override;
+
  private:
   void build_central();
   void build_docks();
@@ -84,6 +89,7 @@ class MainWindow : public QMainWindow {
   std::unique_ptr<SequenceViews> views_;
   qint64 start_time_us_ = -1;
   TimelineController* timeline_ = nullptr;
+  RecentFiles* recent_ = nullptr;
   TimelinePanel* timeline_panel_ = nullptr;
   QTimer* cloud_timer_ = nullptr;  // throttles the 3-D rebuild while scrubbing
   widgets::SpaceTimeView* space_time_ = nullptr;

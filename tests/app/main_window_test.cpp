@@ -4,7 +4,14 @@
 
 #include <QApplication>
 #include <QDockWidget>
+#include <QMimeData>
+#include <QShortcut>
+#include <QSignalSpy>
 #include <QTest>
+#include <QUrl>
+
+#include "app/gui/timeline_controller.h"
+#include "tests/support/test_data.h"
 
 #include "app/gui/screenshot.h"
 #include "tests/app/image_checks.h"
@@ -43,6 +50,39 @@ TEST(MainWindowTest, RendersANonBlankWindowWithThe3DView) {
   EXPECT_GT(light, 0.002) << "no axis lines or labels in the 3-D view";
   // Mostly the background: axes are lines, not fills.
   EXPECT_LT(light, 0.5);
+}
+
+TEST(MainWindowTest, DroppingAFileOpensItAndSetsTheTimeline) {
+  MainWindow w;
+  w.show();
+  QSignalSpy ready(&w, &MainWindow::ready);
+  QMimeData mime;
+  mime.setUrls({QUrl::fromLocalFile(QString::fromStdString(test::RealData("sample_ncars.dat")))});
+  // As a drag does: enter (which the window accepts), then drop.
+  QDragEnterEvent enter(QPoint(100, 100), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(&w, &enter);
+  EXPECT_TRUE(enter.isAccepted());
+  QDropEvent drop(QPointF(100, 100), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(&w, &drop);
+  ASSERT_TRUE(ready.wait(20000));
+  EXPECT_TRUE(ready[0][0].toBool());
+  EXPECT_EQ(w.timeline()->range().begin_us, 0);
+  EXPECT_EQ(w.timeline()->range().end_us, 99952);
+  // The window's shortcuts step the playhead the views show. (Xvfb has no window
+  // manager to activate the window, so the shortcuts are triggered directly.)
+  const auto press = [&](const QKeySequence& k) {
+    for (QShortcut* s : w.findChildren<QShortcut*>())
+      if (s->key() == k) emit s->activated();
+  };
+  const qint64 t = w.timeline()->time();
+  press(QKeySequence(Qt::Key_Left));
+  EXPECT_EQ(w.timeline()->time(), t - 10000);
+  press(QKeySequence(Qt::Key_Home));
+  EXPECT_EQ(w.timeline()->time(), 0);
+  press(QKeySequence(Qt::SHIFT | Qt::Key_Right));
+  EXPECT_EQ(w.timeline()->time(), 99952);  // 100 ms forward, clamped to the recording's end
+  press(QKeySequence(Qt::Key_Space));
+  EXPECT_TRUE(w.timeline()->playing());
 }
 
 }  // namespace
