@@ -26,6 +26,7 @@
 #include <QTimer>
 #include "engine/session/sequence.h"
 #include "widgets/image_view.h"
+#include "widgets/plot_panel.h"
 
 #include "engine/core/log.h"
 #include "engine/core/version.h"
@@ -73,8 +74,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   cloud_timer_->setSingleShot(true);
   cloud_timer_->setInterval(60);
   connect(cloud_timer_, &QTimer::timeout, this, [this] { views_->show_cloud(timeline_->time()); });
+  connect(timeline_, &TimelineController::visible_changed, plots_, &widgets::PlotPanel::set_visible);
+  connect(plots_, &widgets::PlotPanel::seek_requested, timeline_, &TimelineController::seek);
   connect(timeline_, &TimelineController::time_changed, this, [this](qint64 t) {
     views_->show(t);
+    plots_->set_cursor(t);
     if (!cloud_timer_->isActive()) cloud_timer_->start();
   });
   connect(job_, &SequenceJob::failed, this, &MainWindow::on_failed);
@@ -124,9 +128,12 @@ void MainWindow::build_docks() {
   timeline_ = new TimelineController(this);
   timeline_panel_ = new TimelinePanel(timeline_, this, this);
   add_dock("TimelineDock", "Timeline", timeline_panel_, Qt::BottomDockWidgetArea);
-  add_dock("PlotsDock", "Plots",
-           new widgets::MessagePanel("No plots yet", "Time series of the pipelines (TTC, IWE contrast, detections) appear here.", this),
-           Qt::BottomDockWidgetArea);
+  plots_ = new widgets::PlotPanel(this);
+  plots_stack_ = new QStackedWidget(this);
+  plots_stack_->addWidget(new widgets::MessagePanel(
+      "No plots yet", "Time series of the sequence and its pipelines (TTC, IWE contrast, detections) appear here.", this));
+  plots_stack_->addWidget(plots_);
+  add_dock("PlotsDock", "Plots", plots_stack_, Qt::BottomDockWidgetArea);
   space_time_ = new widgets::SpaceTimeView(this);
   add_dock("SpaceTimeDock", "Space-time (x, y, t)", space_time_, Qt::RightDockWidgetArea);
   add_dock("PipelinesDock", "Pipelines",
@@ -234,6 +241,9 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
     const auto& ts = seq->frames->timestamps();
     timeline_panel_->timeline()->set_markers(std::vector<qint64>(ts.begin(), ts.end()));
   }
+  plots_->clear();
+  for (auto& plot : SequencePlots(*seq)) plots_->add_plot(plot.first, std::move(plot.second));
+  plots_stack_->setCurrentIndex(plots_->plot_count() > 0 ? 1 : 0);
   timeline_->set_range(info.t_first_us, info.t_last_us);
   timeline_->seek(t);
   views_->show(timeline_->time());

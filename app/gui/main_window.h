@@ -23,6 +23,7 @@ struct Sequence;
 namespace saccade::widgets {
 class ImageView;
 class LogView;
+class PlotPanel;
 class MessagePanel;
 class SpaceTimeView;
 }  // namespace saccade::widgets
@@ -57,6 +58,7 @@ class MainWindow : public QMainWindow {
   // Dock by object name ("TimelineDock", "PlotsDock", "SpaceTimeDock", "PipelinesDock", "LogDock").
   QDockWidget* dock(const QString& name) const;
   widgets::SpaceTimeView* space_time_view() const { return space_time_; }
+  widgets::PlotPanel* plots() const { return plots_; }
 
  signals:
   // A load finished (`ok` false: it failed or was cancelled); the views are up to date.
@@ -90,6 +92,8 @@ class MainWindow : public QMainWindow {
   qint64 start_time_us_ = -1;
   TimelineController* timeline_ = nullptr;
   RecentFiles* recent_ = nullptr;
+  widgets::PlotPanel* plots_ = nullptr;
+  QStackedWidget* plots_stack_ = nullptr;
   TimelinePanel* timeline_panel_ = nullptr;
   QTimer* cloud_timer_ = nullptr;  // throttles the 3-D rebuild while scrubbing
   widgets::SpaceTimeView* space_time_ = nullptr;

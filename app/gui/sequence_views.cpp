@@ -1,5 +1,6 @@
 #include "app/gui/sequence_views.h"
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/repr/event_frame.h"
@@ -31,6 +32,30 @@ std::vector<widgets::OverlayBox> BoxesAt(const std::vector<io::Box>& all, int64_
 }
 
 }  // namespace
+
+std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(const Sequence& seq) {
+  std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> plots;
+  const EventBuffer& ev = seq.events->events;
+  const MsIndexView ix = ev.index();
+  if (ix.valid()) {
+    widgets::TimeSeries rate{"event rate", "M events/s", QColor(64, 126, 200), {}, {}};
+    for (uint64_t k = 0; k < ix.bins; ++k) {
+      rate.t_us.push_back(ix.base_us + static_cast<int64_t>(k) * MsIndexView::kBinUs + MsIndexView::kBinUs / 2);
+      rate.value.push_back(ev.events_in_bin(k) * 1e-3);  // events per ms -> M events per s
+    }
+    plots.push_back({"Event rate", {std::move(rate)}});
+  }
+  if (!seq.gt_ttc_t_us.empty()) {
+    // Shown up to 10 s: beyond that a TTC says little and would flatten the curve.
+    widgets::TimeSeries ttc{"TTC ground truth", "s", QColor(120, 220, 108), {}, {}};
+    for (size_t i = 0; i < seq.gt_ttc_t_us.size(); ++i) {
+      ttc.t_us.push_back(seq.gt_ttc_t_us[i]);
+      ttc.value.push_back(std::isfinite(seq.gt_ttc_s[i]) ? std::min(seq.gt_ttc_s[i], 10.0) : std::nan(""));
+    }
+    plots.push_back({"Time to collision", {std::move(ttc)}});
+  }
+  return plots;
+}
 
 SequenceViews::SequenceViews(widgets::ImageView* e, widgets::ImageView* f, widgets::SpaceTimeView* s)
     : events_(e), frames_(f), space_time_(s) {}

@@ -4,6 +4,10 @@
 
 #include <QString>
 #include <memory>
+#include <utility>
+#include <vector>
+
+#include "widgets/plot_panel.h"
 
 #include "engine/session/sequence.h"
 
@@ -13,6 +17,10 @@ class SpaceTimeView;
 }  // namespace saccade::widgets
 
 namespace saccade::app {
+
+// The plots a sequence offers by itself: its event rate (per ms, ON and OFF) and,
+// from ground truth, its time to collision.
+std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(const Sequence& seq);
 
 class SequenceViews {
  public:

@@ -22,6 +22,9 @@ struct Sequence {
   std::unique_ptr<io::Recording> events;
   std::unique_ptr<io::FrameSource> frames;  // null without frames
   std::vector<io::Box> gt_boxes;
+  // Ground-truth time to collision (gt/ttc.csv): time, TTC in s (inf when not closing).
+  std::vector<int64_t> gt_ttc_t_us;
+  std::vector<double> gt_ttc_s;
   std::optional<Rig> rig;
 };
 

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <QChartView>
+#include <cmath>
+
 #include <QSignalSpy>
 #include <QTest>
 
@@ -88,6 +91,46 @@ TEST(TimelineWidgetTest, OverviewCountsAndMouseRequests) {
   ASSERT_EQ(seek.count(), 1);
   EXPECT_NEAR(seek[0][0].toLongLong(), 500000, 2000);
   EXPECT_EQ(w.x_of(500000), 8 + 250);
+}
+
+}  // namespace
+}  // namespace saccade::app
+
+#include "widgets/plot_panel.h"
+
+namespace saccade::app {
+namespace {
+
+TEST(PlotPanelTest, ValuesAtTheCursorDecimationKeepsPeaksAndClickSeeks) {
+  widgets::PlotPanel panel;
+  panel.resize(800, 300);
+  widgets::TimeSeries s{"ramp", "u", QColor(255, 0, 0), {}, {}};
+  for (int i = 0; i <= 100000; ++i) {
+    s.t_us.push_back(i * 10);
+    s.value.push_back(i == 54321 ? 1e6 : i * 0.5);  // one spike
+  }
+  const int p = panel.add_plot("Ramp", {s});
+  panel.set_visible(0, 1'000'000);
+  EXPECT_DOUBLE_EQ(panel.value_at(p, 0, 20), 1.0);
+  EXPECT_DOUBLE_EQ(panel.value_at(p, 0, 25), 1.25);  // linear between samples
+  EXPECT_TRUE(std::isnan(panel.value_at(p, 0, 2'000'000)));
+  // 100 k samples drawn as at most two per pixel column, and the spike survives.
+  EXPECT_LE(panel.drawn_points(p, 0), 2 * 800 + 2);
+  EXPECT_GT(panel.drawn_points(p, 0), 100);
+  panel.show();
+  QApplication::processEvents();
+  // A click in the plot asks for the time under the mouse.
+  QSignalSpy seek(&panel, &widgets::PlotPanel::seek_requested);
+  auto views = panel.findChildren<QtCharts::QChartView*>();
+  ASSERT_EQ(views.size(), 1);
+  QTest::mouseClick(views[0]->viewport(), Qt::LeftButton, {}, views[0]->viewport()->rect().center());
+  ASSERT_EQ(seek.count(), 1);
+  EXPECT_GT(seek[0][0].toLongLong(), 100000);
+  EXPECT_LT(seek[0][0].toLongLong(), 900000);
+  // Zooming in shows every raw sample again.
+  panel.set_visible(500000, 501000);
+  EXPECT_GE(panel.drawn_points(p, 0), 100);
+  EXPECT_LE(panel.drawn_points(p, 0), 103);
 }
 
 }  // namespace

@@ -1,0 +1,64 @@
+// PlotPanel: stacked time-series plots (Qt Charts) sharing one time axis range,
+// with a cursor line at the playhead, the value of every series at the cursor in
+// the legend, click-to-seek, and min/max decimation per pixel column so long
+// series stay fast and keep their peaks.
+#pragma once
+
+#include <QColor>
+#include <QString>
+#include <QWidget>
+#include <vector>
+
+class QVBoxLayout;
+
+namespace QtCharts {
+class QChart;
+class QChartView;
+class QLineSeries;
+class QValueAxis;
+}  // namespace QtCharts
+
+namespace saccade::widgets {
+
+struct TimeSeries {
+  QString name;
+  QString unit;
+  QColor color;
+  std::vector<qint64> t_us;  // non-decreasing
+  std::vector<double> value;
+};
+
+class PlotPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit PlotPanel(QWidget* parent = nullptr);
+  ~PlotPanel() override;
+
+  // Adds a plot holding `series` (one y axis); returns its index.
+  int add_plot(const QString& title, std::vector<TimeSeries> series);
+  void clear();
+  int plot_count() const { return static_cast<int>(plots_.size()); }
+  // Time range every plot shows (linked zoom), microseconds.
+  void set_visible(qint64 t0_us, qint64 t1_us);
+  void set_cursor(qint64 t_us);
+  // The value of series `s` of plot `p` at time t (linear interpolation; NaN outside).
+  double value_at(int p, int s, qint64 t_us) const;
+  // Points drawn for series s of plot p (after decimation).
+  int drawn_points(int p, int s) const;
+
+ signals:
+  void seek_requested(qint64 t_us);
+
+ protected:
+  bool eventFilter(QObject* watched, QEvent* event) override;
+
+ private:
+  struct Plot;
+  void redraw(Plot& p);
+  std::vector<Plot*> plots_;
+  QVBoxLayout* layout_;
+  qint64 t0_ = 0, t1_ = 1, cursor_ = 0;
+  qint64 origin_ = 0;  // x axis shows seconds since this time
+};
+
+}  // namespace saccade::widgets
