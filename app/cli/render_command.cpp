@@ -49,6 +49,7 @@ class RenderCommand final : public Command {
     sub_->add_option("--at", at_us_, "Time of the picture, us (default: the middle of the recording)");
     sub_->add_option("--window-us", window_us_, "Length of the event window ending at --at, us")->capture_default_str();
     sub_->add_option("--palette", palette_, "dark, light, coolwarm or gray")->capture_default_str();
+    sub_->add_option("--representation", rep_, "polarity, count or time-surface")->capture_default_str();
     sub_->add_option("--boxes", boxes_, "Boxes CSV / NPY to draw (default: the session's ground truth)");
     sub_->add_option("--frames", frames_, "Frames to show beside the events (default: the session's)");
     AddInputOptions(sub_, &input_);
@@ -70,7 +71,11 @@ class RenderCommand final : public Command {
     const io::SourceInfo& info = (*rec)->info;
     const int64_t t = at_us_ ? *at_us_ : (info.t_first_us + info.t_last_us) / 2;
     const EventSpan window = (*rec)->events.slice(t - window_us_, t);
-    cv::Mat events = repr::PolarityImage(window, info.width, info.height, *palette);
+    repr::Representation rep = repr::Representation::kPolarity;
+    if (rep_ == "count") rep = repr::Representation::kCount;
+    else if (rep_ == "time-surface") rep = repr::Representation::kTimeSurface;
+    else if (rep_ != "polarity") return Fail(Status::InvalidArgument("--representation '" + rep_ + "' is not polarity, count or time-surface"));
+    cv::Mat events = repr::RepresentationImage(rep, window, info.width, info.height, t, window_us_, *palette);
     std::vector<io::Box> boxes;
     if (!boxes_path.empty()) {
       auto b = io::ReadBoxes(boxes_path);
@@ -102,7 +107,7 @@ class RenderCommand final : public Command {
   }
 
  private:
-  std::string in_, out_, palette_ = "dark", boxes_, frames_;
+  std::string in_, out_, palette_ = "dark", rep_ = "polarity", boxes_, frames_;
   std::optional<int64_t> at_us_;
   int64_t window_us_ = 10000;
   InputArgs input_;

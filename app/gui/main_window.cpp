@@ -27,6 +27,7 @@
 #include "engine/session/sequence.h"
 #include "widgets/image_view.h"
 #include "widgets/plot_panel.h"
+#include "engine/repr/event_frame.h"
 
 #include "engine/core/log.h"
 #include "engine/core/version.h"
@@ -163,6 +164,19 @@ void MainWindow::build_menus() {
   for (const char* name : {"TimelineDock", "PlotsDock", "SpaceTimeDock", "PipelinesDock", "LogDock"})
     view->addAction(docks_[name]->toggleViewAction());
   view->addSeparator();
+  QMenu* reps = view->addMenu("Event &representation");
+  auto* rep_group = new QActionGroup(this);
+  int rep_key = Qt::Key_F5;
+  for (repr::Representation r : {repr::Representation::kPolarity, repr::Representation::kCount,
+                                 repr::Representation::kTimeSurface}) {
+    QAction* a = reps->addAction(QString(repr::RepresentationName(r)));
+    a->setCheckable(true);
+    a->setChecked(r == repr::Representation::kPolarity);
+    a->setShortcut(QKeySequence(rep_key++));
+    a->setObjectName(QString("rep-") + repr::RepresentationName(r));
+    rep_group->addAction(a);
+    connect(a, &QAction::triggered, this, [this, r] { views_->set_representation(r); });
+  }
   view->addAction("Reset 3-D camera", this, [this] { space_time_->reset_camera(); });
 
   QMenu* modes = menuBar()->addMenu("&Mode");

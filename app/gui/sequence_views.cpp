@@ -73,12 +73,14 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
   t_us_ = t;
   const auto& info = seq_->events->info;
   const EventSpan win = seq_->events->events.slice(t - window_us, t);
-  events_->set_image(ToQImage(repr::PolarityImage(win, info.width, info.height, repr::Palette::kDark)));
+  events_->set_image(
+      ToQImage(repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, repr::Palette::kDark)));
   events_->set_boxes(BoxesAt(seq_->gt_boxes, t, "event"));
-  events_->set_caption(QString("events  t = %1 s  (%2 ms window, %3 events)")
+  events_->set_caption(QString("%4  t = %1 s  (%2 ms window, %3 events)")
                            .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
                            .arg(window_us / 1000.0)
-                           .arg(win.size()));
+                           .arg(win.size())
+                           .arg(repr::RepresentationName(rep_)));
   if (seq_->frames && seq_->frames->size() > 0) {
     const size_t k = seq_->frames->nearest(t);
     auto img = seq_->frames->read(k);
@@ -88,6 +90,11 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
       frames_->set_caption(QString("RGB frame %1  t = %2 s").arg(k).arg(seq_->frames->timestamps()[k] * 1e-6, 0, 'f', 3));
     }
   }
+}
+
+void SequenceViews::set_representation(repr::Representation r) {
+  rep_ = r;
+  if (seq_) show(t_us_);
 }
 
 void SequenceViews::show_cloud(int64_t t) {

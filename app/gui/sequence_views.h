@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/repr/event_frame.h"
 #include "widgets/plot_panel.h"
 
 #include "engine/session/sequence.h"
@@ -33,6 +34,8 @@ class SequenceViews {
   // Rebuilds the 3-D cloud of the 30 ms before t_us (heavier: callers throttle it).
   void show_cloud(int64_t t_us);
   int64_t time_us() const { return t_us_; }
+  void set_representation(repr::Representation r);
+  repr::Representation representation() const { return rep_; }
   QString summary() const;
 
  private:
@@ -41,6 +44,7 @@ class SequenceViews {
   widgets::SpaceTimeView* space_time_;
   std::shared_ptr<Sequence> seq_;
   int64_t t_us_ = 0;
+  repr::Representation rep_ = repr::Representation::kPolarity;
 };
 
 }  // namespace saccade::app

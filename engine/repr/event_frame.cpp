@@ -1,5 +1,8 @@
 #include "engine/repr/event_frame.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace saccade::repr {
 
 PaletteColors ColorsOf(Palette p) {
@@ -29,6 +32,80 @@ cv::Mat PolarityImage(const EventSpan& events, int width, int height, Palette pa
     img.at<cv::Vec3b>(e.y, e.x) = e.polarity ? c.on : c.off;
   }
   return img;
+}
+
+cv::Mat CountMap(const EventSpan& events, int width, int height) {
+  cv::Mat m = cv::Mat::zeros(height, width, CV_32F);
+  for (const Event& e : events)
+    if (e.x < width && e.y < height) m.at<float>(e.y, e.x) += 1.0f;
+  return m;
+}
+
+cv::Mat CountImage(const EventSpan& events, int width, int height, int saturate) {
+  const cv::Mat c = CountMap(events, width, height);
+  cv::Mat img(height, width, CV_8UC3);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const float f = std::min(1.0f, c.at<float>(y, x) / static_cast<float>(std::max(1, saturate)));
+      // Dark blue-grey to orange to white, Metavision's auxiliary colour in the middle.
+      const float r = 30 + f * 225, g = 37 + f * f * 218, b = 52 + f * (f > 0.5f ? 203 : 56);
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uint8_t>(b), cv::saturate_cast<uint8_t>(g), cv::saturate_cast<uint8_t>(r));
+    }
+  return img;
+}
+
+cv::Mat TimeSurface(const EventSpan& events, int width, int height, int64_t t_ref, double tau, bool signed_pol) {
+  cv::Mat last(height, width, CV_64F, cv::Scalar(-1e300));
+  cv::Mat pol(height, width, CV_8S, cv::Scalar(0));
+  for (const Event& e : events) {
+    if (e.x >= width || e.y >= height || e.t_us > t_ref) continue;
+    last.at<double>(e.y, e.x) = static_cast<double>(e.t_us);
+    pol.at<int8_t>(e.y, e.x) = e.polarity;
+  }
+  cv::Mat s(height, width, CV_32F);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const double t = last.at<double>(y, x);
+      double v = t < -1e299 ? 0.0 : std::exp(-(static_cast<double>(t_ref) - t) / tau);
+      if (signed_pol && pol.at<int8_t>(y, x) == 0) v = -v;
+      s.at<float>(y, x) = static_cast<float>(v);
+    }
+  return s;
+}
+
+cv::Mat TimeSurfaceImage(const EventSpan& events, int width, int height, int64_t t_ref, double tau) {
+  const cv::Mat s = TimeSurface(events, width, height, t_ref, tau, true);
+  cv::Mat img(height, width, CV_8UC3);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const float v = s.at<float>(y, x);
+      const float a = std::abs(v);
+      // ON: towards CoolWarm's warm (255, 113, 117); OFF: towards its cool (87, 123, 198).
+      const cv::Vec3f base(52, 37, 30), on(117, 113, 255), off(198, 123, 87);
+      const cv::Vec3f c = base + ((v >= 0 ? on : off) - base) * a;
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]), cv::saturate_cast<uint8_t>(c[2]));
+    }
+  return img;
+}
+
+const char* RepresentationName(Representation r) {
+  switch (r) {
+    case Representation::kPolarity: return "polarity";
+    case Representation::kCount: return "count";
+    case Representation::kTimeSurface: return "time-surface";
+  }
+  return "polarity";
+}
+
+cv::Mat RepresentationImage(Representation r, const EventSpan& window, int width, int height, int64_t t_ref,
+                            int64_t window_us, Palette palette) {
+  switch (r) {
+    case Representation::kCount: return CountImage(window, width, height);
+    case Representation::kTimeSurface:
+      return TimeSurfaceImage(window, width, height, t_ref, std::max<double>(1.0, window_us / 3.0));
+    case Representation::kPolarity: break;
+  }
+  return PolarityImage(window, width, height, palette);
 }
 
 }  // namespace saccade::repr

@@ -23,4 +23,23 @@ Result<Palette> ParsePalette(const std::string& name);  // dark, light, coolwarm
 // Draws `events` (already cut to the window) into a new width x height BGR image.
 cv::Mat PolarityImage(const EventSpan& events, int width, int height, Palette palette);
 
+// Events per pixel in the window (CV_32F), and as a BGR heat image (0 = the
+// palette's background, `saturate` events or more = full colour).
+cv::Mat CountMap(const EventSpan& events, int width, int height);
+cv::Mat CountImage(const EventSpan& events, int width, int height, int saturate = 4);
+
+// Exponential time surface at t_ref: exp(-(t_ref - t_last) / tau) of each pixel's
+// last event (CV_32F, 0 where none), signed by that event's polarity when
+// `signed_by_polarity` (ON positive). Events after t_ref are ignored.
+cv::Mat TimeSurface(const EventSpan& events, int width, int height, int64_t t_ref_us, double tau_us,
+                    bool signed_by_polarity);
+// A time surface as an image: ON warm, OFF cool, brightness by recency.
+cv::Mat TimeSurfaceImage(const EventSpan& events, int width, int height, int64_t t_ref_us, double tau_us);
+
+enum class Representation { kPolarity, kCount, kTimeSurface };
+const char* RepresentationName(Representation r);  // "polarity", "count", "time-surface"
+// The window drawn in representation `r` (t_ref = end of the window).
+cv::Mat RepresentationImage(Representation r, const EventSpan& window, int width, int height, int64_t t_ref_us,
+                            int64_t window_us, Palette palette);
+
 }  // namespace saccade::repr

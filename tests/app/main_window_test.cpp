@@ -4,6 +4,7 @@
 
 #include <QApplication>
 #include <QDockWidget>
+#include <QAction>
 #include <QMimeData>
 #include <QShortcut>
 #include <QSignalSpy>
@@ -11,6 +12,7 @@
 #include <QUrl>
 
 #include "app/gui/timeline_controller.h"
+#include "widgets/image_view.h"
 #include "tests/support/test_data.h"
 
 #include "app/gui/screenshot.h"
@@ -83,6 +85,16 @@ TEST(MainWindowTest, DroppingAFileOpensItAndSetsTheTimeline) {
   EXPECT_EQ(w.timeline()->time(), 99952);  // 100 ms forward, clamped to the recording's end
   press(QKeySequence(Qt::Key_Space));
   EXPECT_TRUE(w.timeline()->playing());
+  // Switching the representation redraws the event view (at a time with events).
+  w.timeline()->pause();
+  w.timeline()->seek(50000);
+  auto* view = w.findChild<widgets::ImageView*>("EventImage");
+  ASSERT_NE(view, nullptr);
+  const QImage before = view->image();
+  QAction* ts = w.findChild<QAction*>("rep-time-surface");
+  ASSERT_NE(ts, nullptr);
+  ts->trigger();
+  EXPECT_NE(view->image(), before);
 }
 
 }  // namespace
