@@ -15,18 +15,6 @@ namespace saccade::cli {
 
 namespace {
 
-// Boxes of `camera` nearest in time to t (within 20 ms).
-std::vector<io::Box> BoxesAt(const std::vector<io::Box>& all, int64_t t, const std::string& camera) {
-  int64_t best = INT64_MAX;
-  for (const auto& b : all)
-    if ((b.camera.empty() || b.camera == camera) && std::llabs(b.t_us - t) < std::llabs(best - t)) best = b.t_us;
-  std::vector<io::Box> out;
-  if (best == INT64_MAX || std::llabs(best - t) > 20000) return out;
-  for (const auto& b : all)
-    if (b.t_us == best && (b.camera.empty() || b.camera == camera)) out.push_back(b);
-  return out;
-}
-
 void DrawBoxes(cv::Mat* img, const std::vector<io::Box>& boxes, double scale) {
   static const cv::Scalar kColors[] = {{66, 143, 255}, {108, 220, 120}, {240, 180, 60}, {200, 90, 240}, {80, 200, 240}};
   for (const auto& b : boxes) {
@@ -82,7 +70,7 @@ class RenderCommand final : public Command {
       if (!b.ok()) return Fail(b.status());
       boxes = std::move(b).value();
     }
-    DrawBoxes(&events, BoxesAt(boxes, t, "event"), 1.0);
+    DrawBoxes(&events, io::BoxesNear(boxes, t, "event"), 1.0);
     cv::Mat panel = events;
     if (!frames_path.empty()) {
       auto frames = io::OpenFrames(frames_path);
@@ -95,7 +83,7 @@ class RenderCommand final : public Command {
       if (rgb.depth() != CV_8U) rgb.convertTo(rgb, CV_8U, 255.0 / 65535.0);
       const double scale = static_cast<double>(events.rows) / rgb.rows;
       cv::resize(rgb, rgb, cv::Size(static_cast<int>(rgb.cols * scale), events.rows), 0, 0, cv::INTER_AREA);
-      DrawBoxes(&rgb, BoxesAt(boxes, (*frames)->timestamps()[k], "rgb"), scale);
+      DrawBoxes(&rgb, io::BoxesNear(boxes, (*frames)->timestamps()[k], "rgb"), scale);
       cv::hconcat(events, rgb, panel);
     }
     const std::string caption = "t = " + std::to_string(t) + " us, window " + std::to_string(window_us_) + " us, " +

@@ -18,16 +18,11 @@ QImage ToQImage(const cv::Mat& bgr) {
   return QImage(m.data, m.cols, m.rows, static_cast<int>(m.step), QImage::Format_BGR888).copy();
 }
 
-// Ground-truth boxes of `camera` at the box time nearest t (within 20 ms).
+// Ground-truth boxes of `camera` near t, as overlays.
 std::vector<widgets::OverlayBox> BoxesAt(const std::vector<io::Box>& all, int64_t t, const std::string& camera) {
-  int64_t best = INT64_MAX;
-  for (const auto& b : all)
-    if ((b.camera.empty() || b.camera == camera) && std::llabs(b.t_us - t) < std::llabs(best - t)) best = b.t_us;
   std::vector<widgets::OverlayBox> out;
-  if (best == INT64_MAX || std::llabs(best - t) > 20000) return out;
-  for (const auto& b : all)
-    if (b.t_us == best && (b.camera.empty() || b.camera == camera))
-      out.push_back({QRectF(b.x, b.y, b.w, b.h), QString::fromStdString(b.label), static_cast<int>(b.track_id)});
+  for (const auto& b : io::BoxesNear(all, t, camera))
+    out.push_back({QRectF(b.x, b.y, b.w, b.h), QString::fromStdString(b.label), static_cast<int>(b.track_id)});
   return out;
 }
 

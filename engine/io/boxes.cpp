@@ -1,6 +1,8 @@
 #include "engine/io/boxes.h"
 
+#include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -132,6 +134,18 @@ Status WriteBoxesNpy(const std::string& path, const std::vector<Box>& boxes) {
   if (!out) return Status::IoError("cannot create " + path);
   out.write(s.data(), static_cast<std::streamsize>(s.size()));
   return out ? Status::Ok() : Status::IoError("writing " + path + " failed");
+}
+
+std::vector<Box> BoxesNear(const std::vector<Box>& all, int64_t t, const std::string& camera, int64_t tolerance) {
+  const auto matches = [&](const Box& b) { return camera.empty() || b.camera.empty() || b.camera == camera; };
+  int64_t best = INT64_MAX;
+  for (const auto& b : all)
+    if (matches(b) && (best == INT64_MAX || std::llabs(b.t_us - t) < std::llabs(best - t))) best = b.t_us;
+  std::vector<Box> out;
+  if (best == INT64_MAX || std::llabs(best - t) > tolerance) return out;
+  for (const auto& b : all)
+    if (b.t_us == best && matches(b)) out.push_back(b);
+  return out;
 }
 
 Result<std::vector<Box>> ReadBoxes(const std::string& path) {

@@ -29,6 +29,11 @@ Result<std::vector<Box>> ReadBoxesNpy(const std::string& path);
 // Writes the canonical 40-byte BBOX_DTYPE record.
 Status WriteBoxesNpy(const std::string& path, const std::vector<Box>& boxes);
 
+// The boxes of `camera` ("" matches any) at the box time nearest to t_us, if that
+// time is within `tolerance_us`; boxes without a camera match every camera.
+std::vector<Box> BoxesNear(const std::vector<Box>& all, int64_t t_us, const std::string& camera,
+                           int64_t tolerance_us = 20000);
+
 // By extension: .csv or .npy.
 Result<std::vector<Box>> ReadBoxes(const std::string& path);
 

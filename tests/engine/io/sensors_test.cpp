@@ -142,3 +142,23 @@ TEST(Aedat4SyntheticTest, ZstdEventsImuUnitsAndDamage) {
 
 }  // namespace
 }  // namespace saccade::io
+
+namespace saccade::io {
+namespace {
+
+TEST(BoxesTest, BoxesNearPicksTheNearestTimeAndCamera) {
+  std::vector<Box> all(4);
+  all[0].t_us = 1000, all[0].camera = "event", all[0].track_id = 1;
+  all[1].t_us = 1000, all[1].camera = "rgb", all[1].track_id = 1;
+  all[2].t_us = 2000, all[2].camera = "event", all[2].track_id = 2;
+  all[3].t_us = 2000, all[3].camera = "", all[3].track_id = 3;  // no camera: matches both
+  auto near = BoxesNear(all, 1700, "event");
+  ASSERT_EQ(near.size(), 2u);
+  EXPECT_EQ(near[0].track_id, 2);
+  EXPECT_EQ(near[1].track_id, 3);
+  EXPECT_EQ(BoxesNear(all, 1200, "rgb").size(), 1u);
+  EXPECT_TRUE(BoxesNear(all, 100000, "event").empty());  // beyond the 20 ms tolerance
+}
+
+}  // namespace
+}  // namespace saccade::io
