@@ -48,8 +48,15 @@ saccade_add_library(saccade_engine
     io/sensors.cpp
     io/recording.cpp
     io/text_reader.cpp
+    io/ttc_series.cpp
     io/writers.cpp
+    motion/cmax.cpp
+    motion/contrast.cpp
+    motion/normal_flow.cpp
+    motion/warp.cpp
+    motion/window_events.cpp
     repr/event_frame.cpp
+    repr/linear_time_surface.cpp
     session/rig.cpp
     session/sequence.cpp
     session/session_file.cpp
@@ -65,11 +72,17 @@ saccade_add_library(saccade_engine
     sim/scenario_slider.cpp
     sim/scene.cpp
     sim/texture.cpp
+    ttc/ablation.cpp
+    ttc/box_track.cpp
+    ttc/ettc.cpp
+    ttc/rgb_ttc.cpp
+    ttc/ttc_runner.cpp
+    eval/ttc_metrics.cpp
     ${aedat4_headers}
   PUBLIC_LIBS
     Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt saccade_opencv Threads::Threads
   PRIVATE_LIBS
-    spdlog::spdlog saccade_hdf5 PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers tinyxml2::tinyxml2 liblzf::liblzf
+    spdlog::spdlog saccade_hdf5 PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers tinyxml2::tinyxml2 liblzf::liblzf Ceres::ceres
 )
 add_dependencies(saccade_engine saccade_aedat4_schemas)
 target_include_directories(saccade_engine PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

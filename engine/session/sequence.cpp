@@ -1,9 +1,6 @@
 #include "engine/session/sequence.h"
 
-#include <cmath>
-#include <limits>
-
-#include "engine/io/csv_table.h"
+#include "engine/io/ttc_series.h"
 
 namespace saccade {
 
@@ -32,25 +29,10 @@ Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io
       seq->gt_boxes = std::move(boxes).value();
     }
     if (auto it = s.gt.find("ttc"); it != s.gt.end()) {
-      auto table = io::CsvTable::Read(s.resolve(it->second));
-      if (!table.ok()) return table.status();
-      auto tc = table->require({"t_us"});
-      auto vc = table->require({"ttc_s"});
-      if (!tc.ok()) return tc.status();
-      if (!vc.ok()) return vc.status();
-      for (size_t r = 0; r < table->rows(); ++r) {
-        auto t = table->number(r, *tc);
-        if (!t.ok()) return t.status();
-        const std::string& v = table->text(r, *vc);
-        double ttc = std::numeric_limits<double>::infinity();
-        if (v != "inf") {
-          auto n = table->number(r, *vc);
-          if (!n.ok()) return n.status();
-          ttc = *n;
-        }
-        seq->gt_ttc_t_us.push_back(static_cast<int64_t>(std::llround(*t)));
-        seq->gt_ttc_s.push_back(ttc);
-      }
+      auto ttc = io::ReadTtcCsv(s.resolve(it->second));
+      if (!ttc.ok()) return ttc.status();
+      seq->gt_ttc_t_us = std::move(ttc->t_us);
+      seq->gt_ttc_s = std::move(ttc->ttc_s);
     }
     if (!s.rig.empty()) {
       auto rig = ReadRigJson(s.resolve(s.rig));

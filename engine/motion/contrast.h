@@ -1,0 +1,77 @@
+// Contrast of the image of warped events (IWE) and its analytic gradient.
+//
+// IWE: every warped event votes bilinearly into the four pixels around it, inside
+// a region of interest of the undistorted pixel frame; the vote image is blurred
+// with a Gaussian (sigma 1 px by default, zero outside the ROI). Objectives
+// (Gallego et al., CVPR 2018 and CVPR 2019):
+//   variance            mean((I - mean I)^2)
+//   mean-square         mean(I^2)
+//   gradient-magnitude  mean(|Sobel(I) / 8|^2)
+// and their normalised forms, divided by the value for the identity warp.
+//
+// Gradient: every objective is f = phi(B V), with V the vote image, B the blur.
+// With R = dphi/dI (an image), df/dtheta = sum_k grad(B^T R)(W_k) . dW_k/dtheta,
+// so one extra blur and one pass over the events give all derivatives at once
+// (B is symmetric with zero borders, so B^T = B). The pixel derivatives are those
+// of the bilinear interpolant of B^T R, which is exactly what bilinear voting differentiates to.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/motion/warp.h"
+#include "engine/motion/window_events.h"
+
+namespace saccade::motion {
+
+enum class Objective { kVariance, kMeanSquare, kGradientMagnitude };
+const char* ObjectiveName(Objective o);  // variance, mean-square, gradient-magnitude
+std::optional<Objective> ParseObjective(const std::string& name);
+
+struct ContrastOptions {
+  Objective objective = Objective::kVariance;
+  bool normalized = false;  // divide by the identity warp's value
+  double sigma_px = 1.0;    // Gaussian blur of the IWE; 0: none
+};
+
+class ContrastFunction {
+ public:
+  // `events` must outlive the function. The ROI is in undistorted pixels.
+  ContrastFunction(const WindowEvents& events, const WarpModel& model, const PixelRoi& roi,
+                   const ContrastOptions& options = {});
+
+  int num_params() const { return model_.num_params(); }
+  const WarpModel& model() const { return model_; }
+  const WindowEvents& events() const { return ev_; }
+  const PixelRoi& roi() const { return roi_; }
+  // The objective at theta; its gradient in `grad` (num_params values) when given.
+  double Evaluate(const double* theta, double* grad = nullptr);
+  // The blurred IWE (CV_64F, ROI size) at theta.
+  cv::Mat Iwe(const double* theta);
+  // Identity-warp value used by the normalised objectives.
+  double identity_value() const { return identity_; }
+  size_t evaluations() const { return evaluations_; }
+
+ private:
+  void Vote(const double* theta);
+  void Gradient(const double* theta, double* grad) const;  // of sum(adjoint * votes)
+  bool PixelFlow(const double* theta, double A[6]) const;   // false for rotation
+  // Objective of blurred_; dphi/dI = *dphi * *dphi_scale when dphi is given.
+  double Phi(cv::Mat* dphi, double* dphi_scale);
+  void Blur(const cv::Mat& src, cv::Mat* dst) const;
+
+  const WindowEvents& ev_;
+  WarpModel model_;
+  PixelRoi roi_;
+  ContrastOptions opt_;
+  cv::Mat kernel_;                 // 1-D Gaussian
+  std::vector<float> u_, v_, dt_;  // the events in padded ROI pixels, by image row (float: half the bytes to stream)
+  cv::Mat padded_, votes_;         // votes_: the ROI inside padded_
+  cv::Mat blurred_, work_, work2_, gx_, gy_, adj_, adj_padded_;
+  double identity_ = 1;
+  size_t evaluations_ = 0;
+};
+
+}  // namespace saccade::motion

@@ -1,0 +1,58 @@
+// Normal flow from robust local plane fits to events (Benosman et al., 2014):
+// around a point, the event times t(x, y) of a moving edge lie on a plane
+// t = A dx + B dy + C; the normal flow is (A, B) / (A^2 + B^2) px/s, along the
+// time gradient, with the normal speed 1 / |(A, B)| as its length.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "engine/motion/window_events.h"
+
+namespace saccade::motion {
+
+// The events of a window bucketed by their nearest undistorted pixel inside a
+// ROI (counting sort), so the events around a pixel are found without a search.
+class PixelEventIndex {
+ public:
+  PixelEventIndex(const WindowEvents& events, const PixelRoi& roi);
+  const PixelRoi& roi() const { return roi_; }
+  // Times t_k - t_ref (s) of the events at ROI-relative pixel (u, v).
+  const float* begin(int u, int v) const { return times_.data() + start_[cell(u, v)]; }
+  const float* end(int u, int v) const { return times_.data() + start_[cell(u, v) + 1]; }
+
+ private:
+  size_t cell(int u, int v) const { return static_cast<size_t>(v) * static_cast<size_t>(roi_.width()) + static_cast<size_t>(u); }
+  PixelRoi roi_;
+  std::vector<uint32_t> start_;
+  std::vector<float> times_;
+};
+
+struct NormalFlowOptions {
+  int radius_px = 4;            // the fit uses the (2r+1)^2 window, as paper 000's code (at most 16)
+  int min_events = 12;          // events in the band (and at least 6 pixels)
+  // Events are kept within a time band around the centre's time: the time the
+  // edge needs to cross band_px pixels (from the time-gradient hint), at least min_band_s.
+  double band_px = 6;
+  double min_band_s = 0.002;
+  int irls_iterations = 2;      // Cauchy-weighted refits
+  double min_scale_s = 2e-4;    // floor of the robust residual scale
+  double max_speed_px_s = 5000; // faster normal flows are rejected (a flat fit)
+};
+
+struct NormalFlow {
+  double a = 0, b = 0;     // time gradient of the plane, s/px
+  double t = 0;            // plane time at the centre, t - t_ref (s)
+  double nx = 0, ny = 0;   // normal flow, px/s
+  double rms_s = 0;        // weighted residual
+  int events = 0;          // events used
+};
+
+// Fits the plane around ROI-relative pixel (u, v) to the events of the window
+// inside the time band (per pixel: their mean time, weighted by their count).
+// t_centre_s and gradient_hint (s/px) are the expected time at the centre and the
+// expected |time gradient|.
+std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int v, double t_centre_s,
+                                        double gradient_hint, const NormalFlowOptions& options = {});
+
+}  // namespace saccade::motion

@@ -1,0 +1,306 @@
+#include "engine/ttc/ttc_runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace saccade::ttc {
+
+const char* TtcMethodName(TtcMethod m) {
+  switch (m) {
+    case TtcMethod::kEttc: return "ettc";
+    case TtcMethod::kEttcCmax: return "ettc-cmax";
+    case TtcMethod::kCmaxAffine: return "cmax-affine";
+    case TtcMethod::kCmaxTvAffine: return "cmax-tv-affine";
+    case TtcMethod::kScaling: return "scaling";
+    case TtcMethod::kRgb: return "rgb-foe";
+  }
+  return "?";
+}
+
+std::vector<TtcMethod> AllTtcMethods() {
+  return {TtcMethod::kEttc, TtcMethod::kEttcCmax, TtcMethod::kCmaxAffine, TtcMethod::kCmaxTvAffine,
+          TtcMethod::kScaling, TtcMethod::kRgb};
+}
+
+std::optional<TtcMethod> ParseTtcMethod(const std::string& name) {
+  for (TtcMethod m : AllTtcMethods())
+    if (name == TtcMethodName(m)) return m;
+  return std::nullopt;
+}
+
+std::string TtcCsvHeader() { return "t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid"; }
+
+std::string TtcCsvRow(const TtcEstimate& e) {
+  std::ostringstream s;
+  s << std::setprecision(9) << e.t_us << ',' << e.ttc_s << ',' << e.a.x() << ',' << e.a.y() << ',' << e.a.z() << ','
+    << e.iwe_contrast << ',' << e.n_events << ',' << std::setprecision(6) << e.runtime_ms << ',' << (e.valid ? 1 : 0);
+  return s.str();
+}
+
+TtcRunner::TtcRunner(TtcInputs inputs, TtcRunOptions options) : in_(std::move(inputs)), opt_(std::move(options)) {}
+
+bool TtcRunner::GatherWindow(int64_t begin_us, int64_t end_us, size_t max_events, motion::WindowEvents* out,
+                             motion::PixelRoi* roi) const {
+  thread_local std::vector<Event> picked;
+  picked.clear();
+  const int W = in_.undistorter.width(), H = in_.undistorter.height();
+  // Walk back from the end one millisecond at a time, with that millisecond's box.
+  for (int64_t t1 = end_us; t1 > begin_us; t1 -= 1000) {
+    const int64_t t0 = std::max(begin_us, t1 - 1000);
+    const auto box = in_.track.at((t0 + t1) / 2);
+    if (!box) continue;
+    const Rect outer = box->shrunk(opt_.box_shrink);
+    const Rect inner = box->shrunk(opt_.inner_fraction);
+    const bool annulus = opt_.inner_fraction > 0;
+    for (const Event& e : in_.events.slice(t0, t1)) {
+      if (e.x >= W || e.y >= H || !outer.contains(e.x, e.y)) continue;
+      if (annulus && inner.contains(e.x, e.y)) continue;
+      picked.push_back(e);
+    }
+    if (max_events > 0 && picked.size() >= max_events) break;
+  }
+  if (picked.empty()) return false;
+  if (opt_.max_events > 0 && picked.size() > opt_.max_events) {
+    // Even thinning keeps every part of the window; deterministic.
+    const double stride = static_cast<double>(picked.size()) / static_cast<double>(opt_.max_events);
+    for (size_t i = 0; i < opt_.max_events; ++i) picked[i] = picked[static_cast<size_t>(static_cast<double>(i) * stride)];
+    picked.resize(opt_.max_events);
+  }
+  int64_t tmin = INT64_MAX, tmax = INT64_MIN;
+  for (const Event& e : picked) {
+    tmin = std::min(tmin, e.t_us);
+    tmax = std::max(tmax, e.t_us);
+  }
+  out->clear();
+  out->frame = in_.undistorter.frame();
+  out->image_width = W;
+  out->image_height = H;
+  out->t_ref_us = (tmin + tmax) / 2;
+  out->span_s = static_cast<double>(tmax - tmin) * 1e-6;
+  out->reserve(picked.size());
+  // Oldest first, as the events were recorded.
+  for (auto it = picked.rbegin(); it != picked.rend(); ++it)
+    out->push(in_.undistorter.normalised(it->x, it->y), static_cast<float>(static_cast<double>(out->t_ref_us - it->t_us) * 1e-6),
+              it->polarity ? int8_t{1} : int8_t{-1});
+  motion::SortByRow(out);
+  const auto box = in_.track.at(out->t_ref_us);
+  if (!box) return false;
+  *roi = motion::PixelRoi{static_cast<int>(std::floor(box->x0)), static_cast<int>(std::floor(box->y0)),
+                          static_cast<int>(std::ceil(box->x1)), static_cast<int>(std::ceil(box->y1))}
+             .grown(opt_.roi_margin_px)
+             .clipped(W, H);
+  return !roi->empty();
+}
+
+namespace {
+
+std::vector<double> DivergenceGrid() { return {-0.5, 0, 0.25, 0.5, 1, 2, 4}; }
+
+}  // namespace
+
+std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, const motion::PixelRoi& roi) {
+  TtcEstimate e;
+  e.t_us = w.t_ref_us;
+  e.n_events = w.size();
+  const auto start = std::chrono::steady_clock::now();
+  bool ok = false;
+  const auto cmax = [&](motion::WarpModel model, const double* theta0, std::vector<std::vector<double>> grid) {
+    motion::ContrastFunction fn(w, model, roi, opt_.cmax.contrast);
+    motion::CmaxOptions co = opt_.cmax;
+    if (opt_.cmax_grid) co.grid = std::move(grid);
+    return motion::MaximizeContrast(fn, theta0, co);
+  };
+  const double zero[motion::kMaxWarpParams] = {0, 0, 0, 0, 0, 0};
+  switch (opt_.method) {
+    case TtcMethod::kEttc: {
+      const EttcEstimate est = EstimateEttc(w, roi, opt_.ettc);
+      e.a = est.a;
+      ok = est.ok;
+      break;
+    }
+    case TtcMethod::kEttcCmax: {
+      const EttcEstimate est = EstimateEttc(w, roi, opt_.ettc);
+      Eigen::Vector3d a0 = est.ok ? est.a : (last_valid_ ? last_valid_->a : Eigen::Vector3d::Zero());
+      const auto r = cmax({motion::WarpKind::kTimeVariantAffine}, a0.data(), {});
+      e.a = Eigen::Vector3d(r.theta[0], r.theta[1], r.theta[2]);
+      ok = true;
+      break;
+    }
+    case TtcMethod::kCmaxTvAffine: {
+      const auto r = cmax({motion::WarpKind::kTimeVariantAffine}, zero, {{}, {}, DivergenceGrid()});
+      e.a = Eigen::Vector3d(r.theta[0], r.theta[1], r.theta[2]);
+      ok = true;
+      break;
+    }
+    case TtcMethod::kCmaxAffine: {
+      const auto r = cmax({motion::WarpKind::kAffine}, zero, {DivergenceGrid(), {}, {}, DivergenceGrid()});
+      // Flow M p + b; in the time-variant affine terms a_xy = -b and a_z = trace / 2.
+      e.a = Eigen::Vector3d(-r.theta[4], -r.theta[5], 0.5 * (r.theta[0] + r.theta[3]));
+      ok = true;
+      break;
+    }
+    case TtcMethod::kScaling: {
+      // Divergence about the optical axis (the focus of expansion of a camera moving
+      // straight ahead), as the scaling model of ETTCM.
+      motion::WarpModel m{motion::WarpKind::kScaling, 0, 0};
+      const auto r = cmax(m, zero, {DivergenceGrid()});
+      e.a = Eigen::Vector3d(r.theta[0] * m.cx, r.theta[0] * m.cy, r.theta[0]);
+      ok = true;
+      break;
+    }
+    case TtcMethod::kRgb: return std::nullopt;
+  }
+  e.runtime_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  e.valid = ok && e.a.allFinite();
+  if (e.valid) {
+    motion::ContrastOptions co;
+    co.normalized = true;
+    motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi, co);
+    e.iwe_contrast = fn.Evaluate(e.a.data());
+  }
+  e.ttc_s = e.a.z() > 0 ? 1.0 / e.a.z() : std::numeric_limits<double>::infinity();
+  return e;
+}
+
+std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us) {
+  if (!in_.frames || in_.frames->size() < 2) return std::nullopt;
+  const size_t k = in_.frames->at_or_before(t_end_us);
+  if (k >= in_.frames->size() || k == 0) return std::nullopt;
+  const auto& ts = in_.frames->timestamps();
+  const auto b1 = in_.rgb_track.at(ts[k]);
+  if (!b1) return std::nullopt;
+  // The earlier frame: the latest one in which the box was smaller by min_growth
+  // (a scale change of a few pixels is below what matched features resolve), at
+  // most max_gap_us back, at least the previous frame.
+  size_t j = k - 1;
+  const double size1 = 0.5 * (b1->width() + b1->height());
+  for (size_t c = k; c-- > 0;) {
+    if (ts[k] - ts[c] > opt_.rgb.max_gap_us || ts[c] < range_begin_us_) break;
+    const auto bc = in_.rgb_track.at(ts[c]);
+    if (!bc) break;
+    j = c;
+    if (size1 >= (1 + opt_.rgb.min_growth) * 0.5 * (bc->width() + bc->height())) break;
+  }
+  const auto b0 = in_.rgb_track.at(ts[j]);
+  if (!b0) return std::nullopt;
+  auto f0 = in_.frames->read(j);
+  auto f1 = in_.frames->read(k);
+  if (!f0.ok() || !f1.ok()) return std::nullopt;
+  TtcEstimate e;
+  e.t_us = ts[k];
+  e.window_begin_us = ts[j];
+  e.window_end_us = ts[k];
+  const auto start = std::chrono::steady_clock::now();
+  const RgbTtcResult r = EstimateRgbTtc(*f0, *b0, *f1, *b1, static_cast<double>(ts[k] - ts[j]) * 1e-6, opt_.rgb);
+  e.runtime_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  e.n_events = static_cast<size_t>(r.inliers);
+  e.valid = r.ok;
+  e.a = Eigen::Vector3d(0, 0, r.divergence);
+  e.ttc_s = r.divergence > 0 ? 1.0 / r.divergence : std::numeric_limits<double>::infinity();
+  return e;
+}
+
+std::optional<TtcEstimate> TtcRunner::EstimateWindow(int64_t t_end_us) {
+  if (opt_.method == TtcMethod::kRgb) return EstimateRgb(t_end_us);
+  motion::WindowEvents w;
+  motion::PixelRoi roi;
+  // Windows lie inside the range: one that would need data before its start
+  // (too few events, or a box that has not grown enough yet) gives no estimate.
+  const int64_t earliest = std::max(range_begin_us_, t_end_us - opt_.max_window_us);
+  int64_t begin = t_end_us - opt_.window_us;
+  if (opt_.events_per_estimate > 0) {
+    begin = earliest;
+  } else if (opt_.growth > 0 || opt_.growth_px > 0) {
+    const auto end_box = in_.track.at(t_end_us);
+    if (!end_box) return std::nullopt;
+    const double end_size = 0.5 * (end_box->width() + end_box->height());
+    const double target = opt_.growth > 0 ? end_size / (1 + opt_.growth) : end_size - opt_.growth_px;
+    begin = INT64_MIN;
+    for (int64_t t = t_end_us - opt_.min_window_us; t >= earliest; t -= 2000) {
+      const auto b = in_.track.at(t);
+      if (!b) break;
+      if (0.5 * (b->width() + b->height()) <= target) {
+        begin = t;
+        break;
+      }
+    }
+    if (begin == INT64_MIN) {
+      if (t_end_us - opt_.max_window_us < range_begin_us_) return std::nullopt;
+      begin = t_end_us - opt_.max_window_us;  // a slow target: the longest window
+    }
+  }
+  if (begin < range_begin_us_) return std::nullopt;
+  if (!GatherWindow(begin, t_end_us, opt_.events_per_estimate, &w, &roi) || w.size() < opt_.min_events)
+    return std::nullopt;
+  if (opt_.events_per_estimate > 0 && w.size() < std::min(opt_.events_per_estimate, opt_.max_events > 0 ? opt_.max_events : SIZE_MAX) &&
+      t_end_us - opt_.max_window_us < range_begin_us_)
+    return std::nullopt;
+  auto e = Estimate(w, roi);
+  if (e) {
+    e->window_begin_us = e->t_us - static_cast<int64_t>(std::llround(w.span_s * 5e5));
+    e->window_end_us = t_end_us;
+  }
+  return e;
+}
+
+void TtcRunner::Gate(TtcEstimate* e) {
+  const bool in_range = std::isfinite(e->ttc_s) && e->ttc_s >= opt_.ttc_min_s && e->ttc_s <= opt_.ttc_max_s;
+  e->valid = e->valid && in_range;
+  if (e->valid) {
+    last_valid_ = *e;
+    return;
+  }
+  e->fallback = last_valid_.has_value();
+  if (last_valid_) {
+    e->ttc_s = last_valid_->ttc_s;
+    e->a = last_valid_->a;
+  } else {
+    e->ttc_s = std::numeric_limits<double>::infinity();
+  }
+}
+
+Result<std::vector<TtcEstimate>> TtcRunner::Run(int64_t from_us, int64_t to_us, const Progress& progress,
+                                                const std::function<void(const TtcEstimate&)>& on_estimate) {
+  if (opt_.step_us <= 0) return Status::InvalidArgument("the step must be positive");
+  if (opt_.events_per_estimate == 0 && opt_.window_us <= 0) return Status::InvalidArgument("the window must be positive");
+  if (to_us <= from_us) return Status::InvalidArgument("the time range is empty");
+  last_valid_.reset();
+  range_begin_us_ = from_us;
+  std::vector<TtcEstimate> out;
+  const bool fixed_window = opt_.events_per_estimate == 0 && opt_.growth <= 0 && opt_.growth_px <= 0 && opt_.method != TtcMethod::kRgb;
+  const int64_t first = fixed_window ? from_us + opt_.window_us : from_us + opt_.step_us;
+  for (int64_t t = first; t <= to_us; t += opt_.step_us) {
+    if (progress.cancelled()) return Status::Cancelled("TTC run cancelled");
+    progress.report(static_cast<double>(t - from_us) / static_cast<double>(to_us - from_us));
+    auto e = EstimateWindow(t);
+    if (!e) continue;
+    Gate(&*e);
+    if (on_estimate) on_estimate(*e);
+    out.push_back(*e);
+  }
+  progress.report(1.0);
+  return out;
+}
+
+Result<TtcEstimate> TtcRunner::Single(int64_t from_us, int64_t to_us) {
+  if (to_us <= from_us) return Status::InvalidArgument("the time range is empty");
+  if (opt_.method == TtcMethod::kRgb) {
+    auto e = EstimateRgb(to_us);
+    if (!e) return Status::InvalidArgument("no two frames with boxes before the end of the range");
+    return *e;
+  }
+  motion::WindowEvents w;
+  motion::PixelRoi roi;
+  range_begin_us_ = from_us;
+  if (!GatherWindow(from_us, to_us, 0, &w, &roi)) return Status::InvalidArgument("no events inside the box in the range");
+  auto e = Estimate(w, roi);
+  if (!e) return Status::InvalidArgument("no estimate");
+  e->window_begin_us = from_us;
+  e->window_end_us = to_us;
+  e->valid = e->valid && std::isfinite(e->ttc_s);
+  return *e;
+}
+
+}  // namespace saccade::ttc

@@ -1,0 +1,77 @@
+#include "engine/motion/normal_flow.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace saccade::motion {
+namespace {
+
+// A straight edge moving at `speed` px/s along direction `angle` through the
+// pixel grid: each pixel fires once, when the edge passes its centre.
+WindowEvents MovingEdge(double angle, double speed, double outlier_fraction, unsigned seed) {
+  WindowEvents w;
+  w.frame = {1, 1, 0, 0};
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0, 1);
+  const double c = std::cos(angle), s = std::sin(angle);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 40; ++x) {
+      double t = ((x - 20) * c + (y - 20) * s) / speed;  // t - t_ref
+      if (U(rng) < outlier_fraction) t += (U(rng) - 0.5) * 0.02;
+      w.push(Eigen::Vector2f(static_cast<float>(x), static_cast<float>(y)), static_cast<float>(-t), -1);
+    }
+  w.span_s = 0.2;
+  return w;
+}
+
+TEST(NormalFlow, PlaneFitRecoversTheEdgeVelocity) {
+  for (double angle : {0.0, 0.7, 2.0, -2.5}) {
+    const WindowEvents w = MovingEdge(angle, 250, 0, 1);
+    const PixelEventIndex index(w, {0, 0, 40, 40});
+    const auto f = FitNormalFlow(index, 20, 20, 0.0, 1.0 / 250);
+    ASSERT_TRUE(f.has_value()) << angle;
+    EXPECT_NEAR(f->nx, 250 * std::cos(angle), 1e-3) << angle;
+    EXPECT_NEAR(f->ny, 250 * std::sin(angle), 1e-3) << angle;
+    EXPECT_NEAR(f->t, 0.0, 1e-9);
+    EXPECT_EQ(f->events, 81);
+  }
+}
+
+TEST(NormalFlow, RobustToOutliers) {
+  const WindowEvents w = MovingEdge(0.4, 150, 0.15, 2);
+  const PixelEventIndex index(w, {0, 0, 40, 40});
+  const auto f = FitNormalFlow(index, 20, 20, 0.0, 1.0 / 150);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_NEAR(std::hypot(f->nx, f->ny), 150, 3);
+  EXPECT_NEAR(std::atan2(f->ny, f->nx), 0.4, 0.02);
+}
+
+TEST(NormalFlow, RejectsTooFewEventsBordersAndFlatFits) {
+  const WindowEvents w = MovingEdge(0.0, 250, 0, 3);
+  const PixelEventIndex index(w, {0, 0, 40, 40});
+  EXPECT_FALSE(FitNormalFlow(index, 2, 20, 0.0, 1.0 / 250).has_value());  // window leaves the ROI
+  NormalFlowOptions strict;
+  strict.min_events = 100;
+  EXPECT_FALSE(FitNormalFlow(index, 20, 20, 0.0, 1.0 / 250, strict).has_value());
+  NormalFlowOptions slow;
+  slow.max_speed_px_s = 100;
+  EXPECT_FALSE(FitNormalFlow(index, 20, 20, 0.0, 1.0 / 250, slow).has_value());
+}
+
+TEST(NormalFlow, IndexBucketsEventsByPixel) {
+  WindowEvents w;
+  w.frame = {1, 1, 0, 0};
+  w.push({3.2f, 4.4f}, 0.01f, 1);
+  w.push({2.8f, 3.6f}, 0.02f, -1);
+  w.push({9.0f, 9.0f}, 0.03f, -1);  // outside
+  const PixelEventIndex index(w, {1, 1, 6, 6});
+  ASSERT_EQ(index.end(2, 3) - index.begin(2, 3), 2);
+  EXPECT_FLOAT_EQ(index.begin(2, 3)[0], -0.02f);  // in time order
+  EXPECT_FLOAT_EQ(index.begin(2, 3)[1], -0.01f);
+  EXPECT_EQ(index.end(0, 0) - index.begin(0, 0), 0);
+}
+
+}  // namespace
+}  // namespace saccade::motion

@@ -1,0 +1,1 @@
+saccade_add_test(engine_ttc_test SOURCES ettc_test.cpp LIBS saccade_engine)
