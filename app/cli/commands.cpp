@@ -11,6 +11,7 @@ std::unique_ptr<Command> MakeInfoCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeConvertCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeDemoCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeRenderCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeTtcCommand(CommandContext ctx);
 
 std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   std::vector<std::unique_ptr<Command>> c;
@@ -18,6 +19,7 @@ std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   c.push_back(MakeConvertCommand(ctx));
   c.push_back(MakeDemoCommand(ctx));
   c.push_back(MakeRenderCommand(ctx));
+  c.push_back(MakeTtcCommand(ctx));
   return c;
 }
 

@@ -1,0 +1,270 @@
+// saccade-cli ttc INPUT: time to collision of the boxed target over a range of the
+// sequence (or once over it with --single), by paper 000's method or a baseline;
+// CSV of the estimates, and a JSON summary with e_TTC against ground truth.
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <unistd.h>
+
+#include "app/cli/commands.h"
+#include "app/cli/input_options.h"
+#include "engine/eval/ttc_metrics.h"
+#include "engine/io/ttc_series.h"
+#include "engine/session/rig.h"
+#include "engine/session/session_file.h"
+#include "engine/ttc/ablation.h"
+#include "engine/ttc/ttc_runner.h"
+
+namespace saccade::cli {
+
+namespace {
+
+double JsonNumber(double v) { return std::isfinite(v) ? v : -1; }
+
+Result<CameraModel> ReadCamera(const std::string& path) {
+  auto rig = ReadRigJson(path);
+  if (rig.ok()) return rig->event_camera;
+  std::ifstream f(path);
+  if (!f) return Status::NotFound("cannot open camera file " + path);
+  nlohmann::json j;
+  try {
+    f >> j;
+  } catch (const std::exception& e) {
+    return Status::InvalidArgument(path + ": not JSON: " + e.what());
+  }
+  auto cam = CameraModelFromJson(j.contains("event_camera") ? j["event_camera"] : j);
+  if (!cam.ok()) return Status::InvalidArgument(path + ": " + cam.status().message());
+  return cam;
+}
+
+class TtcCommand final : public Command {
+ public:
+  using Command::Command;
+  void Register(CLI::App& app) override {
+    sub_ = app.add_subcommand("ttc", "Time to collision of a boxed target (paper 000's method and baselines)");
+    sub_->add_option("INPUT", in_, "Session or event recording")->required();
+    auto* box = sub_->add_option("--box", box_, "Fixed target box in event-camera pixels: x0,y0,x1,y1");
+    sub_->add_option("--boxes", boxes_, "Boxes CSV / NPY of the target (default: the session's ground truth)")->excludes(box);
+    sub_->add_option("--track", track_, "Track id of the target in the boxes (default: the longest track)");
+    sub_->add_option("--camera", camera_, "Event camera model (camera or rig JSON; default: the session's rig, "
+                                          "else pixels with the principal point at the image centre)");
+    sub_->add_option("--method", method_, "ettc, ettc-cmax, cmax-affine, cmax-tv-affine, scaling, rgb-foe, or all (a comparison table)")
+        ->capture_default_str();
+    auto* n = sub_->add_option("--events-per-estimate", opt_.events_per_estimate, "Windows of this many box events");
+    auto* g = sub_->add_option("--growth", opt_.growth, "Windows over which the box grew by this fraction (e.g. 0.1)")->excludes(n);
+    auto* gp = sub_->add_option("--growth-px", opt_.growth_px, "Windows over which the box grew by this many pixels (paper 000: 40)")
+                   ->excludes(n)->excludes(g);
+    sub_->add_option("--window-us", window_us_, "Windows of this duration, us (default: windows over which the box grew by 40 px)")->excludes(n)->excludes(g)->excludes(gp);
+    sub_->add_option("--max-events", opt_.max_events, "Thin windows to at most this many events (0: all)")->capture_default_str();
+    sub_->add_option("--max-window-us", opt_.max_window_us, "Longest event-count window, us")->capture_default_str();
+    sub_->add_option("--step-us", opt_.step_us, "Time between estimates, us")->capture_default_str();
+    sub_->add_flag("--single", single_, "One estimate over all events of the range");
+    sub_->add_option("--from", from_us_, "Start of the range, us (default: the first event)");
+    sub_->add_option("--to", to_us_, "End of the range, us (default: the last event)");
+    sub_->add_option("--gt", gt_, "Ground-truth TTC CSV (t_us,ttc_s; default: the session's)");
+    sub_->add_option("--frames", frames_, "RGB frames for rgb-foe (default: the session's)");
+    sub_->add_option("--csv", csv_, "Write the estimates: " + ttc::TtcCsvHeader());
+    sub_->add_flag("--json", json_, "Print a JSON summary");
+    sub_->add_option("--table", table_, "Write the method table (CSV, or Markdown for .md)");
+    sub_->add_flag("--grid", opt_.cmax_grid, "CMax methods: start from the best point of a coarse divergence grid");
+    sub_->add_option("--shrink", opt_.box_shrink, "Remove this fraction of the box on each side")->capture_default_str();
+    sub_->add_option("--inner", opt_.inner_fraction, "Drop events inside the box shrunk by this fraction (annulus)");
+    sub_->add_option("--ttc-min", opt_.ttc_min_s, "Gate: shortest accepted TTC, s")->capture_default_str();
+    sub_->add_option("--ttc-max", opt_.ttc_max_s, "Gate: longest accepted TTC, s")->capture_default_str();
+    sub_->add_option("--objective", objective_, "CMax objective: variance, mean-square or gradient-magnitude")
+        ->capture_default_str();
+    sub_->add_flag("--normalized", opt_.cmax.contrast.normalized, "CMax: the normalised objective");
+    AddInputOptions(sub_, &input_);
+  }
+
+  int Run() override {
+    std::vector<ttc::TtcMethod> methods;
+    if (method_ == "all") {
+      methods = ttc::AllTtcMethods();
+      if (!csv_.empty()) return Fail(Status::InvalidArgument("--csv takes one method, not --method all (use --table)"));
+    } else {
+      const auto method = ttc::ParseTtcMethod(method_);
+      if (!method) return Fail(Status::InvalidArgument("--method '" + method_ + "' is not one of ettc, ettc-cmax, "
+                                                       "cmax-affine, cmax-tv-affine, scaling, rgb-foe, all"));
+      methods = {*method};
+    }
+    const bool want_rgb = std::find(methods.begin(), methods.end(), ttc::TtcMethod::kRgb) != methods.end();
+    const auto objective = motion::ParseObjective(objective_);
+    if (!objective) return Fail(Status::InvalidArgument("--objective '" + objective_ + "' is not variance, mean-square or gradient-magnitude"));
+    opt_.cmax.contrast.objective = *objective;
+    if (window_us_) {
+      opt_.window_us = *window_us_;
+    } else if (opt_.events_per_estimate == 0 && opt_.growth <= 0 && opt_.growth_px <= 0) {
+      opt_.growth_px = 40;  // paper 000's adaptive windows
+    }
+    if (opt_.window_us <= 0 || opt_.step_us <= 0 || opt_.max_window_us <= 0)
+      return Fail(Status::InvalidArgument("--window-us, --step-us and --max-window-us must be positive"));
+    if (opt_.box_shrink < 0 || opt_.box_shrink >= 0.5 || opt_.inner_fraction < 0 || opt_.inner_fraction >= 0.5)
+      return Fail(Status::InvalidArgument("--shrink and --inner must be in [0, 0.5)"));
+    cv::setNumThreads(1);  // per-estimate runtimes are single-core figures
+
+    auto rec = OpenInput(in_, input_, ctx_.err);
+    if (!rec.ok()) return Fail(rec.status());
+    const io::SourceInfo& info = (*rec)->info;
+    std::string boxes_path = boxes_, gt_path = gt_, frames_path = frames_, rig_path;
+    if (IsSessionFile(in_)) {
+      auto s = ReadSessionFile(in_);
+      if (!s.ok()) return Fail(s.status());
+      if (boxes_path.empty() && !box_ && s->gt.count("boxes")) boxes_path = s->resolve(s->gt.at("boxes"));
+      if (gt_path.empty() && s->gt.count("ttc")) gt_path = s->resolve(s->gt.at("ttc"));
+      if (frames_path.empty()) frames_path = s->source("frames");
+      if (!s->rig.empty()) rig_path = s->resolve(s->rig);
+    }
+
+    ttc::TtcInputs in;
+    in.events = (*rec)->events.span();
+    if (!camera_.empty() || !rig_path.empty()) {
+      auto cam = ReadCamera(camera_.empty() ? rig_path : camera_);
+      if (!cam.ok()) return Fail(cam.status());
+      if (cam->width() != info.width || cam->height() != info.height)
+        return Fail(Status::InvalidArgument("the camera is " + std::to_string(cam->width()) + "x" + std::to_string(cam->height()) +
+                                            " but the events are " + std::to_string(info.width) + "x" + std::to_string(info.height)));
+      in.undistorter = motion::Undistorter(*cam);
+    } else {
+      in.undistorter = motion::Undistorter(info.width, info.height, motion::PixelFrame::ImageCentre(info.width, info.height));
+    }
+    std::vector<io::Box> boxes;
+    if (box_) {
+      auto r = ttc::ParseRect(*box_);
+      if (!r.ok()) return Fail(r.status());
+      in.track = ttc::BoxTrack::Fixed(*r);
+    } else {
+      if (boxes_path.empty()) return Fail(Status::InvalidArgument("no target: give --box or --boxes (the input has no ground-truth boxes)"));
+      auto b = io::ReadBoxes(boxes_path);
+      if (!b.ok()) return Fail(b.status());
+      boxes = std::move(b).value();
+      auto t = ttc::BoxTrack::FromBoxes(boxes, "event", track_);
+      if (!t.ok()) return Fail(Status::InvalidArgument(boxes_path + ": " + t.status().message()));
+      in.track = std::move(t).value();
+    }
+    std::unique_ptr<io::FrameSource> frames;
+    if (want_rgb && method_ == "all" && (frames_path.empty() || boxes.empty())) {
+      methods.pop_back();  // rgb-foe is last: without frames and RGB boxes the table leaves it out
+    } else if (want_rgb) {
+      if (frames_path.empty()) return Fail(Status::InvalidArgument("rgb-foe needs RGB frames (--frames)"));
+      auto f = io::OpenFrames(frames_path);
+      if (!f.ok()) return Fail(f.status());
+      frames = std::move(f).value();
+      in.frames = frames.get();
+      if (boxes.empty()) return Fail(Status::InvalidArgument("rgb-foe needs boxes in the RGB camera (--boxes)"));
+      auto t = ttc::BoxTrack::FromBoxes(boxes, "rgb", in.track.track_id());
+      if (!t.ok()) return Fail(Status::InvalidArgument(boxes_path + ": " + t.status().message()));
+      in.rgb_track = std::move(t).value();
+    }
+    io::TtcSeries gt;
+    if (!gt_path.empty()) {
+      auto g = io::ReadTtcCsv(gt_path);
+      if (!g.ok()) return Fail(g.status());
+      gt = std::move(g).value();
+    }
+    const int64_t from = from_us_ ? *from_us_ : info.t_first_us;
+    const int64_t to = to_us_ ? *to_us_ : info.t_last_us + 1;
+    if (to <= from) return Fail(Status::InvalidArgument("--to must be after --from"));
+
+    const int64_t track_id = in.track.track_id();
+    std::vector<ttc::AblationRow> rows;
+    nlohmann::json all = nlohmann::json::array();
+    for (ttc::TtcMethod m : methods) {
+      ttc::TtcRunOptions o = opt_;
+      o.method = m;
+      ttc::TtcRunner runner(in, o);
+      std::vector<ttc::TtcEstimate> estimates;
+      if (single_) {
+        auto e = runner.Single(from, to);
+        if (!e.ok()) return Fail(e.status());
+        estimates.push_back(*e);
+      } else {
+        const bool tty = ::isatty(2) != 0;
+        Progress progress;
+        const std::string name = ttc::TtcMethodName(m);
+        if (tty)
+          progress = Progress([this, name](double f, const std::string&) {
+            char line[96];
+            std::snprintf(line, sizeof(line), "\rttc %s %5.1f%%", name.c_str(), 100.0 * f);
+            ctx_.err << line << std::flush;
+            return true;
+          });
+        auto r = runner.Run(from, to, progress);
+        if (tty) ctx_.err << "\r                              \r" << std::flush;
+        if (!r.ok()) return Fail(r.status());
+        estimates = std::move(r).value();
+      }
+      if (!csv_.empty()) {
+        std::ofstream f(csv_);
+        f << ttc::TtcCsvHeader() << "\n";
+        for (const auto& e : estimates) f << ttc::TtcCsvRow(e) << "\n";
+        if (!f) return Fail(Status::IoError("cannot write " + csv_));
+      }
+      const ttc::AblationRow row = ttc::Summarize(ttc::TtcMethodName(m), estimates, gt);
+      rows.push_back(row);
+      nlohmann::json j;
+      j["method"] = row.method;
+      j["estimates"] = row.estimates;
+      j["valid"] = row.valid;
+      if (track_id >= 0) j["track"] = track_id;
+      j["median_runtime_ms"] = row.runtime.median_ms;
+      j["runtime_ms"] = {{"min", row.runtime.min_ms}, {"mean", row.runtime.mean_ms}, {"max", row.runtime.max_ms},
+                         {"total", row.runtime.total_ms}};
+      if (!gt.t_us.empty()) {
+        j["e_ttc_percent"] = JsonNumber(row.error.mean_percent);
+        j["median_error_percent"] = JsonNumber(row.error.median_percent);
+        j["p90_error_percent"] = JsonNumber(row.error.p90_percent);
+        j["compared"] = row.error.compared;
+        j["unestimated"] = row.error.unestimated;
+      }
+      if (single_) {
+        const auto& e = estimates.front();
+        j["ttc_s"] = JsonNumber(e.ttc_s);
+        j["a_z"] = e.a.z();
+        j["divergence"] = e.a.z();
+        j["a"] = {e.a.x(), e.a.y(), e.a.z()};
+        j["n_events"] = e.n_events;
+        j["t_us"] = e.t_us;
+        j["valid"] = e.valid;
+      }
+      all.push_back(j);
+    }
+    if (!table_.empty()) {
+      std::ofstream f(table_);
+      const bool md = table_.size() > 3 && table_.substr(table_.size() - 3) == ".md";
+      f << (md ? ttc::AblationMarkdown(rows) : ttc::AblationCsv(rows));
+      if (!f) return Fail(Status::IoError("cannot write " + table_));
+    }
+    if (json_) {
+      ctx_.out << (methods.size() == 1 ? all[0] : nlohmann::json{{"methods", all}}).dump(2) << "\n";
+    } else if (methods.size() > 1) {
+      ctx_.out << ttc::AblationMarkdown(rows);
+    } else {
+      const auto& r = rows.front();
+      ctx_.out << r.method << ": " << r.estimates << " estimates (" << r.valid << " valid), median runtime "
+               << r.runtime.median_ms << " ms";
+      if (!gt.t_us.empty()) ctx_.out << ", e_TTC " << r.error.mean_percent << " %";
+      if (single_) ctx_.out << ", TTC " << all[0]["ttc_s"].get<double>() << " s";
+      ctx_.out << "\n";
+    }
+    return kExitOk;
+  }
+
+ private:
+  std::string in_, method_ = "ettc", boxes_, camera_, gt_, frames_, csv_, table_, objective_ = "variance";
+  std::optional<std::string> box_;
+  int64_t track_ = -1;
+  std::optional<int64_t> window_us_, from_us_, to_us_;
+  bool single_ = false, json_ = false;
+  ttc::TtcRunOptions opt_;
+  InputArgs input_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> MakeTtcCommand(CommandContext ctx) { return std::make_unique<TtcCommand>(ctx); }
+
+}  // namespace saccade::cli

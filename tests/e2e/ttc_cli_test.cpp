@@ -1,0 +1,126 @@
+// saccade-cli ttc end to end, in process: a synthetic looming recording with a
+// known TTC and a fixed box, every method's summary, the CSV, and bad input.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app/cli/cli_app.h"
+#include "engine/io/writers.h"
+#include "tests/support/motion_generators.h"
+#include "tests/support/test_data.h"
+
+namespace saccade {
+namespace {
+
+// A 320x240 recording of rings on a plane approaching with TTC 1.25 s at t_ref.
+// No camera is given, so the CLI uses pixels about the image centre: the scene's
+// principal point is put there and a_z (1/s) is the same.
+std::string LoomingRecording(const std::string& dir) {
+  static const std::string path = [&] {
+    test::LoomingScene sc;
+    sc.frame = {400, 400, 159.5, 119.5};
+    sc.a_z = 0.8;
+    sc.rings = 16;
+    sc.span_s = 0.3;
+    sc.t_ref_us = 500000;
+    const auto events = test::LoomingEvents(sc);
+    io::WriteInput in;
+    in.events = EventSpan(events.data(), events.size());
+    in.width = 320;
+    in.height = 240;
+    const std::string p = dir + "/looming.csv";
+    EXPECT_TRUE(io::WriteCsv(p, in).ok());
+    return p;
+  }();
+  return path;
+}
+
+nlohmann::json RunJson(const std::vector<std::string>& args, int* code = nullptr) {
+  std::ostringstream out, err;
+  std::vector<std::string> argv = {"saccade-cli"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const int c = cli::RunCli(argv, out, err);
+  if (code) *code = c;
+  if (c != 0) return nlohmann::json{{"error", err.str()}};
+  return nlohmann::json::parse(out.str());
+}
+
+TEST(TtcCli, SingleEstimateRecoversTheDivergence) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  const std::string rec = LoomingRecording(dir);
+  for (const std::string method : {"ettc", "ettc-cmax", "cmax-tv-affine", "cmax-affine"}) {
+    const auto j = RunJson({"ttc", rec, "--box", "20,10,300,230", "--single", "--method", method, "--json",
+                            "--size", "320x240", "--cache-dir", dir + "/cache"});
+    ASSERT_FALSE(j.contains("error")) << j.dump();
+    EXPECT_EQ(j["estimates"], 1);
+    EXPECT_NEAR(j["a_z"].get<double>(), 0.8, 0.04) << method;
+    EXPECT_DOUBLE_EQ(j["divergence"].get<double>(), j["a_z"].get<double>());
+    EXPECT_NEAR(j["ttc_s"].get<double>(), 1.25, 0.07) << method;
+    EXPECT_NEAR(j["t_us"].get<double>(), 500000, 2000) << method;
+    EXPECT_GT(j["median_runtime_ms"].get<double>(), 0.0);
+  }
+}
+
+TEST(TtcCli, SteppedWindowsWriteTheCsvAndScoreAgainstGroundTruth) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  const std::string rec = LoomingRecording(dir);
+  // Ground truth: the plane's TTC 1 / a_z(t) = 1.25 - (t - t_ref) for constant velocity.
+  const std::string gt = dir + "/gt.csv";
+  {
+    std::ofstream f(gt);
+    f << "t_us,ttc_s\n";
+    for (int t = 0; t <= 1000000; t += 10000) f << t << "," << 1.25 - (t - 500000) * 1e-6 << "\n";
+  }
+  const std::string csv = dir + "/est.csv";
+  const auto j = RunJson({"ttc", rec, "--box", "20,10,300,230", "--window-us", "200000", "--step-us", "25000",
+                          "--gt", gt, "--csv", csv, "--json", "--size", "320x240", "--cache-dir", dir + "/cache"});
+  ASSERT_FALSE(j.contains("error")) << j.dump();
+  EXPECT_EQ(j["estimates"], 5);  // windows ending at 550, 575, 600, 625, 650 ms inside [350, 650] ms
+  EXPECT_LT(j["e_ttc_percent"].get<double>(), 6.0);
+  std::ifstream f(csv);
+  std::string header, line;
+  std::getline(f, header);
+  EXPECT_EQ(header, "t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid");
+  int rows = 0;
+  while (std::getline(f, line)) ++rows;
+  EXPECT_EQ(rows, 5);
+}
+
+TEST(TtcCli, MethodTableListsEveryEventMethod) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  const std::string rec = LoomingRecording(dir);
+  const std::string table = dir + "/table.md";
+  const auto j = RunJson({"ttc", rec, "--box", "20,10,300,230", "--single", "--method", "all", "--json", "--table",
+                          table, "--size", "320x240", "--cache-dir", dir + "/cache"});
+  ASSERT_FALSE(j.contains("error")) << j.dump();
+  ASSERT_EQ(j["methods"].size(), 5u);  // no frames: rgb-foe is left out
+  std::ifstream f(table);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  for (const char* m : {"| ettc |", "| ettc-cmax |", "| cmax-affine |", "| cmax-tv-affine |", "| scaling |"})
+    EXPECT_NE(ss.str().find(m), std::string::npos) << m;
+}
+
+TEST(TtcCli, BadInputIsAClearError) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  const std::string rec = LoomingRecording(dir);
+  int code = 0;
+  auto j = RunJson({"ttc", rec, "--box", "20,10,5,230", "--size", "320x240", "--cache-dir", dir + "/cache"}, &code);
+  EXPECT_NE(code, 0);
+  EXPECT_NE(j["error"].get<std::string>().find("empty"), std::string::npos);
+  j = RunJson({"ttc", rec, "--size", "320x240", "--cache-dir", dir + "/cache"}, &code);
+  EXPECT_NE(code, 0);
+  EXPECT_NE(j["error"].get<std::string>().find("--box"), std::string::npos);
+  j = RunJson({"ttc", rec, "--box", "20,10,300,230", "--method", "magic", "--size", "320x240"}, &code);
+  EXPECT_NE(code, 0);
+  EXPECT_NE(j["error"].get<std::string>().find("magic"), std::string::npos);
+  j = RunJson({"ttc", rec, "--box", "20,10,300,230", "--method", "rgb-foe", "--size", "320x240", "--cache-dir",
+               dir + "/cache"}, &code);
+  EXPECT_NE(code, 0);
+  EXPECT_NE(j["error"].get<std::string>().find("frames"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace saccade
