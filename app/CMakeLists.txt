@@ -27,6 +27,8 @@ if(SACCADE_GUI)
     gui/sequence_views.cpp
     gui/timeline_controller.cpp
     gui/timeline_panel.cpp
+    gui/ttc_job.cpp
+    gui/ttc_panel.cpp
     gui/recent_files.cpp
     gui/screenshot.cpp
     ${PROJECT_SOURCE_DIR}/resources/saccade.qrc

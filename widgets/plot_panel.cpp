@@ -27,6 +27,7 @@ struct PlotPanel::Plot {
   std::vector<TimeSeries> data;
   std::vector<QLineSeries*> lines;
   QLineSeries* cursor = nullptr;
+  QString title;
 };
 
 PlotPanel::PlotPanel(QWidget* parent) : QWidget(parent), layout_(new QVBoxLayout(this)) {
@@ -49,6 +50,7 @@ int PlotPanel::add_plot(const QString& title, std::vector<TimeSeries> series) {
   auto* p = new Plot();
   p->chart = new QChart();
   p->chart->setTitle(title);
+  p->title = title;
   p->chart->setBackgroundBrush(QColor(30, 37, 52));
   p->chart->setTitleBrush(QColor(217, 224, 237));
   p->chart->legend()->setLabelColor(QColor(217, 224, 237));
@@ -105,6 +107,54 @@ int PlotPanel::add_plot(const QString& title, std::vector<TimeSeries> series) {
   plots_.push_back(p);
   redraw(*p);
   return static_cast<int>(plots_.size()) - 1;
+}
+
+int PlotPanel::find_plot(const QString& title) const {
+  for (size_t i = 0; i < plots_.size(); ++i)
+    if (plots_[i]->title == title) return static_cast<int>(i);
+  return -1;
+}
+
+int PlotPanel::series_count(int p) const { return static_cast<int>(plots_[static_cast<size_t>(p)]->data.size()); }
+
+const TimeSeries& PlotPanel::series(int p, int s) const {
+  return plots_[static_cast<size_t>(p)]->data[static_cast<size_t>(s)];
+}
+
+int PlotPanel::set_series(int pi, TimeSeries series) {
+  Plot& p = *plots_[static_cast<size_t>(pi)];
+  size_t k = 0;
+  while (k < p.data.size() && p.data[k].name != series.name) ++k;
+  if (k == p.data.size()) {
+    auto* line = new QLineSeries();
+    line->setName(series.name);
+    line->setPen(QPen(series.color, 1.5));
+    p.chart->addSeries(line);
+    line->attachAxis(p.x);
+    line->attachAxis(p.y);
+    p.lines.push_back(line);
+    p.data.push_back(TimeSeries());
+  }
+  double lo = p.y->min(), hi = p.y->max();
+  for (double v : series.value)
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  p.y->setRange(lo, hi);
+  p.data[k] = std::move(series);
+  redraw(p);
+  set_cursor(cursor_);
+  return static_cast<int>(k);
+}
+
+void PlotPanel::remove_series(int pi, const QString& name) {
+  Plot& p = *plots_[static_cast<size_t>(pi)];
+  for (size_t k = 0; k < p.data.size(); ++k)
+    if (p.data[k].name == name) {
+      p.chart->removeSeries(p.lines[k]);
+      delete p.lines[k];
+      p.lines.erase(p.lines.begin() + static_cast<ptrdiff_t>(k));
+      p.data.erase(p.data.begin() + static_cast<ptrdiff_t>(k));
+      return;
+    }
 }
 
 void PlotPanel::set_visible(qint64 t0, qint64 t1) {

@@ -38,6 +38,15 @@ class PlotPanel : public QWidget {
   int add_plot(const QString& title, std::vector<TimeSeries> series);
   void clear();
   int plot_count() const { return static_cast<int>(plots_.size()); }
+  // Index of the plot with this title (-1 if none).
+  int find_plot(const QString& title) const;
+  // Adds a series to plot p, or replaces the data of its series of the same name
+  // (live results); returns the series index. The y range grows to fit.
+  int set_series(int p, TimeSeries series);
+  // Removes plot p's series with this name (if any).
+  void remove_series(int p, const QString& name);
+  int series_count(int p) const;
+  const TimeSeries& series(int p, int s) const;
   // Time range every plot shows (linked zoom), microseconds.
   void set_visible(qint64 t0_us, qint64 t1_us);
   void set_cursor(qint64 t_us);

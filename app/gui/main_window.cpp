@@ -22,6 +22,7 @@
 #include "app/gui/sequence_views.h"
 #include "app/gui/timeline_controller.h"
 #include "app/gui/timeline_panel.h"
+#include "app/gui/ttc_panel.h"
 #include "widgets/timeline_widget.h"
 #include <QTimer>
 #include "engine/session/sequence.h"
@@ -77,9 +78,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(cloud_timer_, &QTimer::timeout, this, [this] { views_->show_cloud(timeline_->time()); });
   connect(timeline_, &TimelineController::visible_changed, plots_, &widgets::PlotPanel::set_visible);
   connect(plots_, &widgets::PlotPanel::seek_requested, timeline_, &TimelineController::seek);
+  connect(timeline_, &TimelineController::in_out_changed, ttc_panel_, &TtcPanel::set_range);
+  connect(ttc_panel_, &TtcPanel::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
   connect(timeline_, &TimelineController::time_changed, this, [this](qint64 t) {
     views_->show(t);
     plots_->set_cursor(t);
+    ttc_panel_->set_time(t);
     if (!cloud_timer_->isActive()) cloud_timer_->start();
   });
   connect(job_, &SequenceJob::failed, this, &MainWindow::on_failed);
@@ -137,9 +141,8 @@ void MainWindow::build_docks() {
   add_dock("PlotsDock", "Plots", plots_stack_, Qt::BottomDockWidgetArea);
   space_time_ = new widgets::SpaceTimeView(this);
   add_dock("SpaceTimeDock", "Space-time (x, y, t)", space_time_, Qt::RightDockWidgetArea);
-  add_dock("PipelinesDock", "Pipelines",
-           new widgets::MessagePanel("No pipeline", "Pipeline options and results appear here.", this),
-           Qt::LeftDockWidgetArea);
+  ttc_panel_ = new TtcPanel(plots_, this);
+  add_dock("PipelinesDock", "Pipelines", ttc_panel_, Qt::LeftDockWidgetArea);
   log_view_ = new widgets::LogView(this);
   add_dock("LogDock", "Log", log_view_, Qt::BottomDockWidgetArea);
   tabifyDockWidget(docks_["PlotsDock"], docks_["LogDock"]);
@@ -257,6 +260,7 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   }
   plots_->clear();
   for (auto& plot : SequencePlots(*seq)) plots_->add_plot(plot.first, std::move(plot.second));
+  ttc_panel_->set_sequence(seq);
   plots_stack_->setCurrentIndex(plots_->plot_count() > 0 ? 1 : 0);
   timeline_->set_range(info.t_first_us, info.t_last_us);
   timeline_->seek(t);

@@ -35,6 +35,7 @@ class SequenceJob;
 class SequenceViews;
 class TimelineController;
 class TimelinePanel;
+class TtcPanel;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -59,6 +60,7 @@ class MainWindow : public QMainWindow {
   QDockWidget* dock(const QString& name) const;
   widgets::SpaceTimeView* space_time_view() const { return space_time_; }
   widgets::PlotPanel* plots() const { return plots_; }
+  TtcPanel* ttc_panel() const { return ttc_panel_; }
 
  signals:
   // A load finished (`ok` false: it failed or was cancelled); the views are up to date.
@@ -95,6 +97,7 @@ class MainWindow : public QMainWindow {
   widgets::PlotPanel* plots_ = nullptr;
   QStackedWidget* plots_stack_ = nullptr;
   TimelinePanel* timeline_panel_ = nullptr;
+  TtcPanel* ttc_panel_ = nullptr;
   QTimer* cloud_timer_ = nullptr;  // throttles the 3-D rebuild while scrubbing
   widgets::SpaceTimeView* space_time_ = nullptr;
   widgets::LogView* log_view_ = nullptr;

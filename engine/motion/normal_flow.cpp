@@ -10,11 +10,9 @@ PixelEventIndex::PixelEventIndex(const WindowEvents& ev, const PixelRoi& roi) : 
   const size_t cells = static_cast<size_t>(w) * static_cast<size_t>(h);
   start_.assign(cells + 1, 0);
   std::vector<uint32_t> cell_of(ev.size(), UINT32_MAX);
-  const double fx = ev.frame.fx, fy = ev.frame.fy, ox = ev.frame.cx - roi.x0, oy = ev.frame.cy - roi.y0;
   for (size_t i = 0; i < ev.size(); ++i) {
-    const int u = RoundToInt(fx * ev.x[i] + ox);
-    const int v = RoundToInt(fy * ev.y[i] + oy);
-    if (u < 0 || v < 0 || u >= w || v >= h) continue;
+    const int u = ev.col[i] - roi.x0, v = ev.row[i] - roi.y0;
+    if (ev.col[i] < 0 || ev.row[i] < 0 || u < 0 || v < 0 || u >= w || v >= h) continue;
     const uint32_t c = static_cast<uint32_t>(static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u));
     cell_of[i] = c;
     ++start_[c + 1];

@@ -27,32 +27,31 @@ Undistorter::Undistorter(int width, int height, const PixelFrame& frame)
     : frame_(frame), width_(width), height_(height) {}
 
 void WindowEvents::clear() {
-  x.clear(); y.clear(); dt.clear(); polarity.clear();
+  x.clear(); y.clear(); dt.clear(); polarity.clear(); col.clear(); row.clear();
   span_s = 0;
 }
 
 void WindowEvents::reserve(size_t n) {
-  x.reserve(n); y.reserve(n); dt.reserve(n); polarity.reserve(n);
+  x.reserve(n); y.reserve(n); dt.reserve(n); polarity.reserve(n); col.reserve(n); row.reserve(n);
 }
 
 void SortByRow(WindowEvents* w) {
   const size_t n = w->size();
   if (n < 2) return;
-  const int rows = std::max(1, w->image_height) + 2;
-  std::vector<uint32_t> start(static_cast<size_t>(rows) + 1, 0), row_of(n);
-  for (size_t i = 0; i < n; ++i) {
-    const int r = std::clamp(RoundToInt(w->frame.fy * w->y[i] + w->frame.cy) + 1, 0, rows - 1);
-    row_of[i] = static_cast<uint32_t>(r);
-    ++start[static_cast<size_t>(r) + 1];
-  }
+  int rows = 1;
+  for (size_t i = 0; i < n; ++i) rows = std::max(rows, w->row[i] + 2);
+  std::vector<uint32_t> start(static_cast<size_t>(rows) + 1, 0);
+  for (size_t i = 0; i < n; ++i) ++start[static_cast<size_t>(w->row[i] + 1) + 1];
   for (int r = 0; r < rows; ++r) start[static_cast<size_t>(r) + 1] += start[static_cast<size_t>(r)];
   WindowEvents out;
-  out.x.resize(n); out.y.resize(n); out.dt.resize(n); out.polarity.resize(n);
+  out.x.resize(n); out.y.resize(n); out.dt.resize(n); out.polarity.resize(n); out.col.resize(n); out.row.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    const uint32_t k = start[row_of[i]]++;
+    const uint32_t k = start[static_cast<size_t>(w->row[i] + 1)]++;
     out.x[k] = w->x[i]; out.y[k] = w->y[i]; out.dt[k] = w->dt[i]; out.polarity[k] = w->polarity[i];
+    out.col[k] = w->col[i]; out.row[k] = w->row[i];
   }
   w->x.swap(out.x); w->y.swap(out.y); w->dt.swap(out.dt); w->polarity.swap(out.polarity);
+  w->col.swap(out.col); w->row.swap(out.row);
 }
 
 WindowEvents MakeWindow(const EventSpan& span, const Undistorter& und, int64_t t_ref_us) {

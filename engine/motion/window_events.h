@@ -70,12 +70,22 @@ struct WindowEvents {
   std::vector<float> x, y;     // normalised undistorted coordinates
   std::vector<float> dt;       // t_ref - t_k, seconds
   std::vector<int8_t> polarity;  // +1 ON, -1 OFF
+  // The nearest pixel of the undistorted position (-1 outside 0..65534), for the
+  // per-pixel images (time surfaces, event buckets) without float math per event.
+  std::vector<int16_t> col, row;
 
   size_t size() const { return x.size(); }
   void clear();
   void reserve(size_t n);
+  // Appends an event; its pixel is rounded from the frame (set frame first).
   void push(const Eigen::Vector2f& xy, float dt_s, int8_t pol) {
     x.push_back(xy.x()); y.push_back(xy.y()); dt.push_back(dt_s); polarity.push_back(pol);
+    col.push_back(PixelIndex(frame.fx * xy.x() + frame.cx));
+    row.push_back(PixelIndex(frame.fy * xy.y() + frame.cy));
+  }
+  static int16_t PixelIndex(double p) {
+    const int i = RoundToInt(p);
+    return (i < 0 || i > 32767) ? int16_t{-1} : static_cast<int16_t>(i);
   }
   // Undistorted pixel position of event k.
   Eigen::Vector2d pixel(size_t k) const { return {frame.fx * x[k] + frame.cx, frame.fy * y[k] + frame.cy}; }

@@ -20,14 +20,12 @@ LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const m
     int count;
   };
   std::vector<Cell> cells(static_cast<size_t>(w) * static_cast<size_t>(h), Cell{static_cast<float>(s.empty_value), 0});
-  const double fx = ev.frame.fx, fy = ev.frame.fy, ox = ev.frame.cx - roi.x0, oy = ev.frame.cy - roi.y0;
   const int8_t want = opt.polarity == PolaritySelect::kOn ? 1 : -1;
   const bool both = opt.polarity == PolaritySelect::kBoth;
   for (size_t i = 0; i < ev.size(); ++i) {
     if (!both && ev.polarity[i] != want) continue;
-    const int u = motion::RoundToInt(fx * ev.x[i] + ox);
-    const int v = motion::RoundToInt(fy * ev.y[i] + oy);
-    if (u < 0 || v < 0 || u >= w || v >= h) continue;
+    const int u = ev.col[i] - roi.x0, v = ev.row[i] - roi.y0;
+    if (ev.col[i] < 0 || ev.row[i] < 0 || u < 0 || v < 0 || u >= w || v >= h) continue;
     Cell& c = cells[static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u)];
     float t = -ev.dt[i];  // t_k - t_ref
     if (t == 0.0f) t = 1e-10f;

@@ -202,10 +202,13 @@ std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us) {
   return e;
 }
 
-std::optional<TtcEstimate> TtcRunner::EstimateWindow(int64_t t_end_us) {
+std::optional<TtcEstimate> TtcRunner::EstimateWindow(int64_t t_end_us, motion::WindowEvents* window_out,
+                                                     motion::PixelRoi* roi_out) {
   if (opt_.method == TtcMethod::kRgb) return EstimateRgb(t_end_us);
-  motion::WindowEvents w;
-  motion::PixelRoi roi;
+  motion::WindowEvents local_w;
+  motion::PixelRoi local_roi;
+  motion::WindowEvents& w = window_out ? *window_out : local_w;
+  motion::PixelRoi& roi = roi_out ? *roi_out : local_roi;
   // Windows lie inside the range: one that would need data before its start
   // (too few events, or a box that has not grown enough yet) gives no estimate.
   const int64_t earliest = std::max(range_begin_us_, t_end_us - opt_.max_window_us);

@@ -97,7 +97,9 @@ class TtcRunner {
 
   // The raw estimate of the window ending at t_end_us (no gating); nullopt when the
   // window has too few events or would start before the range of the last Run.
-  std::optional<TtcEstimate> EstimateWindow(int64_t t_end_us);
+  // window / roi, when given, receive the window's events and region (for display).
+  std::optional<TtcEstimate> EstimateWindow(int64_t t_end_us, motion::WindowEvents* window = nullptr,
+                                            motion::PixelRoi* roi = nullptr);
   // The window's events (as the estimator sees them) and the ROI, for display.
   bool GatherWindow(int64_t begin_us, int64_t end_us, size_t max_events, motion::WindowEvents* out,
                     motion::PixelRoi* roi) const;

@@ -1,0 +1,149 @@
+#include "app/gui/ttc_job.h"
+
+#include <QPointer>
+#include <algorithm>
+#include <cmath>
+
+#include "engine/motion/contrast.h"
+
+namespace saccade::app {
+
+TtcJob::TtcJob(QObject* parent) : QObject(parent) {}
+
+TtcJob::~TtcJob() {
+  cancel_ = true;
+  join();
+}
+
+void TtcJob::join() {
+  if (worker_.joinable()) worker_.join();
+}
+
+void TtcJob::cancel() { cancel_ = true; }
+
+const std::vector<ttc::TtcEstimate>& TtcJob::estimates(const QString& method) const {
+  static const std::vector<ttc::TtcEstimate> none;
+  for (const auto& r : results_)
+    if (r.first == method) return r.second;
+  return none;
+}
+
+QImage IweImage(const cv::Mat& iwe) {
+  if (iwe.empty()) return QImage();
+  std::vector<double> v(iwe.begin<double>(), iwe.end<double>());
+  const size_t k = std::min(v.size() - 1, v.size() * 995 / 1000);
+  std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(k), v.end());
+  const double top = std::max(1e-9, v[k]);
+  QImage img(iwe.cols, iwe.rows, QImage::Format_Grayscale8);
+  for (int y = 0; y < iwe.rows; ++y) {
+    uchar* row = img.scanLine(y);
+    const double* src = iwe.ptr<double>(y);
+    for (int x = 0; x < iwe.cols; ++x) row[x] = static_cast<uchar>(std::clamp(255.0 * src[x] / top, 0.0, 255.0));
+  }
+  return img;
+}
+
+void TtcJob::run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options,
+                       std::vector<ttc::TtcMethod> methods, qint64 from_us, qint64 to_us) {
+  cancel_ = true;
+  join();
+  cancel_ = false;
+  running_ = true;
+  table_.clear();
+  results_.clear();
+  QPointer<TtcJob> self(this);
+  worker_ = std::thread([this, self, seq, target, options, methods, from_us, to_us] {
+    const auto post = [self](auto fn) {
+      QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
+    };
+    io::TtcSeries gt{seq->gt_ttc_t_us, seq->gt_ttc_s};
+    QString error;
+    for (size_t mi = 0; mi < methods.size() && !cancel_; ++mi) {
+      const ttc::TtcMethod m = methods[mi];
+      const QString name = ttc::TtcMethodName(m);
+      std::unique_ptr<io::FrameSource> frames;
+      auto in = ttc::TtcInputsFromSequence(*seq, target, m == ttc::TtcMethod::kRgb, &frames);
+      if (!in.ok()) {
+        if (methods.size() == 1) error = QString::fromStdString(in.status().message());
+        continue;  // in a comparison, a method the sequence cannot feed is left out
+      }
+      ttc::TtcRunOptions o = options;
+      o.method = m;
+      ttc::TtcRunner runner(std::move(in).value(), o);
+      const double share = 1.0 / static_cast<double>(methods.size());
+      Progress progress([this, post, name, mi, share](double f, const std::string&) {
+        const double total = (static_cast<double>(mi) + f) * share;
+        post([total, name](TtcJob* j) { emit j->progress(total, name); });
+        return !cancel_.load();
+      });
+      auto r = runner.Run(from_us, to_us, progress, [post, name](const ttc::TtcEstimate& e) {
+        post([name, e](TtcJob* j) { emit j->estimated(name, e.t_us, e.ttc_s, e.iwe_contrast, e.valid); });
+      });
+      if (!r.ok()) {
+        error = QString::fromStdString(r.status().message());
+        break;
+      }
+      auto row = ttc::Summarize(name.toStdString(), *r, gt);
+      auto estimates = std::move(r).value();
+      post([name, row, estimates](TtcJob* j) {
+        j->table_.push_back(row);
+        j->results_.emplace_back(name, estimates);
+      });
+    }
+    const bool ok = error.isEmpty() && !cancel_;
+    if (error.isEmpty() && cancel_) error = "cancelled";
+    post([this, ok, error](TtcJob* j) {
+      running_ = false;
+      emit j->finished(ok, error);
+    });
+  });
+}
+
+void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options, qint64 t_us) {
+  if (running_) return;
+  join();
+  cancel_ = false;
+  running_ = true;
+  QPointer<TtcJob> self(this);
+  worker_ = std::thread([this, self, seq, target, options, t_us] {
+    const auto post = [self](auto fn) {
+      QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
+    };
+    QString text;
+    QImage before, after;
+    std::unique_ptr<io::FrameSource> frames;
+    auto in = ttc::TtcInputsFromSequence(*seq, target, options.method == ttc::TtcMethod::kRgb, &frames);
+    if (!in.ok()) {
+      text = QString::fromStdString(in.status().message());
+    } else {
+      ttc::TtcRunner runner(std::move(in).value(), options);
+      motion::WindowEvents w;
+      motion::PixelRoi roi;
+      const auto e = runner.EstimateWindow(t_us, &w, &roi);
+      if (!e) {
+        text = "No estimate at this time: too few box events, or the window would start before the data.";
+      } else {
+        text = QString("TTC %1 s  (a_z %2 /s, FoE %3, %4)\n%5 events, %6 ms%7")
+                   .arg(std::isfinite(e->ttc_s) ? QString::number(e->ttc_s, 'f', 3) : QString("-"))
+                   .arg(e->a.z(), 0, 'f', 4)
+                   .arg(e->a.z() != 0 ? e->a.x() / e->a.z() : 0.0, 0, 'f', 3)
+                   .arg(e->a.z() != 0 ? e->a.y() / e->a.z() : 0.0, 0, 'f', 3)
+                   .arg(e->n_events)
+                   .arg(e->runtime_ms, 0, 'f', 1)
+                   .arg(e->valid ? QString() : QString("  (failed)"));
+        if (w.size() > 0 && !roi.empty()) {
+          motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi);
+          const double zero[3] = {0, 0, 0};
+          before = IweImage(fn.Iwe(zero));
+          after = IweImage(fn.Iwe(e->a.data()));
+        }
+      }
+    }
+    post([this, t_us, text, before, after](TtcJob* j) {
+      running_ = false;
+      emit j->playhead_result(t_us, text, before, after);
+    });
+  });
+}
+
+}  // namespace saccade::app

@@ -1,0 +1,59 @@
+// TtcJob: runs TTC pipelines on a worker thread: over a range (one method or
+// several in turn, each estimate sent to the GUI as it is made) or once for the
+// window ending at the playhead (with its IWE before and after warping).
+#pragma once
+
+#include <QImage>
+#include <QObject>
+#include <QString>
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "engine/session/sequence.h"
+#include "engine/ttc/ablation.h"
+#include "engine/ttc/ttc_inputs.h"
+
+namespace saccade::app {
+
+class TtcJob : public QObject {
+  Q_OBJECT
+ public:
+  explicit TtcJob(QObject* parent = nullptr);
+  ~TtcJob() override;  // cancels and joins
+
+  // Runs each method over [from_us, to_us] with `options` (its method is replaced).
+  void run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options,
+                 std::vector<ttc::TtcMethod> methods, qint64 from_us, qint64 to_us);
+  // One estimate of the window ending at t_us; ignored while a job runs.
+  void run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options, qint64 t_us);
+  void cancel();
+  bool running() const { return running_; }
+
+  // Results of the last range run, by method (GUI thread, after finished()).
+  const std::vector<ttc::AblationRow>& table() const { return table_; }
+  const std::vector<ttc::TtcEstimate>& estimates(const QString& method) const;
+
+ signals:
+  void progress(double fraction, const QString& method);
+  // One gated estimate of `method` (ttc_s is +inf when there is none yet).
+  void estimated(const QString& method, qint64 t_us, double ttc_s, double iwe_contrast, bool valid);
+  void finished(bool ok, const QString& message);
+  // The playhead estimate: text summary and the IWE without and with the warp.
+  void playhead_result(qint64 t_us, const QString& summary, const QImage& before, const QImage& after);
+
+ private:
+  void join();
+  std::thread worker_;
+  std::atomic<bool> cancel_{false};
+  std::atomic<bool> running_{false};
+  std::vector<ttc::AblationRow> table_;
+  std::vector<std::pair<QString, std::vector<ttc::TtcEstimate>>> results_;
+};
+
+// The IWE as an 8-bit image (brightness scaled to its 99.5th percentile).
+QImage IweImage(const cv::Mat& iwe);
+
+}  // namespace saccade::app

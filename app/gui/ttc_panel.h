@@ -1,0 +1,102 @@
+// TtcPanel: the time-to-collision pipeline of the Pipelines dock: method, window,
+// step and target; "Run over range" (a background job whose estimates appear in
+// the TTC and IWE-contrast plots as they are made), "Estimate at playhead"
+// (recomputed while scrubbing, throttled, with the IWE before and after warping),
+// and a method comparison table exportable as CSV or Markdown.
+#pragma once
+
+#include <QWidget>
+#include <map>
+#include <memory>
+
+#include "engine/session/sequence.h"
+#include "engine/ttc/ttc_inputs.h"
+
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QLineEdit;
+class QProgressBar;
+class QPushButton;
+class QTableWidget;
+class QTimer;
+
+namespace saccade::widgets {
+class PlotPanel;
+struct TimeSeries;
+}
+
+namespace saccade::app {
+
+class TtcJob;
+
+class TtcPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit TtcPanel(widgets::PlotPanel* plots, QWidget* parent = nullptr);
+  ~TtcPanel() override;
+
+  void set_sequence(std::shared_ptr<Sequence> seq);
+  // The playhead moved: re-estimates there (throttled) when "at playhead" is on.
+  void set_time(qint64 t_us);
+  // Range used by "Run over range" (default: the whole sequence).
+  void set_range(qint64 from_us, qint64 to_us);
+
+  // The options of the form, as saccade-cli ttc would take them.
+  ttc::TtcRunOptions options() const;
+  ttc::TargetChoice target(QString* error = nullptr) const;
+  void set_method(ttc::TtcMethod m);
+  void set_at_playhead(bool on);
+
+  // Starts the range run of the chosen method, or of every method (comparison).
+  void run_range();
+  void compare_methods();
+  TtcJob* job() const { return job_; }
+  QTableWidget* table() const { return table_; }
+  // The table as CSV / Markdown (empty before a comparison).
+  QString table_csv() const;
+  QString table_markdown() const;
+
+ signals:
+  void status(const QString& message);
+
+ private:
+  void start(std::vector<ttc::TtcMethod> methods);
+  void on_estimate(const QString& method, qint64 t_us, double ttc_s, double contrast, bool valid);
+  void on_finished(bool ok, const QString& message);
+  void export_table(bool markdown);
+  void request_playhead();
+
+  widgets::PlotPanel* plots_;
+  std::shared_ptr<Sequence> seq_;
+  TtcJob* job_;
+  QComboBox* method_;
+  QComboBox* window_kind_;
+  QDoubleSpinBox* window_value_;
+  QDoubleSpinBox* step_ms_;
+  QComboBox* target_kind_;
+  QLineEdit* fixed_box_;
+  QCheckBox* at_playhead_;
+  QPushButton* run_;
+  QPushButton* compare_;
+  QPushButton* cancel_;
+  QProgressBar* progress_;
+  QLabel* result_;
+  QLabel* iwe_before_;
+  QLabel* iwe_after_;
+  QTableWidget* table_;
+  QPushButton* export_csv_;
+  QPushButton* export_md_;
+  QTimer* playhead_timer_;
+  qint64 time_us_ = 0, from_us_ = 0, to_us_ = 0;
+  bool playhead_pending_ = false;
+  // Live series by method: t, TTC (s), IWE contrast.
+  struct Live {
+    std::vector<qint64> t;
+    std::vector<double> ttc, contrast;
+  };
+  std::map<QString, Live> live_;
+};
+
+}  // namespace saccade::app

@@ -1,0 +1,121 @@
+// The TTC pipeline panel on the built-in demo: a run over the range fills the TTC
+// plot estimate by estimate, and the final curve is what saccade-cli ttc prints
+// for the same options; the comparison table exports; the playhead estimate comes
+// back with its IWE images.
+#include "app/gui/ttc_panel.h"
+
+#include <gtest/gtest.h>
+
+#include <QSignalSpy>
+#include <QTableWidget>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "app/cli/cli_app.h"
+#include "app/gui/main_window.h"
+#include "app/gui/sequence_job.h"
+#include "app/gui/timeline_controller.h"
+#include "app/gui/ttc_job.h"
+#include "tests/support/test_data.h"
+#include "widgets/plot_panel.h"
+
+namespace saccade::app {
+namespace {
+
+std::vector<std::vector<double>> ReadCsv(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(f, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) r.push_back(cell == "inf" ? INFINITY : std::stod(cell));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// Opens the built-in demo (generated into the test cache on first use).
+bool OpenDemo(MainWindow& w) {
+  w.show();
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_demo("forward-collision");
+  return ready.wait(120000) && ready[0][0].toBool();
+}
+
+TEST(TtcPanelTest, RunOverRangeFillsThePlotProgressivelyAndMatchesTheCli) {
+  MainWindow w;
+  ASSERT_TRUE(OpenDemo(w));
+  TtcPanel* panel = w.ttc_panel();
+  panel->set_method(ttc::TtcMethod::kEttc);
+  widgets::PlotPanel* plots = w.plots();
+
+  std::vector<int> sizes;  // points of the live TTC curve after each estimate
+  QObject::connect(panel->job(), &TtcJob::estimated, panel, [&](const QString&, qint64, double, double, bool) {
+    const int p = plots->find_plot("Time to collision");
+    for (int s = 0; p >= 0 && s < plots->series_count(p); ++s)
+      if (plots->series(p, s).name == "TTC ettc") sizes.push_back(static_cast<int>(plots->series(p, s).t_us.size()));
+  });
+  QSignalSpy finished(panel->job(), &TtcJob::finished);
+  panel->run_range();
+  ASSERT_TRUE(finished.wait(120000));
+  ASSERT_TRUE(finished[0][0].toBool()) << finished[0][1].toString().toStdString();
+  ASSERT_GE(sizes.size(), 10u);
+  for (size_t i = 0; i < sizes.size(); ++i) EXPECT_EQ(sizes[i], static_cast<int>(i) + 1);  // one point per estimate
+
+  // The same options through saccade-cli.
+  const std::string dir = test::ScratchDir("");
+  const std::string csv = dir + "/ettc.csv";
+  const std::string session = SequenceJob::DemoFolder("forward-collision").toStdString() + "/session.saccade";
+  std::ostringstream out, err;
+  ASSERT_EQ(cli::RunCli({"saccade-cli", "ttc", session, "--method", "ettc", "--growth-px", "40", "--step-us", "50000",
+                         "--to", std::to_string(w.timeline()->range().end_us), "--csv", csv},
+                        out, err),
+            0)
+      << err.str();
+  const auto rows = ReadCsv(csv);
+  const int p = plots->find_plot("Time to collision");
+  ASSERT_GE(p, 0);
+  const widgets::TimeSeries* curve = nullptr;
+  for (int s = 0; s < plots->series_count(p); ++s)
+    if (plots->series(p, s).name == "TTC ettc") curve = &plots->series(p, s);
+  ASSERT_NE(curve, nullptr);
+  ASSERT_EQ(curve->t_us.size(), rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(curve->t_us[i], static_cast<qint64>(rows[i][0]));
+    const double cli = std::min(rows[i][1], 10.0);
+    if (std::isfinite(cli)) {
+      EXPECT_NEAR(curve->value[i], cli, 1e-6 * cli) << i;
+    }
+  }
+  // The IWE-contrast plot got the same estimates.
+  const int c = plots->find_plot("IWE contrast");
+  ASSERT_GE(c, 0);
+  EXPECT_EQ(plots->series(c, 0).t_us.size(), rows.size());
+  // The one-method table row scores against the demo's ground truth.
+  ASSERT_EQ(panel->job()->table().size(), 1u);
+  EXPECT_TRUE(std::isfinite(panel->job()->table()[0].error.mean_percent));
+  EXPECT_NE(panel->table_markdown().indexOf("| ettc |"), -1);
+  EXPECT_TRUE(panel->table_csv().startsWith("method,estimates,valid,e_ttc_percent"));
+}
+
+TEST(TtcPanelTest, PlayheadEstimateShowsTheWarpedImage) {
+  MainWindow w;
+  ASSERT_TRUE(OpenDemo(w));
+  TtcPanel* panel = w.ttc_panel();
+  QSignalSpy result(panel->job(), &TtcJob::playhead_result);
+  panel->set_at_playhead(true);
+  w.timeline()->seek(2000000);
+  ASSERT_TRUE(result.wait(30000));
+  const QString text = result.back()[1].toString();
+  EXPECT_TRUE(text.startsWith("TTC ")) << text.toStdString();
+  const QImage before = result.back()[2].value<QImage>(), after = result.back()[3].value<QImage>();
+  ASSERT_FALSE(after.isNull());
+  EXPECT_EQ(before.size(), after.size());
+}
+
+}  // namespace
+}  // namespace saccade::app
