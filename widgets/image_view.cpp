@@ -1,5 +1,7 @@
 #include "widgets/image_view.h"
 
+#include <algorithm>
+
 #include <QPainter>
 
 namespace saccade::widgets {
@@ -40,6 +42,16 @@ QPointF ImageView::to_widget(const QPointF& p) const {
   return QPointF(r.left() + (p.x() + 0.5) * r.width() / image_.width(), r.top() + (p.y() + 0.5) * r.height() / image_.height());
 }
 
+void ImageView::set_markers(std::vector<OverlayMarker> markers) {
+  markers_ = std::move(markers);
+  update();
+}
+
+void ImageView::set_insets(std::vector<std::pair<QString, QImage>> insets) {
+  insets_ = std::move(insets);
+  update();
+}
+
 void ImageView::paintEvent(QPaintEvent*) {
   QPainter p(this);
   p.fillRect(rect(), QColor(22, 27, 38));
@@ -64,6 +76,27 @@ void ImageView::paintEvent(QPaintEvent*) {
     p.fillRect(tr, c);
     p.setPen(QColor(20, 20, 20));
     p.drawText(tr, Qt::AlignCenter, text);
+  }
+  for (const auto& m : markers_) {
+    const QPointF c = to_widget(m.pos);
+    p.setPen(QPen(m.color, 2));
+    p.setBrush(Qt::NoBrush);
+    p.drawEllipse(c, 9, 9);
+    p.drawLine(c - QPointF(14, 0), c + QPointF(14, 0));
+    p.drawLine(c - QPointF(0, 14), c + QPointF(0, 14));
+    p.drawText(c + QPointF(12, -10), m.label);
+  }
+  double y = r.top() + 6;
+  for (const auto& [label, img] : insets_) {
+    if (img.isNull()) continue;
+    const double w = std::min(0.28 * r.width(), 2.0 * img.width());
+    const double h = w * img.height() / std::max(1, img.width());
+    const QRectF box(r.right() - w - 6, y + 16, w, h);
+    p.fillRect(box.adjusted(-2, -18, 2, 2), QColor(10, 14, 22, 220));
+    p.drawImage(box, img);
+    p.setPen(QColor(230, 235, 245));
+    p.drawText(QRectF(box.left(), y, w, 16), Qt::AlignLeft | Qt::AlignVCenter, label);
+    y += h + 24;
   }
   if (!caption_.isEmpty()) {
     p.setPen(QColor(230, 235, 245));

@@ -2,10 +2,12 @@
 // boxes drawn over it in image coordinates. Used for the event and RGB views.
 #pragma once
 
+#include <QColor>
 #include <QImage>
 #include <QRectF>
 #include <QString>
 #include <QWidget>
+#include <utility>
 #include <vector>
 
 namespace saccade::widgets {
@@ -16,6 +18,13 @@ struct OverlayBox {
   int track_id = -1;
 };
 
+// A point marker (e.g. a focus of expansion): a cross in a circle with a label.
+struct OverlayMarker {
+  QPointF pos;  // image pixels
+  QString label;
+  QColor color;
+};
+
 class ImageView : public QWidget {
   Q_OBJECT
  public:
@@ -23,6 +32,11 @@ class ImageView : public QWidget {
   void set_image(const QImage& image);
   void set_boxes(std::vector<OverlayBox> boxes);
   void set_caption(const QString& caption);
+  void set_markers(std::vector<OverlayMarker> markers);
+  // Small captioned images stacked in the top-right corner (e.g. an IWE before and after warping).
+  void set_insets(std::vector<std::pair<QString, QImage>> insets);
+  size_t marker_count() const { return markers_.size(); }
+  size_t inset_count() const { return insets_.size(); }
   const QImage& image() const { return image_; }
   // Where image pixel (x, y) lands in the widget.
   QPointF to_widget(const QPointF& image_px) const;
@@ -34,6 +48,8 @@ class ImageView : public QWidget {
   QRectF target_rect() const;
   QImage image_;
   std::vector<OverlayBox> boxes_;
+  std::vector<OverlayMarker> markers_;
+  std::vector<std::pair<QString, QImage>> insets_;
   QString caption_;
 };
 

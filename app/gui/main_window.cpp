@@ -79,6 +79,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(timeline_, &TimelineController::visible_changed, plots_, &widgets::PlotPanel::set_visible);
   connect(plots_, &widgets::PlotPanel::seek_requested, timeline_, &TimelineController::seek);
   connect(timeline_, &TimelineController::in_out_changed, ttc_panel_, &TtcPanel::set_range);
+  connect(ttc_panel_, &TtcPanel::overlay_changed, this,
+          [this](const std::optional<TtcOverlay>& o) { views_->set_ttc_overlay(o); });
   connect(ttc_panel_, &TtcPanel::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
   connect(timeline_, &TimelineController::time_changed, this, [this](qint64 t) {
     views_->show(t);

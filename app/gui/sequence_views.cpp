@@ -70,7 +70,19 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
   const EventSpan win = seq_->events->events.slice(t - window_us, t);
   events_->set_image(
       ToQImage(repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, repr::Palette::kDark)));
-  events_->set_boxes(BoxesAt(seq_->gt_boxes, t, "event"));
+  std::vector<widgets::OverlayBox> boxes = BoxesAt(seq_->gt_boxes, t, "event");
+  std::vector<widgets::OverlayMarker> markers, rgb_markers;
+  std::vector<std::pair<QString, QImage>> insets;
+  if (ttc_) {
+    boxes.push_back({ttc_->region, "TTC region", 7});
+    if (std::isfinite(ttc_->foe_event.x())) markers.push_back({ttc_->foe_event, "FoE  " + ttc_->label, QColor(255, 200, 60)});
+    if (std::isfinite(ttc_->foe_rgb.x())) rgb_markers.push_back({ttc_->foe_rgb, "FoE", QColor(255, 200, 60)});
+    insets = {{"IWE, unwarped", ttc_->before}, {"IWE, warped by the estimate", ttc_->after}};
+  }
+  events_->set_boxes(std::move(boxes));
+  events_->set_markers(markers);
+  events_->set_insets(insets);
+  frames_->set_markers(rgb_markers);
   events_->set_caption(QString("%4  t = %1 s  (%2 ms window, %3 events)")
                            .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
                            .arg(window_us / 1000.0)
@@ -85,6 +97,11 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
       frames_->set_caption(QString("RGB frame %1  t = %2 s").arg(k).arg(seq_->frames->timestamps()[k] * 1e-6, 0, 'f', 3));
     }
   }
+}
+
+void SequenceViews::set_ttc_overlay(std::optional<TtcOverlay> overlay) {
+  ttc_ = std::move(overlay);
+  if (seq_) show(t_us_);
 }
 
 void SequenceViews::set_representation(repr::Representation r) {

@@ -2,7 +2,11 @@
 // RGB view and the space-time view (event window, nearest frame, GT boxes).
 #pragma once
 
+#include <QImage>
+#include <QPointF>
+#include <QRectF>
 #include <QString>
+#include <optional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -23,6 +27,15 @@ namespace saccade::app {
 // from ground truth, its time to collision.
 std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(const Sequence& seq);
 
+// What the TTC pipeline shows over the views for the playhead estimate.
+struct TtcOverlay {
+  QPointF foe_event;              // focus of expansion, event-camera pixels (NaN: none)
+  QPointF foe_rgb;                // the same direction in the RGB camera (NaN: none)
+  QRectF region;                  // the estimate's box region, event pixels
+  QImage before, after;           // IWE without and with the estimated warp
+  QString label;                  // e.g. "TTC 1.62 s"
+};
+
 class SequenceViews {
  public:
   SequenceViews(widgets::ImageView* events, widgets::ImageView* frames, widgets::SpaceTimeView* space_time);
@@ -35,6 +48,8 @@ class SequenceViews {
   void show_cloud(int64_t t_us);
   int64_t time_us() const { return t_us_; }
   void set_representation(repr::Representation r);
+  // Shown over the event and RGB views until cleared (nullopt).
+  void set_ttc_overlay(std::optional<TtcOverlay> overlay);
   repr::Representation representation() const { return rep_; }
   QString summary() const;
 
@@ -45,6 +60,7 @@ class SequenceViews {
   std::shared_ptr<Sequence> seq_;
   int64_t t_us_ = 0;
   repr::Representation rep_ = repr::Representation::kPolarity;
+  std::optional<TtcOverlay> ttc_;
 };
 
 }  // namespace saccade::app

@@ -109,8 +109,11 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
     const auto post = [self](auto fn) {
       QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
     };
-    QString text;
+    QString text, label;
     QImage before, after;
+    const double nan = std::nan("");
+    QPointF foe_ev(nan, nan), foe_rgb(nan, nan);
+    QRectF region;
     std::unique_ptr<io::FrameSource> frames;
     auto in = ttc::TtcInputsFromSequence(*seq, target, options.method == ttc::TtcMethod::kRgb, &frames);
     if (!in.ok()) {
@@ -136,12 +139,24 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
           const double zero[3] = {0, 0, 0};
           before = IweImage(fn.Iwe(zero));
           after = IweImage(fn.Iwe(e->a.data()));
+          region = QRectF(roi.x0, roi.y0, roi.width(), roi.height());
+        }
+        label = std::isfinite(e->ttc_s) ? QString("TTC %1 s").arg(e->ttc_s, 0, 'f', 2) : QString("no TTC");
+        if (std::fabs(e->a.z()) > 1e-9) {
+          const double fx = e->a.x() / e->a.z(), fy = e->a.y() / e->a.z();
+          const motion::PixelFrame& f = w.frame;
+          foe_ev = QPointF(f.fx * fx + f.cx, f.fy * fy + f.cy);
+          if (seq->rig) {
+            // A direction: only the rotation between the cameras moves it.
+            const Eigen::Vector3d d = seq->rig->rgb_from_event.rotation * Eigen::Vector3d(fx, fy, 1.0);
+            if (const auto px = seq->rig->rgb_camera.project(d * 1e3)) foe_rgb = QPointF(px->x(), px->y());
+          }
         }
       }
     }
-    post([this, t_us, text, before, after](TtcJob* j) {
+    post([this, t_us, text, before, after, foe_ev, foe_rgb, region, label](TtcJob* j) {
       running_ = false;
-      emit j->playhead_result(t_us, text, before, after);
+      emit j->playhead_result(t_us, text, before, after, foe_ev, foe_rgb, region, label);
     });
   });
 }

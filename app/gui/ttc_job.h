@@ -4,6 +4,8 @@
 #pragma once
 
 #include <QImage>
+#include <QPointF>
+#include <QRectF>
 #include <QObject>
 #include <QString>
 #include <atomic>
@@ -41,8 +43,10 @@ class TtcJob : public QObject {
   // One gated estimate of `method` (ttc_s is +inf when there is none yet).
   void estimated(const QString& method, qint64 t_us, double ttc_s, double iwe_contrast, bool valid);
   void finished(bool ok, const QString& message);
-  // The playhead estimate: text summary and the IWE without and with the warp.
-  void playhead_result(qint64 t_us, const QString& summary, const QImage& before, const QImage& after);
+  // The playhead estimate: text summary, the IWE without and with the warp, the focus
+  // of expansion in both cameras (NaN when there is none) and the box region.
+  void playhead_result(qint64 t_us, const QString& summary, const QImage& before, const QImage& after,
+                       const QPointF& foe_event, const QPointF& foe_rgb, const QRectF& region, const QString& label);
 
  private:
   void join();

@@ -144,6 +144,7 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
   connect(export_md_, &QPushButton::clicked, this, [this] { export_table(true); });
   connect(at_playhead_, &QCheckBox::toggled, this, [this](bool on) {
     if (on) playhead_timer_->start();
+    else emit overlay_changed(std::nullopt);
   });
   connect(job_, &TtcJob::estimated, this, &TtcPanel::on_estimate);
   connect(job_, &TtcJob::finished, this, &TtcPanel::on_finished);
@@ -152,8 +153,11 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
     progress_->setFormat(m + "  %p%");
   });
   connect(job_, &TtcJob::playhead_result, this,
-          [this](qint64, const QString& text, const QImage& before, const QImage& after) {
+          [this](qint64, const QString& text, const QImage& before, const QImage& after, const QPointF& foe_ev,
+                 const QPointF& foe_rgb, const QRectF& region, const QString& label) {
             result_->setText(text);
+            if (at_playhead_->isChecked() && !after.isNull())
+              emit overlay_changed(TtcOverlay{foe_ev, foe_rgb, region, before, after, label});
             const auto fit = [](QLabel* l, const QImage& img) {
               if (img.isNull()) l->clear();
               else l->setPixmap(QPixmap::fromImage(img).scaled(l->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
@@ -180,6 +184,7 @@ void TtcPanel::set_sequence(std::shared_ptr<Sequence> seq) {
   result_->clear();
   iwe_before_->clear();
   iwe_after_->clear();
+  emit overlay_changed(std::nullopt);
   setEnabled(seq_ != nullptr);
   if (!seq_) return;
   from_us_ = seq_->events->info.t_first_us;

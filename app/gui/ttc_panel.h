@@ -8,7 +8,9 @@
 #include <QWidget>
 #include <map>
 #include <memory>
+#include <optional>
 
+#include "app/gui/sequence_views.h"
 #include "engine/session/sequence.h"
 #include "engine/ttc/ttc_inputs.h"
 
@@ -60,6 +62,8 @@ class TtcPanel : public QWidget {
 
  signals:
   void status(const QString& message);
+  // The playhead estimate to draw over the views (nullopt: clear).
+  void overlay_changed(const std::optional<TtcOverlay>& overlay);
 
  private:
   void start(std::vector<ttc::TtcMethod> methods);

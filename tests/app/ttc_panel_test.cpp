@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <QApplication>
 #include <QSignalSpy>
 #include <QTableWidget>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -18,6 +20,7 @@
 #include "app/gui/timeline_controller.h"
 #include "app/gui/ttc_job.h"
 #include "tests/support/test_data.h"
+#include "widgets/image_view.h"
 #include "widgets/plot_panel.h"
 
 namespace saccade::app {
@@ -115,6 +118,25 @@ TEST(TtcPanelTest, PlayheadEstimateShowsTheWarpedImage) {
   const QImage before = result.back()[2].value<QImage>(), after = result.back()[3].value<QImage>();
   ASSERT_FALSE(after.isNull());
   EXPECT_EQ(before.size(), after.size());
+  // The event canvas shows the focus of expansion, the region and both IWEs; the RGB canvas the FoE.
+  QApplication::processEvents();
+  auto* event_view = w.findChild<widgets::ImageView*>("EventImage");
+  auto* frame_view = w.findChild<widgets::ImageView*>("FrameImage");
+  ASSERT_NE(event_view, nullptr);
+  ASSERT_NE(frame_view, nullptr);
+  EXPECT_EQ(event_view->marker_count(), 1u);
+  EXPECT_EQ(event_view->inset_count(), 2u);
+  EXPECT_EQ(frame_view->marker_count(), 1u);
+  w.resize(1600, 1000);
+  QApplication::processEvents();
+  if (const char* shot = std::getenv("SACCADE_TTC_SCREENSHOT")) w.grab().save(shot);
+  // The demo drives straight ahead: the FoE is near the principal point (224, 126 at 448x252).
+  const QPointF foe = result.back()[4].toPointF();
+  EXPECT_NEAR(foe.x(), 223.5, 25);
+  EXPECT_NEAR(foe.y(), 125.5, 25);
+  panel->set_at_playhead(false);
+  EXPECT_EQ(event_view->marker_count(), 0u);
+  EXPECT_EQ(event_view->inset_count(), 0u);
 }
 
 }  // namespace
