@@ -77,6 +77,8 @@ class TtcCommand final : public Command {
     sub_->add_option("--objective", objective_, "CMax objective: variance, mean-square or gradient-magnitude")
         ->capture_default_str();
     sub_->add_flag("--normalized", opt_.cmax.contrast.normalized, "CMax: the normalised objective");
+    sub_->add_option("--flow", flow_, "ettc normal flow: plane (fits to the events) or lts (the smoothed LTS gradient, faster)")
+        ->capture_default_str();
     AddInputOptions(sub_, &input_);
   }
 
@@ -95,6 +97,8 @@ class TtcCommand final : public Command {
     const auto objective = motion::ParseObjective(objective_);
     if (!objective) return Fail(Status::InvalidArgument("--objective '" + objective_ + "' is not variance, mean-square or gradient-magnitude"));
     opt_.cmax.contrast.objective = *objective;
+    if (flow_ != "plane" && flow_ != "lts") return Fail(Status::InvalidArgument("--flow '" + flow_ + "' is not plane or lts"));
+    opt_.ettc.flow_source = flow_ == "lts" ? ttc::FlowSource::kLtsGradient : ttc::FlowSource::kPlaneFit;
     if (window_us_) {
       opt_.window_us = *window_us_;
     } else if (opt_.events_per_estimate == 0 && opt_.growth <= 0 && opt_.growth_px <= 0) {
@@ -254,7 +258,7 @@ class TtcCommand final : public Command {
   }
 
  private:
-  std::string in_, method_ = "ettc", boxes_, camera_, gt_, frames_, csv_, table_, objective_ = "variance";
+  std::string in_, method_ = "ettc", boxes_, camera_, gt_, frames_, csv_, table_, objective_ = "variance", flow_ = "plane";
   std::optional<std::string> box_;
   int64_t track_ = -1;
   std::optional<int64_t> window_us_, from_us_, to_us_;

@@ -23,6 +23,8 @@ std::optional<Objective> ParseObjective(const std::string& name) {
 
 namespace {
 
+constexpr size_t kBlock = 256;  // events per block of the warp / gather / sum loops
+
 // Sobel / 8 as separable correlation kernels, and their adjoints (flipped).
 const cv::Mat& DiffKernel() { static const cv::Mat k = (cv::Mat_<double>(3, 1) << -0.5, 0.0, 0.5); return k; }
 const cv::Mat& DiffKernelFlipped() { static const cv::Mat k = (cv::Mat_<double>(3, 1) << 0.5, 0.0, -0.5); return k; }
@@ -130,9 +132,18 @@ void ContrastFunction::Vote(const double* theta) {
   };
   double A[6];
   if (PixelFlow(theta, A)) {
-    for (size_t i = 0; i < n; ++i) {
-      const double u = u_[i], v = v_[i], dt = dt_[i];
-      vote(u + (A[0] * u + A[1] * v + A[4]) * dt, v + (A[2] * u + A[3] * v + A[5]) * dt);
+    // Blocks: the warp of a block is straight-line arithmetic the compiler turns into
+    // SIMD; only the scatter of the votes stays scalar.
+    alignas(64) double qx[kBlock], qy[kBlock];
+    for (size_t b = 0; b < n; b += kBlock) {
+      const size_t m = std::min(kBlock, n - b);
+      const float *U = u_.data() + b, *Vv = v_.data() + b, *D = dt_.data() + b;
+      for (size_t k = 0; k < m; ++k) {
+        const double u = U[k], v = Vv[k], dt = D[k];
+        qx[k] = u + (A[0] * u + A[1] * v + A[4]) * dt;
+        qy[k] = v + (A[2] * u + A[3] * v + A[5]) * dt;
+      }
+      for (size_t k = 0; k < m; ++k) vote(qx[k], qy[k]);
     }
     return;
   }
@@ -166,15 +177,28 @@ void ContrastFunction::Gradient(const double* theta, double* grad) const {
   if (PixelFlow(theta, A)) {
     // Gradient with respect to (A, c), then through the linear map theta -> (A, c).
     // Scalar accumulators (kept in registers).
+    // Blocks: warp (SIMD), bilinear slopes (scalar gathers), then the sums (SIMD).
     double g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0, g5 = 0;
-    for (size_t i = 0; i < n; ++i) {
-      const double u = u_[i], v = v_[i], dt = dt_[i];
-      double dx, dy;
-      if (!slope(u + (A[0] * u + A[1] * v + A[4]) * dt, v + (A[2] * u + A[3] * v + A[5]) * dt, &dx, &dy)) continue;
-      dx *= dt;
-      dy *= dt;
-      g0 += dx * u; g1 += dx * v; g4 += dx;
-      g2 += dy * u; g3 += dy * v; g5 += dy;
+    alignas(64) double qx[kBlock], qy[kBlock], sx[kBlock], sy[kBlock];
+    for (size_t b = 0; b < n; b += kBlock) {
+      const size_t m = std::min(kBlock, n - b);
+      const float *U = u_.data() + b, *Vv = v_.data() + b, *D = dt_.data() + b;
+      for (size_t k = 0; k < m; ++k) {
+        const double u = U[k], v = Vv[k], dt = D[k];
+        qx[k] = u + (A[0] * u + A[1] * v + A[4]) * dt;
+        qy[k] = v + (A[2] * u + A[3] * v + A[5]) * dt;
+      }
+      for (size_t k = 0; k < m; ++k) {
+        double dx, dy;
+        if (!slope(qx[k], qy[k], &dx, &dy)) dx = dy = 0;
+        sx[k] = dx * D[k];
+        sy[k] = dy * D[k];
+      }
+      for (size_t k = 0; k < m; ++k) {
+        const double u = U[k], v = Vv[k];
+        g0 += sx[k] * u; g1 += sx[k] * v; g4 += sx[k];
+        g2 += sy[k] * u; g3 += sy[k] * v; g5 += sy[k];
+      }
     }
     const double G[6] = {g0, g1, g2, g3, g4, g5};
     double zero[kMaxWarpParams] = {0, 0, 0, 0, 0, 0}, A0[6];

@@ -9,19 +9,18 @@ PixelEventIndex::PixelEventIndex(const WindowEvents& ev, const PixelRoi& roi) : 
   const int w = std::max(0, roi.width()), h = std::max(0, roi.height());
   const size_t cells = static_cast<size_t>(w) * static_cast<size_t>(h);
   start_.assign(cells + 1, 0);
-  std::vector<uint32_t> cell_of(ev.size(), UINT32_MAX);
-  for (size_t i = 0; i < ev.size(); ++i) {
+  const auto cell = [&](size_t i) -> int64_t {
     const int u = ev.col[i] - roi.x0, v = ev.row[i] - roi.y0;
-    if (ev.col[i] < 0 || ev.row[i] < 0 || u < 0 || v < 0 || u >= w || v >= h) continue;
-    const uint32_t c = static_cast<uint32_t>(static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u));
-    cell_of[i] = c;
-    ++start_[c + 1];
-  }
+    if (ev.col[i] < 0 || ev.row[i] < 0 || u < 0 || v < 0 || u >= w || v >= h) return -1;
+    return static_cast<int64_t>(v) * w + u;
+  };
+  for (size_t i = 0; i < ev.size(); ++i)
+    if (const int64_t c = cell(i); c >= 0) ++start_[static_cast<size_t>(c) + 1];
   for (size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
   times_.resize(start_[cells]);
   std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
   for (size_t i = 0; i < ev.size(); ++i)
-    if (cell_of[i] != UINT32_MAX) times_[fill[cell_of[i]]++] = -ev.dt[i];
+    if (const int64_t c = cell(i); c >= 0) times_[fill[static_cast<size_t>(c)]++] = -ev.dt[i];
   // Time order inside each pixel (already so for windows in recording order).
   for (size_t c = 0; c < cells; ++c) {
     float* b = times_.data() + start_[c];

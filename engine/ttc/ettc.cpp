@@ -181,19 +181,35 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
   std::mt19937 rng(opt.seed);
   std::vector<std::pair<int, int>> picked;
   for (auto& q : quadrant) {
-    std::shuffle(q.begin(), q.end(), rng);
+    // A random n of the quadrant's pixels: the first n steps of a Fisher-Yates shuffle.
     const size_t n = std::min(q.size(), static_cast<size_t>(opt.points_per_quadrant));
+    for (size_t i = 0; i < n; ++i) {
+      const size_t j = i + static_cast<size_t>(rng() % (q.size() - i));
+      std::swap(q[i], q[j]);
+    }
     picked.insert(picked.end(), q.begin(), q.begin() + static_cast<ptrdiff_t>(n));
   }
   out.points = static_cast<int>(picked.size());
   if (out.points < opt.min_points) return out;
 
-  const motion::PixelEventIndex index(ev, roi);
   const motion::PixelFrame& fr = ev.frame;
   std::vector<FlowRow> rows;
   rows.reserve(picked.size());
   out.contour.reserve(picked.size());
+  if (opt.flow_source == FlowSource::kLtsGradient) {
+    // The smoothed LTS's own gradient as the local plane: no pass over the events.
+    for (const auto& [u, v] : picked) {
+      const double x = (u + roi.x0 - fr.cx) / fr.fx, y = (v + roi.y0 - fr.cy) / fr.fy;
+      const double t_s = S.at<float>(v, u);
+      out.contour.push_back({x, y, -t_s});
+      const double ga = gx.at<float>(v, u) * fr.fx, gb = gy.at<float>(v, u) * fr.fy;
+      const double g2 = ga * ga + gb * gb;
+      rows.push_back({x, y, -t_s, ga / g2, gb / g2});
+    }
+  }
+  const motion::PixelEventIndex index(ev, opt.flow_source == FlowSource::kPlaneFit ? roi : motion::PixelRoi{});
   for (const auto& [u, v] : picked) {
+    if (opt.flow_source != FlowSource::kPlaneFit) break;
     const double x = (u + roi.x0 - fr.cx) / fr.fx, y = (v + roi.y0 - fr.cy) / fr.fy;
     const double t_s = S.at<float>(v, u);
     const double hint = std::hypot(gx.at<float>(v, u), gy.at<float>(v, u));

@@ -69,7 +69,14 @@ Registration Register(const repr::LinearTimeSurface& lts, const motion::PixelFra
                       const std::vector<ContourPoint>& points, const Eigen::Vector3d& a0,
                       const RegistrationOptions& options = {});
 
+// Where the normal flow of a contour point comes from.
+enum class FlowSource {
+  kPlaneFit,    // a robust plane fit to the window's events around the point (default)
+  kLtsGradient, // the smoothed LTS's Sobel gradient at the point (fast; no pass over the events)
+};
+
 struct EttcOptions {
+  FlowSource flow_source = FlowSource::kPlaneFit;
   repr::LtsOptions lts;
   motion::NormalFlowOptions flow;
   double min_gradient_sq = 1e-7;        // (s/px)^2: flatter LTS pixels are not contour

@@ -72,6 +72,19 @@ void BM_EttcLinearOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_EttcLinearOnly)->Unit(benchmark::kMillisecond);
 
+// The fast variant: normal flow from the smoothed LTS gradient instead of plane fits.
+void BM_EttcLinearOnlyLtsFlow(benchmark::State& state) {
+  const Window& win = TheWindow();
+  ttc::EttcOptions o;
+  o.refine = false;
+  o.flow_source = ttc::FlowSource::kLtsGradient;
+  double az = 0;
+  for (auto _ : state) az = ttc::EstimateEttc(win.w, win.scene.roi, o).a.z();
+  state.counters["a_z"] = az;
+  Label(state, win);
+}
+BENCHMARK(BM_EttcLinearOnlyLtsFlow)->Unit(benchmark::kMillisecond);
+
 void BM_EttcFull(benchmark::State& state) {
   const Window& win = TheWindow();
   double az = 0;
