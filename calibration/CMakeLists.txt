@@ -1,6 +1,11 @@
 saccade_add_library(saccade_calibration
   SOURCES
     board.cpp
+    calibrate.cpp
+    corners.cpp
+    rig_files.cpp
   PUBLIC_LIBS
     saccade_engine Ceres::ceres
+  PRIVATE_LIBS
+    yaml-cpp
 )

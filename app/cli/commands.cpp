@@ -12,6 +12,7 @@ std::unique_ptr<Command> MakeConvertCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeDemoCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeRenderCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeTtcCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeCalibrateCommand(CommandContext ctx);
 
 std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   std::vector<std::unique_ptr<Command>> c;
@@ -20,6 +21,7 @@ std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   c.push_back(MakeDemoCommand(ctx));
   c.push_back(MakeRenderCommand(ctx));
   c.push_back(MakeTtcCommand(ctx));
+  c.push_back(MakeCalibrateCommand(ctx));
   return c;
 }
 

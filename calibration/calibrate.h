@@ -1,0 +1,64 @@
+// Mono and stereo calibration from checkerboard views, on OpenCV's solvers, with
+// the figures users judge a calibration by: RMS and per-view errors (OpenCV's
+// definitions, see below), standard deviations, outlier views, epipolar error.
+//
+// Errors: mono RMS = sqrt(sum |e|^2 / N_points); stereo RMS pools both cameras,
+// sqrt(sum(|e1|^2 + |e2|^2) / (2 N_points)); a view's error is the RMS of its
+// corners. Outlier views: error above median + k * 1.4826 * MAD (k = 3) and above
+// both 0.5 px and twice the median; they are proposed, not removed. A stereo
+// calibration proposes pairs by their pooled error; each camera's own proposals
+// stay in its MonoResult.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "calibration/board.h"
+#include "calibration/corners.h"
+#include "engine/core/camera_model.h"
+#include "engine/core/status.h"
+
+namespace saccade::calib {
+
+struct MonoOptions {
+  DistortionModel model = DistortionModel::kRadTan;
+  bool fix_aspect = false;
+  bool fix_k3 = false;
+  bool zero_tangential = false;
+};
+
+struct MonoResult {
+  CameraModel camera;
+  double rms_px = 0;
+  std::vector<std::string> views;      // names of the views used
+  std::vector<double> per_view_rms_px;
+  std::vector<double> intrinsics_std;  // OpenCV's order: fx fy cx cy k1 k2 p1 p2 k3 ...
+  std::vector<cv::Vec3d> rvecs, tvecs; // board_to_camera per view
+  std::vector<std::string> outlier_views;
+};
+
+struct StereoResult {
+  MonoResult first, second;
+  RigidTransform second_from_first;    // x2 = R x1 + T, board units
+  double rms_px = 0;
+  std::vector<std::string> pairs;      // the first camera's view names
+  std::vector<double> per_view_rms_px; // per pair, both cameras pooled
+  double epipolar_px = 0;              // mean point-to-epiline distance, both directions averaged
+  std::vector<std::string> outlier_views;
+};
+
+// Views without corners are skipped (their names go in `skipped` if given).
+Result<MonoResult> CalibrateMono(const std::vector<CornerView>& views, const CheckerboardOptions& board,
+                                 const MonoOptions& options = {}, std::vector<std::string>* skipped = nullptr);
+
+// Pairs are views at the same index; a pair is used when both views have corners.
+Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const std::vector<CornerView>& second,
+                                     const CheckerboardOptions& board, const MonoOptions& options = {},
+                                     std::vector<std::string>* skipped = nullptr);
+
+// The names of the values above median + k * 1.4826 * MAD, floor_px and twice the median.
+std::vector<std::string> OutlierViews(const std::vector<std::string>& names, const std::vector<double>& errors,
+                                      double k = 3.0, double floor_px = 0.5);
+
+}  // namespace saccade::calib

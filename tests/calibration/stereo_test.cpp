@@ -1,0 +1,138 @@
+// Stereo calibration on OpenCV's own stereo samples (13 pairs, 9x6, square 1),
+// against the figures OpenCV 4.6's samples give on them (see the reference notes).
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "calibration/calibrate.h"
+#include "calibration/rig_files.h"
+#include "tests/support/test_data.h"
+
+namespace saccade::calib {
+namespace {
+
+std::vector<std::string> Images(const char* side) {
+  std::vector<std::string> p;
+  for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "opencv_stereo/%s%02d.jpg", side, i);
+    p.push_back(test::RealData(name));
+  }
+  return p;
+}
+
+const CheckerboardOptions& Board() {
+  static const CheckerboardOptions b = *CheckerboardOptions::Parse("9x6", 1.0);
+  return b;
+}
+
+struct Views {
+  std::vector<CornerView> left, right;
+};
+
+const Views& Detected(Detector d) {
+  static std::map<Detector, Views> cache;
+  auto it = cache.find(d);
+  if (it == cache.end()) {
+    Views v{*DetectCornersInFiles(Images("left"), Board(), d), *DetectCornersInFiles(Images("right"), Board(), d)};
+    it = cache.emplace(d, std::move(v)).first;
+  }
+  return it->second;
+}
+
+TEST(StereoCalibration, ClassicDetectorReproducesOpenCvsSamples) {
+  const Views& v = Detected(Detector::kClassic);
+  const auto s = CalibrateStereo(v.left, v.right, Board());
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  // calibrateCamera with default flags on classic corners + cornerSubPix 11x11: 0.407942 / 0.457764.
+  EXPECT_NEAR(s->first.rms_px, 0.407942, 1e-3);
+  EXPECT_NEAR(s->second.rms_px, 0.457764, 1e-3);
+  EXPECT_NEAR(s->first.camera.fx(), 536.065, 0.05);
+  EXPECT_NEAR(s->first.camera.cy(), 235.532, 0.05);
+  // Pair 02 is the outlier (about 1.2 px per view in both cameras).
+  EXPECT_NEAR(s->first.per_view_rms_px[1], 1.221, 0.01);
+  EXPECT_NEAR(s->second.per_view_rms_px[1], 1.203, 0.03);
+  EXPECT_EQ(s->outlier_views, std::vector<std::string>{"left02.jpg"});
+  EXPECT_EQ(s->first.outlier_views.front(), "left02.jpg");
+  // stereoCalibrate FIX_INTRINSIC: 0.446931, T = [-3.344, 0.042, 0.053] squares.
+  EXPECT_NEAR(s->rms_px, 0.446931, 1e-3);
+  EXPECT_NEAR(s->second_from_first.translation.x(), -3.344, 2e-3);
+  EXPECT_NEAR(s->second_from_first.translation.y(), 0.042, 2e-3);
+  EXPECT_NEAR(s->second_from_first.translation.z(), 0.053, 2e-3);
+  EXPECT_EQ(s->pairs.size(), 13u);
+}
+
+TEST(StereoCalibration, SectorBasedDetectorUsesEveryPairAndBeatsTheTargets) {
+  const Views& v = Detected(Detector::kSectorBased);
+  for (const auto* side : {&v.left, &v.right})
+    for (const auto& c : *side) EXPECT_TRUE(c.found) << c.name;  // right09 needs the flag fallback
+  const auto s = CalibrateStereo(v.left, v.right, Board());
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_LE(s->first.rms_px, 0.26);
+  EXPECT_LE(s->second.rms_px, 0.26);
+  EXPECT_LE(s->rms_px, 0.28);
+  EXPECT_EQ(s->pairs.size(), 13u);
+  EXPECT_TRUE(s->outlier_views.empty());
+  EXPECT_NEAR(s->second_from_first.translation.norm(), 3.318, 0.01);
+  for (double e : s->per_view_rms_px) EXPECT_LT(e, 0.4);
+  EXPECT_GT(s->epipolar_px, 0.0);
+  EXPECT_LT(s->epipolar_px, 0.2);
+  EXPECT_EQ(s->first.intrinsics_std.size(), 18u);  // OpenCV's fx..tau order
+  EXPECT_LT(s->first.intrinsics_std[0], 2.0);      // fx known to a few pixels
+}
+
+TEST(StereoCalibration, RigFilesRoundTripInEveryFormat) {
+  const Views& v = Detected(Detector::kSectorBased);
+  const auto s = CalibrateStereo(v.left, v.right, Board());
+  ASSERT_TRUE(s.ok());
+  Rig rig;
+  rig.event_camera = s->first.camera;
+  rig.rgb_camera = s->second.camera;
+  rig.rgb_from_event = s->second_from_first;
+  const std::string dir = test::ScratchDir("");
+  for (const std::string name : {"rig.json", "rig.yml", "rig_camchain.yaml"}) {
+    const std::string path = dir + "/" + name;
+    ASSERT_TRUE(WriteRigFile(path, rig).ok()) << name;
+    const auto back = ReadRigFile(path);
+    ASSERT_TRUE(back.ok()) << name << ": " << back.status().message();
+    EXPECT_NEAR(back->event_camera.fx(), rig.event_camera.fx(), 1e-9) << name;
+    EXPECT_NEAR(back->rgb_camera.cy(), rig.rgb_camera.cy(), 1e-9) << name;
+    EXPECT_NEAR(back->event_camera.distortion_coeffs()[0], rig.event_camera.distortion_coeffs()[0], 1e-12) << name;
+    EXPECT_TRUE(back->rgb_from_event.rotation.isApprox(rig.rgb_from_event.rotation, 1e-12)) << name;
+    EXPECT_TRUE(back->rgb_from_event.translation.isApprox(rig.rgb_from_event.translation, 1e-12)) << name;
+    EXPECT_EQ(back->event_camera.width(), 640) << name;
+  }
+  EXPECT_FALSE(RigFormatOf(dir + "/rig.txt").ok());
+}
+
+TEST(StereoCalibration, BadInputNamesTheViewsAndWhatToDo) {
+  // A 7x5 board on 9x6 images: no view shows it.
+  const auto board = *CheckerboardOptions::Parse("7x5", 1.0);
+  std::vector<CornerView> views;
+  for (const auto& p : Images("left")) {
+    if (views.size() == 4) break;
+    views.push_back(DetectCorners(cv::imread(p, cv::IMREAD_GRAYSCALE), board, Detector::kClassic, p.substr(p.rfind('/') + 1)));
+  }
+  std::vector<std::string> skipped;
+  const auto r = CalibrateMono(views, board, {}, &skipped);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("only 0 of 4 views"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("left01.jpg"), std::string::npos);
+  EXPECT_NE(r.status().message().find("board size"), std::string::npos);
+  EXPECT_EQ(skipped.size(), 4u);
+  // Unequal pair counts.
+  const Views& v = Detected(Detector::kClassic);
+  std::vector<CornerView> fewer(v.right.begin(), v.right.end() - 1);
+  EXPECT_FALSE(CalibrateStereo(v.left, fewer, Board()).ok());
+  // An unreadable image.
+  EXPECT_FALSE(DetectCornersInFiles({test::RealData("opencv_stereo/stereo_calib.xml")}, Board(), Detector::kAuto).ok());
+}
+
+TEST(StereoCalibration, OutlierRuleNeedsAClearMargin) {
+  EXPECT_EQ(OutlierViews({"a", "b", "c", "d"}, {0.2, 0.21, 0.19, 1.2}), std::vector<std::string>{"d"});
+  EXPECT_TRUE(OutlierViews({"a", "b", "c", "d"}, {0.2, 0.21, 0.19, 0.35}).empty());  // below 0.5 px
+  EXPECT_TRUE(OutlierViews({"a", "b"}, {0.2, 3.0}).empty());                         // too few views to judge
+}
+
+}  // namespace
+}  // namespace saccade::calib

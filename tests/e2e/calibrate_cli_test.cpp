@@ -1,0 +1,58 @@
+// saccade-cli calibrate stereo on OpenCV's stereo samples, in process.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app/cli/cli_app.h"
+#include "calibration/rig_files.h"
+#include "tests/support/test_data.h"
+
+namespace saccade {
+namespace {
+
+std::vector<std::string> Args(const std::string& out, const std::string& detector) {
+  std::vector<std::string> a = {"saccade-cli", "calibrate", "stereo", "--board", "9x6", "--square", "1",
+                                "--detector", detector, "--json", "-o", out, "--left"};
+  for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) a.push_back(test::RealData("opencv_stereo/left" + std::string(i < 10 ? "0" : "") + std::to_string(i) + ".jpg"));
+  a.push_back("--right");
+  for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) a.push_back(test::RealData("opencv_stereo/right" + std::string(i < 10 ? "0" : "") + std::to_string(i) + ".jpg"));
+  return a;
+}
+
+TEST(CalibrateCli, StereoJsonAndRigFile) {
+  const std::string rig = test::ScratchDir("") + "/rig.yml";
+  std::ostringstream out, err;
+  ASSERT_EQ(cli::RunCli(Args(rig, "classic"), out, err), 0) << err.str();
+  const auto j = nlohmann::json::parse(out.str());
+  EXPECT_NEAR(j["left"]["rms_px"].get<double>(), 0.408, 0.002);
+  EXPECT_NEAR(j["right"]["rms_px"].get<double>(), 0.458, 0.002);
+  EXPECT_EQ(j["left"]["per_view_rms_px"].size(), 13u);
+  EXPECT_EQ(j["left"]["used_views"].size(), 13u);
+  EXPECT_EQ(j["left"]["K"].size(), 3u);
+  EXPECT_EQ(j["left"]["dist"].size(), 5u);
+  EXPECT_NEAR(j["stereo"]["rms_px"].get<double>(), 0.4469, 0.002);
+  EXPECT_EQ(j["stereo"]["T"].size(), 3u);
+  EXPECT_NEAR(j["stereo"]["T"][0].get<double>(), -3.344, 0.003);
+  EXPECT_EQ(j["stereo"]["outlier_views"], nlohmann::json::array({"left02.jpg"}));
+  EXPECT_GT(j["stereo"]["epipolar_px"].get<double>(), 0.0);
+  EXPECT_EQ(j["detector"]["left02.jpg"], "classic");
+  const auto r = calib::ReadRigFile(rig);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_NEAR(r->rgb_from_event.translation.x(), -3.344, 0.003);
+}
+
+TEST(CalibrateCli, MismatchedInputsAreUsageErrors) {
+  std::ostringstream out, err;
+  auto a = Args(test::ScratchDir("") + "/rig.txt", "classic");
+  EXPECT_NE(cli::RunCli(a, out, err), 0);
+  EXPECT_NE(err.str().find(".json"), std::string::npos) << err.str();
+  a = Args(test::ScratchDir("") + "/rig.json", "classic");
+  a.pop_back();  // one right image fewer
+  std::ostringstream out2, err2;
+  EXPECT_NE(cli::RunCli(a, out2, err2), 0);
+  EXPECT_NE(err2.str().find("pairs"), std::string::npos) << err2.str();
+}
+
+}  // namespace
+}  // namespace saccade
