@@ -1,8 +1,10 @@
 saccade_add_library(saccade_calibration
   SOURCES
+    blink.cpp
     board.cpp
     calibrate.cpp
     corners.cpp
+    event_rgb.cpp
     rig_files.cpp
   PUBLIC_LIBS
     saccade_engine Ceres::ceres

@@ -6,9 +6,15 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
+#include <unistd.h>
 
 #include "app/cli/commands.h"
+#include "app/cli/input_options.h"
 #include "calibration/calibrate.h"
+#include "calibration/event_rgb.h"
+#include "engine/io/frames.h"
+#include "engine/session/session_file.h"
 #include "calibration/rig_files.h"
 
 namespace saccade::cli {
@@ -68,9 +74,25 @@ class CalibrateCommand final : public Command {
     stereo_->add_option("--model", model_, "radtan or equidistant")->capture_default_str();
     stereo_->add_flag("--json", json_, "Print the results as JSON");
     stereo_->add_option("-o,--output", out_, "Rig file: .json (Saccade), .yml (OpenCV), *camchain.yaml (Kalibr)");
+
+    er_ = sub_->add_subcommand("event-rgb", "Event + RGB rig calibration from a blinking-checkerboard recording");
+    auto* session = er_->add_option("--session", session_, "Session (a calibration-rig session carries the board)");
+    er_->add_option("--events", events_, "Event recording")->excludes(session);
+    er_->add_option("--frames", frames_, "RGB video or image folder with timestamps")->excludes(session);
+    er_->add_option("--board", board_, "Inner corners, COLSxROWS (default: the session's board)");
+    er_->add_option("--square", square_, "Side of a square, metres (default: the session's board)");
+    er_->add_option("--blink-period-us", blink_.period_us, "The screen's flash period, us")->capture_default_str();
+    er_->add_option("--time-offset-us", blink_.rgb_time_offset_us, "Added to RGB timestamps (their offset to the events)");
+    er_->add_option("--detector", detector_, "sb, classic or auto")->capture_default_str();
+    er_->add_option("--model", model_, "radtan or equidistant")->capture_default_str();
+    er_->add_flag("--json", json_, "Print the results as JSON");
+    er_->add_option("-o,--output", out_, "Rig file: .json (Saccade), .yml (OpenCV), *camchain.yaml (Kalibr)");
+    AddInputOptions(er_, &input_);
   }
 
-  int Run() override {
+  int Run() override { return er_->parsed() ? RunEventRgb() : RunStereo(); }
+
+  int RunStereo() {
     auto board = calib::CheckerboardOptions::Parse(board_, square_);
     if (!board.ok()) return Fail(board.status());
     const auto detector = calib::ParseDetector(detector_);
@@ -147,7 +169,13 @@ class CalibrateCommand final : public Command {
   }
 
  private:
+  int RunEventRgb();
+
   CLI::App* stereo_ = nullptr;
+  CLI::App* er_ = nullptr;
+  std::string session_, events_, frames_;
+  calib::BlinkOptions blink_;
+  InputArgs input_;
   std::vector<std::string> left_, right_;
   std::string board_, detector_ = "auto", model_ = "radtan", out_;
   double square_ = 1;
@@ -155,6 +183,101 @@ class CalibrateCommand final : public Command {
 };
 
 }  // namespace
+
+int CalibrateCommand::RunEventRgb() {
+  std::string events = events_, frames = frames_, rig_path;
+  std::string board_text = board_;
+  double square = square_;
+  bool square_given = er_->count("--square") > 0;
+  if (!session_.empty()) {
+    auto s = ReadSessionFile(session_);
+    if (!s.ok()) return Fail(s.status());
+    events = s->source("events");
+    frames = s->source("frames");
+    if (!s->rig.empty()) rig_path = s->resolve(s->rig);
+    if (s->board.is_object()) {
+      if (board_text.empty() && s->board.contains("inner_cols"))
+        board_text = std::to_string(s->board["inner_cols"].get<int>()) + "x" + std::to_string(s->board["inner_rows"].get<int>());
+      if (!square_given && s->board.contains("square_m")) square = s->board["square_m"].get<double>(), square_given = true;
+      if (er_->count("--blink-period-us") == 0 && s->board.contains("blink_period_us"))
+        blink_.period_us = s->board["blink_period_us"].get<int64_t>();
+    }
+  }
+  if (events.empty() || frames.empty()) return Fail(Status::InvalidArgument("give --session, or --events and --frames"));
+  if (board_text.empty() || !square_given) return Fail(Status::InvalidArgument("give --board COLSxROWS and --square (the session has no board)"));
+  auto board = calib::CheckerboardOptions::Parse(board_text, square);
+  if (!board.ok()) return Fail(board.status());
+  const auto detector = calib::ParseDetector(detector_);
+  if (!detector) return Fail(Status::InvalidArgument("--detector '" + detector_ + "' is not sb, classic or auto"));
+  calib::MonoOptions mo;
+  if (model_ == "equidistant") mo.model = DistortionModel::kEquidistant;
+  else if (model_ != "radtan") return Fail(Status::InvalidArgument("--model '" + model_ + "' is not radtan or equidistant"));
+  if (!out_.empty()) {
+    auto f = calib::RigFormatOf(out_);
+    if (!f.ok()) return Fail(f.status());
+  }
+  auto rec = OpenInput(events, input_, ctx_.err);
+  if (!rec.ok()) return Fail(rec.status());
+  auto fr = io::OpenFrames(frames);
+  if (!fr.ok()) return Fail(fr.status());
+  const bool tty = ::isatty(2) != 0;
+  Progress progress;
+  if (tty)
+    progress = Progress([this](double f, const std::string& stage) {
+      char line[96];
+      std::snprintf(line, sizeof(line), "\r%s %5.1f%%   ", stage.c_str(), 100.0 * f);
+      ctx_.err << line << std::flush;
+      return true;
+    });
+  auto pairs = calib::ExtractPosePairs((*rec)->events.span(), (*rec)->info.width, (*rec)->info.height, fr->get(), *board,
+                                       blink_, *detector, progress);
+  if (tty) ctx_.err << "\r                              \r" << std::flush;
+  if (!pairs.ok()) return Fail(pairs.status());
+  auto r = calib::CalibrateEventRgb(std::move(pairs).value(), *board, mo);
+  if (!r.ok()) return Fail(r.status());
+  const Rig rig = r->rig();
+  if (!out_.empty())
+    if (Status st = calib::WriteRigFile(out_, rig); !st.ok()) return Fail(st);
+  std::optional<calib::RigDifference> diff;
+  if (!rig_path.empty()) {
+    auto ref = ReadRigJson(rig_path);
+    if (ref.ok()) diff = calib::CompareRigs(rig, *ref);
+  }
+  const auto& st = r->stereo;
+  if (json_) {
+    nlohmann::json j;
+    j["event"] = MonoJson(st.first);
+    j["rgb"] = MonoJson(st.second);
+    const auto& R = st.second_from_first.rotation;
+    const auto& T = st.second_from_first.translation;
+    j["stereo"] = {{"rms_px", st.rms_px}, {"per_view_rms_px", st.per_view_rms_px}, {"pairs", st.pairs},
+                   {"R", {{R(0, 0), R(0, 1), R(0, 2)}, {R(1, 0), R(1, 1), R(1, 2)}, {R(2, 0), R(2, 1), R(2, 2)}}},
+                   {"T", {T.x(), T.y(), T.z()}}, {"epipolar_px", st.epipolar_px}, {"outlier_views", st.outlier_views}};
+    j["transfer_error_px"] = r->transfer_error_px;
+    j["infinite_homography_error_px"] = r->infinite_homography_error_px;
+    nlohmann::json poses = nlohmann::json::array();
+    for (const auto& p : r->poses)
+      poses.push_back({{"name", p.event.name}, {"t0_us", p.still.t0_us}, {"t1_us", p.still.t1_us},
+                       {"event_found", p.event.found}, {"rgb_found", p.rgb.found}, {"rgb_t_us", p.rgb_t_us}});
+    j["poses"] = poses;
+    j["unused_poses"] = r->unused;
+    if (diff)
+      j["vs_session_rig"] = {{"rotation_deg", diff->rotation_deg}, {"translation_mm", diff->translation_mm},
+                             {"event_fx_percent", diff->event_fx_percent}, {"event_fy_percent", diff->event_fy_percent},
+                             {"rgb_fx_percent", diff->rgb_fx_percent}, {"rgb_fy_percent", diff->rgb_fy_percent}};
+    ctx_.out << j.dump(2) << "\n";
+  } else {
+    ctx_.out << r->poses.size() << " still poses, " << st.pairs.size() << " used\nevent camera: RMS " << st.first.rms_px
+             << " px; RGB camera: RMS " << st.second.rms_px << " px; stereo RMS " << st.rms_px << " px\n"
+             << "event -> RGB transfer at the pattern's depth: " << r->transfer_error_px
+             << " px (infinite homography: " << r->infinite_homography_error_px << " px)\n";
+    if (diff)
+      ctx_.out << "against the session's rig: rotation " << diff->rotation_deg << " deg, translation "
+               << diff->translation_mm << " mm, focal lengths " << diff->event_fx_percent << " / " << diff->rgb_fx_percent << " %\n";
+    if (!out_.empty()) ctx_.out << "wrote " << out_ << "\n";
+  }
+  return kExitOk;
+}
 
 std::unique_ptr<Command> MakeCalibrateCommand(CommandContext ctx) { return std::make_unique<CalibrateCommand>(ctx); }
 

@@ -1,0 +1,65 @@
+// Checkerboard views from a blinking screen: an event camera sees nothing of a
+// still board, so the board flashes. Per flash period, the pixels that fired both
+// polarities form a mask (Metavision's blinking-pattern method: enough blinking
+// pixels, few one-polarity pixels, a median blur); the rig's still intervals are
+// where consecutive masks agree; each still interval gives one event view (the
+// majority mask over its periods) and one RGB view (its sharpest frame with the
+// board), paired by time.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "calibration/corners.h"
+#include "engine/core/event_span.h"
+#include "engine/core/progress.h"
+#include "engine/io/frames.h"
+
+namespace saccade::calib {
+
+struct BlinkOptions {
+  int64_t period_us = 10000;        // the screen's flash period
+  int min_blinking_pixels = 500;    // fewer: no board in this period
+  double max_one_polarity_ratio = 0.5;  // one-polarity / blinking pixels above this: moving or noisy
+  int median_ksize = 3;
+  double still_iou = 0.9;           // masks of consecutive periods at least this alike: still
+  int64_t min_still_us = 200000;    // shorter still runs are not used
+  int64_t edge_margin_us = 50000;   // RGB frames this close to a still interval's ends are not used
+  int64_t rgb_time_offset_us = 0;   // added to RGB timestamps to put them on the event clock
+  int rgb_candidates = 2;           // RGB frames tried per still interval, nearest its middle first
+};
+
+struct BlinkFrame {
+  int64_t t0_us = 0, t1_us = 0;
+  cv::Mat mask;                     // CV_8U, 255 where both polarities fired
+  int blinking = 0, one_polarity = 0;
+  bool usable = false;              // enough blinking pixels and few one-polarity ones
+};
+
+// One frame per period over the span.
+std::vector<BlinkFrame> BlinkFrames(const EventSpan& events, int width, int height, const BlinkOptions& options,
+                                    const Progress& progress = Progress());
+
+struct StillInterval {
+  int64_t t0_us = 0, t1_us = 0;
+  std::vector<size_t> frames;       // indices into the blink frames
+};
+
+// Runs of usable frames whose consecutive masks have IoU >= still_iou.
+std::vector<StillInterval> StillIntervals(const std::vector<BlinkFrame>& frames, const BlinkOptions& options);
+
+// The view of a still interval: board squares dark on white (the inverted majority mask).
+cv::Mat EventViewImage(const std::vector<BlinkFrame>& frames, const StillInterval& still, int median_ksize);
+
+struct PosePair {
+  StillInterval still;
+  CornerView event, rgb;            // rgb.found false when no RGB frame of the interval shows the board
+  int64_t rgb_t_us = -1;
+};
+
+// Views of every still interval: the event view and the sharpest RGB frame with the board.
+Result<std::vector<PosePair>> ExtractPosePairs(const EventSpan& events, int width, int height, io::FrameSource* frames,
+                                               const CheckerboardOptions& board, const BlinkOptions& options,
+                                               Detector detector, const Progress& progress = Progress());
+
+}  // namespace saccade::calib
