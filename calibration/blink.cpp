@@ -10,7 +10,18 @@ std::vector<BlinkFrame> BlinkFrames(const EventSpan& events, int width, int heig
                                     const Progress& progress) {
   std::vector<BlinkFrame> out;
   if (events.empty() || opt.period_us <= 0) return out;
-  const int64_t t_begin = events.front().t_us, t_end = events.back().t_us + 1;
+  // Windows start at the quietest phase of the flash cycle (from the events of the
+  // first seconds folded over one period), so that each holds one whole switch to
+  // the board and one whole switch back; a window starting inside a switch would
+  // split its pixels' events between two windows.
+  const int64_t first = events.front().t_us, t_end = events.back().t_us + 1;
+  constexpr int kBins = 50;
+  std::vector<size_t> folded(kBins, 0);
+  for (const Event& e : events.slice(first, first + std::max<int64_t>(opt.period_us * 20, 2000000)))
+    ++folded[static_cast<size_t>(((e.t_us - first) % opt.period_us) * kBins / opt.period_us)];
+  const int64_t quiet = static_cast<int64_t>(std::min_element(folded.begin(), folded.end()) - folded.begin()) *
+                        opt.period_us / kBins;
+  const int64_t t_begin = first + quiet - opt.period_us;
   std::vector<uint8_t> seen(static_cast<size_t>(width) * static_cast<size_t>(height));
   for (int64_t t0 = t_begin; t0 < t_end; t0 += opt.period_us) {
     if (!progress.report(static_cast<double>(t0 - t_begin) / static_cast<double>(t_end - t_begin), "blink masks")) break;
@@ -51,37 +62,64 @@ double Iou(const cv::Mat& a, const cv::Mat& b) {
 
 }  // namespace
 
+namespace {
+
+cv::Mat MajorityMask(const std::vector<BlinkFrame>& frames, const std::vector<size_t>& idx) {
+  cv::Mat votes = cv::Mat::zeros(frames[idx.front()].mask.size(), CV_32S);
+  for (size_t k : idx) {
+    cv::Mat m;
+    frames[k].mask.convertTo(m, CV_32S, 1.0 / 255);
+    votes += m;
+  }
+  return votes > static_cast<int>(idx.size() / 2);
+}
+
+}  // namespace
+
 std::vector<StillInterval> StillIntervals(const std::vector<BlinkFrame>& frames, const BlinkOptions& opt) {
+  // Runs: consecutive usable masks that agree (IoU >= still_iou) with the previous
+  // one and with the run's first (a slow move drifts past the latter), tolerating up
+  // to max_misses others in a row (a flash caught badly). Then each run keeps only the
+  // frames that agree with its majority mask to still_iou_strict, which cuts off the
+  // slow start and end of a move (the rig eases in and out of a pose).
   std::vector<StillInterval> out;
-  StillInterval cur;
+  std::vector<size_t> run;
+  int misses = 0;
   const auto flush = [&] {
-    if (!cur.frames.empty() && cur.t1_us - cur.t0_us >= opt.min_still_us) out.push_back(cur);
-    cur = StillInterval();
+    if (run.size() >= 2) {
+      const cv::Mat majority = MajorityMask(frames, run);
+      StillInterval s;
+      for (size_t k : run)
+        if (Iou(majority, frames[k].mask) >= opt.still_iou_strict) s.frames.push_back(k);
+      if (!s.frames.empty()) {
+        s.t0_us = frames[s.frames.front()].t0_us;
+        s.t1_us = frames[s.frames.back()].t1_us;
+        if (s.t1_us - s.t0_us >= opt.min_still_us) out.push_back(s);
+      }
+    }
+    run.clear();
+    misses = 0;
   };
   for (size_t i = 0; i < frames.size(); ++i) {
     const BlinkFrame& f = frames[i];
-    const bool continues = f.usable && !cur.frames.empty() && Iou(frames[cur.frames.back()].mask, f.mask) >= opt.still_iou;
-    if (!continues) {
+    if (!run.empty()) {
+      if (f.usable && Iou(frames[run.back()].mask, f.mask) >= opt.still_iou &&
+          Iou(frames[run.front()].mask, f.mask) >= opt.still_iou) {
+        run.push_back(i);
+        misses = 0;
+        continue;
+      }
+      if (++misses <= opt.max_misses) continue;
       flush();
-      if (!f.usable) continue;
-      cur.t0_us = f.t0_us;
     }
-    cur.frames.push_back(i);
-    cur.t1_us = f.t1_us;
+    if (f.usable) run.push_back(i);
   }
   flush();
   return out;
 }
 
 cv::Mat EventViewImage(const std::vector<BlinkFrame>& frames, const StillInterval& still, int median_ksize) {
-  const cv::Mat& first = frames[still.frames.front()].mask;
-  cv::Mat votes = cv::Mat::zeros(first.size(), CV_32S);
-  for (size_t k : still.frames) {
-    cv::Mat m;
-    frames[k].mask.convertTo(m, CV_32S, 1.0 / 255);
-    votes += m;
-  }
-  cv::Mat majority = votes > static_cast<int>(still.frames.size() / 2);
+  cv::Mat majority = MajorityMask(frames, still.frames);
   if (median_ksize >= 3) cv::medianBlur(majority, majority, median_ksize);
   cv::Mat view;
   cv::bitwise_not(majority, view);  // the flashing (dark) squares dark, the rest white

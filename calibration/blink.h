@@ -22,7 +22,9 @@ struct BlinkOptions {
   int min_blinking_pixels = 500;    // fewer: no board in this period
   double max_one_polarity_ratio = 0.5;  // one-polarity / blinking pixels above this: moving or noisy
   int median_ksize = 3;
-  double still_iou = 0.9;           // masks of consecutive periods at least this alike: still
+  double still_iou = 0.9;           // consecutive masks at least this alike (IoU) form a run
+  double still_iou_strict = 0.97;   // a run keeps the frames this alike to its majority mask
+  int max_misses = 3;               // disagreeing or unusable periods in a row a run tolerates
   int64_t min_still_us = 200000;    // shorter still runs are not used
   int64_t edge_margin_us = 50000;   // RGB frames this close to a still interval's ends are not used
   int64_t rgb_time_offset_us = 0;   // added to RGB timestamps to put them on the event clock
@@ -45,7 +47,9 @@ struct StillInterval {
   std::vector<size_t> frames;       // indices into the blink frames
 };
 
-// Runs of usable frames whose consecutive masks have IoU >= still_iou.
+// Runs of usable frames whose consecutive masks have IoU >= still_iou (up to
+// max_misses others in a row tolerated), cut to the frames that agree with the
+// run's majority mask (IoU >= still_iou_strict).
 std::vector<StillInterval> StillIntervals(const std::vector<BlinkFrame>& frames, const BlinkOptions& options);
 
 // The view of a still interval: board squares dark on white (the inverted majority mask).

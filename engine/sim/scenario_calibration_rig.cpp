@@ -76,6 +76,9 @@ class CalibrationRig final : public Scenario {
     // With one event per switch, crossing times inside a 1 ms screen switch need
     // no fine sampling: larger steps keep the many switches cheap to simulate.
     s.events.adaptive_lambda = 4;
+    // A step at most the switch time: steps of half the blink period would land at the
+    // same phase of every switch and stop seeing the screen change (aliasing).
+    s.events.max_step_us = 1000;
     s.rgb_exposure_s = 0.002;
     s.rgb_phase_s = period * 0.3;  // frames are exposed while the board is shown
     s.rgb_subframes = 2;
