@@ -4,6 +4,7 @@
 #include <QActionGroup>
 #include <QApplication>
 #include <QDockWidget>
+#include <QScrollArea>
 #include <QLabel>
 #include <QMenuBar>
 #include <QDragEnterEvent>
@@ -144,7 +145,14 @@ void MainWindow::build_docks() {
   space_time_ = new widgets::SpaceTimeView(this);
   add_dock("SpaceTimeDock", "Space-time (x, y, t)", space_time_, Qt::RightDockWidgetArea);
   ttc_panel_ = new TtcPanel(plots_, this);
-  add_dock("PipelinesDock", "Pipelines", ttc_panel_, Qt::LeftDockWidgetArea);
+  // Scrolled, so that the pipeline forms never set the window's minimum height.
+  auto* pipelines = new QScrollArea(this);
+  pipelines->setWidget(ttc_panel_);
+  pipelines->setWidgetResizable(true);
+  pipelines->setFrameShape(QFrame::NoFrame);
+  pipelines->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  pipelines->setMinimumWidth(270);
+  add_dock("PipelinesDock", "Pipelines", pipelines, Qt::LeftDockWidgetArea);
   log_view_ = new widgets::LogView(this);
   add_dock("LogDock", "Log", log_view_, Qt::BottomDockWidgetArea);
   tabifyDockWidget(docks_["PlotsDock"], docks_["LogDock"]);
