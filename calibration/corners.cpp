@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "engine/io/frames.h"
+
 namespace saccade::calib {
 
 const char* DetectorName(Detector d) {
@@ -32,11 +34,7 @@ CornerView DetectCorners(const cv::Mat& image, const CheckerboardOptions& board,
   CornerView v;
   v.name = name;
   v.image_size = image.size();
-  cv::Mat grey;
-  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else if (image.channels() == 4) cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
-  else grey = image;
-  if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U, grey.depth() == CV_16U ? 1.0 / 257 : 1.0);
+  const cv::Mat grey = io::Grey8(image);
   const cv::Size pattern(board.inner_cols, board.inner_rows);
   std::vector<cv::Point2f> corners;
   if (detector != Detector::kClassic) {

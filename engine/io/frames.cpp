@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
@@ -352,6 +353,15 @@ Result<std::unique_ptr<FrameSource>> OpenFrames(const std::string& path, const F
   if (std::memcmp(head, kAedat4Magic, kAedat4MagicBytes) == 0) return Aedat4FrameSource::Open(path);
   if (std::memcmp(head, "\x89HDF\r\n\x1a\n", 8) == 0) return Hdf5FrameSource::Open(path, o);
   return VideoSource::Open(path, o);
+}
+
+cv::Mat Grey8(const cv::Mat& frame) {
+  cv::Mat g;
+  if (frame.channels() == 3) cv::cvtColor(frame, g, cv::COLOR_BGR2GRAY);
+  else if (frame.channels() == 4) cv::cvtColor(frame, g, cv::COLOR_BGRA2GRAY);
+  else g = frame;
+  if (g.depth() != CV_8U) g.convertTo(g, CV_8U, g.depth() == CV_16U ? 1.0 / 257 : 1.0);
+  return g;
 }
 
 }  // namespace saccade::io

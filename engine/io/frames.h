@@ -55,6 +55,10 @@ Status ReadTimestampFile(const std::string& path, const std::string& unit, std::
                          std::vector<std::string>* paths);
 
 // A depth frame in metres: 16-bit images times `scale_m` (e.g. 0.001 for mm), float images as they are.
+// An 8-bit grey view of a frame (grey, BGR or BGRA; 16-bit scaled by 1/257), for
+// detectors that want one channel.
+cv::Mat Grey8(const cv::Mat& frame);
+
 Result<cv::Mat> DepthMeters(const cv::Mat& raw, double scale_m);
 
 }  // namespace saccade::io

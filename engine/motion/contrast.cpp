@@ -115,6 +115,16 @@ bool ContrastFunction::PixelFlow(const double* theta, double A[6]) const {
   return true;
 }
 
+void ContrastFunction::WarpBlock(const double A[6], size_t begin, size_t count, double* qx, double* qy) const {
+  // Straight-line arithmetic over contiguous arrays: the compiler turns it into SIMD.
+  const float *U = u_.data() + begin, *V = v_.data() + begin, *D = dt_.data() + begin;
+  for (size_t k = 0; k < count; ++k) {
+    const double u = U[k], v = V[k], dt = D[k];
+    qx[k] = u + (A[0] * u + A[1] * v + A[4]) * dt;
+    qy[k] = v + (A[2] * u + A[3] * v + A[5]) * dt;
+  }
+}
+
 void ContrastFunction::Vote(const double* theta) {
   padded_.setTo(0);
   const int w = roi_.width(), h = roi_.height(), stride = w + 2;
@@ -132,17 +142,11 @@ void ContrastFunction::Vote(const double* theta) {
   };
   double A[6];
   if (PixelFlow(theta, A)) {
-    // Blocks: the warp of a block is straight-line arithmetic the compiler turns into
-    // SIMD; only the scatter of the votes stays scalar.
+    // Blocks: the warp of a block in SIMD; only the scatter of the votes stays scalar.
     alignas(64) double qx[kBlock], qy[kBlock];
     for (size_t b = 0; b < n; b += kBlock) {
       const size_t m = std::min(kBlock, n - b);
-      const float *U = u_.data() + b, *Vv = v_.data() + b, *D = dt_.data() + b;
-      for (size_t k = 0; k < m; ++k) {
-        const double u = U[k], v = Vv[k], dt = D[k];
-        qx[k] = u + (A[0] * u + A[1] * v + A[4]) * dt;
-        qy[k] = v + (A[2] * u + A[3] * v + A[5]) * dt;
-      }
+      WarpBlock(A, b, m, qx, qy);
       for (size_t k = 0; k < m; ++k) vote(qx[k], qy[k]);
     }
     return;
@@ -176,18 +180,14 @@ void ContrastFunction::Gradient(const double* theta, double* grad) const {
   double A[6];
   if (PixelFlow(theta, A)) {
     // Gradient with respect to (A, c), then through the linear map theta -> (A, c).
-    // Scalar accumulators (kept in registers).
-    // Blocks: warp (SIMD), bilinear slopes (scalar gathers), then the sums (SIMD).
+    // Blocks: warp (SIMD), bilinear slopes (scalar gathers), then the sums in six
+    // scalar accumulators (kept in registers).
     double g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0, g5 = 0;
     alignas(64) double qx[kBlock], qy[kBlock], sx[kBlock], sy[kBlock];
     for (size_t b = 0; b < n; b += kBlock) {
       const size_t m = std::min(kBlock, n - b);
       const float *U = u_.data() + b, *Vv = v_.data() + b, *D = dt_.data() + b;
-      for (size_t k = 0; k < m; ++k) {
-        const double u = U[k], v = Vv[k], dt = D[k];
-        qx[k] = u + (A[0] * u + A[1] * v + A[4]) * dt;
-        qy[k] = v + (A[2] * u + A[3] * v + A[5]) * dt;
-      }
+      WarpBlock(A, b, m, qx, qy);
       for (size_t k = 0; k < m; ++k) {
         double dx, dy;
         if (!slope(qx[k], qy[k], &dx, &dy)) dx = dy = 0;

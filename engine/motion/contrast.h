@@ -58,6 +58,8 @@ class ContrastFunction {
   void Vote(const double* theta);
   void Gradient(const double* theta, double* grad) const;  // of sum(adjoint * votes)
   bool PixelFlow(const double* theta, double A[6]) const;   // false for rotation
+  // Padded-ROI positions of events [begin, begin + count) moved by the pixel flow A.
+  void WarpBlock(const double A[6], size_t begin, size_t count, double* qx, double* qy) const;
   // Objective of blurred_; dphi/dI = *dphi * *dphi_scale when dphi is given.
   double Phi(cv::Mat* dphi, double* dphi_scale);
   void Blur(const cv::Mat& src, cv::Mat* dst) const;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <random>
 
 namespace saccade::ttc {
@@ -196,33 +197,29 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
   std::vector<FlowRow> rows;
   rows.reserve(picked.size());
   out.contour.reserve(picked.size());
-  if (opt.flow_source == FlowSource::kLtsGradient) {
-    // The smoothed LTS's own gradient as the local plane: no pass over the events.
-    for (const auto& [u, v] : picked) {
-      const double x = (u + roi.x0 - fr.cx) / fr.fx, y = (v + roi.y0 - fr.cy) / fr.fy;
-      const double t_s = S.at<float>(v, u);
-      out.contour.push_back({x, y, -t_s});
-      const double ga = gx.at<float>(v, u) * fr.fx, gb = gy.at<float>(v, u) * fr.fy;
-      const double g2 = ga * ga + gb * gb;
-      rows.push_back({x, y, -t_s, ga / g2, gb / g2});
-    }
-  }
-  const motion::PixelEventIndex index(ev, opt.flow_source == FlowSource::kPlaneFit ? roi : motion::PixelRoi{});
+  // Plane fits bucket the window's events by pixel; the LTS-gradient variant needs no pass over them.
+  std::optional<motion::PixelEventIndex> index;
+  if (opt.flow_source == FlowSource::kPlaneFit) index.emplace(ev, roi);
   for (const auto& [u, v] : picked) {
-    if (opt.flow_source != FlowSource::kPlaneFit) break;
     const double x = (u + roi.x0 - fr.cx) / fr.fx, y = (v + roi.y0 - fr.cy) / fr.fy;
     const double t_s = S.at<float>(v, u);
-    const double hint = std::hypot(gx.at<float>(v, u), gy.at<float>(v, u));
-    const auto f = motion::FitNormalFlow(index, u, v, t_s, hint, opt.flow);
-    if (!f) continue;
-    // The plane's time at the point, not the LTS value: the nearest-in-time rule
-    // pulls LTS values towards t_ref by a fraction of a pixel's crossing time,
-    // which biases the registration towards faster expansion; the plane fit
-    // averages that out.
-    out.contour.push_back({x, y, -f->t});
-    const double ga = f->a * fr.fx, gb = f->b * fr.fy;  // time gradient in normalised coordinates
+    // The local plane t = a dx + b dy + t_point (s, px).
+    double a = gx.at<float>(v, u), b = gy.at<float>(v, u), t_point = t_s;
+    if (index) {
+      const auto f = motion::FitNormalFlow(*index, u, v, t_s, std::hypot(a, b), opt.flow);
+      if (!f) continue;
+      // The plane's time at the point, not the LTS value: the nearest-in-time rule
+      // pulls LTS values towards t_ref by a fraction of a pixel's crossing time,
+      // which biases the registration towards faster expansion; the plane fit
+      // averages that out.
+      a = f->a;
+      b = f->b;
+      t_point = f->t;
+    }
+    out.contour.push_back({x, y, -t_point});
+    const double ga = a * fr.fx, gb = b * fr.fy;  // time gradient in normalised coordinates
     const double g2 = ga * ga + gb * gb;
-    rows.push_back({x, y, -f->t, ga / g2, gb / g2});
+    rows.push_back({x, y, -t_point, ga / g2, gb / g2});
   }
   out.flows = static_cast<int>(rows.size());
   out.linear = SolveLinear(rows, opt.linear_iterations, opt.min_points);

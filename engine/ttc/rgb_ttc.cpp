@@ -3,20 +3,12 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
-#include <opencv2/imgproc.hpp>
+
+#include "engine/io/frames.h"
 
 namespace saccade::ttc {
 
 namespace {
-
-cv::Mat Grey(const cv::Mat& m) {
-  cv::Mat g;
-  if (m.channels() == 3) cv::cvtColor(m, g, cv::COLOR_BGR2GRAY);
-  else if (m.channels() == 4) cv::cvtColor(m, g, cv::COLOR_BGRA2GRAY);
-  else g = m;
-  if (g.depth() != CV_8U) g.convertTo(g, CV_8U, g.depth() == CV_16U ? 1.0 / 257 : 1.0);
-  return g;
-}
 
 cv::Rect Clip(const Rect& r, double margin, const cv::Size& size) {
   const Rect g = r.shrunk(-margin);
@@ -32,7 +24,7 @@ RgbTtcResult EstimateRgbTtc(const cv::Mat& prev, const Rect& prev_box, const cv:
                             double dt_s, const RgbTtcOptions& opt) {
   RgbTtcResult out;
   if (prev.empty() || cur.empty() || !(dt_s > 0)) return out;
-  const cv::Mat g0 = Grey(prev), g1 = Grey(cur);
+  const cv::Mat g0 = io::Grey8(prev), g1 = io::Grey8(cur);
   const cv::Rect r0 = Clip(prev_box, opt.box_margin, g0.size()), r1 = Clip(cur_box, opt.box_margin, g1.size());
   if (r0.area() < 64 || r1.area() < 64) return out;
   // Features of the box crops only (ORB's pyramid over a whole 2-megapixel frame
