@@ -21,6 +21,26 @@ void TtcJob::join() {
 
 void TtcJob::cancel() { cancel_ = true; }
 
+Result<ttc::TtcInputs> TtcJob::Inputs(const std::shared_ptr<Sequence>& seq, const ttc::TargetChoice& target,
+                                      bool with_frames) {
+  const auto same_box = [](const std::optional<ttc::Rect>& a, const std::optional<ttc::Rect>& b) {
+    return a.has_value() == b.has_value() &&
+           (!a || (a->x0 == b->x0 && a->y0 == b->y0 && a->x1 == b->x1 && a->y1 == b->y1));
+  };
+  const bool hit = cache_ && cache_->seq.lock() == seq && same_box(cache_->target.fixed_box, target.fixed_box) &&
+                   cache_->target.track_id == target.track_id && (!with_frames || cache_->frames);
+  if (!hit) {
+    CachedInputs c;
+    auto in = ttc::TtcInputsFromSequence(*seq, target, with_frames, &c.frames);
+    if (!in.ok()) return in.status();
+    c.seq = seq;
+    c.target = target;
+    c.inputs = std::move(in).value();
+    cache_ = std::move(c);
+  }
+  return cache_->inputs;
+}
+
 const std::vector<ttc::TtcEstimate>& TtcJob::estimates(const QString& method) const {
   static const std::vector<ttc::TtcEstimate> none;
   for (const auto& r : results_)
@@ -61,8 +81,7 @@ void TtcJob::run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, 
     for (size_t mi = 0; mi < methods.size() && !cancel_; ++mi) {
       const ttc::TtcMethod m = methods[mi];
       const QString name = ttc::TtcMethodName(m);
-      std::unique_ptr<io::FrameSource> frames;
-      auto in = ttc::TtcInputsFromSequence(*seq, target, m == ttc::TtcMethod::kRgb, &frames);
+      auto in = Inputs(seq, target, m == ttc::TtcMethod::kRgb);
       if (!in.ok()) {
         if (methods.size() == 1) error = QString::fromStdString(in.status().message());
         continue;  // in a comparison, a method the sequence cannot feed is left out
@@ -114,8 +133,7 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
     const double nan = std::nan("");
     QPointF foe_ev(nan, nan), foe_rgb(nan, nan);
     QRectF region;
-    std::unique_ptr<io::FrameSource> frames;
-    auto in = ttc::TtcInputsFromSequence(*seq, target, options.method == ttc::TtcMethod::kRgb, &frames);
+    auto in = Inputs(seq, target, options.method == ttc::TtcMethod::kRgb);
     if (!in.ok()) {
       text = QString::fromStdString(in.status().message());
     } else {

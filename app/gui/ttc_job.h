@@ -10,7 +10,7 @@
 #include <QString>
 #include <atomic>
 #include <memory>
-#include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -50,6 +50,18 @@ class TtcJob : public QObject {
 
  private:
   void join();
+  // The inputs for a run, rebuilt only when the sequence or the target changes (an
+  // undistortion table costs a Newton solve per pixel; scrubbing would redo it per
+  // estimate). Worker thread only: runs never overlap.
+  Result<ttc::TtcInputs> Inputs(const std::shared_ptr<Sequence>& seq, const ttc::TargetChoice& target, bool with_frames);
+
+  struct CachedInputs {
+    std::weak_ptr<Sequence> seq;
+    ttc::TargetChoice target;
+    ttc::TtcInputs inputs;
+    std::unique_ptr<io::FrameSource> frames;  // when opened for rgb-foe
+  };
+  std::optional<CachedInputs> cache_;
   std::thread worker_;
   std::atomic<bool> cancel_{false};
   std::atomic<bool> running_{false};
