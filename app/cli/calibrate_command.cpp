@@ -7,7 +7,6 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
-#include <unistd.h>
 
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
@@ -220,18 +219,12 @@ int CalibrateCommand::RunEventRgb() {
   if (!rec.ok()) return Fail(rec.status());
   auto fr = io::OpenFrames(frames);
   if (!fr.ok()) return Fail(fr.status());
-  const bool tty = ::isatty(2) != 0;
-  Progress progress;
-  if (tty)
-    progress = Progress([this](double f, const std::string& stage) {
-      char line[96];
-      std::snprintf(line, sizeof(line), "\r%s %5.1f%%   ", stage.c_str(), 100.0 * f);
-      ctx_.err << line << std::flush;
-      return true;
-    });
-  auto pairs = calib::ExtractPosePairs((*rec)->events.span(), (*rec)->info.width, (*rec)->info.height, fr->get(), *board,
-                                       blink_, *detector, progress);
-  if (tty) ctx_.err << "\r                              \r" << std::flush;
+  Result<std::vector<calib::PosePair>> pairs = Status::Failure("not run");
+  {
+    const TerminalProgress line(ctx_.err);
+    pairs = calib::ExtractPosePairs((*rec)->events.span(), (*rec)->info.width, (*rec)->info.height, fr->get(), *board,
+                                    blink_, *detector, line.progress());
+  }
   if (!pairs.ok()) return Fail(pairs.status());
   auto r = calib::CalibrateEventRgb(std::move(pairs).value(), *board, mo);
   if (!r.ok()) return Fail(r.status());

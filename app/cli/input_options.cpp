@@ -24,21 +24,26 @@ void AddInputOptions(CLI::App* app, InputArgs* a) {
   app->add_option("--cache-dir", a->open.cache_dir, "Folder of the native cache (default: XDG cache)")->group("Input");
 }
 
+TerminalProgress::TerminalProgress(std::ostream& err, std::string label) : err_(err), tty_(::isatty(2) != 0) {
+  if (!tty_) return;
+  progress_ = Progress([this, label = std::move(label)](double f, const std::string& stage) {
+    const std::string text = label.empty() ? stage : stage.empty() ? label : label + " " + stage;
+    char line[128];
+    std::snprintf(line, sizeof(line), "\r%-30s %5.1f%%", text.c_str(), 100.0 * f);
+    err_ << line << std::flush;
+    return true;
+  });
+}
+
+TerminalProgress::~TerminalProgress() {
+  if (tty_) err_ << "\r" << std::string(40, ' ') << "\r" << std::flush;
+}
+
 Result<std::unique_ptr<io::Recording>> OpenInput(const std::string& path, InputArgs& a, std::ostream& err) {
   if (!a.size.empty()) SACCADE_RETURN_IF_ERROR(a.open.read.set_size(a.size));
   a.open.use_cache = !a.no_cache;
-  const bool tty = ::isatty(2) != 0;
-  Progress progress;
-  if (tty) {
-    progress = Progress([&err](double f, const std::string& stage) {
-      char line[96];
-      std::snprintf(line, sizeof(line), "\r%s %5.1f%%", stage.c_str(), 100.0 * f);
-      err << line << std::flush;
-      return true;
-    });
-  }
-  auto rec = io::OpenRecording(path, a.open, progress);
-  if (tty) err << "\r                              \r" << std::flush;
+  TerminalProgress line(err);
+  auto rec = io::OpenRecording(path, a.open, line.progress());
   return rec;
 }
 

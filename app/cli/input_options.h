@@ -7,6 +7,7 @@
 #include <ostream>
 #include <string>
 
+#include "engine/core/progress.h"
 #include "engine/io/open.h"
 
 namespace saccade::cli {
@@ -20,6 +21,22 @@ struct InputArgs {
 // --format --columns --separator --header --time-unit --subpixel --size --salvage
 // --no-cache --cache-dir
 void AddInputOptions(CLI::App* app, InputArgs* args);
+
+// A progress line ("label stage  42.0%") on `err` when it is a terminal, cleared
+// when this goes out of scope; progress() reports nowhere otherwise.
+class TerminalProgress {
+ public:
+  explicit TerminalProgress(std::ostream& err, std::string label = std::string());
+  ~TerminalProgress();
+  TerminalProgress(const TerminalProgress&) = delete;
+  TerminalProgress& operator=(const TerminalProgress&) = delete;
+  const Progress& progress() const { return progress_; }
+
+ private:
+  std::ostream& err_;
+  bool tty_;
+  Progress progress_;
+};
 
 // Opens `path` with the options; progress goes to `err` when it is a terminal.
 Result<std::unique_ptr<io::Recording>> OpenInput(const std::string& path, InputArgs& args, std::ostream& err);

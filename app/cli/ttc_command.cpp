@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <unistd.h>
 
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
@@ -186,18 +185,8 @@ class TtcCommand final : public Command {
         if (!e.ok()) return Fail(e.status());
         estimates.push_back(*e);
       } else {
-        const bool tty = ::isatty(2) != 0;
-        Progress progress;
-        const std::string name = ttc::TtcMethodName(m);
-        if (tty)
-          progress = Progress([this, name](double f, const std::string&) {
-            char line[96];
-            std::snprintf(line, sizeof(line), "\rttc %s %5.1f%%", name.c_str(), 100.0 * f);
-            ctx_.err << line << std::flush;
-            return true;
-          });
-        auto r = runner.Run(from, to, progress);
-        if (tty) ctx_.err << "\r                              \r" << std::flush;
+        const TerminalProgress line(ctx_.err, std::string("ttc ") + ttc::TtcMethodName(m));
+        auto r = runner.Run(from, to, line.progress());
         if (!r.ok()) return Fail(r.status());
         estimates = std::move(r).value();
       }
