@@ -86,4 +86,6 @@ saccade_add_library(saccade_engine
     spdlog::spdlog saccade_hdf5 PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers tinyxml2::tinyxml2 liblzf::liblzf Ceres::ceres
 )
 add_dependencies(saccade_engine saccade_aedat4_schemas)
+# `#pragma omp simd` reductions in the hot per-window loops (no OpenMP runtime).
+set_source_files_properties(motion/normal_flow.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 target_include_directories(saccade_engine PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

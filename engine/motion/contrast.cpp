@@ -163,18 +163,28 @@ void ContrastFunction::Vote(const double* theta) {
 void ContrastFunction::Gradient(const double* theta, double* grad) const {
   const int P = model_.num_params();
   const int w = roi_.width(), h = roi_.height(), stride = w + 2;
-  const double* H = adj_padded_.ptr<double>();
+  // The slope table of the adjoint (its last row and column see zeros past the border).
+  slopes_.resize(static_cast<size_t>(stride) * static_cast<size_t>(h + 2));
+  for (int r = 0; r < h + 2; ++r) {
+    const double* a = adj_padded_.ptr<double>(r);
+    const double* b = r + 1 < h + 2 ? adj_padded_.ptr<double>(r + 1) : nullptr;
+    Slope* out = slopes_.data() + static_cast<size_t>(r) * static_cast<size_t>(stride);
+    for (int c = 0; c < stride; ++c) {
+      const double h00 = a[c], h10 = c + 1 < stride ? a[c + 1] : 0.0;
+      const double h01 = b ? b[c] : 0.0, h11 = b && c + 1 < stride ? b[c + 1] : 0.0;
+      out[c] = {h10 - h00, h01 - h00, (h11 - h01) - (h10 - h00), 0.0};
+    }
+  }
+  const Slope* S = slopes_.data();
   const size_t n = u_.size();
   // d(sum H * votes)/d(position) of one event: the bilinear interpolant's derivatives.
   const auto slope = [&](double qx, double qy, double* dx, double* dy) {
     if (!(qx > 0 && qy > 0 && qx < w + 1 && qy < h + 1)) return false;
     const int ix = static_cast<int>(qx), iy = static_cast<int>(qy);
     const double ax = qx - ix, ay = qy - iy;
-    const double* p = H + static_cast<ptrdiff_t>(iy) * stride + ix;
-    const double h00 = p[0], h10 = p[1], h01 = p[stride], h11 = p[stride + 1];
-    const double top = h10 - h00, bottom = h11 - h01;
-    *dx = top + ay * (bottom - top);
-    *dy = (h01 - h00) + ax * (bottom - top);
+    const Slope& p = S[static_cast<ptrdiff_t>(iy) * stride + ix];
+    *dx = p.top + ay * p.cross;
+    *dy = p.left + ax * p.cross;
     return true;
   };
   double A[6];

@@ -72,6 +72,12 @@ class ContrastFunction {
   std::vector<float> u_, v_, dt_;  // the events in padded ROI pixels, by image row (float: half the bytes to stream)
   cv::Mat padded_, votes_;         // votes_: the ROI inside padded_
   cv::Mat blurred_, work_, work2_, gx_, gy_, adj_, adj_padded_;
+  // Per padded pixel, the bilinear slopes of the adjoint: (right - here, below - here,
+  // the cross term, unused), so an event's slopes are one aligned load.
+  struct alignas(32) Slope {
+    double top, left, cross, pad;
+  };
+  mutable std::vector<Slope> slopes_;
   double identity_ = 1;
   size_t evaluations_ = 0;
 };

@@ -17,11 +17,15 @@ class PixelEventIndex {
  public:
   PixelEventIndex(const WindowEvents& events, const PixelRoi& roi);
   const PixelRoi& roi() const { return roi_; }
-  // Times t_k - t_ref (s) of the events at ROI-relative pixel (u, v).
+  // Times t_k - t_ref (s) of the events at ROI-relative pixel (u, v), in time order.
   const float* begin(int u, int v) const { return times_.data() + start_[cell(u, v)]; }
   const float* end(int u, int v) const { return times_.data() + start_[cell(u, v) + 1]; }
+  // Position in the index of the first event at (u, v); times() and cols() are indexed by it.
+  uint32_t first(int u, int v) const { return start_[cell(u, v)]; }
+  const float* times() const { return times_.data(); }
 
  private:
+  void BuildByRows(const WindowEvents& events);
   size_t cell(int u, int v) const { return static_cast<size_t>(v) * static_cast<size_t>(roi_.width()) + static_cast<size_t>(u); }
   PixelRoi roi_;
   std::vector<uint32_t> start_;

@@ -14,27 +14,38 @@ LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const m
   s.empty_value = 0.5 * ev.span_s;
   s.raw = cv::Mat(h, w, CV_32F, cv::Scalar(static_cast<float>(s.empty_value)));
   s.count = cv::Mat::zeros(h, w, CV_32S);
-  // Time and count side by side: one cache line per pixel visit.
+  // Time and count side by side: one cache line per pixel visit. The loop has no
+  // data-dependent branch (polarities and "nearer in time" are random, and a
+  // mispredicted branch per event would cost more than the rest of the loop):
+  // events that are skipped land in a spare cell past the end.
   struct Cell {
     float t;
     int count;
   };
-  std::vector<Cell> cells(static_cast<size_t>(w) * static_cast<size_t>(h), Cell{static_cast<float>(s.empty_value), 0});
+  const size_t n_cells = static_cast<size_t>(w) * static_cast<size_t>(h);
+  std::vector<Cell> cells(n_cells + 1, Cell{static_cast<float>(s.empty_value), 0});
   const int8_t want = opt.polarity == PolaritySelect::kOn ? 1 : -1;
   const bool both = opt.polarity == PolaritySelect::kBoth;
-  for (size_t i = 0; i < ev.size(); ++i) {
-    if (!both && ev.polarity[i] != want) continue;
-    const int u = ev.col[i] - roi.x0, v = ev.row[i] - roi.y0;
-    if (ev.col[i] < 0 || ev.row[i] < 0 || u < 0 || v < 0 || u >= w || v >= h) continue;
-    Cell& c = cells[static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u)];
-    float t = -ev.dt[i];  // t_k - t_ref
-    if (t == 0.0f) t = 1e-10f;
-    if (c.count == 0 || std::fabs(t) < std::fabs(c.t)) c.t = t;
+  const int16_t* col = ev.col.data();
+  const int16_t* row = ev.row.data();
+  const int8_t* pol = ev.polarity.data();
+  const float* dt = ev.dt.data();
+  for (size_t i = 0, n = ev.size(); i < n; ++i) {
+    const int u = col[i] - roi.x0, v = row[i] - roi.y0;
+    const bool keep = (both | (pol[i] == want)) & (col[i] >= 0) & (row[i] >= 0) &
+                      (static_cast<unsigned>(u) < static_cast<unsigned>(w)) &
+                      (static_cast<unsigned>(v) < static_cast<unsigned>(h));
+    const size_t k = keep ? static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u) : n_cells;
+    Cell& c = cells[k];
+    float t = -dt[i];  // t_k - t_ref
+    t = (t == 0.0f) ? 1e-10f : t;
+    const bool nearer = (c.count == 0) | (std::fabs(t) < std::fabs(c.t));
+    c.t = nearer ? t : c.t;
     ++c.count;
   }
   float* T = s.raw.ptr<float>();
   int* C = s.count.ptr<int>();
-  for (size_t k = 0; k < cells.size(); ++k) {
+  for (size_t k = 0; k < n_cells; ++k) {
     T[k] = cells[k].t;
     C[k] = cells[k].count;
   }

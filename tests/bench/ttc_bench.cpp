@@ -2,6 +2,7 @@
 // looming window with exactly known motion), beside a memcpy of the same events.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstring>
 #include <opencv2/core.hpp>
 
@@ -37,6 +38,10 @@ const Window& TheWindow() {
   return win;
 }
 
+// With --benchmark_repetitions, the fastest repetition beside the median: on a
+// shared machine the median moves with the neighbours' load, the minimum much less.
+double Fastest(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
+
 void Label(benchmark::State& state, const Window& win) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * win.w.size()));
   state.counters["events"] = static_cast<double>(win.w.size());
@@ -52,14 +57,14 @@ void BM_TtcMemcpyReference(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * win.events.size() * sizeof(Event)));
   Label(state, win);
 }
-BENCHMARK(BM_TtcMemcpyReference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TtcMemcpyReference)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
 
 void BM_LinearTimeSurface(benchmark::State& state) {
   const Window& win = TheWindow();
   for (auto _ : state) benchmark::DoNotOptimize(repr::BuildLinearTimeSurface(win.w, win.scene.roi).smoothed.data);
   Label(state, win);
 }
-BENCHMARK(BM_LinearTimeSurface)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LinearTimeSurface)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
 
 void BM_EttcLinearOnly(benchmark::State& state) {
   const Window& win = TheWindow();
@@ -70,7 +75,7 @@ void BM_EttcLinearOnly(benchmark::State& state) {
   state.counters["a_z"] = az;
   Label(state, win);
 }
-BENCHMARK(BM_EttcLinearOnly)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EttcLinearOnly)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
 
 // The fast variant: normal flow from the smoothed LTS gradient instead of plane fits.
 void BM_EttcLinearOnlyLtsFlow(benchmark::State& state) {
@@ -83,7 +88,7 @@ void BM_EttcLinearOnlyLtsFlow(benchmark::State& state) {
   state.counters["a_z"] = az;
   Label(state, win);
 }
-BENCHMARK(BM_EttcLinearOnlyLtsFlow)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EttcLinearOnlyLtsFlow)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
 
 void BM_EttcFull(benchmark::State& state) {
   const Window& win = TheWindow();
@@ -92,7 +97,7 @@ void BM_EttcFull(benchmark::State& state) {
   state.counters["a_z"] = az;
   Label(state, win);
 }
-BENCHMARK(BM_EttcFull)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EttcFull)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
 
 void BM_CmaxEvaluation(benchmark::State& state) {
   const Window& win = TheWindow();
@@ -103,7 +108,7 @@ void BM_CmaxEvaluation(benchmark::State& state) {
   state.counters["roi_px"] = win.scene.roi.width() * win.scene.roi.height();
   Label(state, win);
 }
-BENCHMARK(BM_CmaxEvaluation)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CmaxEvaluation)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
 
 void BM_EttcCmaxRefinement(benchmark::State& state) {
   const Window& win = TheWindow();
@@ -119,7 +124,7 @@ void BM_EttcCmaxRefinement(benchmark::State& state) {
   state.counters["evaluations"] = evals;
   Label(state, win);
 }
-BENCHMARK(BM_EttcCmaxRefinement)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EttcCmaxRefinement)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
 
 }  // namespace
 }  // namespace saccade
