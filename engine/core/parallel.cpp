@@ -1,6 +1,7 @@
 #include "engine/core/parallel.h"
 
 #include <algorithm>
+#include <atomic>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -28,7 +29,10 @@ class Pool {
 
   size_t threads() const { return threads_; }
 
-  void run(size_t n, const std::function<void(size_t, size_t)>& fn) {
+  // chunk == 0: one contiguous block per thread; otherwise threads take chunks of
+  // `chunk` items in turn until none is left (for work of uneven cost).
+  void run(size_t n, size_t chunk, const std::function<void(size_t, size_t)>& fn) {
+    if (n == 0) return;
     if (threads_ == 1 || n < 2) {
       fn(0, n);
       return;
@@ -38,6 +42,8 @@ class Pool {
       std::lock_guard<std::mutex> lock(m_);
       fn_ = &fn;
       n_ = n;
+      chunk_ = chunk;
+      next_.store(0, std::memory_order_relaxed);
       pending_ = threads_ - 1;
       ++generation_;
     }
@@ -50,8 +56,12 @@ class Pool {
 
  private:
   void block(size_t k, const std::function<void(size_t, size_t)>& fn) {
-    const size_t b = n_ * k / threads_, e = n_ * (k + 1) / threads_;
-    if (b < e) fn(b, e);
+    if (chunk_ == 0) {
+      const size_t b = n_ * k / threads_, e = n_ * (k + 1) / threads_;
+      if (b < e) fn(b, e);
+      return;
+    }
+    for (size_t b = next_.fetch_add(chunk_); b < n_; b = next_.fetch_add(chunk_)) fn(b, std::min(n_, b + chunk_));
   }
 
   void loop(size_t k) {
@@ -78,7 +88,8 @@ class Pool {
   std::mutex m_, call_m_;
   std::condition_variable cv_, done_cv_;
   const std::function<void(size_t, size_t)>* fn_ = nullptr;
-  size_t n_ = 0, pending_ = 0, generation_ = 0;
+  size_t n_ = 0, chunk_ = 0, pending_ = 0, generation_ = 0;
+  std::atomic<size_t> next_{0};
   bool stop_ = false;
 };
 
@@ -89,7 +100,11 @@ Pool& GetPool() {
 
 }  // namespace
 
-void ParallelFor(size_t n, const std::function<void(size_t, size_t)>& fn) { GetPool().run(n, fn); }
+void ParallelFor(size_t n, const std::function<void(size_t, size_t)>& fn) { GetPool().run(n, 0, fn); }
+
+void ParallelForChunks(size_t n, size_t chunk, const std::function<void(size_t begin, size_t end)>& fn) {
+  GetPool().run(n, std::max<size_t>(1, chunk), fn);
+}
 
 size_t ParallelThreads() { return GetPool().threads(); }
 

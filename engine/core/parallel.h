@@ -13,6 +13,12 @@ namespace saccade {
 // the block boundaries are reproducible.
 void ParallelFor(size_t n, const std::function<void(size_t begin, size_t end)>& fn);
 
+// Calls fn(begin, end) on chunks of `chunk` items covering [0, n), which the
+// threads take in turn until none is left: for work whose cost varies along the
+// range (image rows of different content). Which thread runs a chunk is not
+// fixed, so fn must write only what depends on its own items.
+void ParallelForChunks(size_t n, size_t chunk, const std::function<void(size_t begin, size_t end)>& fn);
+
 // Number of threads ParallelFor uses (at least 1).
 size_t ParallelThreads();
 

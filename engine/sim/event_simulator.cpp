@@ -123,10 +123,11 @@ Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, 
       continue;
     }
 
-    // Events of every pixel for the step [t, t_next].
+    // Events of every pixel for the step [t, t_next] (rows in runs taken in turn:
+    // events concentrate on a few rows).
     const int64_t t_us0 = static_cast<int64_t>(std::llround(t * 1e6));
     const int64_t t_us1 = static_cast<int64_t>(std::llround(t_next * 1e6));
-    ParallelFor(static_cast<size_t>(height_), [&](size_t r0, size_t r1) {
+    ParallelForChunks(static_cast<size_t>(height_), 16, [&](size_t r0, size_t r1) {
       for (size_t y = r0; y < r1; ++y) {
         std::vector<Event>& out = row_events[y];
         out.clear();

@@ -1,11 +1,14 @@
 #include <filesystem>
 #include <fstream>
+#include <future>
+#include <mutex>
 #include <iomanip>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
 
 #include "engine/core/log.h"
+#include "engine/core/parallel.h"
 #include "engine/io/boxes.h"
 #include "engine/io/native_cache.h"
 #include "engine/sim/scenario.h"
@@ -74,13 +77,15 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
   const fs::path frames = fs::path(dir) / "frames";
   fs::create_directories(frames);
   Renderer renderer(spec.rig.rgb_camera);
-  std::mt19937 rng(seed ^ 0x9e3779b9u);
-  std::normal_distribution<float> noise(0.0f, static_cast<float>(spec.rgb_noise));
   const int n = static_cast<int>(std::floor(spec.duration_s * spec.rgb_fps + 1e-9)) + 1;
   std::ofstream list(frames / "images.txt");
   if (!list) return Status::IoError("cannot create " + (frames / "images.txt").string());
   list << "# t_s path (timestamp: middle of the exposure)\n";
-  cv::Mat acc, rgb, out8;
+  // PNG encoding runs on its own thread, one frame behind the rendering, so that
+  // it fills the cores while the next frame's serial parts run.
+  std::future<Status> pending;
+  const auto wait_pending = [&]() -> Status { return pending.valid() ? pending.get() : Status::Ok(); };
+  cv::Mat acc, rgb;
   for (int k = 0; k < n; ++k) {
     const double t = k / spec.rgb_fps + spec.rgb_phase_s;
     if (t > spec.duration_s) break;
@@ -93,24 +98,38 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
       acc += rgb;
     }
     acc /= static_cast<double>(spec.rgb_subframes);
-    // Display gamma, 8-bit BGR, sensor noise.
-    out8.create(acc.rows, acc.cols, CV_8UC3);
-    for (int y = 0; y < acc.rows; ++y) {
-      const cv::Vec3f* a = acc.ptr<cv::Vec3f>(y);
-      cv::Vec3b* o = out8.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < acc.cols; ++x)
-        for (int c = 0; c < 3; ++c) {
-          const float v = 255.0f * std::pow(std::clamp(a[x][c], 0.0f, 1.0f), 1.0f / 2.2f) + noise(rng);
-          o[x][2 - c] = cv::saturate_cast<uint8_t>(v);
-        }
-    }
+    // Display gamma, 8-bit BGR, sensor noise. Each row draws its noise from its own
+    // stream (seed, frame, row), so the result does not depend on the threads.
+    cv::Mat out8(acc.rows, acc.cols, CV_8UC3);
+    ParallelFor(static_cast<size_t>(acc.rows), [&](size_t r0, size_t r1) {
+      for (size_t y = r0; y < r1; ++y) {
+        std::seed_seq seq{seed ^ 0x9e3779b9u, static_cast<unsigned>(k), static_cast<unsigned>(y)};
+        std::mt19937 rng(seq);
+        std::normal_distribution<float> noise(0.0f, static_cast<float>(spec.rgb_noise));
+        const cv::Vec3f* a = acc.ptr<cv::Vec3f>(static_cast<int>(y));
+        cv::Vec3b* o = out8.ptr<cv::Vec3b>(static_cast<int>(y));
+        for (int x = 0; x < acc.cols; ++x)
+          for (int c = 0; c < 3; ++c) {
+            const float v = 255.0f * std::pow(std::clamp(a[x][c], 0.0f, 1.0f), 1.0f / 2.2f) + noise(rng);
+            o[x][2 - c] = cv::saturate_cast<uint8_t>(v);
+          }
+      }
+    });
     char name[32];
     std::snprintf(name, sizeof(name), "frame_%06d.png", k);
-    if (!cv::imwrite((frames / name).string(), out8, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-      return Status::IoError("cannot write " + (frames / name).string());
+    SACCADE_RETURN_IF_ERROR(wait_pending());
+    const std::string path = (frames / name).string();
+    pending = std::async(std::launch::async, [path, out8]() {
+      return cv::imwrite(path, out8, {cv::IMWRITE_PNG_COMPRESSION, 1}) ? Status::Ok()
+                                                                       : Status::IoError("cannot write " + path);
+    });
     list << std::fixed << std::setprecision(6) << t << " " << name << "\n";
-    if (!progress.report(static_cast<double>(k + 1) / n, "rendering RGB frames")) return Status::Cancelled();
+    if (!progress.report(static_cast<double>(k + 1) / n, "rendering RGB frames")) {
+      (void)wait_pending();
+      return Status::Cancelled();
+    }
   }
+  SACCADE_RETURN_IF_ERROR(wait_pending());
   return list ? Status::Ok() : Status::IoError("writing images.txt failed");
 }
 
@@ -163,6 +182,29 @@ Status WriteGroundTruth(const ScenarioSpec& spec, const std::string& dir, Sessio
   return Status::Ok();
 }
 
+// One progress bar for two jobs running at the same time: the weighted sum of
+// their fractions, reported by whichever thread moved; cancelling one cancels both.
+class TwoPartProgress {
+ public:
+  TwoPartProgress(Progress out, double first_weight) : out_(std::move(out)), w_(first_weight) {}
+  Progress first() { return part(0); }
+  Progress second() { return part(1); }
+  void cancel() { out_.cancel(); }
+
+ private:
+  Progress part(int k) {
+    return Progress([this, k](double f, const std::string& stage) {
+      std::lock_guard<std::mutex> lock(m_);
+      done_[k] = f;
+      return out_.report(w_ * done_[0] + (1 - w_) * done_[1], stage);
+    });
+  }
+  Progress out_;
+  double w_;
+  std::mutex m_;
+  double done_[2] = {0, 0};
+};
+
 }  // namespace
 
 Status Generate(const Scenario& scenario, const ScenarioParams& params, const std::string& dir,
@@ -184,12 +226,26 @@ Status Generate(const Scenario& scenario, const ScenarioParams& params, const st
   session.board = spec->board;
   SACCADE_RETURN_IF_ERROR(WriteRigJson((fs::path(dir) / "rig.json").string(), spec->rig));
 
+  // Events and RGB frames are independent: the frames are made on a second thread
+  // at the same time, so that each fills the cores while the other is in a serial
+  // part (sorting a step's events, encoding a PNG). Their progress is one bar.
   const double w_events = spec->rgb ? 0.7 : 0.95;
-  SACCADE_RETURN_IF_ERROR(WriteEvents(*spec, params.seed, dir, progress.sub(0.0, w_events)));
-  if (spec->rgb) {
-    SACCADE_RETURN_IF_ERROR(WriteFrames(*spec, params.seed, dir, progress.sub(w_events, 0.95)));
-    session.sources["frames"] = "frames";
-  }
+  TwoPartProgress parts(progress.sub(0.0, 0.95), w_events / 0.95);
+  std::future<Status> frames;
+  if (spec->rgb)
+    frames = std::async(std::launch::async, [&] {
+      Status st = WriteFrames(*spec, params.seed, dir, parts.second());
+      if (!st.ok()) parts.cancel();
+      return st;
+    });
+  const Status events = WriteEvents(*spec, params.seed, dir, parts.first());
+  if (!events.ok()) parts.cancel();
+  const Status frames_status = frames.valid() ? frames.get() : Status::Ok();
+  // The failure that stopped the other job is the one to report, not its "cancelled".
+  if (events.code() == StatusCode::kCancelled && !frames_status.ok()) return frames_status;
+  SACCADE_RETURN_IF_ERROR(events);
+  SACCADE_RETURN_IF_ERROR(frames_status);
+  if (spec->rgb) session.sources["frames"] = "frames";
   SACCADE_RETURN_IF_ERROR(WriteGroundTruth(*spec, dir, &session));
   for (const auto& extra : spec->extras) SACCADE_RETURN_IF_ERROR(extra(*spec, dir, &session, progress.sub(0.95, 1.0)));
   SACCADE_RETURN_IF_ERROR(WriteSessionFile((fs::path(dir) / "session.saccade").string(), session));

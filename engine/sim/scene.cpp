@@ -173,16 +173,18 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
                   static_cast<int16_t>(hit.object), static_cast<float>(hit.t * ray_c.z() / ray_c.norm())};
   };
 
-  // Pass 1: one ray per pixel centre.
+  // Pass 1: one ray per pixel centre. Rows cost unevenly (sky against textured
+  // road), so threads take small runs of rows in turn.
+  constexpr size_t kRows = 8;
   std::vector<Sample> px(static_cast<size_t>(W) * H);
-  ParallelFor(static_cast<size_t>(H), [&](size_t r0, size_t r1) {
+  ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
     for (size_t v = r0; v < r1; ++v)
       for (int u = 0; u < W; ++u) px[v * W + u] = shade(rays_[v * W + u].cast<double>());
   });
   // Pass 2: pixels on a silhouette (a neighbour sees another object) average 4
   // sub-pixel rays, as a real pixel integrates light over its area; this keeps
   // moving outlines from jumping by a whole contrast step.
-  ParallelFor(static_cast<size_t>(H), [&](size_t r0, size_t r1) {
+  ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
     for (size_t v = r0; v < r1; ++v) {
       for (int u = 0; u < W; ++u) {
         const int16_t id = px[v * W + u].id;

@@ -5,6 +5,7 @@ saccade_add_test(engine_core_test
     event_span_test.cpp
     log_test.cpp
     options_test.cpp
+    parallel_test.cpp
     progress_test.cpp
     status_test.cpp
   LIBS saccade_engine
