@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -66,7 +67,39 @@ Result<CameraModel> CameraFromCv(const cv::Mat& K, const cv::Mat& D, int w, int 
   return cam;
 }
 
+// OpenCV's parser allocates a matrix from its declared rows x cols before reading
+// the data, so a damaged file can ask for gigabytes. A rig's matrices are at most
+// 4x4 (distortion 1x14): every rows / cols must be a plain number up to 16.
+Status CheckOpenCvMatrixSizes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return Status::NotFound("cannot open " + path);
+  constexpr std::streamsize kMaxBytes = 1 << 20;
+  std::string text(static_cast<size_t>(kMaxBytes) + 1, '\0');
+  f.read(text.data(), kMaxBytes + 1);
+  text.resize(static_cast<size_t>(f.gcount()));
+  if (static_cast<std::streamsize>(text.size()) > kMaxBytes)
+    return Status::InvalidArgument(path + ": larger than 1 MiB, not a rig file");
+  for (const char* key : {"rows", "cols"}) {
+    for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 4)) {
+      size_t q = at + 4;
+      while (q < text.size() && (text[q] == ' ' || text[q] == '\t')) ++q;
+      if (q >= text.size() || text[q] != ':') continue;  // a longer word, not the key
+      ++q;
+      while (q < text.size() && (text[q] == ' ' || text[q] == '\t')) ++q;
+      size_t digits = 0;
+      int value = 0;
+      while (q + digits < text.size() && std::isdigit(static_cast<unsigned char>(text[q + digits])) && digits < 3)
+        value = value * 10 + (text[q + digits++] - '0');
+      if (digits == 0 || value > 16 || (q + digits < text.size() && std::isdigit(static_cast<unsigned char>(text[q + digits]))))
+        return Status::InvalidArgument(path + ": byte " + std::to_string(at) + ": a matrix's " + key +
+                                       " must be a number from 0 to 16");
+    }
+  }
+  return Status::Ok();
+}
+
 Result<Rig> ReadOpenCv(const std::string& path) {
+  SACCADE_RETURN_IF_ERROR(CheckOpenCvMatrixSizes(path));
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ);
     if (!fs.isOpened()) return Status::NotFound("cannot open " + path);
@@ -74,6 +107,13 @@ Result<Rig> ReadOpenCv(const std::string& path) {
     fs["M1"] >> M1; fs["D1"] >> D1; fs["M2"] >> M2; fs["D2"] >> D2; fs["R"] >> R; fs["T"] >> T;
     if (M1.empty() || M2.empty() || R.empty() || T.empty())
       return Status::InvalidArgument(path + ": an OpenCV stereo file needs M1, D1, M2, D2, R and T");
+    // Shapes first, in double: every lookup below relies on them.
+    for (cv::Mat* m : {&M1, &D1, &M2, &D2, &R, &T})
+      if (!m->empty()) m->convertTo(*m, CV_64F);
+    if (M1.rows != 3 || M1.cols != 3 || M2.rows != 3 || M2.cols != 3 || R.rows != 3 || R.cols != 3 || T.total() != 3 ||
+        M1.channels() != 1 || M2.channels() != 1 || R.channels() != 1 || T.channels() != 1 || D1.channels() > 1 ||
+        D2.channels() > 1)
+      return Status::InvalidArgument(path + ": M1, M2 and R must be 3x3, T 3x1 and D1, D2 single-channel");
     const auto num = [&](const char* k, int def) { return fs[k].empty() ? def : static_cast<int>(fs[k]); };
     const auto str = [&](const char* k) { return fs[k].empty() ? std::string() : static_cast<std::string>(fs[k]); };
     // Without sizes (as stereo_calib writes), twice the principal point.
@@ -93,8 +133,8 @@ Result<Rig> ReadOpenCv(const std::string& path) {
       rig.rgb_from_event.translation[i] = T.at<double>(i);
     }
     return rig;
-  } catch (const cv::Exception& e) {
-    return Status::InvalidArgument(path + ": " + e.what());
+  } catch (const std::exception& e) {  // cv::Exception, and the std exceptions of its parser
+    return Status::InvalidArgument(path + ": not a readable OpenCV YAML file: " + e.what());
   }
 }
 
@@ -173,8 +213,8 @@ Result<Rig> ReadKalibr(const std::string& path) {
       rig.rgb_from_event.translation[i] = row[3];
     }
     return rig;
-  } catch (const YAML::Exception& e) {
-    return Status::InvalidArgument(path + ": " + e.what());
+  } catch (const std::exception& e) {  // YAML::Exception and the std exceptions of conversions
+    return Status::InvalidArgument(path + ": not a readable Kalibr camchain: " + e.what());
   }
 }
 

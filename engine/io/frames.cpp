@@ -296,6 +296,8 @@ class Hdf5FrameSource final : public FrameSource {
     s->images_ = h5::Handle(H5Dopen2(s->file_.get(), images.c_str(), H5P_DEFAULT));
     const std::string missing = h5::MissingFilters(s->images_.get(), images);
     if (!missing.empty()) return Status::Unsupported(path + ": " + missing);
+    const std::string short_images = h5::StorageMismatch(s->images_.get(), images);
+    if (!short_images.empty()) return Status::BadInput(path + ": damaged HDF5: " + short_images);
     h5::Handle space(H5Dget_space(s->images_.get()));
     const int rank = H5Sget_simple_extent_ndims(space.get());
     if (rank != 3 && rank != 4) return Status::BadInput(path + ": " + images + " must be N x H x W or N x H x W x C");
@@ -308,6 +310,10 @@ class Hdf5FrameSource final : public FrameSource {
     if (n != static_cast<long long>(s->dims_[0]))
       return Status::BadInput(path + ": " + times + " has " + std::to_string(n) + " entries for " +
                               std::to_string(s->dims_[0]) + " images");
+    if (h5::Elements(ts.get()) != n)  // one time per image: an N x K dataset would overrun `t`
+      return Status::BadInput(path + ": " + times + " must be one-dimensional");
+    const std::string short_storage = h5::StorageMismatch(ts.get(), times);
+    if (!short_storage.empty()) return Status::BadInput(path + ": damaged HDF5: " + short_storage);
     std::vector<double> t(static_cast<size_t>(n));
     if (n > 0 && H5Dread(ts.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.data()) < 0)
       return Status::BadInput(path + ": cannot read " + times);

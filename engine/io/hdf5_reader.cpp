@@ -52,6 +52,8 @@ class Hdf5Reader final : public EventReader {
     if (!out->valid()) return Status::BadInput(info_.path + ": cannot open HDF5 dataset " + name);
     const std::string missing = h5::MissingFilters(out->get(), name);
     if (!missing.empty()) return Status::Unsupported(info_.path + ": " + missing);
+    const std::string short_storage = h5::StorageMismatch(out->get(), name);
+    if (!short_storage.empty()) return Status::BadInput(info_.path + ": damaged HDF5: " + short_storage);
     return Status::Ok();
   }
 
@@ -80,7 +82,13 @@ class Hdf5Reader final : public EventReader {
       if (h5::Exists(f, "/t_offset")) {
         Handle ds(H5Dopen2(f, "/t_offset", H5P_DEFAULT));
         long long off = 0;
-        if (ds.valid() && H5Dread(ds.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, &off) >= 0) t_offset_ = off;
+        // One number: reading a longer dataset into `off` would write past it.
+        if (ds.valid() && h5::Elements(ds.get()) != 1)
+          return Status::BadInput(path + ": /t_offset holds " + std::to_string(h5::Elements(ds.get())) +
+                                  " values, not one");
+        if (ds.valid() && h5::StorageMismatch(ds.get(), "/t_offset").empty() &&
+            H5Dread(ds.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, &off) >= 0)
+          t_offset_ = off;
         info_.metadata["t_offset_us"] = std::to_string(t_offset_);
       }
     } else if (h5::Exists(f, "/prophesee/left/t")) {

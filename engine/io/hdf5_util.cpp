@@ -105,7 +105,33 @@ bool ReadIntAttribute(hid_t obj, const char* name, long long* value) {
   if (H5Aexists(obj, name) <= 0) return false;
   Handle a(H5Aopen(obj, name, H5P_DEFAULT));
   if (!a.valid()) return false;
+  Handle space(H5Aget_space(a.get()));
+  if (!space.valid() || H5Sget_simple_extent_npoints(space.get()) != 1) return false;  // one number, or none
   return H5Aread(a.get(), H5T_NATIVE_LLONG, value) >= 0;
+}
+
+long long Elements(hid_t dataset) {
+  Handle space(H5Dget_space(dataset));
+  if (!space.valid()) return -1;
+  return static_cast<long long>(H5Sget_simple_extent_npoints(space.get()));
+}
+
+std::string StorageMismatch(hid_t dataset, const std::string& name) {
+  Handle dcpl(H5Dget_create_plist(dataset));
+  if (!dcpl.valid()) return "dataset " + name + " has no creation properties";
+  const H5D_layout_t layout = H5Pget_layout(dcpl.get());
+  if (layout != H5D_COMPACT && layout != H5D_CONTIGUOUS) return "";
+  Handle type(H5Dget_type(dataset));
+  const long long n = Elements(dataset);
+  const size_t elem = type.valid() ? H5Tget_size(type.get()) : 0;
+  if (n < 0 || elem == 0) return "dataset " + name + " has no valid dataspace or type";
+  const unsigned long long need = static_cast<unsigned long long>(n) * elem;
+  const unsigned long long have = H5Dget_storage_size(dataset);
+  // A contiguous dataset never written has no storage (it reads as the fill value).
+  if ((layout == H5D_COMPACT || have != 0) && have < need)
+    return "dataset " + name + " declares " + std::to_string(n) + " elements of " + std::to_string(elem) +
+           " bytes but stores " + std::to_string(have) + " bytes";
+  return "";
 }
 
 std::string MissingFilters(hid_t dataset, const std::string& name) {

@@ -47,6 +47,14 @@ bool ReadIntAttribute(hid_t obj, const char* name, long long* value);
 
 // The filters a dataset needs that this HDF5 cannot load, as a user message that
 // names the Debian package (or says none exists, for Prophesee's ECF). Empty if fine.
+// Empty, or why the dataset's storage cannot hold its declared elements (a compact
+// or contiguous dataset whose stored bytes are fewer than elements x type size;
+// libhdf5 would read past its buffer on such files instead of failing).
+std::string StorageMismatch(hid_t dataset, const std::string& name);
+
+// Number of elements of the dataset's dataspace (-1 if it has none).
+long long Elements(hid_t dataset);
+
 std::string MissingFilters(hid_t dataset, const std::string& dataset_name);
 
 }  // namespace saccade::io::h5

@@ -228,6 +228,9 @@ Result<std::unique_ptr<Recording>> MapCache(const std::string& path, const Sourc
   if (h.index_offset != h.events_offset + h.event_count * sizeof(Event) || h.index_offset % 8 != 0)
     return bad("index does not follow the events");
   if ((h.event_count == 0) != (h.index_bins == 0)) return bad("index and event count disagree");
+  if (h.subpixel_count != 0 && h.subpixel_count != h.event_count)
+    return bad("sub-pixel section has " + std::to_string(h.subpixel_count) + " entries for " +
+               std::to_string(h.event_count) + " events");
   if (h.event_count > 0) {
     const auto* ix = reinterpret_cast<const uint64_t*>(file->data() + h.index_offset);
     const auto* ev = reinterpret_cast<const Event*>(file->data() + h.events_offset);

@@ -136,8 +136,11 @@ inline bool FastIntegerLine(const char*& p, const char* end, char sep, const std
     }
     const char* digits = q;
     int64_t x = 0;
-    while (q < end && static_cast<unsigned>(*q - '0') <= 9) x = x * 10 + (*q++ - '0');
-    if (q == digits || q - digits > 18) return false;
+    while (q < end && static_cast<unsigned>(*q - '0') <= 9) {
+      if (q - digits == 18) return false;  // 19 digits and more may overflow: the general path
+      x = x * 10 + (*q++ - '0');
+    }
+    if (q == digits) return false;
     v[k] = neg ? -x : x;
     if (k < 3) {
       if (sep == ' ') {
@@ -191,7 +194,8 @@ class TextReader final : public EventReader {
       }
       return Status::Ok();
     };
-    const bool fast = time_scale_ == 1.0 && !opts_.subpixel;
+    // The one-pass parser reads exactly four fields: only when t, x, y, p are the first four.
+    const bool fast = time_scale_ == 1.0 && !opts_.subpixel && need == 4;
     int64_t v[4];
     while (p < end) {
       if (fast && FastIntegerLine(p, end, sep_, col_, v)) {

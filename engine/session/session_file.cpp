@@ -37,6 +37,8 @@ Result<SessionFile> ReadSessionFile(const std::string& path) {
     j = nlohmann::json::parse(f);
   } catch (const nlohmann::json::parse_error& e) {
     return Status::BadInput(path + ": not valid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for any type
+    return Status::BadInput(path + ": not valid JSON: " + e.what());
   }
   if (!j.is_object() || !j.contains("saccade_session"))
     return Status::BadInput(path + ": not a Saccade session (no \"saccade_session\" key)");

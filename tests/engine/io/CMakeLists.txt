@@ -8,6 +8,7 @@ saccade_add_test(engine_io_test
     raw_test.cpp
     real_samples_test.cpp
     registry_test.cpp
+    session_file_test.cpp
     text_test.cpp
     writers_test.cpp
   LIBS saccade_engine saccade_hdf5

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "engine/io/reader.h"
 #include "engine/io/writers.h"
 #include "tests/engine/io/io_test_util.h"
 #include "tests/support/event_encoders.h"
@@ -127,6 +128,46 @@ TEST(CacheTest, CacheFileOpensAsAnInputOfItsOwn) {
   auto c = test::OpenOrDie(csv);
   ASSERT_TRUE(c);
   EXPECT_EQ(c->events.size(), 3000u);
+}
+
+// Found by fuzz-sxc: mapping checks the header and the index, not every event, so
+// a cache read as an input must check the events it hands on.
+TEST(CacheTest, CacheReadAsAnInputRejectsEventsOutOfOrderWithTheirByte) {
+  const std::string dir = test::ScratchDir("");
+  const std::string src = MakeSource(dir, 3000);
+  auto a = test::OpenOrDie(src, {}, dir + "/cache");
+  ASSERT_TRUE(a);
+  const std::string cache = a->cache_path;
+  const EventSpan ev = a->events.span();
+  size_t k = 1000;
+  while (ev[k].t_us == ev[k + 1].t_us) ++k;
+  const Event first = ev[k], second = ev[k + 1];
+  a.reset();
+  {
+    std::fstream f(cache, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(kCacheHeaderBytes + k * sizeof(Event)));
+    f.write(reinterpret_cast<const char*>(&second), sizeof(Event));
+    f.write(reinterpret_cast<const char*>(&first), sizeof(Event));
+  }
+  ReadOptions opts;
+  opts.format = "sxc";
+  auto reader = CreateReader(cache, opts);
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  MemorySink sink;
+  const Status st = (*reader)->decode(sink, Progress());
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.code(), StatusCode::kBadInput);
+  const std::string byte = "event " + std::to_string(k + 1) + " at byte " +
+                           std::to_string(kCacheHeaderBytes + (k + 1) * sizeof(Event)) + " goes back in time";
+  EXPECT_NE(st.message().find(byte), std::string::npos) << st.message();
+
+  opts.salvage = true;
+  auto salvaged = CreateReader(cache, opts);
+  ASSERT_TRUE(salvaged.ok());
+  MemorySink kept;
+  ASSERT_TRUE((*salvaged)->decode(kept, Progress()).ok());
+  EXPECT_EQ(kept.events.size(), k + 1);
+  EXPECT_FALSE((*salvaged)->info().warnings.empty());
 }
 
 }  // namespace

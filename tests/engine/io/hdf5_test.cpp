@@ -72,6 +72,25 @@ TEST(Hdf5Test, DsecLayoutWithBloscZstdAndTimeOffset) {
   EXPECT_EQ(test::ToVector(r->events.span()), ev);
 }
 
+// Found while fuzzing: /t_offset and the width / height attributes are read into
+// one number, so a longer dataset or array attribute must be refused, not read.
+TEST(Hdf5Test, TimeOffsetAndSizeAttributesMustBeSingleNumbers) {
+  const std::string path = test::ScratchDir("") + "/two_offsets.h5";
+  {
+    Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    Handle g(H5Gcreate2(f.get(), "/events", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    Dataset(g.get(), "t", H5T_NATIVE_INT64, std::vector<int64_t>{1, 2});
+    Dataset(g.get(), "x", H5T_NATIVE_UINT16, std::vector<uint16_t>{1, 2});
+    Dataset(g.get(), "y", H5T_NATIVE_UINT16, std::vector<uint16_t>{1, 2});
+    Dataset(g.get(), "p", H5T_NATIVE_UINT8, std::vector<uint8_t>{1, 0});
+    Dataset(f.get(), "t_offset", H5T_NATIVE_INT64, std::vector<int64_t>{10, 20, 30, 40});
+  }
+  const Status st = test::OpenError(path);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.code(), StatusCode::kBadInput);
+  EXPECT_NE(st.message().find("/t_offset holds 4 values, not one"), std::string::npos) << st.message();
+}
+
 TEST(Hdf5Test, M3edLayoutWithLzf) {
   h5::SilenceErrors();  // registers the engine's LZF filter, as the reader does
   ASSERT_GT(H5Zfilter_avail(32000), 0);

@@ -107,6 +107,32 @@ TEST(TextTest, BadLinesNameTheLineNumber) {
   EXPECT_EQ(r->events.size(), 1u);
 }
 
+// Found by fuzz-csv: a header naming a column twice puts p in the fifth field, and
+// four-field lines then went through the four-field fast parser past its array.
+TEST(TextTest, HeaderWithAFifthColumnNeedsFiveFieldsPerLine) {
+  const Status st = test::OpenError(Write("dup.csv", "t,t,x,y,p\n0,25,8,0\n"));
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.code(), StatusCode::kBadInput);
+  EXPECT_NE(st.message().find("dup.csv: line 2: expected 5 fields, found 4"), std::string::npos) << st.message();
+
+  auto r = test::OpenOrDie(Write("extra.csv", "t,extra,x,y,p\n10,99,1,2,1\n20,98,3,4,0\n"));
+  ASSERT_TRUE(r);
+  const std::vector<Event> want = {Event(10, 1, 2, 1), Event(20, 3, 4, 0)};
+  EXPECT_EQ(test::ToVector(r->events.span()), want);
+}
+
+// Found by fuzz-csv: the fast parser's integer overflowed (UBSan) on 19 or more digits.
+TEST(TextTest, TooLongIntegersAreAnErrorNotAnOverflow) {
+  const Status st = test::OpenError(Write("long.csv", "t,x,y,p\n1,2,3,1\n99999999999999999999999,2,3,1\n"));
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.code(), StatusCode::kBadInput);
+  EXPECT_NE(st.message().find("long.csv: line 3"), std::string::npos) << st.message();
+
+  auto r = test::OpenOrDie(Write("long_ok.csv", "t,x,y,p\n1000000000000000000,2,3,1\n"));  // 19 digits fit
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->events.span()[0].t_us, 1000000000000000000);
+}
+
 TEST(TextTest, ColumnsOptionIsValidated) {
   ReadOptions o;
   o.columns = "t,x,x,p";
