@@ -228,6 +228,8 @@ Result<std::unique_ptr<Recording>> MapCache(const std::string& path, const Sourc
   if (h.index_offset != h.events_offset + h.event_count * sizeof(Event) || h.index_offset % 8 != 0)
     return bad("index does not follow the events");
   if ((h.event_count == 0) != (h.index_bins == 0)) return bad("index and event count disagree");
+  if (h.width > static_cast<uint32_t>(kMaxSensorSide) || h.height > static_cast<uint32_t>(kMaxSensorSide))
+    return bad("declares a " + std::to_string(h.width) + "x" + std::to_string(h.height) + " sensor");
   if (h.subpixel_count != 0 && h.subpixel_count != h.event_count)
     return bad("sub-pixel section has " + std::to_string(h.subpixel_count) + " entries for " +
                std::to_string(h.event_count) + " events");

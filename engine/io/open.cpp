@@ -55,7 +55,7 @@ class StatsSink final : public DecodeSink {
   }
 
   // Completes the reader's header facts with what the data showed.
-  void finish(SourceInfo* info) const {
+  Status finish(SourceInfo* info) const {
     info->event_count = count_;
     info->on_events = on_;
     info->t_first_us = count_ ? t_first_ : 0;
@@ -71,6 +71,11 @@ class StatsSink final : public DecodeSink {
     info->streams.insert(info->streams.begin(), StreamInfo{"events", "events", count_, info->t_first_us, info->t_last_us});
     if (triggers_) info->streams.push_back(StreamInfo{"triggers", "triggers", triggers_, tr_first_, tr_last_});
     if (imu_) info->streams.push_back(StreamInfo{"imu", "imu", imu_, imu_first_, imu_last_});
+    if (info->geometry_from_data && (info->width > kMaxSensorSide || info->height > kMaxSensorSide))
+      return Status::BadInput(info->path + ": events reach (" + std::to_string(max_x_) + ", " + std::to_string(max_y_) +
+                              "), beyond the largest sensor Saccade takes (" + std::to_string(kMaxSensorSide) + "x" +
+                              std::to_string(kMaxSensorSide) + "); wrong columns or a damaged file?");
+    return Status::Ok();
   }
 
  private:
@@ -96,7 +101,7 @@ Result<std::unique_ptr<Recording>> DecodeToMemory(EventReader& reader, const Pro
   SACCADE_RETURN_IF_ERROR(reader.decode(stats, progress).WithContext(reader.info().path));
   auto rec = std::make_unique<Recording>();
   rec->info = reader.info();
-  stats.finish(&rec->info);
+  SACCADE_RETURN_IF_ERROR(stats.finish(&rec->info));
   rec->events = std::move(mem.events);
   rec->triggers = std::move(mem.triggers);
   rec->imu = std::move(mem.imu);
@@ -142,7 +147,7 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
   StatsSink stats(writer->get(), (*reader)->info().width, (*reader)->info().height);
   SACCADE_RETURN_IF_ERROR((*reader)->decode(stats, progress).WithContext(path));
   SourceInfo info = (*reader)->info();
-  stats.finish(&info);
+  SACCADE_RETURN_IF_ERROR(stats.finish(&info));
   const Status fin = (*writer)->finish(info, *id);
   if (!fin.ok()) {
     // A full disk or a read-only cache folder must not stop the user: decode again into memory.

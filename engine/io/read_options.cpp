@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "engine/io/recording.h"
+
 namespace saccade::io {
 
 const OptionFields<ReadOptions>& ReadOptions::Fields() {
@@ -47,8 +49,10 @@ Status ReadOptions::Check() const {
 Status ReadOptions::set_size(const std::string& wxh) {
   int w = 0, h = 0;
   char tail = 0;
-  if (std::sscanf(wxh.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 || h <= 0 || w > 65535 || h > 65535)
-    return Status::InvalidArgument("--size '" + wxh + "' must be WIDTHxHEIGHT in pixels, e.g. 640x480");
+  if (std::sscanf(wxh.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 || h <= 0 || w > kMaxSensorSide ||
+      h > kMaxSensorSide)
+    return Status::InvalidArgument("--size '" + wxh + "' must be WIDTHxHEIGHT in pixels, each at most " +
+                                   std::to_string(kMaxSensorSide) + ", e.g. 640x480");
   width = w;
   height = h;
   return Status::Ok();

@@ -75,6 +75,23 @@ const std::vector<ReaderFormat>& ReaderFormats() {
   return formats;
 }
 
+namespace {
+
+// A header that declares a sensor larger than any Saccade takes is refused before
+// anything is sized from it.
+Result<std::unique_ptr<EventReader>> Bounded(const std::string& path, Result<std::unique_ptr<EventReader>> r) {
+  if (!r.ok()) return r;
+  const SourceInfo& info = (*r)->info();
+  if (info.width > kMaxSensorSide || info.height > kMaxSensorSide)
+    return Status::BadInput(path + ": the header declares a " + std::to_string(info.width) + "x" +
+                            std::to_string(info.height) + " sensor; Saccade takes sensors up to " +
+                            std::to_string(kMaxSensorSide) + "x" + std::to_string(kMaxSensorSide) +
+                            " (a damaged header?)");
+  return r;
+}
+
+}  // namespace
+
 Result<std::unique_ptr<EventReader>> CreateReader(const std::string& path, const ReadOptions& opts) {
   SACCADE_RETURN_IF_ERROR(opts.Check());
   struct stat st {};
@@ -85,7 +102,7 @@ Result<std::unique_ptr<EventReader>> CreateReader(const std::string& path, const
   if (opts.format != "auto") {
     const ReaderFormat* f = FindByName(opts.format);
     if (!f) return Status::InvalidArgument("--format '" + opts.format + "' is not a known format: " + KnownFormats());
-    return f->create(path, opts);
+    return Bounded(path, f->create(path, opts));
   }
   if (st.st_size == 0) return Status::BadInput(path + ": file is empty");
 
@@ -98,9 +115,10 @@ Result<std::unique_ptr<EventReader>> CreateReader(const std::string& path, const
     if (!by_content || ext_match) by_content = &f;
     if (ext_match) break;
   }
-  if (by_content) return by_content->create(path, opts);
+  if (by_content) return Bounded(path, by_content->create(path, opts));
   for (const auto& f : ReaderFormats())
-    if (std::find(f.extensions.begin(), f.extensions.end(), ext) != f.extensions.end()) return f.create(path, opts);
+    if (std::find(f.extensions.begin(), f.extensions.end(), ext) != f.extensions.end())
+      return Bounded(path, f.create(path, opts));
   return Status::BadInput(path + ": cannot tell the format (" + std::to_string(st.st_size) + " bytes, " +
                           Describe(head) + "). Known formats: " + KnownFormats() + ". Pass --format NAME.");
 }

@@ -41,6 +41,11 @@ struct StreamInfo {
   int64_t t_last_us = 0;
 };
 
+// The largest sensor side Saccade takes (events carry 16-bit coordinates, but a
+// header or data claiming more than this is damaged, and every view would allocate
+// an image of that size).
+inline constexpr int kMaxSensorSide = 8192;
+
 struct SourceInfo {
   std::string path;
   std::string format;           // "evt2", "evt21", "evt3", "dat", "aedat4", "hdf5-dsec", "csv", ...

@@ -19,6 +19,33 @@ TEST(RegistryTest, ContentWinsOverTheExtension) {
   EXPECT_EQ(r->info.format, "evt2");
 }
 
+// Untrusted sizes: a header or data claiming a sensor larger than any Saccade
+// takes is refused before a view sizes an image from it.
+TEST(RegistryTest, SensorsLargerThanTheLimitAreRefused) {
+  const std::string dir = test::ScratchDir("");
+  test::WriteFile(dir + "/huge.raw", test::RawFile({"evt 2.0", "geometry 60000x60000"}, test::EncodeEvt2({Event(7, 1, 2, 1)})));
+  const Status header = test::OpenError(dir + "/huge.raw");
+  ASSERT_FALSE(header.ok());
+  EXPECT_EQ(header.code(), StatusCode::kBadInput);
+  EXPECT_NE(header.message().find("declares a 60000x60000 sensor; Saccade takes sensors up to 8192x8192"),
+            std::string::npos) << header.message();
+
+  test::WriteFile(dir + "/far.csv", "t,x,y,p\n1,2,3,1\n2,40000,5,0\n");
+  const Status data = test::OpenError(dir + "/far.csv");
+  ASSERT_FALSE(data.ok());
+  EXPECT_NE(data.message().find("events reach (40000, 5), beyond the largest sensor"), std::string::npos)
+      << data.message();
+
+  ReadOptions o;
+  EXPECT_FALSE(o.set_size("9000x100").ok());
+  EXPECT_TRUE(o.set_size("8192x8192").ok());
+
+  test::WriteFile(dir + "/edge.raw", test::RawFile({"evt 2.0", "geometry 8192x64"}, test::EncodeEvt2({Event(7, 8191, 63, 1)})));
+  auto edge = test::OpenOrDie(dir + "/edge.raw");
+  ASSERT_TRUE(edge);
+  EXPECT_EQ(edge->info.width, 8192);
+}
+
 TEST(RegistryTest, UnknownContentSaysWhatItFound) {
   const std::string p = test::ScratchDir("") + "/blob.bin";
   test::WriteFile(p, std::string("\x01\x02\x03\x04\xff\xfe\x00\x00garbage", 15));
