@@ -70,7 +70,8 @@ Result<CameraModel> CameraFromCv(const cv::Mat& K, const cv::Mat& D, int w, int 
 // OpenCV's parser allocates a matrix from its declared rows x cols before reading
 // the data, so a damaged file can ask for gigabytes. A rig's matrices are at most
 // 4x4 (distortion 1x14): every rows / cols must be a plain number up to 16.
-Status CheckOpenCvMatrixSizes(const std::string& path) {
+// Returns the file's text, which the caller hands to OpenCV (read once).
+Result<std::string> ReadCheckedOpenCvText(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) return Status::NotFound("cannot open " + path);
   constexpr std::streamsize kMaxBytes = 1 << 20;
@@ -95,14 +96,15 @@ Status CheckOpenCvMatrixSizes(const std::string& path) {
                                        " must be a number from 0 to 16");
     }
   }
-  return Status::Ok();
+  return text;
 }
 
 Result<Rig> ReadOpenCv(const std::string& path) {
-  SACCADE_RETURN_IF_ERROR(CheckOpenCvMatrixSizes(path));
+  auto text = ReadCheckedOpenCvText(path);
+  if (!text.ok()) return text.status();
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) return Status::NotFound("cannot open " + path);
+    cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    if (!fs.isOpened()) return Status::InvalidArgument(path + ": not a readable OpenCV YAML file");
     cv::Mat M1, D1, M2, D2, R, T;
     fs["M1"] >> M1; fs["D1"] >> D1; fs["M2"] >> M2; fs["D2"] >> D2; fs["R"] >> R; fs["T"] >> T;
     if (M1.empty() || M2.empty() || R.empty() || T.empty())

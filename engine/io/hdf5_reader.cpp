@@ -83,9 +83,9 @@ class Hdf5Reader final : public EventReader {
         Handle ds(H5Dopen2(f, "/t_offset", H5P_DEFAULT));
         long long off = 0;
         // One number: reading a longer dataset into `off` would write past it.
-        if (ds.valid() && h5::Elements(ds.get()) != 1)
-          return Status::BadInput(path + ": /t_offset holds " + std::to_string(h5::Elements(ds.get())) +
-                                  " values, not one");
+        const long long values = ds.valid() ? h5::Elements(ds.get()) : 1;
+        if (values != 1)
+          return Status::BadInput(path + ": /t_offset holds " + std::to_string(values) + " values, not one");
         if (ds.valid() && h5::StorageMismatch(ds.get(), "/t_offset").empty() &&
             H5Dread(ds.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, &off) >= 0)
           t_offset_ = off;

@@ -99,51 +99,6 @@ struct PlaneSamples {
   int m = 0, events = 0;
 };
 
-std::optional<NormalFlow> FitPlane(const PlaneSamples& s, double t_centre_s, double band,
-                                   const NormalFlowOptions& opt);
-
-double Band(double gradient_hint, const NormalFlowOptions& opt) {
-  return std::max(opt.min_band_s, opt.band_px * gradient_hint);
-}
-
-}  // namespace
-
-std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int v, double t_centre_s,
-                                        double gradient_hint, const NormalFlowOptions& opt) {
-  const PixelRoi& roi = index.roi();
-  const int r = opt.radius_px;
-  if (u - r < 0 || v - r < 0 || u + r >= roi.width() || v + r >= roi.height()) return std::nullopt;
-  const double band = Band(gradient_hint, opt);
-  // One sample per pixel of the window: the mean time of its events inside the band,
-  // weighted by their number (the same fit as to every event, on at most 81 rows;
-  // picking one event per pixel instead, e.g. the nearest in time, would bias the
-  // times towards the centre's and the flow towards higher speeds).
-  PlaneSamples smp;
-  const int rr = std::min(r, 16);
-  const float lo = static_cast<float>(t_centre_s - band), hi = static_cast<float>(t_centre_s + band);
-  // Per pixel, the events inside the band are a run of its time-ordered list.
-  for (int dy = -rr; dy <= rr; ++dy)
-    for (int dx = -rr; dx <= rr; ++dx) {
-      const float* b = index.begin(u + dx, v + dy);
-      const float* e = index.end(u + dx, v + dy);
-      const float* first = std::lower_bound(b, e, lo);
-      const float* last = std::upper_bound(first, e, hi);
-      const int cnt = static_cast<int>(last - first);
-      if (cnt == 0) continue;
-      double sum = 0;
-      for (const float* it = first; it != last; ++it) sum += *it;
-      smp.X[smp.m] = dx;
-      smp.Y[smp.m] = dy;
-      smp.T[smp.m] = sum / cnt - t_centre_s;
-      smp.N[smp.m] = cnt;
-      ++smp.m;
-      smp.events += cnt;
-    }
-  return FitPlane(smp, t_centre_s, band, opt);
-}
-
-namespace {
-
 std::optional<NormalFlow> FitPlane(const PlaneSamples& smp, double t_centre_s, double band,
                                    const NormalFlowOptions& opt) {
   const double *X = smp.X, *Y = smp.Y, *T = smp.T, *N = smp.N;
@@ -194,5 +149,39 @@ std::optional<NormalFlow> FitPlane(const PlaneSamples& smp, double t_centre_s, d
 }
 
 }  // namespace
+
+std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int v, double t_centre_s,
+                                        double gradient_hint, const NormalFlowOptions& opt) {
+  const PixelRoi& roi = index.roi();
+  const int r = opt.radius_px;
+  if (u - r < 0 || v - r < 0 || u + r >= roi.width() || v + r >= roi.height()) return std::nullopt;
+  const double band = std::max(opt.min_band_s, opt.band_px * gradient_hint);
+  // One sample per pixel of the window: the mean time of its events inside the band,
+  // weighted by their number (the same fit as to every event, on at most 81 rows;
+  // picking one event per pixel instead, e.g. the nearest in time, would bias the
+  // times towards the centre's and the flow towards higher speeds).
+  PlaneSamples smp;
+  const int rr = std::min(r, 16);
+  const float lo = static_cast<float>(t_centre_s - band), hi = static_cast<float>(t_centre_s + band);
+  // Per pixel, the events inside the band are a run of its time-ordered list.
+  for (int dy = -rr; dy <= rr; ++dy)
+    for (int dx = -rr; dx <= rr; ++dx) {
+      const float* b = index.begin(u + dx, v + dy);
+      const float* e = index.end(u + dx, v + dy);
+      const float* first = std::lower_bound(b, e, lo);
+      const float* last = std::upper_bound(first, e, hi);
+      const int cnt = static_cast<int>(last - first);
+      if (cnt == 0) continue;
+      double sum = 0;
+      for (const float* it = first; it != last; ++it) sum += *it;
+      smp.X[smp.m] = dx;
+      smp.Y[smp.m] = dy;
+      smp.T[smp.m] = sum / cnt - t_centre_s;
+      smp.N[smp.m] = cnt;
+      ++smp.m;
+      smp.events += cnt;
+    }
+  return FitPlane(smp, t_centre_s, band, opt);
+}
 
 }  // namespace saccade::motion

@@ -4,6 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "tests/support/test_data.h"
+
 namespace saccade::test {
 
 namespace {
@@ -144,6 +146,12 @@ std::string RawFile(const std::vector<std::string>& header_lines, const std::vec
   if (end_line) s += "% end\n";
   s.append(reinterpret_cast<const char*>(payload.data()), payload.size());
   return s;
+}
+
+std::string WriteScratchFile(const std::string& name, const std::string& bytes) {
+  const std::string p = ScratchDir("") + "/" + name;
+  WriteFile(p, bytes);
+  return p;
 }
 
 void WriteFile(const std::string& path, const std::string& bytes) {

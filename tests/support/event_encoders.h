@@ -24,6 +24,8 @@ std::string RawFile(const std::vector<std::string>& header_lines, const std::vec
                     bool end_line = true);
 
 void WriteFile(const std::string& path, const std::string& bytes);
+// Writes `bytes` to NAME in the test's scratch folder and returns the path.
+std::string WriteScratchFile(const std::string& name, const std::string& bytes);
 std::string ReadFile(const std::string& path);
 
 }  // namespace saccade::test

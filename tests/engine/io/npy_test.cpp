@@ -16,12 +16,6 @@ void Append(std::string* s, T v) {
   s->append(reinterpret_cast<const char*>(&v), sizeof(T));
 }
 
-std::string Write(const std::string& name, const std::string& bytes) {
-  const std::string p = test::ScratchDir("") + "/" + name;
-  test::WriteFile(p, bytes);
-  return p;
-}
-
 TEST(NpyTest, StructuredArrayWithOtherDtypesAndFieldOrder) {
   // Fields in a different order, u4 time, u2 coordinates, i1 polarity of -1/1.
   std::string s = FormatNpyHeader({{"x", "<u2"}, {"p", "|i1"}, {"y", "<u2"}, {"ts", "<u4"}}, 3);
@@ -32,7 +26,7 @@ TEST(NpyTest, StructuredArrayWithOtherDtypesAndFieldOrder) {
     Append(&s, r.y);
     Append(&s, r.t);
   }
-  auto r = test::OpenOrDie(Write("s.npy", s));
+  auto r = test::OpenOrDie(test::WriteScratchFile("s.npy", s));
   ASSERT_TRUE(r);
   const std::vector<Event> want = {Event(10, 1, 2, 1), Event(20, 3, 4, 0), Event(20, 5, 6, 1)};
   EXPECT_EQ(test::ToVector(r->events.span()), want);
@@ -51,7 +45,7 @@ TEST(NpyTest, PlainFloatArrayInSecondsWithColumns) {
   for (double v : {12.0, 7.0, 1.0, 0.5, 13.0, 8.0, 0.0, 0.75}) Append(&s, v);  // x, y, p, t
   ReadOptions o;
   o.columns = "x,y,p,t";
-  auto r = test::OpenOrDie(Write("f.npy", s), o);
+  auto r = test::OpenOrDie(test::WriteScratchFile("f.npy", s), o);
   ASSERT_TRUE(r);
   const std::vector<Event> want = {Event(500000, 12, 7, 1), Event(750000, 13, 8, 0)};
   EXPECT_EQ(test::ToVector(r->events.span()), want);
@@ -64,7 +58,7 @@ TEST(NpyTest, HeaderErrorsAreClear) {
 
   std::string s = FormatNpyHeader({{"t", "<i8"}, {"x", "<i2"}, {"y", "<i2"}, {"p", "|u1"}}, 1000);
   Append(&s, int64_t{1});  // far fewer bytes than 1000 records
-  const Status trunc = test::OpenError(Write("t.npy", s));
+  const Status trunc = test::OpenError(test::WriteScratchFile("t.npy", s));
   ASSERT_FALSE(trunc.ok());
   EXPECT_NE(trunc.message().find("truncated"), std::string::npos) << trunc.message();
 
@@ -74,7 +68,7 @@ TEST(NpyTest, HeaderErrorsAreClear) {
   EXPECT_NE(be.status().message().find("big-endian"), std::string::npos);
 
   std::string nofields = FormatNpyHeader({{"a", "<i8"}, {"b", "<i8"}}, 0);
-  const Status missing = test::OpenError(Write("m.npy", nofields));
+  const Status missing = test::OpenError(test::WriteScratchFile("m.npy", nofields));
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.message().find("t, x, y and p"), std::string::npos) << missing.message();
 }

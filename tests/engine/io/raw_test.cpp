@@ -17,12 +17,6 @@ using test::EncodeEvt21;
 using test::EncodeEvt3;
 using test::RawFile;
 
-std::string Write(const std::string& name, const std::string& bytes) {
-  const std::string p = test::ScratchDir("") + "/" + name;
-  test::WriteFile(p, bytes);
-  return p;
-}
-
 // Events with runs of neighbours (so EVT3 vectors and EVT2.1 groups are used).
 std::vector<Event> Clustered(size_t n, int w, int h, int64_t t0, int64_t t1, unsigned seed) {
   std::vector<Event> ev = test::RandomEvents(n, w, h, t0, t1, seed);
@@ -41,7 +35,7 @@ TEST(RawTest, Evt2RoundTripIsExactIncludingTriggers) {
   tr[0].t_us = 5000, tr[0].id = 2, tr[0].value = 1;
   tr[1].t_us = 700000, tr[1].id = 2, tr[1].value = 0;
   tr[2].t_us = 1999999, tr[2].id = 7, tr[2].value = 1;
-  const std::string p = Write("a.raw", RawFile({"evt 2.0", "format EVT2;height=480;width=640"}, EncodeEvt2(ev, tr)));
+  const std::string p = test::WriteScratchFile("a.raw", RawFile({"evt 2.0", "format EVT2;height=480;width=640"}, EncodeEvt2(ev, tr)));
   auto r = test::OpenOrDie(p);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->info.format, "evt2");
@@ -57,7 +51,7 @@ TEST(RawTest, Evt2TimeHighWrapsPast34Bits) {
   const int64_t wrap = int64_t{1} << 34;
   std::vector<Event> ev = {Event(wrap - 200, 1, 1, 1), Event(wrap - 1, 2, 2, 0), Event(wrap + 5, 3, 3, 1),
                            Event(wrap + 100000, 4, 4, 1)};
-  const std::string p = Write("w.raw", RawFile({"evt 2.0", "geometry 640x480"}, EncodeEvt2(ev)));
+  const std::string p = test::WriteScratchFile("w.raw", RawFile({"evt 2.0", "geometry 640x480"}, EncodeEvt2(ev)));
   auto r = test::OpenOrDie(p);
   ASSERT_TRUE(r);
   EXPECT_EQ(test::ToVector(r->events.span()), ev);
@@ -67,7 +61,7 @@ TEST(RawTest, Evt21BothWordOrdersRoundTrip) {
   const auto ev = Clustered(20000, 1280, 720, 0, 500000, 2);
   for (bool legacy : {false, true}) {
     const std::string fmt = std::string("format EVT21;") + (legacy ? "endianness=legacy;" : "") + "height=720;width=1280";
-    const std::string p = Write(legacy ? "l.raw" : "n.raw", RawFile({fmt}, EncodeEvt21(ev, legacy)));
+    const std::string p = test::WriteScratchFile(legacy ? "l.raw" : "n.raw", RawFile({fmt}, EncodeEvt21(ev, legacy)));
     auto r = test::OpenOrDie(p);
     ASSERT_TRUE(r);
     EXPECT_EQ(r->info.format, legacy ? "evt21-legacy" : "evt21");
@@ -87,7 +81,7 @@ TEST(RawTest, Evt3RoundTripWithVectorsAnd24BitWrap) {
   std::vector<Trigger> tr(2);
   tr[0].t_us = 16'500'000, tr[0].id = 1, tr[0].value = 1;
   tr[1].t_us = 50'000'000, tr[1].id = 1, tr[1].value = 0;
-  const std::string p = Write("e3.raw", RawFile({"evt 3.0"}, EncodeEvt3(ev, tr), /*end_line=*/false));
+  const std::string p = test::WriteScratchFile("e3.raw", RawFile({"evt 3.0"}, EncodeEvt3(ev, tr), /*end_line=*/false));
   auto r = test::OpenOrDie(p);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->info.format, "evt3");
@@ -101,7 +95,7 @@ TEST(RawTest, Evt3RoundTripWithVectorsAnd24BitWrap) {
 
 TEST(RawTest, HeaderWithoutEndOrGeometryUsesDefaultsAndSizeOverrides) {
   const std::vector<Event> ev = {Event(100, 700, 500, 1)};
-  const std::string p = Write("d.raw", RawFile({"evt 2.0", "serial_number 42"}, EncodeEvt2(ev), false));
+  const std::string p = test::WriteScratchFile("d.raw", RawFile({"evt 2.0", "serial_number 42"}, EncodeEvt2(ev), false));
   // EVT2 defaults to 640x480, and (700, 500) lies outside: a clear error with the byte offset.
   const Status st = test::OpenError(p);
   ASSERT_FALSE(st.ok());
@@ -143,7 +137,7 @@ TEST(RawTest, DamageIsReportedWithByteOffsetsAndSalvageKeepsThePrefix) {
   // Overwrite word 600 with an undefined type (0x3).
   const uint32_t garbage = 0x3ABCDEF0u;
   std::memcpy(words.data() + 600 * 4, &garbage, 4);
-  const std::string p = Write("bad.raw", RawFile({"evt 2.0", "geometry 640x480"}, words));
+  const std::string p = test::WriteScratchFile("bad.raw", RawFile({"evt 2.0", "geometry 640x480"}, words));
   const Status st = test::OpenError(p);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("byte " + std::to_string(header_len + 600 * 4)), std::string::npos) << st.message();
@@ -163,7 +157,7 @@ TEST(RawTest, DamageIsReportedWithByteOffsetsAndSalvageKeepsThePrefix) {
 TEST(RawTest, TruncatedWordAndTimeGoingBackwardsAreDamage) {
   auto words = EncodeEvt2({Event(100, 1, 1, 1), Event(200, 2, 2, 1)});
   words.push_back(0x11);  // one stray byte
-  const Status trunc = test::OpenError(Write("t.raw", RawFile({"evt 2.0"}, words)));
+  const Status trunc = test::OpenError(test::WriteScratchFile("t.raw", RawFile({"evt 2.0"}, words)));
   ASSERT_FALSE(trunc.ok());
   EXPECT_NE(trunc.message().find("truncated"), std::string::npos) << trunc.message();
 
@@ -171,13 +165,13 @@ TEST(RawTest, TruncatedWordAndTimeGoingBackwardsAreDamage) {
   std::vector<uint8_t> back = EncodeEvt2({Event(6400, 1, 1, 1)});
   const auto more = EncodeEvt2({Event(640, 1, 1, 1)});
   back.insert(back.end(), more.begin(), more.end());
-  const Status bw = test::OpenError(Write("b.raw", RawFile({"evt 2.0"}, back)));
+  const Status bw = test::OpenError(test::WriteScratchFile("b.raw", RawFile({"evt 2.0"}, back)));
   ASSERT_FALSE(bw.ok());
   EXPECT_NE(bw.message().find("older"), std::string::npos) << bw.message();
 }
 
 TEST(RawTest, MissingEncodingKeySaysWhatToPass) {
-  const std::string p = Write("noenc.raw", RawFile({"serial_number 1"}, EncodeEvt2({Event(1, 1, 1, 1)})));
+  const std::string p = test::WriteScratchFile("noenc.raw", RawFile({"serial_number 1"}, EncodeEvt2({Event(1, 1, 1, 1)})));
   const Status st = test::OpenError(p);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("--format"), std::string::npos) << st.message();

@@ -7,14 +7,8 @@
 namespace saccade::io {
 namespace {
 
-std::string Write(const std::string& name, const std::string& text) {
-  const std::string p = test::ScratchDir("") + "/" + name;
-  test::WriteFile(p, text);
-  return p;
-}
-
 TEST(TextTest, EventCameraDatasetSecondsAndSpaces) {
-  const std::string p = Write("events.txt", "0.000000 10 20 1\n0.003811 11 21 0\n1.5 239 179 1\n");
+  const std::string p = test::WriteScratchFile("events.txt", "0.000000 10 20 1\n0.003811 11 21 0\n1.5 239 179 1\n");
   auto r = test::OpenOrDie(p);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->info.format, "txt");
@@ -27,7 +21,7 @@ TEST(TextTest, EventCameraDatasetSecondsAndSpaces) {
 }
 
 TEST(TextTest, Paper001EpochHeaderIsMicroseconds) {
-  const std::string p = Write("ev.csv", "epoch,x,y,polarity\n1700000000000000,5,6,1\n1700000000000100,7,8,0\n");
+  const std::string p = test::WriteScratchFile("ev.csv", "epoch,x,y,polarity\n1700000000000000,5,6,1\n1700000000000100,7,8,0\n");
   auto r = test::OpenOrDie(p);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->info.metadata.at("time_unit"), "us");
@@ -36,7 +30,7 @@ TEST(TextTest, Paper001EpochHeaderIsMicroseconds) {
 }
 
 TEST(TextTest, HeaderGivesTheColumnOrderAndUnit) {
-  const std::string p = Write("h.csv", "x,y,p,t_ms\n3,4,1,1.5\n5,6,-1,2.25\n");
+  const std::string p = test::WriteScratchFile("h.csv", "x,y,p,t_ms\n3,4,1,1.5\n5,6,-1,2.25\n");
   auto r = test::OpenOrDie(p);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->info.metadata.at("columns"), "x,y,p,t");
@@ -46,7 +40,7 @@ TEST(TextTest, HeaderGivesTheColumnOrderAndUnit) {
 }
 
 TEST(TextTest, ColumnsOptionTabsAndTimeUnitFlag) {
-  const std::string p = Write("tab.tsv", "7\t8\t1\t100\n9\t10\t0\t250\n");
+  const std::string p = test::WriteScratchFile("tab.tsv", "7\t8\t1\t100\n9\t10\t0\t250\n");
   ReadOptions o;
   o.columns = "x,y,p,t";
   o.time_unit = "ms";
@@ -58,7 +52,7 @@ TEST(TextTest, ColumnsOptionTabsAndTimeUnitFlag) {
 }
 
 TEST(TextTest, FloatPixelsAreRoundedAndSubpixelKept) {
-  const std::string p = Write("f.csv", "t,x,y,p\n10,3.4,5.6,1\n20,100.5,0.49,0\n");
+  const std::string p = test::WriteScratchFile("f.csv", "t,x,y,p\n10,3.4,5.6,1\n20,100.5,0.49,0\n");
   ReadOptions o;
   o.subpixel = true;
   auto r = test::OpenOrDie(p, o);
@@ -72,7 +66,7 @@ TEST(TextTest, FloatPixelsAreRoundedAndSubpixelKept) {
 }
 
 TEST(TextTest, CommentsBlankLinesAndCrLf) {
-  const std::string p = Write("c.csv", "# exported\r\n\r\nt,x,y,p\r\n1,2,3,1\r\n% note\r\n4,5,6,0\r\n");
+  const std::string p = test::WriteScratchFile("c.csv", "# exported\r\n\r\nt,x,y,p\r\n1,2,3,1\r\n% note\r\n4,5,6,0\r\n");
   auto r = test::OpenOrDie(p);
   ASSERT_TRUE(r);
   ASSERT_EQ(r->events.size(), 2u);
@@ -80,23 +74,23 @@ TEST(TextTest, CommentsBlankLinesAndCrLf) {
 }
 
 TEST(TextTest, BadLinesNameTheLineNumber) {
-  const std::string p = Write("bad.csv", "t,x,y,p\n1,2,3,1\n2,2,oops,1\n3,1,1,1\n");
+  const std::string p = test::WriteScratchFile("bad.csv", "t,x,y,p\n1,2,3,1\n2,2,oops,1\n3,1,1,1\n");
   const Status st = test::OpenError(p);
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.code(), StatusCode::kBadInput);
   EXPECT_NE(st.message().find("bad.csv: line 3"), std::string::npos) << st.message();
   EXPECT_NE(st.message().find("oops"), std::string::npos) << st.message();
 
-  const Status unsorted = test::OpenError(Write("u.csv", "5,1,1,1\n4,1,1,1\n"));
+  const Status unsorted = test::OpenError(test::WriteScratchFile("u.csv", "5,1,1,1\n4,1,1,1\n"));
   ASSERT_FALSE(unsorted.ok());
   EXPECT_NE(unsorted.message().find("line 2"), std::string::npos) << unsorted.message();
   EXPECT_NE(unsorted.message().find("time-sorted"), std::string::npos);
 
-  const Status fields = test::OpenError(Write("few.csv", "1,2,3\n"));
+  const Status fields = test::OpenError(test::WriteScratchFile("few.csv", "1,2,3\n"));
   ASSERT_FALSE(fields.ok());
   EXPECT_NE(fields.message().find("expected 4 fields"), std::string::npos) << fields.message();
 
-  const Status header = test::OpenError(Write("hdr.csv", "a,b,c,d\n1,2,3,4\n"));
+  const Status header = test::OpenError(test::WriteScratchFile("hdr.csv", "a,b,c,d\n1,2,3,4\n"));
   ASSERT_FALSE(header.ok());
   EXPECT_NE(header.message().find("--columns"), std::string::npos) << header.message();
 
@@ -110,12 +104,12 @@ TEST(TextTest, BadLinesNameTheLineNumber) {
 // Found by fuzz-csv: a header naming a column twice puts p in the fifth field, and
 // four-field lines then went through the four-field fast parser past its array.
 TEST(TextTest, HeaderWithAFifthColumnNeedsFiveFieldsPerLine) {
-  const Status st = test::OpenError(Write("dup.csv", "t,t,x,y,p\n0,25,8,0\n"));
+  const Status st = test::OpenError(test::WriteScratchFile("dup.csv", "t,t,x,y,p\n0,25,8,0\n"));
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.code(), StatusCode::kBadInput);
   EXPECT_NE(st.message().find("dup.csv: line 2: expected 5 fields, found 4"), std::string::npos) << st.message();
 
-  auto r = test::OpenOrDie(Write("extra.csv", "t,extra,x,y,p\n10,99,1,2,1\n20,98,3,4,0\n"));
+  auto r = test::OpenOrDie(test::WriteScratchFile("extra.csv", "t,extra,x,y,p\n10,99,1,2,1\n20,98,3,4,0\n"));
   ASSERT_TRUE(r);
   const std::vector<Event> want = {Event(10, 1, 2, 1), Event(20, 3, 4, 0)};
   EXPECT_EQ(test::ToVector(r->events.span()), want);
@@ -123,12 +117,12 @@ TEST(TextTest, HeaderWithAFifthColumnNeedsFiveFieldsPerLine) {
 
 // Found by fuzz-csv: the fast parser's integer overflowed (UBSan) on 19 or more digits.
 TEST(TextTest, TooLongIntegersAreAnErrorNotAnOverflow) {
-  const Status st = test::OpenError(Write("long.csv", "t,x,y,p\n1,2,3,1\n99999999999999999999999,2,3,1\n"));
+  const Status st = test::OpenError(test::WriteScratchFile("long.csv", "t,x,y,p\n1,2,3,1\n99999999999999999999999,2,3,1\n"));
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.code(), StatusCode::kBadInput);
   EXPECT_NE(st.message().find("long.csv: line 3"), std::string::npos) << st.message();
 
-  auto r = test::OpenOrDie(Write("long_ok.csv", "t,x,y,p\n1000000000000000000,2,3,1\n"));  // 19 digits fit
+  auto r = test::OpenOrDie(test::WriteScratchFile("long_ok.csv", "t,x,y,p\n1000000000000000000,2,3,1\n"));  // 19 digits fit
   ASSERT_TRUE(r);
   EXPECT_EQ(r->events.span()[0].t_us, 1000000000000000000);
 }
