@@ -35,6 +35,7 @@ saccade_add_library(saccade_engine
     io/frames.cpp
     io/hdf5_reader.cpp
     io/hdf5_util.cpp
+    io/isolated_reader.cpp
     io/native_cache.cpp
     io/npy.cpp
     io/npy_reader.cpp

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "engine/io/hdf5_util.h"
+#include "engine/io/isolated_reader.h"
 #include "engine/io/reader.h"
 #include "engine/io/reader_util.h"
 #include "engine/io/readers.h"
@@ -268,7 +269,10 @@ ReaderFormat Hdf5ReaderFormat() {
       if (head.compare(off, 8, kMagic, 8) == 0) return true;
     return false;
   };
-  f.create = Hdf5Reader::Create;
+  // libhdf5 crashes on some damaged files instead of failing: it runs in a child.
+  f.create = [](const std::string& path, const ReadOptions& opts) {
+    return CreateIsolatedReader(path, opts, Hdf5Reader::Create, "libhdf5");
+  };
   return f;
 }
 

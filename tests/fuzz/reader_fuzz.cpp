@@ -3,6 +3,9 @@
 // is decoded, strictly and with salvage. Any outcome but a crash, a leak, a hang or
 // events out of order is fine; a reader that returns events must keep their
 // contract (time order, coordinates inside the declared sensor).
+#include <pthread.h>
+#include <sanitizer/common_interface_defs.h>
+
 #include <cstdint>
 
 #include "engine/io/reader.h"
@@ -28,6 +31,13 @@ class CheckingSink final : public saccade::io::DecodeSink {
 };
 
 }  // namespace
+
+// Readers that run in a child process (HDF5) may crash there by design; such a
+// crash is not the fuzzer's finding, so the child must not report it as one.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  pthread_atfork(nullptr, nullptr, [] { __sanitizer_set_death_callback(nullptr); });
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = saccade::fuzz::WriteInput(data, size, "input" SACCADE_FUZZ_EXT);

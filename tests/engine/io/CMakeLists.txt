@@ -2,6 +2,7 @@ saccade_add_test(engine_io_test
   SOURCES
     cache_test.cpp
     hdf5_test.cpp
+    isolated_reader_test.cpp
     frames_test.cpp
     npy_test.cpp
     sensors_test.cpp
