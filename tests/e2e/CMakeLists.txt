@@ -8,3 +8,10 @@ saccade_add_test(e2e_event_rgb_calibration_test SOURCES event_rgb_calibration_te
 if(SACCADE_TESTS)
   set_tests_properties(e2e_event_rgb_calibration_test PROPERTIES LABELS slow)
 endif()
+# A recording beyond 4 GiB / 300 M events, generated and deleted by the test (about a minute).
+saccade_add_test(e2e_scale_test SOURCES scale_test.cpp LIBS saccade_engine)
+if(SACCADE_TESTS)
+  target_compile_definitions(e2e_scale_test PRIVATE SACCADE_CLI_PATH="$<TARGET_FILE:saccade-cli>")
+  add_dependencies(e2e_scale_test saccade-cli)
+  set_tests_properties(e2e_scale_test PROPERTIES LABELS slow)
+endif()

@@ -76,52 +76,51 @@ std::vector<uint8_t> EncodeEvt21(const std::vector<Event>& ev, bool legacy) {
   return out;
 }
 
-std::vector<uint8_t> EncodeEvt3(const std::vector<Event>& ev, const std::vector<io::Trigger>& tr) {
-  std::vector<uint8_t> out;
-  const auto put = [&](uint32_t type, uint32_t payload) { Put(&out, static_cast<uint16_t>(type << 12 | (payload & 0xFFF))); };
-  bool started = false;
-  int64_t base = 0;  // the decoder's time_base_ / 4096
-  uint32_t word = 0, low = 0;
-  int y = -1;
-  const auto set_time = [&](int64_t t) {
-    const int64_t H = t >> 12;
-    const uint32_t L = static_cast<uint32_t>(t & 0xFFF);
-    if (!started) {
-      word = static_cast<uint32_t>(H & 0xFFF);
-      base = H;
-      put(0x8, word);
-      put(0x6, L);
-      low = L;
-      started = true;
-      return;
-    }
-    if (H == base && L == low) return;
-    int64_t k = H - base - (L < low ? 1 : 0);  // the TIME_LOW below carries one step itself
-    while (k > 0) {
-      const int64_t step = std::min<int64_t>(k, 2047);
-      word = static_cast<uint32_t>((word + step) & 0xFFF);
-      put(0x8, word);
-      base += step;
-      k -= step;
-    }
-    if (L < low) ++base;
-    put(0x6, L);
-    low = L;
-  };
+void Evt3Encoder::put(uint32_t type, uint32_t payload, std::vector<uint8_t>* out) {
+  Put(out, static_cast<uint16_t>(type << 12 | (payload & 0xFFF)));
+}
+
+void Evt3Encoder::set_time(int64_t t, std::vector<uint8_t>* out) {
+  const int64_t H = t >> 12;
+  const uint32_t L = static_cast<uint32_t>(t & 0xFFF);
+  if (!started_) {
+    word_ = static_cast<uint32_t>(H & 0xFFF);
+    base_ = H;
+    put(0x8, word_, out);
+    put(0x6, L, out);
+    low_ = L;
+    started_ = true;
+    return;
+  }
+  if (H == base_ && L == low_) return;
+  int64_t k = H - base_ - (L < low_ ? 1 : 0);  // the TIME_LOW below carries one step itself
+  while (k > 0) {
+    const int64_t step = std::min<int64_t>(k, 2047);
+    word_ = static_cast<uint32_t>((word_ + step) & 0xFFF);
+    put(0x8, word_, out);
+    base_ += step;
+    k -= step;
+  }
+  if (L < low_) ++base_;
+  put(0x6, L, out);
+  low_ = L;
+}
+
+void Evt3Encoder::append(const std::vector<Event>& ev, const std::vector<io::Trigger>& tr, std::vector<uint8_t>* out) {
   size_t ti = 0;
   size_t i = 0;
   while (i <= ev.size()) {
     while (ti < tr.size() && (i == ev.size() || tr[ti].t_us <= ev[i].t_us)) {
-      set_time(tr[ti].t_us);
-      put(0xA, static_cast<uint32_t>((tr[ti].id & 0xF) << 8 | (tr[ti].value & 1)));
+      set_time(tr[ti].t_us, out);
+      put(0xA, static_cast<uint32_t>((tr[ti].id & 0xF) << 8 | (tr[ti].value & 1)), out);
       ++ti;
     }
     if (i == ev.size()) break;
     const Event& e = ev[i];
-    set_time(e.t_us);
-    if (e.y != y) {
-      put(0x0, e.y);
-      y = e.y;
+    set_time(e.t_us, out);
+    if (e.y != y_) {
+      put(0x0, e.y, out);
+      y_ = e.y;
     }
     // A run of consecutive x with the same t, y, polarity becomes vectors.
     size_t j = i + 1;
@@ -129,14 +128,19 @@ std::vector<uint8_t> EncodeEvt3(const std::vector<Event>& ev, const std::vector<
            ev[j].x == ev[j - 1].x + 1)
       ++j;
     if (j - i >= 3) {
-      put(0x3, static_cast<uint32_t>((e.polarity ? 1 : 0) << 11 | e.x));
-      put(0x4, (1u << (j - i)) - 1);
+      put(0x3, static_cast<uint32_t>((e.polarity ? 1 : 0) << 11 | e.x), out);
+      put(0x4, (1u << (j - i)) - 1, out);
       i = j;
     } else {
-      put(0x2, static_cast<uint32_t>((e.polarity ? 1 : 0) << 11 | e.x));
+      put(0x2, static_cast<uint32_t>((e.polarity ? 1 : 0) << 11 | e.x), out);
       ++i;
     }
   }
+}
+
+std::vector<uint8_t> EncodeEvt3(const std::vector<Event>& ev, const std::vector<io::Trigger>& tr) {
+  std::vector<uint8_t> out;
+  Evt3Encoder().append(ev, tr, &out);
   return out;
 }
 

@@ -19,6 +19,21 @@ std::vector<uint8_t> EncodeEvt21(const std::vector<Event>& events, bool legacy_o
 // Runs of events with equal t, y, polarity and consecutive x become VECT_12 words.
 std::vector<uint8_t> EncodeEvt3(const std::vector<Event>& events, const std::vector<io::Trigger>& triggers = {});
 
+// The same encoding in parts (for streams too large to hold): each append()
+// continues the words of the previous one.
+class Evt3Encoder {
+ public:
+  void append(const std::vector<Event>& events, const std::vector<io::Trigger>& triggers, std::vector<uint8_t>* out);
+
+ private:
+  static void put(uint32_t type, uint32_t payload, std::vector<uint8_t>* out);
+  void set_time(int64_t t, std::vector<uint8_t>* out);
+  bool started_ = false;
+  int64_t base_ = 0;  // the decoder's time_base_ / 4096
+  uint32_t word_ = 0, low_ = 0;
+  int y_ = -1;
+};
+
 // A RAW file: header lines (each "% key value") and the payload.
 std::string RawFile(const std::vector<std::string>& header_lines, const std::vector<uint8_t>& payload,
                     bool end_line = true);
