@@ -6,7 +6,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <opencv2/core.hpp>
+
+#include "engine/core/atomic_file.h"
 
 namespace saccade::calib {
 
@@ -28,8 +31,10 @@ cv::Mat ToCv(const Eigen::Matrix3d& m) {
 }
 
 Status WriteOpenCv(const std::string& path, const Rig& rig) {
+  std::string text;
   try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    // Composed in memory, then written atomically: a failure keeps the previous file.
+    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) return Status::IoError("cannot write " + path);
     const cv::Mat R = ToCv(rig.rgb_from_event.rotation);
     const Eigen::Vector3d& t = rig.rgb_from_event.translation;
@@ -43,10 +48,11 @@ Status WriteOpenCv(const std::string& path, const Rig& rig) {
     fs << "M1" << rig.event_camera.cv_K() << "D1" << rig.event_camera.cv_dist();
     fs << "M2" << rig.rgb_camera.cv_K() << "D2" << rig.rgb_camera.cv_dist();
     fs << "R" << R << "T" << T << "E" << E << "F" << F;
+    text = fs.releaseAndGetString();
   } catch (const cv::Exception& e) {
     return Status::IoError("cannot write " + path + ": " + e.what());
   }
-  return Status::Ok();
+  return WriteFileAtomically(path, text);
 }
 
 Result<CameraModel> CameraFromCv(const cv::Mat& K, const cv::Mat& D, int w, int h, const std::string& model_name,
@@ -167,10 +173,9 @@ Status WriteKalibr(const std::string& path, const Rig& rig) {
   }
   cam1["T_cn_cnm1"] = rows;
   root["cam1"] = cam1;
-  std::ofstream f(path);
+  std::ostringstream f;
   f << root << "\n";
-  if (!f) return Status::IoError("cannot write " + path);
-  return Status::Ok();
+  return WriteFileAtomically(path, f.str());
 }
 
 Result<CameraModel> KalibrCameraFrom(const YAML::Node& n, const std::string& path, const std::string& name) {

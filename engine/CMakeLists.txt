@@ -18,6 +18,7 @@ add_custom_target(saccade_aedat4_schemas DEPENDS ${aedat4_headers})
 
 saccade_add_library(saccade_engine
   SOURCES
+    core/atomic_file.cpp
     core/camera_model.cpp
     core/event_buffer.cpp
     core/event_span.cpp

@@ -5,8 +5,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <iomanip>
 
+#include "engine/core/atomic_file.h"
 #include "engine/core/mapped_file.h"
 #include "engine/io/csv_table.h"
 #include "engine/io/npy.h"
@@ -64,13 +66,12 @@ Result<std::vector<Box>> ReadBoxesCsv(const std::string& path) {
 }
 
 Status WriteBoxesCsv(const std::string& path, const std::vector<Box>& boxes) {
-  std::ofstream f(path);
-  if (!f) return Status::IoError("cannot create " + path);
+  std::ostringstream f;
   f << "t_us,track_id,class,x,y,w,h,score,camera\n" << std::setprecision(10);
   for (const auto& b : boxes)
     f << b.t_us << ',' << b.track_id << ',' << b.label << ',' << b.x << ',' << b.y << ',' << b.w << ',' << b.h << ','
       << b.score << ',' << b.camera << '\n';
-  return f ? Status::Ok() : Status::IoError("writing " + path + " failed");
+  return WriteFileAtomically(path, f.str());
 }
 
 Result<std::vector<Box>> ReadBoxesNpy(const std::string& path) {
@@ -130,10 +131,7 @@ Status WriteBoxesNpy(const std::string& path, const std::vector<Box>& boxes) {
     std::memcpy(rec + 32, &conf, 4);
     s.append(rec, 40);
   }
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return Status::IoError("cannot create " + path);
-  out.write(s.data(), static_cast<std::streamsize>(s.size()));
-  return out ? Status::Ok() : Status::IoError("writing " + path + " failed");
+  return WriteFileAtomically(path, s);
 }
 
 std::vector<Box> BoxesNear(const std::vector<Box>& all, int64_t t, const std::string& camera, int64_t tolerance) {

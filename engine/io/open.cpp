@@ -95,6 +95,13 @@ bool IsCacheFile(const std::string& path) {
   return f.gcount() == 8 && std::memcmp(magic, kCacheMagic, 8) == 0;
 }
 
+// A recording decoded into memory because its cache could not be written says so
+// in its warnings (the workstation and `info` show them).
+Result<std::unique_ptr<Recording>> InMemoryBecause(const Status& why, Result<std::unique_ptr<Recording>> r) {
+  if (r.ok()) (*r)->info.warnings.push_back(why.message() + "; the recording is held in memory instead of the cache");
+  return r;
+}
+
 Result<std::unique_ptr<Recording>> DecodeToMemory(EventReader& reader, const Progress& progress) {
   MemorySink mem;
   StatsSink stats(&mem, reader.info().width, reader.info().height);
@@ -142,7 +149,7 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
   auto writer = CacheWriter::Create(cache_path);
   if (!writer.ok()) {
     LogWarn("{}; decoding into memory instead", writer.status().message());
-    return DecodeToMemory(**reader, progress);
+    return InMemoryBecause(writer.status(), DecodeToMemory(**reader, progress));
   }
   StatsSink stats(writer->get(), (*reader)->info().width, (*reader)->info().height);
   SACCADE_RETURN_IF_ERROR((*reader)->decode(stats, progress).WithContext(path));
@@ -154,7 +161,7 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
     LogWarn("{}; decoding into memory instead", fin.message());
     auto again = CreateReader(path, options.read);
     if (!again.ok()) return again.status();
-    return DecodeToMemory(**again, progress);
+    return InMemoryBecause(fin, DecodeToMemory(**again, progress));
   }
   auto mapped = MapCache(cache_path, &id.value());
   if (!mapped.ok()) return mapped.status();

@@ -1,3 +1,4 @@
+#include "engine/core/atomic_file.h"
 #include "engine/io/sensors.h"
 
 #include <cmath>
@@ -88,14 +89,13 @@ Result<std::vector<ImuSample>> ReadImuCsv(const std::string& path) {
 }
 
 Status WriteImuCsv(const std::string& path, const std::vector<ImuSample>& samples) {
-  std::ofstream f(path);
-  if (!f) return Status::IoError("cannot create " + path);
+  std::ostringstream f;
   f << "t_us,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z,temperature_c\n" << std::setprecision(9);
   for (const auto& s : samples)
     f << s.t_us << ',' << s.gyro_rad_s[0] << ',' << s.gyro_rad_s[1] << ',' << s.gyro_rad_s[2] << ','
       << s.accel_m_s2[0] << ',' << s.accel_m_s2[1] << ',' << s.accel_m_s2[2] << ','
       << (std::isnan(s.temperature_c) ? 0.0f : s.temperature_c) << '\n';
-  return f ? Status::Ok() : Status::IoError("writing " + path + " failed");
+  return WriteFileAtomically(path, f.str());
 }
 
 Result<std::vector<OdometrySample>> ReadOdometryCsv(const std::string& path) {
@@ -140,8 +140,7 @@ Result<std::vector<OdometrySample>> ReadOdometryCsv(const std::string& path) {
 }
 
 Status WriteOdometryCsv(const std::string& path, const std::vector<OdometrySample>& samples) {
-  std::ofstream f(path);
-  if (!f) return Status::IoError("cannot create " + path);
+  std::ostringstream f;
   f << "t_us,px,py,pz,qx,qy,qz,qw,vx,vy,vz\n" << std::setprecision(12);
   for (const auto& s : samples) {
     const auto& q = s.orientation;
@@ -149,7 +148,7 @@ Status WriteOdometryCsv(const std::string& path, const std::vector<OdometrySampl
       << q.y() << ',' << q.z() << ',' << q.w() << ',' << s.velocity_m_s.x() << ',' << s.velocity_m_s.y() << ','
       << s.velocity_m_s.z() << '\n';
   }
-  return f ? Status::Ok() : Status::IoError("writing " + path + " failed");
+  return WriteFileAtomically(path, f.str());
 }
 
 }  // namespace saccade::io

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "engine/core/atomic_file.h"
 #include "engine/io/hdf5_util.h"
 #include "engine/io/raw_header.h"
 #include "engine/io/reader.h"
@@ -17,57 +18,6 @@ namespace saccade::io {
 
 namespace {
 
-// Buffered writer to a temporary file next to the target, renamed on commit().
-class AtomicFile {
- public:
-  explicit AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".tmp." + std::to_string(::getpid())) {}
-  ~AtomicFile() {
-    if (fd_ >= 0) ::close(fd_);
-    if (!committed_) ::unlink(tmp_.c_str());
-  }
-  Status open() {
-    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd_ < 0) return Status::IoError("cannot create " + tmp_ + ": " + std::strerror(errno));
-    buf_.reserve(1 << 22);
-    return Status::Ok();
-  }
-  Status write(const void* p, size_t n) {
-    const auto* c = static_cast<const char*>(p);
-    buf_.insert(buf_.end(), c, c + n);
-    return buf_.size() >= (1 << 22) ? flush() : Status::Ok();
-  }
-  Status write(const std::string& s) { return write(s.data(), s.size()); }
-  Status flush() {
-    size_t off = 0;
-    while (off < buf_.size()) {
-      const ssize_t k = ::write(fd_, buf_.data() + off, buf_.size() - off);
-      if (k < 0) {
-        if (errno == EINTR) continue;
-        return Status::IoError("writing " + path_ + ": " + std::strerror(errno));
-      }
-      off += static_cast<size_t>(k);
-    }
-    buf_.clear();
-    return Status::Ok();
-  }
-  Status commit() {
-    SACCADE_RETURN_IF_ERROR(flush());
-    if (::fsync(fd_) != 0) return Status::IoError("flushing " + path_ + ": " + std::strerror(errno));
-    ::close(fd_);
-    fd_ = -1;
-    if (::rename(tmp_.c_str(), path_.c_str()) != 0)
-      return Status::IoError("cannot move " + tmp_ + " to " + path_ + ": " + std::strerror(errno));
-    committed_ = true;
-    return Status::Ok();
-  }
-  const std::string& tmp_path() const { return tmp_; }
-
- private:
-  std::string path_, tmp_;
-  int fd_ = -1;
-  std::vector<char> buf_;
-  bool committed_ = false;
-};
 
 bool Report(const Progress& p, size_t i, size_t n, const char* stage) {
   return p.report(n ? static_cast<double>(i) / n : 1.0, stage);
@@ -175,14 +125,19 @@ namespace {
 
 using h5::Handle;
 
+// The system's reason for the last failure inside libhdf5, if it left one in errno
+// (writers clear errno before each step, so it is not a stale one).
+std::string SystemReason() { return errno != 0 ? std::string(": ") + std::strerror(errno) : std::string(); }
+
 Status H5Fail(const std::string& path, const std::string& what) {
-  return Status::IoError("writing HDF5 " + path + ": " + what + " failed");
+  return Status::IoError("writing HDF5 " + path + ": " + what + " failed" + SystemReason());
 }
 
 // One chunked, shuffled, deflated 1-D (or N x cols) dataset written in one go.
 template <class T>
 Status WriteDataset(hid_t loc, const char* name, hid_t type, const T* data, hsize_t rows, hsize_t cols,
                     const std::string& path) {
+  errno = 0;
   const int rank = cols > 1 ? 2 : 1;
   const hsize_t dims[2] = {rows, cols};
   Handle space(H5Screate_simple(rank, dims, nullptr));
@@ -201,6 +156,7 @@ Status WriteDataset(hid_t loc, const char* name, hid_t type, const T* data, hsiz
 }
 
 Status IntAttribute(hid_t obj, const char* name, long long v, const std::string& path) {
+  errno = 0;
   Handle space(H5Screate(H5S_SCALAR));
   Handle a(H5Acreate2(obj, name, H5T_NATIVE_LLONG, space.get(), H5P_DEFAULT, H5P_DEFAULT));
   if (!a.valid() || H5Awrite(a.get(), H5T_NATIVE_LLONG, &v) < 0) return H5Fail(path, std::string("attribute ") + name);
@@ -220,8 +176,9 @@ Status WriteHdf5(const std::string& path, const WriteInput& in, const Progress& 
     }
   } cleanup{tmp};
   {
+    errno = 0;
     Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
-    if (!file.valid()) return Status::IoError("cannot create HDF5 file " + tmp);
+    if (!file.valid()) return Status::IoError("cannot create HDF5 file " + tmp + SystemReason());
     SACCADE_RETURN_IF_ERROR(IntAttribute(file.get(), "saccade_version", 1, path));
     SACCADE_RETURN_IF_ERROR(IntAttribute(file.get(), "width", in.width, path));
     SACCADE_RETURN_IF_ERROR(IntAttribute(file.get(), "height", in.height, path));
@@ -286,6 +243,7 @@ Status WriteHdf5(const std::string& path, const WriteInput& in, const Progress& 
       SACCADE_RETURN_IF_ERROR(WriteDataset(ig.get(), "accel_m_s2", H5T_NATIVE_FLOAT, accel.data(), it.size(), 3, path));
       SACCADE_RETURN_IF_ERROR(WriteDataset(ig.get(), "temperature_c", H5T_NATIVE_FLOAT, temp.data(), it.size(), 1, path));
     }
+    errno = 0;
     if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) return H5Fail(path, "flush");
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0)

@@ -1,7 +1,10 @@
 #include "engine/session/rig.h"
 
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
+
+#include "engine/core/atomic_file.h"
 
 namespace saccade {
 
@@ -46,10 +49,7 @@ Result<Rig> RigFromJson(const nlohmann::json& j) {
 }
 
 Status WriteRigJson(const std::string& path, const Rig& rig) {
-  std::ofstream f(path);
-  if (!f) return Status::IoError("cannot create " + path);
-  f << RigToJson(rig).dump(2) << "\n";
-  return f ? Status::Ok() : Status::IoError("writing " + path + " failed");
+  return WriteFileAtomically(path, RigToJson(rig).dump(2) + "\n");
 }
 
 Result<Rig> ReadRigJson(const std::string& path) {

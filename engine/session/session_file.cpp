@@ -1,10 +1,10 @@
 #include "engine/session/session_file.h"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+
+#include "engine/core/atomic_file.h"
 
 namespace saccade {
 
@@ -66,19 +66,8 @@ Status WriteSessionFile(const std::string& path, const SessionFile& s) {
   if (!s.board.is_null()) j["board"] = s.board;
   if (!s.scenario.is_null()) j["scenario"] = s.scenario;
   if (!s.view.is_null()) j["view"] = s.view;
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp);
-    if (!f) return Status::IoError("cannot create " + tmp);
-    f << j.dump(2) << "\n";
-    f.flush();
-    if (!f) return Status::IoError("writing " + tmp + " failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return Status::IoError("cannot move " + tmp + " to " + path);
-  }
-  return Status::Ok();
+  // The previous session stays intact if anything fails (a full disk, a read-only folder).
+  return WriteFileAtomically(path, j.dump(2) + "\n");
 }
 
 }  // namespace saccade

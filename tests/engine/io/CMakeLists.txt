@@ -1,6 +1,7 @@
 saccade_add_test(engine_io_test
   SOURCES
     cache_test.cpp
+    faults_test.cpp
     hdf5_test.cpp
     isolated_reader_test.cpp
     frames_test.cpp
@@ -12,5 +13,5 @@ saccade_add_test(engine_io_test
     session_file_test.cpp
     text_test.cpp
     writers_test.cpp
-  LIBS saccade_engine saccade_hdf5
+  LIBS saccade_engine saccade_calibration saccade_hdf5
 )
