@@ -6,6 +6,7 @@ option(SACCADE_GUI "Build the Qt5 + VTK workstation (widgets and the saccade GUI
 option(SACCADE_TESTS "Build the test suite" ON)
 option(SACCADE_BENCH "Build saccade-bench (Google Benchmark)" ON)
 option(SACCADE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(SACCADE_TSAN "Build with -fsanitize=thread (the threaded jobs and their tests)" OFF)
 option(SACCADE_FUZZ "Build the libFuzzer targets of every file reader (needs clang; nothing else is built)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -10,5 +10,8 @@ saccade_build() {
     cmake -S "$SACCADE_ROOT" -B "$dir" -G Ninja "$@" >"$dir.configure.log" 2>&1 || {
       cat "$dir.configure.log"; return 1; }
   fi
-  cmake --build "$dir" --parallel "${SACCADE_JOBS:-2}"
+  # SACCADE_BUILD_TARGETS: build only these targets (space-separated), not everything.
+  local targets=()
+  [ -n "${SACCADE_BUILD_TARGETS:-}" ] && read -r -a targets <<<"$SACCADE_BUILD_TARGETS" && targets=(--target "${targets[@]}")
+  cmake --build "$dir" --parallel "${SACCADE_JOBS:-2}" "${targets[@]}"
 }
