@@ -189,7 +189,7 @@ int CalibrateCommand::RunEventRgb() {
   double square = square_;
   bool square_given = er_->count("--square") > 0;
   if (!session_.empty()) {
-    auto s = ReadSessionFile(session_);
+    auto s = ReadSessionFile(session_, input_.open.allow_outside_paths);
     if (!s.ok()) return Fail(s.status());
     events = s->source("events");
     frames = s->source("frames");

@@ -22,6 +22,9 @@ void AddInputOptions(CLI::App* app, InputArgs* a) {
   app->add_flag("--salvage", r.salvage, "Keep what decodes before the first damage instead of failing")->group("Input");
   app->add_flag("--no-cache", a->no_cache, "Decode into memory; neither read nor write the native cache")->group("Input");
   app->add_option("--cache-dir", a->open.cache_dir, "Folder of the native cache (default: XDG cache)")->group("Input");
+  app->add_flag("--allow-outside-paths", a->open.allow_outside_paths,
+                "Open a session whose entries climb out of its folder (../); only for sessions you trust")
+      ->group("Input");
 }
 
 TerminalProgress::TerminalProgress(std::ostream& err, std::string label) : err_(err), tty_(::isatty(2) != 0) {

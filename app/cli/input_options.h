@@ -19,7 +19,7 @@ struct InputArgs {
 };
 
 // --format --columns --separator --header --time-unit --subpixel --size --salvage
-// --no-cache --cache-dir
+// --no-cache --cache-dir --allow-outside-paths
 void AddInputOptions(CLI::App* app, InputArgs* args);
 
 // A progress line ("label stage  42.0%") on `err` when it is a terminal, cleared

@@ -51,7 +51,7 @@ class RenderCommand final : public Command {
     if (!rec.ok()) return Fail(rec.status());
     std::string boxes_path = boxes_, frames_path = frames_;
     if (IsSessionFile(in_)) {
-      auto s = ReadSessionFile(in_);
+      auto s = ReadSessionFile(in_, input_.open.allow_outside_paths);
       if (!s.ok()) return Fail(s.status());
       if (boxes_path.empty() && s->gt.count("boxes")) boxes_path = s->resolve(s->gt.at("boxes"));
       if (frames_path.empty()) frames_path = s->source("frames");

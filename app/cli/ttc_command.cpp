@@ -118,7 +118,7 @@ class TtcCommand final : public Command {
     const io::SourceInfo& info = (*rec)->info;
     std::string boxes_path = boxes_, gt_path = gt_, frames_path = frames_, rig_path;
     if (IsSessionFile(in_)) {
-      auto s = ReadSessionFile(in_);
+      auto s = ReadSessionFile(in_, input_.open.allow_outside_paths);
       if (!s.ok()) return Fail(s.status());
       if (boxes_path.empty() && !box_ && s->gt.count("boxes")) boxes_path = s->resolve(s->gt.at("boxes"));
       if (gt_path.empty() && s->gt.count("ttc")) gt_path = s->resolve(s->gt.at("ttc"));

@@ -35,7 +35,9 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
   const QCommandLineOption shot("screenshot", "Save a PNG of the main window once it is drawn.", "PNG");
   const QCommandLineOption quit("quit", "Quit after start-up (after the screenshot, if any).");
   const QCommandLineOption size("size", "Window size WIDTHxHEIGHT in pixels.", "WxH", "1600x1000");
-  p.addOptions({demo, mode, at, shot, quit, size});
+  const QCommandLineOption outside("allow-outside-paths",
+                                   "Open a session naming files outside its folder (../) without asking.");
+  p.addOptions({demo, mode, at, shot, quit, size, outside});
   *help_shown = false;
   if (!p.parse(arguments)) {
     *error = p.errorText();
@@ -75,6 +77,7 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
   }
   o->screenshot_path = p.value(shot);
   o->quit = p.isSet(quit);
+  o->allow_outside_paths = p.isSet(outside);
   const QStringList wh = p.value(size).split('x');
   bool okw = false, okh = false;
   if (wh.size() == 2) o->window_size = QSize(wh[0].toInt(&okw), wh[1].toInt(&okh));

@@ -1,6 +1,6 @@
 // Command line of the saccade GUI (also what GUI tests and scripts/demo use):
 //   saccade [SESSION|FILE] [--demo SCENARIO] [--mode inspect|calibrate|annotate|demo]
-//           [--at T_US] [--screenshot PNG] [--quit]
+//           [--at T_US] [--screenshot PNG] [--quit] [--allow-outside-paths]
 #pragma once
 
 #include <QSize>
@@ -22,6 +22,7 @@ struct AppOptions {
   std::optional<qint64> at_us;  // playhead to start at
   QString screenshot_path;  // grab the main window to this PNG once it is drawn
   bool quit = false;        // quit after start-up (and after the screenshot)
+  bool allow_outside_paths = false;  // open sessions naming files outside their folder without asking
   QSize window_size{1600, 1000};
 };
 

@@ -32,12 +32,11 @@ int main(int argc, char** argv) {
   saccade::app::MainWindow window;
   window.resize(options.window_size);
   window.set_mode(options.mode);
+  window.set_allow_outside_paths(options.allow_outside_paths);
+  window.set_interactive(!options.quit);
   window.show();
 
   if (options.at_us) window.set_start_time(*options.at_us);
-  // With no input, the workstation opens on the built-in demo.
-  if (!options.input.isEmpty()) window.open_path(options.input);
-  else window.open_demo(options.demo_scenario.isEmpty() ? "forward-collision" : options.demo_scenario);
 
   int exit_code = 0;
   const auto finish = [&] {
@@ -61,6 +60,10 @@ int main(int argc, char** argv) {
       finish();
     });
   }
+  // With no input, the workstation opens on the built-in demo. (After the
+  // connection above: a refused session reports at once.)
+  if (!options.input.isEmpty()) window.open_path(options.input);
+  else window.open_demo(options.demo_scenario.isEmpty() ? "forward-collision" : options.demo_scenario);
   const int rc = app.exec();
   return rc != 0 ? rc : exit_code;
 }

@@ -27,6 +27,7 @@
 #include "widgets/timeline_widget.h"
 #include <QTimer>
 #include "engine/session/sequence.h"
+#include "engine/session/session_file.h"
 #include "widgets/image_view.h"
 #include "widgets/plot_panel.h"
 #include "engine/repr/event_frame.h"
@@ -221,13 +222,37 @@ void MainWindow::set_mode(Mode mode) {
 QDockWidget* MainWindow::dock(const QString& name) const { return docks_.value(name, nullptr); }
 
 void MainWindow::open_path(const QString& path) {
+  // A session that reaches outside its folder opens only with the user's consent.
+  bool allow_outside = allow_outside_paths_;
+  if (!allow_outside && IsSessionFile(path.toStdString())) {
+    auto s = ReadSessionFile(path.toStdString(), /*allow_outside_paths=*/true);
+    if (s.ok() && !s->outside_entries().empty()) {
+      QStringList entries;
+      for (const auto& e : s->outside_entries()) entries << QString::fromStdString(e);
+      const auto answer =
+          !interactive_ ? QMessageBox::Cancel
+                        : QMessageBox::warning(this, "Files outside the session's folder",
+                                               "This session refers to files outside its folder " +
+                                                   QString::fromStdString(s->folder) + ":\n\n" + entries.join("\n") +
+                                                   "\n\nOpen them only if you trust where the session came from.",
+                                               QMessageBox::Open | QMessageBox::Cancel, QMessageBox::Cancel);
+      if (answer != QMessageBox::Open) {
+        LogError("{}: not opened: it refers to files outside its folder ({}); --allow-outside-paths opens it",
+                 path.toStdString(), entries.join("; ").toStdString());
+        statusBar()->showMessage("Not opened (files outside the session's folder): " + path);
+        emit ready(false);
+        return;
+      }
+      allow_outside = true;
+    }
+  }
   progress_->setValue(0);
   progress_->show();
   cancel_->show();
   statusBar()->showMessage("Opening " + path);
   recent_->add(path);
   LogInfo("opening {}", path.toStdString());
-  job_->start(path, QString());
+  job_->start(path, QString(), allow_outside);
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* e) {

@@ -49,6 +49,11 @@ class MainWindow : public QMainWindow {
   void open_demo(const QString& scenario);
   // The playhead to show once the sequence is loaded (default: 60 % into it).
   void set_start_time(qint64 t_us) { start_time_us_ = t_us; }
+  // Sessions naming files outside their folder: open them without asking
+  // (--allow-outside-paths). Without an interactive user (--quit) they are refused
+  // instead of asked about.
+  void set_allow_outside_paths(bool allow) { allow_outside_paths_ = allow; }
+  void set_interactive(bool interactive) { interactive_ = interactive; }
   bool loading() const;
   SequenceViews* views() const { return views_.get(); }
   TimelineController* timeline() const { return timeline_; }
@@ -71,6 +76,8 @@ class MainWindow : public QMainWindow {
   void dropEvent(QDropEvent* event) override;
 
  private:
+  bool allow_outside_paths_ = false;
+  bool interactive_ = true;
   void build_central();
   void build_docks();
   void build_menus();

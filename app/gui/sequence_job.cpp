@@ -39,7 +39,7 @@ QString SequenceJob::DemoFolder(const QString& scenario) {
 
 void SequenceJob::cancel() { cancel_ = true; }
 
-void SequenceJob::start(const QString& path, const QString& demo) {
+void SequenceJob::start(const QString& path, const QString& demo, bool allow_outside_paths) {
   if (worker_.joinable()) {
     cancel_ = true;
     worker_.join();
@@ -49,7 +49,7 @@ void SequenceJob::start(const QString& path, const QString& demo) {
   const std::string p = path.toStdString(), scenario = demo.toStdString();
   const std::string folder = DemoFolder(demo).toStdString();
   QPointer<SequenceJob> self(this);
-  worker_ = std::thread([this, self, p, scenario, folder] {
+  worker_ = std::thread([this, self, p, scenario, folder, allow_outside_paths] {
     const auto post = [self](auto fn) {
       QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
     };
@@ -85,6 +85,7 @@ void SequenceJob::start(const QString& path, const QString& demo) {
     std::shared_ptr<Sequence> seq;
     if (st.ok()) {
       io::OpenOptions o;
+      o.allow_outside_paths = allow_outside_paths;
       auto r = LoadSequence(target, o, Progress(report).sub(0.9, 1.0));
       if (r.ok()) seq = std::shared_ptr<Sequence>(std::move(r).value());
       else st = r.status();

@@ -20,8 +20,9 @@ class SequenceJob : public QObject {
   ~SequenceJob() override;  // cancels and joins a running job
 
   // Opens `path` (a session or recording). With an empty path, generates the
-  // scenario `demo` into the cache (once) and opens that.
-  void start(const QString& path, const QString& demo);
+  // scenario `demo` into the cache (once) and opens that. `allow_outside_paths`:
+  // the user agreed to a session naming files outside its folder.
+  void start(const QString& path, const QString& demo, bool allow_outside_paths = false);
   void cancel();
   bool running() const { return running_; }
 

@@ -123,7 +123,7 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
   SACCADE_RETURN_IF_ERROR(options.read.Check());
   if (IsSessionFile(path)) {
     // A session names its event stream; open that.
-    auto session = ReadSessionFile(path);
+    auto session = ReadSessionFile(path, options.allow_outside_paths);
     if (!session.ok()) return session.status();
     const std::string events = session->source("events");
     if (events.empty()) return Status::BadInput(path + ": the session has no \"events\" source");

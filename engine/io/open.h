@@ -15,6 +15,8 @@ struct OpenOptions {
   ReadOptions read;
   bool use_cache = true;   // false: decode into memory every time
   std::string cache_dir;   // "" = DefaultCacheDir()
+  // Sessions may name files outside their own folder ("../x"); see ReadSessionFile.
+  bool allow_outside_paths = false;
 };
 
 // Opens `path` (any readable event file, or a .sxc cache file itself). Fills

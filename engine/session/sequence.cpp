@@ -9,7 +9,7 @@ Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io
   auto seq = std::make_unique<Sequence>();
   seq->path = path;
   if (IsSessionFile(path)) {
-    auto s = ReadSessionFile(path);
+    auto s = ReadSessionFile(path, options.allow_outside_paths);
     if (!s.ok()) return s.status();
     seq->session = *s;
   }

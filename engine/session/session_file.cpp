@@ -21,6 +21,21 @@ std::string SessionFile::source(const std::string& role) const {
   return it == sources.end() ? "" : resolve(it->second);
 }
 
+std::vector<std::string> SessionFile::outside_entries() const {
+  std::vector<std::string> out;
+  const fs::path base = fs::path(folder).lexically_normal();
+  const auto check = [&](const std::string& key, const std::string& rel) {
+    if (rel.empty() || fs::path(rel).is_absolute()) return;
+    const fs::path inside = (base / rel).lexically_normal().lexically_relative(base);
+    if (inside.empty() || *inside.begin() == "..") out.push_back(key + " = " + rel);
+  };
+  for (const auto& [role, p] : sources) check("sources." + role, p);
+  for (const auto& [kind, p] : gt) check("gt." + kind, p);
+  check("rig", rig);
+  check("annotations", annotations);
+  return out;
+}
+
 bool IsSessionFile(const std::string& path) {
   if (path.size() >= 8 && path.compare(path.size() - 8, 8, kSessionExtension) == 0) return true;
   std::ifstream f(path, std::ios::binary);
@@ -29,7 +44,7 @@ bool IsSessionFile(const std::string& path) {
   return std::string(head).find("\"saccade_session\"") != std::string::npos;
 }
 
-Result<SessionFile> ReadSessionFile(const std::string& path) {
+Result<SessionFile> ReadSessionFile(const std::string& path, bool allow_outside_paths) {
   std::ifstream f(path);
   if (!f) return Status::NotFound(path + ": cannot open session file");
   nlohmann::json j;
@@ -55,6 +70,12 @@ Result<SessionFile> ReadSessionFile(const std::string& path) {
     s.view = j.value("view", nlohmann::json());
   } catch (const nlohmann::json::exception& e) {
     return Status::BadInput(path + ": " + e.what());
+  }
+  if (const auto outside = s.outside_entries(); !outside.empty() && !allow_outside_paths) {
+    std::string list;
+    for (const auto& e : outside) list += (list.empty() ? "" : "; ") + e;
+    return Status::BadInput(path + ": the session refers to files outside its folder " + s.folder + " (" + list +
+                            "); open it only if you trust where it came from (saccade-cli: --allow-outside-paths)");
   }
   return s;
 }

@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "engine/core/status.h"
 
@@ -27,13 +28,23 @@ struct SessionFile {
   // Absolute path of a relative entry ("" stays "").
   std::string resolve(const std::string& relative) const;
   std::string source(const std::string& role) const;  // resolved, "" if absent
+
+  // The entries whose relative path climbs out of the session's folder
+  // ("../../home/x/.ssh/id"), each as `sources.events = ../x.raw`. A session from
+  // someone else must not reach files its folder does not hold without the
+  // user's consent. Absolute entries are the author's explicit choice and are
+  // not listed; the check is lexical (a symbolic link inside the folder may
+  // still lead elsewhere).
+  std::vector<std::string> outside_entries() const;
 };
 
 inline constexpr const char* kSessionExtension = ".saccade";
 
 // True if `path` names a session file (by extension or by its first bytes).
 bool IsSessionFile(const std::string& path);
-Result<SessionFile> ReadSessionFile(const std::string& path);
+// Refuses (BadInput, naming the entries) a session with outside_entries() unless
+// `allow_outside_paths` (the CLI's --allow-outside-paths; the workstation asks).
+Result<SessionFile> ReadSessionFile(const std::string& path, bool allow_outside_paths = false);
 // Writes atomically (temporary file, then rename).
 Status WriteSessionFile(const std::string& path, const SessionFile& s);
 

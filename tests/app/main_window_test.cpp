@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include <QApplication>
 #include <QDockWidget>
 #include <QAction>
@@ -95,6 +98,29 @@ TEST(MainWindowTest, DroppingAFileOpensItAndSetsTheTimeline) {
   ASSERT_NE(ts, nullptr);
   ts->trigger();
   EXPECT_NE(view->image(), before);
+}
+
+// A session whose entries climb out of its folder: refused without a user to ask
+// (as under --quit), opened when allowed (--allow-outside-paths, or "Open").
+TEST(MainWindowTest, ASessionReachingOutsideItsFolderIsRefusedUnlessAllowed) {
+  const std::string dir = test::ScratchDir("");
+  std::filesystem::create_directories(dir + "/inner");
+  std::filesystem::copy_file(test::RealData("sample_ncars.dat"), dir + "/ncars.dat",
+                             std::filesystem::copy_options::overwrite_existing);
+  const QString session = QString::fromStdString(dir + "/inner/s.saccade");
+  std::ofstream(session.toStdString()) << R"({"saccade_session": 1, "sources": {"events": "../ncars.dat"}})";
+  MainWindow w;
+  w.set_interactive(false);
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_path(session);
+  ASSERT_EQ(ready.count(), 1);  // at once, without loading anything
+  EXPECT_FALSE(ready[0][0].toBool());
+  EXPECT_FALSE(w.loading());
+  w.set_allow_outside_paths(true);
+  w.open_path(session);
+  ASSERT_TRUE(ready.wait(20000));
+  EXPECT_TRUE(ready[1][0].toBool());
+  EXPECT_EQ(w.timeline()->range().end_us, 99952);
 }
 
 }  // namespace

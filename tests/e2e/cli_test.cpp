@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <sstream>
 
 #include "app/cli/cli_app.h"
@@ -140,6 +141,23 @@ TEST(CliBadInputTest, ClearMessageAndExitCode3) {
   r = RunProcess({SACCADE_CLI_PATH, "convert", Real("sample_ncars.dat"), dir + "/out.mp4", "--no-cache"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(".csv"), std::string::npos) << r.err;
+}
+
+TEST(CliBadInputTest, ASessionReachingOutsideItsFolderNeedsConsent) {
+  const std::string dir = test::ScratchDir("");
+  std::filesystem::create_directories(dir + "/shared/session");
+  const std::string events = dir + "/outside.raw";
+  test::WriteFile(events, test::ReadFile(Real("evt2_sample.raw")));
+  const std::string session = dir + "/shared/session/s.saccade";
+  test::WriteFile(session, R"({"saccade_session": 1, "sources": {"events": "../../outside.raw"}})");
+  auto r = RunProcess({SACCADE_CLI_PATH, "info", session, "--no-cache"});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("outside its folder"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sources.events = ../../outside.raw"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--allow-outside-paths"), std::string::npos) << r.err;
+  r = RunProcess({SACCADE_CLI_PATH, "info", session, "--no-cache", "--allow-outside-paths", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(nlohmann::json::parse(r.out)["events"].get<long long>(), 0);
 }
 
 TEST(CliCacheTest, SecondInfoMapsTheCache) {

@@ -29,5 +29,35 @@ TEST(SessionFileTest, DamagedJsonIsABadInputError) {
   EXPECT_EQ(types.status().code(), StatusCode::kBadInput);
 }
 
+// Relative entries that climb out of the session's folder need the user's consent;
+// entries that only pass through a subfolder, and absolute ones, do not.
+TEST(SessionFileTest, EntriesOutsideTheFolderNeedConsent) {
+  const std::string dir = test::ScratchDir("");
+  const std::string path = dir + "/trip.saccade";
+  test::WriteFile(path, R"({"saccade_session": 1,
+    "sources": {"events": "../../elsewhere/x.raw", "frames": "sub/../frames"},
+    "gt": {"boxes": "sub/../../b.csv", "ttc": "gt/ttc.csv"},
+    "rig": "rig.json", "annotations": "/data/boxes.csv"})");
+  const auto refused = ReadSessionFile(path);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kBadInput);
+  EXPECT_EQ(refused.status().message(),
+            path + ": the session refers to files outside its folder " + dir +
+                " (sources.events = ../../elsewhere/x.raw; gt.boxes = sub/../../b.csv); open it only if you trust "
+                "where it came from (saccade-cli: --allow-outside-paths)");
+
+  const auto allowed = ReadSessionFile(path, /*allow_outside_paths=*/true);
+  ASSERT_TRUE(allowed.ok()) << allowed.status().ToString();
+  EXPECT_EQ(allowed->outside_entries(),
+            (std::vector<std::string>{"sources.events = ../../elsewhere/x.raw", "gt.boxes = sub/../../b.csv"}));
+  EXPECT_EQ(allowed->source("frames"), dir + "/frames");
+
+  // The same folder's files, however written, are fine.
+  test::WriteFile(dir + "/home.saccade", R"({"saccade_session": 1, "sources": {"events": "./a/../x.raw"}})");
+  const auto home = ReadSessionFile(dir + "/home.saccade");
+  ASSERT_TRUE(home.ok()) << home.status().ToString();
+  EXPECT_TRUE(home->outside_entries().empty());
+}
+
 }  // namespace
 }  // namespace saccade
