@@ -26,6 +26,7 @@ if(SACCADE_GUI)
     gui/main_window.cpp
     gui/sequence_job.cpp
     gui/sequence_views.cpp
+    gui/source_watcher.cpp
     gui/timeline_controller.cpp
     gui/timeline_panel.cpp
     gui/ttc_job.cpp

@@ -21,6 +21,7 @@
 #include "app/gui/recent_files.h"
 #include "app/gui/sequence_job.h"
 #include "app/gui/sequence_views.h"
+#include "app/gui/source_watcher.h"
 #include "app/gui/timeline_controller.h"
 #include "app/gui/timeline_panel.h"
 #include "app/gui/ttc_panel.h"
@@ -74,6 +75,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     statusBar()->showMessage(stage);
   });
   connect(job_, &SequenceJob::loaded, this, &MainWindow::on_loaded);
+  watcher_ = new SourceWatcher(this);
+  connect(watcher_, &SourceWatcher::source_changed, this, [this](const QString& path) {
+    statusBar()->showMessage(path + " changed on disk since it was opened: File > Reload (F5) shows the new version");
+    LogWarn("{} changed on disk since it was opened; File > Reload (F5) shows the new version", path.toStdString());
+    if (reload_action_) reload_action_->setEnabled(true);
+  });
   cloud_timer_ = new QTimer(this);
   cloud_timer_->setSingleShot(true);
   cloud_timer_->setInterval(60);
@@ -170,6 +177,9 @@ void MainWindow::build_menus() {
   recent_ = new RecentFiles(file->addMenu("Open &Recent"), this);
   connect(recent_, &RecentFiles::open_requested, this, &MainWindow::open_path);
   file->addAction("Open the &demo", this, [this] { open_demo("forward-collision"); });
+  reload_action_ = file->addAction("Re&load", this, &MainWindow::reload);
+  reload_action_->setShortcut(QKeySequence(Qt::Key_F5));
+  reload_action_->setEnabled(false);
   file->addSeparator();
   QAction* quit = file->addAction("&Quit", this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);
@@ -252,6 +262,7 @@ void MainWindow::open_path(const QString& path) {
   statusBar()->showMessage("Opening " + path);
   recent_->add(path);
   LogInfo("opening {}", path.toStdString());
+  current_allowed_outside_ = allow_outside;
   job_->start(path, QString(), allow_outside);
 }
 
@@ -270,6 +281,15 @@ void MainWindow::open_demo(const QString& scenario) {
   cancel_->show();
   statusBar()->showMessage("Preparing the " + scenario + " demo");
   job_->start(QString(), scenario);
+}
+
+void MainWindow::reload() {
+  if (current_path_.isEmpty() || job_->running()) return;
+  // The user already agreed to this session's outside entries when it was opened.
+  const bool allowed = allow_outside_paths_;
+  allow_outside_paths_ = allowed || current_allowed_outside_;
+  open_path(current_path_);
+  allow_outside_paths_ = allowed;
 }
 
 bool MainWindow::loading() const { return job_->running(); }
@@ -306,6 +326,16 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   if (!seq->frames) frame_panel_->set_message("RGB: no frames", "This sequence has no RGB stream.");
   statusBar()->showMessage(views_->summary());
   setWindowTitle("Saccade - " + QString::fromStdString(seq->path));
+  current_path_ = QString::fromStdString(seq->path);
+  // Noticed if another program changes them while they are shown.
+  QStringList files{current_path_, QString::fromStdString(info.path)};
+  if (seq->session) {
+    files << QString::fromStdString(seq->session->source("events"))
+          << QString::fromStdString(seq->session->resolve(seq->session->rig));
+    for (const auto& [kind, p] : seq->session->gt) files << QString::fromStdString(seq->session->resolve(p));
+  }
+  watcher_->watch(files);
+  reload_action_->setEnabled(true);
   LogInfo("{}", views_->summary().toStdString());
   emit ready(true);
 }

@@ -32,6 +32,7 @@ namespace saccade::app {
 
 class RecentFiles;
 class SequenceJob;
+class SourceWatcher;
 class SequenceViews;
 class TimelineController;
 class TimelinePanel;
@@ -66,6 +67,9 @@ class MainWindow : public QMainWindow {
   widgets::SpaceTimeView* space_time_view() const { return space_time_; }
   widgets::PlotPanel* plots() const { return plots_; }
   TtcPanel* ttc_panel() const { return ttc_panel_; }
+  SourceWatcher* source_watcher() const { return watcher_; }
+  // Opens the current sequence again (File > Reload, F5), e.g. after its files changed.
+  void reload();
 
  signals:
   // A load finished (`ok` false: it failed or was cancelled); the views are up to date.
@@ -97,6 +101,10 @@ class MainWindow : public QMainWindow {
   QProgressBar* progress_ = nullptr;
   QToolButton* cancel_ = nullptr;
   SequenceJob* job_ = nullptr;
+  SourceWatcher* watcher_ = nullptr;
+  QAction* reload_action_ = nullptr;
+  QString current_path_;        // what is shown ("" for nothing, or the demo)
+  bool current_allowed_outside_ = false;
   std::unique_ptr<SequenceViews> views_;
   qint64 start_time_us_ = -1;
   TimelineController* timeline_ = nullptr;

@@ -18,7 +18,6 @@ namespace saccade::io {
 
 namespace {
 
-
 bool Report(const Progress& p, size_t i, size_t n, const char* stage) {
   return p.report(n ? static_cast<double>(i) / n : 1.0, stage);
 }

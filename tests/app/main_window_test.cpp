@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -11,9 +12,11 @@
 #include <QMimeData>
 #include <QShortcut>
 #include <QSignalSpy>
+#include <QStatusBar>
 #include <QTest>
 #include <QUrl>
 
+#include "app/gui/source_watcher.h"
 #include "app/gui/timeline_controller.h"
 #include "widgets/image_view.h"
 #include "tests/support/test_data.h"
@@ -121,6 +124,30 @@ TEST(MainWindowTest, ASessionReachingOutsideItsFolderIsRefusedUnlessAllowed) {
   ASSERT_TRUE(ready.wait(20000));
   EXPECT_TRUE(ready[1][0].toBool());
   EXPECT_EQ(w.timeline()->range().end_us, 99952);
+}
+
+// Another program rewrites the recording while it is shown: the window says so,
+// and File > Reload opens the new version.
+TEST(MainWindowTest, ASourceChangedOnDiskIsNoticedAndReloaded) {
+  namespace fs = std::filesystem;
+  const std::string dir = test::ScratchDir("");
+  const std::string rec = dir + "/rec.dat";
+  fs::copy_file(test::RealData("sample_ncars.dat"), rec, fs::copy_options::overwrite_existing);
+  MainWindow w;
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_path(QString::fromStdString(rec));
+  ASSERT_TRUE(ready.wait(20000));
+  ASSERT_TRUE(ready[0][0].toBool());
+  QSignalSpy changed(w.source_watcher(), &SourceWatcher::source_changed);
+  fs::copy_file(test::RealData("sample_ncars.dat"), rec, fs::copy_options::overwrite_existing);
+  fs::last_write_time(rec, fs::last_write_time(rec) + std::chrono::seconds(2));
+  ASSERT_TRUE(changed.wait(5000));
+  EXPECT_EQ(changed[0][0].toString().toStdString(), rec);
+  EXPECT_TRUE(w.statusBar()->currentMessage().contains("changed on disk")) << w.statusBar()->currentMessage().toStdString();
+  w.reload();
+  ASSERT_TRUE(ready.wait(20000));
+  EXPECT_TRUE(ready[1][0].toBool());
+  EXPECT_TRUE(w.source_watcher()->changed().isEmpty());  // the new version is the reference now
 }
 
 }  // namespace
