@@ -68,17 +68,7 @@ void SequenceJob::start(const QString& path, const QString& demo, bool allow_out
           st = Status::InvalidArgument("no demo scenario '" + scenario + "'");
         } else {
           LogInfo("generating the {} demo into {}", scenario, folder);
-          const std::string tmp = folder + ".partial";
-          std::error_code ec;
-          std::filesystem::remove_all(tmp, ec);
-          st = sim::Generate(*s, DemoParams(), tmp, Progress(report).sub(0, 0.9));
-          if (st.ok()) {
-            std::filesystem::remove_all(folder, ec);
-            std::filesystem::rename(tmp, folder, ec);
-            if (ec) st = Status::IoError("cannot move the demo into " + folder + ": " + ec.message());
-          } else {
-            std::filesystem::remove_all(tmp, ec);
-          }
+          st = sim::GenerateOnce(*s, DemoParams(), folder, Progress(report).sub(0, 0.9));
         }
       }
     }

@@ -1,3 +1,6 @@
+#include <unistd.h>
+
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -250,6 +253,30 @@ Status Generate(const Scenario& scenario, const ScenarioParams& params, const st
   for (const auto& extra : spec->extras) SACCADE_RETURN_IF_ERROR(extra(*spec, dir, &session, progress.sub(0.95, 1.0)));
   SACCADE_RETURN_IF_ERROR(WriteSessionFile((fs::path(dir) / "session.saccade").string(), session));
   progress.report(1.0, "done");
+  return Status::Ok();
+}
+
+Status GenerateOnce(const Scenario& scenario, const ScenarioParams& params, const std::string& dir,
+                    const Progress& progress) {
+  namespace fs = std::filesystem;
+  const fs::path session = fs::path(dir) / "session.saccade";
+  if (fs::exists(session)) return Status::Ok();
+  static std::atomic<unsigned> serial{0};
+  const std::string tmp = dir + ".partial." + std::to_string(::getpid()) + "." + std::to_string(serial++);
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  if (const Status st = Generate(scenario, params, tmp, progress); !st.ok()) {
+    fs::remove_all(tmp, ec);
+    return st;
+  }
+  // A folder without a session is what a crashed run left: replace it.
+  if (fs::exists(dir) && !fs::exists(session)) fs::remove_all(dir, ec);
+  fs::rename(tmp, dir, ec);
+  if (ec) {
+    fs::remove_all(tmp, ec);
+    if (fs::exists(session)) return Status::Ok();  // another run finished first
+    return Status::IoError("cannot move the generated sequence into " + dir);
+  }
   return Status::Ok();
 }
 

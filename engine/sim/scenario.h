@@ -84,4 +84,12 @@ Status ApplyCommonOptions(const ScenarioParams& p, ScenarioSpec* spec);
 Status Generate(const Scenario& scenario, const ScenarioParams& params, const std::string& dir,
                 const Progress& progress);
 
+// Makes sure `dir` holds the generated sequence (its session.saccade): generates it
+// into a private temporary folder and renames that into place, unless `dir`
+// already has one. Safe when several processes or threads ask for the same
+// folder at once (the built-in demo of two workstations, tests in parallel):
+// whoever finishes second keeps the first one's sequence and removes its own.
+Status GenerateOnce(const Scenario& scenario, const ScenarioParams& params, const std::string& dir,
+                    const Progress& progress);
+
 }  // namespace saccade::sim

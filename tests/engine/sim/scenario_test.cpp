@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "engine/io/boxes.h"
 #include "engine/io/frames.h"
@@ -168,6 +169,34 @@ TEST(ScenarioTest, CancelStopsGeneration) {
   Progress stop([&](double, const std::string&) { return ++calls < 3; });
   const Status st = Generate(*FindScenario("slider"), Small(1, 0.5), test::ScratchDir(""), stop);
   EXPECT_EQ(st.code(), StatusCode::kCancelled);
+}
+
+// Two workstations (or two tests) asking for the same demo at once: both get the
+// complete sequence, nothing half-written is ever visible, no temporary is left.
+TEST(ScenarioTest, GenerateOnceIsSafeWhenRacedAndReusesTheResult) {
+  namespace fs = std::filesystem;
+  const std::string parent = test::ScratchDir("");
+  const std::string dir = parent + "/demo";
+  Status a, b;
+  std::thread ta([&] { a = GenerateOnce(*FindScenario("slider"), Small(3, 0.3), dir, Progress()); });
+  std::thread tb([&] { b = GenerateOnce(*FindScenario("slider"), Small(3, 0.3), dir, Progress()); });
+  ta.join();
+  tb.join();
+  ASSERT_TRUE(a.ok()) << a.ToString();
+  ASSERT_TRUE(b.ok()) << b.ToString();
+  const auto first = Hashes(dir);
+  EXPECT_TRUE(first.count("session.saccade"));
+  EXPECT_TRUE(first.count("events.sxc"));
+  std::vector<std::string> entries;
+  for (const auto& e : fs::directory_iterator(parent)) entries.push_back(e.path().filename().string());
+  EXPECT_EQ(entries, std::vector<std::string>{"demo"});
+  // Asked again, it is not generated again.
+  int calls = 0;
+  ASSERT_TRUE(GenerateOnce(*FindScenario("slider"), Small(3, 0.3), dir,
+                           Progress([&](double, const std::string&) { return ++calls > 0; }))
+                  .ok());
+  EXPECT_EQ(calls, 0);
+  EXPECT_EQ(Hashes(dir), first);
 }
 
 }  // namespace
