@@ -16,6 +16,7 @@
 #include "engine/io/aedat4/frame_generated.h"
 #include "engine/io/aedat4_format.h"
 #include "engine/io/hdf5_util.h"
+#include "engine/io/isolated_reader.h"
 #include "engine/io/reader.h"
 
 namespace saccade::io {
@@ -260,7 +261,23 @@ class Aedat4FrameSource final : public FrameSource {
 // ------------------------------------------------------------------ HDF5 frames
 class Hdf5FrameSource final : public FrameSource {
  public:
+  // libhdf5 crashes on some damaged files instead of failing (see
+  // isolated_reader.h): the file is first opened, and its first and last frames
+  // read, in a child process; only a file that passes is opened here.
   static Result<std::unique_ptr<FrameSource>> Open(const std::string& path, const FrameOptions& o) {
+    SACCADE_RETURN_IF_ERROR(RunIsolated(
+        [&]() -> Status {
+          auto s = OpenHere(path, o);
+          if (!s.ok()) return s.status();
+          if ((*s)->size() == 0) return Status::Ok();
+          SACCADE_RETURN_IF_ERROR((*s)->read(0).status());
+          return (*s)->read((*s)->size() - 1).status();
+        },
+        path, "libhdf5"));
+    return OpenHere(path, o);
+  }
+
+  static Result<std::unique_ptr<FrameSource>> OpenHere(const std::string& path, const FrameOptions& o) {
     h5::SilenceErrors();
     std::unique_ptr<Hdf5FrameSource> s(new Hdf5FrameSource());
     s->kind_ = "hdf5";
@@ -302,6 +319,13 @@ class Hdf5FrameSource final : public FrameSource {
     const int rank = H5Sget_simple_extent_ndims(space.get());
     if (rank != 3 && rank != 4) return Status::BadInput(path + ": " + images + " must be N x H x W or N x H x W x C");
     H5Sget_simple_extent_dims(space.get(), s->dims_, nullptr);
+    // Declared sizes are checked before any frame is allocated from them.
+    if (s->dims_[1] == 0 || s->dims_[2] == 0 || s->dims_[1] > kMaxSensorSide || s->dims_[2] > kMaxSensorSide ||
+        (rank == 4 && (s->dims_[3] == 0 || s->dims_[3] > 4)))
+      return Status::BadInput(path + ": " + images + " declares frames of " + std::to_string(s->dims_[2]) + "x" +
+                              std::to_string(s->dims_[1]) + (rank == 4 ? "x" + std::to_string(s->dims_[3]) : "") +
+                              "; at most " + std::to_string(kMaxSensorSide) + "x" + std::to_string(kMaxSensorSide) +
+                              " with 1 to 4 channels are read");
     s->rank_ = rank;
     s->height_ = static_cast<int>(s->dims_[1]);
     s->width_ = static_cast<int>(s->dims_[2]);

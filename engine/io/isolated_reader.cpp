@@ -79,13 +79,18 @@ class PipeSink final : public DecodeSink {
 };
 
 // Runs in the child: never returns.
-[[noreturn]] void ChildMain(int fd, const std::string& path, const ReadOptions& opts, const ReaderFactory& create,
-                            bool decode) {
+// What every child does first.
+void ChildSignals() {
   ::signal(SIGPIPE, SIG_IGN);
   // A fault kills this process plainly: no crash handler of the host program
   // (which may save its state or report a crash of its own) runs here.
   for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL})
     ::signal(sig, SIG_DFL);
+}
+
+[[noreturn]] void ChildMain(int fd, const std::string& path, const ReadOptions& opts, const ReaderFactory& create,
+                            bool decode) {
+  ChildSignals();
   PipeWriter out(fd);
   auto reader = create(path, opts);
   if (!reader.ok()) {
@@ -115,7 +120,8 @@ class PipeSink final : public DecodeSink {
 // One child and the read end of its pipe; the destructor kills and reaps it.
 class Child {
  public:
-  Child(const std::string& path, const ReadOptions& opts, const ReaderFactory& create, bool decode) {
+  // Runs `body` (which writes its messages to the fd and never returns) in a child.
+  explicit Child(const std::function<void(int fd)>& body) {
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) {
       error_ = std::string("cannot create a pipe: ") + std::strerror(errno);
@@ -125,7 +131,8 @@ class Child {
     pid_ = ::fork();
     if (pid_ == 0) {
       ::close(fds[0]);
-      ChildMain(fds[1], path, opts, create, decode);
+      body(fds[1]);
+      ::_exit(1);  // not reached: bodies end the child themselves
     }
     ::close(fds[1]);
     if (pid_ < 0) {
@@ -278,7 +285,7 @@ class IsolatedReader final : public EventReader {
   }
 
   Status decode(DecodeSink& sink, const Progress& progress) override {
-    Child child(path_, opts_, create_, /*decode=*/true);
+    Child child([&](int fd) { ChildMain(fd, path_, opts_, create_, /*decode=*/true); });
     return Drain(child, path_, library_, &sink, progress, &info_);
   }
 
@@ -295,11 +302,22 @@ Result<std::unique_ptr<EventReader>> CreateIsolatedReader(const std::string& pat
                                                           ReaderFactory create, const std::string& library) {
   SourceInfo info;
   {
-    Child child(path, opts, create, /*decode=*/false);
+    Child child([&](int fd) { ChildMain(fd, path, opts, create, /*decode=*/false); });
     SACCADE_RETURN_IF_ERROR(Drain(child, path, library, nullptr, Progress(), &info));
   }
   return std::unique_ptr<EventReader>(
       new IsolatedReader(path, opts, std::move(create), library, std::move(info)));
+}
+
+Status RunIsolated(const std::function<Status()>& work, const std::string& path, const std::string& library) {
+  Child child([&](int fd) {
+    ChildSignals();
+    PipeWriter out(fd);
+    out.send_status(work());
+    ::_exit(0);
+  });
+  SourceInfo unused;
+  return Drain(child, path, library, nullptr, Progress(), &unused);
 }
 
 }  // namespace saccade::io

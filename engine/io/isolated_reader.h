@@ -26,4 +26,10 @@ using ReaderFactory = std::function<Result<std::unique_ptr<EventReader>>(const s
 Result<std::unique_ptr<EventReader>> CreateIsolatedReader(const std::string& path, const ReadOptions& opts,
                                                           ReaderFactory create, const std::string& library);
 
+// Runs `work` in a child process and returns its status; a child that crashes
+// gives "PATH: LIBRARY crashed reading the file (...)". For checking a file with
+// such a library once before using it in process (HDF5 frame files, read frame
+// by frame while scrubbing, where a child per frame would be too slow).
+Status RunIsolated(const std::function<Status()>& work, const std::string& path, const std::string& library);
+
 }  // namespace saccade::io

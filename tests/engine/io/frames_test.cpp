@@ -148,6 +148,32 @@ TEST(FramesTest, Hdf5ImagesLikeM3ed) {
   EXPECT_EQ(cv::norm(*f, Frame(2, 40, 30, CV_8UC1), cv::NORM_INF), 0.0);
 }
 
+// A frame file declaring 100000 x 100000 images (chunked, so it stores nothing) is
+// refused before a frame is allocated from it.
+TEST(FramesTest, Hdf5FramesLargerThanTheLimitAreRefused) {
+  h5::SilenceErrors();
+  const std::string p = test::ScratchDir("") + "/huge.h5";
+  {
+    h5::Handle f(H5Fcreate(p.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    h5::Handle g(H5Gcreate2(f.get(), "/frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    const hsize_t dims[3] = {1, 100000, 100000}, chunk[3] = {1, 64, 64};
+    h5::Handle sp(H5Screate_simple(3, dims, nullptr));
+    h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+    H5Pset_chunk(dcpl.get(), 3, chunk);
+    h5::Handle ds(H5Dcreate2(f.get(), "/frames/data", H5T_NATIVE_UINT8, sp.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
+    const double ts = 0;
+    const hsize_t n = 1;
+    h5::Handle tsp(H5Screate_simple(1, &n, nullptr));
+    h5::Handle tds(H5Dcreate2(f.get(), "/frames/t", H5T_NATIVE_DOUBLE, tsp.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    H5Dwrite(tds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &ts);
+  }
+  auto s = OpenFrames(p);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), StatusCode::kBadInput);
+  EXPECT_NE(s.status().message().find("declares frames of 100000x100000; at most 8192x8192"), std::string::npos)
+      << s.status().message();
+}
+
 TEST(FramesTest, DepthInMetres) {
   cv::Mat raw(2, 2, CV_16UC1, cv::Scalar(1500));
   auto m = DepthMeters(raw, 0.001);

@@ -155,6 +155,21 @@ TEST(IsolatedReaderTest, ASinkErrorStopsTheChildAndIsReturned) {
   EXPECT_EQ(st.message(), "cache disk full");
 }
 
+TEST(IsolatedReaderTest, RunIsolatedReturnsTheStatusOrTheCrash) {
+  EXPECT_TRUE(RunIsolated([] { return Status::Ok(); }, "f.h5", "libscripted").ok());
+  const Status refused = RunIsolated([] { return Status::NotFound("f.h5: no frames"); }, "f.h5", "libscripted");
+  EXPECT_EQ(refused.code(), StatusCode::kNotFound);
+  EXPECT_EQ(refused.message(), "f.h5: no frames");
+  const Status crashed = RunIsolated(
+      [] {
+        ::raise(SIGBUS);
+        return Status::Ok();
+      },
+      "f.h5", "libscripted");
+  EXPECT_EQ(crashed.code(), StatusCode::kBadInput);
+  EXPECT_EQ(crashed.message().rfind("f.h5: libscripted crashed reading the file (", 0), 0u) << crashed.message();
+}
+
 // Files on which libhdf5 1.10 itself crashed (found by fuzzing): the HDF5 reader
 // reports them as damaged and the process lives on.
 TEST(IsolatedReaderTest, Hdf5FilesThatCrashLibhdf5AreReportedAsDamaged) {
