@@ -42,7 +42,16 @@ Status AtomicFile::flush() {
     }
     off += static_cast<size_t>(k);
   }
+  flushed_ += buf_.size();
   buf_.clear();
+  return Status::Ok();
+}
+
+Status AtomicFile::write_at(uint64_t offset, const void* data, size_t n) {
+  if (offset + n > size()) return Status::InvalidArgument("writing " + path_ + ": past what was written");
+  SACCADE_RETURN_IF_ERROR(flush());
+  if (::pwrite(fd_, data, n, static_cast<off_t>(offset)) != static_cast<ssize_t>(n))
+    return Status::IoError("writing " + path_ + ": " + std::strerror(errno));
   return Status::Ok();
 }
 

@@ -4,6 +4,7 @@
 // cancelled job leave the previous file as it was and no temporary behind.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -22,15 +23,20 @@ class AtomicFile {
   // Buffered; errors name the target path and the system's reason.
   Status write(const void* data, size_t n);
   Status write(const std::string& s) { return write(s.data(), s.size()); }
+  // Overwrites n bytes at `offset` of what was written so far (a header that is
+  // known only at the end).
+  Status write_at(uint64_t offset, const void* data, size_t n);
+  // Bytes written so far, buffered ones included.
+  uint64_t size() const { return flushed_ + buf_.size(); }
   // Flushes, syncs and renames into place.
   Status commit();
-  const std::string& tmp_path() const { return tmp_; }
 
  private:
   Status flush();
   std::string path_, tmp_;
   int fd_ = -1;
   std::vector<char> buf_;
+  uint64_t flushed_ = 0;
   bool committed_ = false;
 };
 

@@ -71,49 +71,15 @@ Result<std::unique_ptr<CacheWriter>> CacheWriter::Create(const std::string& fina
   if (!dir.empty()) fs::create_directories(dir, ec);
   if (ec) return Status::IoError("cannot create cache folder " + dir.string() + ": " + ec.message());
   std::unique_ptr<CacheWriter> w(new CacheWriter());
-  w->final_path_ = final_path;
-  w->tmp_path_ = final_path + ".tmp." + std::to_string(::getpid());
-  w->fd_ = ::open(w->tmp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (w->fd_ < 0) return Status::IoError("cannot create cache file " + w->tmp_path_ + ": " + std::strerror(errno));
-  w->buffer_.resize(4 << 20);
+  w->file_ = std::make_unique<AtomicFile>(final_path);
+  SACCADE_RETURN_IF_ERROR(w->file_->open());
   // Reserve the header block; it is written last.
   std::vector<uint8_t> zeros(kCacheHeaderBytes, 0);
-  SACCADE_RETURN_IF_ERROR(w->write_all(zeros.data(), zeros.size()));
+  SACCADE_RETURN_IF_ERROR(w->file_->write(zeros.data(), zeros.size()));
   return w;
 }
 
-CacheWriter::~CacheWriter() {
-  if (fd_ >= 0) ::close(fd_);
-  if (!done_ && !tmp_path_.empty()) ::unlink(tmp_path_.c_str());
-}
-
-Status CacheWriter::flush_buffer() {
-  size_t off = 0;
-  while (off < buffered_) {
-    const ssize_t k = ::write(fd_, buffer_.data() + off, buffered_ - off);
-    if (k < 0) {
-      if (errno == EINTR) continue;
-      return Status::IoError("writing cache file " + tmp_path_ + ": " + std::strerror(errno));
-    }
-    off += static_cast<size_t>(k);
-  }
-  buffered_ = 0;
-  return Status::Ok();
-}
-
-Status CacheWriter::write_all(const void* data, size_t n) {
-  const auto* p = static_cast<const uint8_t*>(data);
-  while (n > 0) {
-    if (buffered_ == buffer_.size()) SACCADE_RETURN_IF_ERROR(flush_buffer());
-    const size_t k = std::min(n, buffer_.size() - buffered_);
-    std::memcpy(buffer_.data() + buffered_, p, k);
-    buffered_ += k;
-    written_ += k;
-    p += k;
-    n -= k;
-  }
-  return Status::Ok();
-}
+CacheWriter::~CacheWriter() = default;
 
 Status CacheWriter::on_events(const Event* e, size_t n) {
   for (size_t i = 0; i < n; ++i) {
@@ -125,7 +91,7 @@ Status CacheWriter::on_events(const Event* e, size_t n) {
       return MsIndexBuilder::SpanTooLong(events_ + i, e[i].t_us, index_.first_t_us());
   }
   events_ += n;
-  return write_all(e, n * sizeof(Event));
+  return file_->write(e, n * sizeof(Event));
 }
 
 Status CacheWriter::on_subpixel(const float* xy, size_t n) {
@@ -159,33 +125,25 @@ Status CacheWriter::finish(const SourceInfo& info, const SourceIdentity& id) {
   h.index_base_us = index_.base_us();
   h.index_bins = index_.bins().size();
   h.events_offset = kCacheHeaderBytes;
-  h.index_offset = written_;
-  SACCADE_RETURN_IF_ERROR(write_all(index_.bins().data(), index_.bins().size() * sizeof(uint64_t)));
-  h.triggers_offset = written_;
+  h.index_offset = file_->size();
+  SACCADE_RETURN_IF_ERROR(file_->write(index_.bins().data(), index_.bins().size() * sizeof(uint64_t)));
+  h.triggers_offset = file_->size();
   h.trigger_count = triggers_.size();
-  SACCADE_RETURN_IF_ERROR(write_all(triggers_.data(), triggers_.size() * sizeof(Trigger)));
-  h.imu_offset = written_;
+  SACCADE_RETURN_IF_ERROR(file_->write(triggers_.data(), triggers_.size() * sizeof(Trigger)));
+  h.imu_offset = file_->size();
   h.imu_count = imu_.size();
-  SACCADE_RETURN_IF_ERROR(write_all(imu_.data(), imu_.size() * sizeof(ImuSample)));
-  h.subpixel_offset = written_;
+  SACCADE_RETURN_IF_ERROR(file_->write(imu_.data(), imu_.size() * sizeof(ImuSample)));
+  h.subpixel_offset = file_->size();
   h.subpixel_count = subpixel_.size() / 2;
-  SACCADE_RETURN_IF_ERROR(write_all(subpixel_.data(), subpixel_.size() * sizeof(float)));
+  SACCADE_RETURN_IF_ERROR(file_->write(subpixel_.data(), subpixel_.size() * sizeof(float)));
   const std::string meta = nlohmann::json(info).dump();
-  h.meta_offset = written_;
+  h.meta_offset = file_->size();
   h.meta_bytes = meta.size();
-  SACCADE_RETURN_IF_ERROR(write_all(meta.data(), meta.size()));
-  SACCADE_RETURN_IF_ERROR(flush_buffer());
+  SACCADE_RETURN_IF_ERROR(file_->write(meta.data(), meta.size()));
   h.complete = 1;
   h.header_checksum = Fnv1a64(&h, offsetof(CacheHeader, header_checksum));
-  if (::pwrite(fd_, &h, sizeof(h), 0) != static_cast<ssize_t>(sizeof(h)))
-    return Status::IoError("writing cache header of " + tmp_path_ + ": " + std::strerror(errno));
-  if (::fsync(fd_) != 0) return Status::IoError("flushing cache file " + tmp_path_ + ": " + std::strerror(errno));
-  ::close(fd_);
-  fd_ = -1;
-  if (::rename(tmp_path_.c_str(), final_path_.c_str()) != 0)
-    return Status::IoError("cannot move cache file into place at " + final_path_ + ": " + std::strerror(errno));
-  done_ = true;
-  return Status::Ok();
+  SACCADE_RETURN_IF_ERROR(file_->write_at(0, &h, sizeof(h)));
+  return file_->commit();
 }
 
 // ----------------------------------------------------------------- reader

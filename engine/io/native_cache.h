@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/atomic_file.h"
 #include "engine/core/ms_index.h"
 #include "engine/io/decode_sink.h"
 #include "engine/io/recording.h"
@@ -91,21 +92,14 @@ class CacheWriter final : public DecodeSink {
 
  private:
   CacheWriter() = default;
-  Status write_all(const void* data, size_t n);
-  Status flush_buffer();
 
-  std::string final_path_, tmp_path_;
-  int fd_ = -1;
-  uint64_t written_ = 0;  // bytes in the file so far (including the buffer)
-  std::vector<uint8_t> buffer_;
-  size_t buffered_ = 0;
+  std::unique_ptr<AtomicFile> file_;  // temporary until finish() renames it into place
   uint64_t events_ = 0;
   int64_t last_t_ = INT64_MIN;
   MsIndexBuilder index_;
   std::vector<Trigger> triggers_;
   std::vector<ImuSample> imu_;
   std::vector<float> subpixel_;
-  bool done_ = false;
 };
 
 // Maps a cache file. With `expected`, a cache built from another source (or an
