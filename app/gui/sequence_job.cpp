@@ -2,7 +2,6 @@
 
 #include <QMetaObject>
 #include <QPointer>
-#include <filesystem>
 
 #include "engine/core/log.h"
 #include "engine/io/native_cache.h"
@@ -61,16 +60,11 @@ void SequenceJob::start(const QString& path, const QString& demo, bool allow_out
     std::string target = p;
     Status st;
     if (target.empty()) {
+      // Generated on first use; GenerateOnce reuses a complete earlier one.
       target = folder + "/session.saccade";
-      if (!std::filesystem::exists(target)) {
-        const sim::Scenario* s = sim::FindScenario(scenario);
-        if (!s) {
-          st = Status::InvalidArgument("no demo scenario '" + scenario + "'");
-        } else {
-          LogInfo("generating the {} demo into {}", scenario, folder);
-          st = sim::GenerateOnce(*s, DemoParams(), folder, Progress(report).sub(0, 0.9));
-        }
-      }
+      const sim::Scenario* s = sim::FindScenario(scenario);
+      if (!s) st = Status::InvalidArgument("no demo scenario '" + scenario + "'");
+      else st = sim::GenerateOnce(*s, DemoParams(), folder, Progress(report).sub(0, 0.9));
     }
     std::shared_ptr<Sequence> seq;
     if (st.ok()) {

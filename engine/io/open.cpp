@@ -125,9 +125,9 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
     // A session names its event stream; open that.
     auto session = ReadSessionFile(path, options.allow_outside_paths);
     if (!session.ok()) return session.status();
-    const std::string events = session->source("events");
-    if (events.empty()) return Status::BadInput(path + ": the session has no \"events\" source");
-    return OpenRecording(events, options, progress);
+    auto events = session->events_source();
+    if (!events.ok()) return events.status();
+    return OpenRecording(*events, options, progress);
   }
   if (IsCacheFile(path)) return MapCache(path, nullptr);
 

@@ -8,12 +8,16 @@ Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io
                                                const Progress& progress) {
   auto seq = std::make_unique<Sequence>();
   seq->path = path;
+  std::string events = path;
   if (IsSessionFile(path)) {
     auto s = ReadSessionFile(path, options.allow_outside_paths);
     if (!s.ok()) return s.status();
     seq->session = *s;
+    auto e = s->events_source();  // opened directly: the session is read once
+    if (!e.ok()) return e.status();
+    events = *e;
   }
-  auto rec = io::OpenRecording(path, options, progress.sub(0, 0.9));
+  auto rec = io::OpenRecording(events, options, progress.sub(0, 0.9));
   if (!rec.ok()) return rec.status();
   seq->events = std::move(rec).value();
   if (seq->session) {

@@ -21,6 +21,12 @@ std::string SessionFile::source(const std::string& role) const {
   return it == sources.end() ? "" : resolve(it->second);
 }
 
+Result<std::string> SessionFile::events_source() const {
+  const std::string events = source("events");
+  if (events.empty()) return Status::BadInput(path + ": the session has no \"events\" source");
+  return events;
+}
+
 std::vector<std::string> SessionFile::outside_entries() const {
   std::vector<std::string> out;
   const fs::path base = fs::path(folder).lexically_normal();

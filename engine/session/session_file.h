@@ -28,6 +28,8 @@ struct SessionFile {
   // Absolute path of a relative entry ("" stays "").
   std::string resolve(const std::string& relative) const;
   std::string source(const std::string& role) const;  // resolved, "" if absent
+  // The resolved "events" source, or BadInput naming the session when it has none.
+  Result<std::string> events_source() const;
 
   // The entries whose relative path climbs out of the session's folder
   // ("../../home/x/.ssh/id"), each as `sources.events = ../x.raw`. A session from

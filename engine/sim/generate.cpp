@@ -261,6 +261,7 @@ Status GenerateOnce(const Scenario& scenario, const ScenarioParams& params, cons
   namespace fs = std::filesystem;
   const fs::path session = fs::path(dir) / "session.saccade";
   if (fs::exists(session)) return Status::Ok();
+  LogInfo("generating {} into {}", scenario.name(), dir);
   static std::atomic<unsigned> serial{0};
   const std::string tmp = dir + ".partial." + std::to_string(::getpid()) + "." + std::to_string(serial++);
   std::error_code ec;
