@@ -22,6 +22,7 @@ saccade_add_library(saccade_engine
     core/camera_model.cpp
     core/event_buffer.cpp
     core/event_span.cpp
+    core/json_file.cpp
     core/log.cpp
     core/mapped_file.cpp
     core/ms_index.cpp
@@ -80,6 +81,9 @@ saccade_add_library(saccade_engine
     ttc/ettc.cpp
     ttc/rgb_ttc.cpp
     ttc/ttc_runner.cpp
+    eval/coco.cpp
+    eval/coco_boxes.cpp
+    eval/coco_json.cpp
     eval/ttc_metrics.cpp
     ${aedat4_headers}
   PUBLIC_LIBS

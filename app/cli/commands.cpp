@@ -13,6 +13,7 @@ std::unique_ptr<Command> MakeDemoCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeRenderCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeTtcCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeCalibrateCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeEvalCommand(CommandContext ctx);
 
 std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   std::vector<std::unique_ptr<Command>> c;
@@ -22,6 +23,7 @@ std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   c.push_back(MakeRenderCommand(ctx));
   c.push_back(MakeTtcCommand(ctx));
   c.push_back(MakeCalibrateCommand(ctx));
+  c.push_back(MakeEvalCommand(ctx));
   return c;
 }
 
