@@ -5,6 +5,7 @@ add_library(saccade_cli_commands STATIC
   cli/commands.cpp
   cli/convert_command.cpp
   cli/demo_command.cpp
+  cli/detect_command.cpp
   cli/eval_command.cpp
   cli/info_command.cpp
   cli/input_options.cpp

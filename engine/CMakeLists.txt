@@ -81,6 +81,8 @@ saccade_add_library(saccade_engine
     ttc/ettc.cpp
     ttc/rgb_ttc.cpp
     ttc/ttc_runner.cpp
+    detect/dbscan.cpp
+    detect/proposals.cpp
     eval/coco.cpp
     eval/coco_boxes.cpp
     eval/coco_json.cpp

@@ -14,6 +14,7 @@ std::unique_ptr<Command> MakeRenderCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeTtcCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeCalibrateCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeEvalCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeDetectCommand(CommandContext ctx);
 
 std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   std::vector<std::unique_ptr<Command>> c;
@@ -23,6 +24,7 @@ std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   c.push_back(MakeRenderCommand(ctx));
   c.push_back(MakeTtcCommand(ctx));
   c.push_back(MakeCalibrateCommand(ctx));
+  c.push_back(MakeDetectCommand(ctx));
   c.push_back(MakeEvalCommand(ctx));
   return c;
 }

@@ -1,0 +1,104 @@
+// Detection and evaluation benchmarks on one core: DBSCAN region proposals on
+// a 33 ms VGA event frame (beside a memcpy of its events), and COCO
+// evaluation of 1,000 images with 20 boxes each.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstring>
+#include <random>
+
+#include "engine/detect/dbscan.h"
+#include "engine/eval/coco.h"
+
+namespace saccade {
+namespace {
+
+// Twelve textured objects sweeping across a 640x480 sensor for 33 ms (each
+// vertical edge of their texture firing as it passes a pixel), plus 0.1 Hz
+// background activity per pixel: about 8e4 events on 2e4 active pixels.
+const std::vector<Event>& VgaWindow() {
+  static const std::vector<Event> events = [] {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> U(0, 1);
+    std::vector<Event> ev;
+    for (int o = 0; o < 12; ++o) {
+      const double w = 30 + 140 * U(rng), h = 30 + 90 * U(rng);
+      const double x0 = 40 + 480 * U(rng), y0 = 40 + 320 * U(rng), v = (U(rng) < 0.5 ? -1 : 1) * (0.2 + 0.6 * U(rng));
+      const int edges = 2 + static_cast<int>(4 * U(rng));
+      for (int t = 0; t < 33333; t += 100) {
+        for (int k = 0; k < edges; ++k) {
+          const double ex = x0 + v * t / 1000.0 + w * k / (edges - 1);
+          for (int y = static_cast<int>(y0); y < static_cast<int>(y0 + h); ++y)
+            if (U(rng) < 0.03 && ex >= 0 && ex < 640 && y < 480)
+              ev.emplace_back(t, static_cast<uint16_t>(ex), static_cast<uint16_t>(y), static_cast<int8_t>(k % 2));
+        }
+      }
+    }
+    const int noise = static_cast<int>(640 * 480 * 0.1 * 0.033333);
+    for (int k = 0; k < noise; ++k)
+      ev.emplace_back(static_cast<int64_t>(33333 * U(rng)), static_cast<uint16_t>(640 * U(rng)), static_cast<uint16_t>(480 * U(rng)), 1);
+    std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t_us < b.t_us; });
+    return ev;
+  }();
+  return events;
+}
+
+void BM_DetectMemcpyReference(benchmark::State& state) {
+  const auto& ev = VgaWindow();
+  std::vector<Event> dst(ev.size());
+  for (auto _ : state) {
+    std::memcpy(dst.data(), ev.data(), ev.size() * sizeof(Event));
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * ev.size() * sizeof(Event)));
+  state.counters["events"] = static_cast<double>(ev.size());
+}
+BENCHMARK(BM_DetectMemcpyReference)->Unit(benchmark::kMillisecond);
+
+// Event frame + DBSCAN (eps 20, minPts 10) + boxes: paper 001's proposal step.
+void BM_DbscanVga33ms(benchmark::State& state) {
+  const auto& ev = VgaWindow();
+  detect::EventClusterer clusterer(640, 480);
+  size_t boxes = 0;
+  for (auto _ : state) {
+    const auto b = clusterer.Run(EventSpan(ev.data(), ev.size()), {});
+    boxes = b.size();
+    benchmark::DoNotOptimize(b.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * ev.size()));
+  state.counters["events"] = static_cast<double>(ev.size());
+  state.counters["active_px"] = static_cast<double>(clusterer.active().size());
+  state.counters["boxes"] = static_cast<double>(boxes);
+}
+BENCHMARK(BM_DbscanVga33ms)->Unit(benchmark::kMillisecond);
+
+// 1,000 images, 20 GT boxes and 20 scored detections each (jittered copies and
+// misses), three categories, the standard 10 thresholds.
+void BM_CocoEval1000x20(benchmark::State& state) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(0, 1);
+  eval::CocoData d;
+  d.category_ids = {1, 2, 3};
+  d.category_names = {"car", "person", "cyclist"};
+  int64_t id = 1;
+  for (int64_t i = 1; i <= 1000; ++i) {
+    d.image_ids.push_back(i);
+    for (int k = 0; k < 20; ++k) {
+      const eval::CocoBox b{600 * U(rng), 400 * U(rng), 10 + 150 * U(rng), 10 + 100 * U(rng)};
+      const int64_t cat = 1 + k % 3;
+      d.gt.push_back({id++, i, cat, b, b.w * b.h, false});
+      const double j = U(rng) < 0.8 ? 0.1 : 2.0;  // 80 % near hits, 20 % misses
+      d.dt.push_back({i, cat, {b.x + j * b.w * (U(rng) - 0.5), b.y + j * b.h * (U(rng) - 0.5), b.w, b.h}, U(rng)});
+    }
+  }
+  for (auto _ : state) {
+    auto ev = eval::EvaluateCoco(d);
+    benchmark::DoNotOptimize(ev->stats.data());
+  }
+  state.counters["AP"] = eval::EvaluateCoco(d)->stats[0];
+  state.counters["boxes"] = static_cast<double>(d.gt.size() + d.dt.size());
+}
+BENCHMARK(BM_CocoEval1000x20)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace saccade

@@ -1,0 +1,1 @@
+saccade_add_test(engine_detect_test SOURCES dbscan_test.cpp LIBS saccade_engine)
