@@ -83,9 +83,13 @@ saccade_add_library(saccade_engine
     ttc/ttc_runner.cpp
     detect/dbscan.cpp
     detect/proposals.cpp
+    detect/ego_motion.cpp
+    detect/obstacle.cpp
+    detect/obstacle_track.cpp
     eval/coco.cpp
     eval/coco_boxes.cpp
     eval/coco_json.cpp
+    eval/detection_metrics.cpp
     eval/ttc_metrics.cpp
     ${aedat4_headers}
   PUBLIC_LIBS
@@ -96,4 +100,7 @@ saccade_add_library(saccade_engine
 add_dependencies(saccade_engine saccade_aedat4_schemas)
 # `#pragma omp simd` reductions in the hot per-window loops (no OpenMP runtime).
 set_source_files_properties(motion/normal_flow.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
+# The per-pixel selects of the obstacle images vectorise only without trapping
+# math (nothing here reads floating-point exception flags; results are unchanged).
+set_source_files_properties(detect/obstacle.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 target_include_directories(saccade_engine PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

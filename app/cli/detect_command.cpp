@@ -1,16 +1,26 @@
-// saccade-cli detect INPUT --method dbscan: event region proposals (paper 001)
-// over a recording; boxes CSV, per-window latency, and COCO AP against GT boxes.
+// saccade-cli detect INPUT --method dbscan|mreq|fast|falanga: event region
+// proposals (paper 001) or the low-latency obstacle detector and its baselines
+// (paper 002) over a recording; boxes CSV, per-window latency, and the papers'
+// metrics against GT boxes (COCO AP; accuracy NOD/NOR and relative contrast).
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
+#include "engine/detect/obstacle.h"
+#include "engine/detect/obstacle_track.h"
 #include "engine/detect/proposals.h"
+#include "engine/eval/detection_metrics.h"
+#include "engine/io/sensors.h"
 #include "engine/eval/coco.h"
 #include "engine/eval/coco_boxes.h"
 #include "engine/eval/coco_json.h"
 #include "engine/eval/ttc_metrics.h"
+#include "engine/session/rig.h"
 #include "engine/session/session_file.h"
 
 namespace saccade::cli {
@@ -21,10 +31,14 @@ class DetectCommand final : public Command {
  public:
   using Command::Command;
   void Register(CLI::App& app) override {
-    sub_ = app.add_subcommand("detect", "Detect moving objects in the events: DBSCAN region proposals (paper 001)");
+    sub_ = app.add_subcommand("detect", "Detect moving objects in the events: DBSCAN region proposals (paper 001), "
+                                        "the MREQ obstacle detector and its baselines (paper 002)");
     sub_->add_option("INPUT", in_, "Session or event recording")->required();
-    sub_->add_option("--method", method_, "dbscan")->check(CLI::IsMember({"dbscan"}))->capture_default_str();
-    sub_->add_option("--window-us", opt_.window_us, "Events per window, us (paper 001: the RGB frame period)")->capture_default_str();
+    sub_->add_option("--method", method_, "dbscan (paper 001), mreq (paper 002), fast or falanga (its baselines)")
+        ->check(CLI::IsMember({"dbscan", "mreq", "fast", "falanga"}))
+        ->capture_default_str();
+    window_opt_ = sub_->add_option("--window-us", window_us_,
+                                   "Window, us (dbscan: 33333, the RGB frame period; fast, falanga and mreq --fixed: 10000)");
     sub_->add_option("--step-us", opt_.step_us, "Time between window ends, us (default: the window)");
     sub_->add_option("--from", opt_.from_us, "Start of the range, us (default: the first event)");
     sub_->add_option("--to", opt_.to_us, "End of the range, us (default: the last event)");
@@ -39,6 +53,16 @@ class DetectCommand final : public Command {
         ->capture_default_str();
     sub_->add_option("--moving-px-s", moving_px_s_, "Evaluate on GT tracks moving at least this fast, px/s (0: all)")
         ->capture_default_str();
+    sub_->add_option("--queue-k", obstacle_.queue_k, "mreq: timestamps kept per pixel (K)")->capture_default_str();
+    sub_->add_option("--n", obstacle_.window.n, "mreq: events in --dt-s-us that signal an obstacle (N)")->capture_default_str();
+    sub_->add_option("--dt-min-us", obstacle_.window.dt_min_us, "mreq: shortest adaptive window")->capture_default_str();
+    sub_->add_option("--dt-max-us", obstacle_.window.dt_max_us, "mreq: longest adaptive window")->capture_default_str();
+    sub_->add_option("--dt-s-us", obstacle_.window.dt_s_us, "mreq: pre-evaluation window")->capture_default_str();
+    sub_->add_flag("--fixed", fixed_, "mreq: fixed windows of --window-us instead of the adaptive ones");
+    sub_->add_option("--mean-filter", obstacle_.mean_filter, "mreq, fast: mean filter size (odd)")->capture_default_str();
+    sub_->add_option("--opening", obstacle_.opening, "mreq, fast: opening structuring element size")->capture_default_str();
+    sub_->add_option("--min-roi-px", obstacle_.min_roi_area_px, "Smallest obstacle box, px^2")->capture_default_str();
+    sub_->add_flag("--no-depth", no_depth_, "mreq, fast: rotation-only compensation even when depth is available");
     sub_->add_flag("--json", json_, "Print a JSON summary");
     AddInputOptions(sub_, &input_);
   }
@@ -48,12 +72,12 @@ class DetectCommand final : public Command {
     if (!thresholds.ok()) return Fail(thresholds.status());
     auto rec = OpenInput(in_, input_, ctx_.err);
     if (!rec.ok()) return Fail(rec.status());
-    const io::SourceInfo& info = (*rec)->info;
     std::string gt_path = gt_;
-    if (gt_path.empty() && IsSessionFile(in_)) {
+    if (IsSessionFile(in_)) {
       auto s = ReadSessionFile(in_, input_.open.allow_outside_paths);
       if (!s.ok()) return Fail(s.status());
-      if (s->gt.count("boxes")) gt_path = s->resolve(s->gt.at("boxes"));
+      if (gt_path.empty() && s->gt.count("boxes")) gt_path = s->resolve(s->gt.at("boxes"));
+      session_ = std::move(s).value();
     }
     std::vector<io::Box> gt;
     if (!gt_path.empty()) {
@@ -61,9 +85,17 @@ class DetectCommand final : public Command {
       if (!g.ok()) return Fail(g.status());
       gt = std::move(g).value();
     }
+    if (method_ == "dbscan") return RunProposals(**rec, gt, *thresholds);
+    return RunObstacles(**rec, gt);
+  }
 
+ private:
+  int RunProposals(const io::Recording& recording, const std::vector<io::Box>& gt, const std::vector<double>& thresholds) {
+    const io::SourceInfo& info = recording.info;
+    if (window_opt_->count() > 0) opt_.window_us = window_us_;
+    cv::setNumThreads(1);
     TerminalProgress progress(ctx_.err, "detect");
-    auto windows = detect::RunProposals((*rec)->events.span(), info.width, info.height, opt_, progress.progress());
+    auto windows = detect::RunProposals(recording.events.span(), info.width, info.height, opt_, progress.progress());
     if (!windows.ok()) return Fail(windows.status());
     const std::vector<io::Box> boxes = detect::ProposalBoxes(*windows);
     if (!csv_.empty()) {
@@ -88,7 +120,7 @@ class DetectCommand final : public Command {
       auto ev = eval::EvaluateCoco(data, coco);
       if (!ev.ok()) return Fail(ev.status());
       eval::CocoParams low;
-      low.iou_thrs = *thresholds;
+      low.iou_thrs = thresholds;
       auto ev_low = eval::EvaluateCoco(data, low);
       if (!ev_low.ok()) return Fail(ev_low.status());
       nlohmann::json e = nlohmann::json::object();
@@ -121,14 +153,161 @@ class DetectCommand final : public Command {
     return kExitOk;
   }
 
- private:
+  int RunObstacles(const io::Recording& recording, const std::vector<io::Box>& gt);
+
   std::string in_, method_ = "dbscan", csv_, gt_, iou_ = "0.1,0.25,0.4,0.5,0.75";
+  CLI::Option* window_opt_ = nullptr;
+  int64_t window_us_ = 33333;
   detect::ProposalOptions opt_;
+  detect::ObstacleParams obstacle_;
+  bool fixed_ = false, no_depth_ = false;
+  std::optional<SessionFile> session_;
   int64_t gt_tol_us_ = 1000;
   double moving_px_s_ = 2.0;
   bool json_ = false;
   InputArgs input_;
 };
+
+int DetectCommand::RunObstacles(const io::Recording& recording, const std::vector<io::Box>& gt) {
+  auto method = detect::ParseObstacleMethod(method_);
+  if (!method.ok()) return Fail(method.status());
+  obstacle_.method = *method;
+  obstacle_.adaptive = !fixed_;
+  obstacle_.fixed_window_us = window_opt_->count() > 0 ? window_us_ : 10000;
+
+  // The sensors beside the events, from the session: IMU (rotation),
+  // odometry (velocity), depth and rig (translation).
+  std::vector<io::ImuSample> imu = recording.imu;
+  std::vector<io::OdometrySample> odom;
+  std::unique_ptr<detect::EventFrameDepth> depth;
+  CameraModel camera = CameraModel::Ideal(recording.info.width, recording.info.height, recording.info.width);
+  bool have_camera = false;
+  if (session_) {
+    if (const std::string p = session_->source("imu"); !p.empty() && imu.empty()) {
+      auto r = io::ReadImuCsv(p);
+      if (!r.ok()) return Fail(r.status());
+      imu = std::move(r).value();
+    }
+    if (const std::string p = session_->source("odometry"); !p.empty()) {
+      auto r = io::ReadOdometryCsv(p);
+      if (!r.ok()) return Fail(r.status());
+      odom = std::move(r).value();
+    }
+    if (!session_->rig.empty()) {
+      auto rig = ReadRigJson(session_->resolve(session_->rig));
+      if (!rig.ok()) return Fail(rig.status());
+      camera = rig->event_camera;
+      have_camera = true;
+      if (const std::string p = session_->source("depth"); !p.empty() && !no_depth_) {
+        auto frames = io::OpenFrames(p);
+        if (!frames.ok()) return Fail(frames.status());
+        depth = std::make_unique<detect::EventFrameDepth>(std::move(frames).value(), *rig);
+      }
+    }
+  }
+  if (!have_camera && obstacle_.method != detect::ObstacleMethod::kFalanga && !imu.empty())
+    ctx_.err << "saccade-cli detect: no rig: rotation compensation assumes a 90-degree field of view\n";
+
+  cv::setNumThreads(1);  // per-window runtimes are single-core figures, as the paper's
+  detect::ObstacleInputs in;
+  in.events = recording.events.span();
+  in.camera = camera;
+  in.imu = imu.empty() ? nullptr : &imu;
+  in.odometry = odom.empty() ? nullptr : &odom;
+  in.depth = depth.get();
+  in.from_us = opt_.from_us, in.to_us = opt_.to_us;
+  in.keep_images = !gt.empty();
+  TerminalProgress progress(ctx_.err, "detect");
+  auto windows = detect::RunObstacleDetector(in, obstacle_, progress.progress());
+  if (!windows.ok()) return Fail(windows.status());
+
+  // Detections to tracks: depth over the box, 3-D position in the odometry's
+  // world, Kalman velocity, and the repulsive command (paper 002 Section 4).
+  detect::ObstacleTracker tracker(camera, odom.empty() ? nullptr : &odom);
+  std::vector<detect::TrackedObstacle> tracked;
+  std::vector<io::Box> boxes;
+  std::vector<double> ms, comp_ms, image_ms, filter_ms, detect_ms;
+  for (const auto& w : *windows) {
+    if (!w.ran) continue;
+    ms.push_back(w.total_ms), comp_ms.push_back(w.compensation_ms), image_ms.push_back(w.image_ms);
+    filter_ms.push_back(w.filter_ms), detect_ms.push_back(w.detect_ms);
+    if (!w.box) continue;
+    io::Box b;
+    b.t_us = w.t1_us;
+    b.label = "obstacle";
+    b.x = w.box->x, b.y = w.box->y, b.w = w.box->width, b.h = w.box->height;
+    b.camera = "event";
+    if (depth) {
+      auto d = depth->at(w.t1_us);
+      if (!d.ok()) return Fail(d.status());
+      if (auto o = tracker.Add(w.t1_us, *w.box, *d)) {
+        b.track_id = o->track_id;
+        tracked.push_back(*o);
+      }
+    }
+    boxes.push_back(b);
+  }
+  if (!csv_.empty()) {
+    const Status st = io::WriteBoxesCsv(csv_, boxes);
+    if (!st.ok()) return Fail(st);
+  }
+  auto stats = [](const std::vector<double>& v) {
+    const eval::RuntimeStats r = eval::RuntimeStatsOf(v);
+    return nlohmann::json{{"min", r.min_ms}, {"mean", r.mean_ms}, {"max", r.max_ms}, {"total", r.total_ms}};
+  };
+  nlohmann::json j = {{"method", method_},
+                      {"windows", windows->size()},
+                      {"runs", ms.size()},
+                      {"boxes", boxes.size()},
+                      {"translation", depth != nullptr && !odom.empty() && obstacle_.method != detect::ObstacleMethod::kFalanga},
+                      {"runtime_ms", stats(ms)},
+                      {"stages_ms",
+                       {{"compensation", stats(comp_ms)}, {"image", stats(image_ms)}, {"filters", stats(filter_ms)}, {"detect", stats(detect_ms)}}}};
+  std::vector<int64_t> lengths;
+  for (const auto& w : *windows) lengths.push_back(w.t1_us - w.t0_us);
+  if (!lengths.empty()) {
+    j["window_us"] = {{"min", *std::min_element(lengths.begin(), lengths.end())},
+                      {"max", *std::max_element(lengths.begin(), lengths.end())}};
+  }
+  if (!tracked.empty()) {
+    nlohmann::json tracks = nlohmann::json::array();
+    for (size_t i = 0; i < tracked.size(); ++i) {
+      const detect::TrackedObstacle& o = tracked[i];
+      if (i + 1 < tracked.size() && tracked[i + 1].track_id == o.track_id) continue;  // the last state of each track
+      size_t n = 0;
+      for (const auto& x : tracked) n += x.track_id == o.track_id;
+      tracks.push_back({{"track_id", o.track_id}, {"detections", n}, {"t_us", o.t_us}, {"depth_m", o.depth_m},
+                        {"position_m", {o.position_world.x(), o.position_world.y(), o.position_world.z()}},
+                        {"velocity_m_s", {o.velocity_world.x(), o.velocity_world.y(), o.velocity_world.z()}},
+                        {"command", {o.command.x(), o.command.y(), o.command.z()}}});
+    }
+    j["tracks"] = tracks;
+  }
+  if (!gt.empty()) {
+    const eval::ObstacleScore sc = eval::ScoreObstacleWindows(*windows, gt);
+    j["eval"] = {{"with_obstacle", sc.with_obstacle}, {"NOR", sc.nor}, {"NOD", sc.nod}, {"accuracy", sc.accuracy},
+                 {"false_alarms", sc.false_alarms}, {"mean_iou", sc.mean_iou},
+                 {"chi", {{"windows", sc.chi_count}, {"min", sc.chi_min}, {"mean", sc.chi_mean}, {"max", sc.chi_max}}}};
+  }
+  if (json_) {
+    ctx_.out << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  const eval::RuntimeStats rt = eval::RuntimeStatsOf(ms);
+  char line[240];
+  std::snprintf(line, sizeof line, "%s: %zu windows (%zu run), %zu detections; %.3f ms per window (min %.3f, max %.3f, total %.1f)\n",
+                method_.c_str(), windows->size(), ms.size(), boxes.size(), rt.mean_ms, rt.min_ms, rt.max_ms, rt.total_ms);
+  ctx_.out << line;
+  if (j.contains("eval")) {
+    const auto& e = j["eval"];
+    std::snprintf(line, sizeof line, "  accuracy NOD/NOR %zu/%zu = %.3f; relative contrast chi mean %.3f (min %.3f, max %.3f); %zu false alarms\n",
+                  e["NOD"].get<size_t>(), e["NOR"].get<size_t>(), e["accuracy"].get<double>(), e["chi"]["mean"].get<double>(),
+                  e["chi"]["min"].get<double>(), e["chi"]["max"].get<double>(), e["false_alarms"].get<size_t>());
+    ctx_.out << line;
+  }
+  if (!csv_.empty()) ctx_.out << "wrote " << csv_ << "\n";
+  return kExitOk;
+}
 
 }  // namespace
 

@@ -7,7 +7,11 @@
 #include <cstring>
 #include <random>
 
+#include <cmath>
+#include <opencv2/core.hpp>
+
 #include "engine/detect/dbscan.h"
+#include "engine/detect/obstacle.h"
 #include "engine/eval/coco.h"
 
 namespace saccade {
@@ -99,6 +103,86 @@ void BM_CocoEval1000x20(benchmark::State& state) {
   state.counters["boxes"] = static_cast<double>(d.gt.size() + d.dt.size());
 }
 BENCHMARK(BM_CocoEval1000x20)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace saccade
+
+namespace saccade {
+namespace {
+
+// One 10 ms window of a DAVIS346-sized camera (fx 255) rotating at 0.3 rad/s
+// and moving at 1 m/s before a textured wall 3 m away, with a ball 20 px
+// across crossing at 2 px/ms: about 4,000 events.
+struct DroneWindow {
+  CameraModel cam{346, 260, 255.0, 255.0, 172.5, 129.5};
+  std::vector<Event> events;
+  cv::Mat depth;
+  Eigen::Vector3d omega{0.0, 0.3, 0.0}, velocity{0.0, 0.0, 1.0};
+};
+
+const DroneWindow& TheDroneWindow() {
+  static const DroneWindow win = [] {
+    DroneWindow d;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> U(0, 1);
+    d.depth = cv::Mat(260, 346, CV_32F, cv::Scalar(3.0f));
+    for (int t = 0; t < 10000; t += 50) {
+      for (int k = 0; k < 12; ++k) {  // background edges drifting with the rotation
+        const int x = (20 + 28 * k + t / 130) % 346;
+        for (int y = 0; y < 260; y += 2)
+          if (U(rng) < 0.012) d.events.emplace_back(t, static_cast<uint16_t>(x), static_cast<uint16_t>(y), 1);
+      }
+      const double bx = 60 + 2.0 * t / 1000, by = 120;
+      for (int a = 0; a < 24; ++a) {  // the ball's rim
+        const double ang = 2 * M_PI * a / 24;
+        if (U(rng) < 0.6)
+          d.events.emplace_back(t, static_cast<uint16_t>(bx + 10 * std::cos(ang)), static_cast<uint16_t>(by + 10 * std::sin(ang)), 0);
+      }
+    }
+    return d;
+  }();
+  return win;
+}
+
+// Paper 002's per-window pipeline, cut after stage N: 1 compensation, 2 + MREQ
+// image, 3 + threshold, 4 + mean filter and opening, 5 + Algorithm 1 (the whole window).
+void BM_MreqWindow346x260(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const DroneWindow& d = TheDroneWindow();
+  const EventSpan ev(d.events.data(), d.events.size());
+  detect::EgoMotionWarper warper(d.cam);
+  std::vector<detect::WarpedEvent> warped;
+  std::vector<uint8_t> queue;
+  cv::Mat t_image, thr, img;
+  detect::FilterWorkspace ws;
+  const detect::ObstacleParams p;
+  const int64_t stages = state.range(0);
+  std::optional<cv::Rect2d> roi;
+  for (auto _ : state) {
+    warper.Warp(ev, 0, d.omega, d.velocity, d.depth, true, &warped);
+    cv::Rect active;
+    if (stages >= 2) detect::MreqImage(warped, 346, 260, p.queue_k, 0, &t_image, &queue, &active);
+    if (stages >= 3) detect::NormaliseAndThreshold(t_image, active, &thr);
+    if (stages >= 4) detect::Denoise(thr, p.mean_filter, p.opening, active, &ws, &img);
+    if (stages >= 5) roi = detect::MomentsRoi(img, p.moment_iterations, p.min_roi_area_px);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * d.events.size()));
+  state.counters["events"] = static_cast<double>(d.events.size());
+  if (stages >= 5) state.counters["roi_x"] = roi ? roi->x : -1;  // the ball is at x = 60..100
+}
+BENCHMARK(BM_MreqWindow346x260)->DenseRange(1, 5)->Unit(benchmark::kMillisecond);
+
+void BM_MreqMemcpyReference(benchmark::State& state) {
+  const DroneWindow& d = TheDroneWindow();
+  std::vector<Event> dst(d.events.size());
+  for (auto _ : state) {
+    std::memcpy(dst.data(), d.events.data(), d.events.size() * sizeof(Event));
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * d.events.size() * sizeof(Event)));
+}
+BENCHMARK(BM_MreqMemcpyReference)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace saccade

@@ -120,5 +120,59 @@ TEST(DetectCli, ProposalsFindTheMovingBlobs) {
   EXPECT_EQ(Cli({"detect", dir + "/blobs.csv", "--size", "640x480", "--no-cache", "--eps", "0"}, &out, &err), 2) << err;
 }
 
+// A 20 px square crossing a static 346x260 camera at 3 px/ms, with background
+// activity: paper 002's detector and both baselines find it in every window
+// it is in, and say how long each window took.
+TEST(DetectCli, ObstacleMethodsFindTheCrossingSquare) {
+  const std::string dir = test::ScratchDir("detect_cli_obstacle");
+  std::vector<Event> ev;
+  std::vector<io::Box> gt;
+  uint32_t rng = 12345;
+  auto next = [&rng] { return rng = rng * 1664525u + 1013904223u; };
+  for (int64_t t = 0; t < 120000; t += 100) {
+    for (int k = 0; k < (t % 500 == 0 ? 1 : 0); ++k)
+      ev.emplace_back(t, static_cast<uint16_t>(next() % 346), static_cast<uint16_t>(next() % 260), 1);
+    if (t >= 30000 && t < 90000) {
+      const int x0 = 40 + static_cast<int>(3 * (t - 30000) / 1000);
+      for (int y = 120; y < 140; ++y) {
+        ev.emplace_back(t, static_cast<uint16_t>(x0), static_cast<uint16_t>(y), 1);
+        ev.emplace_back(t, static_cast<uint16_t>(x0 + 19), static_cast<uint16_t>(y), 0);
+      }
+      if (t % 1000 == 0) {
+        io::Box b;
+        b.t_us = t, b.track_id = 1, b.label = "ball", b.x = x0, b.y = 120, b.w = 20, b.h = 20, b.camera = "event";
+        gt.push_back(b);
+      }
+    }
+  }
+  io::WriteInput in;
+  in.events = EventSpan(ev.data(), ev.size());
+  in.width = 346, in.height = 260;
+  ASSERT_TRUE(io::WriteCsv(dir + "/square.csv", in).ok());
+  ASSERT_TRUE(io::WriteBoxesCsv(dir + "/gt.csv", gt).ok());
+  for (const std::string method : {"mreq", "fast", "falanga"}) {
+    std::string out, err;
+    ASSERT_EQ(Cli({"detect", dir + "/square.csv", "--size", "346x260", "--no-cache", "--method", method, "--gt", dir + "/gt.csv",
+                   "--csv", dir + "/" + method + ".csv", "--n", "30", "--window-us", "5000", "--json"},
+                  &out, &err),
+              0)
+        << err;
+    const auto j = nlohmann::json::parse(out);
+    const auto& e = j["eval"];
+    EXPECT_GE(e["NOR"].get<int>(), 5) << method;
+    EXPECT_EQ(e["NOD"], e["NOR"]) << method;
+    EXPECT_EQ(e["accuracy"].get<double>(), 1.0) << method;
+    EXPECT_GT(j["runtime_ms"]["mean"].get<double>(), 0.0);
+    auto boxes = io::ReadBoxesCsv(dir + "/" + method + ".csv");
+    ASSERT_TRUE(boxes.ok());
+    EXPECT_GE(boxes->size(), e["NOD"].get<size_t>());
+    EXPECT_EQ(boxes->front().label, "obstacle");
+  }
+  std::string out, err;
+  EXPECT_EQ(Cli({"detect", dir + "/square.csv", "--size", "346x260", "--no-cache", "--method", "mreq", "--mean-filter", "4"}, &out, &err), 2);
+  EXPECT_NE(err.find("odd"), std::string::npos) << err;
+  EXPECT_NE(Cli({"detect", dir + "/square.csv", "--method", "sift"}, &out, &err), 0);
+}
+
 }  // namespace
 }  // namespace saccade
