@@ -25,6 +25,8 @@ if(SACCADE_GUI)
   set(CMAKE_AUTORCC ON)
   add_library(saccade_app STATIC
     gui/app_options.cpp
+    gui/detection_job.cpp
+    gui/detection_panel.cpp
     gui/main_window.cpp
     gui/sequence_job.cpp
     gui/sequence_views.cpp

@@ -86,6 +86,7 @@ saccade_add_library(saccade_engine
     detect/ego_motion.cpp
     detect/obstacle.cpp
     detect/obstacle_track.cpp
+    detect/obstacle_sensors.cpp
     eval/coco.cpp
     eval/coco_boxes.cpp
     eval/coco_json.cpp

@@ -65,13 +65,13 @@ void ImageView::paintEvent(QPaintEvent*) {
   f.setBold(true);
   p.setFont(f);
   for (const auto& b : boxes_) {
-    const QColor c = TrackColor(b.track_id);
+    const QColor c = b.color.isValid() ? b.color : TrackColor(b.track_id);
     const QPointF tl = to_widget(b.rect.topLeft() - QPointF(0.5, 0.5));
     const QPointF br = to_widget(b.rect.bottomRight() - QPointF(0.5, 0.5));
     p.setPen(QPen(c, 2));
     p.setBrush(Qt::NoBrush);
     p.drawRect(QRectF(tl, br));
-    const QString text = b.label + (b.track_id >= 0 ? QString(" #%1").arg(b.track_id) : QString());
+    const QString text = b.label + (b.track_id >= 0 && !b.color.isValid() ? QString(" #%1").arg(b.track_id) : QString());
     const QRectF tr(tl.x(), tl.y() - 16, p.fontMetrics().horizontalAdvance(text) + 8, 16);
     p.fillRect(tr, c);
     p.setPen(QColor(20, 20, 20));
@@ -86,7 +86,8 @@ void ImageView::paintEvent(QPaintEvent*) {
     p.drawLine(c - QPointF(0, 14), c + QPointF(0, 14));
     p.drawText(c + QPointF(12, -10), m.label);
   }
-  double y = r.top() + 6;
+  // Insets stack in the top-right corner, below the caption's line.
+  double y = r.top() + (caption_.isEmpty() ? 6 : 28);
   for (const auto& [label, img] : insets_) {
     if (img.isNull()) continue;
     const double w = std::min(0.28 * r.width(), 2.0 * img.width());

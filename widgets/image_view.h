@@ -16,6 +16,7 @@ struct OverlayBox {
   QRectF rect;   // image pixels
   QString label;
   int track_id = -1;
+  QColor color = QColor();  // valid: this colour and no "#id" (e.g. detections); else the track's
 };
 
 // A point marker (e.g. a focus of expansion): a cross in a circle with a label.

@@ -12,6 +12,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
 #include "engine/detect/obstacle.h"
+#include "engine/detect/obstacle_sensors.h"
 #include "engine/detect/obstacle_track.h"
 #include "engine/detect/proposals.h"
 #include "engine/eval/detection_metrics.h"
@@ -177,44 +178,22 @@ int DetectCommand::RunObstacles(const io::Recording& recording, const std::vecto
 
   // The sensors beside the events, from the session: IMU (rotation),
   // odometry (velocity), depth and rig (translation).
-  std::vector<io::ImuSample> imu = recording.imu;
-  std::vector<io::OdometrySample> odom;
-  std::unique_ptr<detect::EventFrameDepth> depth;
-  CameraModel camera = CameraModel::Ideal(recording.info.width, recording.info.height, recording.info.width);
-  bool have_camera = false;
-  if (session_) {
-    if (const std::string p = session_->source("imu"); !p.empty() && imu.empty()) {
-      auto r = io::ReadImuCsv(p);
-      if (!r.ok()) return Fail(r.status());
-      imu = std::move(r).value();
-    }
-    if (const std::string p = session_->source("odometry"); !p.empty()) {
-      auto r = io::ReadOdometryCsv(p);
-      if (!r.ok()) return Fail(r.status());
-      odom = std::move(r).value();
-    }
-    if (!session_->rig.empty()) {
-      auto rig = ReadRigJson(session_->resolve(session_->rig));
-      if (!rig.ok()) return Fail(rig.status());
-      camera = rig->event_camera;
-      have_camera = true;
-      if (const std::string p = session_->source("depth"); !p.empty() && !no_depth_) {
-        auto frames = io::OpenFrames(p);
-        if (!frames.ok()) return Fail(frames.status());
-        depth = std::make_unique<detect::EventFrameDepth>(std::move(frames).value(), *rig);
-      }
-    }
+  std::optional<Rig> rig;
+  if (session_ && !session_->rig.empty()) {
+    auto r = ReadRigJson(session_->resolve(session_->rig));
+    if (!r.ok()) return Fail(r.status());
+    rig = std::move(r).value();
   }
-  if (!have_camera && obstacle_.method != detect::ObstacleMethod::kFalanga && !imu.empty())
+  auto sensors = detect::LoadObstacleSensors(recording, session_ ? &*session_ : nullptr, rig ? &*rig : nullptr, !no_depth_);
+  if (!sensors.ok()) return Fail(sensors.status());
+  if (!sensors->camera_from_rig && !sensors->imu.empty() && obstacle_.method != detect::ObstacleMethod::kFalanga)
     ctx_.err << "saccade-cli detect: no rig: rotation compensation assumes a 90-degree field of view\n";
+  const CameraModel& camera = sensors->camera;
+  const std::vector<io::OdometrySample>& odom = sensors->odometry;
+  detect::EventFrameDepth* depth = sensors->depth.get();
 
   cv::setNumThreads(1);  // per-window runtimes are single-core figures, as the paper's
-  detect::ObstacleInputs in;
-  in.events = recording.events.span();
-  in.camera = camera;
-  in.imu = imu.empty() ? nullptr : &imu;
-  in.odometry = odom.empty() ? nullptr : &odom;
-  in.depth = depth.get();
+  detect::ObstacleInputs in = sensors->Inputs(recording.events.span());
   in.from_us = opt_.from_us, in.to_us = opt_.to_us;
   in.keep_images = !gt.empty();
   TerminalProgress progress(ctx_.err, "detect");

@@ -37,7 +37,9 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
   const QCommandLineOption size("size", "Window size WIDTHxHEIGHT in pixels.", "WxH", "1600x1000");
   const QCommandLineOption outside("allow-outside-paths",
                                    "Open a session naming files outside its folder (../) without asking.");
-  p.addOptions({demo, mode, at, shot, quit, size, outside});
+  const QCommandLineOption detect("detect", "Detect at the playhead with this method: dbscan, mreq, fast or falanga.",
+                                  "METHOD");
+  p.addOptions({demo, mode, at, shot, quit, size, outside, detect});
   *help_shown = false;
   if (!p.parse(arguments)) {
     *error = p.errorText();
@@ -78,6 +80,14 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
   o->screenshot_path = p.value(shot);
   o->quit = p.isSet(quit);
   o->allow_outside_paths = p.isSet(outside);
+  if (p.isSet(detect)) {
+    const QString d = p.value(detect);
+    if (d != "dbscan" && d != "mreq" && d != "fast" && d != "falanga") {
+      *error = "--detect '" + d + "' is not one of dbscan, mreq, fast, falanga";
+      return false;
+    }
+    o->detect = d;
+  }
   const QStringList wh = p.value(size).split('x');
   bool okw = false, okh = false;
   if (wh.size() == 2) o->window_size = QSize(wh[0].toInt(&okw), wh[1].toInt(&okh));

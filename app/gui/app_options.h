@@ -1,6 +1,7 @@
 // Command line of the saccade GUI (also what GUI tests and scripts/demo use):
 //   saccade [SESSION|FILE] [--demo SCENARIO] [--mode inspect|calibrate|annotate|demo]
 //           [--at T_US] [--screenshot PNG] [--quit] [--allow-outside-paths]
+//           [--detect dbscan|mreq|fast|falanga]
 #pragma once
 
 #include <QSize>
@@ -23,6 +24,7 @@ struct AppOptions {
   QString screenshot_path;  // grab the main window to this PNG once it is drawn
   bool quit = false;        // quit after start-up (and after the screenshot)
   bool allow_outside_paths = false;  // open sessions naming files outside their folder without asking
+  QString detect;           // detection method to run at the playhead once loaded ("" = none)
   QSize window_size{1600, 1000};
 };
 

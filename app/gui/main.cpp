@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "app/gui/app_options.h"
+#include "app/gui/detection_panel.h"
 #include "app/gui/main_window.h"
 #include "app/gui/screenshot.h"
 
@@ -54,9 +55,28 @@ int main(int argc, char** argv) {
       if (options.quit) QApplication::exit(exit_code);
     });
   };
+  // --detect: once loaded, detect at the playhead; a screenshot then waits for the result.
+  saccade::app::DetectionPanel* detection = window.detection_panel();
+  if (!options.detect.isEmpty()) {
+    QObject::connect(&window, &saccade::app::MainWindow::ready, &window, [&, detection](bool ok) {
+      if (!ok) return;
+      for (auto m : {saccade::app::DetectionMethod::kDbscan, saccade::app::DetectionMethod::kMreq,
+                     saccade::app::DetectionMethod::kFast, saccade::app::DetectionMethod::kFalanga})
+        if (options.detect == saccade::app::DetectionMethodName(m)) detection->set_method(m);
+      detection->set_at_playhead(true);
+    });
+  }
   if (!options.screenshot_path.isEmpty() || options.quit) {
-    QObject::connect(&window, &saccade::app::MainWindow::ready, &window, [&](bool ok) {
+    QObject::connect(&window, &saccade::app::MainWindow::ready, &window, [&, detection](bool ok) {
       if (!ok && options.quit) exit_code = 1;
+      if (ok && !options.detect.isEmpty()) {
+        auto* once = new QObject(&window);
+        QObject::connect(detection->job(), &saccade::app::DetectionJob::playhead_result, once, [&, once] {
+          once->deleteLater();
+          finish();
+        });
+        return;
+      }
       finish();
     });
   }

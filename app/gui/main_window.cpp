@@ -1,5 +1,7 @@
 #include "app/gui/main_window.h"
 
+#include "app/gui/detection_panel.h"
+
 #include <QAction>
 #include <QActionGroup>
 #include <QApplication>
@@ -18,6 +20,7 @@
 #include <QStatusBar>
 #include <QToolButton>
 
+#include "app/gui/detection_panel.h"
 #include "app/gui/recent_files.h"
 #include "app/gui/sequence_job.h"
 #include "app/gui/sequence_views.h"
@@ -27,6 +30,7 @@
 #include "app/gui/ttc_panel.h"
 #include "widgets/timeline_widget.h"
 #include <QTimer>
+#include <QVBoxLayout>
 #include "engine/session/sequence.h"
 #include "engine/session/session_file.h"
 #include "widgets/image_view.h"
@@ -91,10 +95,15 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(ttc_panel_, &TtcPanel::overlay_changed, this,
           [this](const std::optional<TtcOverlay>& o) { views_->set_ttc_overlay(o); });
   connect(ttc_panel_, &TtcPanel::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
+  connect(timeline_, &TimelineController::in_out_changed, detection_panel_, &DetectionPanel::set_range);
+  connect(detection_panel_, &DetectionPanel::overlay_changed, this,
+          [this](const std::optional<DetectionOverlay>& o) { views_->set_detection_overlay(o); });
+  connect(detection_panel_, &DetectionPanel::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
   connect(timeline_, &TimelineController::time_changed, this, [this](qint64 t) {
     views_->show(t);
     plots_->set_cursor(t);
     ttc_panel_->set_time(t);
+    detection_panel_->set_time(t);
     if (!cloud_timer_->isActive()) cloud_timer_->start();
   });
   connect(job_, &SequenceJob::failed, this, &MainWindow::on_failed);
@@ -153,9 +162,15 @@ void MainWindow::build_docks() {
   space_time_ = new widgets::SpaceTimeView(this);
   add_dock("SpaceTimeDock", "Space-time (x, y, t)", space_time_, Qt::RightDockWidgetArea);
   ttc_panel_ = new TtcPanel(plots_, this);
+  detection_panel_ = new DetectionPanel(plots_, this);
+  auto* forms = new QWidget(this);
+  auto* forms_layout = new QVBoxLayout(forms);
+  forms_layout->setContentsMargins(0, 0, 0, 0);
+  forms_layout->addWidget(ttc_panel_);
+  forms_layout->addWidget(detection_panel_);
   // Scrolled, so that the pipeline forms never set the window's minimum height.
   auto* pipelines = new QScrollArea(this);
-  pipelines->setWidget(ttc_panel_);
+  pipelines->setWidget(forms);
   pipelines->setWidgetResizable(true);
   pipelines->setFrameShape(QFrame::NoFrame);
   pipelines->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
@@ -316,6 +331,7 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   plots_->clear();
   for (auto& plot : SequencePlots(*seq)) plots_->add_plot(plot.first, std::move(plot.second));
   ttc_panel_->set_sequence(seq);
+  detection_panel_->set_sequence(seq);
   plots_stack_->setCurrentIndex(plots_->plot_count() > 0 ? 1 : 0);
   timeline_->set_range(info.t_first_us, info.t_last_us);
   timeline_->seek(t);

@@ -30,6 +30,7 @@ class SpaceTimeView;
 
 namespace saccade::app {
 
+class DetectionPanel;
 class RecentFiles;
 class SequenceJob;
 class SourceWatcher;
@@ -67,6 +68,7 @@ class MainWindow : public QMainWindow {
   widgets::SpaceTimeView* space_time_view() const { return space_time_; }
   widgets::PlotPanel* plots() const { return plots_; }
   TtcPanel* ttc_panel() const { return ttc_panel_; }
+  DetectionPanel* detection_panel() const { return detection_panel_; }
   SourceWatcher* source_watcher() const { return watcher_; }
   // Opens the current sequence again (File > Reload, F5), e.g. after its files changed.
   void reload();
@@ -113,6 +115,7 @@ class MainWindow : public QMainWindow {
   QStackedWidget* plots_stack_ = nullptr;
   TimelinePanel* timeline_panel_ = nullptr;
   TtcPanel* ttc_panel_ = nullptr;
+  DetectionPanel* detection_panel_ = nullptr;
   QTimer* cloud_timer_ = nullptr;  // throttles the 3-D rebuild while scrubbing
   widgets::SpaceTimeView* space_time_ = nullptr;
   widgets::LogView* log_view_ = nullptr;

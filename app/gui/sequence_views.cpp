@@ -79,6 +79,11 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
     if (std::isfinite(ttc_->foe_rgb.x())) rgb_markers.push_back({ttc_->foe_rgb, "FoE", QColor(255, 200, 60)});
     insets = {{"IWE, unwarped", ttc_->before}, {"IWE, warped by the estimate", ttc_->after}};
   }
+  if (detection_) {
+    // A colour of its own, apart from the GT tracks' and the TTC region's.
+    for (const QRectF& r : detection_->boxes) boxes.push_back({r, detection_->label, -1, QColor(255, 96, 64)});
+    if (!detection_->image.isNull()) insets.push_back({detection_->label + " image", detection_->image});
+  }
   events_->set_boxes(std::move(boxes));
   events_->set_markers(markers);
   events_->set_insets(insets);
@@ -101,6 +106,11 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
 
 void SequenceViews::set_ttc_overlay(std::optional<TtcOverlay> overlay) {
   ttc_ = std::move(overlay);
+  if (seq_) show(t_us_);
+}
+
+void SequenceViews::set_detection_overlay(std::optional<DetectionOverlay> overlay) {
+  detection_ = std::move(overlay);
   if (seq_) show(t_us_);
 }
 

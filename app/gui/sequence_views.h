@@ -36,6 +36,14 @@ struct TtcOverlay {
   QString label;                  // e.g. "TTC 1.62 s"
 };
 
+// What a detection pipeline shows over the event view: its boxes (event-camera
+// pixels), their label, and the event image it saw (shown as an inset).
+struct DetectionOverlay {
+  std::vector<QRectF> boxes;
+  QString label;
+  QImage image;
+};
+
 class SequenceViews {
  public:
   SequenceViews(widgets::ImageView* events, widgets::ImageView* frames, widgets::SpaceTimeView* space_time);
@@ -50,6 +58,8 @@ class SequenceViews {
   void set_representation(repr::Representation r);
   // Shown over the event and RGB views until cleared (nullopt).
   void set_ttc_overlay(std::optional<TtcOverlay> overlay);
+  void set_detection_overlay(std::optional<DetectionOverlay> overlay);
+  const std::optional<DetectionOverlay>& detection_overlay() const { return detection_; }
   repr::Representation representation() const { return rep_; }
   QString summary() const;
 
@@ -61,6 +71,7 @@ class SequenceViews {
   int64_t t_us_ = 0;
   repr::Representation rep_ = repr::Representation::kPolarity;
   std::optional<TtcOverlay> ttc_;
+  std::optional<DetectionOverlay> detection_;
 };
 
 }  // namespace saccade::app

@@ -14,3 +14,6 @@ vtk_module_autoinit(TARGETS app_timeline_test MODULES ${VTK_LIBRARIES})
 
 saccade_add_test(app_ttc_panel_test GUI SOURCES ttc_panel_test.cpp LIBS saccade_app saccade_cli_commands)
 vtk_module_autoinit(TARGETS app_ttc_panel_test MODULES ${VTK_LIBRARIES})
+
+saccade_add_test(app_detection_panel_test GUI SOURCES detection_panel_test.cpp LIBS saccade_app)
+vtk_module_autoinit(TARGETS app_detection_panel_test MODULES ${VTK_LIBRARIES})

@@ -10,6 +10,7 @@
 #include "app/cli/cli_app.h"
 #include "engine/io/boxes.h"
 #include "engine/io/writers.h"
+#include "tests/support/detection_scenes.h"
 #include "tests/support/test_data.h"
 
 namespace saccade {
@@ -127,24 +128,7 @@ TEST(DetectCli, ObstacleMethodsFindTheCrossingSquare) {
   const std::string dir = test::ScratchDir("detect_cli_obstacle");
   std::vector<Event> ev;
   std::vector<io::Box> gt;
-  uint32_t rng = 12345;
-  auto next = [&rng] { return rng = rng * 1664525u + 1013904223u; };
-  for (int64_t t = 0; t < 120000; t += 100) {
-    for (int k = 0; k < (t % 500 == 0 ? 1 : 0); ++k)
-      ev.emplace_back(t, static_cast<uint16_t>(next() % 346), static_cast<uint16_t>(next() % 260), 1);
-    if (t >= 30000 && t < 90000) {
-      const int x0 = 40 + static_cast<int>(3 * (t - 30000) / 1000);
-      for (int y = 120; y < 140; ++y) {
-        ev.emplace_back(t, static_cast<uint16_t>(x0), static_cast<uint16_t>(y), 1);
-        ev.emplace_back(t, static_cast<uint16_t>(x0 + 19), static_cast<uint16_t>(y), 0);
-      }
-      if (t % 1000 == 0) {
-        io::Box b;
-        b.t_us = t, b.track_id = 1, b.label = "ball", b.x = x0, b.y = 120, b.w = 20, b.h = 20, b.camera = "event";
-        gt.push_back(b);
-      }
-    }
-  }
+  test::MakeCrossingSquare({}, &ev, &gt);
   io::WriteInput in;
   in.events = EventSpan(ev.data(), ev.size());
   in.width = 346, in.height = 260;

@@ -1,12 +1,15 @@
 // libFuzzer target of the other files users hand to Saccade (SACCADE_FUZZ_KIND):
 // session files, rig files (Saccade JSON, OpenCV YAML, Kalibr camchain), box
-// lists (CSV, Gen1 / 1Mpx .npy), IMU / odometry CSV and TTC series. The first
+// lists (CSV, Gen1 / 1Mpx .npy), IMU / odometry CSV, TTC series and COCO files
+// (ground truth and detections, then evaluated). The first
 // byte picks the variant, the rest is the file. Any outcome but a crash, a leak
 // or a hang is fine.
 #include <cstdint>
 #include <string>
 
 #include "calibration/rig_files.h"
+#include "engine/eval/coco.h"
+#include "engine/eval/coco_json.h"
 #include "engine/io/boxes.h"
 #include "engine/io/sensors.h"
 #include "engine/io/ttc_series.h"
@@ -29,6 +32,24 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } else if (kind == "boxes") {
     if (variant % 2) (void)io::ReadBoxesNpy(fuzz::WriteInput(data, size, "boxes.npy"));
     else (void)io::ReadBoxesCsv(fuzz::WriteInput(data, size, "boxes.csv"));
+  } else if (kind == "coco") {
+    // Odd: the input is the ground truth, evaluated against itself; even: the
+    // input is the detections, against a fixed ground truth.
+    const std::string path = fuzz::WriteInput(data, size, "coco.json");
+    eval::CocoData d;
+    if (variant % 2) {
+      auto gt = eval::ReadCocoGroundTruth(path);
+      if (!gt.ok()) return 0;
+      d = std::move(gt).value();
+      if (!eval::ReadCocoDetections(path, &d).ok()) return 0;
+    } else {
+      d.image_ids = {1, 2};
+      d.category_ids = {1, 2};
+      d.gt = {{1, 1, 1, {10, 10, 50, 40}, 2000, false}, {2, 2, 2, {0, 0, 300, 200}, 60000, true}};
+      if (!eval::ReadCocoDetections(path, &d).ok()) return 0;
+    }
+    auto ev = eval::EvaluateCoco(d);
+    if (ev.ok()) (void)eval::CocoEvaluationJson(*ev, d);
   } else if (kind == "series") {
     const std::string path = fuzz::WriteInput(data, size, "series.csv");
     switch (variant % 3) {

@@ -8,6 +8,7 @@
 #include "engine/detect/ego_motion.h"
 #include "engine/detect/obstacle.h"
 #include "engine/eval/detection_metrics.h"
+#include "tests/support/detection_scenes.h"
 
 namespace saccade::detect {
 namespace {
@@ -106,30 +107,12 @@ TEST(ObstacleTest, RelativeContrastAndScoring) {
   EXPECT_FALSE(eval::DetectsObstacle(cv::Rect2d(50, 50, 20, 20), cv::Rect2d(10, 10, 20, 20)));
 }
 
-// A static camera; a 16 px square crossing at 3 px/ms between 20 and 60 ms,
+// A static camera; a 20 px square crossing at 3 px/ms between 30 and 90 ms,
 // plus background activity: every method finds it whenever it is in view.
 TEST(ObstacleTest, EveryMethodFindsACrossingSquare) {
   std::vector<Event> ev;
   std::vector<io::Box> gt;
-  std::mt19937 rng(4);
-  std::uniform_int_distribution<int> X(0, 345), Y(0, 259);
-  for (int64_t t = 0; t < 80000; t += 100) {
-    if (t % 1000 == 0) {
-      for (int k = 0; k < 3; ++k) ev.emplace_back(t, static_cast<uint16_t>(X(rng)), static_cast<uint16_t>(Y(rng)), 1);
-    }
-    if (t >= 20000 && t < 60000) {
-      const double x0 = 40 + 3.0 * (t - 20000) / 1000.0;
-      for (int y = 100; y < 116; ++y) {
-        ev.emplace_back(t, static_cast<uint16_t>(x0), static_cast<uint16_t>(y), 1);
-        ev.emplace_back(t, static_cast<uint16_t>(x0 + 15), static_cast<uint16_t>(y), 0);
-      }
-      if (t % 1000 == 0) {
-        io::Box b;
-        b.t_us = t, b.track_id = 1, b.label = "ball", b.x = x0, b.y = 100, b.w = 16, b.h = 16, b.camera = "event";
-        gt.push_back(b);
-      }
-    }
-  }
+  test::MakeCrossingSquare({}, &ev, &gt);
   ObstacleInputs in;
   in.events = EventSpan(ev.data(), ev.size());
   in.camera = CameraModel(346, 260, 255.0, 255.0, 172.5, 129.5);

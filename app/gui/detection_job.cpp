@@ -1,0 +1,223 @@
+#include "app/gui/detection_job.h"
+
+#include <QPointer>
+#include <chrono>
+#include <cmath>
+#include <opencv2/core.hpp>
+
+#include "engine/detect/obstacle_sensors.h"
+#include "engine/eval/coco.h"
+#include "engine/eval/coco_boxes.h"
+#include "engine/eval/detection_metrics.h"
+#include "engine/eval/ttc_metrics.h"
+
+namespace saccade::app {
+
+namespace {
+
+detect::ObstacleMethod ObstacleMethodOf(DetectionMethod m) {
+  switch (m) {
+    case DetectionMethod::kFast: return detect::ObstacleMethod::kFast;
+    case DetectionMethod::kFalanga: return detect::ObstacleMethod::kFalanga;
+    default: return detect::ObstacleMethod::kMreq;
+  }
+}
+
+QImage GreyImage(const cv::Mat& m) {
+  if (m.empty() || m.type() != CV_8U) return QImage();
+  return QImage(m.data, m.cols, m.rows, static_cast<int>(m.step), QImage::Format_Grayscale8).copy();
+}
+
+std::vector<QRectF> Rects(const std::vector<detect::ClusterBox>& boxes) {
+  std::vector<QRectF> out;
+  for (const auto& b : boxes) out.emplace_back(b.x0, b.y0, b.width(), b.height());
+  return out;
+}
+
+Result<detect::ObstacleSensors> Sensors(const Sequence& seq) {
+  return detect::LoadObstacleSensors(*seq.events, seq.session ? &*seq.session : nullptr, seq.rig ? &*seq.rig : nullptr);
+}
+
+}  // namespace
+
+const char* DetectionMethodName(DetectionMethod m) {
+  switch (m) {
+    case DetectionMethod::kDbscan: return "dbscan";
+    case DetectionMethod::kMreq: return "mreq";
+    case DetectionMethod::kFast: return "fast";
+    case DetectionMethod::kFalanga: return "falanga";
+  }
+  return "?";
+}
+
+DetectionJob::DetectionJob(QObject* parent) : QObject(parent) {
+  static const int registered = qRegisterMetaType<std::vector<QRectF>>();
+  (void)registered;
+}
+
+DetectionJob::~DetectionJob() {
+  cancel_ = true;
+  join();
+}
+
+void DetectionJob::join() {
+  if (worker_.joinable()) worker_.join();
+}
+
+void DetectionJob::cancel() { cancel_ = true; }
+
+void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings settings, qint64 from_us, qint64 to_us) {
+  cancel_ = true;
+  join();
+  cancel_ = false;
+  running_ = true;
+  windows_.clear();
+  metrics_.clear();
+  QPointer<DetectionJob> self(this);
+  worker_ = std::thread([this, self, seq, settings, from_us, to_us] {
+    const auto post = [self](auto fn) {
+      QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
+    };
+    cv::setNumThreads(1);
+    const Progress progress([this, post](double f, const std::string&) {
+      post([f](DetectionJob* j) { emit j->progress(f); });
+      return !cancel_.load();
+    });
+    std::vector<DetectionWindow> windows;
+    std::vector<DetectionMetric> metrics;
+    Status st;
+    const EventSpan events = seq->events->events.span();
+    const auto& info = seq->events->info;
+    if (settings.method == DetectionMethod::kDbscan) {
+      detect::ProposalOptions opt = settings.proposals;
+      opt.from_us = from_us, opt.to_us = to_us;
+      auto r = detect::RunProposals(events, info.width, info.height, opt, progress);
+      if (!r.ok()) {
+        st = r.status();
+      } else {
+        std::vector<int64_t> ends;
+        for (const auto& w : *r) {
+          windows.push_back({w.t_us - opt.window_us, w.t_us, Rects(w.boxes), w.cluster_ms, w.events});
+          ends.push_back(w.t_us);
+        }
+        if (!seq->gt_boxes.empty()) {
+          const auto data = eval::CocoFromFrames(ends, eval::MovingBoxes(seq->gt_boxes, 2.0), detect::ProposalBoxes(*r),
+                                                 {1000, "event", true});
+          eval::CocoParams p;
+          p.iou_thrs = {0.1, 0.25, 0.4, 0.5, 0.75};
+          auto low = eval::EvaluateCoco(data, p);
+          auto coco = eval::EvaluateCoco(data);
+          if (low.ok() && coco.ok()) {
+            for (size_t t = 0; t < low->T; ++t)
+              metrics.push_back({QString("AP@%1 (moving GT)").arg(p.iou_thrs[t]), low->ApAtIou(t)});
+            metrics.push_back({"COCO AP", coco->stats[0]});
+            metrics.push_back({"COCO AR100", coco->stats[8]});
+          }
+        }
+      }
+    } else {
+      auto sensors = Sensors(*seq);
+      if (!sensors.ok()) {
+        st = sensors.status();
+      } else {
+        detect::ObstacleParams p = settings.obstacle;
+        p.method = ObstacleMethodOf(settings.method);
+        detect::ObstacleInputs in = sensors->Inputs(events);
+        in.from_us = from_us, in.to_us = to_us;
+        in.keep_images = !seq->gt_boxes.empty();
+        auto r = detect::RunObstacleDetector(in, p, progress);
+        if (!r.ok()) {
+          st = r.status();
+        } else {
+          for (const auto& w : *r) {
+            DetectionWindow d{w.t0_us, w.t1_us, {}, w.total_ms, w.events};
+            if (w.box) d.boxes.push_back(QRectF(w.box->x, w.box->y, w.box->width, w.box->height));
+            windows.push_back(std::move(d));
+          }
+          if (!seq->gt_boxes.empty()) {
+            const eval::ObstacleScore s = eval::ScoreObstacleWindows(*r, seq->gt_boxes);
+            metrics.push_back({"accuracy NOD/NOR", s.accuracy});
+            metrics.push_back({"NOD", static_cast<double>(s.nod)});
+            metrics.push_back({"NOR", static_cast<double>(s.nor)});
+            metrics.push_back({"mean relative contrast", s.chi_mean});
+            metrics.push_back({"false alarms", static_cast<double>(s.false_alarms)});
+            for (size_t i = 0; i < r->size(); ++i) {
+              const auto& w = (*r)[i];
+              const auto near = io::BoxesNear(seq->gt_boxes, w.t1_us, "event", 1000);
+              if (!near.empty() && !w.image.empty())
+                windows[i].chi = eval::RelativeContrast(w.image, cv::Rect2d(near[0].x, near[0].y, near[0].w, near[0].h));
+            }
+          }
+        }
+      }
+    }
+    std::vector<double> ms;
+    for (const auto& w : windows) ms.push_back(w.ms);
+    if (!ms.empty()) {
+      const eval::RuntimeStats rt = eval::RuntimeStatsOf(ms);
+      metrics.push_back({"ms per window (mean)", rt.mean_ms});
+      metrics.push_back({"ms per window (max)", rt.max_ms});
+    }
+    const bool ok = st.ok();
+    const QString message = ok ? QString("%1: %2 windows").arg(DetectionMethodName(settings.method)).arg(windows.size())
+                               : QString::fromStdString(st.message());
+    auto result = std::make_shared<std::pair<std::vector<DetectionWindow>, std::vector<DetectionMetric>>>(
+        std::move(windows), std::move(metrics));
+    post([result, ok, message](DetectionJob* j) {
+      j->windows_ = std::move(result->first);
+      j->metrics_ = std::move(result->second);
+      j->running_ = false;
+      emit j->finished(ok, message);
+    });
+  });
+}
+
+void DetectionJob::run_at(std::shared_ptr<Sequence> seq, DetectionSettings settings, qint64 t_us) {
+  if (running_) return;
+  join();
+  cancel_ = false;
+  QPointer<DetectionJob> self(this);
+  worker_ = std::thread([self, seq, settings, t_us] {
+    cv::setNumThreads(1);
+    std::vector<QRectF> boxes;
+    QImage image;
+    QString summary;
+    const auto& info = seq->events->info;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (settings.method == DetectionMethod::kDbscan) {
+      detect::EventClusterer clusterer(info.width, info.height);
+      const EventSpan win = seq->events->events.slice(t_us - settings.proposals.window_us, t_us);
+      boxes = Rects(clusterer.Run(win, settings.proposals.cluster));
+      summary = QString("%1 clusters in %2 events").arg(boxes.size()).arg(win.size());
+    } else {
+      auto sensors = Sensors(*seq);
+      if (!sensors.ok()) {
+        summary = QString::fromStdString(sensors.status().message());
+      } else {
+        detect::ObstacleParams p = settings.obstacle;
+        p.method = ObstacleMethodOf(settings.method);
+        p.adaptive = false;  // one window of the set length, ending at the playhead
+        detect::ObstacleInputs in = sensors->Inputs(seq->events->events.span());
+        in.from_us = t_us - p.fixed_window_us, in.to_us = t_us;
+        in.keep_images = true;
+        auto r = detect::RunObstacleDetector(in, p);
+        if (!r.ok() || r->empty()) {
+          summary = r.ok() ? QString("no events") : QString::fromStdString(r.status().message());
+        } else {
+          const auto& w = r->front();
+          if (w.box) boxes.push_back(QRectF(w.box->x, w.box->y, w.box->width, w.box->height));
+          image = GreyImage(w.image);
+          summary = w.ran ? (w.box ? QString("obstacle in %1 events").arg(w.events) : QString("no obstacle"))
+                          : QString("too few events (%1)").arg(w.events);
+        }
+      }
+    }
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    summary += QString(", %1 ms").arg(ms, 0, 'f', 2);
+    QMetaObject::invokeMethod(
+        self.data(), [self, t_us, boxes, image, summary] { if (self) emit self->playhead_result(t_us, boxes, image, summary); },
+        Qt::QueuedConnection);
+  });
+}
+
+}  // namespace saccade::app

@@ -1,0 +1,81 @@
+// DetectionJob: runs the detection pipelines on a worker thread: over a range
+// (DBSCAN region proposals of paper 001, or paper 002's obstacle detector and
+// its baselines) or once for the window ending at the playhead. Results come
+// back to the GUI thread as signals; a new run cancels the one before.
+#pragma once
+
+#include <QImage>
+#include <QMetaType>
+#include <QObject>
+#include <QRectF>
+#include <QString>
+#include <atomic>
+#include <limits>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "engine/detect/obstacle.h"
+#include "engine/detect/proposals.h"
+#include "engine/session/sequence.h"
+
+namespace saccade::app {
+
+enum class DetectionMethod { kDbscan, kMreq, kFast, kFalanga };
+const char* DetectionMethodName(DetectionMethod m);  // as saccade-cli detect --method
+
+struct DetectionSettings {
+  DetectionMethod method = DetectionMethod::kDbscan;
+  detect::ProposalOptions proposals;  // dbscan
+  detect::ObstacleParams obstacle;    // mreq, fast, falanga
+};
+
+// One window's outcome.
+struct DetectionWindow {
+  qint64 t0_us = 0, t1_us = 0;
+  std::vector<QRectF> boxes;  // event-camera pixels
+  double ms = 0;              // detection time of the window
+  size_t events = 0;
+  double chi = std::numeric_limits<double>::quiet_NaN();  // relative contrast, obstacles with GT
+};
+
+// Figures of a range run against the sequence's GT boxes, as rows of a table.
+struct DetectionMetric {
+  QString name;
+  double value = 0;
+};
+
+class DetectionJob : public QObject {
+  Q_OBJECT
+ public:
+  explicit DetectionJob(QObject* parent = nullptr);
+  ~DetectionJob() override;  // cancels and joins
+
+  void run_range(std::shared_ptr<Sequence> seq, DetectionSettings settings, qint64 from_us, qint64 to_us);
+  // The window ending at t_us; ignored while a range runs.
+  void run_at(std::shared_ptr<Sequence> seq, DetectionSettings settings, qint64 t_us);
+  void cancel();
+  bool running() const { return running_; }
+  // Windows and metrics of the last range run (GUI thread, after finished()).
+  const std::vector<DetectionWindow>& windows() const { return windows_; }
+  const std::vector<DetectionMetric>& metrics() const { return metrics_; }
+
+ signals:
+  void progress(double fraction);
+  void finished(bool ok, const QString& message);
+  // The playhead window: its boxes, the event image the detector saw (empty
+  // for DBSCAN) and a one-line summary.
+  void playhead_result(qint64 t_us, const std::vector<QRectF>& boxes, const QImage& image, const QString& summary);
+
+ private:
+  void join();
+  std::thread worker_;
+  std::atomic<bool> cancel_{false};
+  std::atomic<bool> running_{false};
+  std::vector<DetectionWindow> windows_;
+  std::vector<DetectionMetric> metrics_;
+};
+
+}  // namespace saccade::app
+
+Q_DECLARE_METATYPE(std::vector<QRectF>)

@@ -1,0 +1,114 @@
+// The detection panel on a small synthetic session (a 20 px square drifting at
+// 0.5 px/ms across a 346x260 sensor, with its GT boxes): a range run of each method fills the
+// metrics table and the plots, and its boxes are drawn at the playhead; the
+// playhead detection comes back with its boxes and the MREQ image.
+#include "app/gui/detection_panel.h"
+
+#include <gtest/gtest.h>
+
+#include <QSignalSpy>
+#include <QTableWidget>
+#include <cstdlib>
+#include <fstream>
+
+#include "app/gui/main_window.h"
+#include "app/gui/sequence_views.h"
+#include "app/gui/timeline_controller.h"
+#include "engine/io/boxes.h"
+#include "engine/io/writers.h"
+#include "tests/support/detection_scenes.h"
+#include "tests/support/test_data.h"
+#include "widgets/plot_panel.h"
+
+namespace saccade::app {
+namespace {
+
+std::string SquareSession() {
+  const std::string dir = test::ScratchDir("detection_panel_session");
+  test::CrossingSquare sq;
+  sq.x_start = 30, sq.speed_px_ms = 0.5, sq.t_begin_us = 40000, sq.t_end_us = 160000, sq.duration_us = 200000, sq.seed = 99;
+  std::vector<Event> ev;
+  std::vector<io::Box> gt;
+  test::MakeCrossingSquare(sq, &ev, &gt);
+  io::WriteInput in;
+  in.events = EventSpan(ev.data(), ev.size());
+  in.width = 346, in.height = 260;
+  EXPECT_TRUE(io::WriteHdf5(dir + "/events.h5", in).ok());
+  EXPECT_TRUE(io::WriteBoxesCsv(dir + "/boxes.csv", gt).ok());
+  std::ofstream(dir + "/session.saccade") << R"({"saccade_session": 1, "sources": {"events": "events.h5"}, "gt": {"boxes": "boxes.csv"}})";
+  return dir + "/session.saccade";
+}
+
+bool Open(MainWindow& w, const std::string& session) {
+  w.show();
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_path(QString::fromStdString(session));
+  return ready.wait(30000) && ready[0][0].toBool();
+}
+
+double Metric(const QTableWidget* t, const QString& name) {
+  for (int r = 0; r < t->rowCount(); ++r)
+    if (t->item(r, 0)->text() == name) return t->item(r, 1)->text().toDouble();
+  return -1;
+}
+
+TEST(DetectionPanelTest, RangeRunsFillTheTableAndDrawTheirBoxesAtThePlayhead) {
+  MainWindow w;
+  ASSERT_TRUE(Open(w, SquareSession()));
+  DetectionPanel* panel = w.detection_panel();
+  ASSERT_TRUE(panel->isEnabled());
+  for (DetectionMethod m : {DetectionMethod::kDbscan, DetectionMethod::kMreq, DetectionMethod::kFalanga}) {
+    panel->set_method(m);
+    QSignalSpy finished(panel->job(), &DetectionJob::finished);
+    panel->run_range();
+    ASSERT_TRUE(finished.wait(60000));
+    ASSERT_TRUE(finished[0][0].toBool()) << finished[0][1].toString().toStdString();
+    const QTableWidget* t = panel->table();
+    if (m == DetectionMethod::kDbscan) {
+      EXPECT_GT(Metric(t, "AP@0.1 (moving GT)"), 0.9);
+    } else {
+      EXPECT_GE(Metric(t, "accuracy NOD/NOR"), 0.9) << DetectionMethodName(m);
+      EXPECT_GE(Metric(t, "NOR"), 5);
+    }
+    EXPECT_GT(Metric(t, "ms per window (mean)"), 0.0);
+    const int p = w.plots()->find_plot("Detections per window");
+    ASSERT_GE(p, 0);
+    EXPECT_EQ(w.plots()->series(p, 0).t_us.size(), panel->job()->windows().size());
+    // Scrubbing to the middle of the crossing shows the detection of that window.
+    w.timeline()->seek(100000);
+    QCoreApplication::processEvents();
+    const auto& overlay = w.views()->detection_overlay();
+    ASSERT_TRUE(overlay.has_value()) << DetectionMethodName(m);
+    ASSERT_FALSE(overlay->boxes.empty()) << DetectionMethodName(m);
+    // At 100 ms the square covers x = 60..80, y = 120..140: the window's box
+    // meets it (DBSCAN's reaches eps further to noise border points; falanga's
+    // may hold only one of the square's two edges).
+    const QRectF& b = overlay->boxes[0];
+    EXPECT_TRUE(b.intersects(QRectF(60, 120, 20, 20))) << DetectionMethodName(m);
+    EXPECT_LE(b.top(), 125) << DetectionMethodName(m);
+    EXPECT_GE(b.bottom(), 135) << DetectionMethodName(m);
+  }
+  if (const char* shot = std::getenv("SACCADE_DETECTION_SCREENSHOT")) w.grab().save(shot);
+}
+
+TEST(DetectionPanelTest, PlayheadDetectionReturnsBoxesAndTheEventImage) {
+  MainWindow w;
+  ASSERT_TRUE(Open(w, SquareSession()));
+  DetectionPanel* panel = w.detection_panel();
+  panel->set_method(DetectionMethod::kMreq);
+  QSignalSpy result(panel->job(), &DetectionJob::playhead_result);
+  w.timeline()->seek(90000);
+  panel->set_at_playhead(true);
+  ASSERT_TRUE(result.wait(20000));
+  const auto boxes = result[0][1].value<std::vector<QRectF>>();
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_NEAR(boxes[0].center().x(), 62.5, 8);  // the square swept x = 50..75 in the 10 ms window
+  EXPECT_FALSE(result[0][2].value<QImage>().isNull());
+  QCoreApplication::processEvents();
+  ASSERT_TRUE(w.views()->detection_overlay().has_value());
+  EXPECT_FALSE(w.views()->detection_overlay()->image.isNull());
+  panel->set_at_playhead(false);
+}
+
+}  // namespace
+}  // namespace saccade::app
