@@ -16,7 +16,6 @@
 #include "engine/detect/obstacle_track.h"
 #include "engine/detect/proposals.h"
 #include "engine/eval/detection_metrics.h"
-#include "engine/io/sensors.h"
 #include "engine/eval/coco.h"
 #include "engine/eval/coco_boxes.h"
 #include "engine/eval/coco_json.h"

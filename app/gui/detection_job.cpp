@@ -141,11 +141,12 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
             metrics.push_back({"NOR", static_cast<double>(s.nor)});
             metrics.push_back({"mean relative contrast", s.chi_mean});
             metrics.push_back({"false alarms", static_cast<double>(s.false_alarms)});
+            // Per window, against the same swept box the score uses.
+            const auto by_time = eval::EventCameraBoxesByTime(seq->gt_boxes);
             for (size_t i = 0; i < r->size(); ++i) {
               const auto& w = (*r)[i];
-              const auto near = io::BoxesNear(seq->gt_boxes, w.t1_us, "event", 1000);
-              if (!near.empty() && !w.image.empty())
-                windows[i].chi = eval::RelativeContrast(w.image, cv::Rect2d(near[0].x, near[0].y, near[0].w, near[0].h));
+              const auto g = eval::SweptGtBox(by_time, w.t0_us, w.t1_us, 1000);
+              if (g && !w.image.empty()) windows[i].chi = eval::RelativeContrast(w.image, *g);
             }
           }
         }

@@ -36,6 +36,25 @@ bool DetectsObstacle(const cv::Rect2d& d, const cv::Rect2d& gt) {
   return inside || BoxIoU(d, gt) >= 0.5;
 }
 
+std::vector<const io::Box*> EventCameraBoxesByTime(const std::vector<io::Box>& gt) {
+  std::vector<const io::Box*> boxes;
+  for (const io::Box& b : gt)
+    if (b.camera.empty() || b.camera == "event") boxes.push_back(&b);
+  std::stable_sort(boxes.begin(), boxes.end(), [](const io::Box* a, const io::Box* b) { return a->t_us < b->t_us; });
+  return boxes;
+}
+
+std::optional<cv::Rect2d> SweptGtBox(const std::vector<const io::Box*>& boxes, int64_t t0, int64_t t1, int64_t tol) {
+  // The obstacle as the event image shows it: the region it swept over the window.
+  auto it = std::lower_bound(boxes.begin(), boxes.end(), t0 - tol, [](const io::Box* b, int64_t t) { return b->t_us < t; });
+  std::optional<cv::Rect2d> g;
+  for (; it != boxes.end() && (*it)->t_us <= t1 + tol; ++it) {
+    const cv::Rect2d r((*it)->x, (*it)->y, (*it)->w, (*it)->h);
+    g = g ? (*g | r) : r;
+  }
+  return g;
+}
+
 ObstacleScore ScoreObstacleWindows(const std::vector<detect::ObstacleWindow>& windows, const std::vector<io::Box>& gt,
                                    int64_t gt_tol_us) {
   ObstacleScore s;
@@ -43,27 +62,14 @@ ObstacleScore ScoreObstacleWindows(const std::vector<detect::ObstacleWindow>& wi
   double chi_sum = 0, iou_sum = 0;
   s.chi_min = std::numeric_limits<double>::infinity();
   s.chi_max = -std::numeric_limits<double>::infinity();
-  // GT boxes of the event camera by time, for the union over each window.
-  std::vector<const io::Box*> boxes;
-  for (const io::Box& b : gt)
-    if (b.camera.empty() || b.camera == "event") boxes.push_back(&b);
-  std::stable_sort(boxes.begin(), boxes.end(), [](const io::Box* a, const io::Box* b) { return a->t_us < b->t_us; });
+  const std::vector<const io::Box*> boxes = EventCameraBoxesByTime(gt);
   for (const detect::ObstacleWindow& w : windows) {
-    // The obstacle as the event image shows it: the union of its GT boxes over
-    // the window (within gt_tol_us of its ends), i.e. the region it swept.
-    auto it = std::lower_bound(boxes.begin(), boxes.end(), w.t0_us - gt_tol_us,
-                               [](const io::Box* b, int64_t t) { return b->t_us < t; });
-    cv::Rect2d g;
-    bool any = false;
-    for (; it != boxes.end() && (*it)->t_us <= w.t1_us + gt_tol_us; ++it) {
-      const cv::Rect2d r((*it)->x, (*it)->y, (*it)->w, (*it)->h);
-      g = any ? (g | r) : r;
-      any = true;
-    }
-    if (!any) {
+    const std::optional<cv::Rect2d> swept = SweptGtBox(boxes, w.t0_us, w.t1_us, gt_tol_us);
+    if (!swept) {
       if (w.box) ++s.false_alarms;
       continue;
     }
+    const cv::Rect2d& g = *swept;
     ++s.with_obstacle;
     if (!w.ran) continue;
     ++s.nor;

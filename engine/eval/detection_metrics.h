@@ -3,6 +3,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "engine/detect/obstacle.h"
@@ -36,6 +37,12 @@ struct ObstacleScore {
   double chi_min = 0, chi_mean = 0, chi_max = 0;
   double mean_iou = 0;      // over the NOD windows
 };
+// The obstacle's box of a window as the scoring sees it: the union of the
+// event camera's GT boxes with times in [t0 - tol, t1 + tol]; nullopt when none.
+std::optional<cv::Rect2d> SweptGtBox(const std::vector<const io::Box*>& gt_by_time, int64_t t0_us, int64_t t1_us,
+                                     int64_t tol_us);
+std::vector<const io::Box*> EventCameraBoxesByTime(const std::vector<io::Box>& gt);
+
 ObstacleScore ScoreObstacleWindows(const std::vector<detect::ObstacleWindow>& windows, const std::vector<io::Box>& gt,
                                    int64_t gt_tol_us = 1000);
 
