@@ -81,6 +81,7 @@ saccade_add_library(saccade_engine
     ttc/ettc.cpp
     ttc/rgb_ttc.cpp
     ttc/ttc_runner.cpp
+    detect/box_transfer.cpp
     detect/dbscan.cpp
     detect/proposals.cpp
     detect/ego_motion.cpp

@@ -11,6 +11,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
+#include "engine/detect/box_transfer.h"
 #include "engine/detect/obstacle.h"
 #include "engine/detect/obstacle_sensors.h"
 #include "engine/detect/obstacle_track.h"
@@ -47,6 +48,11 @@ class DetectCommand final : public Command {
     sub_->add_option("--min-events", opt_.cluster.min_events, "Events a pixel needs in the window to be active")->capture_default_str();
     sub_->add_option("--min-pixels", opt_.cluster.min_pixels, "Smallest cluster kept, pixels")->capture_default_str();
     sub_->add_option("--csv", csv_, "Write the boxes: t_us,track_id,class,x,y,w,h,score,camera");
+    sub_->add_option("--rgb-depth-m", rgb_depth_m_,
+                     "dbscan: also write each box in the RGB camera through the session's rig, on a plane this far away "
+                     "(0: at infinity)");
+    sub_->add_option("--rgb-pad-px", rgb_pad_px_, "dbscan: padding of the RGB boxes, px (paper 001's crops: 100)")
+        ->capture_default_str();
     sub_->add_option("--gt", gt_, "Ground-truth boxes CSV / NPY (default: the session's)");
     sub_->add_option("--iou", iou_, "IoU thresholds of the AP table besides COCO's 0.50:0.95")->capture_default_str();
     sub_->add_option("--gt-tol-us", gt_tol_us_, "GT boxes are taken at the GT time nearest each window end, within this")
@@ -62,6 +68,9 @@ class DetectCommand final : public Command {
     sub_->add_option("--mean-filter", obstacle_.mean_filter, "mreq, fast: mean filter size (odd)")->capture_default_str();
     sub_->add_option("--opening", obstacle_.opening, "mreq, fast: opening structuring element size")->capture_default_str();
     sub_->add_option("--min-roi-px", obstacle_.min_roi_area_px, "Smallest obstacle box, px^2")->capture_default_str();
+    sub_->add_option("--min-contrast", obstacle_.min_contrast,
+                     "mreq, fast: no obstacle unless the box's peak stands this far above the rest (0..1; 0 = the paper)")
+        ->capture_default_str();
     sub_->add_flag("--no-depth", no_depth_, "mreq, fast: rotation-only compensation even when depth is available");
     sub_->add_flag("--json", json_, "Print a JSON summary");
     AddInputOptions(sub_, &input_);
@@ -97,7 +106,28 @@ class DetectCommand final : public Command {
     TerminalProgress progress(ctx_.err, "detect");
     auto windows = detect::RunProposals(recording.events.span(), info.width, info.height, opt_, progress.progress());
     if (!windows.ok()) return Fail(windows.status());
-    const std::vector<io::Box> boxes = detect::ProposalBoxes(*windows);
+    std::vector<io::Box> boxes = detect::ProposalBoxes(*windows);
+    size_t rgb_boxes = 0;
+    if (rgb_depth_m_) {
+      if (!session_ || session_->rig.empty()) return Fail(Status::InvalidArgument("--rgb-depth-m needs a session with a rig"));
+      if (*rgb_depth_m_ < 0) return Fail(Status::InvalidArgument("--rgb-depth-m must not be negative"));
+      auto rig = ReadRigJson(session_->resolve(session_->rig));
+      if (!rig.ok()) return Fail(rig.status());
+      detect::BoxTransfer t;
+      t.at_infinity = *rgb_depth_m_ == 0;
+      t.depth_m = *rgb_depth_m_;
+      t.padding_px = rgb_pad_px_;
+      const size_t n = boxes.size();
+      for (size_t i = 0; i < n; ++i) {
+        const auto r = detect::TransferBox(cv::Rect2d(boxes[i].x, boxes[i].y, boxes[i].w, boxes[i].h), *rig, t);
+        if (!r) continue;
+        io::Box b = boxes[i];
+        b.x = r->x, b.y = r->y, b.w = r->width, b.h = r->height;
+        b.camera = "rgb";
+        boxes.push_back(b);
+        ++rgb_boxes;
+      }
+    }
     if (!csv_.empty()) {
       const Status st = io::WriteBoxesCsv(csv_, boxes);
       if (!st.ok()) return Fail(st);
@@ -109,7 +139,8 @@ class DetectCommand final : public Command {
 
     nlohmann::json j = {{"method", method_},
                         {"windows", windows->size()},
-                        {"boxes", boxes.size()},
+                        {"boxes", boxes.size() - rgb_boxes},
+                        {"rgb_boxes", rgb_boxes},
                         {"window_us", opt_.window_us},
                         {"runtime_ms", {{"min", rt.min_ms}, {"mean", rt.mean_ms}, {"max", rt.max_ms}, {"total", rt.total_ms}}}};
     std::vector<std::pair<std::string, double>> table;
@@ -143,7 +174,7 @@ class DetectCommand final : public Command {
     }
     char line[200];
     std::snprintf(line, sizeof line, "%zu windows of %lld us, %zu boxes; clustering %.3f ms per window (min %.3f, max %.3f)\n",
-                  windows->size(), static_cast<long long>(opt_.window_us), boxes.size(), rt.mean_ms, rt.min_ms, rt.max_ms);
+                  windows->size(), static_cast<long long>(opt_.window_us), boxes.size() - rgb_boxes, rt.mean_ms, rt.min_ms, rt.max_ms);
     ctx_.out << line;
     if (!csv_.empty()) ctx_.out << "wrote " << csv_ << "\n";
     for (const auto& [k, v] : table) {
@@ -160,6 +191,8 @@ class DetectCommand final : public Command {
   int64_t window_us_ = 33333;
   detect::ProposalOptions opt_;
   detect::ObstacleParams obstacle_;
+  std::optional<double> rgb_depth_m_;
+  double rgb_pad_px_ = 0;
   bool fixed_ = false, no_depth_ = false;
   std::optional<SessionFile> session_;
   int64_t gt_tol_us_ = 1000;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "engine/detect/box_transfer.h"
 #include "engine/repr/event_frame.h"
 #include "widgets/image_view.h"
 #include "widgets/space_time_view.h"
@@ -98,7 +99,14 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
     auto img = seq_->frames->read(k);
     if (img.ok()) {
       frames_->set_image(ToQImage(*img));
-      frames_->set_boxes(BoxesAt(seq_->gt_boxes, seq_->frames->timestamps()[k], "rgb"));
+      std::vector<widgets::OverlayBox> rgb_boxes = BoxesAt(seq_->gt_boxes, seq_->frames->timestamps()[k], "rgb");
+      if (detection_ && seq_->rig) {
+        // The event boxes through the rig, on a plane 10 m away (paper 001's projection without depth).
+        for (const QRectF& r : detection_->boxes)
+          if (const auto b = detect::TransferBox(cv::Rect2d(r.x(), r.y(), r.width(), r.height()), *seq_->rig))
+            rgb_boxes.push_back({QRectF(b->x, b->y, b->width, b->height), detection_->label, -1, QColor(255, 96, 64)});
+      }
+      frames_->set_boxes(std::move(rgb_boxes));
       frames_->set_caption(QString("RGB frame %1  t = %2 s").arg(k).arg(seq_->frames->timestamps()[k] * 1e-6, 0, 'f', 3));
     }
   }

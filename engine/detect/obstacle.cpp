@@ -278,6 +278,28 @@ std::optional<cv::Rect2d> MomentsRoi(const cv::Mat& image, int iterations, doubl
   return roi;
 }
 
+double RoiContrast(const cv::Mat& image, const cv::Rect2d& roi) {
+  const cv::Rect frame(0, 0, image.cols, image.rows);
+  const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(std::floor(roi.x)), static_cast<int>(std::floor(roi.y))),
+                              cv::Point(static_cast<int>(std::ceil(roi.x + roi.width)), static_cast<int>(std::ceil(roi.y + roi.height)))) &
+                     frame;
+  if (r.empty()) return 0.0;
+  double inside = 0;
+  cv::minMaxIdx(image(r), nullptr, &inside);
+  if (!(inside > 0)) return 0.0;
+  // The rest of the image as four bands: above, below, left and right of the ROI.
+  double outside = 0;
+  const cv::Rect bands[4] = {cv::Rect(0, 0, image.cols, r.y), cv::Rect(0, r.y + r.height, image.cols, image.rows - r.y - r.height),
+                             cv::Rect(0, r.y, r.x, r.height), cv::Rect(r.x + r.width, r.y, image.cols - r.x - r.width, r.height)};
+  for (const cv::Rect& b : bands) {
+    if (b.area() <= 0) continue;
+    double m = 0;
+    cv::minMaxIdx(image(b), nullptr, &m);
+    outside = std::max(outside, m);
+  }
+  return (inside - outside) / inside;
+}
+
 Result<std::vector<ObstacleWindow>> RunObstacleDetector(const ObstacleInputs& in, const ObstacleParams& p,
                                                         const Progress& progress) {
   const int w = in.camera.width(), h = in.camera.height();
@@ -373,6 +395,7 @@ Result<std::vector<ObstacleWindow>> RunObstacleDetector(const ObstacleInputs& in
       Denoise(thr, p.mean_filter, p.opening, active, &filters, &img);
       const auto c3 = Clock::now();
       win.box = MomentsRoi(img, p.moment_iterations, p.min_roi_area_px);
+      if (win.box && p.min_contrast > 0 && !(RoiContrast(img, *win.box) >= p.min_contrast)) win.box.reset();
       const auto c4 = Clock::now();
       win.filter_ms = Ms(c2, c3);
       win.detect_ms = Ms(c3, c4);

@@ -53,6 +53,10 @@ struct ObstacleParams {
   int moment_iterations = 8;        // N of Algorithm 1
   double min_roi_area_px = 36;      // stop condition (iii)
   size_t min_events = 30;           // stop condition (ii): too few events to detect anything
+  // Stop condition (i), no moving object, made concrete: no detection when the
+  // ROI's peak stands less than this above the rest of the image, relative to
+  // the peak (the relative contrast of the ROI itself; 0 = off, as the paper).
+  double min_contrast = 0.2;
   DbscanParams dbscan{4.0, 8};      // falanga's clustering of the thresholded pixels
 };
 
@@ -82,6 +86,8 @@ struct FilterWorkspace {
 // with `active`, only its neighbourhood (the filters' reach) is computed, the
 // rest being zero.
 void Denoise(const cv::Mat& thresholded, int mean_filter, int opening, cv::Rect active, FilterWorkspace* ws, cv::Mat* out);
+// (max inside the ROI - max outside) / max inside, on a CV_8U image; 0 when the ROI is empty.
+double RoiContrast(const cv::Mat& image, const cv::Rect2d& roi);
 // Algorithm 1 from the ROI centred on the maximum with half the image's size;
 // empty when the moments vanish or the ROI is smaller than min_area. CV_8U or CV_32F.
 std::optional<cv::Rect2d> MomentsRoi(const cv::Mat& image, int iterations, double min_area);

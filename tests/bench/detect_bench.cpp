@@ -145,7 +145,8 @@ const DroneWindow& TheDroneWindow() {
 }
 
 // Paper 002's per-window pipeline, cut after stage N: 1 compensation, 2 + MREQ
-// image, 3 + threshold, 4 + mean filter and opening, 5 + Algorithm 1 (the whole window).
+// image, 3 + threshold, 4 + mean filter and opening, 5 + Algorithm 1 and the
+// contrast test (the whole window).
 void BM_MreqWindow346x260(benchmark::State& state) {
   cv::setNumThreads(1);
   const DroneWindow& d = TheDroneWindow();
@@ -164,7 +165,10 @@ void BM_MreqWindow346x260(benchmark::State& state) {
     if (stages >= 2) detect::MreqImage(warped, 346, 260, p.queue_k, 0, &t_image, &queue, &active);
     if (stages >= 3) detect::NormaliseAndThreshold(t_image, active, &thr);
     if (stages >= 4) detect::Denoise(thr, p.mean_filter, p.opening, active, &ws, &img);
-    if (stages >= 5) roi = detect::MomentsRoi(img, p.moment_iterations, p.min_roi_area_px);
+    if (stages >= 5) {
+      roi = detect::MomentsRoi(img, p.moment_iterations, p.min_roi_area_px);
+      if (roi && detect::RoiContrast(img, *roi) < p.min_contrast) roi.reset();
+    }
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * d.events.size()));

@@ -119,6 +119,9 @@ TEST(DetectCli, ProposalsFindTheMovingBlobs) {
   EXPECT_EQ((*dt)[0].label, "object");
   EXPECT_EQ((*dt)[0].h, 30);
   EXPECT_EQ(Cli({"detect", dir + "/blobs.csv", "--size", "640x480", "--no-cache", "--eps", "0"}, &out, &err), 2) << err;
+  // Boxes in the RGB camera need a rig, which a bare recording has not.
+  EXPECT_EQ(Cli({"detect", dir + "/blobs.csv", "--size", "640x480", "--no-cache", "--rgb-depth-m", "5"}, &out, &err), 2);
+  EXPECT_NE(err.find("rig"), std::string::npos) << err;
 }
 
 // A 20 px square crossing a static 346x260 camera at 3 px/ms, with background

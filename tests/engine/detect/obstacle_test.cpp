@@ -94,6 +94,12 @@ TEST(ObstacleTest, MomentsRoiSettlesOnTheBlob) {
   EXPECT_NEAR(roi->y + roi->height / 2, 69.5, 0.5);
   EXPECT_NEAR(roi->width, 4 * 20 / std::sqrt(12.0), 0.5);  // four standard deviations of a 20 px square
   EXPECT_FALSE(MomentsRoi(cv::Mat::zeros(260, 346, CV_32F), 8, 36).has_value());
+  // The ROI's own contrast: its peak 255 against the speck's 30 elsewhere.
+  cv::Mat img8;
+  img.convertTo(img8, CV_8U);
+  EXPECT_NEAR(RoiContrast(img8, *roi), (255.0 - 30.0) / 255.0, 1e-12);
+  img8.at<uint8_t>(250, 10) = 255;  // as bright as the blob: nothing stands out
+  EXPECT_EQ(RoiContrast(img8, *roi), 0.0);
   EXPECT_FALSE(MomentsRoi(img, 8, 1e6).has_value());  // below the area threshold
 }
 
