@@ -83,6 +83,8 @@ saccade_add_library(saccade_engine
     ttc/ttc_runner.cpp
     detect/box_transfer.cpp
     detect/dbscan.cpp
+    detect/epcnet.cpp
+    detect/image_detector.cpp
     detect/proposals.cpp
     detect/ego_motion.cpp
     detect/obstacle.cpp

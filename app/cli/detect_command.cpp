@@ -8,10 +8,14 @@
 #include <algorithm>
 #include <cstdio>
 #include <optional>
+#include <sstream>
 
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
+#include "engine/core/atomic_file.h"
 #include "engine/detect/box_transfer.h"
+#include "engine/detect/epcnet.h"
+#include "engine/detect/image_detector.h"
 #include "engine/detect/obstacle.h"
 #include "engine/detect/obstacle_sensors.h"
 #include "engine/detect/obstacle_track.h"
@@ -53,6 +57,12 @@ class DetectCommand final : public Command {
                      "(0: at infinity)");
     sub_->add_option("--rgb-pad-px", rgb_pad_px_, "dbscan: padding of the RGB boxes, px (paper 001's crops: 100)")
         ->capture_default_str();
+    sub_->add_option("--classifier", classifier_,
+                     "dbscan: compare full frame / crops / proposals + classifier on the RGB frames (paper 001's Tables "
+                     "5-6) with this detector: hog (OpenCV's people detector) or MODEL.onnx (YOLO-style output)");
+    sub_->add_option("--onnx-size", onnx_.input_size, "ONNX model input size, px")->capture_default_str();
+    sub_->add_option("--labels", labels_, "ONNX class names in index order, comma-separated");
+    sub_->add_option("--compare", compare_, "Write the comparison table (Markdown)");
     sub_->add_option("--gt", gt_, "Ground-truth boxes CSV / NPY (default: the session's)");
     sub_->add_option("--iou", iou_, "IoU thresholds of the AP table besides COCO's 0.50:0.95")->capture_default_str();
     sub_->add_option("--gt-tol-us", gt_tol_us_, "GT boxes are taken at the GT time nearest each window end, within this")
@@ -168,10 +178,15 @@ class DetectCommand final : public Command {
       table.emplace_back("AP@[0.50:0.95]", ev->stats[0]);
       j["eval"] = e;
     }
+    if (!classifier_.empty()) {
+      const Status st = Compare(*windows, gt, thresholds, &j);
+      if (!st.ok()) return Fail(st);
+    }
     if (json_) {
       ctx_.out << j.dump(2) << "\n";
       return kExitOk;
     }
+    if (j.contains("compare_markdown")) ctx_.out << j["compare_markdown"].get<std::string>();
     char line[200];
     std::snprintf(line, sizeof line, "%zu windows of %lld us, %zu boxes; clustering %.3f ms per window (min %.3f, max %.3f)\n",
                   windows->size(), static_cast<long long>(opt_.window_us), boxes.size() - rgb_boxes, rt.mean_ms, rt.min_ms, rt.max_ms);
@@ -185,6 +200,9 @@ class DetectCommand final : public Command {
   }
 
   int RunObstacles(const io::Recording& recording, const std::vector<io::Box>& gt);
+  // Paper 001's FF / Crop / EPCNet table on the session's RGB frames.
+  Status Compare(const std::vector<detect::WindowProposals>& windows, const std::vector<io::Box>& gt,
+                 const std::vector<double>& thresholds, nlohmann::json* j);
 
   std::string in_, method_ = "dbscan", csv_, gt_, iou_ = "0.1,0.25,0.4,0.5,0.75";
   CLI::Option* window_opt_ = nullptr;
@@ -193,6 +211,8 @@ class DetectCommand final : public Command {
   detect::ObstacleParams obstacle_;
   std::optional<double> rgb_depth_m_;
   double rgb_pad_px_ = 0;
+  std::string classifier_, labels_, compare_;
+  detect::OnnxDetectorOptions onnx_;
   bool fixed_ = false, no_depth_ = false;
   std::optional<SessionFile> session_;
   int64_t gt_tol_us_ = 1000;
@@ -200,6 +220,75 @@ class DetectCommand final : public Command {
   bool json_ = false;
   InputArgs input_;
 };
+
+Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& windows, const std::vector<io::Box>& gt,
+                              const std::vector<double>& thresholds, nlohmann::json* j) {
+  if (!session_ || session_->rig.empty() || session_->source("frames").empty())
+    return Status::InvalidArgument("--classifier needs a session with RGB frames and a rig");
+  if (gt.empty()) return Status::InvalidArgument("--classifier needs GT boxes to score the comparison");
+  auto rig = ReadRigJson(session_->resolve(session_->rig));
+  if (!rig.ok()) return rig.status();
+  auto frames = io::OpenFrames(session_->source("frames"));
+  if (!frames.ok()) return frames.status();
+  std::unique_ptr<detect::ImageDetector> det;
+  if (classifier_ == "hog") {
+    det = detect::MakeHogPeopleDetector();
+  } else {
+    std::stringstream ss(labels_);
+    for (std::string l; std::getline(ss, l, ',');) onnx_.labels.push_back(l);
+    auto d = detect::MakeOnnxDetector(classifier_, onnx_);
+    if (!d.ok()) return d.status();
+    det = std::move(d).value();
+  }
+  detect::EpcnetOptions eo;
+  eo.transfer.at_infinity = rgb_depth_m_ && *rgb_depth_m_ == 0;
+  eo.transfer.depth_m = rgb_depth_m_ && *rgb_depth_m_ > 0 ? *rgb_depth_m_ : 10.0;
+  eo.crop_padding_px = rgb_pad_px_ > 0 ? rgb_pad_px_ : 100.0;
+  TerminalProgress progress(ctx_.err, "detect");
+  auto r = detect::RunEpcnet(windows, **frames, *rig, *det, eo, progress.progress());
+  if (!r.ok()) return r.status();
+  // Per variant and GT class: AP at each threshold and COCO AP, against the RGB GT at the frames.
+  const std::vector<io::Box> used = moving_px_s_ > 0 ? eval::MovingBoxes(gt, moving_px_s_) : gt;
+  std::string md = "| variant | class | ";
+  for (double t : thresholds) md += "AP@" + std::to_string(t).substr(0, 4) + " | ";
+  md += "COCO AP | ms per frame |\n|---|---|" + std::string(thresholds.size() * 4, '-') + "---|---|\n";
+  for (size_t i = 0; i < thresholds.size(); ++i) md.replace(md.find("----"), 4, "---|");
+  nlohmann::json rows = nlohmann::json::array();
+  const std::pair<const char*, const std::vector<io::Box>*> variants[] = {
+      {"FF", &r->full_frame}, {"Crop", &r->crop}, {"EPCNet", &r->epcnet}};
+  for (const auto& [name, boxes] : variants) {
+    const eval::CocoData data = eval::CocoFromFrames(r->frame_t_us, used, *boxes, {gt_tol_us_, "rgb", false});
+    eval::CocoParams low;
+    low.iou_thrs = thresholds;
+    auto ev_low = eval::EvaluateCoco(data, low);
+    auto ev = eval::EvaluateCoco(data);
+    if (!ev_low.ok()) return ev_low.status();
+    if (!ev.ok()) return ev.status();
+    const std::vector<double>& ms = std::string(name) == "FF" ? r->full_frame_ms : r->crop_ms;
+    const double mean_ms = eval::RuntimeStatsOf(ms).mean_ms;
+    for (size_t k = 0; k < ev->K; ++k) {
+      nlohmann::json row = {{"variant", name}, {"class", data.category_names[k]}, {"AP", ev->ApOfCategory(k)},
+                            {"ms_per_frame", mean_ms}};
+      char cell[32];
+      md += std::string("| ") + name + " | " + data.category_names[k] + " | ";
+      for (size_t t = 0; t < ev_low->T; ++t) {
+        const double ap = ev_low->ApOfCategoryAtIou(k, t);
+        row["AP@" + std::to_string(thresholds[t]).substr(0, 4)] = ap;
+        std::snprintf(cell, sizeof cell, "%.3f | ", ap);
+        md += cell;
+      }
+      std::snprintf(cell, sizeof cell, "%.3f | %.1f |\n", ev->ApOfCategory(k), mean_ms);
+      md += cell;
+      rows.push_back(row);
+    }
+  }
+  (*j)["compare"] = rows;
+  (*j)["compare_markdown"] = md;
+  (*j)["classifier"] = det->name();
+  (*j)["frames"] = r->frame_t_us.size();
+  if (!compare_.empty()) SACCADE_RETURN_IF_ERROR(WriteFileAtomically(compare_, md));
+  return Status::Ok();
+}
 
 int DetectCommand::RunObstacles(const io::Recording& recording, const std::vector<io::Box>& gt) {
   auto method = detect::ParseObstacleMethod(method_);

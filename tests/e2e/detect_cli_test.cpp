@@ -122,6 +122,8 @@ TEST(DetectCli, ProposalsFindTheMovingBlobs) {
   // Boxes in the RGB camera need a rig, which a bare recording has not.
   EXPECT_EQ(Cli({"detect", dir + "/blobs.csv", "--size", "640x480", "--no-cache", "--rgb-depth-m", "5"}, &out, &err), 2);
   EXPECT_NE(err.find("rig"), std::string::npos) << err;
+  EXPECT_EQ(Cli({"detect", dir + "/blobs.csv", "--size", "640x480", "--no-cache", "--classifier", "hog"}, &out, &err), 2);
+  EXPECT_NE(err.find("RGB frames"), std::string::npos) << err;
 }
 
 // A 20 px square crossing a static 346x260 camera at 3 px/ms, with background
