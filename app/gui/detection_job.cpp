@@ -34,10 +34,6 @@ std::vector<QRectF> Rects(const std::vector<detect::ClusterBox>& boxes) {
   return out;
 }
 
-Result<detect::ObstacleSensors> Sensors(const Sequence& seq) {
-  return detect::LoadObstacleSensors(*seq.events, seq.session ? &*seq.session : nullptr, seq.rig ? &*seq.rig : nullptr);
-}
-
 }  // namespace
 
 const char* DetectionMethodName(DetectionMethod m) {
@@ -53,6 +49,15 @@ const char* DetectionMethodName(DetectionMethod m) {
 DetectionJob::DetectionJob(QObject* parent) : QObject(parent) {
   static const int registered = qRegisterMetaType<std::vector<QRectF>>();
   (void)registered;
+}
+
+Result<detect::ObstacleSensors*> DetectionJob::SensorsFor(const std::shared_ptr<Sequence>& seq) {
+  if (!sensors_ || sensors_->first.lock() != seq) {
+    auto s = detect::LoadObstacleSensors(*seq->events, seq->session ? &*seq->session : nullptr, seq->rig ? &*seq->rig : nullptr);
+    if (!s.ok()) return s.status();
+    sensors_.emplace(seq, std::make_unique<detect::ObstacleSensors>(std::move(s).value()));
+  }
+  return sensors_->second.get();
 }
 
 DetectionJob::~DetectionJob() {
@@ -78,7 +83,6 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
     const auto post = [self](auto fn) {
       QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
     };
-    cv::setNumThreads(1);
     const Progress progress([this, post](double f, const std::string&) {
       post([f](DetectionJob* j) { emit j->progress(f); });
       return !cancel_.load();
@@ -116,13 +120,13 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
         }
       }
     } else {
-      auto sensors = Sensors(*seq);
+      auto sensors = SensorsFor(seq);
       if (!sensors.ok()) {
         st = sensors.status();
       } else {
         detect::ObstacleParams p = settings.obstacle;
         p.method = ObstacleMethodOf(settings.method);
-        detect::ObstacleInputs in = sensors->Inputs(events);
+        detect::ObstacleInputs in = (*sensors)->Inputs(events);
         in.from_us = from_us, in.to_us = to_us;
         in.keep_images = !seq->gt_boxes.empty();
         auto r = detect::RunObstacleDetector(in, p, progress);
@@ -141,13 +145,7 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
             metrics.push_back({"NOR", static_cast<double>(s.nor)});
             metrics.push_back({"mean relative contrast", s.chi_mean});
             metrics.push_back({"false alarms", static_cast<double>(s.false_alarms)});
-            // Per window, against the same swept box the score uses.
-            const auto by_time = eval::EventCameraBoxesByTime(seq->gt_boxes);
-            for (size_t i = 0; i < r->size(); ++i) {
-              const auto& w = (*r)[i];
-              const auto g = eval::SweptGtBox(by_time, w.t0_us, w.t1_us, 1000);
-              if (g && !w.image.empty()) windows[i].chi = eval::RelativeContrast(w.image, *g);
-            }
+            for (size_t i = 0; i < r->size(); ++i) windows[i].chi = s.chi_per_window[i];
           }
         }
       }
@@ -178,8 +176,7 @@ void DetectionJob::run_at(std::shared_ptr<Sequence> seq, DetectionSettings setti
   join();
   cancel_ = false;
   QPointer<DetectionJob> self(this);
-  worker_ = std::thread([self, seq, settings, t_us] {
-    cv::setNumThreads(1);
+  worker_ = std::thread([this, self, seq, settings, t_us] {
     std::vector<QRectF> boxes;
     QImage image;
     QString summary;
@@ -191,14 +188,14 @@ void DetectionJob::run_at(std::shared_ptr<Sequence> seq, DetectionSettings setti
       boxes = Rects(clusterer.Run(win, settings.proposals.cluster));
       summary = QString("%1 clusters in %2 events").arg(boxes.size()).arg(win.size());
     } else {
-      auto sensors = Sensors(*seq);
+      auto sensors = SensorsFor(seq);
       if (!sensors.ok()) {
         summary = QString::fromStdString(sensors.status().message());
       } else {
         detect::ObstacleParams p = settings.obstacle;
         p.method = ObstacleMethodOf(settings.method);
         p.adaptive = false;  // one window of the set length, ending at the playhead
-        detect::ObstacleInputs in = sensors->Inputs(seq->events->events.span());
+        detect::ObstacleInputs in = (*sensors)->Inputs(seq->events->events.span());
         in.from_us = t_us - p.fixed_window_us, in.to_us = t_us;
         in.keep_images = true;
         auto r = detect::RunObstacleDetector(in, p);

@@ -12,10 +12,13 @@
 #include <atomic>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <utility>
 #include <thread>
 #include <vector>
 
 #include "engine/detect/obstacle.h"
+#include "engine/detect/obstacle_sensors.h"
 #include "engine/detect/proposals.h"
 #include "engine/session/sequence.h"
 
@@ -69,6 +72,10 @@ class DetectionJob : public QObject {
 
  private:
   void join();
+  // The sequence's IMU, odometry and depth, read once per sequence rather than
+  // at every playhead detection. Worker thread only: runs never overlap.
+  Result<detect::ObstacleSensors*> SensorsFor(const std::shared_ptr<Sequence>& seq);
+  std::optional<std::pair<std::weak_ptr<Sequence>, std::unique_ptr<detect::ObstacleSensors>>> sensors_;
   std::thread worker_;
   std::atomic<bool> cancel_{false};
   std::atomic<bool> running_{false};

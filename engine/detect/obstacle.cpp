@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 namespace saccade::detect {
@@ -283,10 +284,10 @@ double RoiContrast(const cv::Mat& image, const cv::Rect2d& roi) {
   const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(std::floor(roi.x)), static_cast<int>(std::floor(roi.y))),
                               cv::Point(static_cast<int>(std::ceil(roi.x + roi.width)), static_cast<int>(std::ceil(roi.y + roi.height)))) &
                      frame;
-  if (r.empty()) return 0.0;
+  if (r.empty()) return std::numeric_limits<double>::quiet_NaN();
   double inside = 0;
   cv::minMaxIdx(image(r), nullptr, &inside);
-  if (!(inside > 0)) return 0.0;
+  if (!(inside > 0)) return std::numeric_limits<double>::quiet_NaN();
   // The rest of the image as four bands: above, below, left and right of the ROI.
   double outside = 0;
   const cv::Rect bands[4] = {cv::Rect(0, 0, image.cols, r.y), cv::Rect(0, r.y + r.height, image.cols, image.rows - r.y - r.height),

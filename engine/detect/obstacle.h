@@ -86,7 +86,10 @@ struct FilterWorkspace {
 // with `active`, only its neighbourhood (the filters' reach) is computed, the
 // rest being zero.
 void Denoise(const cv::Mat& thresholded, int mean_filter, int opening, cv::Rect active, FilterWorkspace* ws, cv::Mat* out);
-// (max inside the ROI - max outside) / max inside, on a CV_8U image; 0 when the ROI is empty.
+// Relative contrast of a region: (max inside - max outside) / max inside, on a
+// single-channel image (paper 002's chi, after FAST); NaN when the region holds
+// no positive value. The detector's "no moving object" test uses it on its own
+// ROI, the scoring on the GT box.
 double RoiContrast(const cv::Mat& image, const cv::Rect2d& roi);
 // Algorithm 1 from the ROI centred on the maximum with half the image's size;
 // empty when the moments vanish or the ROI is smaller than min_area. CV_8U or CV_32F.

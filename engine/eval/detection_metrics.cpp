@@ -4,37 +4,17 @@
 #include <cmath>
 #include <limits>
 
+#include "engine/eval/coco.h"
+
 namespace saccade::eval {
-
-double RelativeContrast(const cv::Mat& image, const cv::Rect2d& gt_box) {
-  const cv::Rect frame(0, 0, image.cols, image.rows);
-  const cv::Rect m = cv::Rect(cv::Point(static_cast<int>(std::floor(gt_box.x)), static_cast<int>(std::floor(gt_box.y))),
-                              cv::Point(static_cast<int>(std::ceil(gt_box.x + gt_box.width)),
-                                        static_cast<int>(std::ceil(gt_box.y + gt_box.height)))) & frame;
-  if (m.empty()) return std::numeric_limits<double>::quiet_NaN();
-  cv::Mat f;
-  image.convertTo(f, CV_32F);
-  double max_m = 0;
-  cv::minMaxLoc(f(m), nullptr, &max_m);
-  if (!(max_m > 0)) return std::numeric_limits<double>::quiet_NaN();
-  cv::Mat mask(f.size(), CV_8U, cv::Scalar(255));
-  mask(m).setTo(0);
-  double max_b = 0;
-  if (cv::countNonZero(mask) > 0) cv::minMaxLoc(f, nullptr, &max_b, nullptr, nullptr, mask);
-  return (max_m - max_b) / max_m;
-}
-
-double BoxIoU(const cv::Rect2d& a, const cv::Rect2d& b) {
-  const double i = (a & b).area();
-  const double u = a.area() + b.area() - i;
-  return u > 0 ? i / u : 0.0;
-}
 
 bool DetectsObstacle(const cv::Rect2d& d, const cv::Rect2d& gt) {
   const cv::Point2d c(d.x + d.width / 2, d.y + d.height / 2);
   const bool inside = c.x >= gt.x && c.x <= gt.x + gt.width && c.y >= gt.y && c.y <= gt.y + gt.height;
-  return inside || BoxIoU(d, gt) >= 0.5;
+  return inside || BoxIou({d.x, d.y, d.width, d.height}, {gt.x, gt.y, gt.width, gt.height}, false) >= 0.5;
 }
+
+namespace {
 
 std::vector<const io::Box*> EventCameraBoxesByTime(const std::vector<io::Box>& gt) {
   std::vector<const io::Box*> boxes;
@@ -55,6 +35,8 @@ std::optional<cv::Rect2d> SweptGtBox(const std::vector<const io::Box*>& boxes, i
   return g;
 }
 
+}  // namespace
+
 ObstacleScore ScoreObstacleWindows(const std::vector<detect::ObstacleWindow>& windows, const std::vector<io::Box>& gt,
                                    int64_t gt_tol_us) {
   ObstacleScore s;
@@ -63,7 +45,9 @@ ObstacleScore ScoreObstacleWindows(const std::vector<detect::ObstacleWindow>& wi
   s.chi_min = std::numeric_limits<double>::infinity();
   s.chi_max = -std::numeric_limits<double>::infinity();
   const std::vector<const io::Box*> boxes = EventCameraBoxesByTime(gt);
-  for (const detect::ObstacleWindow& w : windows) {
+  s.chi_per_window.assign(windows.size(), std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < windows.size(); ++i) {
+    const detect::ObstacleWindow& w = windows[i];
     const std::optional<cv::Rect2d> swept = SweptGtBox(boxes, w.t0_us, w.t1_us, gt_tol_us);
     if (!swept) {
       if (w.box) ++s.false_alarms;
@@ -75,10 +59,11 @@ ObstacleScore ScoreObstacleWindows(const std::vector<detect::ObstacleWindow>& wi
     ++s.nor;
     if (w.box && DetectsObstacle(*w.box, g)) {
       ++s.nod;
-      iou_sum += BoxIoU(*w.box, g);
+      iou_sum += BoxIou({w.box->x, w.box->y, w.box->width, w.box->height}, {g.x, g.y, g.width, g.height}, false);
     }
     if (!w.image.empty()) {
-      const double chi = RelativeContrast(w.image, g);
+      const double chi = detect::RoiContrast(w.image, g);
+      s.chi_per_window[i] = chi;
       if (std::isfinite(chi)) {
         ++s.chi_count;
         chi_sum += chi;

@@ -11,15 +11,9 @@
 
 namespace saccade::eval {
 
-// chi = (max over the GT box M - max over the rest B) / max over M, on a
-// single-channel image; NaN when the box holds no positive value.
-double RelativeContrast(const cv::Mat& image, const cv::Rect2d& gt_box);
-
 // A detection "detects the moving obstacle" when its centre lies inside the
 // GT box or its IoU with the box is at least 0.5.
 bool DetectsObstacle(const cv::Rect2d& detection, const cv::Rect2d& gt_box);
-
-double BoxIoU(const cv::Rect2d& a, const cv::Rect2d& b);
 
 // Scores obstacle-detector windows against GT boxes of the event camera. The
 // obstacle of a window is the union of its GT boxes over the window (within
@@ -36,13 +30,8 @@ struct ObstacleScore {
   size_t chi_count = 0;
   double chi_min = 0, chi_mean = 0, chi_max = 0;
   double mean_iou = 0;      // over the NOD windows
+  std::vector<double> chi_per_window;  // parallel to the windows; NaN where there is none
 };
-// The obstacle's box of a window as the scoring sees it: the union of the
-// event camera's GT boxes with times in [t0 - tol, t1 + tol]; nullopt when none.
-std::optional<cv::Rect2d> SweptGtBox(const std::vector<const io::Box*>& gt_by_time, int64_t t0_us, int64_t t1_us,
-                                     int64_t tol_us);
-std::vector<const io::Box*> EventCameraBoxesByTime(const std::vector<io::Box>& gt);
-
 ObstacleScore ScoreObstacleWindows(const std::vector<detect::ObstacleWindow>& windows, const std::vector<io::Box>& gt,
                                    int64_t gt_tol_us = 1000);
 

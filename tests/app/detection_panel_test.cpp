@@ -8,6 +8,7 @@
 
 #include <QSignalSpy>
 #include <QTableWidget>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
@@ -46,10 +47,19 @@ bool Open(MainWindow& w, const std::string& session) {
   return ready.wait(30000) && ready[0][0].toBool();
 }
 
-double Metric(const QTableWidget* t, const QString& name) {
-  for (int r = 0; r < t->rowCount(); ++r)
-    if (t->item(r, 0)->text() == name) return t->item(r, 1)->text().toDouble();
-  return -1;
+// A metric of the last range run, as the job computed it; the table must list
+// every metric, under the same name.
+double Metric(const DetectionPanel* panel, const QString& name) {
+  const auto& metrics = panel->job()->metrics();
+  const QTableWidget* t = panel->table();
+  EXPECT_EQ(t->rowCount(), static_cast<int>(metrics.size()));
+  for (size_t i = 0; i < metrics.size(); ++i) {
+    if (metrics[i].name != name) continue;
+    EXPECT_EQ(t->item(static_cast<int>(i), 0)->text(), name);
+    return metrics[i].value;
+  }
+  ADD_FAILURE() << "no metric named " << name.toStdString();
+  return std::nan("");
 }
 
 TEST(DetectionPanelTest, RangeRunsFillTheTableAndDrawTheirBoxesAtThePlayhead) {
@@ -63,14 +73,13 @@ TEST(DetectionPanelTest, RangeRunsFillTheTableAndDrawTheirBoxesAtThePlayhead) {
     panel->run_range();
     ASSERT_TRUE(finished.wait(60000));
     ASSERT_TRUE(finished[0][0].toBool()) << finished[0][1].toString().toStdString();
-    const QTableWidget* t = panel->table();
     if (m == DetectionMethod::kDbscan) {
-      EXPECT_GT(Metric(t, "AP@0.1 (moving GT)"), 0.9);
+      EXPECT_GT(Metric(panel, "AP@0.1 (moving GT)"), 0.9);
     } else {
-      EXPECT_GE(Metric(t, "accuracy NOD/NOR"), 0.9) << DetectionMethodName(m);
-      EXPECT_GE(Metric(t, "NOR"), 5);
+      EXPECT_GE(Metric(panel, "accuracy NOD/NOR"), 0.9) << DetectionMethodName(m);
+      EXPECT_GE(Metric(panel, "NOR"), 5);
     }
-    EXPECT_GT(Metric(t, "ms per window (mean)"), 0.0);
+    EXPECT_GT(Metric(panel, "ms per window (mean)"), 0.0);
     const int p = w.plots()->find_plot("Detections per window");
     ASSERT_GE(p, 0);
     EXPECT_EQ(w.plots()->series(p, 0).t_us.size(), panel->job()->windows().size());

@@ -100,6 +100,7 @@ TEST(ObstacleTest, MomentsRoiSettlesOnTheBlob) {
   EXPECT_NEAR(RoiContrast(img8, *roi), (255.0 - 30.0) / 255.0, 1e-12);
   img8.at<uint8_t>(250, 10) = 255;  // as bright as the blob: nothing stands out
   EXPECT_EQ(RoiContrast(img8, *roi), 0.0);
+  EXPECT_TRUE(std::isnan(RoiContrast(img8, cv::Rect2d(150, 150, 10, 10))));  // nothing inside
   EXPECT_FALSE(MomentsRoi(img, 8, 1e6).has_value());  // below the area threshold
 }
 
@@ -107,8 +108,8 @@ TEST(ObstacleTest, RelativeContrastAndScoring) {
   cv::Mat img = cv::Mat::zeros(100, 100, CV_32F);
   img.at<float>(20, 20) = 200;
   img.at<float>(80, 80) = 50;
-  EXPECT_DOUBLE_EQ(eval::RelativeContrast(img, cv::Rect2d(10, 10, 20, 20)), 0.75);
-  EXPECT_TRUE(std::isnan(eval::RelativeContrast(img, cv::Rect2d(40, 40, 10, 10))));
+  EXPECT_DOUBLE_EQ(RoiContrast(img, cv::Rect2d(10, 10, 20, 20)), 0.75);
+  EXPECT_TRUE(std::isnan(RoiContrast(img, cv::Rect2d(40, 40, 10, 10))));
   EXPECT_TRUE(eval::DetectsObstacle(cv::Rect2d(15, 15, 20, 20), cv::Rect2d(10, 10, 20, 20)));
   EXPECT_FALSE(eval::DetectsObstacle(cv::Rect2d(50, 50, 20, 20), cv::Rect2d(10, 10, 20, 20)));
 }
