@@ -1,5 +1,6 @@
 # saccade-cli: the headless front end of the engine.
 add_library(saccade_cli_commands STATIC
+  cli/annot_command.cpp
   cli/calibrate_command.cpp
   cli/cli_app.cpp
   cli/commands.cpp

@@ -18,6 +18,16 @@ add_custom_target(saccade_aedat4_schemas DEPENDS ${aedat4_headers})
 
 saccade_add_library(saccade_engine
   SOURCES
+    annot/annotation.cpp
+    annot/annotation_store.cpp
+    annot/coco_format.cpp
+    annot/cvat_format.cpp
+    annot/document.cpp
+    annot/event_boxes_format.cpp
+    annot/formats.cpp
+    annot/frame_sampling.cpp
+    annot/saccade_json.cpp
+    annot/yolo_mot_format.cpp
     core/atomic_file.cpp
     core/camera_model.cpp
     core/event_buffer.cpp

@@ -23,6 +23,7 @@ const char* StatusCodeName(StatusCode code) {
     case StatusCode::kIoError: return "i/o error";
     case StatusCode::kUnsupported: return "unsupported";
     case StatusCode::kCancelled: return "cancelled";
+    case StatusCode::kConflict: return "conflict";
   }
   return "unknown";
 }
@@ -36,7 +37,8 @@ int ExitCodeFor(StatusCode code) {
     case StatusCode::kUnsupported: return 3;
     case StatusCode::kFailure:
     case StatusCode::kIoError:
-    case StatusCode::kCancelled: return 1;
+    case StatusCode::kCancelled:
+    case StatusCode::kConflict: return 1;
   }
   return 1;
 }

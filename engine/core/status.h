@@ -21,6 +21,7 @@ enum class StatusCode {
   kIoError,          // the operating system refused (permissions, disk full)
   kUnsupported,      // a valid input that this build cannot handle (missing codec)
   kCancelled,        // the user asked to stop
+  kConflict,         // a file changed on disk since it was read (someone else saved it)
 };
 
 const char* StatusCodeName(StatusCode code);
@@ -41,6 +42,7 @@ class [[nodiscard]] Status {
   static Status IoError(std::string m) { return {StatusCode::kIoError, std::move(m)}; }
   static Status Unsupported(std::string m) { return {StatusCode::kUnsupported, std::move(m)}; }
   static Status Cancelled(std::string m = "cancelled") { return {StatusCode::kCancelled, std::move(m)}; }
+  static Status Conflict(std::string m) { return {StatusCode::kConflict, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }

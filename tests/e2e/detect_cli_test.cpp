@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/cli/cli_app.h"
+#include "tests/e2e/cli_runner.h"
 #include "engine/io/boxes.h"
 #include "engine/io/writers.h"
 #include "tests/support/detection_scenes.h"
@@ -16,15 +16,7 @@
 namespace saccade {
 namespace {
 
-int Cli(const std::vector<std::string>& args, std::string* out, std::string* err = nullptr) {
-  std::ostringstream o, e;
-  std::vector<std::string> argv = {"saccade-cli"};
-  argv.insert(argv.end(), args.begin(), args.end());
-  const int c = cli::RunCli(argv, o, e);
-  *out = o.str();
-  if (err) *err = e.str();
-  return c;
-}
+using test::Cli;
 
 std::string Write(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;

@@ -1,0 +1,339 @@
+#include "engine/annot/annotation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fmt/format.h>
+#include <set>
+
+namespace saccade::annot {
+
+const char* AttrTypeName(AttrType t) {
+  switch (t) {
+    case AttrType::kSelect: return "select";
+    case AttrType::kRadio: return "radio";
+    case AttrType::kCheckbox: return "checkbox";
+    case AttrType::kNumber: return "number";
+    case AttrType::kText: return "text";
+  }
+  return "text";
+}
+
+std::optional<AttrType> ParseAttrType(const std::string& name) {
+  for (AttrType t : {AttrType::kSelect, AttrType::kRadio, AttrType::kCheckbox, AttrType::kNumber, AttrType::kText})
+    if (name == AttrTypeName(t)) return t;
+  return std::nullopt;
+}
+
+bool AttributeSpec::operator==(const AttributeSpec& o) const {
+  return name == o.name && type == o.type && is_mutable == o.is_mutable && values == o.values &&
+         default_value == o.default_value;
+}
+
+const AttributeSpec* Label::attribute(const std::string& n) const {
+  for (const auto& a : attributes)
+    if (a.name == n) return &a;
+  return nullptr;
+}
+
+bool Label::operator==(const Label& o) const {
+  return name == o.name && color == o.color && attributes == o.attributes;
+}
+
+bool Keyframe::operator==(const Keyframe& o) const {
+  return t_us == o.t_us && box == o.box && outside == o.outside && occluded == o.occluded &&
+         attributes == o.attributes;
+}
+
+bool Object::operator==(const Object& o) const {
+  return id == o.id && label == o.label && camera == o.camera && kind == o.kind && keyframes == o.keyframes &&
+         attributes == o.attributes && locked == o.locked && hidden == o.hidden && z_order == o.z_order &&
+         source == o.source;
+}
+
+bool CameraInfo::operator==(const CameraInfo& o) const {
+  return name == o.name && width == o.width && height == o.height && frame_times_us == o.frame_times_us;
+}
+
+const Label* Annotations::label(const std::string& name) const {
+  for (const auto& l : labels)
+    if (l.name == name) return &l;
+  return nullptr;
+}
+
+int Annotations::label_index(const std::string& name) const {
+  for (size_t i = 0; i < labels.size(); ++i)
+    if (labels[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+const CameraInfo* Annotations::camera(const std::string& name) const {
+  for (const auto& c : cameras)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+CameraInfo* Annotations::camera(const std::string& name) {
+  for (auto& c : cameras)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+const Object* Annotations::object(int64_t id) const {
+  for (const auto& o : objects)
+    if (o.id == id) return &o;
+  return nullptr;
+}
+
+int64_t Annotations::next_id() const {
+  int64_t m = 0;
+  for (const auto& o : objects) m = std::max(m, o.id);
+  return m + 1;
+}
+
+bool Annotations::operator==(const Annotations& o) const {
+  return labels == o.labels && cameras == o.cameras && objects == o.objects;
+}
+
+namespace {
+
+// Index of the last keyframe with t_us <= t, or -1.
+int KeyframeAtOrBefore(const Object& obj, int64_t t) {
+  auto it = std::upper_bound(obj.keyframes.begin(), obj.keyframes.end(), t,
+                             [](int64_t v, const Keyframe& k) { return v < k.t_us; });
+  return static_cast<int>(it - obj.keyframes.begin()) - 1;
+}
+
+BoxState StateOf(const Object& obj, const Keyframe& k) {
+  BoxState s;
+  s.box = k.box;
+  s.occluded = k.occluded;
+  s.attributes = obj.attributes;
+  for (const auto& [name, v] : k.attributes) s.attributes[name] = v;
+  return s;
+}
+
+}  // namespace
+
+std::optional<BoxState> StateAt(const Object& obj, int64_t t, int64_t shape_tolerance_us) {
+  if (obj.keyframes.empty()) return std::nullopt;
+  if (obj.kind == ObjectKind::kShape) {
+    const Keyframe& k = obj.keyframes.front();
+    if (k.outside || std::llabs(t - k.t_us) > shape_tolerance_us) return std::nullopt;
+    BoxState s = StateOf(obj, k);
+    s.keyframe = t == k.t_us;
+    return s;
+  }
+  const int i = KeyframeAtOrBefore(obj, t);
+  if (i < 0) return std::nullopt;
+  const Keyframe& k0 = obj.keyframes[static_cast<size_t>(i)];
+  if (k0.outside) return std::nullopt;
+  BoxState s = StateOf(obj, k0);
+  s.keyframe = k0.t_us == t;
+  if (s.keyframe || static_cast<size_t>(i) + 1 == obj.keyframes.size()) return s;
+  const Keyframe& k1 = obj.keyframes[static_cast<size_t>(i) + 1];
+  if (k1.outside) return s;
+  const double a = static_cast<double>(t - k0.t_us) / static_cast<double>(k1.t_us - k0.t_us);
+  s.box.x = k0.box.x + a * (k1.box.x - k0.box.x);
+  s.box.y = k0.box.y + a * (k1.box.y - k0.box.y);
+  s.box.w = k0.box.w + a * (k1.box.w - k0.box.w);
+  s.box.h = k0.box.h + a * (k1.box.h - k0.box.h);
+  return s;
+}
+
+void SetKeyframe(Object* obj, const Keyframe& kf) {
+  auto& ks = obj->keyframes;
+  auto it = std::lower_bound(ks.begin(), ks.end(), kf.t_us, [](const Keyframe& k, int64_t v) { return k.t_us < v; });
+  if (it != ks.end() && it->t_us == kf.t_us) *it = kf;
+  else ks.insert(it, kf);
+}
+
+namespace {
+
+// The keyframe a new one at t starts from: the state there, or the nearest
+// keyframe before it (an outside one included), or the first one.
+Keyframe BaseKeyframe(const Object& obj, int64_t t) {
+  Keyframe k;
+  k.t_us = t;
+  if (obj.keyframes.empty()) return k;
+  const int i = KeyframeAtOrBefore(obj, t);
+  const Keyframe& near = obj.keyframes[static_cast<size_t>(std::max(i, 0))];
+  k.occluded = near.occluded;
+  k.attributes = near.attributes;
+  k.box = near.box;
+  if (auto s = StateAt(obj, t)) k.box = s->box;
+  return k;
+}
+
+}  // namespace
+
+void SetBoxAt(Object* obj, int64_t t, const Rect& box) {
+  if (obj->kind == ObjectKind::kShape && !obj->keyframes.empty()) {
+    obj->keyframes.front().box = box;
+    return;
+  }
+  Keyframe k = BaseKeyframe(*obj, t);
+  k.box = box;
+  k.outside = false;
+  SetKeyframe(obj, k);
+}
+
+void SetOutsideAt(Object* obj, int64_t t, bool outside) {
+  Keyframe k = BaseKeyframe(*obj, t);
+  k.outside = outside;
+  SetKeyframe(obj, k);
+}
+
+bool RemoveKeyframeAt(Object* obj, int64_t t) {
+  auto& ks = obj->keyframes;
+  auto it = std::find_if(ks.begin(), ks.end(), [t](const Keyframe& k) { return k.t_us == t; });
+  if (it == ks.end()) return false;
+  ks.erase(it);
+  return true;
+}
+
+void RemoveRedundantKeyframes(Object* obj, double eps) {
+  if (obj->kind != ObjectKind::kTrack) return;
+  auto near = [eps](const Rect& a, const Rect& b) {
+    return std::abs(a.x - b.x) <= eps && std::abs(a.y - b.y) <= eps && std::abs(a.w - b.w) <= eps &&
+           std::abs(a.h - b.h) <= eps;
+  };
+  // Removing keyframe i changes the track only between its neighbours, where
+  // it is piecewise linear (or holding): unchanged iff the state at t_i is.
+  for (size_t i = 1; i < obj->keyframes.size();) {
+    const Keyframe k = obj->keyframes[i];
+    const Keyframe& prev = obj->keyframes[i - 1];
+    bool redundant = false;
+    if (k.outside) {
+      redundant = prev.outside;
+    } else if (!prev.outside) {
+      Object without = *obj;
+      without.keyframes.erase(without.keyframes.begin() + static_cast<long>(i));
+      auto s = StateAt(without, k.t_us);
+      redundant = s && near(s->box, k.box) && k.occluded == prev.occluded && k.attributes == prev.attributes;
+    }
+    if (redundant) obj->keyframes.erase(obj->keyframes.begin() + static_cast<long>(i));
+    else ++i;
+  }
+}
+
+std::optional<int64_t> NextKeyframe(const Object& obj, int64_t t) {
+  for (const auto& k : obj.keyframes)
+    if (k.t_us > t) return k.t_us;
+  return std::nullopt;
+}
+
+std::optional<int64_t> PreviousKeyframe(const Object& obj, int64_t t) {
+  std::optional<int64_t> r;
+  for (const auto& k : obj.keyframes)
+    if (k.t_us < t) r = k.t_us;
+  return r;
+}
+
+namespace {
+
+void CheckAttribute(const AttributeSpec& spec, const std::string& value, const std::string& where,
+                    std::vector<std::string>* out) {
+  switch (spec.type) {
+    case AttrType::kSelect:
+    case AttrType::kRadio:
+      if (!spec.values.empty() && std::find(spec.values.begin(), spec.values.end(), value) == spec.values.end())
+        out->push_back(fmt::format("{}: attribute '{}' is '{}', not one of its values", where, spec.name, value));
+      break;
+    case AttrType::kCheckbox:
+      if (value != "true" && value != "false")
+        out->push_back(fmt::format("{}: attribute '{}' is '{}', not true or false", where, spec.name, value));
+      break;
+    case AttrType::kNumber: {
+      char* end = nullptr;
+      std::strtod(value.c_str(), &end);
+      if (value.empty() || *end != '\0')
+        out->push_back(fmt::format("{}: attribute '{}' is '{}', not a number", where, spec.name, value));
+      break;
+    }
+    case AttrType::kText: break;
+  }
+}
+
+void CheckValues(const Label& label, const AttributeValues& values, bool is_mutable, const std::string& where,
+                 std::vector<std::string>* out) {
+  for (const auto& [name, v] : values) {
+    const AttributeSpec* spec = label.attribute(name);
+    if (!spec) {
+      out->push_back(fmt::format("{}: label '{}' has no attribute '{}'", where, label.name, name));
+    } else if (spec->is_mutable != is_mutable) {
+      out->push_back(fmt::format("{}: attribute '{}' is {}, so it belongs {}", where, name,
+                                 spec->is_mutable ? "mutable" : "immutable",
+                                 spec->is_mutable ? "to keyframes" : "to the object"));
+    } else {
+      CheckAttribute(*spec, v, where, out);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> Validate(const Annotations& a) {
+  std::vector<std::string> out;
+  std::set<std::string> names;
+  for (const auto& l : a.labels)
+    if (l.name.empty() || !names.insert(l.name).second)
+      out.push_back(fmt::format("label '{}' is {}", l.name, l.name.empty() ? "unnamed" : "defined twice"));
+  std::set<int64_t> ids;
+  for (const auto& o : a.objects) {
+    const std::string where = fmt::format("object {}", o.id);
+    if (!ids.insert(o.id).second) out.push_back(where + ": the id is used twice");
+    const Label* label = a.label(o.label);
+    if (!label) out.push_back(fmt::format("{}: label '{}' is not in the label set", where, o.label));
+    if (o.keyframes.empty()) out.push_back(where + ": no keyframe");
+    if (o.kind == ObjectKind::kShape && o.keyframes.size() > 1) out.push_back(where + ": a shape has one keyframe");
+    if (label) CheckValues(*label, o.attributes, false, where, &out);
+    const CameraInfo* cam = a.camera(o.camera);
+    for (size_t i = 0; i < o.keyframes.size(); ++i) {
+      const Keyframe& k = o.keyframes[i];
+      const std::string kw = fmt::format("{}, keyframe {} (t {} us)", where, i, k.t_us);
+      if (i > 0 && k.t_us <= o.keyframes[i - 1].t_us) out.push_back(kw + ": keyframe times are not strictly increasing");
+      if (!(std::isfinite(k.box.x) && std::isfinite(k.box.y) && std::isfinite(k.box.w) && std::isfinite(k.box.h)))
+        out.push_back(kw + ": the box is not finite");
+      else if (!k.outside && (k.box.w <= 0 || k.box.h <= 0))
+        out.push_back(fmt::format("{}: the box is {} x {} px", kw, k.box.w, k.box.h));
+      else if (!k.outside && cam && cam->width > 0 && cam->height > 0 &&
+               (k.box.x < 0 || k.box.y < 0 || k.box.x + k.box.w > cam->width || k.box.y + k.box.h > cam->height))
+        out.push_back(fmt::format("{}: the box ({}, {}, {} x {}) leaves the {} x {} image of camera '{}'", kw, k.box.x,
+                                  k.box.y, k.box.w, k.box.h, cam->width, cam->height, cam->name));
+      if (i == 0 && k.outside) out.push_back(kw + ": the first keyframe is outside");
+      if (label) CheckValues(*label, k.attributes, true, kw, &out);
+    }
+  }
+  return out;
+}
+
+Status CheckValid(const Annotations& a, const std::string& where) {
+  auto problems = Validate(a);
+  if (problems.empty()) return Status::Ok();
+  std::string m = fmt::format("{}: {} problem{}: ", where, problems.size(), problems.size() == 1 ? "" : "s");
+  for (size_t i = 0; i < problems.size() && i < 3; ++i) m += (i ? "; " : "") + problems[i];
+  if (problems.size() > 3) m += "; ...";
+  return Status::BadInput(m);
+}
+
+double AnnotatedFraction(const Annotations& a, const std::string& camera, const std::vector<int64_t>& frames) {
+  if (frames.empty()) return 0.0;
+  size_t n = 0;
+  for (int64_t t : frames) {
+    for (const auto& o : a.objects)
+      if (o.camera == camera && StateAt(o, t)) {
+        ++n;
+        break;
+      }
+  }
+  return static_cast<double>(n) / static_cast<double>(frames.size());
+}
+
+std::string DefaultLabelColor(size_t i) {
+  static const char* palette[] = {"#e6194b", "#3cb44b", "#4363d8", "#f58231", "#911eb4", "#42d4f4",
+                                  "#f032e6", "#bfef45", "#fabed4", "#469990", "#dcbeff", "#9a6324"};
+  return palette[i % (sizeof(palette) / sizeof(palette[0]))];
+}
+
+}  // namespace saccade::annot
