@@ -25,6 +25,9 @@ if(SACCADE_GUI)
   set(CMAKE_AUTOMOC ON)
   set(CMAKE_AUTORCC ON)
   add_library(saccade_app STATIC
+    gui/annotation_controller.cpp
+    gui/annotation_panel.cpp
+    gui/annotation_tool.cpp
     gui/app_options.cpp
     gui/detection_job.cpp
     gui/detection_panel.cpp

@@ -21,6 +21,7 @@ saccade_add_library(saccade_engine
     annot/annotation.cpp
     annot/annotation_store.cpp
     annot/coco_format.cpp
+    annot/cross_camera.cpp
     annot/cvat_format.cpp
     annot/document.cpp
     annot/event_boxes_format.cpp

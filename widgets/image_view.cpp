@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include <QMouseEvent>
 #include <QPainter>
 
 namespace saccade::widgets {
@@ -42,6 +43,26 @@ QPointF ImageView::to_widget(const QPointF& p) const {
   return QPointF(r.left() + (p.x() + 0.5) * r.width() / image_.width(), r.top() + (p.y() + 0.5) * r.height() / image_.height());
 }
 
+QPointF ImageView::to_image(const QPointF& w) const {
+  const QRectF r = target_rect();
+  if (r.isNull()) return QPointF();
+  return QPointF((w.x() - r.left()) * image_.width() / r.width(), (w.y() - r.top()) * image_.height() / r.height());
+}
+
+double ImageView::image_per_widget() const {
+  const QRectF r = target_rect();
+  return r.isNull() ? 1.0 : image_.width() / r.width();
+}
+
+void ImageView::mousePressEvent(QMouseEvent* e) {
+  setFocus(Qt::MouseFocusReason);
+  emit mouse_pressed(to_image(e->localPos()), e->button(), e->modifiers());
+}
+
+void ImageView::mouseMoveEvent(QMouseEvent* e) { emit mouse_moved(to_image(e->localPos()), e->buttons()); }
+
+void ImageView::mouseReleaseEvent(QMouseEvent* e) { emit mouse_released(to_image(e->localPos()), e->button()); }
+
 void ImageView::set_markers(std::vector<OverlayMarker> markers) {
   markers_ = std::move(markers);
   update();
@@ -68,9 +89,19 @@ void ImageView::paintEvent(QPaintEvent*) {
     const QColor c = b.color.isValid() ? b.color : TrackColor(b.track_id);
     const QPointF tl = to_widget(b.rect.topLeft() - QPointF(0.5, 0.5));
     const QPointF br = to_widget(b.rect.bottomRight() - QPointF(0.5, 0.5));
-    p.setPen(QPen(c, 2));
+    p.setPen(QPen(c, b.selected ? 3 : 2, b.dashed ? Qt::DashLine : Qt::SolidLine));
     p.setBrush(Qt::NoBrush);
     p.drawRect(QRectF(tl, br));
+    if (b.selected) {
+      // Resize handles on the corners and the middles of the sides.
+      p.setPen(QPen(QColor(20, 20, 20), 1));
+      p.setBrush(c);
+      for (double fx : {0.0, 0.5, 1.0})
+        for (double fy : {0.0, 0.5, 1.0})
+          if (fx != 0.5 || fy != 0.5)
+            p.drawRect(QRectF(tl.x() + fx * (br.x() - tl.x()) - 4, tl.y() + fy * (br.y() - tl.y()) - 4, 8, 8));
+      p.setBrush(Qt::NoBrush);
+    }
     const QString text = b.label + (b.track_id >= 0 && !b.color.isValid() ? QString(" #%1").arg(b.track_id) : QString());
     const QRectF tr(tl.x(), tl.y() - 16, p.fontMetrics().horizontalAdvance(text) + 8, 16);
     p.fillRect(tr, c);

@@ -17,6 +17,8 @@ struct OverlayBox {
   QString label;
   int track_id = -1;
   QColor color = QColor();  // valid: this colour and no "#id" (e.g. detections); else the track's
+  bool dashed = false;      // interpolated, derived or being drawn
+  bool selected = false;    // drawn thicker, with resize handles
 };
 
 // A point marker (e.g. a focus of expansion): a cross in a circle with a label.
@@ -39,11 +41,25 @@ class ImageView : public QWidget {
   size_t marker_count() const { return markers_.size(); }
   size_t inset_count() const { return insets_.size(); }
   const QImage& image() const { return image_; }
-  // Where image pixel (x, y) lands in the widget.
+  // Where image pixel (x, y) lands in the widget, and back (continuous image
+  // coordinates: pixel centres at x + 0.5).
   QPointF to_widget(const QPointF& image_px) const;
+  QPointF to_image(const QPointF& widget_px) const;
+  // Image pixels per widget pixel (for hit tolerances).
+  double image_per_widget() const;
+  const std::vector<OverlayBox>& boxes() const { return boxes_; }
+
+ signals:
+  // Mouse input in continuous image coordinates (for the annotation tools).
+  void mouse_pressed(QPointF image_pos, Qt::MouseButton button, Qt::KeyboardModifiers mods);
+  void mouse_moved(QPointF image_pos, Qt::MouseButtons buttons);
+  void mouse_released(QPointF image_pos, Qt::MouseButton button);
 
  protected:
   void paintEvent(QPaintEvent* event) override;
+  void mousePressEvent(QMouseEvent* event) override;
+  void mouseMoveEvent(QMouseEvent* event) override;
+  void mouseReleaseEvent(QMouseEvent* event) override;
 
  private:
   QRectF target_rect() const;

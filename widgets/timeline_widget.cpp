@@ -70,6 +70,17 @@ void TimelineWidget::recount() {
 
 void TimelineWidget::resizeEvent(QResizeEvent*) { recount(); }
 
+void TimelineWidget::set_keyframes(std::vector<qint64> t) {
+  keyframes_ = std::move(t);
+  update();
+}
+
+void TimelineWidget::set_coverage(std::vector<std::pair<qint64, qint64>> intervals, const QString& label) {
+  coverage_ = std::move(intervals);
+  coverage_label_ = label;
+  update();
+}
+
 void TimelineWidget::paintEvent(QPaintEvent*) {
   QPainter p(this);
   p.fillRect(rect(), QColor(24, 29, 41));
@@ -94,6 +105,31 @@ void TimelineWidget::paintEvent(QPaintEvent*) {
     const int x = x_of(m);
     if (x >= s.left() && x <= s.right()) p.drawLine(x, s.bottom() + 1, x, s.bottom() + 5);
   }
+  // Annotation coverage along the top, and the selected track's keyframes.
+  if (!coverage_label_.isEmpty()) {
+    p.fillRect(QRect(s.left(), s.top(), s.width(), 4), QColor(60, 66, 82));
+    for (const auto& [a, b] : coverage_) {
+      const int x0 = std::clamp(x_of(a), s.left(), s.right()), x1 = std::clamp(x_of(b), s.left(), s.right());
+      if (x1 >= x0) p.fillRect(QRect(x0, s.top(), std::max(1, x1 - x0), 4), QColor(120, 220, 108));
+    }
+    p.setPen(QColor(200, 230, 190));
+    QFont cf = p.font();
+    cf.setPointSizeF(8);
+    p.setFont(cf);
+    p.drawText(QRect(s.left() + 4, s.top() + 5, s.width() - 8, 14), Qt::AlignLeft, coverage_label_);
+  }
+  p.setRenderHint(QPainter::Antialiasing);
+  p.setPen(QPen(QColor(20, 20, 20), 1));
+  p.setBrush(QColor(255, 214, 80));
+  for (qint64 k : keyframes_) {
+    const int x = x_of(k);
+    if (x < s.left() || x > s.right()) continue;
+    const int y = s.center().y();
+    const QPointF d[4] = {QPointF(x, y - 6), QPointF(x + 5, y), QPointF(x, y + 6), QPointF(x - 5, y)};
+    p.drawPolygon(d, 4);
+  }
+  p.setRenderHint(QPainter::Antialiasing, false);
+  p.setBrush(Qt::NoBrush);
   // Time axis: about one label per 90 px, at round steps.
   const double span_s = (v1_ - v0_) * 1e-6;
   const double raw = span_s * 90.0 / s.width();

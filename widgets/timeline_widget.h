@@ -24,6 +24,12 @@ class TimelineWidget : public QWidget {
   void set_in_out(qint64 t0_us, qint64 t1_us);
   // Times to mark under the strip (RGB frames, ground truth, estimates).
   void set_markers(std::vector<qint64> t_us);
+  // Keyframes of the selected annotation track, drawn as diamonds on the strip.
+  void set_keyframes(std::vector<qint64> t_us);
+  const std::vector<qint64>& keyframes() const { return keyframes_; }
+  // Intervals covered by annotations, drawn as a bar along the top of the strip
+  // with its label (jAER's progress bar: "annotated 40 %").
+  void set_coverage(std::vector<std::pair<qint64, qint64>> intervals, const QString& label);
 
   qint64 time_at(int x) const;  // widget x -> time
   int x_of(qint64 t_us) const;  // time -> widget x
@@ -47,7 +53,9 @@ class TimelineWidget : public QWidget {
 
   const EventBuffer* events_ = nullptr;
   qint64 t_ = 0, v0_ = 0, v1_ = 1, in_ = 0, out_ = 1;
-  std::vector<qint64> markers_;
+  std::vector<qint64> markers_, keyframes_;
+  std::vector<std::pair<qint64, qint64>> coverage_;
+  QString coverage_label_;
   std::vector<uint64_t> counts_;
   int drag_x_ = -1;
   qint64 drag_v0_ = 0;

@@ -1,7 +1,5 @@
 #include "app/gui/main_window.h"
 
-#include "app/gui/detection_panel.h"
-
 #include <QAction>
 #include <QActionGroup>
 #include <QApplication>
@@ -9,9 +7,13 @@
 #include <QScrollArea>
 #include <QLabel>
 #include <QMenuBar>
+#include <QCloseEvent>
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
+#include <QInputDialog>
+#include <QFileInfo>
+#include <QDir>
 #include <QMimeData>
 #include <QMessageBox>
 #include <QProgressBar>
@@ -20,6 +22,9 @@
 #include <QStatusBar>
 #include <QToolButton>
 
+#include "app/gui/annotation_controller.h"
+#include "app/gui/annotation_panel.h"
+#include "app/gui/annotation_tool.h"
 #include "app/gui/detection_panel.h"
 #include "app/gui/recent_files.h"
 #include "app/gui/sequence_job.h"
@@ -36,6 +41,8 @@
 #include "widgets/image_view.h"
 #include "widgets/plot_panel.h"
 #include "engine/repr/event_frame.h"
+
+#include <set>
 
 #include "engine/core/log.h"
 #include "engine/core/version.h"
@@ -99,8 +106,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(detection_panel_, &DetectionPanel::overlay_changed, this,
           [this](const std::optional<DetectionOverlay>& o) { views_->set_detection_overlay(o); });
   connect(detection_panel_, &DetectionPanel::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
+  build_annotation();
   connect(timeline_, &TimelineController::time_changed, this, [this](qint64 t) {
     views_->show(t);
+    annotations_->set_time(t);
     plots_->set_cursor(t);
     ttc_panel_->set_time(t);
     detection_panel_->set_time(t);
@@ -205,7 +214,7 @@ void MainWindow::build_menus() {
   view->addSeparator();
   QMenu* reps = view->addMenu("Event &representation");
   auto* rep_group = new QActionGroup(this);
-  int rep_key = Qt::Key_F5;
+  int rep_key = Qt::Key_F6;  // F5 is Reload
   for (repr::Representation r : {repr::Representation::kPolarity, repr::Representation::kCount,
                                  repr::Representation::kTimeSurface}) {
     QAction* a = reps->addAction(QString(repr::RepresentationName(r)));
@@ -227,7 +236,7 @@ void MainWindow::build_menus() {
     QAction* a = modes->addAction(label);
     a->setCheckable(true);
     a->setData(static_cast<int>(m));
-    a->setShortcut(QKeySequence(Qt::CTRL | key++));
+    a->setShortcut(QKeySequence(Qt::ALT | key++));  // Ctrl+0..9 relabel in Annotate mode (CVAT)
     mode_actions_->addAction(a);
     connect(a, &QAction::triggered, this, [this, m] { set_mode(m); });
   }
@@ -242,6 +251,114 @@ void MainWindow::set_mode(Mode mode) {
   QString label = ModeName(mode);
   label[0] = label[0].toUpper();
   mode_label_->setText("Mode: " + label);
+  annotation_panel_->set_active(mode == Mode::kAnnotate);
+  if (mode == Mode::kAnnotate) {
+    docks_["AnnotationsDock"]->show();
+    docks_["AnnotationsDock"]->raise();
+  }
+}
+
+void MainWindow::set_interactive(bool interactive) {
+  interactive_ = interactive;
+  annotations_->set_interactive(interactive);
+}
+
+AnnotationTool* MainWindow::annotation_tool(const std::string& camera) const {
+  return camera == "rgb" ? rgb_tool_ : event_tool_;
+}
+
+void MainWindow::build_annotation() {
+  annotations_ = new AnnotationController(this, this);
+  event_tool_ = new AnnotationTool(event_view_, "event", annotations_, this);
+  rgb_tool_ = new AnnotationTool(frame_view_, "rgb", annotations_, this);
+  annotation_panel_ = new AnnotationPanel(annotations_, {event_tool_, rgb_tool_}, this, this);
+  // Scrolled, so that the panel's contents (long paths, the objects list) never
+  // resize the dock or set the window's minimum size.
+  auto* scroll = new QScrollArea(this);
+  scroll->setWidget(annotation_panel_);
+  scroll->setWidgetResizable(true);
+  scroll->setFrameShape(QFrame::NoFrame);
+  scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  scroll->setMinimumWidth(300);
+  add_dock("AnnotationsDock", "Annotations", scroll, Qt::RightDockWidgetArea);
+  tabifyDockWidget(docks_["SpaceTimeDock"], docks_["AnnotationsDock"]);
+  docks_["SpaceTimeDock"]->raise();
+  resizeDocks({docks_["SpaceTimeDock"]}, {460}, Qt::Horizontal);
+  QMenu* menu = menuBar()->addMenu("&Annotate");
+  for (const char* name : {"draw", "draw-shape", "keyframe", "outside", "next-keyframe", "previous-keyframe", "occluded",
+                           "lock", "hide", "delete", "copy", "paste", "propagate", "undo", "redo", "save", "shortcuts"})
+    menu->addAction(annotation_panel_->action(name));
+  menu->addSeparator();
+  menu->addAction("&Export annotations...", this, &MainWindow::export_annotations);
+  menu->addAction("&Import annotations...", this, &MainWindow::import_annotations);
+  connect(annotations_, &AnnotationController::changed, this, &MainWindow::refresh_annotation_views);
+  for (AnnotationTool* t : {event_tool_, rgb_tool_})
+    connect(t, &AnnotationTool::preview_changed, this, &MainWindow::refresh_annotation_views);
+  connect(annotations_, &AnnotationController::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
+  connect(annotation_panel_, &AnnotationPanel::export_requested, this, &MainWindow::export_annotations);
+  connect(annotation_panel_, &AnnotationPanel::import_requested, this, &MainWindow::import_annotations);
+  annotation_panel_->set_seek([this](qint64 t) { timeline_->seek(t); });
+  annotation_panel_->set_detection_source([this] {
+    return views_->detection_overlay() ? views_->detection_overlay()->boxes : std::vector<QRectF>();
+  });
+  timeline_panel_->set_arrow_hook([this](int dx, bool shift) { return annotation_panel_->arrow(dx, 0, shift); });
+}
+
+void MainWindow::refresh_annotation_views() {
+  if (!annotations_->has_sequence()) return;
+  views_->set_annotation_boxes(event_tool_->decorate(annotations_->boxes_for("event")),
+                               rgb_tool_->decorate(annotations_->boxes_for("rgb")));
+  double fraction = 0;
+  auto cover = annotations_->coverage("event", &fraction);
+  auto* tl = timeline_panel_->timeline();
+  tl->set_coverage(std::move(cover), QString("annotated %1 %").arg(fraction * 100, 0, 'f', 0));
+  tl->set_keyframes(annotations_->selected_keyframes());
+}
+
+void MainWindow::export_annotations() {
+  struct Choice {
+    const char* filter;
+    annot::Format format;
+    bool folder;
+  };
+  static const Choice choices[] = {{"Saccade annotations (*.json)", annot::Format::kSaccade, false},
+                                   {"COCO 1.0 detection (*.json)", annot::Format::kCoco, false},
+                                   {"CVAT for video 1.1 (*.xml)", annot::Format::kCvatVideo, false},
+                                   {"YOLO 1.1 folder (*)", annot::Format::kYolo, true},
+                                   {"MOTChallenge folder (*)", annot::Format::kMot, true},
+                                   {"Event boxes (*.npy)", annot::Format::kNpy, false},
+                                   {"Boxes CSV (*.csv)", annot::Format::kBoxesCsv, false}};
+  QStringList filters;
+  for (const auto& c : choices) filters << c.filter;
+  QString chosen;
+  const QString path = QFileDialog::getSaveFileName(this, "Export annotations", QString(), filters.join(";;"), &chosen);
+  if (path.isEmpty()) return;
+  const Choice* c = &choices[std::max(0, static_cast<int>(filters.indexOf(chosen)))];
+  QString camera;
+  std::set<std::string> cams;
+  for (const auto& o : annotations_->annotations().objects) cams.insert(o.camera);
+  if (cams.size() > 1 && c->format != annot::Format::kSaccade && c->format != annot::Format::kBoxesCsv) {
+    bool ok = false;
+    camera = QInputDialog::getItem(this, "Export annotations", "This format holds one camera:", {"event", "rgb"}, 0,
+                                   false, &ok);
+    if (!ok) return;
+  }
+  const Status st = annotations_->export_to(path, c->format, camera);
+  if (!st.ok()) QMessageBox::warning(this, "Export annotations", QString::fromStdString(st.message()));
+}
+
+void MainWindow::import_annotations() {
+  const QString path = QFileDialog::getOpenFileName(
+      this, "Import annotations", QString(),
+      "Annotations (*.json *.xml *.npy *.csv *.txt);;YOLO or MOT folder: pick obj.names or gt/gt.txt (*.names *.txt);;All files (*)");
+  if (path.isEmpty()) return;
+  // A YOLO or MOT folder is picked through its obj.names or gt/gt.txt.
+  QString target = path;
+  const QFileInfo fi(path);
+  if (fi.fileName() == "obj.names") target = fi.dir().path();
+  else if (fi.fileName() == "gt.txt" && fi.dir().dirName() == "gt") target = QFileInfo(fi.dir().path()).dir().path();
+  const Status st = annotations_->import_from(target);
+  if (!st.ok()) QMessageBox::warning(this, "Import annotations", QString::fromStdString(st.message()));
 }
 
 QDockWidget* MainWindow::dock(const QString& name) const { return docks_.value(name, nullptr); }
@@ -283,6 +400,21 @@ void MainWindow::open_path(const QString& path) {
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
   if (e->mimeData()->hasUrls()) e->acceptProposedAction();
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+  if (interactive_ && annotations_->document().modified()) {
+    const auto answer = QMessageBox::question(this, "Unsaved annotations",
+                                              "Save the annotations (" + annotations_->path() + ") before closing?",
+                                              QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel,
+                                              QMessageBox::Save);
+    if (answer == QMessageBox::Cancel || (answer == QMessageBox::Save && !annotations_->save().ok())) {
+      e->ignore();
+      return;
+    }
+    if (answer == QMessageBox::Discard) annotations_->discard_changes();
+  }
+  e->accept();
 }
 
 void MainWindow::dropEvent(QDropEvent* e) {
@@ -332,6 +464,7 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   for (auto& plot : SequencePlots(*seq)) plots_->add_plot(plot.first, std::move(plot.second));
   ttc_panel_->set_sequence(seq);
   detection_panel_->set_sequence(seq);
+  annotations_->set_sequence(seq);
   plots_stack_->setCurrentIndex(plots_->plot_count() > 0 ? 1 : 0);
   timeline_->set_range(info.t_first_us, info.t_last_us);
   timeline_->seek(t);

@@ -30,6 +30,9 @@ class SpaceTimeView;
 
 namespace saccade::app {
 
+class AnnotationController;
+class AnnotationPanel;
+class AnnotationTool;
 class DetectionPanel;
 class RecentFiles;
 class SequenceJob;
@@ -55,7 +58,7 @@ class MainWindow : public QMainWindow {
   // (--allow-outside-paths). Without an interactive user (--quit) they are refused
   // instead of asked about.
   void set_allow_outside_paths(bool allow) { allow_outside_paths_ = allow; }
-  void set_interactive(bool interactive) { interactive_ = interactive; }
+  void set_interactive(bool interactive);
   bool loading() const;
   SequenceViews* views() const { return views_.get(); }
   TimelineController* timeline() const { return timeline_; }
@@ -69,6 +72,10 @@ class MainWindow : public QMainWindow {
   widgets::PlotPanel* plots() const { return plots_; }
   TtcPanel* ttc_panel() const { return ttc_panel_; }
   DetectionPanel* detection_panel() const { return detection_panel_; }
+  AnnotationController* annotations() const { return annotations_; }
+  AnnotationPanel* annotation_panel() const { return annotation_panel_; }
+  // The mouse tools of the event view (camera "event") and the RGB view ("rgb").
+  AnnotationTool* annotation_tool(const std::string& camera) const;
   SourceWatcher* source_watcher() const { return watcher_; }
   // Opens the current sequence again (File > Reload, F5), e.g. after its files changed.
   void reload();
@@ -80,6 +87,8 @@ class MainWindow : public QMainWindow {
  protected:
   void dragEnterEvent(QDragEnterEvent* event) override;
   void dropEvent(QDropEvent* event) override;
+  // Unsaved annotations: Save, Discard or Cancel (the journal keeps them either way until answered).
+  void closeEvent(QCloseEvent* event) override;
 
  private:
   bool allow_outside_paths_ = false;
@@ -92,6 +101,10 @@ class MainWindow : public QMainWindow {
   void on_loaded(std::shared_ptr<Sequence> seq);
   void on_failed(const QString& message);
   void choose_file();
+  void build_annotation();
+  void refresh_annotation_views();
+  void export_annotations();
+  void import_annotations();
 
   Mode mode_ = Mode::kInspect;
   widgets::MessagePanel* event_panel_ = nullptr;
@@ -116,6 +129,10 @@ class MainWindow : public QMainWindow {
   TimelinePanel* timeline_panel_ = nullptr;
   TtcPanel* ttc_panel_ = nullptr;
   DetectionPanel* detection_panel_ = nullptr;
+  AnnotationController* annotations_ = nullptr;
+  AnnotationPanel* annotation_panel_ = nullptr;
+  AnnotationTool* event_tool_ = nullptr;
+  AnnotationTool* rgb_tool_ = nullptr;
   QTimer* cloud_timer_ = nullptr;  // throttles the 3-D rebuild while scrubbing
   widgets::SpaceTimeView* space_time_ = nullptr;
   widgets::LogView* log_view_ = nullptr;

@@ -85,7 +85,7 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
     for (const QRectF& r : detection_->boxes) boxes.push_back({r, detection_->label, -1, QColor(255, 96, 64)});
     if (!detection_->image.isNull()) insets.push_back({detection_->label + " image", detection_->image});
   }
-  events_->set_boxes(std::move(boxes));
+  event_base_ = std::move(boxes);
   events_->set_markers(markers);
   events_->set_insets(insets);
   frames_->set_markers(rgb_markers);
@@ -106,10 +106,27 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
           if (const auto b = detect::TransferBox(cv::Rect2d(r.x(), r.y(), r.width(), r.height()), *seq_->rig))
             rgb_boxes.push_back({QRectF(b->x, b->y, b->width, b->height), detection_->label, -1, QColor(255, 96, 64)});
       }
-      frames_->set_boxes(std::move(rgb_boxes));
+      rgb_base_ = std::move(rgb_boxes);
       frames_->set_caption(QString("RGB frame %1  t = %2 s").arg(k).arg(seq_->frames->timestamps()[k] * 1e-6, 0, 'f', 3));
     }
   }
+  apply_boxes();
+}
+
+void SequenceViews::set_annotation_boxes(std::vector<widgets::OverlayBox> event, std::vector<widgets::OverlayBox> rgb) {
+  event_annot_ = std::move(event);
+  rgb_annot_ = std::move(rgb);
+  apply_boxes();
+}
+
+void SequenceViews::apply_boxes() {
+  auto join = [](const std::vector<widgets::OverlayBox>& a, const std::vector<widgets::OverlayBox>& b) {
+    std::vector<widgets::OverlayBox> out = a;
+    out.insert(out.end(), b.begin(), b.end());
+    return out;
+  };
+  events_->set_boxes(join(event_base_, event_annot_));
+  frames_->set_boxes(join(rgb_base_, rgb_annot_));
 }
 
 void SequenceViews::set_ttc_overlay(std::optional<TtcOverlay> overlay) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "engine/repr/event_frame.h"
+#include "widgets/image_view.h"
 #include "widgets/plot_panel.h"
 
 #include "engine/session/sequence.h"
@@ -60,6 +61,9 @@ class SequenceViews {
   void set_ttc_overlay(std::optional<TtcOverlay> overlay);
   void set_detection_overlay(std::optional<DetectionOverlay> overlay);
   const std::optional<DetectionOverlay>& detection_overlay() const { return detection_; }
+  // Annotation boxes, drawn over the rest without redrawing the images (cheap
+  // enough for every mouse move of a drag).
+  void set_annotation_boxes(std::vector<widgets::OverlayBox> event, std::vector<widgets::OverlayBox> rgb);
   repr::Representation representation() const { return rep_; }
   QString summary() const;
 
@@ -72,6 +76,8 @@ class SequenceViews {
   repr::Representation rep_ = repr::Representation::kPolarity;
   std::optional<TtcOverlay> ttc_;
   std::optional<DetectionOverlay> detection_;
+  void apply_boxes();
+  std::vector<widgets::OverlayBox> event_base_, rgb_base_, event_annot_, rgb_annot_;
 };
 
 }  // namespace saccade::app

@@ -51,10 +51,14 @@ TimelinePanel::TimelinePanel(TimelineController* c, QWidget* window, QWidget* pa
     connect(s, &QShortcut::activated, this, fn);
   };
   key(Qt::Key_Space, [this] { c_->toggle_play(); });
-  key(Qt::Key_Right, [this] { c_->step(10000); });
-  key(Qt::Key_Left, [this] { c_->step(-10000); });
-  key(Qt::SHIFT | Qt::Key_Right, [this] { c_->step(100000); });
-  key(Qt::SHIFT | Qt::Key_Left, [this] { c_->step(-100000); });
+  const auto step = [this](int dx, bool shift) {
+    if (arrow_hook_ && arrow_hook_(dx, shift)) return;
+    c_->step(dx * (shift ? 100000 : 10000));
+  };
+  key(Qt::Key_Right, [step] { step(1, false); });
+  key(Qt::Key_Left, [step] { step(-1, false); });
+  key(Qt::SHIFT | Qt::Key_Right, [step] { step(1, true); });
+  key(Qt::SHIFT | Qt::Key_Left, [step] { step(-1, true); });
   key(Qt::Key_Home, [this] { c_->seek(c_->range().begin_us); });
   key(Qt::Key_End, [this] { c_->seek(c_->range().end_us); });
   key(Qt::Key_BracketLeft, [this] { c_->set_in(c_->time()); });

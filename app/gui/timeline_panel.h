@@ -6,6 +6,7 @@
 #pragma once
 
 #include <QWidget>
+#include <functional>
 
 class QComboBox;
 class QLabel;
@@ -24,6 +25,9 @@ class TimelinePanel : public QWidget {
  public:
   TimelinePanel(TimelineController* controller, QWidget* shortcut_window, QWidget* parent = nullptr);
   widgets::TimelineWidget* timeline() const { return timeline_; }
+  // Gets Left / Right first (dx -1 / +1, with Shift): returning true takes the
+  // key (the Annotate mode nudges the selected box); false steps the playhead.
+  void set_arrow_hook(std::function<bool(int dx, bool shift)> hook) { arrow_hook_ = std::move(hook); }
 
  private:
   void update_label();
@@ -32,6 +36,7 @@ class TimelinePanel : public QWidget {
   QToolButton* play_;
   QComboBox* speed_;
   QLabel* label_;
+  std::function<bool(int, bool)> arrow_hook_;
 };
 
 }  // namespace saccade::app

@@ -317,6 +317,40 @@ Status CheckValid(const Annotations& a, const std::string& where) {
   return Status::BadInput(m);
 }
 
+std::vector<std::pair<int64_t, int64_t>> VisibleIntervals(const Object& obj, int64_t end_us, int64_t tol) {
+  std::vector<std::pair<int64_t, int64_t>> out;
+  if (obj.keyframes.empty()) return out;
+  if (obj.kind == ObjectKind::kShape) {
+    if (!obj.keyframes.front().outside) out.emplace_back(obj.keyframes.front().t_us - tol, obj.keyframes.front().t_us + tol + 1);
+    return out;
+  }
+  std::optional<int64_t> open;
+  for (const auto& k : obj.keyframes) {
+    if (!k.outside && !open) open = k.t_us;
+    if (k.outside && open) {
+      out.emplace_back(*open, k.t_us);
+      open.reset();
+    }
+  }
+  if (open && *open < end_us) out.emplace_back(*open, end_us);
+  return out;
+}
+
+std::vector<std::pair<int64_t, int64_t>> CoveredIntervals(const Annotations& a, const std::string& camera,
+                                                          int64_t end_us, int64_t tol) {
+  std::vector<std::pair<int64_t, int64_t>> all;
+  for (const auto& o : a.objects)
+    if (o.camera == camera)
+      for (const auto& iv : VisibleIntervals(o, end_us, tol)) all.push_back(iv);
+  std::sort(all.begin(), all.end());
+  std::vector<std::pair<int64_t, int64_t>> merged;
+  for (const auto& iv : all) {
+    if (!merged.empty() && iv.first <= merged.back().second) merged.back().second = std::max(merged.back().second, iv.second);
+    else merged.push_back(iv);
+  }
+  return merged;
+}
+
 double AnnotatedFraction(const Annotations& a, const std::string& camera, const std::vector<int64_t>& frames) {
   if (frames.empty()) return 0.0;
   size_t n = 0;

@@ -128,6 +128,14 @@ std::vector<std::string> Validate(const Annotations& a);
 // Validate() as a Status (the first few problems in the message).
 Status CheckValid(const Annotations& a, const std::string& where);
 
+// The time intervals [begin, end) in which `obj` is visible, up to `end_us`
+// (a shape: its time +- shape_tolerance_us).
+std::vector<std::pair<int64_t, int64_t>> VisibleIntervals(const Object& obj, int64_t end_us,
+                                                          int64_t shape_tolerance_us = 0);
+// The union of VisibleIntervals over the objects of `camera`, sorted and merged.
+std::vector<std::pair<int64_t, int64_t>> CoveredIntervals(const Annotations& a, const std::string& camera,
+                                                          int64_t end_us, int64_t shape_tolerance_us = 0);
+
 // Fraction of the given frame times at which any object of `camera` is
 // visible (the annotation progress bar).
 double AnnotatedFraction(const Annotations& a, const std::string& camera, const std::vector<int64_t>& frames_us);

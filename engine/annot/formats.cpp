@@ -55,6 +55,9 @@ Result<Format> DetectFormat(const std::string& path) {
   if (head[i] == '<') return Format::kCvatVideo;
   if (head[i] == '{' || head[i] == '[') {
     if (head.find(std::string("\"") + kSaccadeFormatTag + "\"") != std::string::npos) return Format::kSaccade;
+    // Written by another program, the tag may come later: look at the whole document.
+    auto j = ReadJsonFile(path);
+    if (j.ok() && j->is_object() && j->value("format", std::string()) == kSaccadeFormatTag) return Format::kSaccade;
     return Format::kCoco;
   }
   const std::string first = head.substr(i, head.find('\n', i) - i);

@@ -243,7 +243,14 @@ Result<Annotations> AnnotationsFromJson(const json& j, const std::string& where)
   return a;
 }
 
-std::string FormatSaccadeJson(const Annotations& a) { return ToJson(a).dump(2) + "\n"; }
+std::string FormatSaccadeJson(const Annotations& a) {
+  // The format tag first, so that a reader sees what the file is from its first bytes.
+  const json j = ToJson(a);
+  nlohmann::ordered_json o;
+  for (const char* key : {"format", "version", "labels", "cameras", "objects"})
+    o[key] = nlohmann::ordered_json::parse(j[key].dump());
+  return o.dump(2) + "\n";
+}
 
 Result<Annotations> ReadSaccadeJson(const std::string& path) {
   auto j = ReadJsonFile(path);

@@ -24,7 +24,8 @@ Result<Object> ObjectFromJson(const nlohmann::json& j, const std::string& where)
 Result<std::vector<Label>> LabelsFromJson(const nlohmann::json& j, const std::string& where);
 Result<std::vector<CameraInfo>> CamerasFromJson(const nlohmann::json& j, const std::string& where);
 
-// The file's text: 2-space indented, keys sorted, so equal annotations give equal bytes.
+// The file's text: the format tag first, then 2-space indented with sorted keys,
+// so equal annotations give equal bytes.
 std::string FormatSaccadeJson(const Annotations& a);
 Result<Annotations> ReadSaccadeJson(const std::string& path);
 

@@ -17,3 +17,6 @@ vtk_module_autoinit(TARGETS app_ttc_panel_test MODULES ${VTK_LIBRARIES})
 
 saccade_add_test(app_detection_panel_test GUI SOURCES detection_panel_test.cpp LIBS saccade_app)
 vtk_module_autoinit(TARGETS app_detection_panel_test MODULES ${VTK_LIBRARIES})
+
+saccade_add_test(app_annotation_test GUI SOURCES annotation_test.cpp LIBS saccade_app)
+vtk_module_autoinit(TARGETS app_annotation_test MODULES ${VTK_LIBRARIES})

@@ -16,7 +16,6 @@
 #include "app/gui/sequence_views.h"
 #include "app/gui/timeline_controller.h"
 #include "engine/io/boxes.h"
-#include "engine/io/writers.h"
 #include "tests/support/detection_scenes.h"
 #include "tests/support/test_data.h"
 #include "widgets/plot_panel.h"
@@ -25,19 +24,9 @@ namespace saccade::app {
 namespace {
 
 std::string SquareSession() {
-  const std::string dir = test::ScratchDir("detection_panel_session");
   test::CrossingSquare sq;
   sq.x_start = 30, sq.speed_px_ms = 0.5, sq.t_begin_us = 40000, sq.t_end_us = 160000, sq.duration_us = 200000, sq.seed = 99;
-  std::vector<Event> ev;
-  std::vector<io::Box> gt;
-  test::MakeCrossingSquare(sq, &ev, &gt);
-  io::WriteInput in;
-  in.events = EventSpan(ev.data(), ev.size());
-  in.width = 346, in.height = 260;
-  EXPECT_TRUE(io::WriteHdf5(dir + "/events.h5", in).ok());
-  EXPECT_TRUE(io::WriteBoxesCsv(dir + "/boxes.csv", gt).ok());
-  std::ofstream(dir + "/session.saccade") << R"({"saccade_session": 1, "sources": {"events": "events.h5"}, "gt": {"boxes": "boxes.csv"}})";
-  return dir + "/session.saccade";
+  return test::WriteCrossingSquareSession(test::ScratchDir("detection_panel_session"), sq);
 }
 
 bool Open(MainWindow& w, const std::string& session) {

@@ -1,13 +1,18 @@
 // libFuzzer target of the other files users hand to Saccade (SACCADE_FUZZ_KIND):
 // session files, rig files (Saccade JSON, OpenCV YAML, Kalibr camchain), box
-// lists (CSV, Gen1 / 1Mpx .npy), IMU / odometry CSV, TTC series and COCO files
-// (ground truth and detections, then evaluated). The first
+// lists (CSV, Gen1 / 1Mpx .npy), IMU / odometry CSV, TTC series, COCO files
+// (ground truth and detections, then evaluated) and annotations (every format
+// Saccade reads, then written in every format, and the journal). The first
 // byte picks the variant, the rest is the file. Any outcome but a crash, a leak
 // or a hang is fine.
 #include <cstdint>
 #include <string>
 
+#include <filesystem>
+
 #include "calibration/rig_files.h"
+#include "engine/annot/annotation_store.h"
+#include "engine/annot/formats.h"
 #include "engine/eval/coco.h"
 #include "engine/eval/coco_json.h"
 #include "engine/io/boxes.h"
@@ -50,6 +55,41 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     auto ev = eval::EvaluateCoco(d);
     if (ev.ok()) (void)eval::CocoEvaluationJson(*ev, d);
+  } else if (kind == "annot") {
+    // 0 CVAT XML, 1 COCO, 2 Saccade JSON, 3 box .npy, 4 boxes CSV, 5 MOT gt.txt,
+    // 6 a YOLO label file, 7 a journal over an absent file.
+    static const char* names[] = {"a.xml", "coco.json", "a.json", "a_bbox.npy", "boxes.csv", "gt.txt"};
+    namespace fs = std::filesystem;
+    const int v = variant % 8;
+    std::string path;
+    annot::ImportOptions opt;
+    opt.width = 100, opt.height = 100;
+    if (v < 6) {
+      path = fuzz::WriteInput(data, size, names[v]);
+    } else if (v == 6) {
+      const fs::path root = fs::path(fuzz::WriteInput(nullptr, 0, "placeholder")).parent_path() / "yolo";
+      fs::create_directories(root / "obj_train_data");
+      fuzz::WriteInput(reinterpret_cast<const uint8_t*>("a\nb\n"), 4, "yolo/obj.names");
+      fuzz::WriteInput(data, size, "yolo/obj_train_data/frame_000000.txt");
+      path = root.string();
+    } else {
+      const std::string base = fuzz::WriteInput(nullptr, 0, "j.json");
+      fs::remove(base);
+      fuzz::WriteInput(data, size, "j.json.journal");
+      auto r = annot::RecoverJournal(base);
+      if (r.ok()) (void)annot::AnnotationStats(r->annotations);
+      return 0;
+    }
+    auto r = annot::ImportAnnotations(path, opt);
+    if (!r.ok()) return 0;
+    (void)annot::AnnotationStats(r->annotations);
+    const std::string out = fs::path(path).parent_path().string() + "/out";
+    for (annot::Format f : {annot::Format::kSaccade, annot::Format::kCoco, annot::Format::kCvatVideo,
+                            annot::Format::kYolo, annot::Format::kMot, annot::Format::kNpy, annot::Format::kBoxesCsv}) {
+      annot::ExportOptions eo;
+      eo.camera = r->annotations.objects.empty() ? "" : r->annotations.objects.front().camera;
+      (void)annot::ExportAnnotations(r->annotations, out + "." + annot::FormatName(f), f, eo);
+    }
   } else if (kind == "series") {
     const std::string path = fuzz::WriteInput(data, size, "series.csv");
     switch (variant % 3) {

@@ -1,6 +1,9 @@
 #include "tests/support/detection_scenes.h"
 
 #include <cmath>
+#include <fstream>
+
+#include "engine/io/writers.h"
 
 namespace saccade::test {
 
@@ -31,6 +34,19 @@ void MakeCrossingSquare(const CrossingSquare& s, std::vector<Event>* ev, std::ve
       gt->push_back(b);
     }
   }
+}
+
+std::string WriteCrossingSquareSession(const std::string& dir, const CrossingSquare& sq, const std::string& extra) {
+  std::vector<Event> ev;
+  std::vector<io::Box> gt;
+  MakeCrossingSquare(sq, &ev, &gt);
+  io::WriteInput in;
+  in.events = EventSpan(ev.data(), ev.size());
+  in.width = sq.width, in.height = sq.height;
+  if (!io::WriteHdf5(dir + "/events.h5", in).ok() || !io::WriteBoxesCsv(dir + "/boxes.csv", gt).ok()) return "";
+  std::ofstream(dir + "/session.saccade") << R"({"saccade_session": 1, "sources": {"events": "events.h5"}, "gt": {"boxes": "boxes.csv"})"
+                                          << (extra.empty() ? "" : ", " + extra) << "}";
+  return dir + "/session.saccade";
 }
 
 }  // namespace saccade::test

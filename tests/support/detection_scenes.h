@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "engine/core/event.h"
@@ -27,5 +28,10 @@ struct CrossingSquare {
 // Left column of the square at t (while it is in view).
 double SquareX(const CrossingSquare& s, int64_t t_us);
 void MakeCrossingSquare(const CrossingSquare& s, std::vector<Event>* events, std::vector<io::Box>* gt);
+
+// The scene as a session in `dir` (events.h5, boxes.csv, session.saccade);
+// `extra` is added to the session's JSON object (e.g. "\"annotations\": \"a.json\"").
+// Returns the session's path.
+std::string WriteCrossingSquareSession(const std::string& dir, const CrossingSquare& s, const std::string& extra = "");
 
 }  // namespace saccade::test

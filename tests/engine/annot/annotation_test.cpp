@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/annot/cross_camera.h"
 #include "engine/annot/document.h"
 #include "engine/annot/frame_sampling.h"
 #include "tests/support/annotation_sets.h"
@@ -183,6 +184,43 @@ TEST(FrameSamplingTest, NearestFrameAndSamples) {
   EXPECT_EQ(visible, 25u);  // frames 0-9 and 15-29
   EXPECT_DOUBLE_EQ(AnnotatedFraction(a, "event", frames), 1.0);  // the person covers the car's gap
   EXPECT_DOUBLE_EQ(AnnotatedFraction(a, "rgb", frames), 0.0);
+  using Iv = std::vector<std::pair<int64_t, int64_t>>;
+  EXPECT_EQ(VisibleIntervals(*a.object(3), AnnotFrame(30)), (Iv{{0, AnnotFrame(10)}, {AnnotFrame(15), AnnotFrame(30)}}));
+  EXPECT_EQ(VisibleIntervals(*a.object(9), AnnotFrame(30), 100), (Iv{{AnnotFrame(7) - 100, AnnotFrame(7) + 101}}));
+  EXPECT_EQ(CoveredIntervals(a, "event", AnnotFrame(30)), (Iv{{0, AnnotFrame(30)}}));
+}
+
+}  // namespace
+}  // namespace saccade::annot
+
+namespace saccade::annot {
+namespace {
+
+TEST(CrossCameraTest, BoxesGoThroughTheRigBothWays) {
+  Rig rig;
+  rig.event_camera = CameraModel(640, 480, 500.0, 500.0, 319.5, 239.5);
+  rig.rgb_camera = CameraModel(1280, 720, 900.0, 900.0, 639.5, 359.5);
+  rig.rgb_from_event.translation = Eigen::Vector3d(-0.1, 0, 0);
+  // At 5 m: X = (300 - 319.5) / 500 * 5 = -0.195 m, so u' = 900 (X - 0.1) / 5 + 639.5 = 586.4;
+  // 40 px are 0.4 m, i.e. 72 px in the RGB camera.
+  auto b = DeriveBox({300, 220, 40, 40}, "event", "rgb", rig, 5.0);
+  ASSERT_TRUE(b);
+  EXPECT_NEAR(b->x, 586.4, 1e-6);
+  EXPECT_NEAR(b->y, 324.4, 1e-6);
+  EXPECT_NEAR(b->w, 72, 1e-6);
+  EXPECT_NEAR(b->h, 72, 1e-6);
+  auto back = DeriveBox(*b, "rgb", "event", rig, 5.0);
+  ASSERT_TRUE(back);
+  EXPECT_NEAR(back->x, 300, 1e-6);
+  EXPECT_NEAR(back->w, 40, 1e-6);
+  EXPECT_FALSE(DeriveBox({300, 220, 40, 40}, "event", "rgb", rig, 0.001));  // far outside the RGB image
+  Object o = test::SyntheticAnnotations().objects[0];
+  auto d = DeriveObject(o, rig, 99, 5.0);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->camera, "rgb");
+  EXPECT_EQ(d->id, 99);
+  EXPECT_EQ(d->keyframes.size(), o.keyframes.size());
+  EXPECT_TRUE(d->keyframes[2].outside);
 }
 
 }  // namespace
