@@ -51,6 +51,14 @@ class DetectCommand final : public Command {
     sub_->add_option("--min-pts", opt_.cluster.dbscan.min_pts, "DBSCAN minPts (the point itself included)")->capture_default_str();
     sub_->add_option("--min-events", opt_.cluster.min_events, "Events a pixel needs in the window to be active")->capture_default_str();
     sub_->add_option("--min-pixels", opt_.cluster.min_pixels, "Smallest cluster kept, pixels")->capture_default_str();
+    sub_->add_option("--split-gap-px", opt_.cluster.split_gap_px,
+                     "Cut clusters at sparse columns / rows at least this wide (an XY cut; 0: paper 001's plain DBSCAN)")
+        ->capture_default_str();
+    sub_->add_flag("--split-keep-whole", opt_.cluster.split_keep_whole,
+                   "Keep a cut cluster's whole box too (proposals at two levels)");
+    sub_->add_option("--split-fraction", opt_.cluster.split_fraction,
+                     "A column / row is sparse below this share of the cluster's mean")
+        ->capture_default_str();
     sub_->add_option("--csv", csv_, "Write the boxes: t_us,track_id,class,x,y,w,h,score,camera");
     sub_->add_option("--rgb-depth-m", rgb_depth_m_,
                      "dbscan: also write each box in the RGB camera through the session's rig, on a plane this far away "
@@ -66,6 +74,10 @@ class DetectCommand final : public Command {
     sub_->add_option("--gt", gt_, "Ground-truth boxes CSV / NPY (default: the session's)");
     sub_->add_option("--iou", iou_, "IoU thresholds of the AP table besides COCO's 0.50:0.95")->capture_default_str();
     sub_->add_option("--gt-tol-us", gt_tol_us_, "GT boxes are taken at the GT time nearest each window end, within this")
+        ->capture_default_str();
+    sub_->add_option("--min-visibility", min_visibility_,
+                     "GT boxes seen less than this (the simulator's visibility) are crowd regions: not required, "
+                     "not false positives (0: every box counts)")
         ->capture_default_str();
     sub_->add_option("--moving-px-s", moving_px_s_, "Evaluate on GT tracks moving at least this fast, px/s (0: all)")
         ->capture_default_str();
@@ -156,7 +168,7 @@ class DetectCommand final : public Command {
     std::vector<std::pair<std::string, double>> table;
     if (!gt.empty()) {
       const std::vector<io::Box> used = moving_px_s_ > 0 ? eval::MovingBoxes(gt, moving_px_s_) : gt;
-      const eval::CocoData data = eval::CocoFromFrames(ends, used, boxes, {gt_tol_us_, "event", /*class_agnostic=*/true});
+      const eval::CocoData data = eval::CocoFromFrames(ends, used, boxes, {gt_tol_us_, "event", /*class_agnostic=*/true, min_visibility_});
       eval::CocoParams coco;
       auto ev = eval::EvaluateCoco(data, coco);
       if (!ev.ok()) return Fail(ev.status());
@@ -217,6 +229,7 @@ class DetectCommand final : public Command {
   std::optional<SessionFile> session_;
   int64_t gt_tol_us_ = 1000;
   double moving_px_s_ = 2.0;
+  double min_visibility_ = 0.5;
   bool json_ = false;
   InputArgs input_;
 };
@@ -257,7 +270,7 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
   const std::pair<const char*, const std::vector<io::Box>*> variants[] = {
       {"FF", &r->full_frame}, {"Crop", &r->crop}, {"EPCNet", &r->epcnet}};
   for (const auto& [name, boxes] : variants) {
-    const eval::CocoData data = eval::CocoFromFrames(r->frame_t_us, used, *boxes, {gt_tol_us_, "rgb", false});
+    const eval::CocoData data = eval::CocoFromFrames(r->frame_t_us, used, *boxes, {gt_tol_us_, "rgb", false, min_visibility_});
     eval::CocoParams low;
     low.iou_thrs = thresholds;
     auto ev_low = eval::EvaluateCoco(data, low);

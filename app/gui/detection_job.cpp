@@ -106,7 +106,7 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
         }
         if (!seq->gt_boxes.empty()) {
           const auto data = eval::CocoFromFrames(ends, eval::MovingBoxes(seq->gt_boxes, 2.0), detect::ProposalBoxes(*r),
-                                                 {1000, "event", true});
+                                                 {1000, "event", true, 0.5});
           eval::CocoParams p;
           p.iou_thrs = {0.1, 0.25, 0.4, 0.5, 0.75};
           auto low = eval::EvaluateCoco(data, p);

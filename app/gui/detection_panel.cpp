@@ -58,6 +58,14 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
   min_pts_->setRange(1, 1000);
   min_pts_->setValue(10);
   form->addRow("DBSCAN minPts", min_pts_);
+  split_gap_ = new QSpinBox(this);
+  split_gap_->setRange(0, 100);
+  split_gap_->setValue(0);
+  split_gap_->setSuffix(" px");
+  split_gap_->setSpecialValueText("off (paper 001)");
+  split_gap_->setToolTip("Cut clusters at sparse columns / rows at least this wide, keeping the whole cluster too "
+                         "(3 px: AP@0.10 0.82 on car-park against 0.56 without)");
+  form->addRow("Split at gaps", split_gap_);
   queue_k_ = new QSpinBox(this);
   queue_k_->setRange(1, 255);
   queue_k_->setValue(detect::ObstacleParams().queue_k);
@@ -74,6 +82,7 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
     const bool dbscan = method_->currentData().toInt() == static_cast<int>(DetectionMethod::kDbscan);
     eps_->setEnabled(dbscan);
     min_pts_->setEnabled(dbscan);
+    split_gap_->setEnabled(dbscan);
     queue_k_->setEnabled(!dbscan);
     n_->setEnabled(!dbscan);
   };
@@ -160,6 +169,8 @@ DetectionSettings DetectionPanel::settings() const {
   s.proposals.window_us = window;
   s.proposals.cluster.dbscan.eps = eps_->value();
   s.proposals.cluster.dbscan.min_pts = min_pts_->value();
+  s.proposals.cluster.split_gap_px = split_gap_->value();
+  s.proposals.cluster.split_keep_whole = split_gap_->value() > 0;
   s.obstacle.fixed_window_us = window;
   s.obstacle.queue_k = queue_k_->value();
   s.obstacle.window.n = n_->value();

@@ -66,6 +66,7 @@ class DetectionPanel : public QWidget {
   QDoubleSpinBox* window_ms_;
   QDoubleSpinBox* eps_;
   QSpinBox* min_pts_;
+  QSpinBox* split_gap_;
   QSpinBox* queue_k_;
   QDoubleSpinBox* n_;
   QPushButton* run_;

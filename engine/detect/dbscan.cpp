@@ -240,8 +240,83 @@ std::vector<ClusterBox> EventClusterer::Run(const EventSpan& window, const Event
   }
   boxes.erase(std::remove_if(boxes.begin(), boxes.end(), [&](const ClusterBox& b) { return b.pixels < p.min_pixels; }),
               boxes.end());
+  if (p.split_gap_px > 0) {
+    std::vector<std::vector<ClusterPixel>> members(static_cast<size_t>(dbscan_.clusters()));
+    for (size_t i = 0; i < active_.size(); ++i)
+      if ((*labels_)[i] >= 0) members[static_cast<size_t>((*labels_)[i])].push_back({active_[i].x, active_[i].y, active_events_[i]});
+    std::vector<ClusterBox> split;
+    for (const ClusterBox& b : boxes) {
+      auto parts = SplitCluster(std::move(members[static_cast<size_t>(b.cluster)]), b.cluster, p);
+      if (p.split_keep_whole && parts.size() > 1) split.push_back(b);
+      split.insert(split.end(), parts.begin(), parts.end());
+    }
+    boxes = std::move(split);
+  }
   std::stable_sort(boxes.begin(), boxes.end(), [](const ClusterBox& a, const ClusterBox& b) { return a.pixels > b.pixels; });
   return boxes;
+}
+
+namespace {
+
+ClusterBox BoxOf(const ClusterPixel* b, const ClusterPixel* e, int32_t cluster) {
+  ClusterBox box{cluster, INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN, 0, 0};
+  for (const ClusterPixel* q = b; q != e; ++q) {
+    box.x0 = std::min(box.x0, q->x), box.y0 = std::min(box.y0, q->y);
+    box.x1 = std::max(box.x1, q->x), box.y1 = std::max(box.y1, q->y);
+    ++box.pixels;
+    box.events += q->events;
+  }
+  return box;
+}
+
+// Cuts [b, e) at the gaps along x or y and recurses into the parts.
+void Cut(ClusterPixel* b, ClusterPixel* e, int32_t cluster, const EventClusterParams& p, int depth,
+         std::vector<ClusterBox>* out) {
+  const ClusterBox box = BoxOf(b, e, cluster);
+  if (box.pixels < p.min_pixels) return;
+  for (int axis = 0; axis < 2 && depth < 8; ++axis) {
+    const int32_t lo = axis == 0 ? box.x0 : box.y0, n = (axis == 0 ? box.x1 : box.y1) - lo + 1;
+    if (n < 2 * p.split_gap_px + 2) continue;
+    std::vector<int32_t> hist(static_cast<size_t>(n), 0);
+    for (const ClusterPixel* q = b; q != e; ++q) ++hist[static_cast<size_t>((axis == 0 ? q->x : q->y) - lo)];
+    const double thr = p.split_fraction * box.pixels / n;
+    // Cut positions: the middle of each interior run of sparse columns long enough.
+    std::vector<int32_t> cuts;
+    for (int32_t i = 0; i < n;) {
+      if (hist[static_cast<size_t>(i)] > thr) {
+        ++i;
+        continue;
+      }
+      int32_t j = i;
+      while (j < n && hist[static_cast<size_t>(j)] <= thr) ++j;
+      if (i > 0 && j < n && j - i >= p.split_gap_px) cuts.push_back(lo + (i + j) / 2);
+      i = j;
+    }
+    if (cuts.empty()) continue;
+    auto key = [axis](const ClusterPixel& q) { return axis == 0 ? q.x : q.y; };
+    std::sort(b, e, [&](const ClusterPixel& a, const ClusterPixel& c) { return key(a) < key(c); });
+    ClusterPixel* start = b;
+    for (size_t k = 0; k <= cuts.size(); ++k) {
+      ClusterPixel* stop = k < cuts.size() ? std::partition_point(start, e, [&](const ClusterPixel& q) { return key(q) < cuts[k]; }) : e;
+      if (stop > start) Cut(start, stop, cluster, p, depth + 1, out);
+      start = stop;
+    }
+    return;
+  }
+  out->push_back(box);
+}
+
+}  // namespace
+
+std::vector<ClusterBox> SplitCluster(std::vector<ClusterPixel> pixels, int32_t cluster, const EventClusterParams& p) {
+  std::vector<ClusterBox> out;
+  if (pixels.empty()) return out;
+  if (p.split_gap_px <= 0) {
+    out.push_back(BoxOf(pixels.data(), pixels.data() + pixels.size(), cluster));
+    return out;
+  }
+  Cut(pixels.data(), pixels.data() + pixels.size(), cluster, p, 0, &out);
+  return out;
 }
 
 }  // namespace saccade::detect

@@ -71,6 +71,16 @@ struct EventClusterParams {
   DbscanParams dbscan;
   int min_events = 1;
   int min_pixels = 10;
+  // Splitting heuristic (0 = off, paper 001's plain DBSCAN): a cluster is cut
+  // where, along x or along y, at least `split_gap_px` consecutive columns
+  // (rows) hold less than `split_fraction` of the cluster's mean per column
+  // (row), recursively (an XY cut). Objects side by side that eps joins through
+  // a few stray events come apart this way.
+  int split_gap_px = 0;
+  double split_fraction = 0.1;
+  // Also keep the whole cluster when it was cut (proposals at two levels, for
+  // objects that overlap in the image and so cannot be cut apart).
+  bool split_keep_whole = false;
 };
 
 class EventClusterer {
@@ -88,5 +98,13 @@ class EventClusterer {
   PixelDbscan dbscan_;
   const std::vector<int32_t>* labels_ = nullptr;
 };
+
+struct ClusterPixel {
+  int32_t x = 0, y = 0;
+  uint16_t events = 0;
+};
+// The XY cut of one cluster's pixels (EventClusterParams::split_gap_px): the
+// boxes of its parts with at least min_pixels pixels each, tagged `cluster`.
+std::vector<ClusterBox> SplitCluster(std::vector<ClusterPixel> pixels, int32_t cluster, const EventClusterParams& p);
 
 }  // namespace saccade::detect

@@ -75,7 +75,9 @@ CocoData CocoFromFrames(const std::vector<int64_t>& frame_t_us, const std::vecto
     auto it = gt_at.lower_bound(t);
     if (it == gt_at.end() || (it != gt_at.begin() && t - std::prev(it)->first <= it->first - t)) it = std::prev(it);
     if (std::llabs(it->first - t) > opt.gt_tol_us) continue;
-    for (const io::Box* b : it->second) d.gt.push_back({gt_id++, image, cats[label(*b)], {b->x, b->y, b->w, b->h}, b->w * b->h, false});
+    for (const io::Box* b : it->second)
+      d.gt.push_back({gt_id++, image, cats[label(*b)], {b->x, b->y, b->w, b->h}, b->w * b->h,
+                      b->visibility < opt.min_visibility});
   }
   for (const io::Box& b : dt) {
     if (!wanted(b)) continue;

@@ -28,10 +28,15 @@ CocoData CocoFromTimedBoxes(const std::vector<io::Box>& gt, const std::vector<io
 // times): each frame is one image whose GT are the boxes of the GT time nearest
 // to it within gt_tol_us, and whose detections are those stamped with exactly
 // that time. `class_agnostic` puts every box in one category "object".
+// GT boxes seen less than `min_visibility` (io::Box::visibility, the simulator's
+// share of the object the camera sees) become crowd regions: finding them is not
+// required, and detections on them are not false positives (MOTChallenge and
+// KITTI leave heavily occluded objects out the same way).
 struct FrameCocoOptions {
   int64_t gt_tol_us = 1000;
   std::string camera;
   bool class_agnostic = false;
+  double min_visibility = 0.0;
 };
 CocoData CocoFromFrames(const std::vector<int64_t>& frame_t_us, const std::vector<io::Box>& gt,
                         const std::vector<io::Box>& dt, const FrameCocoOptions& opt = {});

@@ -1,5 +1,6 @@
 #include "engine/io/boxes.h"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <cstdlib>
@@ -32,6 +33,7 @@ Result<std::vector<Box>> ReadBoxesCsv(const std::string& path) {
   const int label = t->column({"class", "label", "class_id", "category"});
   const int score = t->column({"score", "confidence", "class_confidence"});
   const int camera = t->column({"camera"});
+  const int visibility = t->column({"visibility"});
   std::vector<Box> out;
   out.reserve(t->rows());
   for (size_t r = 0; r < t->rows(); ++r) {
@@ -60,6 +62,13 @@ Result<std::vector<Box>> ReadBoxesCsv(const std::string& path) {
       b.score = *n;
     }
     if (camera >= 0) b.camera = t->text(r, camera);
+    if (visibility >= 0) {
+      auto n = t->number(r, visibility);
+      if (!n.ok()) return n.status();
+      if (!(*n >= 0 && *n <= 1))
+        return Status::BadInput(path + ": line " + std::to_string(t->line(r)) + ": visibility outside [0, 1]");
+      b.visibility = *n;
+    }
     out.push_back(std::move(b));
   }
   return out;
@@ -67,10 +76,14 @@ Result<std::vector<Box>> ReadBoxesCsv(const std::string& path) {
 
 Status WriteBoxesCsv(const std::string& path, const std::vector<Box>& boxes) {
   std::ostringstream f;
-  f << "t_us,track_id,class,x,y,w,h,score,camera\n" << std::setprecision(10);
-  for (const auto& b : boxes)
+  const bool vis = std::any_of(boxes.begin(), boxes.end(), [](const Box& b) { return b.visibility != 1.0; });
+  f << "t_us,track_id,class,x,y,w,h,score,camera" << (vis ? ",visibility\n" : "\n") << std::setprecision(10);
+  for (const auto& b : boxes) {
     f << b.t_us << ',' << b.track_id << ',' << b.label << ',' << b.x << ',' << b.y << ',' << b.w << ',' << b.h << ','
-      << b.score << ',' << b.camera << '\n';
+      << b.score << ',' << b.camera;
+    if (vis) f << ',' << b.visibility;
+    f << '\n';
+  }
   return WriteFileAtomically(path, f.str());
 }
 

@@ -17,9 +17,11 @@ struct Box {
   double w = 0, h = 0;       // size, pixels
   double score = 1.0;        // confidence in [0, 1]
   std::string camera;        // "event", "rgb" or "" (unspecified)
+  double visibility = 1.0;   // share of the object the camera sees (ground truth; MOTChallenge's)
 };
 
-// CSV with header t_us,track_id,class,x,y,w,h,score[,camera].
+// CSV with header t_us,track_id,class,x,y,w,h,score[,camera][,visibility]; the
+// visibility column is written only when some box is not fully visible.
 Result<std::vector<Box>> ReadBoxesCsv(const std::string& path);
 Status WriteBoxesCsv(const std::string& path, const std::vector<Box>& boxes);
 

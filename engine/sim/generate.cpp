@@ -139,28 +139,35 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
 Status WriteGroundTruth(const ScenarioSpec& spec, const std::string& dir, SessionFile* session) {
   const fs::path gt = fs::path(dir) / "gt";
   fs::create_directories(gt);
-  std::vector<io::Box> boxes;
   const int steps = static_cast<int>(std::floor(spec.duration_s / spec.gt_period_s + 1e-9));
-  for (int k = 0; k <= steps; ++k) {
-    const double t = k * spec.gt_period_s;
-    for (size_t i = 0; i < spec.scene.objects.size(); ++i) {
-      const Object& ob = spec.scene.objects[i];
-      if (ob.label.empty()) continue;
-      for (int cam = 0; cam < 2; ++cam) {
-        cv::Rect2d b;
-        const bool in = cam == 0 ? ProjectObjectBox(ob, t, EventCameraPose(spec, t), spec.rig.event_camera, &b)
-                                 : ProjectObjectBox(ob, t, RgbCameraPose(spec, t), spec.rig.rgb_camera, &b);
-        if (!in) continue;
-        io::Box box;
-        box.t_us = std::llround(t * 1e6);
-        box.track_id = ob.track_id;
-        box.label = ob.label;
-        box.x = b.x, box.y = b.y, box.w = b.width, box.h = b.height;
-        box.camera = cam == 0 ? "event" : "rgb";
-        boxes.push_back(box);
+  // Each GT time on its own (in parallel), then in time order.
+  std::vector<std::vector<io::Box>> per_step(static_cast<size_t>(steps) + 1);
+  ParallelFor(per_step.size(), [&](size_t k0, size_t k1) {
+    for (size_t k = k0; k < k1; ++k) {
+      const double t = static_cast<double>(k) * spec.gt_period_s;
+      for (size_t i = 0; i < spec.scene.objects.size(); ++i) {
+        const Object& ob = spec.scene.objects[i];
+        if (ob.label.empty()) continue;
+        for (int cam = 0; cam < 2; ++cam) {
+          const RigidTransform pose = cam == 0 ? EventCameraPose(spec, t) : RgbCameraPose(spec, t);
+          const CameraModel& model = cam == 0 ? spec.rig.event_camera : spec.rig.rgb_camera;
+          cv::Rect2d b;
+          if (!ProjectObjectBox(ob, t, pose, model, &b)) continue;
+          io::Box box;
+          box.t_us = std::llround(t * 1e6);
+          box.track_id = ob.track_id;
+          box.label = ob.label;
+          box.x = b.x, box.y = b.y, box.w = b.width, box.h = b.height;
+          box.camera = cam == 0 ? "event" : "rgb";
+          // Rounded so that the file does not change with the last bits of the ray casts.
+          box.visibility = std::round(ObjectVisibility(spec.scene, i, t, pose, model, b) * 1000.0) / 1000.0;
+          per_step[k].push_back(box);
+        }
       }
     }
-  }
+  });
+  std::vector<io::Box> boxes;
+  for (auto& v : per_step) boxes.insert(boxes.end(), v.begin(), v.end());
   SACCADE_RETURN_IF_ERROR(io::WriteBoxesCsv((gt / "boxes.csv").string(), boxes));
   session->gt["boxes"] = "gt/boxes.csv";
   if (spec.ttc_object >= 0) {

@@ -106,26 +106,28 @@ struct Sample {
   float depth;
 };
 
-}  // namespace
+// The scene posed for one time and camera: each object's transforms, and a
+// bounding sphere per bounded object in the camera frame (to skip most rays cheaply).
+struct PosedScene {
+  std::vector<Posed> posed;
+  std::vector<Eigen::Vector3d> bound_c;
+  std::vector<double> bound_r2;
+  Eigen::Matrix3d R;  // world_from_camera rotation
+};
 
-void Renderer::render(const Scene& scene, double t, const RigidTransform& world_from_camera, RenderTargets out) const {
-  const int W = camera_.width(), H = camera_.height();
-  if (out.rgb) out.rgb->create(H, W, CV_32FC3);
-  if (out.luminance) out.luminance->create(H, W, CV_32FC1);
-  if (out.object_id) out.object_id->create(H, W, CV_16SC1);
-  if (out.depth) out.depth->create(H, W, CV_32FC1);
-
+PosedScene PoseScene(const Scene& scene, double t, const RigidTransform& world_from_camera) {
   const size_t n_obj = scene.objects.size();
-  std::vector<Posed> posed(n_obj);
-  // A bounding sphere per bounded object, in the camera frame, to skip most rays cheaply.
-  std::vector<Eigen::Vector3d> bound_c(n_obj);
-  std::vector<double> bound_r2(n_obj, -1.0);
+  PosedScene ps;
+  ps.posed.resize(n_obj);
+  ps.bound_c.resize(n_obj);
+  ps.bound_r2.assign(n_obj, -1.0);
+  ps.R = world_from_camera.rotation;
   const RigidTransform camera_from_world = world_from_camera.inverse();
   for (size_t i = 0; i < n_obj; ++i) {
     const Object& ob = scene.objects[i];
     const RigidTransform wb = ob.motion(t).world_from_body;
     const RigidTransform bw = wb.inverse();
-    posed[i] = Posed{bw.rotation, bw.translation, wb.rotation, bw.apply(world_from_camera.translation)};
+    ps.posed[i] = Posed{bw.rotation, bw.translation, wb.rotation, bw.apply(world_from_camera.translation)};
     Eigen::Vector3d centre_body = Eigen::Vector3d::Zero();
     double radius = -1;
     if (ob.shape == ShapeKind::kBox) radius = ob.size.norm();
@@ -135,36 +137,58 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       radius = centre_body.norm();
     }
     if (radius > 0) {
-      bound_c[i] = camera_from_world.apply(wb.apply(centre_body));
-      bound_r2[i] = radius * radius * 1.0001;
+      ps.bound_c[i] = camera_from_world.apply(wb.apply(centre_body));
+      ps.bound_r2[i] = radius * radius * 1.0001;
     }
   }
+  return ps;
+}
+
+// The nearest hit of the camera-frame ray among all objects, or on object `only` alone.
+Hit Cast(const Scene& scene, const PosedScene& ps, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world,
+         int only = -1) {
+  Hit hit;
+  const size_t n_obj = scene.objects.size();
+  for (size_t i = 0; i < n_obj; ++i) {
+    if (only >= 0 && static_cast<int>(i) != only) continue;
+    if (ps.bound_r2[i] > 0) {
+      const double along = ray_c.dot(ps.bound_c[i]);
+      const double off2 = ps.bound_c[i].squaredNorm() - along * along;
+      if (off2 > ps.bound_r2[i] || (along < 0 && ps.bound_c[i].squaredNorm() > ps.bound_r2[i])) continue;
+    }
+    const Object& ob = scene.objects[i];
+    const Eigen::Vector3d& o = ps.posed[i].camera_in_body;
+    const Eigen::Vector3d d = ps.posed[i].body_from_world_r * d_world;
+    const int id = static_cast<int>(i);
+    switch (ob.shape) {
+      case ShapeKind::kPlane: IntersectPlane(o, d, 0, id, &hit); break;
+      case ShapeKind::kRect: IntersectRect(o, d, ob.size, id, &hit); break;
+      case ShapeKind::kBox: IntersectBox(o, d, ob.size, id, &hit); break;
+      case ShapeKind::kSphere: IntersectSphere(o, d, ob.size.x(), id, &hit); break;
+    }
+  }
+  return hit;
+}
+
+}  // namespace
+
+void Renderer::render(const Scene& scene, double t, const RigidTransform& world_from_camera, RenderTargets out) const {
+  const int W = camera_.width(), H = camera_.height();
+  if (out.rgb) out.rgb->create(H, W, CV_32FC3);
+  if (out.luminance) out.luminance->create(H, W, CV_32FC1);
+  if (out.object_id) out.object_id->create(H, W, CV_16SC1);
+  if (out.depth) out.depth->create(H, W, CV_32FC1);
+
+  const PosedScene ps = PoseScene(scene, t, world_from_camera);
   const Eigen::Matrix3d R = world_from_camera.rotation;
   const Eigen::Vector3d light = scene.light_dir.normalized();
 
   const auto shade = [&](const Eigen::Vector3d& ray_c) -> Sample {
     const Eigen::Vector3d d_world = R * ray_c;
-    Hit hit;
-    for (size_t i = 0; i < n_obj; ++i) {
-      if (bound_r2[i] > 0) {
-        const double along = ray_c.dot(bound_c[i]);
-        const double off2 = bound_c[i].squaredNorm() - along * along;
-        if (off2 > bound_r2[i] || (along < 0 && bound_c[i].squaredNorm() > bound_r2[i])) continue;
-      }
-      const Object& ob = scene.objects[i];
-      const Eigen::Vector3d& o = posed[i].camera_in_body;
-      const Eigen::Vector3d d = posed[i].body_from_world_r * d_world;
-      const int id = static_cast<int>(i);
-      switch (ob.shape) {
-        case ShapeKind::kPlane: IntersectPlane(o, d, 0, id, &hit); break;
-        case ShapeKind::kRect: IntersectRect(o, d, ob.size, id, &hit); break;
-        case ShapeKind::kBox: IntersectBox(o, d, ob.size, id, &hit); break;
-        case ShapeKind::kSphere: IntersectSphere(o, d, ob.size.x(), id, &hit); break;
-      }
-    }
+    const Hit hit = Cast(scene, ps, ray_c, d_world);
     if (hit.object < 0) return Sample{scene.sky, -1, 0.0f};
     const Object& ob = scene.objects[hit.object];
-    const Eigen::Vector3d n_world = posed[hit.object].world_from_body_r * hit.normal_body;
+    const Eigen::Vector3d n_world = ps.posed[hit.object].world_from_body_r * hit.normal_body;
     const double cos_view = std::max(0.05, std::abs(n_world.dot(d_world)));
     const double footprint = hit.t * pixel_angle_ / cos_view;
     const size_t ti = std::min(static_cast<size_t>(hit.face), ob.textures.size() - 1);
@@ -268,6 +292,25 @@ bool ProjectObjectBox(const Object& ob, double t, const RigidTransform& world_fr
   if (x1 <= x0 || y1 <= y0) return false;
   *box = cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
   return true;
+}
+
+double ObjectVisibility(const Scene& scene, size_t object, double t, const RigidTransform& world_from_camera,
+                        const CameraModel& cam, const cv::Rect2d& box, int grid) {
+  if (object >= scene.objects.size() || box.width <= 0 || box.height <= 0 || grid <= 0) return 0.0;
+  const PosedScene ps = PoseScene(scene, t, world_from_camera);
+  const int id = static_cast<int>(object);
+  int on_object = 0, seen = 0;
+  for (int j = 0; j < grid; ++j) {
+    for (int i = 0; i < grid; ++i) {
+      const Eigen::Vector2d px(box.x + (i + 0.5) * box.width / grid, box.y + (j + 0.5) * box.height / grid);
+      const Eigen::Vector3d ray_c = cam.unproject(px);
+      const Eigen::Vector3d d_world = ps.R * ray_c;
+      if (Cast(scene, ps, ray_c, d_world, id).object != id) continue;  // outside the object's silhouette
+      ++on_object;
+      if (Cast(scene, ps, ray_c, d_world).object == id) ++seen;
+    }
+  }
+  return on_object == 0 ? 0.0 : static_cast<double>(seen) / on_object;
 }
 
 }  // namespace saccade::sim

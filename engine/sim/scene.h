@@ -68,6 +68,13 @@ class Renderer {
 bool ProjectObjectBox(const Object& object, double t_s, const RigidTransform& world_from_camera,
                       const CameraModel& camera, cv::Rect2d* box);
 
+// The share of the object's silhouette that the camera sees (MOTChallenge's
+// visibility): rays on a grid x grid lattice over its projected box, among those
+// that meet the object, the fraction for which it is the nearest thing. 1 when
+// nothing is in front of it, 0 when it is hidden (or meets no ray).
+double ObjectVisibility(const Scene& scene, size_t object, double t_s, const RigidTransform& world_from_camera,
+                        const CameraModel& camera, const cv::Rect2d& box, int grid = 12);
+
 double Luminance(const Rgb& c);
 
 }  // namespace saccade::sim

@@ -149,5 +149,42 @@ TEST(DbscanTest, EventFramesGiveOneBoxPerBlob) {
   EXPECT_TRUE(ec.Run(EventSpan(ev.data(), ev.size()), p).empty());
 }
 
+TEST(DbscanTest, SplittingCutsBlobsJoinedThroughAFewEvents) {
+  // Two 20 x 30 blobs 15 px apart, joined by a one-pixel bridge: eps 20 makes them one cluster.
+  std::vector<Event> ev;
+  for (int blob = 0; blob < 2; ++blob)
+    for (int y = 0; y < 30; ++y)
+      for (int x = 0; x < 20; ++x) ev.emplace_back(1000, static_cast<uint16_t>(100 + 35 * blob + x), static_cast<uint16_t>(50 + y), 1);
+  for (int x = 120; x < 135; ++x) ev.emplace_back(1000, static_cast<uint16_t>(x), 60, 1);
+  std::sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t_us < b.t_us; });
+  EventClusterer ec(320, 240);
+  EventClusterParams p;
+  EXPECT_EQ(ec.Run(EventSpan(ev.data(), ev.size()), p).size(), 1u);
+  // Columns 120-134 hold 1 pixel each against a mean of 1215 / 55 = 22: a gap of 15 columns.
+  p.split_gap_px = 3;
+  auto boxes = ec.Run(EventSpan(ev.data(), ev.size()), p);
+  ASSERT_EQ(boxes.size(), 2u);
+  std::sort(boxes.begin(), boxes.end(), [](const ClusterBox& a, const ClusterBox& b) { return a.x0 < b.x0; });
+  // The cut falls in the middle of the gap (x = 127): each blob keeps half the bridge.
+  EXPECT_EQ(boxes[0].x0, 100);
+  EXPECT_EQ(boxes[0].x1, 126);
+  EXPECT_EQ(boxes[1].x0, 127);
+  EXPECT_EQ(boxes[1].x1, 154);
+  EXPECT_EQ(boxes[0].y0, 50);
+  EXPECT_EQ(boxes[0].y1, 79);
+  EXPECT_EQ(boxes[0].pixels + boxes[1].pixels, 1215);
+  // A gap narrower than split_gap_px is no gap.
+  p.split_gap_px = 16;
+  EXPECT_EQ(ec.Run(EventSpan(ev.data(), ev.size()), p).size(), 1u);
+  // Two levels: the whole cluster and its parts.
+  p.split_gap_px = 3;
+  p.split_keep_whole = true;
+  boxes = ec.Run(EventSpan(ev.data(), ev.size()), p);
+  ASSERT_EQ(boxes.size(), 3u);
+  EXPECT_EQ(boxes[0].pixels, 1215);  // largest first
+  EXPECT_EQ(boxes[0].x0, 100);
+  EXPECT_EQ(boxes[0].x1, 154);
+}
+
 }  // namespace
 }  // namespace saccade::detect

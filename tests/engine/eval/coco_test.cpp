@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "engine/eval/coco.h"
+#include "engine/eval/coco_boxes.h"
 #include "engine/eval/coco_json.h"
 #include "tests/support/test_data.h"
 
@@ -218,6 +219,44 @@ TEST(CocoTest, CategoriesAreSeparateUnlessUseCatsIsOff) {
   Builder c;
   c.Gt(1, {0, 0, 50, 50}).Dt({0, 0, 50, 50}, 0.5).Dt({0, 0, 50, 50}, 0.9, 1, 7);
   EXPECT_EQ(c.Eval().stats[0], kOne);
+}
+
+TEST(CocoFromFramesTest, HiddenGtBecomesCrowdAndMovingTracksAreKept) {
+  // Frame at 1000 us: a visible car, a person mostly hidden behind it, a parked car.
+  std::vector<io::Box> gt;
+  auto box = [&](int64_t t, int64_t track, double x, double vis) {
+    io::Box b;
+    b.t_us = t, b.track_id = track, b.label = "car", b.x = x, b.y = 10, b.w = 20, b.h = 20, b.camera = "event";
+    b.visibility = vis;
+    gt.push_back(b);
+  };
+  box(0, 1, 0, 1.0), box(1000, 1, 10, 1.0);
+  box(0, 2, 100, 0.2), box(1000, 2, 110, 0.2);
+  box(0, 3, 200, 1.0), box(1000, 3, 200, 1.0);  // does not move
+  io::Box dt = gt[1];
+  dt.score = 0.9;
+  io::Box on_hidden = gt[3];
+  on_hidden.score = 0.8;
+  const auto moving = MovingBoxes(gt, 2.0);
+  EXPECT_EQ(moving.size(), 4u);
+  FrameCocoOptions opt;
+  opt.camera = "event";
+  opt.min_visibility = 0.5;
+  const CocoData d = CocoFromFrames({1000}, moving, {dt, on_hidden}, opt);
+  ASSERT_EQ(d.gt.size(), 2u);
+  EXPECT_FALSE(d.gt[0].iscrowd);
+  EXPECT_TRUE(d.gt[1].iscrowd);
+  // The hidden person need not be found, and the detection on it is not a false positive.
+  auto ev = EvaluateCoco(d);
+  ASSERT_TRUE(ev.ok());
+  EXPECT_NEAR(ev->stats[0], 1.0, 1e-12);
+  // Counting every box: the hidden one is a miss found by a lower-ranked detection.
+  opt.min_visibility = 0;
+  ev = EvaluateCoco(CocoFromFrames({1000}, moving, {dt, on_hidden}, opt));
+  ASSERT_TRUE(ev.ok());
+  EXPECT_NEAR(ev->stats[0], 1.0, 1e-12);
+  ev = EvaluateCoco(CocoFromFrames({1000}, moving, {dt}, opt));
+  EXPECT_LT(ev->stats[0], 0.6);
 }
 
 TEST(CocoTest, DetectionsOnUnknownImagesAreRefused) {

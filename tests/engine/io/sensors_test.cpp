@@ -1,5 +1,6 @@
 #include "engine/io/sensors.h"
 
+#include <fstream>
 #include <gtest/gtest.h>
 
 #include "engine/io/boxes.h"
@@ -93,6 +94,25 @@ TEST(BoxesTest, CsvAndNpyRoundTrips) {
   EXPECT_EQ((*npy)[0].label, "2");
   EXPECT_FLOAT_EQ(static_cast<float>((*npy)[1].x), 11.5f);
   EXPECT_FLOAT_EQ(static_cast<float>((*npy)[0].score), 0.5f);
+}
+
+TEST(BoxesTest, VisibilityColumnOnlyWhenNeededAndChecked) {
+  std::vector<Box> in(2);
+  in[0].t_us = 0, in[0].label = "car", in[0].w = 10, in[0].h = 10;
+  in[1] = in[0];
+  const std::string dir = test::ScratchDir("visibility");
+  ASSERT_TRUE(WriteBoxesCsv(dir + "/a.csv", in).ok());
+  EXPECT_EQ(test::ReadFile(dir + "/a.csv").substr(0, 40), "t_us,track_id,class,x,y,w,h,score,camera");
+  in[1].visibility = 0.25;
+  ASSERT_TRUE(WriteBoxesCsv(dir + "/b.csv", in).ok());
+  auto b = ReadBoxesCsv(dir + "/b.csv");
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ((*b)[0].visibility, 1.0);
+  EXPECT_EQ((*b)[1].visibility, 0.25);
+  std::ofstream(dir + "/c.csv") << "t_us,track_id,class,x,y,w,h,score,camera,visibility\n0,1,car,0,0,5,5,1,event,1.5\n";
+  auto c = ReadBoxesCsv(dir + "/c.csv");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("line 2: visibility outside [0, 1]"), std::string::npos) << c.status().message();
 }
 
 TEST(Aedat4SyntheticTest, ZstdEventsImuUnitsAndDamage) {

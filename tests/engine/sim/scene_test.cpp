@@ -82,6 +82,34 @@ TEST(SceneTest, ProjectedBoxesEncloseTheRenderedPixels) {
   }
 }
 
+TEST(SceneTest, VisibilityIsTheShareOfTheSilhouetteInFront) {
+  // A 2 m square rect at 10 m, and a second one at 5 m covering its left half
+  // exactly (1 m wide at half the distance covers 2 m at 10 m, half of it: 1 m).
+  Scene scene;
+  Object back;
+  back.shape = ShapeKind::kRect;
+  back.size = Eigen::Vector3d(2, 2, 0);
+  back.textures = {Uniform(Rgb(0.5f, 0.5f, 0.5f))};
+  back.motion = Static(Pose(Eigen::Vector3d(-1, -1, 10)));
+  back.label = "back";
+  scene.objects.push_back(back);
+  const CameraModel cam(400, 400, 400, 400, 199.5, 199.5);
+  cv::Rect2d box;
+  ASSERT_TRUE(ProjectObjectBox(scene.objects[0], 0, Pose(Eigen::Vector3d::Zero()), cam, &box));
+  EXPECT_DOUBLE_EQ(ObjectVisibility(scene, 0, 0, Pose(Eigen::Vector3d::Zero()), cam, box), 1.0);
+  Object front = back;
+  front.label = "front";
+  front.size = Eigen::Vector3d(0.5, 1, 0);
+  front.motion = Static(Pose(Eigen::Vector3d(-0.5, -0.5, 5)));
+  scene.objects.push_back(front);
+  EXPECT_NEAR(ObjectVisibility(scene, 0, 0, Pose(Eigen::Vector3d::Zero()), cam, box), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(ObjectVisibility(scene, 1, 0, Pose(Eigen::Vector3d::Zero()), cam, box), 1.0);
+  // Fully behind a larger one: hidden.
+  scene.objects[1].size = Eigen::Vector3d(3, 3, 0);
+  scene.objects[1].motion = Static(Pose(Eigen::Vector3d(-1.5, -1.5, 5)));
+  EXPECT_DOUBLE_EQ(ObjectVisibility(scene, 0, 0, Pose(Eigen::Vector3d::Zero()), cam, box), 0.0);
+}
+
 TEST(MotionTest, BrakingAndSliderProfilesAreConsistent) {
   const Motion m = BrakeToStop(Pose(Eigen::Vector3d::Zero()), Eigen::Vector3d::UnitZ(), 8, 2, 4);
   EXPECT_NEAR(m(1.0).world_from_body.translation.z(), 8.0, 1e-12);
