@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "engine/core/json_file.h"
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
 #include "calibration/calibrate.h"
@@ -146,7 +147,7 @@ class CalibrateCommand final : public Command {
       for (const auto* views : {&*l, &*r})
         for (const auto& v : *views) det[v.name] = v.found ? v.detector : "none";
       j["detector"] = det;
-      ctx_.out << j.dump(2) << "\n";
+      ctx_.out << DumpJson(j, 2) << "\n";
     } else {
       ctx_.out << "first camera: RMS " << s->first.rms_px << " px over " << s->first.views.size()
                << " views; second camera: RMS " << s->second.rms_px << " px over " << s->second.views.size()
@@ -258,7 +259,7 @@ int CalibrateCommand::RunEventRgb() {
       j["vs_session_rig"] = {{"rotation_deg", diff->rotation_deg}, {"translation_mm", diff->translation_mm},
                              {"event_fx_percent", diff->event_fx_percent}, {"event_fy_percent", diff->event_fy_percent},
                              {"rgb_fx_percent", diff->rgb_fx_percent}, {"rgb_fy_percent", diff->rgb_fy_percent}};
-    ctx_.out << j.dump(2) << "\n";
+    ctx_.out << DumpJson(j, 2) << "\n";
   } else {
     ctx_.out << r->poses.size() << " still poses, " << st.pairs.size() << " used\nevent camera: RMS " << st.first.rms_px
              << " px; RGB camera: RMS " << st.second.rms_px << " px; stereo RMS " << st.rms_px << " px\n"

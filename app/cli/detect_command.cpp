@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "engine/core/json_file.h"
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
 #include "engine/core/atomic_file.h"
@@ -195,7 +196,7 @@ class DetectCommand final : public Command {
       if (!st.ok()) return Fail(st);
     }
     if (json_) {
-      ctx_.out << j.dump(2) << "\n";
+      ctx_.out << DumpJson(j, 2) << "\n";
       return kExitOk;
     }
     if (j.contains("compare_markdown")) ctx_.out << j["compare_markdown"].get<std::string>();
@@ -403,7 +404,7 @@ int DetectCommand::RunObstacles(const io::Recording& recording, const std::vecto
                  {"chi", {{"windows", sc.chi_count}, {"min", sc.chi_min}, {"mean", sc.chi_mean}, {"max", sc.chi_max}}}};
   }
   if (json_) {
-    ctx_.out << j.dump(2) << "\n";
+    ctx_.out << DumpJson(j, 2) << "\n";
     return kExitOk;
   }
   const eval::RuntimeStats rt = eval::RuntimeStatsOf(ms);

@@ -5,6 +5,7 @@
 
 #include <sstream>
 
+#include "engine/core/json_file.h"
 #include "app/cli/commands.h"
 #include "engine/eval/coco.h"
 #include "engine/eval/coco_boxes.h"
@@ -90,7 +91,7 @@ class EvalCommand final : public Command {
       j["images"] = data.image_ids.size();
       j["gt_boxes"] = data.gt.size();
       j["detections"] = data.dt.size();
-      ctx_.out << j.dump(2) << "\n";
+      ctx_.out << DumpJson(j, 2) << "\n";
     } else {
       for (const std::string& line : ev->summary_lines) ctx_.out << line << "\n";
     }

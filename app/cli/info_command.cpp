@@ -3,6 +3,7 @@
 #include <iomanip>
 #include <nlohmann/json.hpp>
 
+#include "engine/core/json_file.h"
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
 #include "engine/io/frames.h"
@@ -30,7 +31,7 @@ class InfoCommand final : public Command {
     if (json_) {
       nlohmann::json j = i;
       j["cache"] = (*rec)->cache_path;
-      ctx_.out << j.dump(2) << "\n";
+      ctx_.out << DumpJson(j, 2) << "\n";
       return kExitOk;
     }
     auto& o = ctx_.out;
@@ -73,7 +74,7 @@ class InfoCommand final : public Command {
     if (json_) {
       nlohmann::json j = {{"path", path_}, {"format", f.kind()},   {"width", f.width()}, {"height", f.height()},
                           {"frames", f.size()}, {"t_first_us", t0}, {"t_last_us", t1}};
-      ctx_.out << j.dump(2) << "\n";
+      ctx_.out << DumpJson(j, 2) << "\n";
       return kExitOk;
     }
     ctx_.out << "path        " << path_ << "\nformat      " << f.kind() << "\nwidth       " << f.width()

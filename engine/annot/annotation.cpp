@@ -273,8 +273,74 @@ void CheckValues(const Label& label, const AttributeValues& values, bool is_muta
 
 }  // namespace
 
+bool IsValidUtf8(const std::string& s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const size_t n = s.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned c = p[i];
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    size_t len = 0;
+    unsigned cp = 0;
+    if ((c & 0xE0) == 0xC0) len = 2, cp = c & 0x1F;
+    else if ((c & 0xF0) == 0xE0) len = 3, cp = c & 0x0F;
+    else if ((c & 0xF8) == 0xF0) len = 4, cp = c & 0x07;
+    else return false;
+    if (i + len > n) return false;
+    for (size_t k = 1; k < len; ++k) {
+      if ((p[i + k] & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (p[i + k] & 0x3Fu);
+    }
+    // Overlong forms, surrogates and code points past U+10FFFF are not UTF-8.
+    if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) ||
+        (cp >= 0xD800 && cp <= 0xDFFF))
+      return false;
+    i += len;
+  }
+  return true;
+}
+
+namespace {
+
+// Text the files will carry must be UTF-8 (JSON and XML hold nothing else).
+void CheckText(const std::string& s, const std::string& what, std::vector<std::string>* out) {
+  if (!IsValidUtf8(s)) out->push_back(what + " is not valid UTF-8");
+}
+
+void CheckValuesText(const AttributeValues& v, const std::string& where, std::vector<std::string>* out) {
+  for (const auto& [k, val] : v) {
+    CheckText(k, where + ": an attribute name", out);
+    CheckText(val, where + ": the value of an attribute", out);
+  }
+}
+
+}  // namespace
+
 std::vector<std::string> Validate(const Annotations& a) {
   std::vector<std::string> out;
+  for (size_t i = 0; i < a.labels.size(); ++i) {
+    const Label& l = a.labels[i];
+    const std::string w = fmt::format("label {}", i);
+    CheckText(l.name, w + ": the name", &out);
+    CheckText(l.color, w + ": the colour", &out);
+    for (const auto& spec : l.attributes) {
+      CheckText(spec.name, w + ": an attribute name", &out);
+      CheckText(spec.default_value, w + ": an attribute's default", &out);
+      for (const auto& v : spec.values) CheckText(v, w + ": an attribute's value", &out);
+    }
+  }
+  for (const auto& c : a.cameras) CheckText(c.name, "a camera name", &out);
+  for (const auto& o : a.objects) {
+    const std::string w = fmt::format("object {}", o.id);
+    CheckText(o.label, w + ": the label", &out);
+    CheckText(o.camera, w + ": the camera", &out);
+    CheckText(o.source, w + ": the source", &out);
+    CheckValuesText(o.attributes, w, &out);
+    for (const auto& k : o.keyframes) CheckValuesText(k.attributes, w, &out);
+  }
+  if (!out.empty()) return out;  // names below are printed
   std::set<std::string> names;
   for (const auto& l : a.labels)
     if (l.name.empty() || !names.insert(l.name).second)
@@ -324,15 +390,16 @@ std::vector<std::pair<int64_t, int64_t>> VisibleIntervals(const Object& obj, int
     if (!obj.keyframes.front().outside) out.emplace_back(obj.keyframes.front().t_us - tol, obj.keyframes.front().t_us + tol + 1);
     return out;
   }
-  std::optional<int64_t> open;
+  bool visible = false;
+  int64_t since = 0;
   for (const auto& k : obj.keyframes) {
-    if (!k.outside && !open) open = k.t_us;
-    if (k.outside && open) {
-      out.emplace_back(*open, k.t_us);
-      open.reset();
+    if (!k.outside && !visible) visible = true, since = k.t_us;
+    if (k.outside && visible) {
+      out.emplace_back(since, k.t_us);
+      visible = false;
     }
   }
-  if (open && *open < end_us) out.emplace_back(*open, end_us);
+  if (visible && since < end_us) out.emplace_back(since, end_us);
   return out;
 }
 

@@ -122,7 +122,9 @@ void RemoveRedundantKeyframes(Object* obj, double eps = 1e-6);
 std::optional<int64_t> NextKeyframe(const Object& obj, int64_t t_us);
 std::optional<int64_t> PreviousKeyframe(const Object& obj, int64_t t_us);
 
-// Problems that make annotations unusable, each with where it is
+bool IsValidUtf8(const std::string& s);
+
+// Problems that make annotations unusable (text that is not UTF-8 first), each with where it is
 // ("object 3, keyframe 2 (t 66666 us): ...").
 std::vector<std::string> Validate(const Annotations& a);
 // Validate() as a Status (the first few problems in the message).

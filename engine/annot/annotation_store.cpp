@@ -1,3 +1,4 @@
+#include "engine/core/json_file.h"
 #include "engine/annot/annotation_store.h"
 
 #include <algorithm>
@@ -115,7 +116,7 @@ Status Journal::append(const Command& c) {
   json line = {{"seq", ++seq_}, {"name", c.name}, {"edits", edits}};
   if (c.labels_after) line["labels"] = ToJson(*c.labels_after);
   if (c.cameras_after) line["cameras"] = ToJson(*c.cameras_after);
-  return write_line(line.dump() + "\n");
+  return write_line(DumpJson(line) + "\n");
 }
 
 Status Journal::sync() {

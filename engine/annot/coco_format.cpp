@@ -55,7 +55,7 @@ Result<std::vector<std::string>> ExportCoco(const Annotations& a, const std::str
             {"info", {{"contributor", ""}, {"date_created", ""}, {"description", ""}, {"url", ""}, {"version", ""},
                       {"year", ""}}},
             {"categories", categories}, {"images", images}, {"annotations", anns}, {"saccade_camera", *cam}};
-  SACCADE_RETURN_IF_ERROR(WriteFileAtomically(path, j.dump(1) + "\n"));
+  SACCADE_RETURN_IF_ERROR(WriteFileAtomically(path, DumpJson(j, 1) + "\n"));
   if (other_camera) notes.push_back(fmt::format("{} object(s) on other cameras not written", other_camera));
   if (flags) notes.push_back("lock, hide and z-order are not part of COCO and were not written");
   notes.push_back("COCO keeps attribute values but not their specifications (type, mutable, choices)");
@@ -67,7 +67,7 @@ namespace {
 std::string ValueText(const json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
-  return v.dump();
+  return DumpJson(v);
 }
 
 }  // namespace

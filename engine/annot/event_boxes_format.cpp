@@ -96,7 +96,7 @@ Result<std::vector<std::string>> ExportEventBoxes(const Annotations& a, const st
     SACCADE_RETURN_IF_ERROR(io::WriteBoxesNpy(path, boxes));
     nlohmann::json map = nlohmann::json::object();
     for (size_t i = 0; i < a.labels.size(); ++i) map[std::to_string(i)] = a.labels[i].name;
-    SACCADE_RETURN_IF_ERROR(WriteFileAtomically(LabelMapPath(path).string(), map.dump(1) + "\n"));
+    SACCADE_RETURN_IF_ERROR(WriteFileAtomically(LabelMapPath(path).string(), DumpJson(map, 1) + "\n"));
     notes.push_back("the .npy holds coordinates as 32-bit floats and no occlusion; shapes come back as tracks seen "
                     "once (shapes again)");
   } else {

@@ -120,7 +120,7 @@ Result<std::vector<std::string>> ExportAnnotations(const Annotations& a, const s
 Status WriteFramesSidecar(const std::string& dir, const CameraInfo& cam) {
   nlohmann::json j = {{"camera", cam.name}, {"width", cam.width}, {"height", cam.height},
                       {"frame_times_us", cam.frame_times_us}};
-  return WriteFileAtomically((fs::path(dir) / "frames.json").string(), j.dump(1) + "\n");
+  return WriteFileAtomically((fs::path(dir) / "frames.json").string(), DumpJson(j, 1) + "\n");
 }
 
 Result<CameraInfo> ReadFramesSidecar(const std::string& dir) {

@@ -248,8 +248,8 @@ std::string FormatSaccadeJson(const Annotations& a) {
   const json j = ToJson(a);
   nlohmann::ordered_json o;
   for (const char* key : {"format", "version", "labels", "cameras", "objects"})
-    o[key] = nlohmann::ordered_json::parse(j[key].dump());
-  return o.dump(2) + "\n";
+    o[key] = nlohmann::ordered_json::parse(DumpJson(j[key]));
+  return DumpJson(o, 2) + "\n";
 }
 
 Result<Annotations> ReadSaccadeJson(const std::string& path) {

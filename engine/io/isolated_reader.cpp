@@ -1,3 +1,4 @@
+#include "engine/core/json_file.h"
 #include "engine/io/isolated_reader.h"
 
 #include <fcntl.h>
@@ -55,7 +56,7 @@ class PipeWriter {
   }
   void send(Kind kind, const std::string& s, uint32_t code = 0) { send(kind, s.data(), s.size(), code); }
   void send_status(const Status& s) { send(Kind::kStatus, s.message(), static_cast<uint32_t>(s.code())); }
-  void send_info(const SourceInfo& info) { send(Kind::kInfo, nlohmann::json(info).dump()); }
+  void send_info(const SourceInfo& info) { send(Kind::kInfo, DumpJson(nlohmann::json(info))); }
 
  private:
   int fd_;

@@ -7,10 +7,15 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <type_traits>
 
+#include "engine/core/json_file.h"
+#include "engine/core/log.h"
 #include "engine/core/mapped_file.h"
 
 namespace saccade::io {
@@ -25,6 +30,57 @@ uint64_t Fnv1a64(const void* data, size_t n, uint64_t h) {
     h ^= p[i];
     h *= 0x100000001b3ULL;
   }
+  return h;
+}
+
+namespace {
+
+constexpr uint64_t kP1 = 0x9E3779B185EBCA87ULL, kP2 = 0xC2B2AE3D27D4EB4FULL, kP3 = 0x165667B19E3779F9ULL;
+
+inline uint64_t Rotl(uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+inline uint64_t Round(uint64_t acc, uint64_t w) { return Rotl(acc + w * kP2, 31) * kP1; }
+inline uint64_t Word(const uint8_t* p) {
+  uint64_t w;
+  std::memcpy(&w, p, 8);
+  return w;
+}
+
+}  // namespace
+
+void StreamHash64::update(const void* data, size_t n) {
+  const auto* p = static_cast<const uint8_t*>(data);
+  total_ += n;
+  if (pending_n_ > 0) {
+    const size_t take = std::min(n, 32 - pending_n_);
+    std::memcpy(pending_ + pending_n_, p, take);
+    pending_n_ += take;
+    p += take;
+    n -= take;
+    if (pending_n_ < 32) return;
+    for (int k = 0; k < 4; ++k) lane_[k] = Round(lane_[k], Word(pending_ + 8 * k));
+    pending_n_ = 0;
+  }
+  uint64_t a = lane_[0], b = lane_[1], c = lane_[2], d = lane_[3];
+  for (; n >= 32; p += 32, n -= 32) {
+    a = Round(a, Word(p));
+    b = Round(b, Word(p + 8));
+    c = Round(c, Word(p + 16));
+    d = Round(d, Word(p + 24));
+  }
+  lane_[0] = a, lane_[1] = b, lane_[2] = c, lane_[3] = d;
+  std::memcpy(pending_, p, n);
+  pending_n_ = n;
+}
+
+uint64_t StreamHash64::digest() const {
+  uint64_t h = Rotl(lane_[0], 1) + Rotl(lane_[1], 7) + Rotl(lane_[2], 12) + Rotl(lane_[3], 18);
+  h ^= total_ * kP3;
+  for (size_t i = 0; i < pending_n_; ++i) h = Rotl(h ^ (pending_[i] * kP3), 11) * kP1;
+  h ^= h >> 33;
+  h *= kP2;
+  h ^= h >> 29;
+  h *= kP3;
+  h ^= h >> 32;
   return h;
 }
 
@@ -91,6 +147,7 @@ Status CacheWriter::on_events(const Event* e, size_t n) {
       return MsIndexBuilder::SpanTooLong(events_ + i, e[i].t_us, index_.first_t_us());
   }
   events_ += n;
+  body_hash_.update(e, n * sizeof(Event));
   return file_->write(e, n * sizeof(Event));
 }
 
@@ -125,22 +182,28 @@ Status CacheWriter::finish(const SourceInfo& info, const SourceIdentity& id) {
   h.index_base_us = index_.base_us();
   h.index_bins = index_.bins().size();
   h.events_offset = kCacheHeaderBytes;
+  // Every section goes into the body checksum in file order.
+  const auto write = [this](const void* data, size_t n) {
+    body_hash_.update(data, n);
+    return file_->write(data, n);
+  };
   h.index_offset = file_->size();
-  SACCADE_RETURN_IF_ERROR(file_->write(index_.bins().data(), index_.bins().size() * sizeof(uint64_t)));
+  SACCADE_RETURN_IF_ERROR(write(index_.bins().data(), index_.bins().size() * sizeof(uint64_t)));
   h.triggers_offset = file_->size();
   h.trigger_count = triggers_.size();
-  SACCADE_RETURN_IF_ERROR(file_->write(triggers_.data(), triggers_.size() * sizeof(Trigger)));
+  SACCADE_RETURN_IF_ERROR(write(triggers_.data(), triggers_.size() * sizeof(Trigger)));
   h.imu_offset = file_->size();
   h.imu_count = imu_.size();
-  SACCADE_RETURN_IF_ERROR(file_->write(imu_.data(), imu_.size() * sizeof(ImuSample)));
+  SACCADE_RETURN_IF_ERROR(write(imu_.data(), imu_.size() * sizeof(ImuSample)));
   h.subpixel_offset = file_->size();
   h.subpixel_count = subpixel_.size() / 2;
-  SACCADE_RETURN_IF_ERROR(file_->write(subpixel_.data(), subpixel_.size() * sizeof(float)));
-  const std::string meta = nlohmann::json(info).dump();
+  SACCADE_RETURN_IF_ERROR(write(subpixel_.data(), subpixel_.size() * sizeof(float)));
+  const std::string meta = DumpJson(nlohmann::json(info));
   h.meta_offset = file_->size();
   h.meta_bytes = meta.size();
-  SACCADE_RETURN_IF_ERROR(file_->write(meta.data(), meta.size()));
+  SACCADE_RETURN_IF_ERROR(write(meta.data(), meta.size()));
   h.complete = 1;
+  h.body_checksum = body_hash_.digest();
   h.header_checksum = Fnv1a64(&h, offsetof(CacheHeader, header_checksum));
   SACCADE_RETURN_IF_ERROR(file_->write_at(0, &h, sizeof(h)));
   return file_->commit();
@@ -158,7 +221,81 @@ bool SectionFits(uint64_t offset, uint64_t count, uint64_t elem, uint64_t file_s
 
 }  // namespace
 
-Result<std::unique_ptr<Recording>> MapCache(const std::string& path, const SourceIdentity* expected) {
+Status CheckCacheBody(const std::string& path, uint64_t fs_size, uint64_t expected, const std::atomic<bool>* stop) {
+  // pread, not the mapping: mapped pages would count as the process's memory
+  // (a 5 GB cache, 5 GB of RSS); the page cache does not.
+  const auto bad = [&](const std::string& why) { return Status::BadInput(path + ": damaged cache file: " + why); };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return Status::IoError(path + ": " + std::strerror(errno));
+  StreamHash64 body;
+  std::vector<uint8_t> buf(8u << 20);
+  uint64_t at = kCacheHeaderBytes;
+  while (at < fs_size) {
+    if (stop && stop->load(std::memory_order_relaxed)) {
+      ::close(fd);
+      return Status::Cancelled();
+    }
+    const ssize_t n = ::pread(fd, buf.data(), std::min<uint64_t>(buf.size(), fs_size - at), static_cast<off_t>(at));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      return bad("could not be read to the end");
+    }
+    body.update(buf.data(), static_cast<size_t>(n));
+    at += static_cast<uint64_t>(n);
+  }
+  ::close(fd);
+  if (body.digest() != expected)
+    return bad("contents checksum mismatch (the events or the index changed after the cache was written)");
+  return Status::Ok();
+}
+
+namespace {
+
+// The body check on its own thread; a damaged cache is deleted so that the next
+// open rebuilds it (the mapping in use stays valid until it is unmapped).
+class BackgroundCheck final : public CacheVerification {
+ public:
+  BackgroundCheck(std::string path, uint64_t size, uint64_t expected)
+      : thread_([this, path, size, expected] {
+          Status st = CheckCacheBody(path, size, expected, &stop_);
+          if (!st.ok() && st.code() != StatusCode::kCancelled) {
+            ::unlink(path.c_str());
+            LogError("{}; it was deleted and is rebuilt at the next open", st.message());
+          }
+          {
+            std::lock_guard<std::mutex> lock(m_);
+            result_ = std::move(st);
+            done_ = true;
+          }
+          cv_.notify_all();
+        }) {}
+  ~BackgroundCheck() override {
+    stop_ = true;
+    thread_.join();
+  }
+  Status wait() override {
+    std::unique_lock<std::mutex> lock(m_);
+    cv_.wait(lock, [this] { return done_; });
+    return result_;
+  }
+  bool done() const override {
+    std::lock_guard<std::mutex> lock(m_);
+    return done_;
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  mutable std::mutex m_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  Status result_;
+  std::thread thread_;  // last: it starts once everything above exists
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Recording>> MapCache(const std::string& path, const SourceIdentity* expected, BodyCheck check) {
   auto mapped = MappedFile::Open(path);
   if (!mapped.ok()) return mapped.status();
   std::shared_ptr<const MappedFile> file = *mapped;
@@ -167,11 +304,18 @@ Result<std::unique_ptr<Recording>> MapCache(const std::string& path, const Sourc
   CacheHeader h;
   std::memcpy(&h, file->data(), sizeof(h));
   if (std::memcmp(h.magic, kCacheMagic, 8) != 0) return bad("wrong magic (not a Saccade cache)");
-  if (h.version != kCacheVersion)
+  // Version 1 had no body checksum: its header checksum sits where the body's is now.
+  // Such a cache of a source is rebuilt; one handed over as a recording (a
+  // simulator session made before) is still read, without the body check.
+  const bool v1 = h.version == 1 && !expected;
+  if (h.version != kCacheVersion && !v1)
     return Status::Failure(path + ": cache version " + std::to_string(h.version) + " is not " +
                            std::to_string(kCacheVersion) + " (stale)");
   if (h.complete != 1) return bad("incomplete (the writer did not finish)");
-  if (h.header_checksum != Fnv1a64(&h, offsetof(CacheHeader, header_checksum))) return bad("header checksum mismatch");
+  if (v1 ? h.body_checksum != Fnv1a64(&h, offsetof(CacheHeader, body_checksum))
+         : h.header_checksum != Fnv1a64(&h, offsetof(CacheHeader, header_checksum)))
+    return bad("header checksum mismatch");
+  if (v1) check = BodyCheck::kNone;
   if (expected && (h.source_size != expected->size || h.source_mtime_ns != expected->mtime_ns ||
                    h.source_key != expected->key()))
     return Status::Failure(path + ": cache is stale (the source or the reading options changed)");
@@ -186,6 +330,8 @@ Result<std::unique_ptr<Recording>> MapCache(const std::string& path, const Sourc
   if (h.index_offset != h.events_offset + h.event_count * sizeof(Event) || h.index_offset % 8 != 0)
     return bad("index does not follow the events");
   if ((h.event_count == 0) != (h.index_bins == 0)) return bad("index and event count disagree");
+  if (h.meta_offset + h.meta_bytes != fs_size) return bad("the file does not end where its sections do");
+  if (check == BodyCheck::kNow) SACCADE_RETURN_IF_ERROR(CheckCacheBody(path, fs_size, h.body_checksum));
   if (h.width > static_cast<uint32_t>(kMaxSensorSide) || h.height > static_cast<uint32_t>(kMaxSensorSide))
     return bad("declares a " + std::to_string(h.width) + "x" + std::to_string(h.height) + " sensor");
   if (h.subpixel_count != 0 && h.subpixel_count != h.event_count)
@@ -226,6 +372,7 @@ Result<std::unique_ptr<Recording>> MapCache(const std::string& path, const Sourc
   rec->subpixel_xy.assign(sp, sp + 2 * h.subpixel_count);
   rec->from_cache = true;
   rec->cache_path = path;
+  if (check == BodyCheck::kBackground) rec->verification = std::make_shared<BackgroundCheck>(path, fs_size, h.body_checksum);
   return rec;
 }
 

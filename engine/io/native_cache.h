@@ -15,6 +15,7 @@
 // (canonical path, size, modification time, decoding options) all match.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -28,7 +29,7 @@
 namespace saccade::io {
 
 inline constexpr char kCacheMagic[8] = {'S', 'A', 'C', 'C', 'A', 'C', 'H', 'E'};
-inline constexpr uint32_t kCacheVersion = 1;
+inline constexpr uint32_t kCacheVersion = 2;  // 2: the body checksum
 inline constexpr uint32_t kCacheHeaderBytes = 4096;
 inline constexpr const char* kCacheExtension = ".sxc";
 // Part of every cache key: bump it whenever a decoder's output changes, so that
@@ -53,6 +54,7 @@ struct CacheHeader {
   uint64_t subpixel_offset, subpixel_count;
   uint64_t meta_offset, meta_bytes;
   uint64_t complete;         // 1 once every section is written
+  uint64_t body_checksum;    // StreamHash64 of every byte after the header block, in file order
   uint64_t header_checksum;  // FNV-1a 64 of the bytes before this field
 };
 
@@ -73,6 +75,22 @@ std::string DefaultCacheDir();
 std::string CachePathFor(const SourceIdentity& id, const std::string& cache_dir);
 
 uint64_t Fnv1a64(const void* data, size_t n, uint64_t seed = 0xcbf29ce484222325ULL);
+
+// A 64-bit checksum of a byte stream, fed in pieces of any size (the result
+// does not depend on how the stream is cut). Four independent lanes of
+// multiply-rotate rounds over 8-byte words (the round of xxHash64) keep it near
+// memory speed, so that a cache's contents are checked at every open.
+class StreamHash64 {
+ public:
+  void update(const void* data, size_t n);
+  uint64_t digest() const;
+
+ private:
+  uint64_t lane_[4] = {0x9E3779B185EBCA87ULL, 0xC2B2AE3D27D4EB4FULL, 0x165667B19E3779F9ULL, 0x85EBCA77C2B2AE63ULL};
+  uint8_t pending_[32] = {};
+  size_t pending_n_ = 0;
+  uint64_t total_ = 0;
+};
 
 // A DecodeSink that streams events into a new cache file (under a temporary
 // name) and builds the index on the way; finish() writes the rest and renames
@@ -100,11 +118,26 @@ class CacheWriter final : public DecodeSink {
   std::vector<Trigger> triggers_;
   std::vector<ImuSample> imu_;
   std::vector<float> subpixel_;
+  StreamHash64 body_hash_;
+};
+
+// How MapCache checks the body (every byte after the header) against its checksum.
+enum class BodyCheck {
+  kNow,         // before returning (a read of the whole file at about memory speed)
+  kBackground,  // on a thread beside the use (Recording::verification); a damaged
+                // cache is logged and deleted, so the next open rebuilds it
+  kNone,        // not at all (a cache this process has just written and hashed)
 };
 
 // Maps a cache file. With `expected`, a cache built from another source (or an
 // older version of it) is reported as stale (kFailure) rather than used. A
 // damaged file is kBadInput naming what is wrong.
-Result<std::unique_ptr<Recording>> MapCache(const std::string& cache_path, const SourceIdentity* expected);
+Result<std::unique_ptr<Recording>> MapCache(const std::string& cache_path, const SourceIdentity* expected,
+                                            BodyCheck check = BodyCheck::kNow);
+
+// The body checksum of a cache file as stored, and as computed from its bytes
+// (read with pread in 8 MiB pieces; `stop` is polled between pieces).
+Status CheckCacheBody(const std::string& cache_path, uint64_t file_size, uint64_t expected,
+                      const std::atomic<bool>* stop = nullptr);
 
 }  // namespace saccade::io

@@ -136,7 +136,8 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
   std::string cache_path;
   if (options.use_cache) {
     cache_path = CachePathFor(*id, options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir);
-    auto cached = MapCache(cache_path, &id.value());
+    // The contents are checked beside the use, so that re-opening stays instant.
+    auto cached = MapCache(cache_path, &id.value(), BodyCheck::kBackground);
     if (cached.ok()) return cached;
     if (cached.status().code() != StatusCode::kNotFound)
       LogInfo("rebuilding cache: {}", cached.status().message());
@@ -163,7 +164,7 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
     if (!again.ok()) return again.status();
     return InMemoryBecause(fin, DecodeToMemory(**again, progress));
   }
-  auto mapped = MapCache(cache_path, &id.value());
+  auto mapped = MapCache(cache_path, &id.value(), BodyCheck::kNone);  // hashed while written
   if (!mapped.ok()) return mapped.status();
   (*mapped)->from_cache = false;  // freshly decoded
   return mapped;

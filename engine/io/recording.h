@@ -5,12 +5,14 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "engine/core/event_buffer.h"
+#include "engine/core/status.h"
 
 namespace saccade::io {
 
@@ -66,6 +68,16 @@ void from_json(const nlohmann::json& j, SourceInfo& info);
 
 // A decoded recording. Owns its events (heap or memory-mapped cache); spans from
 // events.span() stay valid while the Recording lives.
+// A check of a cache file's contents running beside its use (see MapCache).
+class CacheVerification {
+ public:
+  virtual ~CacheVerification() = default;
+  // Blocks until the check is done: Ok, or BadInput naming the damage.
+  virtual Status wait() = 0;
+  // Whether the check is done (and then its result is final).
+  virtual bool done() const = 0;
+};
+
 struct Recording {
   SourceInfo info;
   EventBuffer events;
@@ -76,6 +88,9 @@ struct Recording {
   std::vector<float> subpixel_xy;
   bool from_cache = false;  // true when mapped from a valid native cache file
   std::string cache_path;   // the cache file used or written ("" without cache)
+  // When the cache was mapped with its contents still being checked: the check
+  // (stopped and joined when the recording goes away).
+  std::shared_ptr<CacheVerification> verification;
 };
 
 }  // namespace saccade::io

@@ -1,3 +1,4 @@
+#include "engine/core/json_file.h"
 #include "engine/session/rig.h"
 
 #include <fstream>
@@ -49,7 +50,7 @@ Result<Rig> RigFromJson(const nlohmann::json& j) {
 }
 
 Status WriteRigJson(const std::string& path, const Rig& rig) {
-  return WriteFileAtomically(path, RigToJson(rig).dump(2) + "\n");
+  return WriteFileAtomically(path, DumpJson(RigToJson(rig), 2) + "\n");
 }
 
 Result<Rig> ReadRigJson(const std::string& path) {

@@ -1,3 +1,4 @@
+#include "engine/core/json_file.h"
 #include "engine/session/session_file.h"
 
 #include <cstdio>
@@ -94,7 +95,7 @@ Status WriteSessionFile(const std::string& path, const SessionFile& s) {
   if (!s.scenario.is_null()) j["scenario"] = s.scenario;
   if (!s.view.is_null()) j["view"] = s.view;
   // The previous session stays intact if anything fails (a full disk, a read-only folder).
-  return WriteFileAtomically(path, j.dump(2) + "\n");
+  return WriteFileAtomically(path, DumpJson(j, 2) + "\n");
 }
 
 }  // namespace saccade

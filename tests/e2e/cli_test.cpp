@@ -97,6 +97,22 @@ TEST(CliInfoTest, EverySamplePrintsItsFacts) {
   EXPECT_GT(a["streams"][1]["count"].get<int>(), 0);
 }
 
+// A file name that is not UTF-8 (Latin-1 "café") could not go into the cache's
+// metadata nor the JSON output: both threw. Such bytes are now written as U+FFFD.
+TEST(CliInfoTest, AFileNameThatIsNotUtf8OpensAndPrintsValidJson) {
+  const std::string dir = test::ScratchDir("latin1");
+  const std::string path = dir + "/caf\xe9.raw";
+  test::WriteFile(path, test::ReadFile(Real("evt2_sample.raw")));
+  const auto r = RunProcess({SACCADE_CLI_PATH, "info", path, "--json", "--cache-dir", dir + "/cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["events"], 539481);
+  EXPECT_NE(j["path"].get<std::string>().find("caf\xef\xbf\xbd.raw"), std::string::npos);
+  // And again from the cache it wrote.
+  const auto again = RunProcess({SACCADE_CLI_PATH, "info", path, "--cache-dir", dir + "/cache"});
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+}
+
 TEST(CliInfoTest, TextOutputHasOneFactPerLine) {
   const auto r = RunProcess({SACCADE_CLI_PATH, "info", Real("evt3_sample.raw"), "--no-cache"});
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -118,6 +118,17 @@ TEST(ValidateTest, NamesEachProblem) {
   EXPECT_NE(s.message().find("x.json: 5 problems: "), std::string::npos);
 }
 
+TEST(ValidateTest, TextMustBeUtf8) {
+  EXPECT_TRUE(IsValidUtf8("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x9a\x97"));
+  for (const char* bad : {"\xff", "\xc3", "\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "a\x80"})
+    EXPECT_FALSE(IsValidUtf8(bad)) << bad;
+  Annotations a = test::SyntheticAnnotations();
+  a.objects[0].keyframes[0].attributes["moving"] = "\xff";
+  const auto p = Validate(a);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], "object 3: the value of an attribute is not valid UTF-8");
+}
+
 TEST(DocumentTest, UndoRedoRestoreExactlyAndNotify) {
   Document d(test::SyntheticAnnotations());
   const Annotations original = d.annotations();

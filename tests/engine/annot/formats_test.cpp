@@ -282,6 +282,17 @@ TEST(AnnotFormatsTest, MalformedFilesNameTheLineOrElement) {
   EXPECT_EQ(DetectFormat(Scratch("nothing.txt")).status().code(), StatusCode::kNotFound);
 }
 
+// Found by fuzz-annot: a label that is not UTF-8 made the JSON writer throw.
+// Text that JSON and XML cannot carry is refused when read, naming it.
+TEST(AnnotFormatsTest, TextThatIsNotUtf8IsRefusedOnImport) {
+  const std::string csv = Scratch("latin1.csv");
+  WriteText(csv, "t_us,track_id,class,x,y,w,h,score,camera\n0,3,caf\xe9,1,2,3,4,1,event\n");
+  auto r = ImportAnnotations(csv);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kBadInput);
+  EXPECT_NE(r.status().message().find("the name is not valid UTF-8"), std::string::npos) << r.status().message();
+}
+
 TEST(AnnotFormatsTest, StatsAreDeterministic) {
   const std::string s = AnnotationStats(kSet);
   EXPECT_EQ(s,

@@ -5,6 +5,8 @@
 #include <utime.h>
 
 #include <filesystem>
+#include <cstddef>
+#include <cstring>
 #include <fstream>
 
 #include "engine/io/reader.h"
@@ -94,12 +96,68 @@ TEST(CacheTest, DamagedCacheIsDetectedAndRebuilt) {
   EXPECT_FALSE(b->from_cache);
   EXPECT_EQ(b->events.size(), 50000u);
 
+  // One flipped bit inside the events (the header still intact) is caught by
+  // the body checksum, and the cache is rebuilt.
+  b.reset();
+  {
+    std::fstream f(cache, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(kCacheHeaderBytes + 25000 * sizeof(Event) + 2));
+    f.put('\x01');
+  }
+  auto inner = MapCache(cache, nullptr);
+  ASSERT_FALSE(inner.ok());
+  EXPECT_NE(inner.status().message().find("contents checksum mismatch"), std::string::npos) << inner.status().message();
+  // Re-opening the source maps the cache at once and checks its contents on a
+  // thread beside the use: the damage is found, the cache deleted ...
+  b = test::OpenOrDie(src, {}, dir + "/cache");
+  ASSERT_TRUE(b);
+  EXPECT_TRUE(b->from_cache);
+  ASSERT_TRUE(b->verification);
+  const Status found = b->verification->wait();
+  EXPECT_EQ(found.code(), StatusCode::kBadInput);
+  EXPECT_NE(found.message().find("contents checksum mismatch"), std::string::npos) << found.message();
+  EXPECT_FALSE(fs::exists(cache));
+  // ... and the next open rebuilds it, whose check then passes.
+  b.reset();
+  b = test::OpenOrDie(src, {}, dir + "/cache");
+  ASSERT_TRUE(b);
+  EXPECT_FALSE(b->from_cache);
+  EXPECT_TRUE(MapCache(cache, nullptr).ok());
+  b.reset();
+  b = test::OpenOrDie(src, {}, dir + "/cache");
+  ASSERT_TRUE(b->from_cache);
+  EXPECT_TRUE(b->verification->wait().ok());
+
   // A cache cut short (another process truncated it) is damaged too.
   b.reset();
   fs::resize_file(cache, fs::file_size(cache) / 2);
   auto cut = MapCache(cache, nullptr);
   ASSERT_FALSE(cut.ok());
   EXPECT_NE(cut.status().message().find("past the end"), std::string::npos) << cut.status().message();
+}
+
+TEST(CacheTest, StreamHashDoesNotDependOnHowTheStreamIsCut) {
+  std::string data(1000, '\0');
+  for (size_t i = 0; i < data.size(); ++i) data[i] = static_cast<char>(i * 7 + 3);
+  StreamHash64 whole;
+  whole.update(data.data(), data.size());
+  for (size_t cut : {1u, 7u, 31u, 32u, 33u, 500u, 999u}) {
+    StreamHash64 parts;
+    parts.update(data.data(), cut);
+    parts.update(data.data() + cut, data.size() - cut);
+    EXPECT_EQ(parts.digest(), whole.digest()) << cut;
+  }
+  // Any one changed byte, and the length, change it.
+  for (size_t i : {0u, 31u, 32u, 998u, 999u}) {
+    std::string d = data;
+    d[i] ^= 1;
+    StreamHash64 h;
+    h.update(d.data(), d.size());
+    EXPECT_NE(h.digest(), whole.digest()) << i;
+  }
+  StreamHash64 shorter;
+  shorter.update(data.data(), data.size() - 1);
+  EXPECT_NE(shorter.digest(), whole.digest());
 }
 
 TEST(CacheTest, UnwritableCacheFolderFallsBackToMemory) {
@@ -130,8 +188,9 @@ TEST(CacheTest, CacheFileOpensAsAnInputOfItsOwn) {
   EXPECT_EQ(c->events.size(), 3000u);
 }
 
-// Found by fuzz-sxc: mapping checks the header and the index, not every event, so
-// a cache read as an input must check the events it hands on.
+// Found by fuzz-sxc: mapping checks the header, the index and the body checksum,
+// not the order of every event, so a cache read as an input must check the
+// events it hands on. The file here is crafted: its checksums are made to match.
 TEST(CacheTest, CacheReadAsAnInputRejectsEventsOutOfOrderWithTheirByte) {
   const std::string dir = test::ScratchDir("");
   const std::string src = MakeSource(dir, 3000);
@@ -148,6 +207,17 @@ TEST(CacheTest, CacheReadAsAnInputRejectsEventsOutOfOrderWithTheirByte) {
     f.seekp(static_cast<std::streamoff>(kCacheHeaderBytes + k * sizeof(Event)));
     f.write(reinterpret_cast<const char*>(&second), sizeof(Event));
     f.write(reinterpret_cast<const char*>(&first), sizeof(Event));
+  }
+  {
+    const std::string bytes = test::ReadFile(cache);
+    CacheHeader h;
+    std::memcpy(&h, bytes.data(), sizeof h);
+    StreamHash64 body;
+    body.update(bytes.data() + kCacheHeaderBytes, bytes.size() - kCacheHeaderBytes);
+    h.body_checksum = body.digest();
+    h.header_checksum = Fnv1a64(&h, offsetof(CacheHeader, header_checksum));
+    std::fstream f(cache, std::ios::in | std::ios::out | std::ios::binary);
+    f.write(reinterpret_cast<const char*>(&h), sizeof h);
   }
   ReadOptions opts;
   opts.format = "sxc";

@@ -15,11 +15,15 @@
 #include <functional>
 
 #include "calibration/rig_files.h"
+#include "engine/annot/annotation_store.h"
+#include "engine/annot/formats.h"
+#include "engine/annot/saccade_json.h"
 #include "engine/core/atomic_file.h"
 #include "engine/io/boxes.h"
 #include "engine/io/open.h"
 #include "engine/io/writers.h"
 #include "engine/session/session_file.h"
+#include "tests/support/annotation_sets.h"
 #include "tests/support/event_encoders.h"
 #include "tests/support/generators.h"
 #include "tests/support/test_data.h"
@@ -63,6 +67,11 @@ struct Save {
   std::function<Status(const std::string&)> write;
 };
 
+Status Export(const std::string& path, annot::Format f) {
+  auto r = annot::ExportAnnotations(test::SyntheticAnnotations(), path, f);
+  return r.ok() ? Status::Ok() : r.status();
+}
+
 std::vector<Save> EverySave() {
   SessionFile session;
   session.sources["events"] = "events.raw";
@@ -96,6 +105,15 @@ std::vector<Save> EverySave() {
       {"events csv", "cut.csv", [input](const std::string& p) { return io::WriteByExtension(p, input()); }},
       {"events raw", "cut.raw", [input](const std::string& p) { return io::WriteByExtension(p, input()); }},
       {"events h5", "cut.h5", [input](const std::string& p) { return io::WriteByExtension(p, input()); }},
+      // Annotations: the workstation's save (a changed file on disk would be a
+      // conflict, so it is forced here), then the single-file exports.
+      {"annotations", "a.json", [](const std::string& p) {
+         return annot::SaveAnnotations(p, test::SyntheticAnnotations(), {}, /*force=*/true, nullptr);
+       }},
+      {"annotations coco", "coco.json", [](const std::string& p) { return Export(p, annot::Format::kCoco); }},
+      {"annotations cvat", "a.xml", [](const std::string& p) { return Export(p, annot::Format::kCvatVideo); }},
+      {"annotations npy", "a_bbox.npy", [](const std::string& p) { return Export(p, annot::Format::kNpy); }},
+      {"annotations csv", "a_boxes.csv", [](const std::string& p) { return Export(p, annot::Format::kBoxesCsv); }},
   };
 }
 
@@ -120,6 +138,42 @@ TEST(FaultsTest, AFullDiskKeepsThePreviousFileAndLeavesNoTemporary) {
     ASSERT_TRUE(s.write(path).ok());
     EXPECT_NE(test::ReadFile(path), "the previous version\n");
   }
+}
+
+// The annotation editor's promise on a full disk: the save fails and says why,
+// the file on disk stays as it was, the edits stay in the document and in the
+// journal (written before the disk filled), and the next save goes through.
+TEST(FaultsTest, AFullDiskDuringAnAnnotationSaveKeepsTheEditsInMemoryAndInTheJournal) {
+  const std::string dir = test::ScratchDir("annot_full");
+  const std::string path = dir + "/a.json";
+  annot::DiskStamp stamp;
+  ASSERT_TRUE(annot::SaveAnnotations(path, test::SyntheticAnnotations(), {}, false, &stamp).ok());
+  const std::string before = test::ReadFile(path);
+  annot::Document doc(test::SyntheticAnnotations());
+  annot::Journal journal;
+  ASSERT_TRUE(journal.start(annot::JournalPathFor(path), stamp).ok());
+  doc.on_change = [&](const annot::Command& c) { ASSERT_TRUE(journal.append(c).ok()); };
+  ASSERT_TRUE(doc.remove(7, "Delete"));
+  annot::Object o = *doc.annotations().object(3);
+  annot::SetBoxAt(&o, 100000, {5, 5, 20, 20});
+  ASSERT_TRUE(doc.put(o, "Move"));
+  ASSERT_TRUE(journal.sync().ok());
+  Status st;
+  {
+    const FileSizeLimit full(64);
+    st = annot::SaveAnnotations(path, doc.annotations(), stamp, false, &stamp);
+  }
+  EXPECT_EQ(st.code(), StatusCode::kIoError);
+  EXPECT_NE(st.message().find("File too large"), std::string::npos) << st.message();
+  EXPECT_EQ(test::ReadFile(path), before);
+  EXPECT_EQ(Others(dir, "a.json"), std::vector<std::string>{"a.json.journal"});
+  EXPECT_TRUE(doc.modified());
+  EXPECT_FALSE(doc.annotations().object(7));
+  auto r = annot::RecoverJournal(path);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->annotations, doc.annotations());
+  ASSERT_TRUE(annot::SaveAnnotations(path, doc.annotations(), stamp, false, &stamp).ok());
+  EXPECT_EQ(*annot::ReadSaccadeJson(path), doc.annotations());
 }
 
 // Runs `check` as an unprivileged user when this process is root (root ignores
