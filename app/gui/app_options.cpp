@@ -39,7 +39,8 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
                                    "Open a session naming files outside its folder (../) without asking.");
   const QCommandLineOption detect("detect", "Detect at the playhead with this method: dbscan, mreq, fast or falanga.",
                                   "METHOD");
-  p.addOptions({demo, mode, at, shot, quit, size, outside, detect});
+  const QCommandLineOption rep("representation", "Event view: polarity, count, time-surface or mreq.", "NAME");
+  p.addOptions({demo, mode, at, shot, quit, size, outside, detect, rep});
   *help_shown = false;
   if (!p.parse(arguments)) {
     *error = p.errorText();
@@ -87,6 +88,14 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
       return false;
     }
     o->detect = d;
+  }
+  if (p.isSet(rep)) {
+    const QString r = p.value(rep);
+    if (r != "polarity" && r != "count" && r != "time-surface" && r != "mreq") {
+      *error = "--representation '" + r + "' is not one of polarity, count, time-surface, mreq";
+      return false;
+    }
+    o->representation = r;
   }
   const QStringList wh = p.value(size).split('x');
   bool okw = false, okh = false;

@@ -1,3 +1,4 @@
+#include <QAction>
 #include <QApplication>
 #include <QFile>
 #include <QSurfaceFormat>
@@ -38,6 +39,8 @@ int main(int argc, char** argv) {
   window.show();
 
   if (options.at_us) window.set_start_time(*options.at_us);
+  if (!options.representation.isEmpty())
+    if (QAction* a = window.findChild<QAction*>("rep-" + options.representation)) a->trigger();
 
   int exit_code = 0;
   const auto finish = [&] {

@@ -225,6 +225,12 @@ void MainWindow::build_menus() {
     rep_group->addAction(a);
     connect(a, &QAction::triggered, this, [this, r] { views_->set_representation(r); });
   }
+  QAction* mreq = reps->addAction("MREQ image (paper 002)");
+  mreq->setCheckable(true);
+  mreq->setShortcut(QKeySequence(rep_key));
+  mreq->setObjectName("rep-mreq");
+  rep_group->addAction(mreq);
+  connect(mreq, &QAction::triggered, this, [this] { views_->set_mreq_representation(); });
   view->addAction("Reset 3-D camera", this, [this] { space_time_->reset_camera(); });
 
   QMenu* modes = menuBar()->addMenu("&Mode");
@@ -252,6 +258,7 @@ void MainWindow::set_mode(Mode mode) {
   label[0] = label[0].toUpper();
   mode_label_->setText("Mode: " + label);
   annotation_panel_->set_active(mode == Mode::kAnnotate);
+  refresh_annotation_views();
   if (mode == Mode::kAnnotate) {
     docks_["AnnotationsDock"]->show();
     docks_["AnnotationsDock"]->raise();
@@ -311,7 +318,9 @@ void MainWindow::refresh_annotation_views() {
   double fraction = 0;
   auto cover = annotations_->coverage("event", &fraction);
   auto* tl = timeline_panel_->timeline();
-  tl->set_coverage(std::move(cover), QString("annotated %1 %").arg(fraction * 100, 0, 'f', 0));
+  // The bar shows once there is something to show, or while annotating.
+  const bool show = !annotations_->annotations().objects.empty() || mode_ == Mode::kAnnotate;
+  tl->set_coverage(show ? std::move(cover) : decltype(cover)(), show ? QString("annotated %1 %").arg(fraction * 100, 0, 'f', 0) : QString());
   tl->set_keyframes(annotations_->selected_keyframes());
 }
 

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/detect/box_transfer.h"
+#include "engine/detect/obstacle.h"
 #include "engine/repr/event_frame.h"
 #include "widgets/image_view.h"
 #include "widgets/space_time_view.h"
@@ -70,7 +71,8 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
   const auto& info = seq_->events->info;
   const EventSpan win = seq_->events->events.slice(t - window_us, t);
   events_->set_image(
-      ToQImage(repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, repr::Palette::kDark)));
+      ToQImage(mreq_ ? detect::MreqDisplayImage(win, info.width, info.height, detect::ObstacleParams().queue_k)
+                     : repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, repr::Palette::kDark)));
   std::vector<widgets::OverlayBox> boxes = BoxesAt(seq_->gt_boxes, t, "event");
   std::vector<widgets::OverlayMarker> markers, rgb_markers;
   std::vector<std::pair<QString, QImage>> insets;
@@ -93,7 +95,8 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
                            .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
                            .arg(window_us / 1000.0)
                            .arg(win.size())
-                           .arg(repr::RepresentationName(rep_)));
+                           .arg(mreq_ ? QString("MREQ (K = %1)").arg(detect::ObstacleParams().queue_k)
+                                      : QString(repr::RepresentationName(rep_))));
   if (seq_->frames && seq_->frames->size() > 0) {
     const size_t k = seq_->frames->nearest(t);
     auto img = seq_->frames->read(k);
@@ -141,6 +144,12 @@ void SequenceViews::set_detection_overlay(std::optional<DetectionOverlay> overla
 
 void SequenceViews::set_representation(repr::Representation r) {
   rep_ = r;
+  mreq_ = false;
+  if (seq_) show(t_us_);
+}
+
+void SequenceViews::set_mreq_representation() {
+  mreq_ = true;
   if (seq_) show(t_us_);
 }
 

@@ -57,6 +57,9 @@ class SequenceViews {
   void show_cloud(int64_t t_us);
   int64_t time_us() const { return t_us_; }
   void set_representation(repr::Representation r);
+  // Paper 002's Most Recent Event Queue image of the window (uncompensated) instead.
+  void set_mreq_representation();
+  bool mreq_representation() const { return mreq_; }
   // Shown over the event and RGB views until cleared (nullopt).
   void set_ttc_overlay(std::optional<TtcOverlay> overlay);
   void set_detection_overlay(std::optional<DetectionOverlay> overlay);
@@ -74,6 +77,7 @@ class SequenceViews {
   std::shared_ptr<Sequence> seq_;
   int64_t t_us_ = 0;
   repr::Representation rep_ = repr::Representation::kPolarity;
+  bool mreq_ = false;
   std::optional<TtcOverlay> ttc_;
   std::optional<DetectionOverlay> detection_;
   void apply_boxes();

@@ -52,6 +52,25 @@ int64_t NextWindowUs(const AdaptiveWindow& p, bool detected_before, double c, in
   return std::min(static_cast<int64_t>(std::llround(dt)), p.dt_max_us);
 }
 
+cv::Mat MreqDisplayImage(const EventSpan& window, int width, int height, int k) {
+  cv::Mat heat(height, width, CV_8UC3, cv::Scalar(0, 0, 0));
+  if (window.empty() || width <= 0 || height <= 0) return heat;
+  std::vector<WarpedEvent> ev;
+  ev.reserve(window.size());
+  for (const Event& e : window)
+    if (e.x < width && e.y < height) ev.push_back({static_cast<float>(e.x), static_cast<float>(e.y), e.t_us});
+  cv::Mat m, gray;
+  std::vector<uint8_t> counts;
+  cv::Rect active;
+  MreqImage(ev, width, height, k, window.front().t_us, &m, &counts, &active);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(m, &lo, &hi);
+  m.convertTo(gray, CV_8U, hi > 0 ? 255.0 / hi : 0.0);
+  cv::applyColorMap(gray, heat, cv::COLORMAP_INFERNO);
+  heat.setTo(cv::Scalar(0, 0, 0), gray == 0);
+  return heat;
+}
+
 void MreqImage(const std::vector<WarpedEvent>& events, int w, int h, int k, int64_t t0, cv::Mat* out,
                std::vector<uint8_t>* counts, cv::Rect* active) {
   const size_t pixels = static_cast<size_t>(w) * static_cast<size_t>(h);

@@ -70,6 +70,11 @@ void MreqImage(const std::vector<WarpedEvent>& events, int width, int height, in
 // Time image: the mean timestamp of the events at each pixel (bilinear 4-neighbour too).
 void TimeImage(const std::vector<WarpedEvent>& events, int width, int height, int64_t t0, cv::Mat* out,
                cv::Mat* count_workspace, cv::Rect* active = nullptr);
+// The MREQ image of a window as the workstation shows it: the events as they
+// are (no ego-motion compensation), the K-queue mean min-max normalised to
+// 8 bits, drawn as a heat image over black (BGR).
+cv::Mat MreqDisplayImage(const EventSpan& window, int width, int height, int k);
+
 // Min-max normalisation and the mean threshold: N where N >= mean(N), else 0,
 // as CV_8U (N scaled to 0..255, the range the paper's last step normalises to;
 // 8-bit images also make the filters several times faster). With `active` (the

@@ -1,4 +1,5 @@
 #include "app/gui/main_window.h"
+#include "app/gui/sequence_views.h"
 
 #include <gtest/gtest.h>
 
@@ -101,6 +102,21 @@ TEST(MainWindowTest, DroppingAFileOpensItAndSetsTheTimeline) {
   ASSERT_NE(ts, nullptr);
   ts->trigger();
   EXPECT_NE(view->image(), before);
+  // Paper 002's MREQ image: black where no event fell, a heat colour elsewhere.
+  const QImage surface = view->image();
+  QAction* mreq = w.findChild<QAction*>("rep-mreq");
+  ASSERT_NE(mreq, nullptr);
+  mreq->trigger();
+  EXPECT_TRUE(w.views()->mreq_representation());
+  const QImage m = view->image();
+  EXPECT_NE(m, surface);
+  int black = 0, lit = 0;
+  for (int y = 0; y < m.height(); ++y)
+    for (int x = 0; x < m.width(); ++x) (m.pixelColor(x, y) == QColor(0, 0, 0) ? black : lit)++;
+  EXPECT_GT(black, 0);
+  EXPECT_GT(lit, 0);
+  ts->trigger();
+  EXPECT_FALSE(w.views()->mreq_representation());
 }
 
 // A session whose entries climb out of its folder: refused without a user to ask

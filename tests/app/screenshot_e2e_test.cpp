@@ -57,6 +57,9 @@ TEST(ScreenshotE2ETest, BadFlagsAreUsageErrors) {
   EXPECT_NE(mode.err.find("juggle"), std::string::npos) << mode.err;
   const auto at = test::RunProcess({SACCADE_GUI_PATH, "--at", "soon", "--quit"});
   EXPECT_EQ(at.exit_code, 2);
+  const auto rep = test::RunProcess({SACCADE_GUI_PATH, "--representation", "sepia", "--quit"});
+  EXPECT_EQ(rep.exit_code, 2);
+  EXPECT_NE(rep.err.find("'sepia' is not one of polarity, count, time-surface, mreq"), std::string::npos) << rep.err;
 }
 
 TEST(ScreenshotE2ETest, UnwritableScreenshotPathFails) {
