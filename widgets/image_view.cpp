@@ -1,6 +1,7 @@
 #include "widgets/image_view.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <QMouseEvent>
 #include <QPainter>
@@ -68,6 +69,11 @@ void ImageView::set_markers(std::vector<OverlayMarker> markers) {
   update();
 }
 
+void ImageView::set_paths(std::vector<OverlayPath> paths) {
+  paths_ = std::move(paths);
+  update();
+}
+
 void ImageView::set_insets(std::vector<std::pair<QString, QImage>> insets) {
   insets_ = std::move(insets);
   update();
@@ -107,6 +113,30 @@ void ImageView::paintEvent(QPaintEvent*) {
     p.fillRect(tr, c);
     p.setPen(QColor(20, 20, 20));
     p.drawText(tr, Qt::AlignCenter, text);
+  }
+  for (const auto& path : paths_) {
+    if (path.points.size() < 2) continue;
+    QPolygonF line;
+    for (const QPointF& q : path.points) line << to_widget(q - QPointF(0.5, 0.5));
+    p.setPen(QPen(path.color, 2.5, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin));
+    p.setBrush(Qt::NoBrush);
+    p.drawPolyline(line);
+    const QPointF end = line.back(), from = line[line.size() - 2];
+    if (path.arrow) {
+      const QPointF d = end - from;
+      const double len = std::hypot(d.x(), d.y());
+      if (len > 1e-6) {
+        const QPointF u = d / len, n(-u.y(), u.x());
+        const QPointF head[3] = {end, end - u * 11 + n * 5, end - u * 11 - n * 5};
+        p.setBrush(path.color);
+        p.drawPolygon(head, 3);
+        p.setBrush(Qt::NoBrush);
+      }
+    }
+    if (!path.label.isEmpty()) {
+      p.setPen(path.color);
+      p.drawText(end + QPointF(8, -6), path.label);
+    }
   }
   for (const auto& m : markers_) {
     const QPointF c = to_widget(m.pos);

@@ -28,6 +28,15 @@ struct OverlayMarker {
   QColor color;
 };
 
+// A polyline in image pixels (a track's trail), optionally ending in an arrow
+// head (a velocity).
+struct OverlayPath {
+  std::vector<QPointF> points;
+  QColor color;
+  bool arrow = false;
+  QString label;  // drawn at the last point
+};
+
 class ImageView : public QWidget {
   Q_OBJECT
  public:
@@ -36,6 +45,8 @@ class ImageView : public QWidget {
   void set_boxes(std::vector<OverlayBox> boxes);
   void set_caption(const QString& caption);
   void set_markers(std::vector<OverlayMarker> markers);
+  void set_paths(std::vector<OverlayPath> paths);
+  const std::vector<OverlayPath>& paths() const { return paths_; }
   // Small captioned images stacked in the top-right corner (e.g. an IWE before and after warping).
   void set_insets(std::vector<std::pair<QString, QImage>> insets);
   size_t marker_count() const { return markers_.size(); }
@@ -66,6 +77,7 @@ class ImageView : public QWidget {
   QImage image_;
   std::vector<OverlayBox> boxes_;
   std::vector<OverlayMarker> markers_;
+  std::vector<OverlayPath> paths_;
   std::vector<std::pair<QString, QImage>> insets_;
   QString caption_;
 };

@@ -26,7 +26,9 @@ SpaceTimeView::SpaceTimeView(QWidget* parent)
       renderer_(vtkSmartPointer<vtkRenderer>::New()),
       axes_(vtkSmartPointer<vtkCubeAxesActor>::New()),
       cloud_(vtkSmartPointer<vtkPolyData>::New()),
-      cloud_actor_(vtkSmartPointer<vtkActor>::New()) {
+      cloud_actor_(vtkSmartPointer<vtkActor>::New()),
+      track_(vtkSmartPointer<vtkPolyData>::New()),
+      track_actor_(vtkSmartPointer<vtkActor>::New()) {
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
   layout->addWidget(vtk_widget_);
@@ -58,6 +60,12 @@ SpaceTimeView::SpaceTimeView(QWidget* parent)
   cloud_actor_->SetMapper(mapper);
   cloud_actor_->GetProperty()->SetPointSize(2);
   renderer_->AddActor(cloud_actor_);
+  auto track_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  track_mapper->SetInputData(track_);
+  track_actor_->SetMapper(track_mapper);
+  track_actor_->GetProperty()->SetColor(1.0, 0.376, 0.25);  // the detections' orange
+  track_actor_->GetProperty()->SetLineWidth(4);
+  renderer_->AddActor(track_actor_);
   update_axes();
   reset_camera();
 }
@@ -127,6 +135,25 @@ void SpaceTimeView::set_points(const std::vector<Point>& pts) {
   cloud_->GetPointData()->SetScalars(colors);
   cloud_->Modified();
   points_ = pts.size();
+  window_->Render();
+}
+
+void SpaceTimeView::set_track(const std::vector<Point>& path) {
+  const double depth = std::max(width_, height_);
+  const double scale = depth / std::max(1e-6, t1_ms_ - t0_ms_);
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(path.size()));
+  for (size_t i = 0; i < path.size(); ++i)
+    points->SetPoint(static_cast<vtkIdType>(i), path[i].x, height_ - path[i].y, (path[i].t_ms - t0_ms_) * scale);
+  if (path.size() >= 2) {
+    lines->InsertNextCell(static_cast<vtkIdType>(path.size()));
+    for (size_t i = 0; i < path.size(); ++i) lines->InsertCellPoint(static_cast<vtkIdType>(i));
+  }
+  track_->SetPoints(points);
+  track_->SetLines(lines);
+  track_->Modified();
+  track_points_ = path.size() >= 2 ? path.size() : 0;
   window_->Render();
 }
 

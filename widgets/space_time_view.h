@@ -38,6 +38,10 @@ class SpaceTimeView : public QWidget {
   };
   void set_points(const std::vector<Point>& points);
   size_t point_count() const { return points_; }
+  // A track through the cloud (x, y in pixels, t in ms as the points), drawn as
+  // a line; empty removes it.
+  void set_track(const std::vector<Point>& path);
+  size_t track_points() const { return track_points_; }
 
   int sensor_width() const { return width_; }
   int sensor_height() const { return height_; }
@@ -51,7 +55,9 @@ class SpaceTimeView : public QWidget {
   vtkSmartPointer<vtkCubeAxesActor> axes_;
   vtkSmartPointer<vtkPolyData> cloud_;
   vtkSmartPointer<vtkActor> cloud_actor_;
-  size_t points_ = 0;
+  vtkSmartPointer<vtkPolyData> track_;
+  vtkSmartPointer<vtkActor> track_actor_;
+  size_t points_ = 0, track_points_ = 0;
   int width_ = 640;
   int height_ = 480;
   double t0_ms_ = 0.0;

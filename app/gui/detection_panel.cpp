@@ -278,7 +278,26 @@ void DetectionPanel::show_range_result(qint64 t_us) {
     emit overlay_changed(std::nullopt);
     return;
   }
-  emit overlay_changed(DetectionOverlay{it->boxes, DetectionMethodName(range_method_), QImage()});
+  DetectionOverlay o{it->boxes, DetectionMethodName(range_method_), QImage()};
+  if (range_method_ != DetectionMethod::kDbscan && !it->boxes.empty()) {
+    // The obstacle's trail: the box centres of the windows of the last 300 ms
+    // that found it, without a gap of more than 50 ms; its velocity from the
+    // trail's ends.
+    for (auto w = std::make_reverse_iterator(it + 1); w != windows.rend(); ++w) {
+      if (w->t1_us < it->t1_us - 300000) break;
+      if (w->boxes.empty()) continue;
+      if (!o.trail_t_us.empty() && o.trail_t_us.back() - w->t1_us > 50000) break;
+      o.trail.push_back(w->boxes.front().center());
+      o.trail_t_us.push_back(w->t1_us);
+    }
+    std::reverse(o.trail.begin(), o.trail.end());
+    std::reverse(o.trail_t_us.begin(), o.trail_t_us.end());
+    if (o.trail.size() >= 2) {
+      const double dt = (o.trail_t_us.back() - o.trail_t_us.front()) * 1e-6;
+      if (dt > 0) o.velocity_px_s = (o.trail.back() - o.trail.front()) / dt;
+    }
+  }
+  emit overlay_changed(o);
 }
 
 }  // namespace saccade::app

@@ -82,11 +82,22 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
     if (std::isfinite(ttc_->foe_rgb.x())) rgb_markers.push_back({ttc_->foe_rgb, "FoE", QColor(255, 200, 60)});
     insets = {{"IWE, unwarped", ttc_->before}, {"IWE, warped by the estimate", ttc_->after}};
   }
+  std::vector<widgets::OverlayPath> paths;
   if (detection_) {
     // A colour of its own, apart from the GT tracks' and the TTC region's.
-    for (const QRectF& r : detection_->boxes) boxes.push_back({r, detection_->label, -1, QColor(255, 96, 64)});
+    const QColor orange(255, 96, 64);
+    for (const QRectF& r : detection_->boxes) boxes.push_back({r, detection_->label, -1, orange});
     if (!detection_->image.isNull()) insets.push_back({detection_->label + " image", detection_->image});
+    if (detection_->trail.size() >= 2) paths.push_back({detection_->trail, orange, false, QString()});
+    const QPointF v = detection_->velocity_px_s;
+    if (!detection_->trail.empty() && std::isfinite(v.x()) && std::isfinite(v.y())) {
+      // The velocity as the way the box goes in the next 100 ms.
+      const QPointF from = detection_->trail.back();
+      paths.push_back({{from, from + v * 0.1}, QColor(255, 214, 80), true,
+                       QString("%1 px/s").arg(std::hypot(v.x(), v.y()), 0, 'f', 0)});
+    }
   }
+  events_->set_paths(std::move(paths));
   event_base_ = std::move(boxes);
   events_->set_markers(markers);
   events_->set_insets(insets);
@@ -166,6 +177,16 @@ void SequenceViews::show_cloud(int64_t t) {
                    static_cast<float>((cloud[i].t_us - (t - span)) / 1000.0), cloud[i].polarity != 0});
   space_time_->set_time_window_ms(0, span / 1000.0);
   space_time_->set_points(pts);
+  // The tracked obstacle through the cloud: its box centres inside the window.
+  std::vector<widgets::SpaceTimeView::Point> track;
+  if (detection_)
+    for (size_t i = 0; i < detection_->trail.size() && i < detection_->trail_t_us.size(); ++i) {
+      const qint64 ti = detection_->trail_t_us[i];
+      if (ti < t - span || ti > t) continue;
+      track.push_back({static_cast<float>(detection_->trail[i].x()), static_cast<float>(detection_->trail[i].y()),
+                       static_cast<float>((ti - (t - span)) / 1000.0), true});
+    }
+  space_time_->set_track(track);
 }
 
 QString SequenceViews::summary() const {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <QImage>
+#include <cmath>
 #include <QPointF>
 #include <QRectF>
 #include <QString>
@@ -43,6 +44,11 @@ struct DetectionOverlay {
   std::vector<QRectF> boxes;
   QString label;
   QImage image;
+  // The tracked obstacle's recent path (box centres, oldest first, with their
+  // window-end times) and its image-plane velocity (px/s; NaN: none).
+  std::vector<QPointF> trail = {};
+  std::vector<qint64> trail_t_us = {};
+  QPointF velocity_px_s{std::nan(""), std::nan("")};
 };
 
 class SequenceViews {

@@ -19,6 +19,8 @@
 #include "tests/support/detection_scenes.h"
 #include "tests/support/test_data.h"
 #include "widgets/plot_panel.h"
+#include "widgets/space_time_view.h"
+#include "widgets/image_view.h"
 
 namespace saccade::app {
 namespace {
@@ -85,6 +87,20 @@ TEST(DetectionPanelTest, RangeRunsFillTheTableAndDrawTheirBoxesAtThePlayhead) {
     EXPECT_TRUE(b.intersects(QRectF(60, 120, 20, 20))) << DetectionMethodName(m);
     EXPECT_LE(b.top(), 125) << DetectionMethodName(m);
     EXPECT_GE(b.bottom(), 135) << DetectionMethodName(m);
+    if (m != DetectionMethod::kDbscan) {
+      // The obstacle's trail and velocity: the square moves 0.5 px/ms to the right.
+      ASSERT_GE(overlay->trail.size(), 2u) << DetectionMethodName(m);
+      EXPECT_NEAR(overlay->velocity_px_s.x(), 500, 150) << DetectionMethodName(m);
+      EXPECT_NEAR(overlay->velocity_px_s.y(), 0, 100) << DetectionMethodName(m);
+      auto* view = w.findChild<widgets::ImageView*>("EventImage");
+      ASSERT_EQ(view->paths().size(), 2u);  // the trail and the velocity arrow
+      EXPECT_TRUE(view->paths()[1].arrow);
+      // In 3-D, the trail's points inside the cloud's 30 ms.
+      w.views()->show_cloud(100000);
+      size_t inside = 0;
+      for (qint64 t : overlay->trail_t_us) inside += t >= 70000 && t <= 100000;
+      EXPECT_EQ(w.space_time_view()->track_points(), inside >= 2 ? inside : 0u);
+    }
   }
   if (const char* shot = std::getenv("SACCADE_DETECTION_SCREENSHOT")) w.grab().save(shot);
 }
