@@ -48,6 +48,7 @@ inline uint64_t Word(const uint8_t* p) {
 }  // namespace
 
 void StreamHash64::update(const void* data, size_t n) {
+  if (n == 0) return;  // an empty section may come with a null pointer (memcpy must not see it)
   const auto* p = static_cast<const uint8_t*>(data);
   total_ += n;
   if (pending_n_ > 0) {
