@@ -165,7 +165,7 @@ void AnnotationController::start_journal() {
 
 void AnnotationController::set_time(int64_t t) {
   t_us_ = t;
-  emit changed();
+  emit time_changed();  // not changed(): the list and the coverage do not depend on the playhead
 }
 
 int64_t AnnotationController::time_for(const std::string& camera) const {

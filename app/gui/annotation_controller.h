@@ -112,7 +112,8 @@ class AnnotationController : public QObject {
   void sync_journal();
 
  signals:
-  void changed();  // content, selection or time: views, lists and the timeline refresh
+  void changed();       // content or selection: views, lists and the timeline refresh
+  void time_changed();  // the playhead only: the views' boxes and the selection's read-out
   void status(const QString& message);
 
  private:

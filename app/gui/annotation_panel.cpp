@@ -121,6 +121,10 @@ AnnotationPanel::AnnotationPanel(AnnotationController* c, std::vector<Annotation
     if (o && seek_ && !o->keyframes.empty()) seek_(o->keyframes.front().t_us);
   });
   connect(c_, &AnnotationController::changed, this, [this] { refresh(); });
+  // The playhead moves often (playback): only the selection's read-out follows it.
+  connect(c_, &AnnotationController::time_changed, this, [this] {
+    if (c_->selected_object()) refresh();
+  });
   for (AnnotationTool* t : tools_)
     connect(t, &AnnotationTool::drawn, this, [this] {
       for (AnnotationTool* o : tools_) o->cancel();

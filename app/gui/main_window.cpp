@@ -299,6 +299,10 @@ void MainWindow::build_annotation() {
   menu->addAction("&Export annotations...", this, &MainWindow::export_annotations);
   menu->addAction("&Import annotations...", this, &MainWindow::import_annotations);
   connect(annotations_, &AnnotationController::changed, this, &MainWindow::refresh_annotation_views);
+  connect(annotations_, &AnnotationController::time_changed, this, [this] {
+    views_->set_annotation_boxes(event_tool_->decorate(annotations_->boxes_for("event")),
+                                 rgb_tool_->decorate(annotations_->boxes_for("rgb")));
+  });
   for (AnnotationTool* t : {event_tool_, rgb_tool_})
     connect(t, &AnnotationTool::preview_changed, this, &MainWindow::refresh_annotation_views);
   connect(annotations_, &AnnotationController::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });

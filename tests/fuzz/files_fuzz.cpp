@@ -67,13 +67,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (v < 6) {
       path = fuzz::WriteInput(data, size, names[v]);
     } else if (v == 6) {
-      const fs::path root = fs::path(fuzz::WriteInput(nullptr, 0, "placeholder")).parent_path() / "yolo";
+      const fs::path root = fuzz::InputDir() / "yolo";
       fs::create_directories(root / "obj_train_data");
       fuzz::WriteInput(reinterpret_cast<const uint8_t*>("a\nb\n"), 4, "yolo/obj.names");
       fuzz::WriteInput(data, size, "yolo/obj_train_data/frame_000000.txt");
       path = root.string();
     } else {
-      const std::string base = fuzz::WriteInput(nullptr, 0, "j.json");
+      const std::string base = (fuzz::InputDir() / "j.json").string();
       fs::remove(base);
       fuzz::WriteInput(data, size, "j.json.journal");
       auto r = annot::RecoverJournal(base);
