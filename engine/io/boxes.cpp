@@ -109,6 +109,8 @@ Result<std::vector<Box>> ReadBoxesNpy(const std::string& path) {
   for (uint64_t i = 0; i < h->rows; ++i) {
     const uint8_t* r = base + i * h->record_bytes;
     Box b;
+    if (NpyIsFloat(t->type) && !std::isfinite(NpyReadDouble(r + t->offset, t->type)))
+      return Status::BadInput(path + ": row " + std::to_string(i) + ": time is not a finite number");
     b.t_us = NpyReadInt(r + t->offset, t->type);
     b.x = NpyReadDouble(r + x->offset, x->type);
     b.y = NpyReadDouble(r + y->offset, y->type);

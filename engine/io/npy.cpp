@@ -1,6 +1,7 @@
 #include "engine/io/npy.h"
 
 #include <cstring>
+#include <limits>
 #include <string_view>
 
 namespace saccade::io {
@@ -224,7 +225,15 @@ int64_t NpyReadInt(const uint8_t* p, NpyType t) {
     case NpyType::kI8: { int64_t v; std::memcpy(&v, p, 8); return v; }
     case NpyType::kU8: { uint64_t v; std::memcpy(&v, p, 8); return static_cast<int64_t>(v); }
     case NpyType::kF4:
-    case NpyType::kF8: return static_cast<int64_t>(NpyReadDouble(p, t));
+    case NpyType::kF8: {
+      // A float column read as an integer saturates (NaN reads 0): a cast of an
+      // out-of-range float is undefined, and files are untrusted.
+      const double v = NpyReadDouble(p, t);
+      if (!(v == v)) return 0;
+      if (v >= 9.2233720368547758e18) return std::numeric_limits<int64_t>::max();
+      if (v <= -9.2233720368547758e18) return std::numeric_limits<int64_t>::min();
+      return static_cast<int64_t>(v);
+    }
     case NpyType::kPad: return 0;
   }
   return 0;

@@ -34,7 +34,8 @@ struct NpyHeader {
 // magic, version 1/2/3, little-endian types only, C order, data fitting the file.
 Result<NpyHeader> ParseNpyHeader(const uint8_t* data, size_t size);
 
-// Reads one value of `type` at p as double / int64.
+// Reads one value of `type` at p as double / int64 (a float read as int64
+// saturates; NaN reads 0).
 double NpyReadDouble(const uint8_t* p, NpyType type);
 int64_t NpyReadInt(const uint8_t* p, NpyType type);
 bool NpyIsFloat(NpyType type);

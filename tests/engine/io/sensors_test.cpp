@@ -3,7 +3,10 @@
 #include <fstream>
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "engine/io/boxes.h"
+#include "engine/io/npy.h"
 #include "tests/engine/io/io_test_util.h"
 #include "tests/support/aedat4_writer.h"
 #include "tests/support/event_encoders.h"
@@ -94,6 +97,29 @@ TEST(BoxesTest, CsvAndNpyRoundTrips) {
   EXPECT_EQ((*npy)[0].label, "2");
   EXPECT_FLOAT_EQ(static_cast<float>((*npy)[1].x), 11.5f);
   EXPECT_FLOAT_EQ(static_cast<float>((*npy)[0].score), 0.5f);
+}
+
+TEST(BoxesTest, FloatColumnsReadAsIntegersSaturateOrAreRefused) {
+  // A float class or track column far out of int64's range saturates; a float time
+  // that is not finite is refused with its row (a fuzzer found the undefined cast).
+  const auto file = [](float t, float cls) {
+    std::string s = FormatNpyHeader({{"t", "<f4"}, {"x", "<f4"}, {"y", "<f4"}, {"w", "<f4"}, {"h", "<f4"},
+                                     {"class_id", "<f4"}, {"track_id", "<f4"}}, 1);
+    for (float v : {t, 1.f, 2.f, 3.f, 4.f, cls, -1e30f}) s.append(reinterpret_cast<const char*>(&v), 4);
+    return s;
+  };
+  const std::string dir = test::ScratchDir("float_ints");
+  test::WriteFile(dir + "/a_bbox.npy", file(1000.f, 1e30f));
+  auto a = ReadBoxes(dir + "/a_bbox.npy");
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  EXPECT_EQ((*a)[0].t_us, 1000);
+  EXPECT_EQ((*a)[0].label, std::to_string(std::numeric_limits<int64_t>::max()));
+  EXPECT_EQ((*a)[0].track_id, std::numeric_limits<int64_t>::min());
+  test::WriteFile(dir + "/b_bbox.npy", file(std::numeric_limits<float>::quiet_NaN(), 1.f));
+  auto b = ReadBoxes(dir + "/b_bbox.npy");
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.status().message().find("row 0: time is not a finite number"), std::string::npos)
+      << b.status().ToString();
 }
 
 TEST(BoxesTest, VisibilityColumnOnlyWhenNeededAndChecked) {
