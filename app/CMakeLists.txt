@@ -11,6 +11,7 @@ add_library(saccade_cli_commands STATIC
   cli/info_command.cpp
   cli/input_options.cpp
   cli/render_command.cpp
+  cli/train_command.cpp
   cli/ttc_command.cpp
 )
 target_include_directories(saccade_cli_commands PUBLIC ${PROJECT_SOURCE_DIR})

@@ -95,6 +95,7 @@ saccade_add_library(saccade_engine
     detect/box_transfer.cpp
     detect/dbscan.cpp
     detect/epcnet.cpp
+    detect/hog_svm.cpp
     detect/image_detector.cpp
     detect/proposals.cpp
     detect/ego_motion.cpp

@@ -16,6 +16,7 @@ std::unique_ptr<Command> MakeCalibrateCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeEvalCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeDetectCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeAnnotCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeTrainDetectorCommand(CommandContext ctx);
 
 std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   std::vector<std::unique_ptr<Command>> c;
@@ -26,6 +27,7 @@ std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   c.push_back(MakeTtcCommand(ctx));
   c.push_back(MakeCalibrateCommand(ctx));
   c.push_back(MakeDetectCommand(ctx));
+  c.push_back(MakeTrainDetectorCommand(ctx));
   c.push_back(MakeEvalCommand(ctx));
   c.push_back(MakeAnnotCommand(ctx));
   return c;

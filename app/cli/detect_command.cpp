@@ -16,6 +16,7 @@
 #include "engine/core/atomic_file.h"
 #include "engine/detect/box_transfer.h"
 #include "engine/detect/epcnet.h"
+#include "engine/detect/hog_svm.h"
 #include "engine/detect/image_detector.h"
 #include "engine/detect/obstacle.h"
 #include "engine/detect/obstacle_sensors.h"
@@ -68,7 +69,8 @@ class DetectCommand final : public Command {
         ->capture_default_str();
     sub_->add_option("--classifier", classifier_,
                      "dbscan: compare full frame / crops / proposals + classifier on the RGB frames (paper 001's Tables "
-                     "5-6) with this detector: hog (OpenCV's people detector) or MODEL.onnx (YOLO-style output)");
+                     "5-6) with this detector: hog (OpenCV's people detector), MODEL.yml (a HOG-SVM model from train-detector) "
+                     "or MODEL.onnx (YOLO-style output)");
     sub_->add_option("--onnx-size", onnx_.input_size, "ONNX model input size, px")->capture_default_str();
     sub_->add_option("--labels", labels_, "ONNX class names in index order, comma-separated");
     sub_->add_option("--compare", compare_, "Write the comparison table (Markdown)");
@@ -245,8 +247,15 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
   auto frames = io::OpenFrames(session_->source("frames"));
   if (!frames.ok()) return frames.status();
   std::unique_ptr<detect::ImageDetector> det;
+  const auto ends_with = [&](const std::string& e) {
+    return classifier_.size() >= e.size() && classifier_.compare(classifier_.size() - e.size(), e.size(), e) == 0;
+  };
   if (classifier_ == "hog") {
     det = detect::MakeHogPeopleDetector();
+  } else if (ends_with(".yml") || ends_with(".yaml")) {
+    auto m = detect::LoadHogSvm(classifier_);
+    if (!m.ok()) return m.status();
+    det = detect::MakeHogSvmDetector(std::move(m).value());
   } else {
     std::stringstream ss(labels_);
     for (std::string l; std::getline(ss, l, ',');) onnx_.labels.push_back(l);
@@ -262,7 +271,9 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
   auto r = detect::RunEpcnet(windows, **frames, *rig, *det, eo, progress.progress());
   if (!r.ok()) return r.status();
   // Per variant and GT class: AP at each threshold and COCO AP, against the RGB GT at the frames.
-  const std::vector<io::Box> used = moving_px_s_ > 0 ? eval::MovingBoxes(gt, moving_px_s_) : gt;
+  // Static tracks (parked cars) are crowd regions here: the RGB detectors see them.
+  const std::vector<io::Box> used = moving_px_s_ > 0 ? eval::StaticBoxesAsCrowd(gt, moving_px_s_) : gt;
+  const double min_visibility = moving_px_s_ > 0 ? std::max(min_visibility_, 1e-9) : min_visibility_;
   std::string md = "| variant | class | ";
   for (double t : thresholds) md += "AP@" + std::to_string(t).substr(0, 4) + " | ";
   md += "COCO AP | ms per frame |\n|---|---|" + std::string(thresholds.size() * 4, '-') + "---|---|\n";
@@ -271,14 +282,15 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
   const std::pair<const char*, const std::vector<io::Box>*> variants[] = {
       {"FF", &r->full_frame}, {"Crop", &r->crop}, {"EPCNet", &r->epcnet}};
   for (const auto& [name, boxes] : variants) {
-    const eval::CocoData data = eval::CocoFromFrames(r->frame_t_us, used, *boxes, {gt_tol_us_, "rgb", false, min_visibility_});
+    const eval::CocoData data = eval::CocoFromFrames(r->frame_t_us, used, *boxes, {gt_tol_us_, "rgb", false, min_visibility});
     eval::CocoParams low;
     low.iou_thrs = thresholds;
     auto ev_low = eval::EvaluateCoco(data, low);
     auto ev = eval::EvaluateCoco(data);
     if (!ev_low.ok()) return ev_low.status();
     if (!ev.ok()) return ev.status();
-    const std::vector<double>& ms = std::string(name) == "FF" ? r->full_frame_ms : r->crop_ms;
+    const std::string variant = name;
+    const std::vector<double>& ms = variant == "FF" ? r->full_frame_ms : variant == "Crop" ? r->crop_ms : r->epcnet_ms;
     const double mean_ms = eval::RuntimeStatsOf(ms).mean_ms;
     for (size_t k = 0; k < ev->K; ++k) {
       nlohmann::json row = {{"variant", name}, {"class", data.category_names[k]}, {"AP", ev->ApOfCategory(k)},
@@ -297,6 +309,7 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
     }
   }
   (*j)["compare"] = rows;
+  (*j)["compare_detections"] = {{"FF", r->full_frame.size()}, {"Crop", r->crop.size()}, {"EPCNet", r->epcnet.size()}};
   (*j)["compare_markdown"] = md;
   (*j)["classifier"] = det->name();
   (*j)["frames"] = r->frame_t_us.size();

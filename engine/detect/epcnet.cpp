@@ -1,6 +1,7 @@
 #include "engine/detect/epcnet.h"
 
 #include <chrono>
+#include <optional>
 
 namespace saccade::detect {
 
@@ -53,19 +54,30 @@ Result<EpcnetResult> RunEpcnet(const std::vector<WindowProposals>& windows, io::
       crops.push_back(*TransferBox(cv::Rect2d(c.x0, c.y0, c.width(), c.height()), rig, padded));
     }
     t0 = std::chrono::steady_clock::now();
+    std::vector<std::vector<ImageDetection>> in_crop;
     for (size_t j = 0; j < crops.size(); ++j) {
       auto found = DetectInCrops(det, *frame, {crops[j]});
       if (!found.ok()) return found.status();
       for (const auto& d : *found) r.crop.push_back(RgbBox(t, d.box, d.label, d.score));
-      // EPCNet: the proposal keeps its own box and takes the class of the best detection in its crop.
-      if (!found->empty()) {
-        const ImageDetection* best = &found->front();
-        for (const auto& d : *found)
-          if (d.score > best->score) best = &d;
-        r.epcnet.push_back(RgbBox(t, proposals[j], best->label, best->score));
-      }
+      in_crop.push_back(std::move(found).value());
     }
     r.crop_ms.push_back(MsSince(t0));
+    // EPCNet: the proposal keeps its own box and takes the class the classifier
+    // gives it, or, for a detector that cannot classify, its best detection in the crop.
+    t0 = std::chrono::steady_clock::now();
+    for (size_t j = 0; j < proposals.size(); ++j) {
+      std::optional<ImageDetection> best;
+      if (det.can_classify()) {
+        auto c = det.Classify(*frame, proposals[j]);
+        if (!c.ok()) return c.status();
+        best = *c;
+      } else {
+        for (const auto& d : in_crop[j])
+          if (!best || d.score > best->score) best = d;
+      }
+      if (best) r.epcnet.push_back(RgbBox(t, proposals[j], best->label, best->score));
+    }
+    r.epcnet_ms.push_back(det.can_classify() ? MsSince(t0) : r.crop_ms.back());
   }
   progress.report(1.0, "detecting in RGB frames");
   return r;

@@ -26,9 +26,10 @@ struct EpcnetOptions {
 struct EpcnetResult {
   std::vector<int64_t> frame_t_us;    // RGB frame times on the event clock, one per window
   std::vector<io::Box> full_frame, crop, epcnet;  // camera "rgb", t_us = the frame's time
-  // Detector time per frame. With a detector standing in for paper 001's
-  // classifier, EPCNet's cost is the crops' (its gain needs a real classifier).
-  std::vector<double> full_frame_ms, crop_ms;
+  // Detector time per frame. EPCNet's is the classifier's on the proposal boxes
+  // when the detector can classify (HOG-SVM), otherwise the crops' (its labels
+  // come from the detections in the crops).
+  std::vector<double> full_frame_ms, crop_ms, epcnet_ms;
 };
 
 // For each window, the RGB frame nearest its end.

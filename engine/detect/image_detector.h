@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,12 @@ class ImageDetector {
   virtual ~ImageDetector() = default;
   virtual std::string name() const = 0;
   virtual Result<std::vector<ImageDetection>> Detect(const cv::Mat& bgr) = 0;
+  // A detector that is also a classifier labels one box of the image (frame
+  // pixels) by itself; none when no class fits. Others are asked to detect in a crop.
+  virtual bool can_classify() const { return false; }
+  virtual Result<std::optional<ImageDetection>> Classify(const cv::Mat& /*bgr*/, const cv::Rect2d& box) {
+    return Status::Unsupported(name() + " cannot classify a box (" + std::to_string(box.width) + " px wide)");
+  }
 };
 
 // cv::HOGDescriptor with its default people detector (64x128 windows), label

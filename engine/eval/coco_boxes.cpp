@@ -90,7 +90,11 @@ CocoData CocoFromFrames(const std::vector<int64_t>& frame_t_us, const std::vecto
   return d;
 }
 
-std::vector<io::Box> MovingBoxes(const std::vector<io::Box>& gt, double min_speed_px_s) {
+namespace {
+
+// Per box of `gt`: whether its track moves at least min_speed_px_s on average
+// over its life (boxes outside tracks count as moving).
+std::vector<bool> MovingMask(const std::vector<io::Box>& gt, double min_speed_px_s) {
   struct Span {
     int64_t t0 = INT64_MAX, t1 = INT64_MIN;
     double path = 0, lx = 0, ly = 0;
@@ -109,16 +113,31 @@ std::vector<io::Box> MovingBoxes(const std::vector<io::Box>& gt, double min_spee
     s.lx = cx, s.ly = cy, s.seen = true;
     s.t0 = std::min(s.t0, b.t_us), s.t1 = std::max(s.t1, b.t_us);
   }
-  std::vector<io::Box> out;
-  for (const io::Box& b : gt) {
-    if (b.track_id < 0) {
-      out.push_back(b);
-      continue;
-    }
-    const Span& s = spans[{b.camera, b.track_id}];
+  std::vector<bool> moving(gt.size(), true);
+  for (size_t i = 0; i < gt.size(); ++i) {
+    if (gt[i].track_id < 0) continue;
+    const Span& s = spans[{gt[i].camera, gt[i].track_id}];
     const double dur = static_cast<double>(s.t1 - s.t0) * 1e-6;
-    if (dur > 0 && s.path / dur >= min_speed_px_s) out.push_back(b);
+    moving[i] = dur > 0 && s.path / dur >= min_speed_px_s;
   }
+  return moving;
+}
+
+}  // namespace
+
+std::vector<io::Box> MovingBoxes(const std::vector<io::Box>& gt, double min_speed_px_s) {
+  const std::vector<bool> moving = MovingMask(gt, min_speed_px_s);
+  std::vector<io::Box> out;
+  for (size_t i = 0; i < gt.size(); ++i)
+    if (moving[i]) out.push_back(gt[i]);
+  return out;
+}
+
+std::vector<io::Box> StaticBoxesAsCrowd(const std::vector<io::Box>& gt, double min_speed_px_s) {
+  const std::vector<bool> moving = MovingMask(gt, min_speed_px_s);
+  std::vector<io::Box> out = gt;
+  for (size_t i = 0; i < gt.size(); ++i)
+    if (!moving[i]) out[i].visibility = 0;
   return out;
 }
 

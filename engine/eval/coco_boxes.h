@@ -44,5 +44,9 @@ CocoData CocoFromFrames(const std::vector<int64_t>& frame_t_us, const std::vecto
 // The GT without the tracks whose box centre moves slower than min_speed_px_s
 // on average over the track's life (static objects give no events to a static camera).
 std::vector<io::Box> MovingBoxes(const std::vector<io::Box>& gt, double min_speed_px_s);
+// The same tracks kept with visibility 0, so that with a min_visibility they are
+// crowd regions: for detectors on RGB frames, which do see parked cars, finding
+// them is neither required nor a false positive.
+std::vector<io::Box> StaticBoxesAsCrowd(const std::vector<io::Box>& gt, double min_speed_px_s);
 
 }  // namespace saccade::eval

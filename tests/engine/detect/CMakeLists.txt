@@ -1,1 +1,1 @@
-saccade_add_test(engine_detect_test SOURCES dbscan_test.cpp obstacle_test.cpp obstacle_track_test.cpp box_transfer_test.cpp image_detector_test.cpp LIBS saccade_engine)
+saccade_add_test(engine_detect_test SOURCES dbscan_test.cpp obstacle_test.cpp obstacle_track_test.cpp box_transfer_test.cpp image_detector_test.cpp hog_svm_test.cpp LIBS saccade_engine)
