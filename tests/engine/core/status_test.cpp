@@ -56,7 +56,7 @@ TEST(StatusTest, CheckThrowsWithFileLineAndValues) {
     EXPECT_NE(what.find("n > 5"), std::string::npos) << what;
     EXPECT_NE(what.find("n=3"), std::string::npos) << what;
   }
-  EXPECT_THROW(Result<int>(Status::Ok()), CheckError);
+  EXPECT_THROW(Result<int>{Status::Ok()}, CheckError);
 }
 
 }  // namespace
