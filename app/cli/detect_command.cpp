@@ -71,6 +71,9 @@ class DetectCommand final : public Command {
                      "dbscan: compare full frame / crops / proposals + classifier on the RGB frames (paper 001's Tables "
                      "5-6) with this detector: hog (OpenCV's people detector), MODEL.yml (a HOG-SVM model from train-detector) "
                      "or MODEL.onnx (YOLO-style output)");
+    sub_->add_option("--proposal-classifier", proposal_classifier_,
+                     "dbscan with --classifier: label the proposals with this HOG-SVM model instead (e.g. one trained "
+                     "with loose boxes, while --classifier was trained for sliding windows)");
     sub_->add_option("--onnx-size", onnx_.input_size, "ONNX model input size, px")->capture_default_str();
     sub_->add_option("--labels", labels_, "ONNX class names in index order, comma-separated");
     sub_->add_option("--compare", compare_, "Write the comparison table (Markdown)");
@@ -226,7 +229,7 @@ class DetectCommand final : public Command {
   detect::ObstacleParams obstacle_;
   std::optional<double> rgb_depth_m_;
   double rgb_pad_px_ = 0;
-  std::string classifier_, labels_, compare_;
+  std::string classifier_, proposal_classifier_, labels_, compare_;
   detect::OnnxDetectorOptions onnx_;
   bool fixed_ = false, no_depth_ = false;
   std::optional<SessionFile> session_;
@@ -268,7 +271,13 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
   eo.transfer.depth_m = rgb_depth_m_ && *rgb_depth_m_ > 0 ? *rgb_depth_m_ : 10.0;
   eo.crop_padding_px = rgb_pad_px_ > 0 ? rgb_pad_px_ : 100.0;
   TerminalProgress progress(ctx_.err, "detect");
-  auto r = detect::RunEpcnet(windows, **frames, *rig, *det, eo, progress.progress());
+  std::unique_ptr<detect::ImageDetector> proposal_det;
+  if (!proposal_classifier_.empty()) {
+    auto m = detect::LoadHogSvm(proposal_classifier_);
+    if (!m.ok()) return m.status();
+    proposal_det = detect::MakeHogSvmDetector(std::move(m).value());
+  }
+  auto r = detect::RunEpcnet(windows, **frames, *rig, *det, eo, progress.progress(), proposal_det.get());
   if (!r.ok()) return r.status();
   // Per variant and GT class: AP at each threshold and COCO AP, against the RGB GT at the frames.
   // Static tracks (parked cars) are crowd regions here: the RGB detectors see them.
@@ -312,6 +321,7 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
   (*j)["compare_detections"] = {{"FF", r->full_frame.size()}, {"Crop", r->crop.size()}, {"EPCNet", r->epcnet.size()}};
   (*j)["compare_markdown"] = md;
   (*j)["classifier"] = det->name();
+  if (proposal_det) (*j)["proposal_classifier"] = proposal_classifier_;
   (*j)["frames"] = r->frame_t_us.size();
   if (!compare_.empty()) SACCADE_RETURN_IF_ERROR(WriteFileAtomically(compare_, md));
   return Status::Ok();

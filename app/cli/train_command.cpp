@@ -36,8 +36,15 @@ class TrainDetectorCommand final : public Command {
     sub_->add_option("--min-box-px", train_.min_box_px, "Smallest GT box side used as an example, px")->capture_default_str();
     sub_->add_option("--window", train_.window_long_side, "The window's longer side, px (a multiple of 8)")->capture_default_str();
     sub_->add_option("--negatives", train_.negatives_per_frame, "Random background windows per frame")->capture_default_str();
+    sub_->add_option("--jitter", train_.jitter,
+                     "Loose copies of each GT box, shifted and scaled by up to this fraction (0: exact boxes only; "
+                     "loose copies suit a proposal classifier, exact ones a sliding-window detector)")
+        ->capture_default_str();
     sub_->add_option("--hard-rounds", train_.hard_negative_rounds, "Rounds of retraining on false positives")->capture_default_str();
     sub_->add_option("--svm-c", train_.c, "The SVM's soft-margin constant")->capture_default_str();
+    sub_->add_option("--split-aspect", train_.split_aspect,
+                     "Two components for a class whose boxes' aspect quartiles differ by more than this factor (0: one)")
+        ->capture_default_str();
     sub_->add_option("--seed", train_.seed, "Seed of the background windows")->capture_default_str();
     sub_->add_flag("--json", json_, "Print a JSON summary");
   }

@@ -39,8 +39,12 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
                                    "Open a session naming files outside its folder (../) without asking.");
   const QCommandLineOption detect("detect", "Detect at the playhead with this method: dbscan, mreq, fast or falanga.",
                                   "METHOD");
+  const QCommandLineOption classifier("classifier",
+                                      "With --detect dbscan: detect over the range, the proposals labelled on the RGB "
+                                      "frames by this HOG-SVM model (saccade-cli train-detector).",
+                                      "MODEL");
   const QCommandLineOption rep("representation", "Event view: polarity, count, time-surface or mreq.", "NAME");
-  p.addOptions({demo, mode, at, shot, quit, size, outside, detect, rep});
+  p.addOptions({demo, mode, at, shot, quit, size, outside, detect, classifier, rep});
   *help_shown = false;
   if (!p.parse(arguments)) {
     *error = p.errorText();
@@ -88,6 +92,13 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
       return false;
     }
     o->detect = d;
+  }
+  if (p.isSet(classifier)) {
+    if (o->detect != "dbscan") {
+      *error = "--classifier needs --detect dbscan";
+      return false;
+    }
+    o->classifier = p.value(classifier);
   }
   if (p.isSet(rep)) {
     const QString r = p.value(rep);

@@ -1,7 +1,8 @@
 // Command line of the saccade GUI (also what GUI tests and scripts/demo use):
 //   saccade [SESSION|FILE] [--demo SCENARIO] [--mode inspect|calibrate|annotate|demo]
 //           [--at T_US] [--screenshot PNG] [--quit] [--allow-outside-paths]
-//           [--detect dbscan|mreq|fast|falanga] [--representation polarity|count|time-surface|mreq]
+//           [--detect dbscan|mreq|fast|falanga [--classifier MODEL.yml]]
+//           [--representation polarity|count|time-surface|mreq]
 #pragma once
 
 #include <QSize>
@@ -25,6 +26,7 @@ struct AppOptions {
   bool quit = false;        // quit after start-up (and after the screenshot)
   bool allow_outside_paths = false;  // open sessions naming files outside their folder without asking
   QString detect;           // detection method to run at the playhead once loaded ("" = none)
+  QString classifier;       // with --detect dbscan: run over the range, proposals labelled by this HOG-SVM model
   QString representation;   // event view representation ("" = polarity)
   QSize window_size{1600, 1000};
 };

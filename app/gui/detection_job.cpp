@@ -5,6 +5,8 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 
+#include "engine/detect/epcnet.h"
+#include "engine/detect/hog_svm.h"
 #include "engine/detect/obstacle_sensors.h"
 #include "engine/eval/coco.h"
 #include "engine/eval/coco_boxes.h"
@@ -34,7 +36,46 @@ std::vector<QRectF> Rects(const std::vector<detect::ClusterBox>& boxes) {
   return out;
 }
 
+// Paper 001's classifier on the proposals: the RGB frame nearest each window's
+// end, the proposals through the rig (plane at 10 m), labelled by the HOG-SVM
+// model; per class and IoU threshold against the RGB GT (parked cars as crowd).
+Status ClassifyProposals(const Sequence& seq, const std::string& model_path, const std::vector<detect::WindowProposals>& r,
+                         const Progress& progress, std::vector<DetectionWindow>* windows, std::vector<ClassMetrics>* metrics) {
+  const std::string frames_path = seq.session ? seq.session->source("frames") : std::string();
+  if (frames_path.empty() || !seq.rig) return Status::InvalidArgument("the classifier needs a session with RGB frames and a rig");
+  auto model = detect::LoadHogSvm(model_path);
+  if (!model.ok()) return model.status();
+  auto det = detect::MakeHogSvmDetector(std::move(model).value());
+  auto frames = io::OpenFrames(frames_path);  // the worker's own decoder: the views read theirs
+  if (!frames.ok()) return frames.status();
+  auto e = detect::RunEpcnet(r, **frames, *seq.rig, *det, detect::EpcnetOptions(), progress);
+  if (!e.ok()) return e.status();
+  for (size_t i = 0; i < e->frame_t_us.size() && i < windows->size(); ++i)
+    for (const io::Box& b : e->epcnet)
+      if (b.t_us == e->frame_t_us[i]) (*windows)[i].rgb.push_back({QRectF(b.x, b.y, b.w, b.h), QString::fromStdString(b.label), b.score});
+  if (seq.gt_boxes.empty()) return Status::Ok();
+  const auto data = eval::CocoFromFrames(e->frame_t_us, eval::StaticBoxesAsCrowd(seq.gt_boxes, 2.0), e->epcnet,
+                                         {1000, "rgb", false, 0.5});
+  eval::CocoParams p;
+  p.iou_thrs = DetectionJob::class_thresholds();
+  auto low = eval::EvaluateCoco(data, p);
+  auto coco = eval::EvaluateCoco(data);
+  if (!low.ok()) return low.status();
+  if (!coco.ok()) return coco.status();
+  for (size_t k = 0; k < low->K; ++k) {
+    ClassMetrics m{QString::fromStdString(data.category_names[k]), {}, coco->ApOfCategory(k)};
+    for (size_t t = 0; t < low->T; ++t) m.ap_at.push_back(low->ApOfCategoryAtIou(k, t));
+    metrics->push_back(std::move(m));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+const std::vector<double>& DetectionJob::class_thresholds() {
+  static const std::vector<double> t = {0.1, 0.25, 0.4, 0.5, 0.75};
+  return t;
+}
 
 const char* DetectionMethodName(DetectionMethod m) {
   switch (m) {
@@ -78,6 +119,7 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
   running_ = true;
   windows_.clear();
   metrics_.clear();
+  class_metrics_.clear();
   QPointer<DetectionJob> self(this);
   worker_ = std::thread([this, self, seq, settings, from_us, to_us] {
     const auto post = [self](auto fn) {
@@ -89,13 +131,16 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
     });
     std::vector<DetectionWindow> windows;
     std::vector<DetectionMetric> metrics;
+    std::vector<ClassMetrics> class_metrics;
     Status st;
     const EventSpan events = seq->events->events.span();
     const auto& info = seq->events->info;
     if (settings.method == DetectionMethod::kDbscan) {
       detect::ProposalOptions opt = settings.proposals;
       opt.from_us = from_us, opt.to_us = to_us;
-      auto r = detect::RunProposals(events, info.width, info.height, opt, progress);
+      // With a classifier, the RGB frames take most of the time.
+      auto r = detect::RunProposals(events, info.width, info.height, opt,
+                                    settings.classifier.empty() ? progress : progress.sub(0.0, 0.3));
       if (!r.ok()) {
         st = r.status();
       } else {
@@ -118,6 +163,8 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
             metrics.push_back({"COCO AR100", coco->stats[8]});
           }
         }
+        if (!settings.classifier.empty() && !cancel_)
+          st = ClassifyProposals(*seq, settings.classifier, *r, progress.sub(0.3, 1.0), &windows, &class_metrics);
       }
     } else {
       auto sensors = SensorsFor(seq);
@@ -160,11 +207,16 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
     const bool ok = st.ok();
     const QString message = ok ? QString("%1: %2 windows").arg(DetectionMethodName(settings.method)).arg(windows.size())
                                : QString::fromStdString(st.message());
-    auto result = std::make_shared<std::pair<std::vector<DetectionWindow>, std::vector<DetectionMetric>>>(
-        std::move(windows), std::move(metrics));
+    struct Outcome {
+      std::vector<DetectionWindow> windows;
+      std::vector<DetectionMetric> metrics;
+      std::vector<ClassMetrics> class_metrics;
+    };
+    auto result = std::make_shared<Outcome>(Outcome{std::move(windows), std::move(metrics), std::move(class_metrics)});
     post([result, ok, message](DetectionJob* j) {
-      j->windows_ = std::move(result->first);
-      j->metrics_ = std::move(result->second);
+      j->windows_ = std::move(result->windows);
+      j->metrics_ = std::move(result->metrics);
+      j->class_metrics_ = std::move(result->class_metrics);
       j->running_ = false;
       emit j->finished(ok, message);
     });

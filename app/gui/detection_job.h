@@ -31,6 +31,23 @@ struct DetectionSettings {
   DetectionMethod method = DetectionMethod::kDbscan;
   detect::ProposalOptions proposals;  // dbscan
   detect::ObstacleParams obstacle;    // mreq, fast, falanga
+  // dbscan over a range: a HOG-SVM model (saccade-cli train-detector) that labels
+  // the proposals on the RGB frames through the rig (paper 001's EPCNet); "" = none.
+  std::string classifier;
+};
+
+// A proposal on the RGB frame with the classifier's label.
+struct ClassifiedBox {
+  QRectF box;  // RGB pixels
+  QString label;
+  double score = 0;
+};
+
+// Per GT class: AP of the classified proposals at each IoU threshold and COCO AP.
+struct ClassMetrics {
+  QString label;
+  std::vector<double> ap_at;
+  double coco_ap = 0;
 };
 
 // One window's outcome.
@@ -40,6 +57,7 @@ struct DetectionWindow {
   double ms = 0;              // detection time of the window
   size_t events = 0;
   double chi = std::numeric_limits<double>::quiet_NaN();  // relative contrast, obstacles with GT
+  std::vector<ClassifiedBox> rgb;  // with a classifier: the proposals on the RGB frame nearest the end
 };
 
 // Figures of a range run against the sequence's GT boxes, as rows of a table.
@@ -62,6 +80,9 @@ class DetectionJob : public QObject {
   // Windows and metrics of the last range run (GUI thread, after finished()).
   const std::vector<DetectionWindow>& windows() const { return windows_; }
   const std::vector<DetectionMetric>& metrics() const { return metrics_; }
+  // With a classifier: per class and IoU threshold (class_thresholds()).
+  const std::vector<ClassMetrics>& class_metrics() const { return class_metrics_; }
+  static const std::vector<double>& class_thresholds();
 
  signals:
   void progress(double fraction);
@@ -81,6 +102,7 @@ class DetectionJob : public QObject {
   std::atomic<bool> running_{false};
   std::vector<DetectionWindow> windows_;
   std::vector<DetectionMetric> metrics_;
+  std::vector<ClassMetrics> class_metrics_;
 };
 
 }  // namespace saccade::app

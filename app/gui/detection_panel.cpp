@@ -3,10 +3,12 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QFileDialog>
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
+#include <QLineEdit>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSpinBox>
@@ -66,6 +68,22 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
   split_gap_->setToolTip("Cut clusters at sparse columns / rows at least this wide, keeping the whole cluster too "
                          "(3 px: AP@0.10 0.82 on car-park against 0.56 without)");
   form->addRow("Split at gaps", split_gap_);
+  auto* classifier_row = new QHBoxLayout();
+  classifier_ = new QLineEdit(this);
+  classifier_->setPlaceholderText("none");
+  classifier_->setClearButtonEnabled(true);
+  classifier_->setToolTip("DBSCAN over a range: a HOG-SVM model (saccade-cli train-detector) that labels the proposals "
+                          "on the RGB frames through the rig (paper 001's EPCNet); per-class AP in the table below");
+  auto* browse = new QPushButton("...", this);
+  browse->setToolTip("Choose a HOG-SVM model (.yml)");
+  browse->setMaximumWidth(32);
+  connect(browse, &QPushButton::clicked, this, [this] {
+    const QString f = QFileDialog::getOpenFileName(this, "HOG-SVM model", classifier_->text(), "HOG-SVM model (*.yml *.yaml)");
+    if (!f.isEmpty()) classifier_->setText(f);
+  });
+  classifier_row->addWidget(classifier_);
+  classifier_row->addWidget(browse);
+  form->addRow("Classifier", classifier_row);
   queue_k_ = new QSpinBox(this);
   queue_k_->setRange(1, 255);
   queue_k_->setValue(detect::ObstacleParams().queue_k);
@@ -83,6 +101,7 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
     eps_->setEnabled(dbscan);
     min_pts_->setEnabled(dbscan);
     split_gap_->setEnabled(dbscan);
+    classifier_->setEnabled(dbscan);
     queue_k_->setEnabled(!dbscan);
     n_->setEnabled(!dbscan);
   };
@@ -124,6 +143,13 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->setMinimumHeight(120);
   layout->addWidget(table_);
+  class_table_ = new QTableWidget(0, 0, this);
+  class_table_->verticalHeader()->hide();
+  class_table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  class_table_->setToolTip("Classified proposals on the RGB frames: AP per GT class at each IoU threshold, and COCO AP");
+  class_table_->setMinimumHeight(100);
+  class_table_->hide();
+  layout->addWidget(class_table_);
   layout->addStretch(1);
 
   playhead_timer_ = new QTimer(this);
@@ -174,8 +200,11 @@ DetectionSettings DetectionPanel::settings() const {
   s.obstacle.fixed_window_us = window;
   s.obstacle.queue_k = queue_k_->value();
   s.obstacle.window.n = n_->value();
+  s.classifier = classifier_->text().trimmed().toStdString();
   return s;
 }
+
+void DetectionPanel::set_classifier(const QString& model_path) { classifier_->setText(model_path); }
 
 void DetectionPanel::set_method(DetectionMethod m) { method_->setCurrentIndex(method_->findData(static_cast<int>(m))); }
 void DetectionPanel::set_at_playhead(bool on) { at_playhead_->setChecked(on); }
@@ -258,6 +287,22 @@ void DetectionPanel::on_finished(bool ok, const QString& message) {
   put(kCountPlot, std::move(count));
   put(kTimePlot, std::move(time));
   if (!chi.t_us.empty()) put(kChiPlot, std::move(chi));
+  const auto& cm = job_->class_metrics();
+  class_table_->setVisible(!cm.empty());
+  class_table_->setRowCount(static_cast<int>(cm.size()));
+  QStringList header{"class"};
+  for (double t : DetectionJob::class_thresholds()) header << QString("AP@%1").arg(t);
+  header << "COCO AP";
+  class_table_->setColumnCount(header.size());
+  class_table_->setHorizontalHeaderLabels(header);
+  for (size_t i = 0; i < cm.size(); ++i) {
+    const int r = static_cast<int>(i);
+    class_table_->setItem(r, 0, new QTableWidgetItem(cm[i].label));
+    for (size_t t = 0; t < cm[i].ap_at.size(); ++t)
+      class_table_->setItem(r, static_cast<int>(t) + 1, new QTableWidgetItem(QString::number(cm[i].ap_at[t], 'f', 3)));
+    class_table_->setItem(r, header.size() - 1, new QTableWidgetItem(QString::number(cm[i].coco_ap, 'f', 3)));
+  }
+  class_table_->resizeColumnsToContents();
   table_->setRowCount(static_cast<int>(job_->metrics().size()));
   for (size_t i = 0; i < job_->metrics().size(); ++i) {
     const auto& m = job_->metrics()[i];
@@ -279,6 +324,8 @@ void DetectionPanel::show_range_result(qint64 t_us) {
     return;
   }
   DetectionOverlay o{it->boxes, DetectionMethodName(range_method_), QImage()};
+  for (const ClassifiedBox& c : it->rgb)
+    o.rgb_classified.push_back({c.box, QString("%1 %2").arg(c.label).arg(c.score, 0, 'f', 2), -1, QColor(255, 96, 64)});
   if (range_method_ != DetectionMethod::kDbscan && !it->boxes.empty()) {
     // The obstacle's trail: the box centres of the windows of the last 300 ms
     // that found it, without a gap of more than 50 ms; its velocity from the

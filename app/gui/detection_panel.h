@@ -20,6 +20,7 @@ class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
+class QLineEdit;
 class QProgressBar;
 class QPushButton;
 class QSpinBox;
@@ -48,6 +49,8 @@ class DetectionPanel : public QWidget {
   void run_range();
   DetectionJob* job() const { return job_; }
   QTableWidget* table() const { return table_; }
+  QTableWidget* class_table() const { return class_table_; }
+  void set_classifier(const QString& model_path);
 
  signals:
   void status(const QString& message);
@@ -67,6 +70,7 @@ class DetectionPanel : public QWidget {
   QDoubleSpinBox* eps_;
   QSpinBox* min_pts_;
   QSpinBox* split_gap_;
+  QLineEdit* classifier_;
   QSpinBox* queue_k_;
   QDoubleSpinBox* n_;
   QPushButton* run_;
@@ -76,6 +80,7 @@ class DetectionPanel : public QWidget {
   QLabel* result_;
   QLabel* image_;
   QTableWidget* table_;
+  QTableWidget* class_table_;
   QTimer* playhead_timer_;
   bool playhead_pending_ = false, playhead_busy_ = false;
   DetectionMethod range_method_ = DetectionMethod::kDbscan;  // of the results shown

@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
       if (options.quit) QApplication::exit(exit_code);
     });
   };
-  // --detect: once loaded, detect at the playhead; a screenshot then waits for the result.
+  // --detect: once loaded, detect at the playhead (with --classifier: over the
+  // range); a screenshot then waits for the result.
   saccade::app::DetectionPanel* detection = window.detection_panel();
   if (!options.detect.isEmpty()) {
     QObject::connect(&window, &saccade::app::MainWindow::ready, &window, [&, detection](bool ok) {
@@ -66,7 +67,12 @@ int main(int argc, char** argv) {
       for (auto m : {saccade::app::DetectionMethod::kDbscan, saccade::app::DetectionMethod::kMreq,
                      saccade::app::DetectionMethod::kFast, saccade::app::DetectionMethod::kFalanga})
         if (options.detect == saccade::app::DetectionMethodName(m)) detection->set_method(m);
-      detection->set_at_playhead(true);
+      if (options.classifier.isEmpty()) {
+        detection->set_at_playhead(true);
+      } else {
+        detection->set_classifier(options.classifier);
+        detection->run_range();
+      }
     });
   }
   if (!options.screenshot_path.isEmpty() || options.quit) {
@@ -74,10 +80,21 @@ int main(int argc, char** argv) {
       if (!ok && options.quit) exit_code = 1;
       if (ok && !options.detect.isEmpty()) {
         auto* once = new QObject(&window);
-        QObject::connect(detection->job(), &saccade::app::DetectionJob::playhead_result, once, [&, once] {
-          once->deleteLater();
-          finish();
-        });
+        if (options.classifier.isEmpty()) {
+          QObject::connect(detection->job(), &saccade::app::DetectionJob::playhead_result, once, [&, once] {
+            once->deleteLater();
+            finish();
+          });
+        } else {
+          QObject::connect(detection->job(), &saccade::app::DetectionJob::finished, once, [&, once](bool ran, const QString& message) {
+            once->deleteLater();
+            if (!ran) {
+              std::fprintf(stderr, "saccade: detection: %s\n", message.toLocal8Bit().constData());
+              exit_code = 1;
+            }
+            finish();
+          });
+        }
         return;
       }
       finish();

@@ -114,7 +114,9 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
     if (img.ok()) {
       frames_->set_image(ToQImage(*img));
       std::vector<widgets::OverlayBox> rgb_boxes = BoxesAt(seq_->gt_boxes, seq_->frames->timestamps()[k], "rgb");
-      if (detection_ && seq_->rig) {
+      if (detection_ && !detection_->rgb_classified.empty()) {
+        rgb_boxes.insert(rgb_boxes.end(), detection_->rgb_classified.begin(), detection_->rgb_classified.end());
+      } else if (detection_ && seq_->rig) {
         // The event boxes through the rig, on a plane 10 m away (paper 001's projection without depth).
         for (const QRectF& r : detection_->boxes)
           if (const auto b = detect::TransferBox(cv::Rect2d(r.x(), r.y(), r.width(), r.height()), *seq_->rig))

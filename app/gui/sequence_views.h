@@ -49,6 +49,9 @@ struct DetectionOverlay {
   std::vector<QPointF> trail = {};
   std::vector<qint64> trail_t_us = {};
   QPointF velocity_px_s{std::nan(""), std::nan("")};
+  // Classified proposals on the RGB frame (labels with scores); when present they
+  // replace the event boxes carried through the rig.
+  std::vector<widgets::OverlayBox> rgb_classified = {};
 };
 
 class SequenceViews {

@@ -24,8 +24,10 @@ io::Box RgbBox(int64_t t, const cv::Rect2d& r, const std::string& label, double 
 }  // namespace
 
 Result<EpcnetResult> RunEpcnet(const std::vector<WindowProposals>& windows, io::FrameSource& frames, const Rig& rig,
-                               ImageDetector& det, const EpcnetOptions& o, const Progress& progress) {
+                               ImageDetector& det, const EpcnetOptions& o, const Progress& progress,
+                               ImageDetector* proposal_classifier) {
   EpcnetResult r;
+  ImageDetector& cls = proposal_classifier ? *proposal_classifier : det;
   if (frames.size() == 0) return Status::InvalidArgument("the comparison needs RGB frames");
   for (size_t i = 0; i < windows.size(); ++i) {
     if (!progress.report(static_cast<double>(i) / static_cast<double>(windows.size()), "detecting in RGB frames"))
@@ -67,8 +69,8 @@ Result<EpcnetResult> RunEpcnet(const std::vector<WindowProposals>& windows, io::
     t0 = std::chrono::steady_clock::now();
     for (size_t j = 0; j < proposals.size(); ++j) {
       std::optional<ImageDetection> best;
-      if (det.can_classify()) {
-        auto c = det.Classify(*frame, proposals[j]);
+      if (cls.can_classify()) {
+        auto c = cls.Classify(*frame, proposals[j]);
         if (!c.ok()) return c.status();
         best = *c;
       } else {
@@ -77,7 +79,7 @@ Result<EpcnetResult> RunEpcnet(const std::vector<WindowProposals>& windows, io::
       }
       if (best) r.epcnet.push_back(RgbBox(t, proposals[j], best->label, best->score));
     }
-    r.epcnet_ms.push_back(det.can_classify() ? MsSince(t0) : r.crop_ms.back());
+    r.epcnet_ms.push_back(cls.can_classify() ? MsSince(t0) : r.crop_ms.back());
   }
   progress.report(1.0, "detecting in RGB frames");
   return r;

@@ -32,8 +32,11 @@ struct EpcnetResult {
   std::vector<double> full_frame_ms, crop_ms, epcnet_ms;
 };
 
-// For each window, the RGB frame nearest its end.
+// For each window, the RGB frame nearest its end. `proposal_classifier`, when
+// given, labels the proposals instead of `detector` (paper 001 pairs a detector
+// for FF and Crop with a classifier for the proposals).
 Result<EpcnetResult> RunEpcnet(const std::vector<WindowProposals>& windows, io::FrameSource& frames, const Rig& rig,
-                               ImageDetector& detector, const EpcnetOptions& options, const Progress& progress = Progress());
+                               ImageDetector& detector, const EpcnetOptions& options, const Progress& progress = Progress(),
+                               ImageDetector* proposal_classifier = nullptr);
 
 }  // namespace saccade::detect

@@ -228,9 +228,33 @@ Result<HogSvmModel> TrainHogSvm(const std::vector<LabelledFrame>& frames, const 
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   size_t step = 0;
-  const size_t steps = by_label.size() * static_cast<size_t>(1 + o.hard_negative_rounds);
+  // Components: a class whose boxes' shapes differ widely (cars from behind and
+  // from the side) gets two, split at the median aspect, each with its own
+  // window and SVM, as the deformable-part models split theirs (Felzenszwalb et al. 2010).
+  struct Component {
+    std::string label;
+    double lo, hi;  // aspect (width / height) range of its positives
+    std::vector<cv::Rect2d> boxes;
+  };
+  std::vector<Component> components;
   for (const auto& [label, boxes] : by_label) {
-    const cv::Size window = WindowFor(boxes, o.window_long_side);
+    std::vector<double> a;
+    for (const auto& b : boxes) a.push_back(b.width / b.height);
+    std::sort(a.begin(), a.end());
+    const double q1 = a[a.size() / 4], q3 = a[a.size() * 3 / 4], median = a[a.size() / 2];
+    if (o.split_aspect > 1 && a.size() >= 8 && q3 > o.split_aspect * q1) {
+      Component narrow{label, 0, median, {}}, wide{label, median, 1e9, {}};
+      for (const auto& b : boxes) (b.width / b.height < median ? narrow : wide).boxes.push_back(b);
+      components.push_back(std::move(narrow));
+      components.push_back(std::move(wide));
+    } else {
+      components.push_back({label, 0, 1e9, boxes});
+    }
+  }
+  const size_t steps = components.size() * static_cast<size_t>(1 + o.hard_negative_rounds);
+  for (const Component& comp : components) {
+    const std::string& label = comp.label;
+    const cv::Size window = WindowFor(comp.boxes, o.window_long_side);
     cv::HOGDescriptor hog = MakeHog(window);
     Examples ex;
     const double aspect = static_cast<double>(window.width) / window.height;
@@ -238,12 +262,22 @@ Result<HogSvmModel> TrainHogSvm(const std::vector<LabelledFrame>& frames, const 
       for (size_t i = 0; i < f.boxes.size() && i < f.labels.size(); ++i) {
         const cv::Rect2d& b = f.boxes[i];
         if (f.labels[i].empty() || std::min(b.width, b.height) < o.min_box_px) continue;
+        const double ba = b.width / b.height;
+        const bool mine = f.labels[i] == label;
+        if (mine && (ba < comp.lo || ba >= comp.hi)) continue;  // the class's other component
         cv::Mat p = Patch(f.bgr, b, model.margin, window);
-        if (f.labels[i] == label) {
+        if (mine) {
           ex.pos.push_back(Features(hog, p));
           cv::Mat mirrored;
           cv::flip(p, mirrored, 1);
           ex.pos.push_back(Features(hog, mirrored));
+          // Loose boxes too (shifted and scaled by up to `jitter`): region proposals rarely fit tightly.
+          for (int j = 0; o.jitter > 0 && j < o.jittered_copies; ++j) {
+            const double sx = 1 + o.jitter * (2 * u(rng) - 1), sy = 1 + o.jitter * (2 * u(rng) - 1);
+            const cv::Rect2d jb(b.x + b.width * (o.jitter * (2 * u(rng) - 1) + (1 - sx) / 2),
+                                b.y + b.height * (o.jitter * (2 * u(rng) - 1) + (1 - sy) / 2), b.width * sx, b.height * sy);
+            ex.pos.push_back(Features(hog, Patch(f.bgr, jb, model.margin, window)));
+          }
         } else {
           ex.neg.push_back(Features(hog, p));  // the other classes are this one's negatives
         }

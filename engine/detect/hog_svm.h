@@ -46,9 +46,14 @@ struct HogSvmTrainOptions {
   int window_long_side = 64;   // the longer window side; the shorter follows the class's median aspect
   double min_box_px = 12;      // GT boxes with a smaller side are not used as examples
   int negatives_per_frame = 12;  // random background windows per frame
+  int jittered_copies = 2;       // extra examples per GT box, shifted and scaled by up to `jitter`
+  double jitter = 0.15;
   int hard_negative_rounds = 1;  // detect on the training frames, add the false positives, train again
   int max_hard_negatives = 4000;
   double c = 0.01;               // the SVM's soft-margin constant
+  // A class whose boxes' upper-quartile aspect exceeds this times the lower
+  // quartile's gets two components (0: one per class).
+  double split_aspect = 1.6;
   uint64_t seed = 1;
 };
 
@@ -60,7 +65,8 @@ struct HogSvmClassStats {
 };
 
 // Trains one class-vs-rest SVM per label found in the frames (at least two
-// examples each). Fails with a clear message when there are no examples.
+// examples each), or two for a class of widely varying shape (the model then
+// holds two entries with that label). Fails with a clear message when there are no examples.
 Result<HogSvmModel> TrainHogSvm(const std::vector<LabelledFrame>& frames, const HogSvmTrainOptions& options = {},
                                 const Progress& progress = Progress(), std::vector<HogSvmClassStats>* stats = nullptr);
 

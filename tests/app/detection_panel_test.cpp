@@ -10,12 +10,18 @@
 #include <QTableWidget>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 #include "app/gui/main_window.h"
 #include "app/gui/sequence_views.h"
 #include "app/gui/timeline_controller.h"
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "engine/detect/hog_svm.h"
 #include "engine/io/boxes.h"
+#include "engine/session/rig.h"
 #include "tests/support/detection_scenes.h"
 #include "tests/support/test_data.h"
 #include "widgets/plot_panel.h"
@@ -29,6 +35,58 @@ std::string SquareSession() {
   test::CrossingSquare sq;
   sq.x_start = 30, sq.speed_px_ms = 0.5, sq.t_begin_us = 40000, sq.t_end_us = 160000, sq.duration_us = 200000, sq.seed = 99;
   return test::WriteCrossingSquareSession(test::ScratchDir("detection_panel_session"), sq);
+}
+
+// The square session with RGB frames every 10 ms (a bright square on noise where
+// the events see it, through an identity rig), RGB GT boxes, and a HOG-SVM
+// model trained on those frames.
+std::string SquareSessionWithFrames(std::string* model) {
+  test::CrossingSquare sq;
+  // Slower than the other tests' square and without background events, so that
+  // a 33 ms window's DBSCAN box fits it (noise within eps joins the cluster).
+  sq.x_start = 50, sq.speed_px_ms = 0.15, sq.t_begin_us = 40000, sq.t_end_us = 160000, sq.duration_us = 200000, sq.seed = 99;
+  sq.noise_every_us = 0;
+  const std::string dir = test::ScratchDir("detection_panel_frames");
+  if (test::WriteCrossingSquareSession(dir, sq).empty()) return "";
+  auto gt = io::ReadBoxes(dir + "/boxes.csv");
+  if (!gt.ok()) return "";
+  std::filesystem::create_directories(dir + "/frames");
+  std::ofstream list(dir + "/frames/images.txt");
+  list << "# t_s path\n";
+  std::vector<detect::LabelledFrame> train;
+  std::vector<io::Box> all = *gt;
+  cv::RNG rng(5);
+  for (int k = 0; k <= 20; ++k) {
+    const int64_t t = k * 10000;
+    detect::LabelledFrame f;
+    f.bgr = cv::Mat(sq.height, sq.width, CV_8UC3);
+    rng.fill(f.bgr, cv::RNG::NORMAL, cv::Scalar::all(90), cv::Scalar::all(15));
+    for (const io::Box& b : *gt) {
+      if (b.t_us != t) continue;
+      cv::rectangle(f.bgr, cv::Rect2d(b.x, b.y, b.w, b.h), cv::Scalar::all(230), cv::FILLED);
+      io::Box r = b;
+      r.camera = "rgb";
+      all.push_back(r);
+      f.boxes.emplace_back(b.x, b.y, b.w, b.h);
+      f.labels.push_back(b.label);
+    }
+    char name[32];
+    std::snprintf(name, sizeof name, "f%02d.png", k);
+    cv::imwrite(dir + "/frames/" + name, f.bgr);
+    list << t * 1e-6 << " " << name << "\n";
+    train.push_back(std::move(f));
+  }
+  list.close();
+  if (!io::WriteBoxesCsv(dir + "/boxes.csv", all).ok()) return "";
+  Rig rig;
+  rig.event_camera = rig.rgb_camera = CameraModel::Ideal(sq.width, sq.height, 300);
+  if (!WriteRigJson(dir + "/rig.json", rig).ok()) return "";
+  auto m = detect::TrainHogSvm(train);
+  if (!m.ok() || !detect::SaveHogSvm(dir + "/model.yml", *m).ok()) return "";
+  *model = dir + "/model.yml";
+  std::ofstream(dir + "/session.saccade") << R"({"saccade_session": 1, "sources": {"events": "events.h5", "frames": "frames"},)"
+                                          << R"( "gt": {"boxes": "boxes.csv"}, "rig": "rig.json"})";
+  return dir + "/session.saccade";
 }
 
 bool Open(MainWindow& w, const std::string& session) {
@@ -122,6 +180,45 @@ TEST(DetectionPanelTest, PlayheadDetectionReturnsBoxesAndTheEventImage) {
   ASSERT_TRUE(w.views()->detection_overlay().has_value());
   EXPECT_FALSE(w.views()->detection_overlay()->image.isNull());
   panel->set_at_playhead(false);
+}
+
+TEST(DetectionPanelTest, AClassifierLabelsTheProposalsOnTheRgbFramesPerClassAndThreshold) {
+  std::string model;
+  const std::string session = SquareSessionWithFrames(&model);
+  ASSERT_FALSE(session.empty());
+  MainWindow w;
+  ASSERT_TRUE(Open(w, session));
+  DetectionPanel* panel = w.detection_panel();
+  panel->set_method(DetectionMethod::kDbscan);
+  panel->set_classifier(QString::fromStdString(model));
+  QSignalSpy finished(panel->job(), &DetectionJob::finished);
+  panel->run_range();
+  ASSERT_TRUE(finished.wait(60000));
+  ASSERT_TRUE(finished[0][0].toBool()) << finished[0][1].toString().toStdString();
+  const auto& cm = panel->job()->class_metrics();
+  ASSERT_EQ(cm.size(), 1u);
+  EXPECT_EQ(cm[0].label, "ball");
+  ASSERT_EQ(cm[0].ap_at.size(), DetectionJob::class_thresholds().size());
+  EXPECT_GT(cm[0].ap_at[0], 0.8);  // AP@0.10: every window that sees the square labels it
+  const QTableWidget* t = panel->class_table();
+  ASSERT_EQ(t->rowCount(), 1);
+  ASSERT_EQ(t->columnCount(), 7);  // class, five thresholds, COCO AP
+  EXPECT_EQ(t->horizontalHeaderItem(1)->text(), "AP@0.1");
+  EXPECT_EQ(t->item(0, 0)->text(), "ball");
+  EXPECT_EQ(t->item(0, 1)->text(), QString::number(cm[0].ap_at[0], 'f', 3));
+  // At the playhead, the RGB view draws the classified proposal with its label.
+  w.timeline()->seek(100000);
+  QCoreApplication::processEvents();
+  const auto& overlay = w.views()->detection_overlay();
+  ASSERT_TRUE(overlay.has_value());
+  ASSERT_FALSE(overlay->rgb_classified.empty());
+  EXPECT_TRUE(overlay->rgb_classified[0].label.startsWith("ball ")) << overlay->rgb_classified[0].label.toStdString();
+  EXPECT_TRUE(overlay->rgb_classified[0].rect.intersects(QRectF(59, 120, 20, 20)));  // the square at 100 ms
+  auto* rgb = w.findChild<widgets::ImageView*>("FrameImage");
+  ASSERT_NE(rgb, nullptr);
+  bool drawn = false;
+  for (const auto& b : rgb->boxes()) drawn = drawn || b.label.startsWith("ball ");
+  EXPECT_TRUE(drawn);
 }
 
 }  // namespace
