@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "engine/core/atomic_file.h"
+#include "engine/core/opencv_text.h"
 
 namespace saccade::calib {
 
@@ -73,40 +74,9 @@ Result<CameraModel> CameraFromCv(const cv::Mat& K, const cv::Mat& D, int w, int 
   return cam;
 }
 
-// OpenCV's parser allocates a matrix from its declared rows x cols before reading
-// the data, so a damaged file can ask for gigabytes. A rig's matrices are at most
-// 4x4 (distortion 1x14): every rows / cols must be a plain number up to 16.
-// Returns the file's text, which the caller hands to OpenCV (read once).
-Result<std::string> ReadCheckedOpenCvText(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return Status::NotFound("cannot open " + path);
-  constexpr std::streamsize kMaxBytes = 1 << 20;
-  std::string text(static_cast<size_t>(kMaxBytes) + 1, '\0');
-  f.read(text.data(), kMaxBytes + 1);
-  text.resize(static_cast<size_t>(f.gcount()));
-  if (static_cast<std::streamsize>(text.size()) > kMaxBytes)
-    return Status::InvalidArgument(path + ": larger than 1 MiB, not a rig file");
-  for (const char* key : {"rows", "cols"}) {
-    for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 4)) {
-      size_t q = at + 4;
-      while (q < text.size() && (text[q] == ' ' || text[q] == '\t')) ++q;
-      if (q >= text.size() || text[q] != ':') continue;  // a longer word, not the key
-      ++q;
-      while (q < text.size() && (text[q] == ' ' || text[q] == '\t')) ++q;
-      size_t digits = 0;
-      int value = 0;
-      while (q + digits < text.size() && std::isdigit(static_cast<unsigned char>(text[q + digits])) && digits < 3)
-        value = value * 10 + (text[q + digits++] - '0');
-      if (digits == 0 || value > 16 || (q + digits < text.size() && std::isdigit(static_cast<unsigned char>(text[q + digits]))))
-        return Status::InvalidArgument(path + ": byte " + std::to_string(at) + ": a matrix's " + key +
-                                       " must be a number from 0 to 16");
-    }
-  }
-  return text;
-}
-
 Result<Rig> ReadOpenCv(const std::string& path) {
-  auto text = ReadCheckedOpenCvText(path);
+  // A rig's matrices are at most 4x4 (distortion 1x14).
+  auto text = ReadCheckedOpenCvText(path, 16, 1 << 20, "rig file");
   if (!text.ok()) return text.status();
   try {
     cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY);

@@ -34,6 +34,7 @@ saccade_add_library(saccade_engine
     core/event_buffer.cpp
     core/event_span.cpp
     core/json_file.cpp
+    core/opencv_text.cpp
     core/log.cpp
     core/mapped_file.cpp
     core/ms_index.cpp

@@ -11,6 +11,8 @@
 #include <opencv2/objdetect.hpp>
 #include <random>
 
+#include "engine/core/opencv_text.h"
+
 namespace saccade::detect {
 
 namespace {
@@ -361,8 +363,11 @@ Status SaveHogSvm(const std::string& path, const HogSvmModel& model) {
 Result<HogSvmModel> LoadHogSvm(const std::string& path) {
   HogSvmModel m;
   if (!std::ifstream(path)) return Status::NotFound(path + ": cannot open the model");
+  // The weights of a 512x512 window are 63 x 63 blocks of 36: 142884 numbers.
+  auto text = ReadCheckedOpenCvText(path, 150000, size_t{64} << 20, "HOG-SVM model");
+  if (!text.ok()) return text.status();
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
+    cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     if (!fs.isOpened()) return Status::NotFound(path + ": cannot open the model");
     if (static_cast<std::string>(fs["format"]) != "saccade-hog-svm")
       return Status::BadInput(path + ": not a Saccade HOG-SVM model (format: saccade-hog-svm)");
@@ -390,7 +395,7 @@ Result<HogSvmModel> LoadHogSvm(const std::string& path) {
         return Status::BadInput(where + "weights and bias must be finite");
       m.classes.push_back(std::move(c));
     }
-  } catch (const cv::Exception& e) {
+  } catch (const std::exception& e) {  // cv::Exception, and std::length_error on some damage
     return Status::BadInput(path + ": not a model OpenCV can read: " + e.what());
   }
   return m;

@@ -1,8 +1,9 @@
 // libFuzzer target of the other files users hand to Saccade (SACCADE_FUZZ_KIND):
 // session files, rig files (Saccade JSON, OpenCV YAML, Kalibr camchain), box
 // lists (CSV, Gen1 / 1Mpx .npy), IMU / odometry CSV, TTC series, COCO files
-// (ground truth and detections, then evaluated) and annotations (every format
-// Saccade reads, then written in every format, and the journal). The first
+// (ground truth and detections, then evaluated), annotations (every format
+// Saccade reads, then written in every format, and the journal) and HOG-SVM
+// detector models (then run on a small image). The first
 // byte picks the variant, the rest is the file. Any outcome but a crash, a leak
 // or a hang is fine.
 #include <cstdint>
@@ -13,6 +14,7 @@
 #include "calibration/rig_files.h"
 #include "engine/annot/annotation_store.h"
 #include "engine/annot/formats.h"
+#include "engine/detect/hog_svm.h"
 #include "engine/eval/coco.h"
 #include "engine/eval/coco_json.h"
 #include "engine/io/boxes.h"
@@ -90,6 +92,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       eo.camera = r->annotations.objects.empty() ? "" : r->annotations.objects.front().camera;
       (void)annot::ExportAnnotations(r->annotations, out + "." + annot::FormatName(f), f, eo);
     }
+  } else if (kind == "model") {
+    auto m = detect::LoadHogSvm(fuzz::WriteInput(data, size, "model.yml"));
+    if (!m.ok()) return 0;
+    const cv::Mat image(40 + variant % 64, 48 + variant % 32, CV_8UC3, cv::Scalar(variant, 90, 200));
+    auto det = detect::MakeHogSvmDetector(std::move(m).value());
+    (void)det->Detect(image);
+    (void)det->Classify(image, cv::Rect2d(3, 4, 20 + variant % 30, 25));
   } else if (kind == "series") {
     const std::string path = fuzz::WriteInput(data, size, "series.csv");
     switch (variant % 3) {

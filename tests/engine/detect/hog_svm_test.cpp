@@ -148,6 +148,10 @@ TEST_F(HogSvmTest, ModelRoundTripsAndBadFilesAreRefusedWithTheirFault) {
                                         "  - { label: car, window: [ 50, 24 ], bias: 0.5 }\n"));
   ASSERT_FALSE(odd.ok());
   EXPECT_NE(odd.status().message().find("multiples of 8"), std::string::npos);
+  auto huge = LoadHogSvm(write("h.yml", "%YAML:1.0\n---\nformat: saccade-hog-svm\nversion: 1\nmargin: 0.125\nclasses:\n"
+                                         "  - { label: car, window: [ 48, 24 ], weights: !!opencv-matrix { rows: 1, cols: 999999999, dt: f, data: [ 1. ] } }\n"));
+  ASSERT_FALSE(huge.ok());  // refused before OpenCV allocates the declared matrix
+  EXPECT_NE(huge.status().message().find("cols must be a number from 0 to 150000"), std::string::npos) << huge.status().ToString();
   auto garbage = LoadHogSvm(write("g.yml", "\x01\x02{{{ not yaml"));
   EXPECT_FALSE(garbage.ok());
   EXPECT_FALSE(LoadHogSvm(dir + "/missing.yml").ok());
