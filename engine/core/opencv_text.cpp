@@ -1,15 +1,21 @@
 #include "engine/core/opencv_text.h"
 
 #include <cctype>
+#include <cstdint>
 #include <fstream>
 
 namespace saccade {
 
 Result<std::string> ReadCheckedOpenCvText(const std::string& path, int max_dim, size_t max_bytes, const std::string& what) {
-  std::ifstream f(path, std::ios::binary);
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
   if (!f) return Status::NotFound("cannot open " + path);
-  std::string text(max_bytes + 1, '\0');
-  f.read(text.data(), static_cast<std::streamsize>(max_bytes + 1));
+  const std::streamoff size = f.tellg();
+  if (size < 0) return Status::IoError("cannot read " + path);
+  if (static_cast<uint64_t>(size) > max_bytes)
+    return Status::InvalidArgument(path + ": larger than " + std::to_string(max_bytes >> 10) + " KiB, not a " + what);
+  f.seekg(0);
+  std::string text(static_cast<size_t>(size), '\0');
+  f.read(text.data(), size);
   text.resize(static_cast<size_t>(f.gcount()));
   if (text.size() > max_bytes)
     return Status::InvalidArgument(path + ": larger than " + std::to_string(max_bytes >> 10) + " KiB, not a " + what);
