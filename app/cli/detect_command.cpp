@@ -69,7 +69,7 @@ class DetectCommand final : public Command {
         ->capture_default_str();
     sub_->add_option("--classifier", classifier_,
                      "dbscan: compare full frame / crops / proposals + classifier on the RGB frames (paper 001's Tables "
-                     "5-6) with this detector: hog (OpenCV's people detector), MODEL.yml (a HOG-SVM model from train-detector) "
+                     "5-6) with this detector: hog (OpenCV's people detector), MODEL.json (a HOG-SVM model from train-detector) "
                      "or MODEL.onnx (YOLO-style output)");
     sub_->add_option("--proposal-classifier", proposal_classifier_,
                      "dbscan with --classifier: label the proposals with this HOG-SVM model instead (e.g. one trained "
@@ -255,7 +255,7 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
   };
   if (classifier_ == "hog") {
     det = detect::MakeHogPeopleDetector();
-  } else if (ends_with(".yml") || ends_with(".yaml")) {
+  } else if (!ends_with(".onnx")) {  // a HOG-SVM model (JSON)
     auto m = detect::LoadHogSvm(classifier_);
     if (!m.ok()) return m.status();
     det = detect::MakeHogSvmDetector(std::move(m).value());

@@ -1,7 +1,7 @@
-// saccade-cli train-detector SESSION -o MODEL.yml: trains the HOG-SVM detector
+// saccade-cli train-detector SESSION -o MODEL.json: trains the HOG-SVM detector
 // (one linear SVM per class, engine/detect/hog_svm.h) on a session's RGB frames
 // and their GT boxes, e.g. a simulated session with another seed than the one
-// it is evaluated on. `detect --classifier MODEL.yml` then uses it.
+// it is evaluated on. `detect --classifier MODEL.json` then uses it.
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -27,7 +27,7 @@ class TrainDetectorCommand final : public Command {
     sub_ = app.add_subcommand("train-detector",
                               "Train the HOG-SVM detector (one linear SVM per class) on a session's RGB frames and GT boxes");
     sub_->add_option("SESSION", in_, "Session with RGB frames and GT boxes (camera rgb)")->required();
-    sub_->add_option("-o,--output", out_, "Model file to write (YAML)")->required();
+    sub_->add_option("-o,--output", out_, "Model file to write (JSON)")->required();
     sub_->add_option("--gt", gt_, "GT boxes CSV / NPY (default: the session's)");
     sub_->add_option("--frame-step", frame_step_, "Use every Nth RGB frame")->capture_default_str()->check(CLI::PositiveNumber);
     sub_->add_option("--gt-tol-us", gt_tol_us_, "GT boxes within this of a frame's time belong to it")->capture_default_str();

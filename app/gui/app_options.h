@@ -1,7 +1,7 @@
 // Command line of the saccade GUI (also what GUI tests and scripts/demo use):
 //   saccade [SESSION|FILE] [--demo SCENARIO] [--mode inspect|calibrate|annotate|demo]
 //           [--at T_US] [--screenshot PNG] [--quit] [--allow-outside-paths]
-//           [--detect dbscan|mreq|fast|falanga [--classifier MODEL.yml]]
+//           [--detect dbscan|mreq|fast|falanga [--classifier MODEL.json]]
 //           [--representation polarity|count|time-surface|mreq]
 #pragma once
 

@@ -75,10 +75,10 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
   classifier_->setToolTip("DBSCAN over a range: a HOG-SVM model (saccade-cli train-detector) that labels the proposals "
                           "on the RGB frames through the rig (paper 001's EPCNet); per-class AP in the table below");
   auto* browse = new QPushButton("...", this);
-  browse->setToolTip("Choose a HOG-SVM model (.yml)");
+  browse->setToolTip("Choose a HOG-SVM model (.json)");
   browse->setMaximumWidth(32);
   connect(browse, &QPushButton::clicked, this, [this] {
-    const QString f = QFileDialog::getOpenFileName(this, "HOG-SVM model", classifier_->text(), "HOG-SVM model (*.yml *.yaml)");
+    const QString f = QFileDialog::getOpenFileName(this, "HOG-SVM model", classifier_->text(), "HOG-SVM model (*.json)");
     if (!f.isEmpty()) classifier_->setText(f);
   });
   classifier_row->addWidget(classifier_);

@@ -67,6 +67,12 @@ CameraInfo FolderCamera(const std::string& dir, size_t n, const ImportOptions& o
   }
   if (side.status().code() != StatusCode::kNotFound) *error = side.status();
   CameraInfo c{opt.camera.empty() ? "event" : opt.camera, opt.width, opt.height, {}};
+  // Frame numbers come from the files: a damaged one must not size the list.
+  constexpr size_t kMaxFrames = 10'000'000;  // 3.9 days at 30 fps
+  if (n > kMaxFrames) {
+    *error = Status::BadInput(fmt::format("{}: a frame number of {} is beyond {} frames", dir, n, kMaxFrames));
+    return c;
+  }
   for (size_t i = 0; i < n; ++i) c.frame_times_us.push_back(static_cast<int64_t>(i) * opt.frame_period_us);
   notes->push_back(fmt::format("no frames.json: frame k placed at k x {} us", opt.frame_period_us));
   return c;

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <opencv2/dnn.hpp>
@@ -11,7 +11,8 @@
 #include <opencv2/objdetect.hpp>
 #include <random>
 
-#include "engine/core/opencv_text.h"
+#include "engine/core/atomic_file.h"
+#include "engine/core/json_file.h"
 
 namespace saccade::detect {
 
@@ -23,6 +24,16 @@ cv::HOGDescriptor MakeHog(cv::Size window) {
 }
 
 bool ValidWindow(cv::Size w) { return w.width >= 16 && w.height >= 16 && w.width % 8 == 0 && w.height % 8 == 0 && w.width <= 512 && w.height <= 512; }
+
+// A JSON number as a float; false when it is not a number or not a finite float
+// (a double beyond the float range must not be cast: that is undefined).
+bool FiniteFloat(const nlohmann::json& j, float* out) {
+  if (!j.is_number()) return false;
+  const double v = j.get<double>();
+  if (!(std::abs(v) <= static_cast<double>(std::numeric_limits<float>::max()))) return false;
+  *out = static_cast<float>(v);
+  return true;
+}
 
 double Sigmoid(double m) { return 1.0 / (1.0 + std::exp(-m)); }
 
@@ -344,59 +355,58 @@ Result<HogSvmModel> TrainHogSvm(const std::vector<LabelledFrame>& frames, const 
 }
 
 Status SaveHogSvm(const std::string& path, const HogSvmModel& model) {
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) return Status::IoError(path + ": cannot write the model");
-    fs << "format" << "saccade-hog-svm" << "version" << 1 << "margin" << model.margin << "classes" << "[";
-    for (const HogSvmClass& c : model.classes) {
-      fs << "{" << "label" << c.label << "window" << c.window << "bias" << c.bias
-         << "weights" << cv::Mat(1, static_cast<int>(c.weights.size()), CV_32F, const_cast<float*>(c.weights.data())) << "}";
-    }
-    fs << "]";
-    fs.release();
-  } catch (const cv::Exception& e) {
-    return Status::IoError(path + ": writing the model: " + e.what());
-  }
-  return Status::Ok();
+  nlohmann::json j = {{"format", "saccade-hog-svm"}, {"version", 1}, {"margin", model.margin}, {"classes", nlohmann::json::array()}};
+  for (const HogSvmClass& c : model.classes)
+    j["classes"].push_back({{"label", c.label}, {"window", {c.window.width, c.window.height}}, {"bias", c.bias}, {"weights", c.weights}});
+  return WriteFileAtomically(path, DumpJson(j) + "\n");
 }
 
 Result<HogSvmModel> LoadHogSvm(const std::string& path) {
+  auto j = ReadJsonFile(path);
+  if (!j.ok()) return j.status();
+  const nlohmann::json& root = *j;
+  if (!root.is_object() || root.value("format", nlohmann::json()) != "saccade-hog-svm")
+    return Status::BadInput(path + ": not a Saccade HOG-SVM model (format: saccade-hog-svm)");
+  if (root.value("version", nlohmann::json()) != 1) return Status::BadInput(path + ": unsupported model version");
   HogSvmModel m;
-  if (!std::ifstream(path)) return Status::NotFound(path + ": cannot open the model");
-  // The weights of a 512x512 window are 63 x 63 blocks of 36: 142884 numbers.
-  auto text = ReadCheckedOpenCvText(path, 150000, size_t{64} << 20, "HOG-SVM model");
-  if (!text.ok()) return text.status();
-  try {
-    cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
-    if (!fs.isOpened()) return Status::NotFound(path + ": cannot open the model");
-    if (static_cast<std::string>(fs["format"]) != "saccade-hog-svm")
-      return Status::BadInput(path + ": not a Saccade HOG-SVM model (format: saccade-hog-svm)");
-    if (static_cast<int>(fs["version"]) != 1) return Status::BadInput(path + ": unsupported model version");
-    m.margin = static_cast<double>(fs["margin"]);
-    if (!(m.margin >= 0 && m.margin <= 1)) return Status::BadInput(path + ": margin must be in 0..1");
-    const cv::FileNode classes = fs["classes"];
-    if (!classes.isSeq() || classes.size() == 0) return Status::BadInput(path + ": the model has no classes");
-    int i = 0;
-    for (const cv::FileNode& n : classes) {
-      HogSvmClass c;
-      c.label = static_cast<std::string>(n["label"]);
-      n["window"] >> c.window;
-      c.bias = static_cast<float>(n["bias"]);
-      cv::Mat w;
-      n["weights"] >> w;
-      const std::string where = path + ": class " + std::to_string(i++) + " (" + c.label + "): ";
-      if (c.label.empty()) return Status::BadInput(where + "no label");
-      if (!ValidWindow(c.window)) return Status::BadInput(where + "the window must be multiples of 8 in 16..512 px");
-      const size_t dims = MakeHog(c.window).getDescriptorSize();
-      if (w.type() != CV_32F || w.total() != dims)
-        return Status::BadInput(where + "needs " + std::to_string(dims) + " float weights for its window, has " + std::to_string(w.total()));
-      c.weights.assign(w.ptr<float>(0), w.ptr<float>(0) + dims);
-      if (!std::all_of(c.weights.begin(), c.weights.end(), [](float v) { return std::isfinite(v); }) || !std::isfinite(c.bias))
-        return Status::BadInput(where + "weights and bias must be finite");
-      m.classes.push_back(std::move(c));
-    }
-  } catch (const std::exception& e) {  // cv::Exception, and std::length_error on some damage
-    return Status::BadInput(path + ": not a model OpenCV can read: " + e.what());
+  const auto margin = root.find("margin");
+  if (margin == root.end() || !margin->is_number() || !(margin->get<double>() >= 0 && margin->get<double>() <= 1))
+    return Status::BadInput(path + ": margin must be a number in 0..1");
+  m.margin = margin->get<double>();
+  const auto classes = root.find("classes");
+  if (classes == root.end() || !classes->is_array() || classes->empty())
+    return Status::BadInput(path + ": the model has no classes");
+  for (size_t i = 0; i < classes->size(); ++i) {
+    const nlohmann::json& n = (*classes)[i];
+    std::string where = path + ": classes[" + std::to_string(i) + "]: ";
+    if (!n.is_object()) return Status::BadInput(where + "expected an object");
+    HogSvmClass c;
+    const auto label = n.find("label");
+    if (label == n.end() || !label->is_string() || label->get<std::string>().empty())
+      return Status::BadInput(where + "no label");
+    c.label = label->get<std::string>();
+    where = path + ": classes[" + std::to_string(i) + "] (" + c.label + "): ";
+    const auto window = n.find("window");
+    if (window == n.end() || !window->is_array() || window->size() != 2 || !(*window)[0].is_number_integer() ||
+        !(*window)[1].is_number_integer())
+      return Status::BadInput(where + "window must be [width, height]");
+    const int64_t ww = (*window)[0].get<int64_t>(), wh = (*window)[1].get<int64_t>();
+    if (ww < 16 || ww > 512 || wh < 16 || wh > 512)
+      return Status::BadInput(where + "the window must be multiples of 8 in 16..512 px");
+    c.window = cv::Size(static_cast<int>(ww), static_cast<int>(wh));
+    if (!ValidWindow(c.window)) return Status::BadInput(where + "the window must be multiples of 8 in 16..512 px");
+    const auto bias = n.find("bias");
+    if (bias == n.end() || !FiniteFloat(*bias, &c.bias)) return Status::BadInput(where + "bias must be a finite number");
+    const size_t dims = MakeHog(c.window).getDescriptorSize();
+    const auto weights = n.find("weights");
+    if (weights == n.end() || !weights->is_array() || weights->size() != dims)
+      return Status::BadInput(where + "needs " + std::to_string(dims) + " weights for its window, has " +
+                              std::to_string(weights != n.end() && weights->is_array() ? weights->size() : 0));
+    c.weights.resize(dims);
+    for (size_t k = 0; k < dims; ++k)
+      if (!FiniteFloat((*weights)[k], &c.weights[k]))
+        return Status::BadInput(where + "weights[" + std::to_string(k) + "] must be a finite number");
+    m.classes.push_back(std::move(c));
   }
   return m;
 }

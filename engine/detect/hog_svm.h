@@ -70,7 +70,8 @@ struct HogSvmClassStats {
 Result<HogSvmModel> TrainHogSvm(const std::vector<LabelledFrame>& frames, const HogSvmTrainOptions& options = {},
                                 const Progress& progress = Progress(), std::vector<HogSvmClassStats>* stats = nullptr);
 
-// YAML (OpenCV FileStorage): margin, and per class label, window, weights, bias.
+// JSON: {"format": "saccade-hog-svm", "version": 1, "margin": m, "classes":
+// [{"label", "window": [w, h], "bias", "weights": [...]}]}; errors name the class and field.
 Status SaveHogSvm(const std::string& path, const HogSvmModel& model);
 Result<HogSvmModel> LoadHogSvm(const std::string& path);
 

@@ -82,8 +82,8 @@ std::string SquareSessionWithFrames(std::string* model) {
   rig.event_camera = rig.rgb_camera = CameraModel::Ideal(sq.width, sq.height, 300);
   if (!WriteRigJson(dir + "/rig.json", rig).ok()) return "";
   auto m = detect::TrainHogSvm(train);
-  if (!m.ok() || !detect::SaveHogSvm(dir + "/model.yml", *m).ok()) return "";
-  *model = dir + "/model.yml";
+  if (!m.ok() || !detect::SaveHogSvm(dir + "/model.json", *m).ok()) return "";
+  *model = dir + "/model.json";
   std::ofstream(dir + "/session.saccade") << R"({"saccade_session": 1, "sources": {"events": "events.h5", "frames": "frames"},)"
                                           << R"( "gt": {"boxes": "boxes.csv"}, "rig": "rig.json"})";
   return dir + "/session.saccade";

@@ -93,7 +93,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)annot::ExportAnnotations(r->annotations, out + "." + annot::FormatName(f), f, eo);
     }
   } else if (kind == "model") {
-    auto m = detect::LoadHogSvm(fuzz::WriteInput(data, size, "model.yml"));
+    auto m = detect::LoadHogSvm(fuzz::WriteInput(data, size, "model.json"));
     if (!m.ok()) return 0;
     const cv::Mat image(40 + variant % 64, 48 + variant % 32, CV_8UC3, cv::Scalar(variant, 90, 200));
     auto det = detect::MakeHogSvmDetector(std::move(m).value());

@@ -256,6 +256,8 @@ TEST(AnnotFormatsTest, MalformedFilesNameTheLineOrElement) {
        "[{\"id\": 1, \"label\": \"car\", \"keyframes\": [{\"t_us\": 0, \"box\": [0, 0, 5]}]}]}",
        "own.json: objects[0].keyframes[0].box: expected 4 numbers [x, y, w, h]"},
       {"mot/gt/gt.txt", "1,1,10,10,5,5,1,1,1\n2,1,10,x,5,5,1,1,1\n", "mot/gt/gt.txt:2: expected 'frame, id"},
+      // A damaged frame number must not size the frame list (a fuzzer's 2 GiB allocation).
+      {"mot_far/gt/gt.txt", "268435456,1,10,10,5,5,1,1,1\n", "a frame number of 268435456 is beyond 10000000 frames"},
       {"yolo/obj.names", "car\n", ""},
       {"yolo/obj_train_data/frame_000000.txt", "0 0.5 0.5 0.1\n", ""},
       {"yolo/frames.json", "{\"camera\": \"event\", \"width\": 100, \"height\": 100, \"frame_times_us\": [0]}", ""},

@@ -122,8 +122,8 @@ TEST_F(HogSvmTest, ClassifiesAndDetectsFiguresOfUnseenFrames) {
 
 TEST_F(HogSvmTest, ModelRoundTripsAndBadFilesAreRefusedWithTheirFault) {
   const std::string dir = test::ScratchDir("hog_svm");
-  ASSERT_TRUE(SaveHogSvm(dir + "/m.yml", *model_).ok());
-  auto back = LoadHogSvm(dir + "/m.yml");
+  ASSERT_TRUE(SaveHogSvm(dir + "/m.json", *model_).ok());
+  auto back = LoadHogSvm(dir + "/m.json");
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   ASSERT_EQ(back->classes.size(), model_->classes.size());
   for (size_t k = 0; k < back->classes.size(); ++k) {
@@ -136,25 +136,24 @@ TEST_F(HogSvmTest, ModelRoundTripsAndBadFilesAreRefusedWithTheirFault) {
     std::ofstream(dir + "/" + name) << text;
     return dir + "/" + name;
   };
-  auto wrong = LoadHogSvm(write("w.yml", "%YAML:1.0\n---\nformat: other\n"));
+  auto wrong = LoadHogSvm(write("w.json", R"({"format": "other"})"));
   ASSERT_FALSE(wrong.ok());
   EXPECT_NE(wrong.status().message().find("not a Saccade HOG-SVM model"), std::string::npos);
-  auto few = LoadHogSvm(write("f.yml", "%YAML:1.0\n---\nformat: saccade-hog-svm\nversion: 1\nmargin: 0.125\nclasses:\n"
-                                        "  - { label: car, window: [ 48, 24 ], bias: 0.5, weights: !!opencv-matrix { rows: 1, cols: 2, dt: f, data: [ 1., 2. ] } }\n"));
+  const std::string head = R"({"format": "saccade-hog-svm", "version": 1, "margin": 0.125, "classes": [)";
+  auto few = LoadHogSvm(write("f.json", head + R"({"label": "car", "window": [48, 24], "bias": 0.5, "weights": [1, 2]}]})"));
   ASSERT_FALSE(few.ok());
-  EXPECT_NE(few.status().message().find("class 0 (car): needs 360 float weights for its window, has 2"), std::string::npos)
+  EXPECT_NE(few.status().message().find("classes[0] (car): needs 360 weights for its window, has 2"), std::string::npos)
       << few.status().ToString();
-  auto odd = LoadHogSvm(write("o.yml", "%YAML:1.0\n---\nformat: saccade-hog-svm\nversion: 1\nmargin: 0.125\nclasses:\n"
-                                        "  - { label: car, window: [ 50, 24 ], bias: 0.5 }\n"));
+  auto odd = LoadHogSvm(write("o.json", head + R"({"label": "car", "window": [50, 24], "bias": 0.5, "weights": []}]})"));
   ASSERT_FALSE(odd.ok());
   EXPECT_NE(odd.status().message().find("multiples of 8"), std::string::npos);
-  auto huge = LoadHogSvm(write("h.yml", "%YAML:1.0\n---\nformat: saccade-hog-svm\nversion: 1\nmargin: 0.125\nclasses:\n"
-                                         "  - { label: car, window: [ 48, 24 ], weights: !!opencv-matrix { rows: 1, cols: 999999999, dt: f, data: [ 1. ] } }\n"));
-  ASSERT_FALSE(huge.ok());  // refused before OpenCV allocates the declared matrix
-  EXPECT_NE(huge.status().message().find("cols must be a number from 0 to 150000"), std::string::npos) << huge.status().ToString();
-  auto garbage = LoadHogSvm(write("g.yml", "\x01\x02{{{ not yaml"));
+  // A number beyond the float range is refused, not cast (that would be undefined).
+  auto huge = LoadHogSvm(write("h.json", head + R"({"label": "car", "window": [48, 24], "bias": 1e300, "weights": []}]})"));
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.status().message().find("bias must be a finite number"), std::string::npos) << huge.status().ToString();
+  auto garbage = LoadHogSvm(write("g.json", "\x01\x02{{{ not json"));
   EXPECT_FALSE(garbage.ok());
-  EXPECT_FALSE(LoadHogSvm(dir + "/missing.yml").ok());
+  EXPECT_FALSE(LoadHogSvm(dir + "/missing.json").ok());
 }
 
 TEST(HogSvm, TrainingWithoutExamplesIsAClearError) {
