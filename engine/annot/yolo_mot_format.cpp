@@ -4,6 +4,7 @@
 // "frame, id, left, top, width, height, consider, class, visibility" (frames
 // and classes 1-based) and gt/labels.txt. Both get Saccade's frames.json, so
 // they re-import onto the same times.
+#include <cmath>
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -55,6 +56,10 @@ bool ParseNumbers(const std::string& line, std::vector<double>* out) {
   }
   return true;
 }
+
+// Whether v is a whole number in [lo, hi] (checked before any cast: casting a
+// float beyond the integer's range is undefined).
+bool WholeIn(double v, double lo, double hi) { return v >= lo && v <= hi && v == std::floor(v); }
 
 // Frame times and image size of a folder: its frames.json, else `n` frames at the period.
 CameraInfo FolderCamera(const std::string& dir, size_t n, const ImportOptions& opt, std::vector<std::string>* notes,
@@ -176,12 +181,11 @@ Result<ImportResult> ImportYolo(const std::string& dir, const ImportOptions& opt
       const std::string where = fmt::format("{}:{}", file.string(), i + 1);
       if (!ParseNumbers((*lines)[i], &v) || v.size() != 5)
         return Status::BadInput(where + ": expected 'class cx cy w h' (5 numbers)");
-      const int cls = static_cast<int>(v[0]);
-      if (v[0] != cls || cls < 0 || static_cast<size_t>(cls) >= r.annotations.labels.size())
+      if (!WholeIn(v[0], 0, static_cast<double>(r.annotations.labels.size()) - 1))
         return Status::BadInput(fmt::format("{}: class {} is not one of the {} in obj.names", where, v[0],
                                             r.annotations.labels.size()));
       FrameBox b;
-      b.label = r.annotations.labels[static_cast<size_t>(cls)].name;
+      b.label = r.annotations.labels[static_cast<size_t>(v[0])].name;
       b.frame = frame;
       b.box = {(v[1] - v[3] / 2) * cam.width, (v[2] - v[4] / 2) * cam.height, v[3] * cam.width, v[4] * cam.height};
       boxes.push_back(b);
@@ -243,9 +247,9 @@ Result<ImportResult> ImportMot(const std::string& path, const ImportOptions& opt
     const std::string where = fmt::format("{}:{}", gt.string(), i + 1);
     if (!ParseNumbers(line, &v) || v.size() < 6)
       return Status::BadInput(where + ": expected 'frame, id, left, top, width, height[, conf, class, visibility]'");
-    if (v[0] < 1 || v[0] != static_cast<int64_t>(v[0]))
+    if (!WholeIn(v[0], 1, 1e15))
       return Status::BadInput(fmt::format("{}: frame {} is not a whole number from 1", where, v[0]));
-    if (v[1] != static_cast<int64_t>(v[1]))
+    if (!WholeIn(v[1], -1e15, 1e15))
       return Status::BadInput(fmt::format("{}: id {} is not a whole number", where, v[1]));
     FrameBox b;
     b.frame = static_cast<size_t>(v[0]) - 1;
@@ -254,6 +258,8 @@ Result<ImportResult> ImportMot(const std::string& path, const ImportOptions& opt
     // 10 columns is MOT15's detection layout (world x, y, z after conf): no class.
     const bool has_class = v.size() >= 8 && v.size() != 10 && v[7] >= 1;
     if (has_class) {
+      if (!WholeIn(v[7], 1, 1e9))
+        return Status::BadInput(fmt::format("{}: class {} is not a whole number from 1", where, v[7]));
       const size_t cls = static_cast<size_t>(v[7]);
       if (cls <= r.annotations.labels.size()) b.label = r.annotations.labels[cls - 1].name;
       else b.label = fmt::format("class_{}", cls);

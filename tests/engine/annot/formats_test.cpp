@@ -258,6 +258,9 @@ TEST(AnnotFormatsTest, MalformedFilesNameTheLineOrElement) {
       {"mot/gt/gt.txt", "1,1,10,10,5,5,1,1,1\n2,1,10,x,5,5,1,1,1\n", "mot/gt/gt.txt:2: expected 'frame, id"},
       // A damaged frame number must not size the frame list (a fuzzer's 2 GiB allocation).
       {"mot_far/gt/gt.txt", "268435456,1,10,10,5,5,1,1,1\n", "a frame number of 268435456 is beyond 10000000 frames"},
+      // Numbers beyond the integers' range are refused before any cast (UBSan: float-cast-overflow).
+      {"mot_huge/gt/gt.txt", "1e30,1,10,10,5,5,1,1,1\n", "frame 1e+30 is not a whole number from 1"},
+      {"mot_class/gt/gt.txt", "1,1,10,10,5,5,1,1e30,1\n", "class 1e+30 is not a whole number from 1"},
       {"yolo/obj.names", "car\n", ""},
       {"yolo/obj_train_data/frame_000000.txt", "0 0.5 0.5 0.1\n", ""},
       {"yolo/frames.json", "{\"camera\": \"event\", \"width\": 100, \"height\": 100, \"frame_times_us\": [0]}", ""},
