@@ -66,9 +66,9 @@ class TrainDetectorCommand final : public Command {
     }
     auto frames = io::OpenFrames(s->source("frames"));
     if (!frames.ok()) return Fail(frames.status());
-    std::multimap<int64_t, const io::Box*> rgb;
+    std::vector<io::Box> rgb;
     for (const io::Box& b : *gt)
-      if (b.camera == "rgb") rgb.emplace(b.t_us, &b);
+      if (b.camera == "rgb") rgb.push_back(b);
     if (rgb.empty()) return Fail(Status::InvalidArgument(gt_path + ": no GT boxes on camera rgb"));
 
     TerminalProgress progress(ctx_.err, "train-detector");
@@ -78,18 +78,14 @@ class TrainDetectorCommand final : public Command {
       if (!progress.progress().report(0.3 * static_cast<double>(k) / static_cast<double>((*frames)->size()), "reading frames"))
         return Fail(Status::Cancelled());
       const int64_t t = (*frames)->timestamps()[k] + offset;
-      // The GT time nearest the frame, within the tolerance.
-      auto lo = rgb.lower_bound(t - gt_tol_us_), hi = rgb.upper_bound(t + gt_tol_us_);
-      if (lo == hi) continue;
-      int64_t best = lo->first;
-      for (auto it = lo; it != hi; ++it)
-        if (std::llabs(it->first - t) < std::llabs(best - t)) best = it->first;
+      // The boxes of the GT time nearest the frame, within the tolerance.
+      const std::vector<io::Box> near = io::BoxesNear(rgb, t, "rgb", gt_tol_us_);
+      if (near.empty()) continue;
       auto img = (*frames)->read(k);
       if (!img.ok()) return Fail(img.status());
       detect::LabelledFrame f;
       f.bgr = *img;
-      for (auto [it, end] = rgb.equal_range(best); it != end; ++it) {
-        const io::Box& b = *it->second;
+      for (const io::Box& b : near) {
         if (b.w <= 0 || b.h <= 0) continue;
         // Barely visible boxes are neither examples nor background: they stay in
         // the list (the background sampler avoids them) under an unused label.

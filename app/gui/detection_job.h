@@ -57,7 +57,7 @@ struct DetectionWindow {
   double ms = 0;              // detection time of the window
   size_t events = 0;
   double chi = std::numeric_limits<double>::quiet_NaN();  // relative contrast, obstacles with GT
-  std::vector<ClassifiedBox> rgb;  // with a classifier: the proposals on the RGB frame nearest the end
+  std::vector<ClassifiedBox> rgb = {};  // with a classifier: the proposals on the RGB frame nearest the end
 };
 
 // Figures of a range run against the sequence's GT boxes, as rows of a table.

@@ -70,7 +70,7 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
   form->addRow("Split at gaps", split_gap_);
   auto* classifier_row = new QHBoxLayout();
   classifier_ = new QLineEdit(this);
-  classifier_->setPlaceholderText("none");
+  classifier_->setPlaceholderText("no model: proposals stay unlabelled");
   classifier_->setClearButtonEnabled(true);
   classifier_->setToolTip("DBSCAN over a range: a HOG-SVM model (saccade-cli train-detector) that labels the proposals "
                           "on the RGB frames through the rig (paper 001's EPCNet); per-class AP in the table below");

@@ -155,22 +155,18 @@ class HogSvmDetector final : public ImageDetector {
     std::vector<int> cls;
     for (size_t k = 0; k < m_.classes.size(); ++k) {
       const cv::Size w = m_.classes[k].window;
-      const double up = o_.min_object_px > 0 ? std::max(1.0, std::max(w.width, w.height) / (o_.min_object_px * (1 + 2 * m_.margin))) : 1.0;
-      cv::Mat img = bgr;
-      if (up > 1) cv::resize(bgr, img, cv::Size(), up, up, cv::INTER_LINEAR);
-      if (img.cols < w.width || img.rows < w.height) continue;
+      if (bgr.cols < w.width || bgr.rows < w.height) continue;
       std::vector<cv::Rect> found;
       std::vector<double> weights;
       try {
-        hogs_[k].detectMultiScale(img, found, weights, o_.hit_margin, cv::Size(8, 8), cv::Size(), o_.scale_step, 0.0);
+        hogs_[k].detectMultiScale(bgr, found, weights, o_.hit_margin, cv::Size(8, 8), cv::Size(), o_.scale_step, 0.0);
       } catch (const cv::Exception& e) {
         return Status::Failure(std::string("HOG-SVM detector: ") + e.what());
       }
       const double g = 1 + 2 * m_.margin;
       for (size_t i = 0; i < found.size(); ++i) {
         const cv::Rect2d f(found[i]);
-        rects.emplace_back((f.x + f.width * m_.margin / g) / up, (f.y + f.height * m_.margin / g) / up, f.width / g / up,
-                           f.height / g / up);
+        rects.emplace_back(f.x + f.width * m_.margin / g, f.y + f.height * m_.margin / g, f.width / g, f.height / g);
         scores.push_back(static_cast<float>(i < weights.size() ? weights[i] : o_.hit_margin));
         cls.push_back(static_cast<int>(k));
       }
@@ -217,12 +213,6 @@ class HogSvmDetector final : public ImageDetector {
 };
 
 }  // namespace
-
-double HogSvmDecision(const HogSvmModel& model, size_t cls, const cv::Mat& bgr, const cv::Rect2d& box) {
-  const HogSvmClass& c = model.classes.at(cls);
-  cv::HOGDescriptor hog = MakeHog(c.window);
-  return Decision(c, Features(hog, Patch(bgr, box, model.margin, c.window)));
-}
 
 Result<HogSvmModel> TrainHogSvm(const std::vector<LabelledFrame>& frames, const HogSvmTrainOptions& o, const Progress& progress,
                                 std::vector<HogSvmClassStats>* stats) {

@@ -79,16 +79,10 @@ struct HogSvmDetectOptions {
   double hit_margin = 0.0;    // SVM decision needed for a detection
   double scale_step = 1.1;    // image pyramid factor
   double nms_iou = 0.4;       // suppression within and across classes
-  // Objects down to this size (their longer side, px) are found: the image is
-  // upscaled when the window is larger. 0: no upscaling (objects smaller than the window are missed).
-  double min_object_px = 0;
+  // Objects smaller than the window without its margin are not found (no upscaling).
 };
 
 // Sliding windows over a pyramid for Detect; the best class at the box itself for Classify.
 std::unique_ptr<ImageDetector> MakeHogSvmDetector(HogSvmModel model, const HogSvmDetectOptions& options = {});
-
-// The decision of one class at one object box of an image (the box grown by the
-// model's margin and resampled to the class window; outside the image, edge pixels repeat).
-double HogSvmDecision(const HogSvmModel& model, size_t cls, const cv::Mat& bgr, const cv::Rect2d& box);
 
 }  // namespace saccade::detect
