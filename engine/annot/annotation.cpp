@@ -1,5 +1,7 @@
 #include "engine/annot/annotation.h"
 
+#include "engine/core/time_range.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -88,7 +90,7 @@ const Object* Annotations::object(int64_t id) const {
 int64_t Annotations::next_id() const {
   int64_t m = 0;
   for (const auto& o : objects) m = std::max(m, o.id);
-  return m + 1;
+  return SaturatingAdd(m, 1);
 }
 
 bool Annotations::operator==(const Annotations& o) const {
@@ -119,7 +121,8 @@ std::optional<BoxState> StateAt(const Object& obj, int64_t t, int64_t shape_tole
   if (obj.keyframes.empty()) return std::nullopt;
   if (obj.kind == ObjectKind::kShape) {
     const Keyframe& k = obj.keyframes.front();
-    if (k.outside || std::llabs(t - k.t_us) > shape_tolerance_us) return std::nullopt;
+    if (k.outside || TimeDistanceUs(t, k.t_us) > static_cast<uint64_t>(std::max<int64_t>(shape_tolerance_us, 0)))
+      return std::nullopt;
     BoxState s = StateOf(obj, k);
     s.keyframe = t == k.t_us;
     return s;
@@ -133,7 +136,9 @@ std::optional<BoxState> StateAt(const Object& obj, int64_t t, int64_t shape_tole
   if (s.keyframe || static_cast<size_t>(i) + 1 == obj.keyframes.size()) return s;
   const Keyframe& k1 = obj.keyframes[static_cast<size_t>(i) + 1];
   if (k1.outside) return s;
-  const double a = static_cast<double>(t - k0.t_us) / static_cast<double>(k1.t_us - k0.t_us);
+  // k0 < t < k1; the distances as unsigned, so any int64 times are defined.
+  const double a = std::min(1.0, static_cast<double>(TimeDistanceUs(t, k0.t_us)) /
+                                     static_cast<double>(TimeDistanceUs(k1.t_us, k0.t_us)));
   s.box.x = k0.box.x + a * (k1.box.x - k0.box.x);
   s.box.y = k0.box.y + a * (k1.box.y - k0.box.y);
   s.box.w = k0.box.w + a * (k1.box.w - k0.box.w);
@@ -345,10 +350,19 @@ std::vector<std::string> Validate(const Annotations& a) {
   for (const auto& l : a.labels)
     if (l.name.empty() || !names.insert(l.name).second)
       out.push_back(fmt::format("label '{}' is {}", l.name, l.name.empty() ? "unnamed" : "defined twice"));
+  for (const auto& c : a.cameras)
+    for (size_t i = 0; i < c.frame_times_us.size(); ++i)
+      if (TimeDistanceUs(c.frame_times_us[i], 0) > static_cast<uint64_t>(kMaxTimeUs)) {
+        out.push_back(fmt::format("camera '{}', frame {} (t {} us): the time is beyond +-{} us", c.name, i,
+                                  c.frame_times_us[i], kMaxTimeUs));
+        break;
+      }
   std::set<int64_t> ids;
   for (const auto& o : a.objects) {
     const std::string where = fmt::format("object {}", o.id);
     if (!ids.insert(o.id).second) out.push_back(where + ": the id is used twice");
+    if (TimeDistanceUs(o.id, 0) > static_cast<uint64_t>(kMaxObjectId))
+      out.push_back(fmt::format("{}: the id is beyond +-{}", where, kMaxObjectId));
     const Label* label = a.label(o.label);
     if (!label) out.push_back(fmt::format("{}: label '{}' is not in the label set", where, o.label));
     if (o.keyframes.empty()) out.push_back(where + ": no keyframe");
@@ -359,6 +373,8 @@ std::vector<std::string> Validate(const Annotations& a) {
       const Keyframe& k = o.keyframes[i];
       const std::string kw = fmt::format("{}, keyframe {} (t {} us)", where, i, k.t_us);
       if (i > 0 && k.t_us <= o.keyframes[i - 1].t_us) out.push_back(kw + ": keyframe times are not strictly increasing");
+      if (TimeDistanceUs(k.t_us, 0) > static_cast<uint64_t>(kMaxTimeUs))
+        out.push_back(fmt::format("{}: the time is beyond +-{} us", kw, kMaxTimeUs));
       if (!(std::isfinite(k.box.x) && std::isfinite(k.box.y) && std::isfinite(k.box.w) && std::isfinite(k.box.h)))
         out.push_back(kw + ": the box is not finite");
       else if (!k.outside && (k.box.w <= 0 || k.box.h <= 0))
@@ -387,7 +403,8 @@ std::vector<std::pair<int64_t, int64_t>> VisibleIntervals(const Object& obj, int
   std::vector<std::pair<int64_t, int64_t>> out;
   if (obj.keyframes.empty()) return out;
   if (obj.kind == ObjectKind::kShape) {
-    if (!obj.keyframes.front().outside) out.emplace_back(obj.keyframes.front().t_us - tol, obj.keyframes.front().t_us + tol + 1);
+    if (!obj.keyframes.front().outside) out.emplace_back(SaturatingAdd(obj.keyframes.front().t_us, -tol),
+                       SaturatingAdd(SaturatingAdd(obj.keyframes.front().t_us, tol), 1));
     return out;
   }
   bool visible = false;

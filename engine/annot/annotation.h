@@ -124,6 +124,12 @@ std::optional<int64_t> PreviousKeyframe(const Object& obj, int64_t t_us);
 
 bool IsValidUtf8(const std::string& s);
 
+// The largest time (either sign) an annotation may carry: 2^53 us, about 285 years,
+// so epoch times fit and every time is exact as a double.
+constexpr int64_t kMaxTimeUs = int64_t{1} << 53;
+// The same bound on object ids: JSON readers that hold numbers as doubles keep them exact.
+constexpr int64_t kMaxObjectId = int64_t{1} << 53;
+
 // Problems that make annotations unusable (text that is not UTF-8 first), each with where it is
 // ("object 3, keyframe 2 (t 66666 us): ...").
 std::vector<std::string> Validate(const Annotations& a);

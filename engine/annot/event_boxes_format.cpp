@@ -15,6 +15,7 @@
 #include "engine/annot/frame_sampling.h"
 #include "engine/core/atomic_file.h"
 #include "engine/core/json_file.h"
+#include "engine/core/time_range.h"
 #include "engine/io/boxes.h"
 
 namespace saccade::annot {
@@ -152,7 +153,7 @@ Result<ImportResult> ImportEventBoxes(const std::string& path, const ImportOptio
     // Ids are unique over all cameras.
     const int64_t base = r.annotations.next_id() - 1;
     for (auto& o : objects) {
-      if (!r.annotations.objects.empty()) o.id += base;
+      if (!r.annotations.objects.empty()) o.id = SaturatingAdd(o.id, base);
       r.annotations.objects.push_back(std::move(o));
     }
     r.annotations.cameras.push_back({cam, 0, 0, frames});

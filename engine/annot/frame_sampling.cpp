@@ -1,5 +1,7 @@
 #include "engine/annot/frame_sampling.h"
 
+#include "engine/core/time_range.h"
+
 #include <algorithm>
 #include <fmt/format.h>
 #include <set>
@@ -21,7 +23,7 @@ int NearestFrame(const std::vector<int64_t>& frames, int64_t t) {
   if (it == frames.end()) return static_cast<int>(frames.size()) - 1;
   if (it == frames.begin()) return 0;
   auto prev = it - 1;
-  return static_cast<int>((t - *prev <= *it - t ? prev : it) - frames.begin());
+  return static_cast<int>((TimeDistanceUs(t, *prev) <= TimeDistanceUs(*it, t) ? prev : it) - frames.begin());
 }
 
 std::vector<std::optional<BoxState>> SampleAtFrames(const Object& obj, const std::vector<int64_t>& frames) {
@@ -94,7 +96,9 @@ std::vector<Object> BuildObjects(const std::vector<FrameBox>& boxes, const std::
   std::vector<Object> out;
   std::vector<FrameBox> single;
   single.reserve(tracks.size());
-  int64_t id = tracks.empty() ? 1 : tracks.rbegin()->first + 1;
+  // New ids follow the largest track id; after an absurd one (Validate refuses
+  // it later) they fill gaps from 1, so counting up cannot overflow.
+  int64_t id = tracks.empty() || tracks.rbegin()->first >= kMaxObjectId ? 1 : tracks.rbegin()->first + 1;
   for (const auto& [track_id, v] : tracks) {
     Object o;
     o.id = track_id;

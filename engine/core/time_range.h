@@ -33,4 +33,18 @@ struct TimeRange {
   }
 };
 
+// |a - b| without overflow, for timestamps anywhere in int64 (imported data
+// can hold any value).
+constexpr uint64_t TimeDistanceUs(int64_t a, int64_t b) {
+  return a >= b ? static_cast<uint64_t>(a) - static_cast<uint64_t>(b)
+                : static_cast<uint64_t>(b) - static_cast<uint64_t>(a);
+}
+
+// t + d, clamped to the int64 range instead of overflowing (times, ids).
+inline int64_t SaturatingAdd(int64_t t, int64_t d) {
+  int64_t r = 0;
+  if (!__builtin_add_overflow(t, d, &r)) return r;
+  return d > 0 ? INT64_MAX : INT64_MIN;
+}
+
 }  // namespace saccade

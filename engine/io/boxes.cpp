@@ -1,5 +1,7 @@
 #include "engine/io/boxes.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -40,7 +42,11 @@ Result<std::vector<Box>> ReadBoxesCsv(const std::string& path) {
     Box b;
     auto v = t->number(r, tc->col);
     if (!v.ok()) return v.status();
-    b.t_us = std::llround(*v * tc->to_us);
+    // llround outside int64 gives an unspecified value: refuse it, naming the line.
+    const double t_us = *v * tc->to_us;
+    if (!(std::fabs(t_us) < 9.2e18))
+      return Status::BadInput(fmt::format("{}: line {}: time {} us is outside the int64 range", path, t->line(r), t_us));
+    b.t_us = std::llround(t_us);
     double xywh[4];
     for (int k = 0; k < 4; ++k) {
       auto n = t->number(r, cols[k]);
@@ -53,6 +59,8 @@ Result<std::vector<Box>> ReadBoxesCsv(const std::string& path) {
     if (track >= 0) {
       auto n = t->number(r, track);
       if (!n.ok()) return n.status();
+      if (!(std::fabs(*n) < 9.2e18))
+        return Status::BadInput(fmt::format("{}: line {}: track id {} is outside the int64 range", path, t->line(r), *n));
       b.track_id = std::llround(*n);
     }
     if (label >= 0) b.label = t->text(r, label);

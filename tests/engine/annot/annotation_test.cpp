@@ -40,6 +40,32 @@ TEST(InterpolationTest, LinearBetweenKeyframesHoldAfterAndBeforeOutside) {
   EXPECT_EQ(StateAt(o, 900000)->box, (Rect{30, 40, 60, 50}));
 }
 
+// Imported times can be anywhere in int64: interpolation, nearest frames and
+// shape intervals stay defined (UBSan: signed overflow), and Validate names them.
+TEST(InterpolationTest, TimesAtTheEndsOfInt64AreDefined) {
+  const int64_t lo = INT64_MIN, hi = INT64_MAX;
+  Object o = Track({{lo, {0, 0, 10, 10}}, {hi, {20, 0, 10, 10}}});
+  auto s = StateAt(o, 0);
+  ASSERT_TRUE(s);
+  EXPECT_NEAR(s->box.x, 10, 1e-9);
+  EXPECT_EQ(NearestFrame({lo, hi}, 0), 1);  // 2^63 - 1 after, 2^63 before
+  EXPECT_EQ(NearestFrame({lo, hi}, -1), 0);
+  Object shape = o;
+  shape.kind = ObjectKind::kShape;
+  shape.keyframes.pop_back();
+  EXPECT_FALSE(StateAt(shape, hi, 1000));
+  EXPECT_TRUE(StateAt(shape, lo + 1000, 1000));
+  auto iv = VisibleIntervals(shape, 0, 1000);
+  ASSERT_EQ(iv.size(), 1u);
+  EXPECT_EQ(iv[0], std::make_pair(lo, lo + 1001));
+  Annotations a;
+  a.labels.push_back({"car", "", {}});
+  a.objects.push_back(o);
+  auto problems = Validate(a);
+  ASSERT_EQ(problems.size(), 2u);
+  EXPECT_EQ(problems[0], "object 1, keyframe 0 (t -9223372036854775808 us): the time is beyond +-9007199254740992 us");
+}
+
 TEST(InterpolationTest, AttributesAndOcclusionComeFromThePreviousKeyframe) {
   Object o = Track({{0, {0, 0, 10, 10}, false, true, {{"moving", "true"}}}, {100, {10, 0, 10, 10}, false, false, {{"moving", "false"}}}});
   o.attributes = {{"color", "red"}};

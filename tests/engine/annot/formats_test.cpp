@@ -261,6 +261,18 @@ TEST(AnnotFormatsTest, MalformedFilesNameTheLineOrElement) {
       // Numbers beyond the integers' range are refused before any cast (UBSan: float-cast-overflow).
       {"mot_huge/gt/gt.txt", "1e30,1,10,10,5,5,1,1,1\n", "frame 1e+30 is not a whole number from 1"},
       {"mot_class/gt/gt.txt", "1,1,10,10,5,5,1,1e30,1\n", "class 1e+30 is not a whole number from 1"},
+      // Times and ids far out (a float column of 1e30 reads as the end of int64) are
+      // refused by name, after interpolation and id numbering handled them without overflow.
+      {"far_times.csv",
+       "t_us,track_id,class,x,y,w,h,score,camera\n-4611686018427387904,4,car,10,10,20,20,1,event\n"
+       "4611686018427387904,4,car,30,10,20,20,1,event\n",
+       "the time is beyond +-9007199254740992 us"},
+      {"far_ids.csv",
+       "t_us,track_id,class,x,y,w,h,score,camera\n0,4611686018427387904,car,10,10,20,20,1,event\n"
+       "100,4611686018427387904,car,30,10,20,20,1,event\n100,-1,car,30,10,20,20,1,event\n",
+       "object 4611686018427387904: the id is beyond +-9007199254740992"},
+      {"int64_times.csv", "t_us,track_id,class,x,y,w,h,score\n1e30,4,car,10,10,20,20,1\n",
+       "int64_times.csv: line 2: time 1e+30 us is outside the int64 range"},
       {"yolo/obj.names", "car\n", ""},
       {"yolo/obj_train_data/frame_000000.txt", "0 0.5 0.5 0.1\n", ""},
       {"yolo/frames.json", "{\"camera\": \"event\", \"width\": 100, \"height\": 100, \"frame_times_us\": [0]}", ""},
