@@ -151,13 +151,13 @@ Result<Recovery> RecoverJournal(const std::string& annotation_path) {
   const bool ends_clean = !text->empty() && text->back() == '\n';
   if (lines.empty()) return Status::BadInput(jpath + ": empty journal");
   json header = json::parse(lines[0], nullptr, false);
-  if (header.is_discarded() || !header.is_object() || header.value("journal", "") != kSaccadeFormatTag)
+  if (header.is_discarded() || !header.is_object() || JsonValueOr<std::string>(header, "journal", "") != kSaccadeFormatTag)
     return Status::BadInput(jpath + ":1: not a Saccade annotation journal");
 
   auto stamp = StampOf(annotation_path);
   if (!stamp.ok()) return stamp.status();
-  if (stamp->exists != header.value("base_exists", false) ||
-      (stamp->exists && Hex(stamp->hash) != header.value("base_hash", "")))
+  if (stamp->exists != JsonValueOr(header, "base_exists", false) ||
+      (stamp->exists && Hex(stamp->hash) != JsonValueOr<std::string>(header, "base_hash", "")))
     return Status::Conflict(fmt::format("{}: the journal continues another version of {} than the one on disk; its "
                                         "edits were not applied",
                                         jpath, annotation_path));

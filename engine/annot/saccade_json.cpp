@@ -216,7 +216,7 @@ Result<std::vector<CameraInfo>> CamerasFromJson(const json& j, const std::string
 
 Result<Annotations> AnnotationsFromJson(const json& j, const std::string& where) {
   if (!j.is_object()) return Status::BadInput(where + ": expected a JSON object");
-  if (j.value("format", std::string()) != kSaccadeFormatTag)
+  if (JsonValueOr<std::string>(j, "format", "") != kSaccadeFormatTag)
     return Status::BadInput(fmt::format("{}: 'format' is not \"{}\"", where, kSaccadeFormatTag));
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1)
     return Status::Unsupported(where + ": only version 1 of the annotation format is known");

@@ -17,6 +17,20 @@ Result<nlohmann::json> ReadJsonFile(const std::string& path);
 std::string DumpJson(const nlohmann::json& j, int indent = -1);
 std::string DumpJson(const nlohmann::ordered_json& j, int indent = -1);
 
+// j[key] when `j` is an object holding `key` as a T, else `fallback`. For reading
+// files: json::value() throws when the key holds another type.
+template <typename T>
+T JsonValueOr(const nlohmann::json& j, const char* key, T fallback) {
+  if (!j.is_object()) return fallback;
+  const auto it = j.find(key);
+  if (it == j.end()) return fallback;
+  try {
+    return it->get<T>();
+  } catch (const nlohmann::json::exception&) {
+    return fallback;
+  }
+}
+
 // Line and column (both 1-based) of a byte offset into `text`.
 std::pair<size_t, size_t> LineColumnOf(const std::string& text, size_t byte);
 

@@ -101,6 +101,21 @@ TEST(AnnotationStoreTest, JournalReplaysEditsOnTheSavedFile) {
   EXPECT_EQ(r.status().code(), StatusCode::kConflict);
   j.discard();
   EXPECT_FALSE(fs::exists(JournalPathFor(path)));
+
+  // Header values of the wrong type are refused, not thrown (fuzz-annot).
+  { std::ofstream(JournalPathFor(path)) << "{\"journal\": 5}\n{\"edits\": []}\n"; }
+  r = RecoverJournal(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), JournalPathFor(path) + ":1: not a Saccade annotation journal");
+  { std::ofstream(JournalPathFor(path)) << "{\"journal\": \"" << kSaccadeFormatTag << "\", \"base_exists\": \"yes\"}\n"; }
+  r = RecoverJournal(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kConflict);
+  fs::remove(JournalPathFor(path));
+  { std::ofstream(path) << "{\"format\": 5, \"version\": 1}"; }
+  auto a = ReadSaccadeJson(path);
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.status().message().find("'format' is not"), std::string::npos) << a.status().message();
 }
 
 // A child process makes a burst of edits, journalling each one as the
