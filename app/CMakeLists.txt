@@ -42,6 +42,8 @@ if(SACCADE_GUI)
     gui/ttc_panel.cpp
     gui/recent_files.cpp
     gui/screenshot.cpp
+    gui/form_state.cpp
+    gui/session_controller.cpp
     ${PROJECT_SOURCE_DIR}/resources/saccade.qrc
   )
   target_include_directories(saccade_app PUBLIC ${PROJECT_SOURCE_DIR})

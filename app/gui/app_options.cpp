@@ -44,7 +44,12 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
                                       "frames by this HOG-SVM model (saccade-cli train-detector).",
                                       "MODEL");
   const QCommandLineOption rep("representation", "Event view: polarity, count, time-surface or mreq.", "NAME");
-  p.addOptions({demo, mode, at, shot, quit, size, outside, detect, classifier, rep});
+  const QCommandLineOption save_session("save-session",
+                                        "Once loaded, save the workspace as this session file (with the view the "
+                                        "other options set up).",
+                                        "SESSION");
+  const QCommandLineOption no_autosave("no-autosave", "Do not autosave the session file of the workspace.");
+  p.addOptions({demo, mode, at, shot, quit, size, outside, detect, classifier, rep, save_session, no_autosave});
   *help_shown = false;
   if (!p.parse(arguments)) {
     *error = p.errorText();
@@ -73,6 +78,7 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
     return false;
   }
   o->mode = *m;
+  o->mode_given = p.isSet(mode);
   if (p.isSet(at)) {
     bool ok = false;
     const qint64 t = p.value(at).toLongLong(&ok);
@@ -84,6 +90,8 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
   }
   o->screenshot_path = p.value(shot);
   o->quit = p.isSet(quit);
+  o->save_session = p.value(save_session);
+  o->autosave = !p.isSet(no_autosave) && !o->quit;
   o->allow_outside_paths = p.isSet(outside);
   if (p.isSet(detect)) {
     const QString d = p.value(detect);

@@ -21,6 +21,7 @@ struct AppOptions {
   QString input;           // session or recording to open
   QString demo_scenario;   // scenario to generate and open
   Mode mode = Mode::kInspect;
+  bool mode_given = false;  // --mode set: it wins over the session's saved mode
   std::optional<qint64> at_us;  // playhead to start at
   QString screenshot_path;  // grab the main window to this PNG once it is drawn
   bool quit = false;        // quit after start-up (and after the screenshot)
@@ -28,6 +29,8 @@ struct AppOptions {
   QString detect;           // detection method to run at the playhead once loaded ("" = none)
   QString classifier;       // with --detect dbscan: run over the range, proposals labelled by this HOG-SVM model
   QString representation;   // event view representation ("" = polarity)
+  QString save_session;     // once loaded, save the workspace as this session file
+  bool autosave = true;     // autosave the workspace's session file (off with --quit or --no-autosave)
   QSize window_size{1600, 1000};
 };
 

@@ -10,6 +10,7 @@
 #include "app/gui/detection_panel.h"
 #include "app/gui/main_window.h"
 #include "app/gui/screenshot.h"
+#include "app/gui/session_controller.h"
 
 int main(int argc, char** argv) {
   Q_INIT_RESOURCE(saccade);  // resources live in a static library
@@ -36,13 +37,32 @@ int main(int argc, char** argv) {
   window.set_mode(options.mode);
   window.set_allow_outside_paths(options.allow_outside_paths);
   window.set_interactive(!options.quit);
+  window.set_autosave(options.autosave);
   window.show();
 
   if (options.at_us) window.set_start_time(*options.at_us);
-  if (!options.representation.isEmpty())
-    if (QAction* a = window.findChild<QAction*>("rep-" + options.representation)) a->trigger();
+  const auto representation = [&] {
+    if (!options.representation.isEmpty())
+      if (QAction* a = window.findChild<QAction*>("rep-" + options.representation)) a->trigger();
+  };
+  representation();
 
   int exit_code = 0;
+  // Once loaded: what the command line asks for wins over the session's saved view,
+  // then --save-session writes the workspace.
+  QObject::connect(&window, &saccade::app::MainWindow::ready, &window, [&](bool ok) {
+    if (!ok) return;
+    if (options.mode_given) window.set_mode(options.mode);
+    representation();
+    if (options.save_session.isEmpty()) return;
+    const saccade::Status st = window.session()->save_as(options.save_session);
+    if (st.ok()) {
+      std::printf("saccade: session written to %s\n", qPrintable(window.session()->path()));
+    } else {
+      std::fprintf(stderr, "saccade: cannot save the session: %s\n", st.message().c_str());
+      exit_code = 1;
+    }
+  });
   const auto finish = [&] {
     // Let the window lay out and the OpenGL views render before grabbing.
     QTimer::singleShot(300, &window, [&] {

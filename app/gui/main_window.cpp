@@ -29,6 +29,8 @@
 #include "app/gui/recent_files.h"
 #include "app/gui/sequence_job.h"
 #include "app/gui/sequence_views.h"
+#include "app/gui/form_state.h"
+#include "app/gui/session_controller.h"
 #include "app/gui/source_watcher.h"
 #include "app/gui/timeline_controller.h"
 #include "app/gui/timeline_panel.h"
@@ -63,6 +65,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setObjectName("MainWindow");
   setAcceptDrops(true);
   setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks | QMainWindow::AllowNestedDocks);
+  session_ = new SessionController(this);
   build_central();
   build_docks();
   build_menus();
@@ -116,6 +119,20 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     if (!cloud_timer_->isActive()) cloud_timer_->start();
   });
   connect(job_, &SequenceJob::failed, this, &MainWindow::on_failed);
+  // What a session keeps: settings mark it modified, looking around only moved.
+  connect(timeline_, &TimelineController::in_out_changed, session_, &SessionController::mark_modified);
+  connect(timeline_, &TimelineController::visible_changed, session_, &SessionController::mark_view_moved);
+  connect(timeline_, &TimelineController::time_changed, session_, &SessionController::mark_view_moved);
+  for (QWidget* form : {static_cast<QWidget*>(ttc_panel_), static_cast<QWidget*>(detection_panel_)})
+    WatchForm(form, session_, [this] { session_->mark_modified(); });
+  connect(session_, &SessionController::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
+  connect(session_, &SessionController::saved, this, [this](const QString& path) {
+    watcher_->accept(path);
+    if (path == current_path_) return;
+    current_path_ = path;  // after "Save session as", Reload opens the new session
+    recent_->add(path);
+    setWindowTitle("Saccade - " + path);
+  });
   statusBar()->showMessage(kNoSequence);
   set_mode(Mode::kInspect);
   LogInfo("Saccade {} started", kVersion);
@@ -205,6 +222,11 @@ void MainWindow::build_menus() {
   reload_action_->setShortcut(QKeySequence(Qt::Key_F5));
   reload_action_->setEnabled(false);
   file->addSeparator();
+  QAction* save = file->addAction("&Save session", this, [this] { session_->save_interactively(false); });
+  save->setShortcut(QKeySequence("Ctrl+Alt+S"));  // Ctrl+S saves the annotations
+  QAction* save_as = file->addAction("Save session &as...", this, [this] { session_->save_interactively(true); });
+  save_as->setShortcut(QKeySequence::SaveAs);
+  file->addSeparator();
   QAction* quit = file->addAction("&Quit", this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);
 
@@ -223,14 +245,20 @@ void MainWindow::build_menus() {
     a->setShortcut(QKeySequence(rep_key++));
     a->setObjectName(QString("rep-") + repr::RepresentationName(r));
     rep_group->addAction(a);
-    connect(a, &QAction::triggered, this, [this, r] { views_->set_representation(r); });
+    connect(a, &QAction::triggered, this, [this, r] {
+      views_->set_representation(r);
+      session_->mark_modified();
+    });
   }
   QAction* mreq = reps->addAction("MREQ image (paper 002)");
   mreq->setCheckable(true);
   mreq->setShortcut(QKeySequence(rep_key));
   mreq->setObjectName("rep-mreq");
   rep_group->addAction(mreq);
-  connect(mreq, &QAction::triggered, this, [this] { views_->set_mreq_representation(); });
+  connect(mreq, &QAction::triggered, this, [this] {
+    views_->set_mreq_representation();
+    session_->mark_modified();
+  });
   view->addAction("Reset 3-D camera", this, [this] { space_time_->reset_camera(); });
 
   QMenu* modes = menuBar()->addMenu("&Mode");
@@ -257,6 +285,7 @@ void MainWindow::set_mode(Mode mode) {
   QString label = ModeName(mode);
   label[0] = label[0].toUpper();
   mode_label_->setText("Mode: " + label);
+  session_->mark_modified();
   annotation_panel_->set_active(mode == Mode::kAnnotate);
   refresh_annotation_views();
   if (mode == Mode::kAnnotate) {
@@ -264,6 +293,8 @@ void MainWindow::set_mode(Mode mode) {
     docks_["AnnotationsDock"]->raise();
   }
 }
+
+void MainWindow::set_autosave(bool on) { session_->set_autosave(on); }
 
 void MainWindow::set_interactive(bool interactive) {
   interactive_ = interactive;
@@ -427,6 +458,10 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     }
     if (answer == QMessageBox::Discard) annotations_->discard_changes();
   }
+  if (!session_->confirm_close(interactive_)) {
+    e->ignore();
+    return;
+  }
   e->accept();
 }
 
@@ -462,6 +497,7 @@ void MainWindow::choose_file() {
 }
 
 void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
+  session_->leave();  // before the views change for the new sequence
   progress_->hide();
   cancel_->hide();
   views_->set_sequence(seq);
@@ -481,6 +517,8 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   plots_stack_->setCurrentIndex(plots_->plot_count() > 0 ? 1 : 0);
   timeline_->set_range(info.t_first_us, info.t_last_us);
   timeline_->seek(t);
+  // The session's saved view (playhead, ranges, mode, forms, layout); --at wins.
+  if (session_->set_sequence(seq) && start_time_us_ >= 0) timeline_->seek(start_time_us_);
   views_->show(timeline_->time());
   views_->show_cloud(timeline_->time());
   event_stack_->setCurrentWidget(event_view_);

@@ -36,6 +36,7 @@ class AnnotationTool;
 class DetectionPanel;
 class RecentFiles;
 class SequenceJob;
+class SessionController;
 class SourceWatcher;
 class SequenceViews;
 class TimelineController;
@@ -77,6 +78,9 @@ class MainWindow : public QMainWindow {
   // The mouse tools of the event view (camera "event") and the RGB view ("rgb").
   AnnotationTool* annotation_tool(const std::string& camera) const;
   SourceWatcher* source_watcher() const { return watcher_; }
+  // The workspace's session file: save, autosave, restore (File > Save session).
+  SessionController* session() const { return session_; }
+  void set_autosave(bool on);
   // Opens the current sequence again (File > Reload, F5), e.g. after its files changed.
   void reload();
 
@@ -116,6 +120,7 @@ class MainWindow : public QMainWindow {
   QProgressBar* progress_ = nullptr;
   QToolButton* cancel_ = nullptr;
   SequenceJob* job_ = nullptr;
+  SessionController* session_ = nullptr;
   SourceWatcher* watcher_ = nullptr;
   QAction* reload_action_ = nullptr;
   QString current_path_;        // what is shown ("" for nothing, or the demo)

@@ -31,6 +31,14 @@ void SourceWatcher::watch(const QStringList& paths) {
   }
 }
 
+void SourceWatcher::accept(const QString& path) {
+  const QString abs = QFileInfo(path).absoluteFilePath();
+  if (!stamps_.contains(abs)) return;
+  stamps_[abs] = StampOf(abs);
+  reported_.remove(abs);
+  if (!watcher_.files().contains(abs) && QFileInfo(abs).isFile()) watcher_.addPath(abs);
+}
+
 void SourceWatcher::check(const QString& path) {
   if (!stamps_.contains(path)) return;
   // A file replaced by rename is no longer watched: watch the new one.

@@ -20,6 +20,9 @@ class SourceWatcher : public QObject {
   // Watches these files (folders and missing paths are skipped), forgetting the
   // previous set; what they are now is the reference.
   void watch(const QStringList& paths);
+  // `path` was just written by the workstation itself (the session on save): what
+  // it is now becomes the reference, so that the write is not reported.
+  void accept(const QString& path);
   // Files that differ from the reference (each reported once until watch()).
   QStringList changed() const { return reported_.values(); }
 

@@ -43,6 +43,29 @@ std::vector<std::string> SessionFile::outside_entries() const {
   return out;
 }
 
+std::string SessionFile::entry_for(const std::string& absolute) const {
+  if (absolute.empty()) return "";
+  const fs::path p = fs::absolute(absolute).lexically_normal();
+  const fs::path rel = p.lexically_relative(fs::path(folder).lexically_normal());
+  // Outside the folder the entry is absolute: the writer's explicit choice, which
+  // opens without the consent that a "../" entry from someone else needs.
+  return rel.empty() || *rel.begin() == ".." ? p.string() : rel.string();
+}
+
+SessionFile RelocateSession(const SessionFile& s, const std::string& new_path) {
+  SessionFile out = s;
+  out.path = fs::absolute(new_path).lexically_normal().string();
+  out.folder = fs::path(out.path).parent_path().string();
+  const auto move = [&](const std::string& rel) {
+    return rel.empty() || fs::path(rel).is_absolute() ? rel : out.entry_for(s.resolve(rel));
+  };
+  for (auto& [role, p] : out.sources) p = move(p);
+  for (auto& [kind, p] : out.gt) p = move(p);
+  out.rig = move(s.rig);
+  out.annotations = move(s.annotations);
+  return out;
+}
+
 bool IsSessionFile(const std::string& path) {
   if (path.size() >= 8 && path.compare(path.size() - 8, 8, kSessionExtension) == 0) return true;
   std::ifstream f(path, std::ios::binary);

@@ -38,7 +38,17 @@ struct SessionFile {
   // not listed; the check is lexical (a symbolic link inside the folder may
   // still lead elsewhere).
   std::vector<std::string> outside_entries() const;
+
+  // `absolute` as an entry of this session: relative to its folder for a file
+  // inside it, else absolute (so that the session needs no consent to open, see
+  // outside_entries).
+  std::string entry_for(const std::string& absolute) const;
 };
+
+// The session `s` as it should be written at `new_path`: every relative entry
+// re-expressed from the new file's folder with entry_for, so it still names the
+// same file (absolute entries stay as they are). For "Save session as".
+SessionFile RelocateSession(const SessionFile& s, const std::string& new_path);
 
 inline constexpr const char* kSessionExtension = ".saccade";
 

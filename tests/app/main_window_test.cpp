@@ -9,6 +9,7 @@
 
 #include <QApplication>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
 #include <QAction>
 #include <QMimeData>
 #include <QShortcut>
@@ -17,7 +18,11 @@
 #include <QTest>
 #include <QUrl>
 
+#include "app/gui/session_controller.h"
 #include "app/gui/source_watcher.h"
+#include "app/gui/ttc_panel.h"
+#include "engine/repr/event_frame.h"
+#include "engine/session/session_file.h"
 #include "app/gui/timeline_controller.h"
 #include "widgets/image_view.h"
 #include "tests/support/test_data.h"
@@ -164,6 +169,68 @@ TEST(MainWindowTest, ASourceChangedOnDiskIsNoticedAndReloaded) {
   ASSERT_TRUE(ready.wait(20000));
   EXPECT_TRUE(ready[1][0].toBool());
   EXPECT_TRUE(w.source_watcher()->changed().isEmpty());  // the new version is the reference now
+}
+
+// File > Save session keeps what is open and how it is shown; opening the
+// session again brings it back; autosave writes each change to the session
+// without the watcher taking the write for someone else's.
+TEST(MainWindowTest, SessionsSaveAndRestoreTheWorkspaceAndAutosave) {
+  const std::string dir = test::ScratchDir("");
+  std::filesystem::copy_file(test::RealData("sample_ncars.dat"), dir + "/ncars.dat",
+                             std::filesystem::copy_options::overwrite_existing);
+  const QString session = QString::fromStdString(dir + "/s.saccade");
+  std::ofstream(session.toStdString()) << R"({"saccade_session": 1, "sources": {"events": "ncars.dat"}})";
+  const auto open = [&](MainWindow* w, const QString& path) {
+    w->set_interactive(false);
+    QSignalSpy ready(w, &MainWindow::ready);
+    w->open_path(path);
+    return ready.wait(20000) && ready[0][0].toBool();
+  };
+  {
+    MainWindow w;
+    ASSERT_TRUE(open(&w, session));
+    EXPECT_EQ(w.session()->path(), session);
+    EXPECT_FALSE(w.session()->modified());
+    w.timeline()->set_in(20000);
+    w.timeline()->set_out(80000);
+    w.timeline()->seek(55000);
+    w.findChild<QAction*>("rep-count")->trigger();
+    w.set_mode(Mode::kAnnotate);
+    w.ttc_panel()->findChildren<QDoubleSpinBox*>().at(1)->setValue(25);  // the step, 50 -> 25 ms
+    EXPECT_TRUE(w.session()->modified());
+    const Status st = w.session()->save();
+    ASSERT_TRUE(st.ok()) << st.ToString();
+    EXPECT_FALSE(w.session()->modified());
+    QTest::qWait(100);
+    EXPECT_TRUE(w.source_watcher()->changed().isEmpty());
+  }
+  MainWindow w;
+  ASSERT_TRUE(open(&w, session));
+  EXPECT_EQ(w.timeline()->in_out(), TimeRange(20000, 80000));
+  EXPECT_EQ(w.timeline()->time(), 55000);
+  EXPECT_EQ(w.views()->representation(), repr::Representation::kCount);
+  EXPECT_EQ(w.mode(), Mode::kAnnotate);
+  EXPECT_DOUBLE_EQ(w.ttc_panel()->findChildren<QDoubleSpinBox*>().at(1)->value(), 25);
+  EXPECT_FALSE(w.session()->modified());
+
+  w.set_autosave(true);
+  w.session()->set_autosave_delay_ms(20);
+  w.timeline()->set_out(70000);
+  QTest::qWait(300);
+  const auto saved = ReadSessionFile(session.toStdString());
+  ASSERT_TRUE(saved.ok()) << saved.status().ToString();
+  EXPECT_EQ(saved->view["in_out_us"], nlohmann::json({20000, 70000}));
+  EXPECT_EQ(saved->sources.at("events"), "ncars.dat");
+  EXPECT_TRUE(w.source_watcher()->changed().isEmpty());
+
+  // Saved as elsewhere: the entries still name the recording, and Reload opens the copy.
+  const QString copy = QString::fromStdString(dir + "/elsewhere/copy.saccade");
+  ASSERT_TRUE(w.session()->save_as(copy).ok());
+  EXPECT_EQ(w.session()->path(), copy);
+  const auto moved = ReadSessionFile(copy.toStdString());
+  ASSERT_TRUE(moved.ok()) << moved.status().ToString();
+  EXPECT_EQ(moved->source("events"), dir + "/ncars.dat");
+  EXPECT_EQ(moved->view["playhead_us"], 55000);
 }
 
 }  // namespace

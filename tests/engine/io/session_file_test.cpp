@@ -1,5 +1,6 @@
 #include "engine/session/session_file.h"
 
+#include <filesystem>
 #include <gtest/gtest.h>
 
 #include "tests/support/event_encoders.h"
@@ -57,6 +58,45 @@ TEST(SessionFileTest, EntriesOutsideTheFolderNeedConsent) {
   const auto home = ReadSessionFile(dir + "/home.saccade");
   ASSERT_TRUE(home.ok()) << home.status().ToString();
   EXPECT_TRUE(home->outside_entries().empty());
+}
+
+// "Save session as" in another folder: entries still name the same files
+// (absolute once outside the new folder, relative inside it), and the view
+// state goes along.
+TEST(SessionFileTest, RelocatedSessionsNameTheSameFiles) {
+  const std::string dir = test::ScratchDir("");
+  SessionFile s;
+  s.path = dir + "/a/session.saccade";
+  s.folder = dir + "/a";
+  s.sources = {{"events", "events.raw"}, {"frames", "rgb/frames"}};
+  s.gt = {{"boxes", "gt/boxes.csv"}};
+  s.rig = "rig.json";
+  s.annotations = "/data/boxes.json";
+  s.view = {{"playhead_us", 1500}};
+  const SessionFile moved = RelocateSession(s, dir + "/b/c/copy.saccade");
+  EXPECT_EQ(moved.folder, dir + "/b/c");
+  EXPECT_EQ(moved.sources.at("events"), dir + "/a/events.raw");
+  EXPECT_EQ(moved.source("frames"), dir + "/a/rgb/frames");
+  EXPECT_EQ(moved.gt.at("boxes"), dir + "/a/gt/boxes.csv");
+  EXPECT_EQ(moved.rig, dir + "/a/rig.json");
+  EXPECT_TRUE(moved.outside_entries().empty());
+  // Saved into a parent folder, the same files are inside it: relative.
+  const SessionFile up = RelocateSession(s, dir + "/up.saccade");
+  EXPECT_EQ(up.sources.at("events"), "a/events.raw");
+  EXPECT_EQ(up.rig, "a/rig.json");
+  EXPECT_EQ(moved.annotations, "/data/boxes.json");
+  EXPECT_EQ(moved.view["playhead_us"], 1500);
+  // Written and read back from there, every entry resolves as before.
+  std::filesystem::create_directories(moved.folder);
+  ASSERT_TRUE(WriteSessionFile(moved.path, moved).ok());
+  const auto back = ReadSessionFile(moved.path);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->source("events"), s.source("events"));
+  EXPECT_EQ(back->resolve(back->rig), s.resolve(s.rig));
+  EXPECT_EQ(back->view, s.view);
+  // An entry for a file in the session's own folder is just its name.
+  EXPECT_EQ(s.entry_for(dir + "/a/x.raw"), "x.raw");
+  EXPECT_EQ(s.entry_for(dir + "/a/sub/../y.raw"), "y.raw");
 }
 
 }  // namespace

@@ -1,0 +1,202 @@
+#include "app/gui/session_controller.h"
+
+#include <QAction>
+#include <QDir>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QMessageBox>
+
+#include "app/gui/annotation_controller.h"
+#include "app/gui/detection_panel.h"
+#include "app/gui/form_state.h"
+#include "app/gui/main_window.h"
+#include "app/gui/sequence_views.h"
+#include "app/gui/timeline_controller.h"
+#include "app/gui/ttc_panel.h"
+#include "engine/core/log.h"
+#include "engine/repr/event_frame.h"
+#include "engine/session/sequence.h"
+
+namespace saccade::app {
+
+namespace {
+
+using nlohmann::json;
+
+std::optional<std::pair<int64_t, int64_t>> Interval(const json& v, const char* key) {
+  const auto it = v.find(key);
+  if (it == v.end() || !it->is_array() || it->size() != 2 || !(*it)[0].is_number_integer() ||
+      !(*it)[1].is_number_integer())
+    return std::nullopt;
+  return std::make_pair((*it)[0].get<int64_t>(), (*it)[1].get<int64_t>());
+}
+
+}  // namespace
+
+SessionController::SessionController(MainWindow* window) : QObject(window), w_(window) {
+  autosave_timer_.setSingleShot(true);
+  autosave_timer_.setInterval(3000);
+  connect(&autosave_timer_, &QTimer::timeout, this, &SessionController::autosave);
+}
+
+void SessionController::leave() {
+  // A pending autosave belongs to the sequence being left, with its view as it is now.
+  if (autosave_timer_.isActive()) {
+    autosave_timer_.stop();
+    autosave();
+  }
+  seq_.reset();
+  session_.reset();
+  path_.clear();
+}
+
+bool SessionController::set_sequence(std::shared_ptr<Sequence> seq) {
+  leave();
+  seq_ = std::move(seq);
+  session_ = seq_ ? seq_->session : std::nullopt;
+  path_ = session_ ? QString::fromStdString(session_->path) : QString();
+  modified_ = view_moved_ = false;
+  if (!session_ || session_->view.is_null()) return false;
+  return apply_view(session_->view);
+}
+
+json SessionController::capture_view() const {
+  const TimelineController* tl = w_->timeline();
+  const SequenceViews* views = w_->views();
+  json v;
+  v["playhead_us"] = tl->time();
+  v["visible_us"] = {tl->visible().begin_us, tl->visible().end_us};
+  v["in_out_us"] = {tl->in_out().begin_us, tl->in_out().end_us};
+  v["speed"] = tl->speed();
+  v["loop"] = tl->loop();
+  v["mode"] = ModeName(w_->mode());
+  v["representation"] = views->mreq_representation() ? "mreq" : repr::RepresentationName(views->representation());
+  v["pipelines"] = {{"ttc", CaptureForm(w_->ttc_panel())}, {"detection", CaptureForm(w_->detection_panel())}};
+  v["layout"] = w_->saveState().toBase64().toStdString();
+  return v;
+}
+
+bool SessionController::apply_view(const json& v) {
+  if (!v.is_object()) return false;
+  applying_ = true;
+  TimelineController* tl = w_->timeline();
+  if (auto io = Interval(v, "in_out_us")) {
+    tl->set_in(io->first);
+    tl->set_out(io->second);
+  }
+  if (auto vis = Interval(v, "visible_us")) tl->set_visible(vis->first, vis->second);
+  if (auto it = v.find("speed"); it != v.end() && it->is_number()) tl->set_speed(it->get<double>());
+  if (auto it = v.find("loop"); it != v.end() && it->is_boolean()) tl->set_loop(it->get<bool>());
+  if (auto it = v.find("mode"); it != v.end() && it->is_string())
+    if (auto m = ParseMode(QString::fromStdString(it->get<std::string>()))) w_->set_mode(*m);
+  if (auto it = v.find("representation"); it != v.end() && it->is_string())
+    if (QAction* a = w_->findChild<QAction*>("rep-" + QString::fromStdString(it->get<std::string>()))) a->trigger();
+  if (auto it = v.find("pipelines"); it != v.end() && it->is_object()) {
+    if (auto t = it->find("ttc"); t != it->end()) RestoreForm(w_->ttc_panel(), *t);
+    if (auto d = it->find("detection"); d != it->end()) RestoreForm(w_->detection_panel(), *d);
+  }
+  if (auto it = v.find("layout"); it != v.end() && it->is_string())
+    w_->restoreState(QByteArray::fromBase64(QByteArray::fromStdString(it->get<std::string>())));
+  bool playhead = false;
+  if (auto it = v.find("playhead_us"); it != v.end() && it->is_number_integer()) {
+    tl->seek(it->get<int64_t>());
+    playhead = true;
+  }
+  applying_ = false;
+  modified_ = view_moved_ = false;
+  return playhead;
+}
+
+void SessionController::mark_modified() {
+  if (applying_ || !seq_) return;
+  modified_ = true;
+  if (autosave_ && !path_.isEmpty()) autosave_timer_.start();
+}
+
+void SessionController::mark_view_moved() {
+  if (applying_ || !seq_) return;
+  view_moved_ = true;
+  if (autosave_ && !path_.isEmpty()) autosave_timer_.start();
+}
+
+SessionFile SessionController::session_for(const QString& path) const {
+  SessionFile s;
+  const std::string p = path.toStdString();
+  if (session_) {
+    s = RelocateSession(*session_, p);
+  } else {
+    s = RelocateSession(SessionFile{}, p);
+    s.sources["events"] = s.entry_for(seq_->path);
+  }
+  // The annotation file the workstation works on, once it exists.
+  const QString annotations = w_->annotations()->path();
+  if (!annotations.isEmpty() && QFileInfo(annotations).isFile()) s.annotations = s.entry_for(annotations.toStdString());
+  s.view = capture_view();
+  return s;
+}
+
+Status SessionController::save() {
+  if (path_.isEmpty()) return Status::InvalidArgument("the workspace has no session file yet: use Save session as");
+  return save_as(path_);
+}
+
+Status SessionController::save_as(const QString& path) {
+  if (!seq_) return Status::InvalidArgument("nothing is open: there is no workspace to save");
+  const SessionFile s = session_for(path);
+  if (!QDir().mkpath(QString::fromStdString(s.folder)))
+    return Status::IoError("cannot create the folder " + s.folder + " for the session");
+  const Status st = WriteSessionFile(s.path, s);
+  if (!st.ok()) return st;
+  autosave_timer_.stop();
+  session_ = s;
+  path_ = QString::fromStdString(s.path);
+  modified_ = view_moved_ = false;
+  emit saved(path_);
+  return st;
+}
+
+void SessionController::autosave() {
+  if (!autosave_ || path_.isEmpty() || !(modified_ || view_moved_)) return;
+  const Status st = save();
+  if (!st.ok()) {
+    LogWarn("autosave of the session failed: {}", st.message());
+    emit status("Autosave of the session failed: " + QString::fromStdString(st.message()));
+  }
+}
+
+bool SessionController::confirm_close(bool interactive) {
+  if (!seq_) return true;
+  if (autosave_ && !path_.isEmpty()) {
+    autosave_timer_.stop();
+    autosave();
+    return true;
+  }
+  if (!interactive || !modified_) return true;
+  const auto answer = QMessageBox::question(
+      w_, "Unsaved session", path_.isEmpty() ? "Save this workspace (sources, settings, layout) as a session?"
+                                             : "Save the session " + path_ + "?",
+      QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
+  if (answer == QMessageBox::Discard) return true;
+  if (answer == QMessageBox::Cancel) return false;
+  return save_interactively(path_.isEmpty());
+}
+
+bool SessionController::save_interactively(bool choose_path) {
+  QString path = path_;
+  if (choose_path || path.isEmpty()) {
+    const QString suggested =
+        path_.isEmpty() && seq_ ? QFileInfo(QString::fromStdString(seq_->path)).absolutePath() + "/session.saccade" : path_;
+    path = QFileDialog::getSaveFileName(w_, "Save session as", suggested, "Saccade sessions (*.saccade)");
+    if (path.isEmpty()) return false;
+    if (!path.endsWith(kSessionExtension)) path += kSessionExtension;
+  }
+  const Status st = save_as(path);
+  if (!st.ok()) {
+    QMessageBox::warning(w_, "Save session", QString::fromStdString(st.message()));
+    return false;
+  }
+  emit status("Saved the session " + path_);
+  return true;
+}
+
+}  // namespace saccade::app
