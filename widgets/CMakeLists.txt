@@ -4,6 +4,7 @@ saccade_add_library(saccade_widgets
     image_view.cpp
     log_view.cpp
     message_panel.cpp
+    plot_export.cpp
     plot_panel.cpp
     space_time_view.cpp
     timeline_widget.cpp

@@ -1,5 +1,7 @@
 #include "widgets/plot_panel.h"
 
+#include <QAction>
+
 #include <QChart>
 #include <QChartView>
 #include <QLegendMarker>
@@ -10,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "widgets/plot_export.h"
 
 using namespace QtCharts;
 
@@ -33,6 +37,11 @@ struct PlotPanel::Plot {
 PlotPanel::PlotPanel(QWidget* parent) : QWidget(parent), layout_(new QVBoxLayout(this)) {
   layout_->setContentsMargins(0, 0, 0, 0);
   layout_->setSpacing(0);
+  // Right-click: export the picture or the visible data.
+  auto* export_action = new QAction("Export plots (PNG, SVG, CSV)...", this);
+  connect(export_action, &QAction::triggered, this, [this] { ExportPlotsDialog(*this); });
+  addAction(export_action);
+  setContextMenuPolicy(Qt::ActionsContextMenu);
 }
 
 PlotPanel::~PlotPanel() { clear(); }
@@ -108,6 +117,8 @@ int PlotPanel::add_plot(const QString& title, std::vector<TimeSeries> series) {
   redraw(*p);
   return static_cast<int>(plots_.size()) - 1;
 }
+
+QString PlotPanel::plot_title(int p) const { return plots_[static_cast<size_t>(p)]->title; }
 
 int PlotPanel::find_plot(const QString& title) const {
   for (size_t i = 0; i < plots_.size(); ++i)

@@ -7,6 +7,7 @@
 #include <QColor>
 #include <QString>
 #include <QWidget>
+#include <utility>
 #include <vector>
 
 class QVBoxLayout;
@@ -38,6 +39,9 @@ class PlotPanel : public QWidget {
   int add_plot(const QString& title, std::vector<TimeSeries> series);
   void clear();
   int plot_count() const { return static_cast<int>(plots_.size()); }
+  QString plot_title(int p) const;
+  // The time range every plot shows, microseconds.
+  std::pair<qint64, qint64> visible_range() const { return {t0_, t1_}; }
   // Index of the plot with this title (-1 if none).
   int find_plot(const QString& title) const;
   // Adds a series to plot p, or replaces the data of its series of the same name

@@ -41,6 +41,7 @@
 #include "engine/session/sequence.h"
 #include "engine/session/session_file.h"
 #include "widgets/image_view.h"
+#include "widgets/plot_export.h"
 #include "widgets/plot_panel.h"
 #include "engine/repr/event_frame.h"
 
@@ -226,6 +227,7 @@ void MainWindow::build_menus() {
   save->setShortcut(QKeySequence("Ctrl+Alt+S"));  // Ctrl+S saves the annotations
   QAction* save_as = file->addAction("Save session &as...", this, [this] { session_->save_interactively(true); });
   save_as->setShortcut(QKeySequence::SaveAs);
+  file->addAction("&Export plots (PNG, SVG, CSV)...", this, [this] { widgets::ExportPlotsDialog(*plots_); });
   file->addSeparator();
   QAction* quit = file->addAction("&Quit", this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);

@@ -10,6 +10,13 @@
 #include "engine/core/event_buffer.h"
 #include "tests/support/generators.h"
 #include "widgets/timeline_widget.h"
+#include "widgets/plot_export.h"
+#include "widgets/plot_panel.h"
+#include "tests/app/image_checks.h"
+#include "tests/support/test_data.h"
+#include <QApplication>
+#include <QFile>
+#include <QImage>
 
 namespace saccade::app {
 namespace {
@@ -96,7 +103,6 @@ TEST(TimelineWidgetTest, OverviewCountsAndMouseRequests) {
 }  // namespace
 }  // namespace saccade::app
 
-#include "widgets/plot_panel.h"
 
 namespace saccade::app {
 namespace {
@@ -131,6 +137,46 @@ TEST(PlotPanelTest, ValuesAtTheCursorDecimationKeepsPeaksAndClickSeeks) {
   panel.set_visible(500000, 501000);
   EXPECT_GE(panel.drawn_points(p, 0), 100);
   EXPECT_LE(panel.drawn_points(p, 0), 103);
+}
+
+// Export: the data of the visible range as CSV (every raw sample, names quoted
+// where they need it), the picture as PNG and as SVG.
+TEST(PlotPanelTest, ExportsTheVisibleDataAndThePicture) {
+  widgets::PlotPanel panel;
+  panel.resize(600, 300);
+  panel.add_plot("TTC", {{"ettc", "s", QColor(255, 0, 0), {0, 1000, 2000, 3000}, {1.5, 1.25, 1, 0.75}},
+                         {"GT, smoothed", "s", QColor(0, 255, 0), {500, 2500}, {1.4, 0.9}}});
+  panel.add_plot("Events", {{"rate", "M/s", QColor(0, 0, 255), {0, 2000}, {3, 4}}});
+  panel.set_visible(1000, 2500);
+  EXPECT_EQ(widgets::PlotsCsv(panel),
+            "plot,series,unit,t_us,value\n"
+            "TTC,ettc,s,1000,1.25\n"
+            "TTC,ettc,s,2000,1\n"
+            "TTC,\"GT, smoothed\",s,2500,0.9\n"
+            "Events,rate,M/s,2000,4\n");
+  panel.show();
+  QApplication::processEvents();
+  const std::string dir = test::ScratchDir("plot_export");
+  QString error;
+  const QString png = QString::fromStdString(dir + "/plots.png");
+  ASSERT_TRUE(widgets::ExportPlots(panel, png, &error)) << error.toStdString();
+  const QImage img(png);
+  EXPECT_EQ(img.size(), QSize(600, 300));
+  EXPECT_GT(test::DistinctColours(img), 10);
+  const QString svg = QString::fromStdString(dir + "/plots.svg");
+  ASSERT_TRUE(widgets::ExportPlots(panel, svg, &error)) << error.toStdString();
+  QFile f(svg);
+  ASSERT_TRUE(f.open(QIODevice::ReadOnly));
+  const QByteArray text = f.readAll();
+  EXPECT_TRUE(text.contains("<svg"));
+  EXPECT_TRUE(text.contains("TTC"));  // the titles are text, not pixels
+  const QString csv = QString::fromStdString(dir + "/plots.csv");
+  ASSERT_TRUE(widgets::ExportPlots(panel, csv, &error));
+  QFile c(csv);
+  ASSERT_TRUE(c.open(QIODevice::ReadOnly));
+  EXPECT_EQ(QString::fromUtf8(c.readAll()), widgets::PlotsCsv(panel));
+  EXPECT_FALSE(widgets::ExportPlots(panel, QString::fromStdString(dir + "/plots.bmp"), &error));
+  EXPECT_EQ(error.toStdString(), dir + "/plots.bmp: choose a .png, .svg or .csv file");
 }
 
 }  // namespace
