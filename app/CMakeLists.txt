@@ -43,6 +43,7 @@ if(SACCADE_GUI)
     gui/recent_files.cpp
     gui/screenshot.cpp
     gui/form_state.cpp
+    gui/view_menu.cpp
     gui/session_controller.cpp
     ${PROJECT_SOURCE_DIR}/resources/saccade.qrc
   )

@@ -52,6 +52,7 @@ class ImageView : public QWidget {
   size_t marker_count() const { return markers_.size(); }
   size_t inset_count() const { return insets_.size(); }
   const QImage& image() const { return image_; }
+  const QString& caption() const { return caption_; }
   // Where image pixel (x, y) lands in the widget, and back (continuous image
   // coordinates: pixel centres at x + 0.5).
   QPointF to_widget(const QPointF& image_px) const;

@@ -31,6 +31,7 @@
 #include "app/gui/sequence_views.h"
 #include "app/gui/form_state.h"
 #include "app/gui/session_controller.h"
+#include "app/gui/view_menu.h"
 #include "app/gui/source_watcher.h"
 #include "app/gui/timeline_controller.h"
 #include "app/gui/timeline_panel.h"
@@ -69,6 +70,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   session_ = new SessionController(this);
   build_central();
   build_docks();
+  views_ = std::make_unique<SequenceViews>(event_view_, frame_view_, space_time_);
   build_menus();
   mode_label_ = new QLabel(this);
   progress_ = new QProgressBar(this);
@@ -83,7 +85,6 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   statusBar()->addPermanentWidget(cancel_);
   statusBar()->addPermanentWidget(mode_label_);
   job_ = new SequenceJob(this);
-  views_ = std::make_unique<SequenceViews>(event_view_, frame_view_, space_time_);
   connect(cancel_, &QToolButton::clicked, this, [this] { job_->cancel(); });
   connect(job_, &SequenceJob::progress, this, [this](double f, const QString& stage) {
     progress_->setValue(static_cast<int>(f * 1000));
@@ -261,6 +262,7 @@ void MainWindow::build_menus() {
     views_->set_mreq_representation();
     session_->mark_modified();
   });
+  AddEventViewMenus(view, views_.get(), [this] { session_->mark_modified(); });
   view->addAction("Reset 3-D camera", this, [this] { space_time_->reset_camera(); });
 
   QMenu* modes = menuBar()->addMenu("&Mode");

@@ -1,5 +1,6 @@
 #include "app/gui/sequence_views.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -65,25 +66,51 @@ void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
   space_time_->reset_camera();
 }
 
-void SequenceViews::show(int64_t t, int64_t window_us) {
+void SequenceViews::set_window_us(int64_t us) {
+  window_us_ = std::max<int64_t>(1, us);
+  window_events_ = 0;
+  if (seq_) show(t_us_);
+}
+
+void SequenceViews::set_window_events(int64_t events) {
+  window_events_ = std::max<int64_t>(0, events);
+  if (seq_) show(t_us_);
+}
+
+void SequenceViews::set_overlay_visible(Overlay o, bool on) {
+  overlays_[static_cast<int>(o)] = on;
+  if (seq_) show(t_us_);
+}
+
+void SequenceViews::show(int64_t t) {
   if (!seq_) return;
   t_us_ = t;
   const auto& info = seq_->events->info;
-  const EventSpan win = seq_->events->events.slice(t - window_us, t);
+  const EventSpan all = seq_->events->events.span();
+  EventSpan win;
+  int64_t window_us = window_us_;
+  if (window_events_ > 0) {
+    // The last N events before t; the representations see the time they span.
+    win = all.last_before(t, static_cast<size_t>(window_events_));
+    window_us = win.empty() ? 1 : std::max<int64_t>(1, t - win.front().t_us);
+  } else {
+    win = all.slice(t - window_us, t);
+  }
   events_->set_image(
       ToQImage(mreq_ ? detect::MreqDisplayImage(win, info.width, info.height, detect::ObstacleParams().queue_k)
                      : repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, repr::Palette::kDark)));
-  std::vector<widgets::OverlayBox> boxes = BoxesAt(seq_->gt_boxes, t, "event");
+  const bool gt = overlay_visible(Overlay::kGroundTruth), pipelines = overlay_visible(Overlay::kPipelines);
+  std::vector<widgets::OverlayBox> boxes = gt ? BoxesAt(seq_->gt_boxes, t, "event") : std::vector<widgets::OverlayBox>();
   std::vector<widgets::OverlayMarker> markers, rgb_markers;
   std::vector<std::pair<QString, QImage>> insets;
-  if (ttc_) {
+  if (ttc_ && pipelines) {
     boxes.push_back({ttc_->region, "TTC region", 7});
     if (std::isfinite(ttc_->foe_event.x())) markers.push_back({ttc_->foe_event, "FoE  " + ttc_->label, QColor(255, 200, 60)});
     if (std::isfinite(ttc_->foe_rgb.x())) rgb_markers.push_back({ttc_->foe_rgb, "FoE", QColor(255, 200, 60)});
     insets = {{"IWE, unwarped", ttc_->before}, {"IWE, warped by the estimate", ttc_->after}};
   }
   std::vector<widgets::OverlayPath> paths;
-  if (detection_) {
+  if (detection_ && pipelines) {
     // A colour of its own, apart from the GT tracks' and the TTC region's.
     const QColor orange(255, 96, 64);
     for (const QRectF& r : detection_->boxes) boxes.push_back({r, detection_->label, -1, orange});
@@ -100,23 +127,27 @@ void SequenceViews::show(int64_t t, int64_t window_us) {
   events_->set_paths(std::move(paths));
   event_base_ = std::move(boxes);
   events_->set_markers(markers);
+  if (!overlay_visible(Overlay::kInsets)) insets.clear();
   events_->set_insets(insets);
   frames_->set_markers(rgb_markers);
-  events_->set_caption(QString("%4  t = %1 s  (%2 ms window, %3 events)")
-                           .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
-                           .arg(window_us / 1000.0)
-                           .arg(win.size())
+  const QString extent = window_events_ > 0 ? QString("last %1 events: %2 ms").arg(window_events_).arg(window_us / 1000.0)
+                                            : QString("%1 ms window").arg(window_us / 1000.0);
+  events_->set_caption(QString("%1  t = %2 s  (%3, %4 events)")
                            .arg(mreq_ ? QString("MREQ (K = %1)").arg(detect::ObstacleParams().queue_k)
-                                      : QString(repr::RepresentationName(rep_))));
+                                      : QString(repr::RepresentationName(rep_)))
+                           .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
+                           .arg(extent)
+                           .arg(win.size()));
   if (seq_->frames && seq_->frames->size() > 0) {
     const size_t k = seq_->frames->nearest(t);
     auto img = seq_->frames->read(k);
     if (img.ok()) {
       frames_->set_image(ToQImage(*img));
-      std::vector<widgets::OverlayBox> rgb_boxes = BoxesAt(seq_->gt_boxes, seq_->frames->timestamps()[k], "rgb");
-      if (detection_ && !detection_->rgb_classified.empty()) {
+      std::vector<widgets::OverlayBox> rgb_boxes =
+          gt ? BoxesAt(seq_->gt_boxes, seq_->frames->timestamps()[k], "rgb") : std::vector<widgets::OverlayBox>();
+      if (detection_ && pipelines && !detection_->rgb_classified.empty()) {
         rgb_boxes.insert(rgb_boxes.end(), detection_->rgb_classified.begin(), detection_->rgb_classified.end());
-      } else if (detection_ && seq_->rig) {
+      } else if (detection_ && pipelines && seq_->rig) {
         // The event boxes through the rig, on a plane 10 m away (paper 001's projection without depth).
         for (const QRectF& r : detection_->boxes)
           if (const auto b = detect::TransferBox(cv::Rect2d(r.x(), r.y(), r.width(), r.height()), *seq_->rig))
@@ -141,8 +172,9 @@ void SequenceViews::apply_boxes() {
     out.insert(out.end(), b.begin(), b.end());
     return out;
   };
-  events_->set_boxes(join(event_base_, event_annot_));
-  frames_->set_boxes(join(rgb_base_, rgb_annot_));
+  const bool annotations = overlay_visible(Overlay::kAnnotations);
+  events_->set_boxes(annotations ? join(event_base_, event_annot_) : event_base_);
+  frames_->set_boxes(annotations ? join(rgb_base_, rgb_annot_) : rgb_base_);
 }
 
 void SequenceViews::set_ttc_overlay(std::optional<TtcOverlay> overlay) {

@@ -60,8 +60,19 @@ class SequenceViews {
 
   void set_sequence(std::shared_ptr<Sequence> seq);
   const std::shared_ptr<Sequence>& sequence() const { return seq_; }
-  // Shows the window of `window_us` ending at t_us in the event and RGB views.
-  void show(int64_t t_us, int64_t window_us = 10000);
+  // Shows the event window ending at t_us (by time or by count, see
+  // set_window_us / set_window_events) and the RGB frame nearest to it.
+  void show(int64_t t_us);
+  // The event window: its length in time, or (events > 0) the last `events`
+  // events before the playhead, whatever time they span.
+  void set_window_us(int64_t us);
+  void set_window_events(int64_t events);
+  int64_t window_us() const { return window_us_; }
+  int64_t window_events() const { return window_events_; }
+  // What is drawn over the views; each can be hidden.
+  enum class Overlay { kGroundTruth, kAnnotations, kPipelines, kInsets };
+  void set_overlay_visible(Overlay o, bool on);
+  bool overlay_visible(Overlay o) const { return overlays_[static_cast<int>(o)]; }
   // Rebuilds the 3-D cloud of the 30 ms before t_us (heavier: callers throttle it).
   void show_cloud(int64_t t_us);
   int64_t time_us() const { return t_us_; }
@@ -87,6 +98,9 @@ class SequenceViews {
   int64_t t_us_ = 0;
   repr::Representation rep_ = repr::Representation::kPolarity;
   bool mreq_ = false;
+  int64_t window_us_ = 10000;
+  int64_t window_events_ = 0;
+  bool overlays_[4] = {true, true, true, true};
   std::optional<TtcOverlay> ttc_;
   std::optional<DetectionOverlay> detection_;
   void apply_boxes();

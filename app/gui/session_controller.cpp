@@ -13,6 +13,7 @@
 #include "app/gui/sequence_views.h"
 #include "app/gui/timeline_controller.h"
 #include "app/gui/ttc_panel.h"
+#include "app/gui/view_menu.h"
 #include "engine/core/log.h"
 #include "engine/repr/event_frame.h"
 #include "engine/session/sequence.h"
@@ -71,6 +72,7 @@ json SessionController::capture_view() const {
   v["loop"] = tl->loop();
   v["mode"] = ModeName(w_->mode());
   v["representation"] = views->mreq_representation() ? "mreq" : repr::RepresentationName(views->representation());
+  v["event_view"] = CaptureEventView(*views);
   v["pipelines"] = {{"ttc", CaptureForm(w_->ttc_panel())}, {"detection", CaptureForm(w_->detection_panel())}};
   v["layout"] = w_->saveState().toBase64().toStdString();
   return v;
@@ -91,6 +93,7 @@ bool SessionController::apply_view(const json& v) {
     if (auto m = ParseMode(QString::fromStdString(it->get<std::string>()))) w_->set_mode(*m);
   if (auto it = v.find("representation"); it != v.end() && it->is_string())
     if (QAction* a = w_->findChild<QAction*>("rep-" + QString::fromStdString(it->get<std::string>()))) a->trigger();
+  if (auto it = v.find("event_view"); it != v.end()) RestoreEventView(w_, w_->views(), *it);
   if (auto it = v.find("pipelines"); it != v.end() && it->is_object()) {
     if (auto t = it->find("ttc"); t != it->end()) RestoreForm(w_->ttc_panel(), *t);
     if (auto d = it->find("detection"); d != it->end()) RestoreForm(w_->detection_panel(), *d);

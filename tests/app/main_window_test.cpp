@@ -197,6 +197,8 @@ TEST(MainWindowTest, SessionsSaveAndRestoreTheWorkspaceAndAutosave) {
     w.findChild<QAction*>("rep-count")->trigger();
     w.set_mode(Mode::kAnnotate);
     w.ttc_panel()->findChildren<QDoubleSpinBox*>().at(1)->setValue(25);  // the step, 50 -> 25 ms
+    w.findChild<QAction*>("window-50000us")->trigger();
+    w.findChild<QAction*>("overlay-insets")->setChecked(false);
     EXPECT_TRUE(w.session()->modified());
     const Status st = w.session()->save();
     ASSERT_TRUE(st.ok()) << st.ToString();
@@ -211,6 +213,10 @@ TEST(MainWindowTest, SessionsSaveAndRestoreTheWorkspaceAndAutosave) {
   EXPECT_EQ(w.views()->representation(), repr::Representation::kCount);
   EXPECT_EQ(w.mode(), Mode::kAnnotate);
   EXPECT_DOUBLE_EQ(w.ttc_panel()->findChildren<QDoubleSpinBox*>().at(1)->value(), 25);
+  EXPECT_EQ(w.views()->window_us(), 50000);
+  EXPECT_TRUE(w.findChild<QAction*>("window-50000us")->isChecked());
+  EXPECT_FALSE(w.views()->overlay_visible(SequenceViews::Overlay::kInsets));
+  EXPECT_FALSE(w.findChild<QAction*>("overlay-insets")->isChecked());
   EXPECT_FALSE(w.session()->modified());
 
   w.set_autosave(true);
@@ -231,6 +237,39 @@ TEST(MainWindowTest, SessionsSaveAndRestoreTheWorkspaceAndAutosave) {
   ASSERT_TRUE(moved.ok()) << moved.status().ToString();
   EXPECT_EQ(moved->source("events"), dir + "/ncars.dat");
   EXPECT_EQ(moved->view["playhead_us"], 55000);
+}
+
+// View > Event window by count shows the last N events whatever time they
+// span; View > Overlays hides and shows the ground-truth boxes.
+TEST(MainWindowTest, EventWindowByCountAndOverlayToggles) {
+  const std::string dir = test::ScratchDir("");
+  std::filesystem::copy_file(test::RealData("sample_ncars.dat"), dir + "/ncars.dat",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::ofstream(dir + "/boxes.csv") << "t_us,track_id,class,x,y,w,h,score,camera\n50000,1,car,10,10,40,30,1,event\n";
+  const QString session = QString::fromStdString(dir + "/boxes.saccade");
+  std::ofstream(session.toStdString())
+      << R"({"saccade_session": 1, "sources": {"events": "ncars.dat"}, "gt": {"boxes": "boxes.csv"}})";
+  MainWindow w;
+  w.set_interactive(false);
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_path(session);
+  ASSERT_TRUE(ready.wait(20000) && ready[0][0].toBool());
+  w.timeline()->seek(50000);
+  auto* view = w.findChild<widgets::ImageView*>("EventImage");
+  ASSERT_EQ(view->boxes().size(), 1u);
+  EXPECT_TRUE(view->caption().contains("(10 ms window, ")) << view->caption().toStdString();
+  w.findChild<QAction*>("overlay-gt")->setChecked(false);
+  EXPECT_TRUE(view->boxes().empty());
+  w.findChild<QAction*>("overlay-gt")->setChecked(true);
+  EXPECT_EQ(view->boxes().size(), 1u);
+  w.findChild<QAction*>("window-10000ev")->trigger();
+  EXPECT_EQ(w.views()->window_events(), 10000);
+  const std::string caption = view->caption().toStdString();
+  // The sample holds fewer events before 50 ms: all of them, since its start.
+  EXPECT_NE(caption.find("(last 10000 events: 50 ms, 1029 events)"), std::string::npos) << caption;
+  w.findChild<QAction*>("window-1000us")->trigger();
+  EXPECT_EQ(w.views()->window_events(), 0);
+  EXPECT_TRUE(view->caption().contains("(1 ms window, ")) << view->caption().toStdString();
 }
 
 }  // namespace

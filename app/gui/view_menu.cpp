@@ -1,0 +1,99 @@
+#include "app/gui/view_menu.h"
+
+#include <QAction>
+#include <QActionGroup>
+#include <QMenu>
+#include <QWidget>
+
+#include "app/gui/sequence_views.h"
+
+namespace saccade::app {
+
+namespace {
+
+using Overlay = SequenceViews::Overlay;
+
+struct OverlayEntry {
+  Overlay overlay;
+  const char* key;   // in the session and the action's name
+  const char* text;
+};
+constexpr OverlayEntry kOverlays[] = {
+    {Overlay::kGroundTruth, "gt", "&Ground-truth boxes"},
+    {Overlay::kAnnotations, "annotations", "&Annotation boxes"},
+    {Overlay::kPipelines, "pipelines", "&Pipeline results (TTC region and FoE, detections, tracks)"},
+    {Overlay::kInsets, "insets", "Pipeline &insets (IWE, detection image)"},
+};
+
+QString WindowName(int64_t us, int64_t events) {
+  return events > 0 ? QString("window-%1ev").arg(events) : QString("window-%1us").arg(us);
+}
+
+}  // namespace
+
+void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<void()>& changed) {
+  QMenu* window = view->addMenu("Event &window");
+  auto* group = new QActionGroup(window);
+  const auto add = [&](const QString& text, int64_t us, int64_t events) {
+    QAction* a = window->addAction(text);
+    a->setCheckable(true);
+    a->setObjectName(WindowName(us, events));
+    a->setChecked(events == 0 && us == views->window_us() && views->window_events() == 0);
+    group->addAction(a);
+    QObject::connect(a, &QAction::triggered, window, [views, us, events, changed] {
+      if (events > 0) views->set_window_events(events);
+      else views->set_window_us(us);
+      changed();
+    });
+  };
+  for (int64_t ms : {1, 5, 10, 20, 33, 50, 100, 200}) add(QString("%1 ms").arg(ms), ms * 1000, 0);
+  window->addSeparator();
+  for (int64_t n : {10000, 50000, 100000, 500000}) add(QString("last %1 k events").arg(n / 1000), 0, n);
+
+  QMenu* overlays = view->addMenu("&Overlays");
+  for (const auto& e : kOverlays) {
+    QAction* a = overlays->addAction(e.text);
+    a->setCheckable(true);
+    a->setChecked(views->overlay_visible(e.overlay));
+    a->setObjectName(QString("overlay-") + e.key);
+    const Overlay o = e.overlay;
+    QObject::connect(a, &QAction::toggled, overlays, [views, o, changed](bool on) {
+      views->set_overlay_visible(o, on);
+      changed();
+    });
+  }
+}
+
+nlohmann::json CaptureEventView(const SequenceViews& views) {
+  nlohmann::json overlays = nlohmann::json::object();
+  for (const auto& e : kOverlays) overlays[e.key] = views.overlay_visible(e.overlay);
+  return {{"window_us", views.window_us()}, {"window_events", views.window_events()}, {"overlays", overlays}};
+}
+
+void RestoreEventView(QWidget* window, SequenceViews* views, const nlohmann::json& state) {
+  if (!state.is_object()) return;
+  const auto integer = [&](const char* key) -> int64_t {
+    const auto it = state.find(key);
+    return it != state.end() && it->is_number_integer() ? it->get<int64_t>() : -1;
+  };
+  const int64_t us = integer("window_us"), events = integer("window_events");
+  if (events > 0 || us > 0) {
+    if (QAction* a = window->findChild<QAction*>(WindowName(us, events))) {
+      a->setChecked(true);
+    } else {
+      // A value the menu does not offer: applied, with no entry checked.
+      for (QAction* other : window->findChildren<QAction*>())
+        if (other->objectName().startsWith("window-")) other->setChecked(false);
+    }
+    if (events > 0) views->set_window_events(events);
+    else views->set_window_us(us);
+  }
+  if (const auto it = state.find("overlays"); it != state.end() && it->is_object())
+    for (const auto& e : kOverlays)
+      if (const auto v = it->find(e.key); v != it->end() && v->is_boolean()) {
+        if (QAction* a = window->findChild<QAction*>(QString("overlay-") + e.key)) a->setChecked(v->get<bool>());
+        views->set_overlay_visible(e.overlay, v->get<bool>());
+      }
+}
+
+}  // namespace saccade::app

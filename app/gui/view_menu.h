@@ -1,0 +1,25 @@
+// The View menu's event-view entries: the event window (by time or by event
+// count, as Metavision Studio's accumulation time and jAER's frame by events)
+// and the overlay toggles. Actions carry object names ("window-10ms",
+// "window-50000ev", "overlay-gt", ...) so that sessions and tests find them.
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+
+class QMenu;
+class QWidget;
+
+namespace saccade::app {
+
+class SequenceViews;
+
+// Adds the entries to `view`; `changed` is called when the user picks one.
+void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<void()>& changed);
+
+// The window and overlays as a session keeps them, and back (through the
+// actions under `window`, so that the menu shows what is applied).
+nlohmann::json CaptureEventView(const SequenceViews& views);
+void RestoreEventView(QWidget* window, SequenceViews* views, const nlohmann::json& state);
+
+}  // namespace saccade::app
