@@ -24,6 +24,7 @@ class TimelineWidget : public QWidget {
   void set_in_out(qint64 t0_us, qint64 t1_us);
   // Times to mark under the strip (RGB frames, ground truth, estimates).
   void set_markers(std::vector<qint64> t_us);
+  const std::vector<qint64>& markers() const { return markers_; }
   // Keyframes of the selected annotation track, drawn as diamonds on the strip.
   void set_keyframes(std::vector<qint64> t_us);
   const std::vector<qint64>& keyframes() const { return keyframes_; }

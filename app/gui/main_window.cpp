@@ -263,6 +263,10 @@ void MainWindow::build_menus() {
     session_->mark_modified();
   });
   AddEventViewMenus(view, views_.get(), [this] { session_->mark_modified(); });
+  AddStreamOffsetAction(view, this, views_.get(), [this] {
+    update_frame_markers();
+    session_->mark_modified();
+  });
   view->addAction("Reset 3-D camera", this, [this] { space_time_->reset_camera(); });
 
   QMenu* modes = menuBar()->addMenu("&Mode");
@@ -509,10 +513,6 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   const int64_t t = start_time_us_ >= 0 ? start_time_us_
                                         : info.t_first_us + static_cast<int64_t>(0.6 * (info.t_last_us - info.t_first_us));
   timeline_panel_->timeline()->set_events(&seq->events->events);
-  if (seq->frames) {
-    const auto& ts = seq->frames->timestamps();
-    timeline_panel_->timeline()->set_markers(std::vector<qint64>(ts.begin(), ts.end()));
-  }
   plots_->clear();
   for (auto& plot : SequencePlots(*seq)) plots_->add_plot(plot.first, std::move(plot.second));
   ttc_panel_->set_sequence(seq);
@@ -523,6 +523,7 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   timeline_->seek(t);
   // The session's saved view (playhead, ranges, mode, forms, layout); --at wins.
   if (session_->set_sequence(seq) && start_time_us_ >= 0) timeline_->seek(start_time_us_);
+  update_frame_markers();
   views_->show(timeline_->time());
   views_->show_cloud(timeline_->time());
   event_stack_->setCurrentWidget(event_view_);
@@ -542,6 +543,16 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   reload_action_->setEnabled(true);
   LogInfo("{}", views_->summary().toStdString());
   emit ready(true);
+}
+
+void MainWindow::update_frame_markers() {
+  const auto& seq = views_->sequence();
+  std::vector<qint64> marks;
+  if (seq && seq->frames) {
+    const int64_t shift = views_->frame_shift_us();  // frames shown on the event timeline
+    for (int64_t t : seq->frames->timestamps()) marks.push_back(t + shift);
+  }
+  timeline_panel_->timeline()->set_markers(std::move(marks));
 }
 
 void MainWindow::on_failed(const QString& message) {

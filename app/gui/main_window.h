@@ -107,6 +107,7 @@ class MainWindow : public QMainWindow {
   void choose_file();
   void build_annotation();
   void refresh_annotation_views();
+  void update_frame_markers();  // RGB frame ticks on the timeline, at their shifted times
   void export_annotations();
   void import_annotations();
 

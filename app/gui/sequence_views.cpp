@@ -61,6 +61,7 @@ SequenceViews::SequenceViews(widgets::ImageView* e, widgets::ImageView* f, widge
 void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
   seq_ = std::move(seq);
   if (!seq_) return;
+  frames_offset_us_ = seq_->session ? seq_->session->offset_us("frames") : 0;
   const auto& info = seq_->events->info;
   space_time_->set_sensor_size(info.width, info.height);
   space_time_->reset_camera();
@@ -75,6 +76,15 @@ void SequenceViews::set_window_us(int64_t us) {
 void SequenceViews::set_window_events(int64_t events) {
   window_events_ = std::max<int64_t>(0, events);
   if (seq_) show(t_us_);
+}
+
+void SequenceViews::set_frames_offset_us(int64_t us) {
+  frames_offset_us_ = std::clamp<int64_t>(us, -kMaxStreamOffsetUs, kMaxStreamOffsetUs);
+  if (seq_) show(t_us_);
+}
+
+int64_t SequenceViews::frame_shift_us() const {
+  return frames_offset_us_ + (seq_ && seq_->rig ? seq_->rig->rgb_time_offset_us : 0);
 }
 
 void SequenceViews::set_overlay_visible(Overlay o, bool on) {
@@ -139,12 +149,15 @@ void SequenceViews::show(int64_t t) {
                            .arg(extent)
                            .arg(win.size()));
   if (seq_->frames && seq_->frames->size() > 0) {
-    const size_t k = seq_->frames->nearest(t);
+    // Frames are stamped on their own clock: shifted onto the event timeline.
+    const int64_t shift = frame_shift_us();
+    const size_t k = seq_->frames->nearest(t - shift);
+    const int64_t frame_t = seq_->frames->timestamps()[k] + shift;
     auto img = seq_->frames->read(k);
     if (img.ok()) {
       frames_->set_image(ToQImage(*img));
       std::vector<widgets::OverlayBox> rgb_boxes =
-          gt ? BoxesAt(seq_->gt_boxes, seq_->frames->timestamps()[k], "rgb") : std::vector<widgets::OverlayBox>();
+          gt ? BoxesAt(seq_->gt_boxes, frame_t, "rgb") : std::vector<widgets::OverlayBox>();
       if (detection_ && pipelines && !detection_->rgb_classified.empty()) {
         rgb_boxes.insert(rgb_boxes.end(), detection_->rgb_classified.begin(), detection_->rgb_classified.end());
       } else if (detection_ && pipelines && seq_->rig) {
@@ -154,7 +167,11 @@ void SequenceViews::show(int64_t t) {
             rgb_boxes.push_back({QRectF(b->x, b->y, b->width, b->height), detection_->label, -1, QColor(255, 96, 64)});
       }
       rgb_base_ = std::move(rgb_boxes);
-      frames_->set_caption(QString("RGB frame %1  t = %2 s").arg(k).arg(seq_->frames->timestamps()[k] * 1e-6, 0, 'f', 3));
+      frames_->set_caption(
+          QString("RGB frame %1  t = %2 s%3")
+              .arg(k)
+              .arg((frame_t - info.t_first_us) * 1e-6, 0, 'f', 3)
+              .arg(shift != 0 ? QString("  (offset %1 ms)").arg(shift / 1000.0) : QString()));
     }
   }
   apply_boxes();

@@ -69,6 +69,12 @@ class SequenceViews {
   void set_window_events(int64_t events);
   int64_t window_us() const { return window_us_; }
   int64_t window_events() const { return window_events_; }
+  // The RGB stream's offset to the event timeline that the user set (the
+  // session's offsets_us.frames), and the whole shift applied: that plus the
+  // rig's rgb_time_offset_us. A frame stamped t is shown at t + shift.
+  void set_frames_offset_us(int64_t us);
+  int64_t frames_offset_us() const { return frames_offset_us_; }
+  int64_t frame_shift_us() const;
   // What is drawn over the views; each can be hidden.
   enum class Overlay { kGroundTruth, kAnnotations, kPipelines, kInsets };
   void set_overlay_visible(Overlay o, bool on);
@@ -100,6 +106,7 @@ class SequenceViews {
   bool mreq_ = false;
   int64_t window_us_ = 10000;
   int64_t window_events_ = 0;
+  int64_t frames_offset_us_ = 0;
   bool overlays_[4] = {true, true, true, true};
   std::optional<TtcOverlay> ttc_;
   std::optional<DetectionOverlay> detection_;

@@ -2,6 +2,9 @@
 
 #include <QAction>
 #include <QActionGroup>
+#include <QInputDialog>
+#include <QMessageBox>
+#include <cmath>
 #include <QMenu>
 #include <QWidget>
 
@@ -62,6 +65,27 @@ void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<vo
       changed();
     });
   }
+}
+
+void AddStreamOffsetAction(QMenu* view, QWidget* parent, SequenceViews* views, const std::function<void()>& changed) {
+  QAction* a = view->addAction("RGB stream time &offset...");
+  a->setObjectName("frames-offset");
+  QObject::connect(a, &QAction::triggered, parent, [parent, views, changed] {
+    if (!views->sequence() || !views->sequence()->frames) {
+      QMessageBox::information(parent, "RGB stream time offset", "This sequence has no RGB stream.");
+      return;
+    }
+    const int64_t rig = views->frame_shift_us() - views->frames_offset_us();
+    bool ok = false;
+    const double ms = QInputDialog::getDouble(
+        parent, "RGB stream time offset",
+        QString("Milliseconds added to the RGB timestamps to put the frames on the event timeline%1:")
+            .arg(rig != 0 ? QString(" (on top of the rig's %1 ms)").arg(rig / 1000.0) : QString()),
+        views->frames_offset_us() / 1000.0, -kMaxStreamOffsetUs / 1000.0, kMaxStreamOffsetUs / 1000.0, 3, &ok);
+    if (!ok) return;
+    views->set_frames_offset_us(static_cast<int64_t>(std::llround(ms * 1000.0)));
+    changed();
+  });
 }
 
 nlohmann::json CaptureEventView(const SequenceViews& views) {

@@ -17,6 +17,10 @@ class SequenceViews;
 // Adds the entries to `view`; `changed` is called when the user picks one.
 void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<void()>& changed);
 
+// View > RGB stream time offset: the user aligns frames recorded on another clock
+// by hand (paper 001 had to); `changed` after a new offset is applied.
+void AddStreamOffsetAction(QMenu* view, QWidget* parent, SequenceViews* views, const std::function<void()>& changed);
+
 // The window and overlays as a session keeps them, and back (through the
 // actions under `window`, so that the menu shows what is applied).
 nlohmann::json CaptureEventView(const SequenceViews& views);

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "engine/core/atomic_file.h"
+#include "engine/core/time_range.h"
 
 namespace saccade {
 
@@ -20,6 +21,11 @@ std::string SessionFile::resolve(const std::string& rel) const {
 std::string SessionFile::source(const std::string& role) const {
   auto it = sources.find(role);
   return it == sources.end() ? "" : resolve(it->second);
+}
+
+int64_t SessionFile::offset_us(const std::string& role) const {
+  auto it = offsets_us.find(role);
+  return it == offsets_us.end() ? 0 : it->second;
 }
 
 Result<std::string> SessionFile::events_source() const {
@@ -101,6 +107,20 @@ Result<SessionFile> ReadSessionFile(const std::string& path, bool allow_outside_
   } catch (const nlohmann::json::exception& e) {
     return Status::BadInput(path + ": " + e.what());
   }
+  // Whole microseconds within a year: a float would be cast without a check, and
+  // nothing recorded together is that far apart.
+  if (const auto it = j.find("offsets_us"); it != j.end()) {
+    if (!it->is_object()) return Status::BadInput(path + ": offsets_us: expected an object of stream: microseconds");
+    for (const auto& [role, v] : it->items()) {
+      const bool whole = v.is_number_integer() &&
+                         (v.is_number_unsigned() ? v.get<uint64_t>() <= static_cast<uint64_t>(kMaxStreamOffsetUs)
+                                                 : TimeDistanceUs(v.get<int64_t>(), 0) <= static_cast<uint64_t>(kMaxStreamOffsetUs));
+      if (!whole)
+        return Status::BadInput(path + ": offsets_us." + role + ": expected whole microseconds within +-" +
+                                std::to_string(kMaxStreamOffsetUs));
+      s.offsets_us[role] = v.get<int64_t>();
+    }
+  }
   if (const auto outside = s.outside_entries(); !outside.empty() && !allow_outside_paths) {
     std::string list;
     for (const auto& e : outside) list += (list.empty() ? "" : "; ") + e;
@@ -114,6 +134,7 @@ Status WriteSessionFile(const std::string& path, const SessionFile& s) {
   nlohmann::json j = {{"saccade_session", 1}, {"sources", s.sources}, {"gt", s.gt}};
   if (!s.rig.empty()) j["rig"] = s.rig;
   if (!s.annotations.empty()) j["annotations"] = s.annotations;
+  if (!s.offsets_us.empty()) j["offsets_us"] = s.offsets_us;
   if (!s.board.is_null()) j["board"] = s.board;
   if (!s.scenario.is_null()) j["scenario"] = s.scenario;
   if (!s.view.is_null()) j["view"] = s.view;

@@ -4,6 +4,7 @@
 // subcommand and the GUI accept a session file as INPUT.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -21,6 +22,9 @@ struct SessionFile {
   std::string rig;                             // rig JSON
   std::map<std::string, std::string> gt;       // "boxes", "ttc", "poses", "corners", "positions"
   std::string annotations;
+  // Per stream role, microseconds added to its timestamps to put it on the event
+  // camera's timeline (streams recorded without a shared clock, aligned by hand).
+  std::map<std::string, int64_t> offsets_us;
   nlohmann::json board;                        // checkerboard description, if any
   nlohmann::json scenario;                     // {"name", "seed", "duration_s", "options"} when generated
   nlohmann::json view;                         // GUI state (playhead, layout), kept as is
@@ -28,6 +32,7 @@ struct SessionFile {
   // Absolute path of a relative entry ("" stays "").
   std::string resolve(const std::string& relative) const;
   std::string source(const std::string& role) const;  // resolved, "" if absent
+  int64_t offset_us(const std::string& role) const;   // 0 if absent
   // The resolved "events" source, or BadInput naming the session when it has none.
   Result<std::string> events_source() const;
 
@@ -51,6 +56,8 @@ struct SessionFile {
 SessionFile RelocateSession(const SessionFile& s, const std::string& new_path);
 
 inline constexpr const char* kSessionExtension = ".saccade";
+// The largest per-stream offset a session may hold: a year in microseconds.
+inline constexpr int64_t kMaxStreamOffsetUs = 31'536'000'000'000;
 
 // True if `path` names a session file (by extension or by its first bytes).
 bool IsSessionFile(const std::string& path);

@@ -25,6 +25,7 @@
 #include "engine/session/session_file.h"
 #include "app/gui/timeline_controller.h"
 #include "widgets/image_view.h"
+#include "widgets/timeline_widget.h"
 #include "tests/support/test_data.h"
 
 #include "app/gui/screenshot.h"
@@ -270,6 +271,49 @@ TEST(MainWindowTest, EventWindowByCountAndOverlayToggles) {
   w.findChild<QAction*>("window-1000us")->trigger();
   EXPECT_EQ(w.views()->window_events(), 0);
   EXPECT_TRUE(view->caption().contains("(1 ms window, ")) << view->caption().toStdString();
+}
+
+// View > RGB stream time offset: frames stamped on another clock are moved onto
+// the event timeline (the view, its caption and the timeline's frame ticks), and
+// the session keeps the offset.
+TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
+  const std::string dir = test::ScratchDir("");
+  std::filesystem::copy_file(test::RealData("sample_ncars.dat"), dir + "/ncars.dat",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::create_directories(dir + "/frames");
+  for (int k = 0; k < 3; ++k)
+    ASSERT_TRUE(QImage(64, 48, QImage::Format_RGB888).save(QString::fromStdString(dir + "/frames/f" + std::to_string(k) + ".png")));
+  std::ofstream(dir + "/frames/images.txt") << "# t_s path\n0.000 f0.png\n0.050 f1.png\n0.090 f2.png\n";
+  const QString session = QString::fromStdString(dir + "/rgb.saccade");
+  std::ofstream(session.toStdString())
+      << R"({"saccade_session": 1, "sources": {"events": "ncars.dat", "frames": "frames"}})";
+  const auto open = [&](MainWindow* w) {
+    w->set_interactive(false);
+    QSignalSpy ready(w, &MainWindow::ready);
+    w->open_path(session);
+    return ready.wait(20000) && ready[0][0].toBool();
+  };
+  {
+    MainWindow w;
+    ASSERT_TRUE(open(&w));
+    auto* frame = w.findChild<widgets::ImageView*>("FrameImage");
+    auto* ticks = w.findChild<widgets::TimelineWidget*>();
+    ASSERT_NE(ticks, nullptr);
+    EXPECT_EQ(ticks->markers(), (std::vector<qint64>{0, 50000, 90000}));
+    w.timeline()->seek(45000);
+    EXPECT_EQ(frame->caption(), "RGB frame 1  t = 0.050 s");
+    // 30 ms early: at 45 ms the views show the frame stamped 90 ms, now at 60 ms.
+    w.views()->set_frames_offset_us(-30000);
+    EXPECT_EQ(frame->caption(), "RGB frame 2  t = 0.060 s  (offset -30 ms)");
+    ASSERT_TRUE(w.session()->save().ok());
+  }
+  const auto saved = ReadSessionFile(session.toStdString());
+  ASSERT_TRUE(saved.ok()) << saved.status().ToString();
+  EXPECT_EQ(saved->offset_us("frames"), -30000);
+  MainWindow w;
+  ASSERT_TRUE(open(&w));
+  EXPECT_EQ(w.views()->frames_offset_us(), -30000);
+  EXPECT_EQ(w.findChild<widgets::TimelineWidget*>()->markers(), (std::vector<qint64>{-30000, 20000, 60000}));
 }
 
 }  // namespace

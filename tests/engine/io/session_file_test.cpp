@@ -99,5 +99,27 @@ TEST(SessionFileTest, RelocatedSessionsNameTheSameFiles) {
   EXPECT_EQ(s.entry_for(dir + "/a/sub/../y.raw"), "y.raw");
 }
 
+// Per-stream offsets are whole microseconds within a year; anything else names
+// the entry (a float or an integer at the ends of int64 is never cast unchecked).
+TEST(SessionFileTest, StreamOffsetsAreWholeMicrosecondsWithinAYear) {
+  const std::string dir = test::ScratchDir("");
+  const std::string path = dir + "/offsets.saccade";
+  for (const char* bad : {"1.5", "-9223372036854775808", "18446744073709551615", "31536000000001", "\"5\""}) {
+    test::WriteFile(path, std::string(R"({"saccade_session": 1, "sources": {"events": "x.raw"}, "offsets_us": {"frames": )") +
+                              bad + "}}");
+    const auto r = ReadSessionFile(path);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_EQ(r.status().message(),
+              path + ": offsets_us.frames: expected whole microseconds within +-31536000000000") << bad;
+  }
+  test::WriteFile(path, R"({"saccade_session": 1, "sources": {"events": "x.raw"}, "offsets_us": {"frames": -2500}})");
+  auto s = ReadSessionFile(path);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->offset_us("frames"), -2500);
+  EXPECT_EQ(s->offset_us("imu"), 0);
+  ASSERT_TRUE(WriteSessionFile(path, *s).ok());
+  EXPECT_EQ(ReadSessionFile(path)->offsets_us, s->offsets_us);
+}
+
 }  // namespace
 }  // namespace saccade
