@@ -44,6 +44,7 @@ if(SACCADE_GUI)
     gui/screenshot.cpp
     gui/form_state.cpp
     gui/view_menu.cpp
+    gui/demo_controller.cpp
     gui/session_controller.cpp
     ${PROJECT_SOURCE_DIR}/resources/saccade.qrc
   )

@@ -79,6 +79,11 @@ void ImageView::set_insets(std::vector<std::pair<QString, QImage>> insets) {
   update();
 }
 
+void ImageView::set_text_scale(double scale) {
+  text_scale_ = std::clamp(scale, 0.5, 4.0);
+  update();
+}
+
 void ImageView::paintEvent(QPaintEvent*) {
   QPainter p(this);
   p.fillRect(rect(), QColor(22, 27, 38));
@@ -88,9 +93,10 @@ void ImageView::paintEvent(QPaintEvent*) {
   p.drawImage(r, image_);
   p.setRenderHint(QPainter::Antialiasing);
   QFont f = p.font();
-  f.setPointSizeF(9);
+  f.setPointSizeF(9 * text_scale_);
   f.setBold(true);
   p.setFont(f);
+  const double line = 16 * text_scale_;  // height of a label's strip
   for (const auto& b : boxes_) {
     const QColor c = b.color.isValid() ? b.color : TrackColor(b.track_id);
     const QPointF tl = to_widget(b.rect.topLeft() - QPointF(0.5, 0.5));
@@ -109,7 +115,7 @@ void ImageView::paintEvent(QPaintEvent*) {
       p.setBrush(Qt::NoBrush);
     }
     const QString text = b.label + (b.track_id >= 0 && !b.color.isValid() ? QString(" #%1").arg(b.track_id) : QString());
-    const QRectF tr(tl.x(), tl.y() - 16, p.fontMetrics().horizontalAdvance(text) + 8, 16);
+    const QRectF tr(tl.x(), tl.y() - line, p.fontMetrics().horizontalAdvance(text) + 8, line);
     p.fillRect(tr, c);
     p.setPen(QColor(20, 20, 20));
     p.drawText(tr, Qt::AlignCenter, text);
@@ -148,21 +154,21 @@ void ImageView::paintEvent(QPaintEvent*) {
     p.drawText(c + QPointF(12, -10), m.label);
   }
   // Insets stack in the top-right corner, below the caption's line.
-  double y = r.top() + (caption_.isEmpty() ? 6 : 28);
+  double y = r.top() + (caption_.isEmpty() ? 6 : 12 + line);
   for (const auto& [label, img] : insets_) {
     if (img.isNull()) continue;
     const double w = std::min(0.28 * r.width(), 2.0 * img.width());
     const double h = w * img.height() / std::max(1, img.width());
-    const QRectF box(r.right() - w - 6, y + 16, w, h);
-    p.fillRect(box.adjusted(-2, -18, 2, 2), QColor(10, 14, 22, 220));
+    const QRectF box(r.right() - w - 6, y + line, w, h);
+    p.fillRect(box.adjusted(-2, -line - 2, 2, 2), QColor(10, 14, 22, 220));
     p.drawImage(box, img);
     p.setPen(QColor(230, 235, 245));
-    p.drawText(QRectF(box.left(), y, w, 16), Qt::AlignLeft | Qt::AlignVCenter, label);
-    y += h + 24;
+    p.drawText(QRectF(box.left(), y, w, line), Qt::AlignLeft | Qt::AlignVCenter, label);
+    y += h + line + 8;
   }
   if (!caption_.isEmpty()) {
     p.setPen(QColor(230, 235, 245));
-    p.drawText(QRectF(r.left() + 8, r.top() + 6, r.width() - 16, 20), Qt::AlignLeft | Qt::AlignTop, caption_);
+    p.drawText(QRectF(r.left() + 8, r.top() + 6, r.width() - 16, line + 4), Qt::AlignLeft | Qt::AlignTop, caption_);
   }
 }
 

@@ -53,6 +53,8 @@ class ImageView : public QWidget {
   size_t inset_count() const { return insets_.size(); }
   const QImage& image() const { return image_; }
   const QString& caption() const { return caption_; }
+  // Labels and caption this much larger (demo mode's legible fonts); 1 by default.
+  void set_text_scale(double scale);
   // Where image pixel (x, y) lands in the widget, and back (continuous image
   // coordinates: pixel centres at x + 0.5).
   QPointF to_widget(const QPointF& image_px) const;
@@ -81,6 +83,7 @@ class ImageView : public QWidget {
   std::vector<OverlayPath> paths_;
   std::vector<std::pair<QString, QImage>> insets_;
   QString caption_;
+  double text_scale_ = 1.0;
 };
 
 // Colour of a track's overlays (stable per id).

@@ -34,9 +34,9 @@ int main(int argc, char** argv) {
 
   saccade::app::MainWindow window;
   window.resize(options.window_size);
+  window.set_interactive(!options.quit);  // before the mode: demo mode plays only for a user
   window.set_mode(options.mode);
   window.set_allow_outside_paths(options.allow_outside_paths);
-  window.set_interactive(!options.quit);
   window.set_autosave(options.autosave);
   window.show();
 

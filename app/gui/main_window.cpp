@@ -25,6 +25,7 @@
 #include "app/gui/annotation_controller.h"
 #include "app/gui/annotation_panel.h"
 #include "app/gui/annotation_tool.h"
+#include "app/gui/demo_controller.h"
 #include "app/gui/detection_panel.h"
 #include "app/gui/recent_files.h"
 #include "app/gui/sequence_job.h"
@@ -71,6 +72,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   build_central();
   build_docks();
   views_ = std::make_unique<SequenceViews>(event_view_, frame_view_, space_time_);
+  demo_ = new DemoController(this, event_view_, frame_view_);
   build_menus();
   mode_label_ = new QLabel(this);
   progress_ = new QProgressBar(this);
@@ -229,6 +231,7 @@ void MainWindow::build_menus() {
   QAction* save_as = file->addAction("Save session &as...", this, [this] { session_->save_interactively(true); });
   save_as->setShortcut(QKeySequence::SaveAs);
   file->addAction("&Export plots (PNG, SVG, CSV)...", this, [this] { widgets::ExportPlotsDialog(*plots_); });
+  file->addAction("Export &video (in / out range)...", this, [this] { demo_->export_video_dialog(); });
   file->addSeparator();
   QAction* quit = file->addAction("&Quit", this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);
@@ -289,6 +292,8 @@ void MainWindow::build_menus() {
 
 void MainWindow::set_mode(Mode mode) {
   mode_ = mode;
+  if (mode == Mode::kDemo) demo_->enter(interactive_);
+  else demo_->leave();
   for (QAction* a : mode_actions_->actions()) a->setChecked(a->data().toInt() == static_cast<int>(mode));
   QString label = ModeName(mode);
   label[0] = label[0].toUpper();

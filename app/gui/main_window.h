@@ -33,6 +33,7 @@ namespace saccade::app {
 class AnnotationController;
 class AnnotationPanel;
 class AnnotationTool;
+class DemoController;
 class DetectionPanel;
 class RecentFiles;
 class SequenceJob;
@@ -80,6 +81,8 @@ class MainWindow : public QMainWindow {
   SourceWatcher* source_watcher() const { return watcher_; }
   // The workspace's session file: save, autosave, restore (File > Save session).
   SessionController* session() const { return session_; }
+  // Demo mode's layout and File > Export video.
+  DemoController* demo() const { return demo_; }
   void set_autosave(bool on);
   // Opens the current sequence again (File > Reload, F5), e.g. after its files changed.
   void reload();
@@ -122,6 +125,7 @@ class MainWindow : public QMainWindow {
   QToolButton* cancel_ = nullptr;
   SequenceJob* job_ = nullptr;
   SessionController* session_ = nullptr;
+  DemoController* demo_ = nullptr;
   SourceWatcher* watcher_ = nullptr;
   QAction* reload_action_ = nullptr;
   QString current_path_;        // what is shown ("" for nothing, or the demo)

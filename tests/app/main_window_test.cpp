@@ -10,6 +10,9 @@
 #include <QApplication>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QFileInfo>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
 #include <QAction>
 #include <QMimeData>
 #include <QShortcut>
@@ -18,6 +21,7 @@
 #include <QTest>
 #include <QUrl>
 
+#include "app/gui/demo_controller.h"
 #include "app/gui/session_controller.h"
 #include "app/gui/source_watcher.h"
 #include "app/gui/ttc_panel.h"
@@ -314,6 +318,69 @@ TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
   ASSERT_TRUE(open(&w));
   EXPECT_EQ(w.views()->frames_offset_us(), -30000);
   EXPECT_EQ(w.findChild<widgets::TimelineWidget*>()->markers(), (std::vector<qint64>{-30000, 20000, 60000}));
+}
+
+// Demo mode hides the working docks and brings them back; Export video writes
+// the window over the in/out range at the chosen rate and slow motion, and a
+// cancelled export leaves no file.
+TEST(MainWindowTest, DemoModeLayoutAndVideoExport) {
+  MainWindow w;
+  w.set_interactive(false);
+  w.resize(1000, 701);
+  w.show();
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_path(QString::fromStdString(test::RealData("sample_ncars.dat")));
+  ASSERT_TRUE(ready.wait(20000) && ready[0][0].toBool());
+  EXPECT_FALSE(w.dock("PipelinesDock")->isHidden());
+  w.set_mode(Mode::kDemo);
+  EXPECT_TRUE(w.demo()->active());
+  EXPECT_TRUE(w.dock("PipelinesDock")->isHidden());
+  EXPECT_TRUE(w.dock("LogDock")->isHidden());
+  EXPECT_FALSE(w.dock("TimelineDock")->isHidden());
+  EXPECT_FALSE(w.timeline()->playing());  // no user at the screen: no auto-play
+  w.set_mode(Mode::kInspect);
+  EXPECT_FALSE(w.demo()->active());
+  EXPECT_FALSE(w.dock("PipelinesDock")->isHidden());
+
+  w.timeline()->set_in(20000);
+  w.timeline()->set_out(60000);
+  w.timeline()->seek(70000);
+  VideoExportOptions o;
+  o.path = QString::fromStdString(test::ScratchDir("video_export") + "/demo.mp4");
+  o.fps = 25;
+  o.slow_motion = 25;  // 40 ms of events over 1 s of video
+  o.from_us = w.timeline()->in_out().begin_us;
+  o.to_us = w.timeline()->in_out().end_us;
+  EXPECT_EQ(VideoFrameCount(o), 25);
+  std::vector<double> reported;
+  const Status st = w.demo()->export_video(o, [&](double f) {
+    reported.push_back(f);
+    return true;
+  });
+  ASSERT_TRUE(st.ok()) << st.ToString();
+  ASSERT_EQ(reported.size(), 25u);
+  EXPECT_DOUBLE_EQ(reported.back(), 1.0);
+  EXPECT_EQ(w.timeline()->time(), 70000);  // the playhead is back
+  cv::VideoCapture cap(o.path.toStdString());
+  ASSERT_TRUE(cap.isOpened());
+  EXPECT_EQ(cap.get(cv::CAP_PROP_FRAME_COUNT), 25);
+  EXPECT_EQ(cap.get(cv::CAP_PROP_FRAME_WIDTH), 1000);
+  EXPECT_EQ(cap.get(cv::CAP_PROP_FRAME_HEIGHT), 700);  // even
+  EXPECT_NEAR(cap.get(cv::CAP_PROP_FPS), 25, 1e-6);
+  cv::Mat frame;
+  ASSERT_TRUE(cap.read(frame));
+  cv::Scalar mean, dev;
+  cv::meanStdDev(frame, mean, dev);
+  EXPECT_GT(dev[0], 5) << "the video's first frame looks blank";
+
+  const QString cancelled = QString::fromStdString(test::ScratchDir("video_export") + "/cancelled.mp4");
+  o.path = cancelled;
+  const Status c = w.demo()->export_video(o, [](double f) { return f < 0.2; });
+  EXPECT_EQ(c.code(), StatusCode::kCancelled);
+  EXPECT_FALSE(QFileInfo::exists(cancelled));
+  EXPECT_FALSE(QFileInfo::exists(cancelled + ".part.mp4"));
+  o.fps = 0;
+  EXPECT_EQ(w.demo()->export_video(o, {}).code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace
