@@ -12,14 +12,17 @@
 
 namespace saccade::app {
 
-namespace {
-
 QImage ToQImage(const cv::Mat& bgr) {
   cv::Mat m = bgr;
   if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
   if (m.depth() != CV_8U) m.convertTo(m, CV_8U, m.depth() == CV_16U ? 255.0 / 65535.0 : 255.0);
-  return QImage(m.data, m.cols, m.rows, static_cast<int>(m.step), QImage::Format_BGR888).copy();
+  // No copy: the QImage keeps the Mat's pixels alive (a write to the QImage would detach it).
+  auto* keep = new cv::Mat(m);
+  return QImage(keep->data, keep->cols, keep->rows, static_cast<int>(keep->step), QImage::Format_BGR888,
+                [](void* p) { delete static_cast<cv::Mat*>(p); }, keep);
 }
+
+namespace {
 
 // Ground-truth boxes of `camera` near t, as overlays.
 std::vector<widgets::OverlayBox> BoxesAt(const std::vector<io::Box>& all, int64_t t, const std::string& camera) {
@@ -63,6 +66,7 @@ void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
   if (!seq_) return;
   frames_offset_us_ = seq_->session ? seq_->session->offset_us("frames") : 0;
   const auto& info = seq_->events->info;
+  if (!space_time_) return;
   space_time_->set_sensor_size(info.width, info.height);
   space_time_->reset_camera();
 }
@@ -216,7 +220,7 @@ void SequenceViews::set_mreq_representation() {
 }
 
 void SequenceViews::show_cloud(int64_t t) {
-  if (!seq_) return;
+  if (!seq_ || !space_time_) return;
   // The last 30 ms, at most 150 k events (every n-th).
   const int64_t span = 30000;
   const EventSpan cloud = seq_->events->events.slice(t - span, t);

@@ -18,12 +18,19 @@
 
 #include "engine/session/sequence.h"
 
+namespace cv {
+class Mat;
+}
+
 namespace saccade::widgets {
 class ImageView;
 class SpaceTimeView;
 }  // namespace saccade::widgets
 
 namespace saccade::app {
+
+// An OpenCV image (8-bit or 16-bit, grey or BGR) as a QImage (a copy).
+QImage ToQImage(const cv::Mat& image);
 
 // The plots a sequence offers by itself: its event rate (per ms, ON and OFF) and,
 // from ground truth, its time to collision.
@@ -56,6 +63,7 @@ struct DetectionOverlay {
 
 class SequenceViews {
  public:
+  // `space_time` may be null (no 3-D view, e.g. offscreen benchmarks).
   SequenceViews(widgets::ImageView* events, widgets::ImageView* frames, widgets::SpaceTimeView* space_time);
 
   void set_sequence(std::shared_ptr<Sequence> seq);

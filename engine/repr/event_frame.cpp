@@ -1,5 +1,7 @@
 #include "engine/repr/event_frame.h"
 
+#include <vector>
+
 #include <algorithm>
 #include <cmath>
 
@@ -26,10 +28,17 @@ Result<Palette> ParsePalette(const std::string& name) {
 
 cv::Mat PolarityImage(const EventSpan& events, int width, int height, Palette palette) {
   const PaletteColors c = ColorsOf(palette);
-  cv::Mat img(height, width, CV_8UC3, cv::Scalar(c.background[0], c.background[1], c.background[2]));
+  cv::Mat label(height, width, CV_8U, cv::Scalar(0));
   for (const Event& e : events) {
     if (e.x >= width || e.y >= height) continue;
-    img.at<cv::Vec3b>(e.y, e.x) = e.polarity ? c.on : c.off;
+    label.at<uint8_t>(e.y, e.x) = static_cast<uint8_t>(e.polarity ? 2 : 1);
+  }
+  const cv::Vec3b lut[3] = {c.background, c.off, c.on};
+  cv::Mat img(height, width, CV_8UC3);
+  for (int y = 0; y < height; ++y) {
+    const uint8_t* l = label.ptr<uint8_t>(y);
+    cv::Vec3b* o = img.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < width; ++x) o[x] = lut[l[x]];
   }
   return img;
 }
