@@ -14,7 +14,10 @@ QColor TrackColor(int id) {
   return kColors[static_cast<size_t>(std::max(0, id)) % 5];
 }
 
-ImageView::ImageView(QWidget* parent) : QWidget(parent) { setMinimumSize(160, 120); }
+ImageView::ImageView(QWidget* parent) : QWidget(parent) {
+  setMinimumSize(160, 120);
+  setMouseTracking(true);  // moves without a button: the pixel read-out
+}
 
 void ImageView::set_image(const QImage& image) {
   image_ = image;

@@ -64,7 +64,8 @@ class ImageView : public QWidget {
   const std::vector<OverlayBox>& boxes() const { return boxes_; }
 
  signals:
-  // Mouse input in continuous image coordinates (for the annotation tools).
+  // Mouse input in continuous image coordinates (for the annotation tools; moves
+  // also without a button, for the pixel read-out).
   void mouse_pressed(QPointF image_pos, Qt::MouseButton button, Qt::KeyboardModifiers mods);
   void mouse_moved(QPointF image_pos, Qt::MouseButtons buttons);
   void mouse_released(QPointF image_pos, Qt::MouseButton button);

@@ -123,6 +123,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     if (!cloud_timer_->isActive()) cloud_timer_->start();
   });
   connect(job_, &SequenceJob::failed, this, &MainWindow::on_failed);
+  // The pixel under the mouse: its events in the window (jAER's and Metavision's read-out).
+  connect(event_view_, &widgets::ImageView::mouse_moved, this, [this](QPointF p, Qt::MouseButtons buttons) {
+    if (buttons == Qt::NoButton)
+      if (const QString r = views_->event_readout(p); !r.isEmpty()) statusBar()->showMessage(r, 4000);
+  });
   // What a session keeps: settings mark it modified, looking around only moved.
   connect(timeline_, &TimelineController::in_out_changed, session_, &SessionController::mark_modified);
   connect(timeline_, &TimelineController::visible_changed, session_, &SessionController::mark_view_moved);

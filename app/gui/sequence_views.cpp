@@ -91,6 +91,26 @@ int64_t SequenceViews::frame_shift_us() const {
   return frames_offset_us_ + (seq_ && seq_->rig ? seq_->rig->rgb_time_offset_us : 0);
 }
 
+void SequenceViews::set_palette(repr::Palette p) {
+  palette_ = p;
+  if (seq_) show(t_us_);
+}
+
+QString SequenceViews::event_readout(QPointF pos) const {
+  if (!seq_) return QString();
+  const auto& info = seq_->events->info;
+  const int x = static_cast<int>(std::floor(pos.x())), y = static_cast<int>(std::floor(pos.y()));
+  if (x < 0 || y < 0 || x >= info.width || y >= info.height) return QString();
+  size_t n = 0;
+  const Event* last = nullptr;
+  for (const Event& e : shown_)
+    if (e.x == x && e.y == y) ++n, last = &e;
+  QString s = QString("x %1, y %2: %3 event%4 in the window").arg(x).arg(y).arg(n).arg(n == 1 ? "" : "s");
+  if (last)
+    s += QString(", last at t = %1 s (%2)").arg((last->t_us - info.t_first_us) * 1e-6, 0, 'f', 6).arg(last->polarity ? "ON" : "OFF");
+  return s;
+}
+
 void SequenceViews::set_overlay_visible(Overlay o, bool on) {
   overlays_[static_cast<int>(o)] = on;
   if (seq_) show(t_us_);
@@ -112,7 +132,8 @@ void SequenceViews::show(int64_t t) {
   }
   events_->set_image(
       ToQImage(mreq_ ? detect::MreqDisplayImage(win, info.width, info.height, detect::ObstacleParams().queue_k)
-                     : repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, repr::Palette::kDark)));
+                     : repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, palette_)));
+  shown_ = win;
   const bool gt = overlay_visible(Overlay::kGroundTruth), pipelines = overlay_visible(Overlay::kPipelines);
   std::vector<widgets::OverlayBox> boxes = gt ? BoxesAt(seq_->gt_boxes, t, "event") : std::vector<widgets::OverlayBox>();
   std::vector<widgets::OverlayMarker> markers, rgb_markers;

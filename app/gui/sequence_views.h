@@ -83,6 +83,12 @@ class SequenceViews {
   void set_frames_offset_us(int64_t us);
   int64_t frames_offset_us() const { return frames_offset_us_; }
   int64_t frame_shift_us() const;
+  // Colours of the polarity view (Metavision's dark and light, cool-warm, grey).
+  void set_palette(repr::Palette p);
+  repr::Palette palette() const { return palette_; }
+  // The event view's read-out at an image position: "x 12, y 40: 3 events, last at
+  // t = 1.2345 s (ON)", or "" outside the sensor.
+  QString event_readout(QPointF image_pos) const;
   // What is drawn over the views; each can be hidden.
   enum class Overlay { kGroundTruth, kAnnotations, kPipelines, kInsets };
   void set_overlay_visible(Overlay o, bool on);
@@ -115,6 +121,8 @@ class SequenceViews {
   int64_t window_us_ = 10000;
   int64_t window_events_ = 0;
   int64_t frames_offset_us_ = 0;
+  repr::Palette palette_ = repr::Palette::kDark;
+  EventSpan shown_;  // the event window last drawn
   bool overlays_[4] = {true, true, true, true};
   std::optional<TtcOverlay> ttc_;
   std::optional<DetectionOverlay> detection_;

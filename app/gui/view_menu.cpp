@@ -9,6 +9,7 @@
 #include <QWidget>
 
 #include "app/gui/sequence_views.h"
+#include "engine/repr/event_frame.h"
 
 namespace saccade::app {
 
@@ -27,6 +28,9 @@ constexpr OverlayEntry kOverlays[] = {
     {Overlay::kPipelines, "pipelines", "&Pipeline results (TTC region and FoE, detections, tracks)"},
     {Overlay::kInsets, "insets", "Pipeline &insets (IWE, detection image)"},
 };
+
+const std::pair<const char*, const char*> kPalettes[] = {
+    {"&Dark (Metavision)", "dark"}, {"&Light (Metavision)", "light"}, {"&Cool-warm", "coolwarm"}, {"&Grey", "gray"}};
 
 QString WindowName(int64_t us, int64_t events) {
   return events > 0 ? QString("window-%1ev").arg(events) : QString("window-%1us").arg(us);
@@ -52,6 +56,21 @@ void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<vo
   for (int64_t ms : {1, 5, 10, 20, 33, 50, 100, 200}) add(QString("%1 ms").arg(ms), ms * 1000, 0);
   window->addSeparator();
   for (int64_t n : {10000, 50000, 100000, 500000}) add(QString("last %1 k events").arg(n / 1000), 0, n);
+
+  QMenu* palettes = view->addMenu("&Palette");
+  auto* pgroup = new QActionGroup(palettes);
+  for (const auto& [text, key] : kPalettes) {
+    QAction* a = palettes->addAction(text);
+    a->setCheckable(true);
+    a->setObjectName(QString("palette-") + key);
+    const repr::Palette p = *repr::ParsePalette(key);
+    a->setChecked(p == views->palette());
+    pgroup->addAction(a);
+    QObject::connect(a, &QAction::triggered, palettes, [views, p, changed] {
+      views->set_palette(p);
+      changed();
+    });
+  }
 
   QMenu* overlays = view->addMenu("&Overlays");
   for (const auto& e : kOverlays) {
@@ -91,7 +110,11 @@ void AddStreamOffsetAction(QMenu* view, QWidget* parent, SequenceViews* views, c
 nlohmann::json CaptureEventView(const SequenceViews& views) {
   nlohmann::json overlays = nlohmann::json::object();
   for (const auto& e : kOverlays) overlays[e.key] = views.overlay_visible(e.overlay);
-  return {{"window_us", views.window_us()}, {"window_events", views.window_events()}, {"overlays", overlays}};
+  std::string palette = "dark";
+  for (const auto& [text, key] : kPalettes)
+    if (*repr::ParsePalette(key) == views.palette()) palette = key;
+  return {{"window_us", views.window_us()}, {"window_events", views.window_events()}, {"palette", palette},
+          {"overlays", overlays}};
 }
 
 void RestoreEventView(QWidget* window, SequenceViews* views, const nlohmann::json& state) {
@@ -112,6 +135,8 @@ void RestoreEventView(QWidget* window, SequenceViews* views, const nlohmann::jso
     if (events > 0) views->set_window_events(events);
     else views->set_window_us(us);
   }
+  if (const auto it = state.find("palette"); it != state.end() && it->is_string())
+    if (QAction* a = window->findChild<QAction*>("palette-" + QString::fromStdString(it->get<std::string>()))) a->trigger();
   if (const auto it = state.find("overlays"); it != state.end() && it->is_object())
     for (const auto& e : kOverlays)
       if (const auto v = it->find(e.key); v != it->end() && v->is_boolean()) {

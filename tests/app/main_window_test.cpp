@@ -275,6 +275,22 @@ TEST(MainWindowTest, EventWindowByCountAndOverlayToggles) {
   w.findChild<QAction*>("window-1000us")->trigger();
   EXPECT_EQ(w.views()->window_events(), 0);
   EXPECT_TRUE(view->caption().contains("(1 ms window, ")) << view->caption().toStdString();
+
+  // The read-out counts the window's events at the pixel under the mouse.
+  const EventSpan win = w.views()->sequence()->events->events.slice(50000 - 1000, 50000);
+  ASSERT_FALSE(win.empty());
+  const Event& e = win.back();
+  size_t n = 0;
+  for (const Event& x : win) n += x.x == e.x && x.y == e.y;
+  const std::string r = w.views()->event_readout(QPointF(e.x + 0.5, e.y + 0.5)).toStdString();
+  EXPECT_EQ(r.rfind(QString("x %1, y %2: %3 event").arg(e.x).arg(e.y).arg(n).toStdString(), 0), 0u) << r;
+  EXPECT_NE(r.find(e.polarity ? "(ON)" : "(OFF)"), std::string::npos) << r;
+  EXPECT_TRUE(w.views()->event_readout(QPointF(-1, 3)).isEmpty());
+  // Palettes: Metavision's light one has a white background.
+  const QColor dark = view->image().pixelColor(0, 0);
+  w.findChild<QAction*>("palette-light")->trigger();
+  EXPECT_EQ(w.views()->palette(), repr::Palette::kLight);
+  EXPECT_NE(view->image().pixelColor(0, 0), dark);
 }
 
 // View > RGB stream time offset: frames stamped on another clock are moved onto
