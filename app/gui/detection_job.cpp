@@ -1,5 +1,7 @@
 #include "app/gui/detection_job.h"
 
+#include "app/gui/progress_throttle.h"
+
 #include <QPointer>
 #include <chrono>
 #include <cmath>
@@ -125,8 +127,9 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
     const auto post = [self](auto fn) {
       QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
     };
-    const Progress progress([this, post](double f, const std::string&) {
-      post([f](DetectionJob* j) { emit j->progress(f); });
+    auto throttle = std::make_shared<ProgressThrottle>();
+    const Progress progress([this, post, throttle](double f, const std::string&) {
+      if (throttle->due(f)) post([f](DetectionJob* j) { emit j->progress(f); });
       return !cancel_.load();
     });
     std::vector<DetectionWindow> windows;

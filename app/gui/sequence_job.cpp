@@ -1,5 +1,7 @@
 #include "app/gui/sequence_job.h"
 
+#include "app/gui/progress_throttle.h"
+
 #include <QMetaObject>
 #include <QPointer>
 
@@ -52,9 +54,12 @@ void SequenceJob::start(const QString& path, const QString& demo, bool allow_out
     const auto post = [self](auto fn) {
       QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
     };
-    const auto report = [this, post](double f, const std::string& stage) {
-      const QString s = QString::fromStdString(stage);
-      post([f, s](SequenceJob* j) { emit j->progress(f, s); });
+    auto throttle = std::make_shared<ProgressThrottle>();
+    const auto report = [this, post, throttle](double f, const std::string& stage) {
+      if (throttle->due(f)) {
+        const QString s = QString::fromStdString(stage);
+        post([f, s](SequenceJob* j) { emit j->progress(f, s); });
+      }
       return !cancel_.load();
     };
     std::string target = p;

@@ -1,5 +1,7 @@
 #include "app/gui/ttc_job.h"
 
+#include "app/gui/progress_throttle.h"
+
 #include <QPointer>
 #include <algorithm>
 #include <cmath>
@@ -90,9 +92,10 @@ void TtcJob::run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, 
       o.method = m;
       ttc::TtcRunner runner(std::move(in).value(), o);
       const double share = 1.0 / static_cast<double>(methods.size());
-      Progress progress([this, post, name, mi, share](double f, const std::string&) {
+      auto throttle = std::make_shared<ProgressThrottle>();
+      Progress progress([this, post, name, mi, share, throttle](double f, const std::string&) {
         const double total = (static_cast<double>(mi) + f) * share;
-        post([total, name](TtcJob* j) { emit j->progress(total, name); });
+        if (throttle->due(f)) post([total, name](TtcJob* j) { emit j->progress(total, name); });
         return !cancel_.load();
       });
       auto r = runner.Run(from_us, to_us, progress, [post, name](const ttc::TtcEstimate& e) {

@@ -20,3 +20,6 @@ vtk_module_autoinit(TARGETS app_detection_panel_test MODULES ${VTK_LIBRARIES})
 
 saccade_add_test(app_annotation_test GUI SOURCES annotation_test.cpp LIBS saccade_app)
 vtk_module_autoinit(TARGETS app_annotation_test MODULES ${VTK_LIBRARIES})
+
+saccade_add_test(app_responsiveness_test GUI SOURCES responsiveness_test.cpp LIBS saccade_app)
+vtk_module_autoinit(TARGETS app_responsiveness_test MODULES ${VTK_LIBRARIES})
