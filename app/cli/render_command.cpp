@@ -37,7 +37,7 @@ class RenderCommand final : public Command {
     sub_->add_option("--at", at_us_, "Time of the picture, us (default: the middle of the recording)");
     sub_->add_option("--window-us", window_us_, "Length of the event window ending at --at, us")->capture_default_str();
     sub_->add_option("--palette", palette_, "dark, light, coolwarm or gray")->capture_default_str();
-    sub_->add_option("--representation", rep_, "polarity, count or time-surface")->capture_default_str();
+    sub_->add_option("--representation", rep_, "polarity, count, time-surface or linear-time-surface")->capture_default_str();
     sub_->add_option("--boxes", boxes_, "Boxes CSV / NPY to draw (default: the session's ground truth)");
     sub_->add_option("--frames", frames_, "Frames to show beside the events (default: the session's)");
     AddInputOptions(sub_, &input_);
@@ -59,10 +59,9 @@ class RenderCommand final : public Command {
     const io::SourceInfo& info = (*rec)->info;
     const int64_t t = at_us_ ? *at_us_ : (info.t_first_us + info.t_last_us) / 2;
     const EventSpan window = (*rec)->events.slice(t - window_us_, t);
-    repr::Representation rep = repr::Representation::kPolarity;
-    if (rep_ == "count") rep = repr::Representation::kCount;
-    else if (rep_ == "time-surface") rep = repr::Representation::kTimeSurface;
-    else if (rep_ != "polarity") return Fail(Status::InvalidArgument("--representation '" + rep_ + "' is not polarity, count or time-surface"));
+    const auto parsed = repr::ParseRepresentation(rep_);
+    if (!parsed.ok()) return Fail(Status::InvalidArgument("--" + parsed.status().message()));
+    const repr::Representation rep = *parsed;
     cv::Mat events = repr::RepresentationImage(rep, window, info.width, info.height, t, window_us_, *palette);
     std::vector<io::Box> boxes;
     if (!boxes_path.empty()) {

@@ -43,7 +43,7 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
                                       "With --detect dbscan: detect over the range, the proposals labelled on the RGB "
                                       "frames by this HOG-SVM model (saccade-cli train-detector).",
                                       "MODEL");
-  const QCommandLineOption rep("representation", "Event view: polarity, count, time-surface or mreq.", "NAME");
+  const QCommandLineOption rep("representation", "Event view: polarity, count, time-surface, mreq or linear-time-surface.", "NAME");
   const QCommandLineOption save_session("save-session",
                                         "Once loaded, save the workspace as this session file (with the view the "
                                         "other options set up).",
@@ -110,8 +110,8 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
   }
   if (p.isSet(rep)) {
     const QString r = p.value(rep);
-    if (r != "polarity" && r != "count" && r != "time-surface" && r != "mreq") {
-      *error = "--representation '" + r + "' is not one of polarity, count, time-surface, mreq";
+    if (r != "polarity" && r != "count" && r != "time-surface" && r != "mreq" && r != "linear-time-surface") {
+      *error = "--representation '" + r + "' is not one of polarity, count, time-surface, mreq, linear-time-surface";
       return false;
     }
     o->representation = r;

@@ -270,6 +270,15 @@ void MainWindow::build_menus() {
     views_->set_mreq_representation();
     session_->mark_modified();
   });
+  QAction* lts = reps->addAction("Linear time surface (paper 000)");
+  lts->setCheckable(true);
+  lts->setShortcut(QKeySequence(Qt::Key_F10));
+  lts->setObjectName("rep-linear-time-surface");
+  rep_group->addAction(lts);
+  connect(lts, &QAction::triggered, this, [this] {
+    views_->set_representation(repr::Representation::kLinearTimeSurface);
+    session_->mark_modified();
+  });
   AddEventViewMenus(view, views_.get(), [this] { session_->mark_modified(); });
   AddStreamOffsetAction(view, this, views_.get(), [this] {
     update_frame_markers();

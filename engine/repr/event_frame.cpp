@@ -1,5 +1,7 @@
 #include "engine/repr/event_frame.h"
 
+#include "engine/repr/linear_time_surface.h"
+
 #include <vector>
 
 #include <algorithm>
@@ -102,8 +104,17 @@ const char* RepresentationName(Representation r) {
     case Representation::kPolarity: return "polarity";
     case Representation::kCount: return "count";
     case Representation::kTimeSurface: return "time-surface";
+    case Representation::kLinearTimeSurface: return "linear-time-surface";
   }
   return "polarity";
+}
+
+Result<Representation> ParseRepresentation(const std::string& name) {
+  for (Representation r : {Representation::kPolarity, Representation::kCount, Representation::kTimeSurface,
+                           Representation::kLinearTimeSurface})
+    if (name == RepresentationName(r)) return r;
+  return Status::InvalidArgument("representation '" + name +
+                                 "' is not one of polarity, count, time-surface, linear-time-surface");
 }
 
 cv::Mat RepresentationImage(Representation r, const EventSpan& window, int width, int height, int64_t t_ref,
@@ -112,6 +123,7 @@ cv::Mat RepresentationImage(Representation r, const EventSpan& window, int width
     case Representation::kCount: return CountImage(window, width, height);
     case Representation::kTimeSurface:
       return TimeSurfaceImage(window, width, height, t_ref, std::max<double>(1.0, window_us / 3.0));
+    case Representation::kLinearTimeSurface: return LinearTimeSurfaceImage(window, width, height);
     case Representation::kPolarity: break;
   }
   return PolarityImage(window, width, height, palette);

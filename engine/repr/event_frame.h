@@ -36,8 +36,10 @@ cv::Mat TimeSurface(const EventSpan& events, int width, int height, int64_t t_re
 // A time surface as an image: ON warm, OFF cool, brightness by recency.
 cv::Mat TimeSurfaceImage(const EventSpan& events, int width, int height, int64_t t_ref_us, double tau_us);
 
-enum class Representation { kPolarity, kCount, kTimeSurface };
-const char* RepresentationName(Representation r);  // "polarity", "count", "time-surface"
+enum class Representation { kPolarity, kCount, kTimeSurface, kLinearTimeSurface };
+// "polarity", "count", "time-surface", "linear-time-surface"
+const char* RepresentationName(Representation r);
+Result<Representation> ParseRepresentation(const std::string& name);
 // The window drawn in representation `r` (t_ref = end of the window).
 cv::Mat RepresentationImage(Representation r, const EventSpan& window, int width, int height, int64_t t_ref_us,
                             int64_t window_us, Palette palette);

@@ -1,5 +1,6 @@
 #include "engine/repr/linear_time_surface.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 #include <opencv2/imgproc.hpp>
@@ -60,6 +61,30 @@ LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const m
     else s.smoothed = b;
   }
   return s;
+}
+
+cv::Mat LinearTimeSurfaceImage(const EventSpan& window, int width, int height) {
+  cv::Mat img(height, width, CV_8UC3, cv::Scalar(38, 27, 22));  // the views' background (BGR)
+  if (window.empty() || width <= 0 || height <= 0) return img;
+  const motion::Undistorter ideal(width, height, motion::PixelFrame::ImageCentre(width, height));
+  const motion::WindowEvents ev = motion::MakeWindow(window, ideal);
+  const LinearTimeSurface lts = BuildLinearTimeSurface(ev, motion::PixelRoi{0, 0, width, height});
+  const cv::Mat& S = lts.surface();
+  const double half = lts.empty_value > 0 ? lts.empty_value : 1.0;  // T / 2
+  for (int y = 0; y < height; ++y) {
+    const float* s = S.ptr<float>(y);
+    cv::Vec3b* o = img.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < width; ++x) {
+      // Where the smoothing left the empty value (+T/2), no event is near.
+      if (std::fabs(s[x] - lts.empty_value) < 0.02 * half) continue;
+      // t - t_ref in [-T/2, T/2]: blue (earlier) through white to red (later).
+      const double f = std::clamp(s[x] / half, -1.0, 1.0);
+      const double a = 1.0 - std::fabs(f);
+      const auto c = [&](double full) { return cv::saturate_cast<uint8_t>(255.0 * a + full * (1.0 - a)); };
+      o[x] = f < 0 ? cv::Vec3b(c(255), c(60), c(40)) : cv::Vec3b(c(40), c(60), c(255));
+    }
+  }
+  return img;
 }
 
 }  // namespace saccade::repr

@@ -36,4 +36,10 @@ struct LinearTimeSurface {
 LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& events, const motion::PixelRoi& roi,
                                          const LtsOptions& options = {});
 
+// The smoothed OFF-polarity surface of a window over the whole sensor (ideal
+// camera, t_ref at the window's midpoint), for display: blue where the edge
+// passed before t_ref, red after, white at t_ref, dark where the smoothed
+// surface holds the empty value (no OFF event nearby).
+cv::Mat LinearTimeSurfaceImage(const EventSpan& window, int width, int height);
+
 }  // namespace saccade::repr

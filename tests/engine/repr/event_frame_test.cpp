@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -49,6 +50,27 @@ TEST(EventFrameTest, RepresentationsByName) {
   EXPECT_NE(img.at<cv::Vec3b>(1, 1), img.at<cv::Vec3b>(2, 0));  // counted pixel differs from empty
   EXPECT_TRUE(ParsePalette("coolwarm").ok());
   EXPECT_FALSE(ParsePalette("rainbow").ok());
+}
+
+// Paper 000's linear time surface as a picture: an OFF edge sweeping right at
+// 1 px/ms through a 20 ms window is blue where it passed before the window's
+// midpoint, white at it, red after; pixels it never reached keep the background.
+TEST(EventFrameTest, LinearTimeSurfaceImageColoursTimeAroundTheMidpoint) {
+  std::vector<Event> ev;
+  for (int t_ms = 0; t_ms <= 20; ++t_ms)
+    for (int y = 0; y < 12; ++y) ev.emplace_back(t_ms * 1000, static_cast<uint16_t>(5 + t_ms), static_cast<uint16_t>(y), 0);
+  std::sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t_us < b.t_us; });
+  const cv::Mat img = RepresentationImage(Representation::kLinearTimeSurface, EventSpan(ev.data(), ev.size()), 40, 12,
+                                          20000, 20000, Palette::kDark);
+  ASSERT_EQ(img.type(), CV_8UC3);
+  const cv::Vec3b early = img.at<cv::Vec3b>(6, 7), mid = img.at<cv::Vec3b>(6, 15), late = img.at<cv::Vec3b>(6, 23);
+  EXPECT_GT(early[0], early[2] + 60);  // BGR: blue before the midpoint
+  EXPECT_GT(late[2], late[0] + 60);    // red after it
+  EXPECT_GT(std::min({mid[0], mid[1], mid[2]}), 170);  // near white at it
+  EXPECT_EQ(img.at<cv::Vec3b>(6, 38), cv::Vec3b(38, 27, 22));  // never reached
+  EXPECT_STREQ(RepresentationName(Representation::kLinearTimeSurface), "linear-time-surface");
+  EXPECT_EQ(*ParseRepresentation("linear-time-surface"), Representation::kLinearTimeSurface);
+  EXPECT_FALSE(ParseRepresentation("sepia").ok());
 }
 
 }  // namespace
