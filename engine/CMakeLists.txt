@@ -72,6 +72,7 @@ saccade_add_library(saccade_engine
     motion/window_events.cpp
     repr/event_frame.cpp
     repr/linear_time_surface.cpp
+    repr/noise_filter.cpp
     session/rig.cpp
     session/sequence.cpp
     session/session_file.cpp

@@ -91,6 +91,11 @@ int64_t SequenceViews::frame_shift_us() const {
   return frames_offset_us_ + (seq_ && seq_->rig ? seq_->rig->rgb_time_offset_us : 0);
 }
 
+void SequenceViews::set_noise_filter(const repr::NoiseFilterOptions& options) {
+  noise_ = options;
+  if (seq_) show(t_us_);
+}
+
 void SequenceViews::set_palette(repr::Palette p) {
   palette_ = p;
   if (seq_) show(t_us_);
@@ -130,6 +135,13 @@ void SequenceViews::show(int64_t t) {
   } else {
     win = all.slice(t - window_us, t);
   }
+  size_t unfiltered = win.size();
+  if (noise_.any() && !win.empty()) {
+    // The correlation time before the window gives its first events their support.
+    const int64_t from = win.front().t_us;
+    filtered_ = repr::FilterNoise(all.slice(from - noise_.correlation_us, t), from, info.width, info.height, noise_);
+    win = EventSpan(filtered_.data(), filtered_.size());
+  }
   events_->set_image(
       ToQImage(mreq_ ? detect::MreqDisplayImage(win, info.width, info.height, detect::ObstacleParams().queue_k)
                      : repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, palette_)));
@@ -167,12 +179,13 @@ void SequenceViews::show(int64_t t) {
   frames_->set_markers(rgb_markers);
   const QString extent = window_events_ > 0 ? QString("last %1 events: %2 ms").arg(window_events_).arg(window_us / 1000.0)
                                             : QString("%1 ms window").arg(window_us / 1000.0);
-  events_->set_caption(QString("%1  t = %2 s  (%3, %4 events)")
+  events_->set_caption(QString("%1  t = %2 s  (%3, %4 events%5)")
                            .arg(mreq_ ? QString("MREQ (K = %1)").arg(detect::ObstacleParams().queue_k)
                                       : QString(repr::RepresentationName(rep_)))
                            .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
                            .arg(extent)
-                           .arg(win.size()));
+                           .arg(win.size())
+                           .arg(noise_.any() ? QString(" of %1 after the noise filter").arg(unfiltered) : QString()));
   if (seq_->frames && seq_->frames->size() > 0) {
     // Frames are stamped on their own clock: shifted onto the event timeline.
     const int64_t shift = frame_shift_us();

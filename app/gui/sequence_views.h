@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/repr/event_frame.h"
+#include "engine/repr/noise_filter.h"
 #include "widgets/image_view.h"
 #include "widgets/plot_panel.h"
 
@@ -83,6 +84,9 @@ class SequenceViews {
   void set_frames_offset_us(int64_t us);
   int64_t frames_offset_us() const { return frames_offset_us_; }
   int64_t frame_shift_us() const;
+  // Noise filters on the event window (background activity, refractory).
+  void set_noise_filter(const repr::NoiseFilterOptions& options);
+  const repr::NoiseFilterOptions& noise_filter() const { return noise_; }
   // Colours of the polarity view (Metavision's dark and light, cool-warm, grey).
   void set_palette(repr::Palette p);
   repr::Palette palette() const { return palette_; }
@@ -123,6 +127,8 @@ class SequenceViews {
   int64_t frames_offset_us_ = 0;
   repr::Palette palette_ = repr::Palette::kDark;
   EventSpan shown_;  // the event window last drawn
+  repr::NoiseFilterOptions noise_;
+  std::vector<Event> filtered_;  // shown_'s events when a noise filter is on
   bool overlays_[4] = {true, true, true, true};
   std::optional<TtcOverlay> ttc_;
   std::optional<DetectionOverlay> detection_;

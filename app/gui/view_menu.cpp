@@ -72,6 +72,22 @@ void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<vo
     });
   }
 
+  QMenu* noise = view->addMenu("&Noise filter");
+  const auto filter = [&](const QString& text, const char* name, bool repr::NoiseFilterOptions::*flag) {
+    QAction* a = noise->addAction(text);
+    a->setCheckable(true);
+    a->setObjectName(name);
+    QObject::connect(a, &QAction::toggled, noise, [views, flag, changed](bool on) {
+      repr::NoiseFilterOptions o = views->noise_filter();
+      o.*flag = on;
+      views->set_noise_filter(o);
+      changed();
+    });
+  };
+  filter("&Background activity (a neighbour within 2 ms)", "noise-background-activity",
+         &repr::NoiseFilterOptions::background_activity);
+  filter("&Refractory (1 ms per pixel)", "noise-refractory", &repr::NoiseFilterOptions::refractory);
+
   QMenu* overlays = view->addMenu("&Overlays");
   for (const auto& e : kOverlays) {
     QAction* a = overlays->addAction(e.text);
@@ -113,7 +129,11 @@ nlohmann::json CaptureEventView(const SequenceViews& views) {
   std::string palette = "dark";
   for (const auto& [text, key] : kPalettes)
     if (*repr::ParsePalette(key) == views.palette()) palette = key;
-  return {{"window_us", views.window_us()}, {"window_events", views.window_events()}, {"palette", palette},
+  return {{"window_us", views.window_us()},
+          {"window_events", views.window_events()},
+          {"palette", palette},
+          {"noise", {{"background_activity", views.noise_filter().background_activity},
+                     {"refractory", views.noise_filter().refractory}}},
           {"overlays", overlays}};
 }
 
@@ -137,6 +157,11 @@ void RestoreEventView(QWidget* window, SequenceViews* views, const nlohmann::jso
   }
   if (const auto it = state.find("palette"); it != state.end() && it->is_string())
     if (QAction* a = window->findChild<QAction*>("palette-" + QString::fromStdString(it->get<std::string>()))) a->trigger();
+  if (const auto it = state.find("noise"); it != state.end() && it->is_object())
+    for (const auto& [key, name] : {std::pair<const char*, const char*>{"background_activity", "noise-background-activity"},
+                                    {"refractory", "noise-refractory"}})
+      if (const auto v = it->find(key); v != it->end() && v->is_boolean())
+        if (QAction* a = window->findChild<QAction*>(name)) a->setChecked(v->get<bool>());
   if (const auto it = state.find("overlays"); it != state.end() && it->is_object())
     for (const auto& e : kOverlays)
       if (const auto v = it->find(e.key); v != it->end() && v->is_boolean()) {

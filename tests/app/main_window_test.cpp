@@ -291,6 +291,15 @@ TEST(MainWindowTest, EventWindowByCountAndOverlayToggles) {
   w.findChild<QAction*>("palette-light")->trigger();
   EXPECT_EQ(w.views()->palette(), repr::Palette::kLight);
   EXPECT_NE(view->image().pixelColor(0, 0), dark);
+  // The background-activity filter: the caption gives what is left of the window.
+  w.findChild<QAction*>("window-10000us")->trigger();
+  const size_t all = w.views()->sequence()->events->events.slice(40000, 50000).size();
+  w.findChild<QAction*>("noise-background-activity")->setChecked(true);
+  EXPECT_TRUE(w.views()->noise_filter().background_activity);
+  const std::string filtered = view->caption().toStdString();
+  EXPECT_NE(filtered.find(" of " + std::to_string(all) + " after the noise filter)"), std::string::npos) << filtered;
+  w.findChild<QAction*>("noise-background-activity")->setChecked(false);
+  EXPECT_EQ(view->caption().toStdString().find("noise filter"), std::string::npos);
 }
 
 // View > RGB stream time offset: frames stamped on another clock are moved onto
