@@ -134,6 +134,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(timeline_, &TimelineController::time_changed, session_, &SessionController::mark_view_moved);
   for (QWidget* form : {static_cast<QWidget*>(ttc_panel_), static_cast<QWidget*>(detection_panel_)})
     WatchForm(form, session_, [this] { session_->mark_modified(); });
+  connect(session_, &SessionController::reload_requested, this, &MainWindow::reload);
   connect(session_, &SessionController::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
   connect(session_, &SessionController::saved, this, [this](const QString& path) {
     watcher_->accept(path);
@@ -231,6 +232,7 @@ void MainWindow::build_menus() {
   reload_action_->setShortcut(QKeySequence(Qt::Key_F5));
   reload_action_->setEnabled(false);
   file->addSeparator();
+  file->addAction("&Add RGB stream...", this, [this] { session_->add_stream_interactively(); });
   QAction* save = file->addAction("&Save session", this, [this] { session_->save_interactively(false); });
   save->setShortcut(QKeySequence("Ctrl+Alt+S"));  // Ctrl+S saves the annotations
   QAction* save_as = file->addAction("Save session &as...", this, [this] { session_->save_interactively(true); });

@@ -15,6 +15,7 @@
 #include "app/gui/ttc_panel.h"
 #include "app/gui/view_menu.h"
 #include "engine/core/log.h"
+#include "engine/io/frames.h"
 #include "engine/repr/event_frame.h"
 #include "engine/session/sequence.h"
 
@@ -168,6 +169,42 @@ void SessionController::autosave() {
     LogWarn("autosave of the session failed: {}", st.message());
     emit status("Autosave of the session failed: " + QString::fromStdString(st.message()));
   }
+}
+
+Status SessionController::add_stream(const std::string& role, const QString& path) {
+  if (!session_ || path_.isEmpty())
+    return Status::InvalidArgument("the workspace has no session file to add a stream to: save it as a session first");
+  if (role == "frames") {
+    auto frames = io::OpenFrames(path.toStdString());
+    if (!frames.ok()) return frames.status();
+  }
+  SessionFile s = session_for(path_);
+  s.sources[role] = s.entry_for(path.toStdString());
+  SACCADE_RETURN_IF_ERROR(WriteSessionFile(s.path, s));
+  session_ = s;
+  modified_ = view_moved_ = false;
+  emit saved(path_);
+  return Status::Ok();
+}
+
+void SessionController::add_stream_interactively() {
+  if (!seq_) return;
+  if (path_.isEmpty()) {
+    QMessageBox::information(w_, "Add RGB stream",
+                             "Streams are combined in a session file: choose where to save this workspace's session first.");
+    if (!save_interactively(true)) return;
+  }
+  QString path = QFileDialog::getOpenFileName(
+      w_, "Add RGB stream: a video, or an image folder's images.txt / timestamps.txt", QFileInfo(path_).absolutePath(),
+      "Videos and image lists (*.mp4 *.avi *.mkv *.mov *.txt *.h5 *.hdf5);;All files (*)");
+  if (path.isEmpty()) return;
+  if (path.endsWith(".txt")) path = QFileInfo(path).absolutePath();  // an image folder is named by its folder
+  const Status st = add_stream("frames", path);
+  if (!st.ok()) {
+    QMessageBox::warning(w_, "Add RGB stream", QString::fromStdString(st.message()));
+    return;
+  }
+  emit reload_requested();
 }
 
 bool SessionController::confirm_close(bool interactive) {

@@ -50,6 +50,13 @@ class SessionController : public QObject {
   void set_autosave(bool on) { autosave_ = on; }
   void set_autosave_delay_ms(int ms) { autosave_timer_.setInterval(ms); }
 
+  // Adds a stream to the workspace's session ("frames": a video file or an image
+  // folder), checked by opening it, and writes the session; the caller reloads.
+  // InvalidArgument when the workspace has no session file yet.
+  Status add_stream(const std::string& role, const QString& path);
+  // File > Add RGB stream: asks for the frames (and for a session file first
+  // when there is none), then reloads the workspace with them.
+  void add_stream_interactively();
   // Before the window closes: autosaves, or asks to save (Save, Discard, Cancel)
   // when `interactive` and settings changed. False: the user cancelled.
   bool confirm_close(bool interactive);
@@ -68,6 +75,8 @@ class SessionController : public QObject {
   // Saved to `path` (after "Save session as", a new file).
   void saved(const QString& path);
   void status(const QString& message);
+  // The session's streams changed on disk (add_stream): open it again.
+  void reload_requested();
 
  private:
   SessionFile session_for(const QString& path) const;

@@ -345,6 +345,43 @@ TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
   EXPECT_EQ(w.findChild<widgets::TimelineWidget*>()->markers(), (std::vector<qint64>{-30000, 20000, 60000}));
 }
 
+// File > Add RGB stream: the frames join the session (relative to it) and the
+// workspace reopens with them; a path that is no stream is refused and changes nothing.
+TEST(MainWindowTest, AddingAnRgbStreamToASession) {
+  const std::string dir = test::ScratchDir("");
+  std::filesystem::copy_file(test::RealData("sample_ncars.dat"), dir + "/ncars.dat",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::create_directories(dir + "/frames");
+  for (int k = 0; k < 2; ++k)
+    ASSERT_TRUE(QImage(64, 48, QImage::Format_RGB888).save(QString::fromStdString(dir + "/frames/f" + std::to_string(k) + ".png")));
+  std::ofstream(dir + "/frames/images.txt") << "# t_s path\n0.000 f0.png\n0.050 f1.png\n";
+  const QString session = QString::fromStdString(dir + "/events.saccade");
+  std::ofstream(session.toStdString()) << R"({"saccade_session": 1, "sources": {"events": "ncars.dat"}})";
+  MainWindow w;
+  w.set_interactive(false);
+  QSignalSpy ready(&w, &MainWindow::ready);
+  {
+    // Without a session file there is nowhere to add it.
+    w.open_path(QString::fromStdString(dir + "/ncars.dat"));
+    ASSERT_TRUE(ready.wait(20000) && ready.last()[0].toBool());
+    EXPECT_EQ(w.session()->add_stream("frames", QString::fromStdString(dir + "/frames")).code(),
+              StatusCode::kInvalidArgument);
+  }
+  w.open_path(session);
+  ASSERT_TRUE(ready.wait(20000) && ready.last()[0].toBool());
+  EXPECT_EQ(w.views()->sequence()->frames, nullptr);
+  const Status bad = w.session()->add_stream("frames", QString::fromStdString(dir + "/nothing-here"));
+  EXPECT_FALSE(bad.ok());
+  EXPECT_FALSE(ReadSessionFile(session.toStdString())->sources.count("frames"));
+  ASSERT_TRUE(w.session()->add_stream("frames", QString::fromStdString(dir + "/frames")).ok());
+  EXPECT_EQ(ReadSessionFile(session.toStdString())->sources.at("frames"), "frames");
+  w.reload();
+  ASSERT_TRUE(ready.wait(20000) && ready.last()[0].toBool());
+  ASSERT_NE(w.views()->sequence()->frames, nullptr);
+  EXPECT_EQ(w.views()->sequence()->frames->size(), 2u);
+  EXPECT_TRUE(w.source_watcher()->changed().isEmpty());
+}
+
 // Demo mode hides the working docks and brings them back; Export video writes
 // the window over the in/out range at the chosen rate and slow motion, and a
 // cancelled export leaves no file.
