@@ -302,17 +302,29 @@ TEST(MainWindowTest, EventWindowByCountAndOverlayToggles) {
   EXPECT_EQ(view->caption().toStdString().find("noise filter"), std::string::npos);
 }
 
-// View > RGB stream time offset: frames stamped on another clock are moved onto
-// the event timeline (the view, its caption and the timeline's frame ticks), and
-// the session keeps the offset.
-TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
+// A scratch folder (this test's) with the N-CARS sample as ncars.dat and an image
+// folder frames/ of blank 64x48 frames at these times (s); "" on failure.
+std::string NcarsWithFrames(const std::vector<double>& times_s) {
   const std::string dir = test::ScratchDir("");
   std::filesystem::copy_file(test::RealData("sample_ncars.dat"), dir + "/ncars.dat",
                              std::filesystem::copy_options::overwrite_existing);
   std::filesystem::create_directories(dir + "/frames");
-  for (int k = 0; k < 3; ++k)
-    ASSERT_TRUE(QImage(64, 48, QImage::Format_RGB888).save(QString::fromStdString(dir + "/frames/f" + std::to_string(k) + ".png")));
-  std::ofstream(dir + "/frames/images.txt") << "# t_s path\n0.000 f0.png\n0.050 f1.png\n0.090 f2.png\n";
+  std::ofstream list(dir + "/frames/images.txt");
+  list << "# t_s path\n";
+  for (size_t k = 0; k < times_s.size(); ++k) {
+    const std::string name = "f" + std::to_string(k) + ".png";
+    if (!QImage(64, 48, QImage::Format_RGB888).save(QString::fromStdString(dir + "/frames/" + name))) return "";
+    list << times_s[k] << ' ' << name << '\n';
+  }
+  return dir;
+}
+
+// View > RGB stream time offset: frames stamped on another clock are moved onto
+// the event timeline (the view, its caption and the timeline's frame ticks), and
+// the session keeps the offset.
+TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
+  const std::string dir = NcarsWithFrames({0.000, 0.050, 0.090});
+  ASSERT_FALSE(dir.empty());
   const QString session = QString::fromStdString(dir + "/rgb.saccade");
   std::ofstream(session.toStdString())
       << R"({"saccade_session": 1, "sources": {"events": "ncars.dat", "frames": "frames"}})";
@@ -348,13 +360,8 @@ TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
 // File > Add RGB stream: the frames join the session (relative to it) and the
 // workspace reopens with them; a path that is no stream is refused and changes nothing.
 TEST(MainWindowTest, AddingAnRgbStreamToASession) {
-  const std::string dir = test::ScratchDir("");
-  std::filesystem::copy_file(test::RealData("sample_ncars.dat"), dir + "/ncars.dat",
-                             std::filesystem::copy_options::overwrite_existing);
-  std::filesystem::create_directories(dir + "/frames");
-  for (int k = 0; k < 2; ++k)
-    ASSERT_TRUE(QImage(64, 48, QImage::Format_RGB888).save(QString::fromStdString(dir + "/frames/f" + std::to_string(k) + ".png")));
-  std::ofstream(dir + "/frames/images.txt") << "# t_s path\n0.000 f0.png\n0.050 f1.png\n";
+  const std::string dir = NcarsWithFrames({0.000, 0.050});
+  ASSERT_FALSE(dir.empty());
   const QString session = QString::fromStdString(dir + "/events.saccade");
   std::ofstream(session.toStdString()) << R"({"saccade_session": 1, "sources": {"events": "ncars.dat"}})";
   MainWindow w;
