@@ -63,6 +63,7 @@ SequenceViews::SequenceViews(widgets::ImageView* e, widgets::ImageView* f, widge
 
 void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
   seq_ = std::move(seq);
+  shown_frame_ = -1;
   if (!seq_) return;
   frames_offset_us_ = seq_->session ? seq_->session->offset_us("frames") : 0;
   const auto& info = seq_->events->info;
@@ -191,9 +192,18 @@ void SequenceViews::show(int64_t t) {
     const int64_t shift = frame_shift_us();
     const size_t k = seq_->frames->nearest(t - shift);
     const int64_t frame_t = seq_->frames->timestamps()[k] + shift;
-    auto img = seq_->frames->read(k);
-    if (img.ok()) {
-      frames_->set_image(ToQImage(*img));
+    // Decoded only when the nearest frame changes: scrubbing within one frame
+    // interval (50 ms at 20 Hz) redraws the overlays, not the image.
+    bool have = shown_frame_ == static_cast<int64_t>(k);
+    if (!have) {
+      auto img = seq_->frames->read(k);
+      if (img.ok()) {
+        frames_->set_image(ToQImage(*img));
+        shown_frame_ = static_cast<int64_t>(k);
+        have = true;
+      }
+    }
+    if (have) {
       std::vector<widgets::OverlayBox> rgb_boxes =
           gt ? BoxesAt(seq_->gt_boxes, frame_t, "rgb") : std::vector<widgets::OverlayBox>();
       if (detection_ && pipelines && !detection_->rgb_classified.empty()) {

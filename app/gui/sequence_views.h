@@ -125,6 +125,7 @@ class SequenceViews {
   int64_t window_us_ = 10000;
   int64_t window_events_ = 0;
   int64_t frames_offset_us_ = 0;
+  int64_t shown_frame_ = -1;  // the RGB frame whose image the view holds (-1: none)
   repr::Palette palette_ = repr::Palette::kDark;
   EventSpan shown_;  // the event window last drawn
   repr::NoiseFilterOptions noise_;

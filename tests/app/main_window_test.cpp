@@ -343,6 +343,11 @@ TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
     EXPECT_EQ(ticks->markers(), (std::vector<qint64>{0, 50000, 90000}));
     w.timeline()->seek(45000);
     EXPECT_EQ(frame->caption(), "RGB frame 1  t = 0.050 s");
+    // Within the same frame's interval the image is not decoded again.
+    const qint64 decoded = frame->image().cacheKey();
+    w.timeline()->seek(52000);
+    EXPECT_EQ(frame->image().cacheKey(), decoded);
+    w.timeline()->seek(45000);
     // 30 ms early: at 45 ms the views show the frame stamped 90 ms, now at 60 ms.
     w.views()->set_frames_offset_us(-30000);
     EXPECT_EQ(frame->caption(), "RGB frame 2  t = 0.060 s  (offset -30 ms)");
