@@ -1,5 +1,7 @@
 #include "app/gui/app_options.h"
 
+#include "engine/repr/event_frame.h"
+
 #include <QCommandLineParser>
 #include <QSize>
 
@@ -110,7 +112,7 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
   }
   if (p.isSet(rep)) {
     const QString r = p.value(rep);
-    if (r != "polarity" && r != "count" && r != "time-surface" && r != "mreq" && r != "linear-time-surface") {
+    if (r != "mreq" && !repr::ParseRepresentation(r.toStdString()).ok()) {
       *error = "--representation '" + r + "' is not one of polarity, count, time-surface, mreq, linear-time-surface";
       return false;
     }

@@ -247,40 +247,7 @@ void MainWindow::build_menus() {
   for (const char* name : {"TimelineDock", "PlotsDock", "SpaceTimeDock", "PipelinesDock", "LogDock"})
     view->addAction(docks_[name]->toggleViewAction());
   view->addSeparator();
-  QMenu* reps = view->addMenu("Event &representation");
-  auto* rep_group = new QActionGroup(this);
-  int rep_key = Qt::Key_F6;  // F5 is Reload
-  for (repr::Representation r : {repr::Representation::kPolarity, repr::Representation::kCount,
-                                 repr::Representation::kTimeSurface}) {
-    QAction* a = reps->addAction(QString(repr::RepresentationName(r)));
-    a->setCheckable(true);
-    a->setChecked(r == repr::Representation::kPolarity);
-    a->setShortcut(QKeySequence(rep_key++));
-    a->setObjectName(QString("rep-") + repr::RepresentationName(r));
-    rep_group->addAction(a);
-    connect(a, &QAction::triggered, this, [this, r] {
-      views_->set_representation(r);
-      session_->mark_modified();
-    });
-  }
-  QAction* mreq = reps->addAction("MREQ image (paper 002)");
-  mreq->setCheckable(true);
-  mreq->setShortcut(QKeySequence(rep_key));
-  mreq->setObjectName("rep-mreq");
-  rep_group->addAction(mreq);
-  connect(mreq, &QAction::triggered, this, [this] {
-    views_->set_mreq_representation();
-    session_->mark_modified();
-  });
-  QAction* lts = reps->addAction("Linear time surface (paper 000)");
-  lts->setCheckable(true);
-  lts->setShortcut(QKeySequence(Qt::Key_F10));
-  lts->setObjectName("rep-linear-time-surface");
-  rep_group->addAction(lts);
-  connect(lts, &QAction::triggered, this, [this] {
-    views_->set_representation(repr::Representation::kLinearTimeSurface);
-    session_->mark_modified();
-  });
+  AddRepresentationMenu(view, views_.get(), [this] { session_->mark_modified(); });
   AddEventViewMenus(view, views_.get(), [this] { session_->mark_modified(); });
   AddStreamOffsetAction(view, this, views_.get(), [this] {
     update_frame_markers();

@@ -38,6 +38,31 @@ QString WindowName(int64_t us, int64_t events) {
 
 }  // namespace
 
+void AddRepresentationMenu(QMenu* view, SequenceViews* views, const std::function<void()>& changed) {
+  QMenu* reps = view->addMenu("Event &representation");
+  auto* group = new QActionGroup(reps);
+  const auto add = [&](const QString& text, const QString& name, int key, std::function<void()> apply) {
+    QAction* a = reps->addAction(text);
+    a->setCheckable(true);
+    a->setShortcut(QKeySequence(key));  // from F6: F5 is Reload
+    a->setObjectName("rep-" + name);
+    group->addAction(a);
+    QObject::connect(a, &QAction::triggered, reps, [apply, changed] {
+      apply();
+      changed();
+    });
+    return a;
+  };
+  using repr::Representation;
+  int key = Qt::Key_F6;
+  for (Representation r : {Representation::kPolarity, Representation::kCount, Representation::kTimeSurface})
+    add(repr::RepresentationName(r), repr::RepresentationName(r), key++, [views, r] { views->set_representation(r); })
+        ->setChecked(r == Representation::kPolarity);
+  add("MREQ image (paper 002)", "mreq", key++, [views] { views->set_mreq_representation(); });
+  add("Linear time surface (paper 000)", repr::RepresentationName(Representation::kLinearTimeSurface), key++,
+      [views] { views->set_representation(Representation::kLinearTimeSurface); });
+}
+
 void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<void()>& changed) {
   QMenu* window = view->addMenu("Event &window");
   auto* group = new QActionGroup(window);
