@@ -67,20 +67,15 @@ int PlotPanel::add_plot(const QString& title, std::vector<TimeSeries> series) {
   p->chart->setMargins(QMargins(4, 2, 4, 2));
   p->x = new QValueAxis();
   p->y = new QValueAxis();
-  QFont small;
-  small.setPointSizeF(7.5);
   for (QValueAxis* a : {p->x, p->y}) {
     a->setLabelsColor(QColor(154, 166, 191));
     a->setGridLineColor(QColor(50, 60, 80));
-    a->setLabelsFont(small);
     a->setTickCount(6);
   }
+  // Three y labels fit the short stacked plots; more are elided to "...".
+  p->y->setTickCount(3);
   p->x->setLabelFormat("%.2f s");
   p->y->setLabelFormat("%.3g");
-  QFont title_font;
-  title_font.setPointSizeF(8.5);
-  title_font.setBold(true);
-  p->chart->setTitleFont(title_font);
   p->chart->addAxis(p->x, Qt::AlignBottom);
   p->chart->addAxis(p->y, Qt::AlignLeft);
   if (!series.empty() && !series.front().unit.isEmpty()) p->chart->setTitle(title_with_unit(title, series.front().unit));
@@ -88,7 +83,7 @@ int PlotPanel::add_plot(const QString& title, std::vector<TimeSeries> series) {
   for (auto& s : series) {
     auto* line = new QLineSeries();
     line->setName(s.name);
-    line->setPen(QPen(s.color, 1.5));
+    line->setPen(QPen(s.color, 1.5 * text_scale_));
     line->setUseOpenGL(false);
     p->chart->addSeries(line);
     line->attachAxis(p->x);
@@ -110,13 +105,36 @@ int PlotPanel::add_plot(const QString& title, std::vector<TimeSeries> series) {
   p->data = std::move(series);
   p->view = new QChartView(p->chart, this);
   p->view->setRenderHint(QPainter::Antialiasing);
-  p->view->setMinimumHeight(110);
   p->view->viewport()->installEventFilter(this);
   layout_->addWidget(p->view);
   plots_.push_back(p);
+  apply_style(*p);
   redraw(*p);
   return static_cast<int>(plots_.size()) - 1;
 }
+
+void PlotPanel::apply_style(Plot& p) {
+  QFont labels;
+  labels.setPointSizeF(7.5 * text_scale_);
+  p.x->setLabelsFont(labels);
+  p.y->setLabelsFont(labels);
+  QFont title;
+  title.setPointSizeF(8.5 * text_scale_);
+  title.setBold(true);
+  p.chart->setTitleFont(title);
+  QFont legend;
+  legend.setPointSizeF(8 * text_scale_);
+  p.chart->legend()->setFont(legend);
+  for (size_t i = 0; i < p.lines.size() && i < p.data.size(); ++i) p.lines[i]->setPen(QPen(p.data[i].color, 1.5 * text_scale_));
+  p.view->setMinimumHeight(static_cast<int>(110 * text_scale_));
+}
+
+void PlotPanel::set_text_scale(double scale) {
+  text_scale_ = std::clamp(scale, 0.5, 4.0);
+  for (Plot* p : plots_) apply_style(*p);
+}
+
+double PlotPanel::label_point_size(int p) const { return plots_[static_cast<size_t>(p)]->x->labelsFont().pointSizeF(); }
 
 QString PlotPanel::plot_title(int p) const { return plots_[static_cast<size_t>(p)]->title; }
 
@@ -139,7 +157,7 @@ int PlotPanel::set_series(int pi, TimeSeries series) {
   if (k == p.data.size()) {
     auto* line = new QLineSeries();
     line->setName(series.name);
-    line->setPen(QPen(series.color, 1.5));
+    line->setPen(QPen(series.color, 1.5 * text_scale_));
     p.chart->addSeries(line);
     line->attachAxis(p.x);
     line->attachAxis(p.y);

@@ -58,6 +58,12 @@ class PlotPanel : public QWidget {
   double value_at(int p, int s, qint64 t_us) const;
   // Points drawn for series s of plot p (after decimation).
   int drawn_points(int p, int s) const;
+  // Scales the titles, axis labels, legends and lines (demo mode: legible from
+  // the back of a room); 1 is the working size. Applies to later plots too.
+  void set_text_scale(double scale);
+  double text_scale() const { return text_scale_; }
+  // The point size of plot p's axis labels (for tests).
+  double label_point_size(int p) const;
 
  signals:
   void seek_requested(qint64 t_us);
@@ -68,10 +74,12 @@ class PlotPanel : public QWidget {
  private:
   struct Plot;
   void redraw(Plot& p);
+  void apply_style(Plot& p);
   std::vector<Plot*> plots_;
   QVBoxLayout* layout_;
   qint64 t0_ = 0, t1_ = 1, cursor_ = 0;
   qint64 origin_ = 0;  // x axis shows seconds since this time
+  double text_scale_ = 1.0;
 };
 
 }  // namespace saccade::widgets

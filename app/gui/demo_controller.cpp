@@ -19,6 +19,7 @@
 #include "app/gui/timeline_controller.h"
 #include "engine/core/log.h"
 #include "widgets/image_view.h"
+#include "widgets/plot_panel.h"
 
 namespace saccade::app {
 
@@ -46,6 +47,7 @@ void DemoController::enter(bool interactive) {
   if (QDockWidget* plots = w_->dock("PlotsDock")) plots->raise();
   events_->set_text_scale(kDemoTextScale);
   frames_->set_text_scale(kDemoTextScale);
+  w_->plots()->set_text_scale(kDemoTextScale);
   was_full_screen_ = w_->isFullScreen();
   if (interactive) {
     w_->showFullScreen();
@@ -61,6 +63,7 @@ void DemoController::leave() {
   w_->restoreState(saved_state_);
   events_->set_text_scale(1.0);
   frames_->set_text_scale(1.0);
+  w_->plots()->set_text_scale(1.0);
   if (!was_full_screen_ && w_->isFullScreen()) w_->showNormal();
 }
 

@@ -253,7 +253,7 @@ void MainWindow::build_menus() {
     update_frame_markers();
     session_->mark_modified();
   });
-  view->addAction("Reset 3-D camera", this, [this] { space_time_->reset_camera(); });
+  Add3dViewMenu(view, views_.get(), [this] { space_time_->reset_camera(); }, [this] { session_->mark_modified(); });
 
   QMenu* modes = menuBar()->addMenu("&Mode");
   mode_actions_ = new QActionGroup(this);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/detect/box_transfer.h"
@@ -286,6 +287,25 @@ void SequenceViews::show_cloud(int64_t t) {
                        static_cast<float>((ti - (t - span)) / 1000.0), true});
     }
   space_time_->set_track(track);
+  // Ground-truth boxes of the event camera as prisms: sampled every 2 ms.
+  std::map<int64_t, widgets::SpaceTimeView::Prism> prisms;
+  if (overlay_visible(Overlay::kGroundTruth) && !seq_->gt_boxes.empty())
+    for (int64_t ts = t - span; ts <= t; ts += 2000)
+      for (const auto& b : io::BoxesNear(seq_->gt_boxes, ts, "event", 1000)) {
+        auto& prism = prisms[b.track_id];
+        prism.color = widgets::TrackColor(static_cast<int>(b.track_id));
+        prism.samples.push_back({static_cast<float>((ts - (t - span)) / 1000.0), QRectF(b.x, b.y, b.w, b.h)});
+      }
+  std::vector<widgets::SpaceTimeView::Prism> list;
+  for (auto& [id, prism] : prisms) list.push_back(std::move(prism));
+  space_time_->set_prisms(list);
+}
+
+void SequenceViews::set_cloud_color_by_time(bool by_time) {
+  cloud_by_time_ = by_time;
+  if (space_time_)
+    space_time_->set_color_mode(by_time ? widgets::SpaceTimeView::ColorMode::kTime
+                                        : widgets::SpaceTimeView::ColorMode::kPolarity);
 }
 
 QString SequenceViews::summary() const {

@@ -97,8 +97,12 @@ class SequenceViews {
   enum class Overlay { kGroundTruth, kAnnotations, kPipelines, kInsets };
   void set_overlay_visible(Overlay o, bool on);
   bool overlay_visible(Overlay o) const { return overlays_[static_cast<int>(o)]; }
-  // Rebuilds the 3-D cloud of the 30 ms before t_us (heavier: callers throttle it).
+  // Rebuilds the 3-D cloud of the 30 ms before t_us (heavier: callers throttle it),
+  // with the ground-truth boxes of the event camera as prisms through it.
   void show_cloud(int64_t t_us);
+  // The cloud's colours: by polarity or by time (no 3-D view: ignored).
+  void set_cloud_color_by_time(bool by_time);
+  bool cloud_color_by_time() const { return cloud_by_time_; }
   int64_t time_us() const { return t_us_; }
   void set_representation(repr::Representation r);
   // Paper 002's Most Recent Event Queue image of the window (uncompensated) instead.
@@ -131,6 +135,7 @@ class SequenceViews {
   repr::NoiseFilterOptions noise_;
   std::vector<Event> filtered_;  // shown_'s events when a noise filter is on
   bool overlays_[4] = {true, true, true, true};
+  bool cloud_by_time_ = false;
   std::optional<TtcOverlay> ttc_;
   std::optional<DetectionOverlay> detection_;
   void apply_boxes();

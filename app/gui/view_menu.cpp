@@ -127,6 +127,25 @@ void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<vo
   }
 }
 
+void Add3dViewMenu(QMenu* view, SequenceViews* views, const std::function<void()>& reset,
+                   const std::function<void()>& changed) {
+  QMenu* menu = view->addMenu("&3-D view");
+  auto* group = new QActionGroup(menu);
+  for (const bool by_time : {false, true}) {
+    QAction* a = menu->addAction(by_time ? "Colour by &time" : "Colour by &polarity");
+    a->setCheckable(true);
+    a->setChecked(by_time == views->cloud_color_by_time());
+    a->setObjectName(by_time ? "cloud-time" : "cloud-polarity");
+    group->addAction(a);
+    QObject::connect(a, &QAction::triggered, menu, [views, by_time, changed] {
+      views->set_cloud_color_by_time(by_time);
+      changed();
+    });
+  }
+  menu->addSeparator();
+  menu->addAction("&Reset camera", menu, reset);
+}
+
 void AddStreamOffsetAction(QMenu* view, QWidget* parent, SequenceViews* views, const std::function<void()>& changed) {
   QAction* a = view->addAction("RGB stream time &offset...");
   a->setObjectName("frames-offset");
@@ -157,6 +176,7 @@ nlohmann::json CaptureEventView(const SequenceViews& views) {
   return {{"window_us", views.window_us()},
           {"window_events", views.window_events()},
           {"palette", palette},
+          {"cloud_color", views.cloud_color_by_time() ? "time" : "polarity"},
           {"noise", {{"background_activity", views.noise_filter().background_activity},
                      {"refractory", views.noise_filter().refractory}}},
           {"overlays", overlays}};
@@ -182,6 +202,8 @@ void RestoreEventView(QWidget* window, SequenceViews* views, const nlohmann::jso
   }
   if (const auto it = state.find("palette"); it != state.end() && it->is_string())
     if (QAction* a = window->findChild<QAction*>("palette-" + QString::fromStdString(it->get<std::string>()))) a->trigger();
+  if (const auto it = state.find("cloud_color"); it != state.end() && it->is_string())
+    if (QAction* a = window->findChild<QAction*>("cloud-" + QString::fromStdString(it->get<std::string>()))) a->trigger();
   if (const auto it = state.find("noise"); it != state.end() && it->is_object())
     for (const auto& [key, name] : {std::pair<const char*, const char*>{"background_activity", "noise-background-activity"},
                                     {"refractory", "noise-refractory"}})

@@ -22,6 +22,11 @@ void AddRepresentationMenu(QMenu* view, SequenceViews* views, const std::functio
 // Adds the entries to `view`; `changed` is called when the user picks one.
 void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<void()>& changed);
 
+// View > 3-D view: colour the cloud by polarity or by time ("cloud-polarity",
+// "cloud-time"), and reset its camera (`reset`).
+void Add3dViewMenu(QMenu* view, SequenceViews* views, const std::function<void()>& reset,
+                   const std::function<void()>& changed);
+
 // View > RGB stream time offset: the user aligns frames recorded on another clock
 // by hand (paper 001 had to); `changed` after a new offset is applied.
 void AddStreamOffsetAction(QMenu* view, QWidget* parent, SequenceViews* views, const std::function<void()>& changed);

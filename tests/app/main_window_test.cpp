@@ -25,6 +25,7 @@
 #include "app/gui/session_controller.h"
 #include "app/gui/source_watcher.h"
 #include "app/gui/ttc_panel.h"
+#include "app/gui/view_menu.h"
 #include "engine/repr/event_frame.h"
 #include "engine/session/session_file.h"
 #include "app/gui/timeline_controller.h"
@@ -302,6 +303,64 @@ TEST(MainWindowTest, EventWindowByCountAndOverlayToggles) {
   EXPECT_EQ(view->caption().toStdString().find("noise filter"), std::string::npos);
 }
 
+// The 3-D view: the ground-truth track of the event camera as a prism through the
+// cloud, and the cloud coloured by time on request (kept in the session).
+TEST(MainWindowTest, SpaceTimeViewShowsBoxPrismsAndColoursByTime) {
+  const std::string dir = test::ScratchDir("");
+  std::filesystem::copy_file(test::RealData("sample_ncars.dat"), dir + "/ncars.dat",
+                             std::filesystem::copy_options::overwrite_existing);
+  {
+    std::ofstream boxes(dir + "/boxes.csv");
+    boxes << "t_us,track_id,class,x,y,w,h,score,camera\n";
+    for (int ms = 20; ms <= 50; ++ms) boxes << ms * 1000 << ",3,car," << 10 + ms / 5 << ",20,40,30,1,event\n";
+  }
+  const QString session = QString::fromStdString(dir + "/boxes.saccade");
+  std::ofstream(session.toStdString())
+      << R"({"saccade_session": 1, "sources": {"events": "ncars.dat"}, "gt": {"boxes": "boxes.csv"}})";
+  MainWindow w;
+  w.set_interactive(false);
+  w.resize(1400, 900);
+  w.show();
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_path(session);
+  ASSERT_TRUE(ready.wait(20000) && ready[0][0].toBool());
+  w.timeline()->seek(50000);
+  w.views()->show_cloud(50000);
+  widgets::SpaceTimeView* view = w.space_time_view();
+  EXPECT_EQ(view->prism_count(), 1u);
+  const EventSpan cloud = w.views()->sequence()->events->events.slice(20000, 50000);
+  EXPECT_EQ(view->point_count(), cloud.size());
+  const QImage polarity = GrabWidget(view);
+  EXPECT_GT(test::FractionNear(polarity, widgets::TrackColor(3), 30), 0.0005) << "no prism in the track's colour";
+  // Hiding the ground truth removes the prism.
+  w.findChild<QAction*>("overlay-gt")->setChecked(false);
+  w.views()->show_cloud(50000);
+  EXPECT_EQ(view->prism_count(), 0u);
+  w.findChild<QAction*>("overlay-gt")->setChecked(true);
+  w.views()->show_cloud(50000);
+  EXPECT_EQ(view->prism_count(), 1u);
+
+  // By time: the oldest point dark violet, the newest yellow; by polarity, white or blue.
+  w.findChild<QAction*>("cloud-time")->trigger();
+  EXPECT_TRUE(w.views()->cloud_color_by_time());
+  EXPECT_EQ(view->point_color({0, 0, 0.0f, true}), QColor(68, 1, 84));
+  EXPECT_EQ(view->point_color({0, 0, 30.0f, false}), QColor(253, 231, 37));
+  EXPECT_EQ(view->point_color({0, 0, 15.0f, false}), QColor(33, 145, 140));
+  const QImage by_time = GrabWidget(view);
+  EXPECT_NE(by_time, polarity);
+  EXPECT_GT(test::FractionNear(by_time, QColor(253, 231, 37), 40), test::FractionNear(polarity, QColor(253, 231, 37), 40));
+  w.findChild<QAction*>("cloud-polarity")->trigger();
+  EXPECT_EQ(view->point_color({0, 0, 30.0f, false}), QColor(64, 126, 200));
+  EXPECT_EQ(view->point_color({0, 0, 30.0f, true}), QColor(255, 255, 255));
+  w.findChild<QAction*>("cloud-time")->trigger();
+  const nlohmann::json state = CaptureEventView(*w.views());
+  EXPECT_EQ(state.at("cloud_color"), "time");
+  w.findChild<QAction*>("cloud-polarity")->trigger();
+  RestoreEventView(&w, w.views(), state);
+  EXPECT_TRUE(w.views()->cloud_color_by_time());
+  EXPECT_TRUE(w.findChild<QAction*>("cloud-time")->isChecked());
+}
+
 // A scratch folder (this test's) with the N-CARS sample as ncars.dat and an image
 // folder frames/ of blank 64x48 frames at these times (s); "" on failure.
 std::string NcarsWithFrames(const std::vector<double>& times_s) {
@@ -406,14 +465,18 @@ TEST(MainWindowTest, DemoModeLayoutAndVideoExport) {
   w.open_path(QString::fromStdString(test::RealData("sample_ncars.dat")));
   ASSERT_TRUE(ready.wait(20000) && ready[0][0].toBool());
   EXPECT_FALSE(w.dock("PipelinesDock")->isHidden());
+  ASSERT_GT(w.plots()->plot_count(), 0);
+  const double label_size = w.plots()->label_point_size(0);
   w.set_mode(Mode::kDemo);
   EXPECT_TRUE(w.demo()->active());
+  EXPECT_DOUBLE_EQ(w.plots()->label_point_size(0), 1.5 * label_size);  // legible from the back of the room
   EXPECT_TRUE(w.dock("PipelinesDock")->isHidden());
   EXPECT_TRUE(w.dock("LogDock")->isHidden());
   EXPECT_FALSE(w.dock("TimelineDock")->isHidden());
   EXPECT_FALSE(w.timeline()->playing());  // no user at the screen: no auto-play
   w.set_mode(Mode::kInspect);
   EXPECT_FALSE(w.demo()->active());
+  EXPECT_DOUBLE_EQ(w.plots()->label_point_size(0), label_size);
   EXPECT_FALSE(w.dock("PipelinesDock")->isHidden());
 
   w.timeline()->set_in(20000);
