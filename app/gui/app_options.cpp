@@ -45,7 +45,7 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
                                       "With --detect dbscan: detect over the range, the proposals labelled on the RGB "
                                       "frames by this HOG-SVM model (saccade-cli train-detector).",
                                       "MODEL");
-  const QCommandLineOption rep("representation", "Event view: polarity, count, time-surface, mreq or linear-time-surface.", "NAME");
+  const QCommandLineOption rep("representation", "Event view: polarity, count, time-surface, mreq, linear-time-surface or iwe.", "NAME");
   const QCommandLineOption save_session("save-session",
                                         "Once loaded, save the workspace as this session file (with the view the "
                                         "other options set up).",
@@ -112,8 +112,8 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
   }
   if (p.isSet(rep)) {
     const QString r = p.value(rep);
-    if (r != "mreq" && !repr::ParseRepresentation(r.toStdString()).ok()) {
-      *error = "--representation '" + r + "' is not one of polarity, count, time-surface, mreq, linear-time-surface";
+    if (r != "mreq" && r != "iwe" && !repr::ParseRepresentation(r.toStdString()).ok()) {
+      *error = "--representation '" + r + "' is not one of polarity, count, time-surface, mreq, linear-time-surface, iwe";
       return false;
     }
     o->representation = r;

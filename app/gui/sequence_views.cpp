@@ -7,6 +7,9 @@
 
 #include "engine/detect/box_transfer.h"
 #include "engine/detect/obstacle.h"
+#include "engine/motion/contrast.h"
+#include "engine/ttc/ttc_inputs.h"
+#include "app/gui/ttc_job.h"
 #include "engine/repr/event_frame.h"
 #include "widgets/image_view.h"
 #include "widgets/space_time_view.h"
@@ -65,6 +68,7 @@ SequenceViews::SequenceViews(widgets::ImageView* e, widgets::ImageView* f, widge
 void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
   seq_ = std::move(seq);
   shown_frame_ = -1;
+  undistorter_.reset();
   if (!seq_) return;
   frames_offset_us_ = seq_->session ? seq_->session->offset_us("frames") : 0;
   const auto& info = seq_->events->info;
@@ -144,9 +148,7 @@ void SequenceViews::show(int64_t t) {
     filtered_ = repr::FilterNoise(all.slice(from - noise_.correlation_us, t), from, info.width, info.height, noise_);
     win = EventSpan(filtered_.data(), filtered_.size());
   }
-  events_->set_image(
-      ToQImage(mreq_ ? detect::MreqDisplayImage(win, info.width, info.height, detect::ObstacleParams().queue_k)
-                     : repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, palette_)));
+  events_->set_image(EventImage(win, t, window_us));
   shown_ = win;
   const bool gt = overlay_visible(Overlay::kGroundTruth), pipelines = overlay_visible(Overlay::kPipelines);
   std::vector<widgets::OverlayBox> boxes = gt ? BoxesAt(seq_->gt_boxes, t, "event") : std::vector<widgets::OverlayBox>();
@@ -182,8 +184,10 @@ void SequenceViews::show(int64_t t) {
   const QString extent = window_events_ > 0 ? QString("last %1 events: %2 ms").arg(window_events_).arg(window_us / 1000.0)
                                             : QString("%1 ms window").arg(window_us / 1000.0);
   events_->set_caption(QString("%1  t = %2 s  (%3, %4 events%5)")
-                           .arg(mreq_ ? QString("MREQ (K = %1)").arg(detect::ObstacleParams().queue_k)
-                                      : QString(repr::RepresentationName(rep_)))
+                           .arg(iwe_    ? QString(iwe_warped_ ? "IWE, warped by the TTC estimate"
+                                                                  : "IWE, unwarped (no motion model: estimate TTC at the playhead)")
+                                : mreq_ ? QString("MREQ (K = %1)").arg(detect::ObstacleParams().queue_k)
+                                        : QString(repr::RepresentationName(rep_)))
                            .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
                            .arg(extent)
                            .arg(win.size())
@@ -226,6 +230,22 @@ void SequenceViews::show(int64_t t) {
   apply_boxes();
 }
 
+QImage SequenceViews::EventImage(const EventSpan& win, int64_t t, int64_t window_us) {
+  const auto& info = seq_->events->info;
+  iwe_warped_ = false;
+  if (mreq_) return ToQImage(detect::MreqDisplayImage(win, info.width, info.height, detect::ObstacleParams().queue_k));
+  if (!iwe_) return ToQImage(repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, palette_));
+  // Every event carried to the playhead, voting bilinearly into the whole sensor.
+  if (!undistorter_) undistorter_ = ttc::EventUndistorter(*seq_);
+  const motion::WindowEvents w = motion::MakeWindow(win, *undistorter_, t);
+  const std::array<double, 3> zero = {0, 0, 0};
+  const std::array<double, 3>& a = ttc_ && ttc_->a ? *ttc_->a : zero;
+  iwe_warped_ = ttc_ && ttc_->a;
+  if (w.size() == 0) return ToQImage(cv::Mat(info.height, info.width, CV_8UC3, cv::Scalar(0, 0, 0)));
+  motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, {0, 0, info.width, info.height});
+  return IweImage(fn.Iwe(a.data()));
+}
+
 void SequenceViews::set_annotation_boxes(std::vector<widgets::OverlayBox> event, std::vector<widgets::OverlayBox> rgb) {
   event_annot_ = std::move(event);
   rgb_annot_ = std::move(rgb);
@@ -256,11 +276,19 @@ void SequenceViews::set_detection_overlay(std::optional<DetectionOverlay> overla
 void SequenceViews::set_representation(repr::Representation r) {
   rep_ = r;
   mreq_ = false;
+  iwe_ = false;
   if (seq_) show(t_us_);
 }
 
 void SequenceViews::set_mreq_representation() {
   mreq_ = true;
+  iwe_ = false;
+  if (seq_) show(t_us_);
+}
+
+void SequenceViews::set_iwe_representation() {
+  iwe_ = true;
+  mreq_ = false;
   if (seq_) show(t_us_);
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <QImage>
+#include <array>
 #include <cmath>
 #include <QPointF>
 #include <QRectF>
@@ -12,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/motion/window_events.h"
 #include "engine/repr/event_frame.h"
 #include "engine/repr/noise_filter.h"
 #include "widgets/image_view.h"
@@ -44,6 +46,9 @@ struct TtcOverlay {
   QRectF region;                  // the estimate's box region, event pixels
   QImage before, after;           // IWE without and with the estimated warp
   QString label;                  // e.g. "TTC 1.62 s"
+  // The estimate's time-variant affine motion (a_x, a_y, a_z; paper 000), which
+  // the IWE representation warps the event window with.
+  std::optional<std::array<double, 3>> a = std::nullopt;
 };
 
 // What a detection pipeline shows over the event view: its boxes (event-camera
@@ -108,8 +113,15 @@ class SequenceViews {
   // Paper 002's Most Recent Event Queue image of the window (uncompensated) instead.
   void set_mreq_representation();
   bool mreq_representation() const { return mreq_; }
+  // The image of warped events: the window carried to the playhead by the TTC
+  // estimate's motion (time-variant affine), unwarped while there is none.
+  void set_iwe_representation();
+  bool iwe_representation() const { return iwe_; }
+  // Whether the IWE shown was warped by a motion model.
+  bool iwe_warped() const { return iwe_warped_; }
   // Shown over the event and RGB views until cleared (nullopt).
   void set_ttc_overlay(std::optional<TtcOverlay> overlay);
+  const std::optional<TtcOverlay>& ttc_overlay() const { return ttc_; }
   void set_detection_overlay(std::optional<DetectionOverlay> overlay);
   const std::optional<DetectionOverlay>& detection_overlay() const { return detection_; }
   // Annotation boxes, drawn over the rest without redrawing the images (cheap
@@ -126,6 +138,9 @@ class SequenceViews {
   int64_t t_us_ = 0;
   repr::Representation rep_ = repr::Representation::kPolarity;
   bool mreq_ = false;
+  bool iwe_ = false, iwe_warped_ = false;
+  std::optional<motion::Undistorter> undistorter_;  // of the sequence's event camera, for the IWE
+  QImage EventImage(const EventSpan& win, int64_t t, int64_t window_us);
   int64_t window_us_ = 10000;
   int64_t window_events_ = 0;
   int64_t frames_offset_us_ = 0;

@@ -72,7 +72,9 @@ json SessionController::capture_view() const {
   v["speed"] = tl->speed();
   v["loop"] = tl->loop();
   v["mode"] = ModeName(w_->mode());
-  v["representation"] = views->mreq_representation() ? "mreq" : repr::RepresentationName(views->representation());
+  v["representation"] = views->mreq_representation()  ? "mreq"
+                        : views->iwe_representation() ? "iwe"
+                                                       : repr::RepresentationName(views->representation());
   v["event_view"] = CaptureEventView(*views);
   v["pipelines"] = {{"ttc", CaptureForm(w_->ttc_panel())}, {"detection", CaptureForm(w_->detection_panel())}};
   v["layout"] = w_->saveState().toBase64().toStdString();

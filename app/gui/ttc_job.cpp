@@ -136,6 +136,7 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
     const double nan = std::nan("");
     QPointF foe_ev(nan, nan), foe_rgb(nan, nan);
     QRectF region;
+    QVector<double> a;
     auto in = Inputs(seq, target, options.method == ttc::TtcMethod::kRgb);
     if (!in.ok()) {
       text = QString::fromStdString(in.status().message());
@@ -163,6 +164,7 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
           region = QRectF(roi.x0, roi.y0, roi.width(), roi.height());
         }
         label = std::isfinite(e->ttc_s) ? QString("TTC %1 s").arg(e->ttc_s, 0, 'f', 2) : QString("no TTC");
+        if (e->valid && e->a.allFinite()) a = {e->a.x(), e->a.y(), e->a.z()};
         if (std::fabs(e->a.z()) > 1e-9) {
           const double fx = e->a.x() / e->a.z(), fy = e->a.y() / e->a.z();
           const motion::PixelFrame& f = w.frame;
@@ -175,9 +177,9 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
         }
       }
     }
-    post([this, t_us, text, before, after, foe_ev, foe_rgb, region, label](TtcJob* j) {
+    post([this, t_us, text, before, after, foe_ev, foe_rgb, region, label, a](TtcJob* j) {
       running_ = false;
-      emit j->playhead_result(t_us, text, before, after, foe_ev, foe_rgb, region, label);
+      emit j->playhead_result(t_us, text, before, after, foe_ev, foe_rgb, region, label, a);
     });
   });
 }

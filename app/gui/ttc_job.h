@@ -8,6 +8,7 @@
 #include <QRectF>
 #include <QObject>
 #include <QString>
+#include <QVector>
 #include <atomic>
 #include <memory>
 #include <optional>
@@ -45,8 +46,10 @@ class TtcJob : public QObject {
   void finished(bool ok, const QString& message);
   // The playhead estimate: text summary, the IWE without and with the warp, the focus
   // of expansion in both cameras (NaN when there is none) and the box region.
+  // `a`: the estimate's time-variant affine parameters (a_x, a_y, a_z), empty without one.
   void playhead_result(qint64 t_us, const QString& summary, const QImage& before, const QImage& after,
-                       const QPointF& foe_event, const QPointF& foe_rgb, const QRectF& region, const QString& label);
+                       const QPointF& foe_event, const QPointF& foe_rgb, const QRectF& region, const QString& label,
+                       const QVector<double>& a);
 
  private:
   void join();

@@ -154,10 +154,13 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
   });
   connect(job_, &TtcJob::playhead_result, this,
           [this](qint64, const QString& text, const QImage& before, const QImage& after, const QPointF& foe_ev,
-                 const QPointF& foe_rgb, const QRectF& region, const QString& label) {
+                 const QPointF& foe_rgb, const QRectF& region, const QString& label, const QVector<double>& a) {
             result_->setText(text);
-            if (at_playhead_->isChecked() && !after.isNull())
-              emit overlay_changed(TtcOverlay{foe_ev, foe_rgb, region, before, after, label});
+            if (at_playhead_->isChecked() && !after.isNull()) {
+              TtcOverlay o{foe_ev, foe_rgb, region, before, after, label};
+              if (a.size() == 3) o.a = std::array<double, 3>{a[0], a[1], a[2]};
+              emit overlay_changed(o);
+            }
             const auto fit = [](QLabel* l, const QImage& img) {
               if (img.isNull()) l->clear();
               else l->setPixmap(QPixmap::fromImage(img).scaled(l->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));

@@ -61,6 +61,7 @@ void AddRepresentationMenu(QMenu* view, SequenceViews* views, const std::functio
   add("MREQ image (paper 002)", "mreq", key++, [views] { views->set_mreq_representation(); });
   add("Linear time surface (paper 000)", repr::RepresentationName(Representation::kLinearTimeSurface), key++,
       [views] { views->set_representation(Representation::kLinearTimeSurface); });
+  add("Image of warped events (TTC motion)", "iwe", key++, [views] { views->set_iwe_representation(); });
 }
 
 void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<void()>& changed) {

@@ -15,8 +15,9 @@ namespace saccade::app {
 class SequenceViews;
 
 // View > Event representation: polarity, count, time surface (F6..F8), paper
-// 002's MREQ image (F9) and paper 000's linear time surface (F10); actions
-// "rep-<name>". `changed` after the user picks one.
+// 002's MREQ image (F9), paper 000's linear time surface (F10) and the image of
+// warped events by the TTC estimate's motion (F11); actions "rep-<name>".
+// `changed` after the user picks one.
 void AddRepresentationMenu(QMenu* view, SequenceViews* views, const std::function<void()>& changed);
 
 // Adds the entries to `view`; `changed` is called when the user picks one.

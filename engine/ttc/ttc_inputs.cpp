@@ -2,16 +2,19 @@
 
 namespace saccade::ttc {
 
+motion::Undistorter EventUndistorter(const Sequence& seq) {
+  const io::SourceInfo& info = seq.events->info;
+  if (seq.rig && seq.rig->event_camera.width() == info.width && seq.rig->event_camera.height() == info.height)
+    return motion::Undistorter(seq.rig->event_camera);
+  return motion::Undistorter(info.width, info.height, motion::PixelFrame::ImageCentre(info.width, info.height));
+}
+
 Result<TtcInputs> TtcInputsFromSequence(const Sequence& seq, const TargetChoice& target, bool with_frames,
                                         std::unique_ptr<io::FrameSource>* frames) {
   if (!seq.events) return Status::InvalidArgument("the sequence has no events");
-  const io::SourceInfo& info = seq.events->info;
   TtcInputs in;
   in.events = seq.events->events.span();
-  if (seq.rig && seq.rig->event_camera.width() == info.width && seq.rig->event_camera.height() == info.height)
-    in.undistorter = motion::Undistorter(seq.rig->event_camera);
-  else
-    in.undistorter = motion::Undistorter(info.width, info.height, motion::PixelFrame::ImageCentre(info.width, info.height));
+  in.undistorter = EventUndistorter(seq);
   if (target.fixed_box) {
     in.track = BoxTrack::Fixed(*target.fixed_box);
   } else {

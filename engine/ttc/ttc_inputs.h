@@ -17,6 +17,10 @@ struct TargetChoice {
   int64_t track_id = -1;          // in the ground-truth boxes; -1: the longest track
 };
 
+// The event camera's undistortion: the rig's camera when it matches the
+// recording's size, else an ideal camera with its principal point at the centre.
+motion::Undistorter EventUndistorter(const Sequence& seq);
+
 // `frames` receives the frame source when with_frames (and the sequence has frames
 // and RGB boxes); it must outlive the runner.
 Result<TtcInputs> TtcInputsFromSequence(const Sequence& seq, const TargetChoice& target, bool with_frames,

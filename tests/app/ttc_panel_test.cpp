@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <QAction>
 #include <QApplication>
 #include <QSignalSpy>
 #include <QTableWidget>
@@ -19,6 +20,7 @@
 #include "app/gui/sequence_job.h"
 #include "app/gui/timeline_controller.h"
 #include "app/gui/ttc_job.h"
+#include "tests/app/image_checks.h"
 #include "tests/support/test_data.h"
 #include "widgets/image_view.h"
 #include "widgets/plot_panel.h"
@@ -134,6 +136,30 @@ TEST(TtcPanelTest, PlayheadEstimateShowsTheWarpedImage) {
   const QPointF foe = result.back()[4].toPointF();
   EXPECT_NEAR(foe.x(), 223.5, 25);
   EXPECT_NEAR(foe.y(), 125.5, 25);
+
+  // The IWE representation: the event window carried to the playhead by the
+  // estimate. Over 200 ms the car's edges are smeared outwards unwarped and sharp
+  // warped, so more of the region stays empty (dark).
+  ASSERT_TRUE(w.views()->ttc_overlay() && w.views()->ttc_overlay()->a);
+  w.findChild<QAction*>("window-200000us")->trigger();
+  w.findChild<QAction*>("rep-iwe")->trigger();
+  ASSERT_TRUE(w.views()->iwe_representation());
+  EXPECT_TRUE(w.views()->iwe_warped());
+  EXPECT_TRUE(event_view->caption().startsWith("IWE, warped by the TTC estimate")) << event_view->caption().toStdString();
+  const QRect region = w.views()->ttc_overlay()->region.toAlignedRect();
+  const auto dark = [&](const QImage& img) { return test::FractionNear(img, QColor(0, 0, 0), 8, region); };
+  const QImage warped = event_view->image();
+  TtcOverlay unwarped = *w.views()->ttc_overlay();
+  unwarped.a.reset();
+  w.views()->set_ttc_overlay(unwarped);
+  EXPECT_FALSE(w.views()->iwe_warped());
+  EXPECT_TRUE(event_view->caption().startsWith("IWE, unwarped")) << event_view->caption().toStdString();
+  const QImage smeared = event_view->image();
+  EXPECT_EQ(warped.size(), smeared.size());
+  EXPECT_GT(dark(warped), dark(smeared) + 0.02) << dark(warped) << " vs " << dark(smeared);
+  w.findChild<QAction*>("rep-polarity")->trigger();
+  EXPECT_FALSE(w.views()->iwe_representation());
+
   panel->set_at_playhead(false);
   EXPECT_EQ(event_view->marker_count(), 0u);
   EXPECT_EQ(event_view->inset_count(), 0u);
