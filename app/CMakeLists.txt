@@ -29,6 +29,7 @@ if(SACCADE_GUI)
     gui/annotation_controller.cpp
     gui/annotation_panel.cpp
     gui/annotation_tool.cpp
+    gui/roi_tool.cpp
     gui/app_options.cpp
     gui/detection_job.cpp
     gui/detection_panel.cpp

@@ -5,6 +5,8 @@
 
 #include <QMouseEvent>
 #include <QPainter>
+#include <QPainterPath>
+#include <QWheelEvent>
 
 namespace saccade::widgets {
 
@@ -20,6 +22,7 @@ ImageView::ImageView(QWidget* parent) : QWidget(parent) {
 }
 
 void ImageView::set_image(const QImage& image) {
+  if (image.size() != image_.size()) zoom_ = 1.0, centre_ = QPointF(-1, -1);  // another sensor: fit it again
   image_ = image;
   update();
 }
@@ -34,11 +37,59 @@ void ImageView::set_caption(const QString& caption) {
   update();
 }
 
-QRectF ImageView::target_rect() const {
+QRectF ImageView::fit_rect() const {
   if (image_.isNull()) return QRectF();
   const double s = std::min(width() / static_cast<double>(image_.width()), height() / static_cast<double>(image_.height()));
   const double w = image_.width() * s, h = image_.height() * s;
   return QRectF((width() - w) / 2, (height() - h) / 2, w, h);
+}
+
+QRectF ImageView::target_rect() const {
+  const QRectF fit = fit_rect();
+  if (fit.isNull() || zoom_ == 1.0) return fit;
+  const double s = zoom_ * fit.width() / image_.width();
+  const QPointF c = centre_.x() < 0 ? QPointF(image_.width() / 2.0, image_.height() / 2.0) : centre_;
+  return QRectF(fit.center() - c * s, QSizeF(image_.width() * s, image_.height() * s));
+}
+
+void ImageView::set_zoom(double zoom, QPointF centre) {
+  zoom_ = std::clamp(zoom, 1.0, 64.0);
+  if (image_.isNull() || zoom_ == 1.0) {
+    centre_ = QPointF(-1, -1);
+  } else {
+    // The visible half-extent in image pixels keeps the view inside the image.
+    const double hw = image_.width() / (2 * zoom_), hh = image_.height() / (2 * zoom_);
+    centre_ = QPointF(std::clamp(centre.x(), hw, image_.width() - hw), std::clamp(centre.y(), hh, image_.height() - hh));
+  }
+  update();
+}
+
+void ImageView::zoom_at(QPointF anchor, double factor) {
+  const QRectF fit = fit_rect();
+  if (fit.isNull()) return;
+  const QPointF q = to_image(anchor);
+  const double z = std::clamp(zoom_ * factor, 1.0, 64.0);
+  const double s = z * fit.width() / image_.width();
+  set_zoom(z, q - (anchor - fit.center()) / s);
+}
+
+void ImageView::reset_zoom() { set_zoom(1.0, QPointF()); }
+
+void ImageView::set_roi(const QRectF& roi) {
+  roi_ = roi;
+  update();
+}
+
+void ImageView::set_rubber_band(const QRectF& r) {
+  rubber_band_ = r;
+  update();
+}
+
+void ImageView::wheelEvent(QWheelEvent* e) {
+  const double steps = e->angleDelta().y() / 120.0;
+  if (steps == 0) return;
+  zoom_at(e->position(), std::pow(1.25, steps));
+  e->accept();
 }
 
 QPointF ImageView::to_widget(const QPointF& p) const {
@@ -60,12 +111,28 @@ double ImageView::image_per_widget() const {
 
 void ImageView::mousePressEvent(QMouseEvent* e) {
   setFocus(Qt::MouseFocusReason);
+  if (e->button() == Qt::MiddleButton || e->button() == Qt::RightButton) {
+    panning_ = true;
+    pan_from_ = e->localPos();
+  }
   emit mouse_pressed(to_image(e->localPos()), e->button(), e->modifiers());
 }
 
-void ImageView::mouseMoveEvent(QMouseEvent* e) { emit mouse_moved(to_image(e->localPos()), e->buttons()); }
+void ImageView::mouseMoveEvent(QMouseEvent* e) {
+  if (panning_ && zoom_ > 1.0) {
+    const QRectF fit = fit_rect();
+    const double s = zoom_ * fit.width() / image_.width();
+    const QPointF c = centre_.x() < 0 ? QPointF(image_.width() / 2.0, image_.height() / 2.0) : centre_;
+    set_zoom(zoom_, c - (e->localPos() - pan_from_) / s);
+    pan_from_ = e->localPos();
+  }
+  emit mouse_moved(to_image(e->localPos()), e->buttons());
+}
 
-void ImageView::mouseReleaseEvent(QMouseEvent* e) { emit mouse_released(to_image(e->localPos()), e->button()); }
+void ImageView::mouseReleaseEvent(QMouseEvent* e) {
+  if (e->button() == Qt::MiddleButton || e->button() == Qt::RightButton) panning_ = false;
+  emit mouse_released(to_image(e->localPos()), e->button());
+}
 
 void ImageView::set_markers(std::vector<OverlayMarker> markers) {
   markers_ = std::move(markers);
@@ -91,9 +158,27 @@ void ImageView::paintEvent(QPaintEvent*) {
   QPainter p(this);
   p.fillRect(rect(), QColor(22, 27, 38));
   if (image_.isNull()) return;
-  const QRectF r = target_rect();
-  p.setRenderHint(QPainter::SmoothPixmapTransform, image_.width() > r.width());
-  p.drawImage(r, image_);
+  const QRectF zoomed = target_rect();
+  p.setRenderHint(QPainter::SmoothPixmapTransform, image_.width() > zoomed.width());
+  p.drawImage(zoomed, image_);
+  const QRectF r = fit_rect();  // captions and insets stay put while zoomed
+  if (!roi_.isEmpty()) {
+    const QRectF roi(to_widget(roi_.topLeft() - QPointF(0.5, 0.5)), to_widget(roi_.bottomRight() - QPointF(0.5, 0.5)));
+    QPainterPath outside;
+    outside.addRect(zoomed);
+    QPainterPath inside;
+    inside.addRect(roi);
+    p.fillPath(outside.subtracted(inside), QColor(0, 0, 0, 120));
+    p.setPen(QPen(QColor(255, 214, 80), 1.5, Qt::DashLine));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(roi);
+  }
+  if (!rubber_band_.isEmpty()) {
+    p.setPen(QPen(QColor(255, 214, 80), 1.5, Qt::DotLine));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(QRectF(to_widget(rubber_band_.topLeft() - QPointF(0.5, 0.5)),
+                      to_widget(rubber_band_.bottomRight() - QPointF(0.5, 0.5))));
+  }
   p.setRenderHint(QPainter::Antialiasing);
   QFont f = p.font();
   f.setPointSizeF(9 * text_scale_);

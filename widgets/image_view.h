@@ -1,5 +1,8 @@
 // ImageView: an image scaled to fit with its aspect ratio kept, with labelled
 // boxes drawn over it in image coordinates. Used for the event and RGB views.
+// The wheel zooms about the cursor (up to 64x, pixels drawn as squares), a drag
+// with the middle or right button pans; a region of interest can be shown, the
+// rest of the image dimmed.
 #pragma once
 
 #include <QColor>
@@ -61,6 +64,19 @@ class ImageView : public QWidget {
   QPointF to_image(const QPointF& widget_px) const;
   // Image pixels per widget pixel (for hit tolerances).
   double image_per_widget() const;
+  // Zoom (1: the whole image fits) about image point `centre`, which lands at the
+  // middle of the view; clamped to [1, 64] and to the image.
+  void set_zoom(double zoom, QPointF centre);
+  // Zooms by `factor` keeping the image point under widget position `anchor` in place.
+  void zoom_at(QPointF anchor, double factor);
+  void reset_zoom();
+  double zoom() const { return zoom_; }
+  QPointF zoom_centre() const { return centre_; }
+  // A region of interest (image pixels), outlined with the outside dimmed; empty: none.
+  void set_roi(const QRectF& roi);
+  const QRectF& roi() const { return roi_; }
+  // A rectangle being dragged out (dashed, no label); empty: none.
+  void set_rubber_band(const QRectF& r);
   const std::vector<OverlayBox>& boxes() const { return boxes_; }
 
  signals:
@@ -75,9 +91,16 @@ class ImageView : public QWidget {
   void mousePressEvent(QMouseEvent* event) override;
   void mouseMoveEvent(QMouseEvent* event) override;
   void mouseReleaseEvent(QMouseEvent* event) override;
+  void wheelEvent(QWheelEvent* event) override;
 
  private:
-  QRectF target_rect() const;
+  QRectF fit_rect() const;     // the whole image, fitted
+  QRectF target_rect() const;  // where the image is drawn, zoomed
+  double zoom_ = 1.0;
+  QPointF centre_{-1, -1};     // image point at the middle (negative: the image's centre)
+  QPointF pan_from_;           // widget position of the pan drag (negative: none)
+  bool panning_ = false;
+  QRectF roi_, rubber_band_;
   QImage image_;
   std::vector<OverlayBox> boxes_;
   std::vector<OverlayMarker> markers_;

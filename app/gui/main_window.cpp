@@ -31,6 +31,7 @@
 #include "app/gui/sequence_job.h"
 #include "app/gui/sequence_views.h"
 #include "app/gui/form_state.h"
+#include "app/gui/roi_tool.h"
 #include "app/gui/session_controller.h"
 #include "app/gui/view_menu.h"
 #include "app/gui/source_watcher.h"
@@ -123,6 +124,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     if (!cloud_timer_->isActive()) cloud_timer_->start();
   });
   connect(job_, &SequenceJob::failed, this, &MainWindow::on_failed);
+  roi_tool_ = new RoiTool(event_view_, views_.get(), [this] { return mode() != Mode::kAnnotate; }, this);
+  connect(roi_tool_, &RoiTool::changed, session_, &SessionController::mark_modified);
   // The pixel under the mouse: its events in the window (jAER's and Metavision's read-out).
   connect(event_view_, &widgets::ImageView::mouse_moved, this, [this](QPointF p, Qt::MouseButtons buttons) {
     if (buttons == Qt::NoButton)
@@ -253,6 +256,19 @@ void MainWindow::build_menus() {
     update_frame_markers();
     session_->mark_modified();
   });
+  AddRoiMenu(
+      view, this, views_.get(),
+      [this](const QRect& r) {
+        ttc_panel_->set_fixed_box(r.left(), r.top(), r.left() + r.width(), r.top() + r.height());
+        docks_["PipelinesDock"]->show();
+        statusBar()->showMessage("The TTC target is now the ROI's box", 6000);
+      },
+      [this] { session_->mark_modified(); });
+  QAction* reset_zoom = view->addAction("Reset &zoom (event and RGB views)", this, [this] {
+    event_view_->reset_zoom();
+    frame_view_->reset_zoom();
+  });
+  reset_zoom->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_0));
   Add3dViewMenu(view, views_.get(), [this] { space_time_->reset_camera(); }, [this] { session_->mark_modified(); });
 
   QMenu* modes = menuBar()->addMenu("&Mode");

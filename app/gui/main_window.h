@@ -33,6 +33,7 @@ namespace saccade::app {
 class AnnotationController;
 class AnnotationPanel;
 class AnnotationTool;
+class RoiTool;
 class DemoController;
 class DetectionPanel;
 class RecentFiles;
@@ -141,6 +142,7 @@ class MainWindow : public QMainWindow {
   DetectionPanel* detection_panel_ = nullptr;
   AnnotationController* annotations_ = nullptr;
   AnnotationPanel* annotation_panel_ = nullptr;
+  RoiTool* roi_tool_ = nullptr;
   AnnotationTool* event_tool_ = nullptr;
   AnnotationTool* rgb_tool_ = nullptr;
   QTimer* cloud_timer_ = nullptr;  // throttles the 3-D rebuild while scrubbing

@@ -72,6 +72,12 @@ void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
   if (!seq_) return;
   frames_offset_us_ = seq_->session ? seq_->session->offset_us("frames") : 0;
   const auto& info = seq_->events->info;
+  if (roi_) {
+    // A reload may bring another sensor size.
+    *roi_ = roi_->intersected(QRect(0, 0, info.width, info.height));
+    if (roi_->isEmpty()) roi_.reset();
+    events_->set_roi(roi_ ? QRectF(*roi_) : QRectF());
+  }
   if (!space_time_) return;
   space_time_->set_sensor_size(info.width, info.height);
   space_time_->reset_camera();
@@ -122,6 +128,14 @@ QString SequenceViews::event_readout(QPointF pos) const {
   return s;
 }
 
+void SequenceViews::set_roi(std::optional<QRect> roi) {
+  if (roi && seq_) *roi = roi->intersected(QRect(0, 0, seq_->events->info.width, seq_->events->info.height));
+  if (roi && roi->isEmpty()) roi.reset();
+  roi_ = roi;
+  events_->set_roi(roi_ ? QRectF(*roi_) : QRectF());
+  if (seq_) show(t_us_);
+}
+
 void SequenceViews::set_overlay_visible(Overlay o, bool on) {
   overlays_[static_cast<int>(o)] = on;
   if (seq_) show(t_us_);
@@ -146,6 +160,15 @@ void SequenceViews::show(int64_t t) {
     // The correlation time before the window gives its first events their support.
     const int64_t from = win.front().t_us;
     filtered_ = repr::FilterNoise(all.slice(from - noise_.correlation_us, t), from, info.width, info.height, noise_);
+    win = EventSpan(filtered_.data(), filtered_.size());
+  }
+  if (roi_ && !win.empty()) {
+    std::vector<Event> inside;
+    inside.reserve(win.size() / 4);
+    const int x0 = roi_->left(), y0 = roi_->top(), x1 = x0 + roi_->width(), y1 = y0 + roi_->height();
+    for (const Event& e : win)
+      if (e.x >= x0 && e.x < x1 && e.y >= y0 && e.y < y1) inside.push_back(e);
+    filtered_ = std::move(inside);
     win = EventSpan(filtered_.data(), filtered_.size());
   }
   events_->set_image(EventImage(win, t, window_us));
@@ -191,7 +214,16 @@ void SequenceViews::show(int64_t t) {
                            .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
                            .arg(extent)
                            .arg(win.size())
-                           .arg(noise_.any() ? QString(" of %1 after the noise filter").arg(unfiltered) : QString()));
+                           .arg(noise_.any() || roi_ ? QString(" of %1%2%3")
+                                                              .arg(unfiltered)
+                                                              .arg(roi_ ? QString(" in the ROI %1,%2-%3,%4")
+                                                                              .arg(roi_->left())
+                                                                              .arg(roi_->top())
+                                                                              .arg(roi_->left() + roi_->width())
+                                                                              .arg(roi_->top() + roi_->height())
+                                                                        : QString())
+                                                              .arg(noise_.any() ? " after the noise filter" : "")
+                                                        : QString()));
   if (seq_->frames && seq_->frames->size() > 0) {
     // Frames are stamped on their own clock: shifted onto the event timeline.
     const int64_t shift = frame_shift_us();

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <QPointF>
+#include <QRect>
 #include <QRectF>
 #include <QString>
 #include <optional>
@@ -98,6 +99,10 @@ class SequenceViews {
   // The event view's read-out at an image position: "x 12, y 40: 3 events, last at
   // t = 1.2345 s (ON)", or "" outside the sensor.
   QString event_readout(QPointF image_pos) const;
+  // A region of interest of the event view (sensor pixels [x0, x1) x [y0, y1)):
+  // only its events are shown and read out; nullopt: the whole sensor.
+  void set_roi(std::optional<QRect> roi);
+  const std::optional<QRect>& roi() const { return roi_; }
   // What is drawn over the views; each can be hidden.
   enum class Overlay { kGroundTruth, kAnnotations, kPipelines, kInsets };
   void set_overlay_visible(Overlay o, bool on);
@@ -148,7 +153,8 @@ class SequenceViews {
   repr::Palette palette_ = repr::Palette::kDark;
   EventSpan shown_;  // the event window last drawn
   repr::NoiseFilterOptions noise_;
-  std::vector<Event> filtered_;  // shown_'s events when a noise filter is on
+  std::vector<Event> filtered_;  // shown_'s events when a noise filter or the ROI is on
+  std::optional<QRect> roi_;
   bool overlays_[4] = {true, true, true, true};
   bool cloud_by_time_ = false;
   std::optional<TtcOverlay> ttc_;

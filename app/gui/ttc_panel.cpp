@@ -206,6 +206,11 @@ void TtcPanel::set_range(qint64 from_us, qint64 to_us) {
 }
 
 void TtcPanel::set_method(ttc::TtcMethod m) { method_->setCurrentIndex(method_->findData(static_cast<int>(m))); }
+void TtcPanel::set_fixed_box(int x0, int y0, int x1, int y1) {
+  target_kind_->setCurrentIndex(1);
+  fixed_box_->setText(QString("%1,%2,%3,%4").arg(x0).arg(y0).arg(x1).arg(y1));
+}
+
 void TtcPanel::set_at_playhead(bool on) { at_playhead_->setChecked(on); }
 
 ttc::TtcRunOptions TtcPanel::options() const {

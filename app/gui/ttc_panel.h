@@ -50,6 +50,8 @@ class TtcPanel : public QWidget {
   ttc::TargetChoice target(QString* error = nullptr) const;
   void set_method(ttc::TtcMethod m);
   void set_at_playhead(bool on);
+  // Targets a fixed box (event-camera pixels, x0,y0,x1,y1), e.g. the event view's ROI.
+  void set_fixed_box(int x0, int y0, int x1, int y1);
 
   // Starts the range run of the chosen method, or of every method (comparison).
   void run_range();

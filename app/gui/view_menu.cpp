@@ -4,7 +4,9 @@
 #include <QActionGroup>
 #include <QInputDialog>
 #include <QMessageBox>
+#include <algorithm>
 #include <cmath>
+#include <QRect>
 #include <QMenu>
 #include <QWidget>
 
@@ -128,6 +130,27 @@ void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<vo
   }
 }
 
+void AddRoiMenu(QMenu* view, QWidget* parent, SequenceViews* views, const std::function<void(const QRect&)>& use_as_ttc_box,
+                const std::function<void()>& changed) {
+  QMenu* menu = view->addMenu("Region of &interest");
+  menu->addAction("Draw: Shift + drag in the event view")->setEnabled(false);
+  QAction* clear = menu->addAction("&Clear ROI");
+  clear->setObjectName("roi-clear");
+  QObject::connect(clear, &QAction::triggered, menu, [views, changed] {
+    views->set_roi(std::nullopt);
+    changed();
+  });
+  QAction* ttc = menu->addAction("Use the ROI as the &TTC target box");
+  ttc->setObjectName("roi-to-ttc");
+  QObject::connect(ttc, &QAction::triggered, menu, [parent, views, use_as_ttc_box] {
+    if (!views->roi()) {
+      QMessageBox::information(parent, "Region of interest", "Draw a region first: Shift + drag in the event view.");
+      return;
+    }
+    use_as_ttc_box(*views->roi());
+  });
+}
+
 void Add3dViewMenu(QMenu* view, SequenceViews* views, const std::function<void()>& reset,
                    const std::function<void()>& changed) {
   QMenu* menu = view->addMenu("&3-D view");
@@ -178,6 +201,10 @@ nlohmann::json CaptureEventView(const SequenceViews& views) {
           {"window_events", views.window_events()},
           {"palette", palette},
           {"cloud_color", views.cloud_color_by_time() ? "time" : "polarity"},
+          {"roi", views.roi() ? nlohmann::json::array({views.roi()->left(), views.roi()->top(),
+                                                       views.roi()->left() + views.roi()->width(),
+                                                       views.roi()->top() + views.roi()->height()})
+                              : nlohmann::json()},
           {"noise", {{"background_activity", views.noise_filter().background_activity},
                      {"refractory", views.noise_filter().refractory}}},
           {"overlays", overlays}};
@@ -203,6 +230,18 @@ void RestoreEventView(QWidget* window, SequenceViews* views, const nlohmann::jso
   }
   if (const auto it = state.find("palette"); it != state.end() && it->is_string())
     if (QAction* a = window->findChild<QAction*>("palette-" + QString::fromStdString(it->get<std::string>()))) a->trigger();
+  if (const auto it = state.find("roi"); it != state.end()) {
+    // Four whole pixel coordinates x0, y0, x1, y1 (set_roi clips them to the sensor); anything else: none.
+    std::optional<QRect> roi;
+    if (it->is_array() && it->size() == 4 &&
+        std::all_of(it->begin(), it->end(), [](const nlohmann::json& v) {
+          return v.is_number_integer() && std::llabs(v.get<int64_t>()) <= 1 << 20;
+        })) {
+      const int x0 = (*it)[0].get<int>(), y0 = (*it)[1].get<int>(), x1 = (*it)[2].get<int>(), y1 = (*it)[3].get<int>();
+      if (x1 > x0 && y1 > y0) roi = QRect(x0, y0, x1 - x0, y1 - y0);
+    }
+    views->set_roi(roi);
+  }
   if (const auto it = state.find("cloud_color"); it != state.end() && it->is_string())
     if (QAction* a = window->findChild<QAction*>("cloud-" + QString::fromStdString(it->get<std::string>()))) a->trigger();
   if (const auto it = state.find("noise"); it != state.end() && it->is_object())

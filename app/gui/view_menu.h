@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 class QMenu;
+class QRect;
 class QWidget;
 
 namespace saccade::app {
@@ -22,6 +23,11 @@ void AddRepresentationMenu(QMenu* view, SequenceViews* views, const std::functio
 
 // Adds the entries to `view`; `changed` is called when the user picks one.
 void AddEventViewMenus(QMenu* view, SequenceViews* views, const std::function<void()>& changed);
+
+// View > Region of interest: how to draw it, "roi-clear", and "roi-to-ttc",
+// which hands the ROI to `use_as_ttc_box` (the TTC panel's fixed box).
+void AddRoiMenu(QMenu* view, QWidget* parent, SequenceViews* views, const std::function<void(const QRect&)>& use_as_ttc_box,
+                const std::function<void()>& changed);
 
 // View > 3-D view: colour the cloud by polarity or by time ("cloud-polarity",
 // "cloud-time"), and reset its camera (`reset`).

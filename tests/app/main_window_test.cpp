@@ -11,6 +11,8 @@
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QFileInfo>
+#include <QLineEdit>
+#include <QWheelEvent>
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 #include <QAction>
@@ -359,6 +361,97 @@ TEST(MainWindowTest, SpaceTimeViewShowsBoxPrismsAndColoursByTime) {
   RestoreEventView(&w, w.views(), state);
   EXPECT_TRUE(w.views()->cloud_color_by_time());
   EXPECT_TRUE(w.findChild<QAction*>("cloud-time")->isChecked());
+}
+
+// The event view zooms about the cursor and pans; Shift + drag sets a region of
+// interest that filters the window, goes to the TTC panel and into the session.
+TEST(MainWindowTest, EventViewZoomPanAndRegionOfInterest) {
+  MainWindow w;
+  w.set_interactive(false);
+  w.resize(1400, 900);
+  w.show();
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_path(QString::fromStdString(test::RealData("sample_ncars.dat")));
+  ASSERT_TRUE(ready.wait(20000) && ready[0][0].toBool());
+  w.timeline()->seek(60000);
+  auto* view = w.findChild<widgets::ImageView*>("EventImage");
+  ASSERT_NE(view, nullptr);
+  QApplication::processEvents();
+
+  // Zoom: the wheel magnifies 1.25x per notch, keeping the pixel under the cursor.
+  const QPointF anchor = view->to_widget(QPointF(30, 40));
+  const QPointF under = view->to_image(anchor);
+  QWheelEvent wheel(anchor, view->mapToGlobal(anchor.toPoint()), QPoint(), QPoint(0, 240), Qt::NoButton, Qt::NoModifier,
+                    Qt::NoScrollPhase, false);
+  QApplication::sendEvent(view, &wheel);
+  EXPECT_DOUBLE_EQ(view->zoom(), 1.5625);
+  EXPECT_NEAR(view->to_image(anchor).x(), under.x(), 1e-9);
+  EXPECT_NEAR(view->to_image(anchor).y(), under.y(), 1e-9);
+  // A middle-button drag pans: the image follows the mouse.
+  const QPointF centre = view->zoom_centre();
+  const QPoint from = view->to_widget(QPointF(50, 50)).toPoint();
+  QTest::mousePress(view, Qt::MiddleButton, Qt::NoModifier, from);
+  QMouseEvent drag(QEvent::MouseMove, QPointF(from + QPoint(40, 0)), Qt::NoButton, Qt::MiddleButton, Qt::NoModifier);
+  QApplication::sendEvent(view, &drag);
+  QTest::mouseRelease(view, Qt::MiddleButton, Qt::NoModifier, from + QPoint(40, 0));
+  EXPECT_NEAR(view->zoom_centre().x(), centre.x() - 40 * view->image_per_widget(), 1e-6);
+  EXPECT_DOUBLE_EQ(view->zoom_centre().y(), centre.y());
+  for (QAction* a : w.findChildren<QAction*>())
+    if (a->shortcut() == QKeySequence(Qt::CTRL | Qt::Key_0)) a->trigger();
+  EXPECT_DOUBLE_EQ(view->zoom(), 1.0);
+
+  // Shift + drag: the region of interest, in whole sensor pixels.
+  const auto shift_drag = [&](QPointF a, QPointF b) {  // continuous image coordinates
+    const QPointF half(0.5, 0.5);
+    const QPoint pa = view->to_widget(a - half).toPoint(), pb = view->to_widget(b - half).toPoint();
+    QTest::mousePress(view, Qt::LeftButton, Qt::ShiftModifier, pa);
+    QMouseEvent move(QEvent::MouseMove, QPointF(pb), Qt::NoButton, Qt::LeftButton, Qt::ShiftModifier);
+    QApplication::sendEvent(view, &move);
+    QTest::mouseRelease(view, Qt::LeftButton, Qt::ShiftModifier, pb);
+  };
+  shift_drag(QPointF(20.2, 10.2), QPointF(69.7, 29.7));
+  ASSERT_TRUE(w.views()->roi());
+  EXPECT_EQ(*w.views()->roi(), QRect(20, 10, 50, 20));
+  EXPECT_EQ(view->roi(), QRectF(20, 10, 50, 20));
+  const EventSpan win = w.views()->sequence()->events->events.slice(60000 - 10000, 60000);
+  size_t inside = 0;
+  const Event* outside = nullptr;
+  for (const Event& e : win) {
+    if (e.x >= 20 && e.x < 70 && e.y >= 10 && e.y < 30) ++inside;
+    else outside = &e;
+  }
+  ASSERT_NE(outside, nullptr);
+  const std::string caption = view->caption().toStdString();
+  EXPECT_NE(caption.find(std::to_string(inside) + " events of " + std::to_string(win.size()) + " in the ROI 20,10-70,30"),
+            std::string::npos)
+      << caption;
+  EXPECT_NE(w.views()->event_readout(QPointF(outside->x + 0.5, outside->y + 0.5)).toStdString().find(": 0 events"),
+            std::string::npos);
+  // To the TTC panel as its fixed target box.
+  w.findChild<QAction*>("roi-to-ttc")->trigger();
+  QLineEdit* box = nullptr;
+  for (QLineEdit* e : w.ttc_panel()->findChildren<QLineEdit*>())
+    if (e->placeholderText() == "x0,y0,x1,y1") box = e;
+  ASSERT_NE(box, nullptr);
+  EXPECT_EQ(box->text(), "20,10,70,30");
+  EXPECT_TRUE(box->isEnabled());
+  // Kept in the session and restored.
+  const nlohmann::json state = CaptureEventView(*w.views());
+  EXPECT_EQ(state.at("roi"), nlohmann::json::array({20, 10, 70, 30}));
+  w.findChild<QAction*>("roi-clear")->trigger();
+  EXPECT_FALSE(w.views()->roi());
+  EXPECT_TRUE(view->roi().isEmpty());
+  EXPECT_EQ(view->caption().toStdString().find("ROI"), std::string::npos);
+  RestoreEventView(&w, w.views(), state);
+  EXPECT_EQ(w.views()->roi(), std::optional<QRect>(QRect(20, 10, 50, 20)));
+  nlohmann::json bad = state;
+  bad["roi"] = {20, 10, "x", 50};
+  RestoreEventView(&w, w.views(), bad);
+  EXPECT_FALSE(w.views()->roi());
+  // In Annotate mode the left button draws boxes, not the ROI.
+  w.set_mode(Mode::kAnnotate);
+  shift_drag(QPointF(5, 5), QPointF(30, 30));
+  EXPECT_FALSE(w.views()->roi());
 }
 
 // A scratch folder (this test's) with the N-CARS sample as ncars.dat and an image
