@@ -1,5 +1,6 @@
 #include "app/gui/sequence_views.h"
 
+#include <QSysInfo>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -20,10 +21,14 @@ QImage ToQImage(const cv::Mat& bgr) {
   cv::Mat m = bgr;
   if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
   if (m.depth() != CV_8U) m.convertTo(m, CV_8U, m.depth() == CV_16U ? 255.0 / 65535.0 : 255.0);
+  // B, G, R, A bytes are Qt's 32-bit 0xAARRGGBB words on little-endian machines.
+  const bool words = m.channels() == 4 && QSysInfo::ByteOrder == QSysInfo::LittleEndian;
+  if (m.channels() == 4 && !words) cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
   // No copy: the QImage keeps the Mat's pixels alive (a write to the QImage would detach it).
   auto* keep = new cv::Mat(m);
-  return QImage(keep->data, keep->cols, keep->rows, static_cast<int>(keep->step), QImage::Format_BGR888,
-                [](void* p) { delete static_cast<cv::Mat*>(p); }, keep);
+  return QImage(keep->data, keep->cols, keep->rows, static_cast<int>(keep->step),
+                words ? QImage::Format_RGB32 : QImage::Format_BGR888, [](void* p) { delete static_cast<cv::Mat*>(p); },
+                keep);
 }
 
 namespace {
@@ -235,6 +240,8 @@ void SequenceViews::show(int64_t t) {
     if (!have) {
       auto img = seq_->frames->read(k);
       if (img.ok()) {
+        // A frame with an alpha channel (PNG) drops it: ToQImage takes 4 channels as opaque words.
+        if (img->channels() == 4) cv::cvtColor(*img, *img, cv::COLOR_BGRA2BGR);
         frames_->set_image(ToQImage(*img));
         shown_frame_ = static_cast<int64_t>(k);
         have = true;
@@ -266,7 +273,7 @@ QImage SequenceViews::EventImage(const EventSpan& win, int64_t t, int64_t window
   const auto& info = seq_->events->info;
   iwe_warped_ = false;
   if (mreq_) return ToQImage(detect::MreqDisplayImage(win, info.width, info.height, detect::ObstacleParams().queue_k));
-  if (!iwe_) return ToQImage(repr::RepresentationImage(rep_, win, info.width, info.height, t, window_us, palette_));
+  if (!iwe_) return ToQImage(repr::DisplayImage(rep_, win, info.width, info.height, t, window_us, palette_));
   // Every event carried to the playhead, voting bilinearly into the whole sensor.
   if (!undistorter_) undistorter_ = ttc::EventUndistorter(*seq_);
   const motion::WindowEvents w = motion::MakeWindow(win, *undistorter_, t);

@@ -33,7 +33,8 @@ class SpaceTimeView;
 
 namespace saccade::app {
 
-// An OpenCV image (8-bit or 16-bit, grey or BGR) as a QImage (a copy).
+// An OpenCV image (8-bit or 16-bit; grey, BGR, or BGRA whose alpha is 255) as a
+// QImage that shares the Mat's pixels.
 QImage ToQImage(const cv::Mat& image);
 
 // The plots a sequence offers by itself: its event rate (per ms, ON and OFF) and,

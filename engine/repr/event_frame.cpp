@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace saccade::repr {
 
@@ -41,6 +43,27 @@ cv::Mat PolarityImage(const EventSpan& events, int width, int height, Palette pa
     const uint8_t* l = label.ptr<uint8_t>(y);
     cv::Vec3b* o = img.ptr<cv::Vec3b>(y);
     for (int x = 0; x < width; ++x) o[x] = lut[l[x]];
+  }
+  return img;
+}
+
+cv::Mat PolarityImageBgra(const EventSpan& events, int width, int height, Palette palette) {
+  const PaletteColors c = ColorsOf(palette);
+  // Pixels as 32-bit words, so that the fill is a plain vectorised store (a 4-channel
+  // cv::Scalar fill costs more than the scatter itself).
+  const auto word = [](const cv::Vec3b& bgr) {
+    uint32_t w = 0;
+    const uint8_t bytes[4] = {bgr[0], bgr[1], bgr[2], 255};
+    std::memcpy(&w, bytes, 4);
+    return w;
+  };
+  cv::Mat img(height, width, CV_8UC4);  // continuous: allocated here
+  auto* px = reinterpret_cast<uint32_t*>(img.data);
+  std::fill(px, px + img.total(), word(c.background));
+  const uint32_t colour[2] = {word(c.off), word(c.on)};
+  for (const Event& e : events) {
+    if (e.x >= width || e.y >= height) continue;
+    px[static_cast<size_t>(e.y) * static_cast<size_t>(width) + e.x] = colour[e.polarity != 0];
   }
   return img;
 }
@@ -127,6 +150,12 @@ cv::Mat RepresentationImage(Representation r, const EventSpan& window, int width
     case Representation::kPolarity: break;
   }
   return PolarityImage(window, width, height, palette);
+}
+
+cv::Mat DisplayImage(Representation r, const EventSpan& window, int width, int height, int64_t t_ref,
+                     int64_t window_us, Palette palette) {
+  if (r == Representation::kPolarity) return PolarityImageBgra(window, width, height, palette);
+  return RepresentationImage(r, window, width, height, t_ref, window_us, palette);
 }
 
 }  // namespace saccade::repr

@@ -22,6 +22,10 @@ Result<Palette> ParsePalette(const std::string& name);  // dark, light, coolwarm
 
 // Draws `events` (already cut to the window) into a new width x height BGR image.
 cv::Mat PolarityImage(const EventSpan& events, int width, int height, Palette palette);
+// The same pixels as B, G, R, 255 (CV_8UC4): one 32-bit word 0xffRRGGBB per pixel
+// on little-endian machines, which Qt's RGB32 images draw without conversion, and
+// which the events are scattered into directly (no per-pixel label pass).
+cv::Mat PolarityImageBgra(const EventSpan& events, int width, int height, Palette palette);
 
 // Events per pixel in the window (CV_32F), and as a BGR heat image (0 = the
 // palette's background, `saturate` events or more = full colour).
@@ -43,5 +47,8 @@ Result<Representation> ParseRepresentation(const std::string& name);
 // The window drawn in representation `r` (t_ref = end of the window).
 cv::Mat RepresentationImage(Representation r, const EventSpan& window, int width, int height, int64_t t_ref_us,
                             int64_t window_us, Palette palette);
+// For display: as RepresentationImage, but the polarity image as PolarityImageBgra.
+cv::Mat DisplayImage(Representation r, const EventSpan& window, int width, int height, int64_t t_ref_us,
+                     int64_t window_us, Palette palette);
 
 }  // namespace saccade::repr

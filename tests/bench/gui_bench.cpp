@@ -12,6 +12,7 @@
 #include <random>
 
 #include "app/gui/sequence_views.h"
+#include "tests/bench/gui_app.h"
 #include "engine/core/event_buffer.h"
 #include "engine/repr/event_frame.h"
 #include "engine/session/sequence.h"
@@ -25,14 +26,7 @@ namespace {
 constexpr int kW = 1280, kH = 720;
 constexpr int64_t kWindowUs = 33'333, kSpanUs = 200'000;
 
-QApplication& App() {
-  static int argc = 1;
-  static char name[] = "saccade-bench";
-  static char* argv[] = {name, nullptr};
-  if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
-  static QApplication app(argc, argv);
-  return app;
-}
+using bench::App;
 
 // 20 M events/s over 0.2 s of a 1280x720 sensor, as a loaded sequence, with
 // 20 ground-truth boxes every 10 ms.
@@ -83,8 +77,8 @@ void BM_EventView33ms1280x720(benchmark::State& state) {
   for (auto _ : state) {
     const int64_t t = at(rng);
     const EventSpan win = seq->events->events.slice(t - kWindowUs, t);
-    view.set_image(app::ToQImage(repr::RepresentationImage(repr::Representation::kPolarity, win, kW, kH, t, kWindowUs,
-                                                      repr::Palette::kDark)));
+    view.set_image(app::ToQImage(
+        repr::DisplayImage(repr::Representation::kPolarity, win, kW, kH, t, kWindowUs, repr::Palette::kDark)));
     QPainter p(&target);
     view.render(&p);
     events += win.size();

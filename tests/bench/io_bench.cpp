@@ -13,6 +13,7 @@
 #include "engine/io/raw_decoders.h"
 #include "engine/io/reader.h"
 #include "engine/io/writers.h"
+#include "tests/bench/bench_files.h"
 #include "tests/support/aedat4_writer.h"
 #include "tests/support/event_encoders.h"
 #include "tests/support/generators.h"
@@ -49,14 +50,7 @@ const std::vector<Event>& Events() {
   return ev;
 }
 
-std::string TempDir() {
-  static const std::string d = [] {
-    const fs::path p = fs::temp_directory_path() / ("saccade-bench-" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p.string();
-  }();
-  return d;
-}
+using bench::TempDir;
 
 void DecodeWords(benchmark::State& state, RawEncoding enc, const std::vector<uint8_t>& words) {
   CountingSink sink;
@@ -185,27 +179,8 @@ BENCHMARK(BM_ReadAedat4Lz4)->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------- 100 M events
 
-constexpr size_t kBigEvents = 100'000'000;
-
-const std::string& BigRaw() {
-  static const std::string path = [] {
-    // Written in pieces to bound memory: 100 M events over 5 s.
-    const std::string p = TempDir() + "/big.raw";
-    std::string header = test::RawFile({"evt 2.0", "format EVT2;height=720;width=1280"}, {});
-    test::WriteFile(p, header);
-    FILE* f = std::fopen(p.c_str(), "ab");
-    const size_t piece = 10'000'000;
-    for (size_t k = 0; k < kBigEvents / piece; ++k) {
-      const int64_t t0 = static_cast<int64_t>(k * piece / 20);
-      const auto ev = test::RandomEvents(piece, 1280, 720, t0, t0 + piece / 20, static_cast<unsigned>(k));
-      const auto words = test::EncodeEvt2(ev);
-      std::fwrite(words.data(), 1, words.size(), f);
-    }
-    std::fclose(f);
-    return p;
-  }();
-  return path;
-}
+using bench::BigRaw;
+using bench::kBigEvents;
 
 void BM_FirstOpen100M(benchmark::State& state) {
   const std::string src = BigRaw();
@@ -265,13 +240,6 @@ void BM_SliceMapped100M(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SliceMapped100M);
-
-struct Cleanup {
-  ~Cleanup() {
-    std::error_code ec;
-    fs::remove_all(fs::temp_directory_path() / ("saccade-bench-" + std::to_string(::getpid())), ec);
-  }
-} cleanup;
 
 }  // namespace
 }  // namespace saccade::io

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -21,6 +23,30 @@ TEST(EventFrameTest, PolarityImageShowsTheLastEventOfEachPixel) {
   // Metavision's dark palette: background 30,37,52, ON white, OFF 64,126,200 (RGB).
   EXPECT_EQ(c.background, cv::Vec3b(52, 37, 30));
   EXPECT_EQ(c.off, cv::Vec3b(200, 126, 64));
+}
+
+TEST(EventFrameTest, DisplayPolarityImageHasTheSamePixelsWithOpaqueAlpha) {
+  // Events outside the sensor are skipped, as in PolarityImage.
+  std::vector<Event> ev = kEvents;
+  ev.push_back(Event(1600, 9, 1, 1));
+  ev.push_back(Event(1700, 1, 7, 0));
+  for (Palette p : {Palette::kDark, Palette::kLight, Palette::kCoolWarm, Palette::kGray}) {
+    const EventSpan span(ev.data(), ev.size());
+    const cv::Mat bgr = PolarityImage(span, 4, 3, p);
+    const cv::Mat bgra = DisplayImage(Representation::kPolarity, span, 4, 3, 2000, 2000, p);
+    ASSERT_EQ(bgra.type(), CV_8UC4);
+    cv::Mat expected;
+    cv::cvtColor(bgr, expected, cv::COLOR_BGR2BGRA);
+    EXPECT_EQ(cv::norm(bgra, expected, cv::NORM_INF), 0) << static_cast<int>(p);
+    // On little-endian machines a pixel is the 32-bit word 0xffRRGGBB.
+    const cv::Vec3b on = ColorsOf(p).on;
+    EXPECT_EQ(bgra.at<uint32_t>(0, 0), 0xff000000u | (on[2] << 16) | (on[1] << 8) | on[0]);
+  }
+  // The other representations are unchanged.
+  const EventSpan span(kEvents.data(), kEvents.size());
+  EXPECT_EQ(cv::norm(DisplayImage(Representation::kCount, span, 4, 3, 2000, 2000, Palette::kDark),
+                     RepresentationImage(Representation::kCount, span, 4, 3, 2000, 2000, Palette::kDark), cv::NORM_INF),
+            0);
 }
 
 TEST(EventFrameTest, CountMapCountsEventsPerPixel) {
