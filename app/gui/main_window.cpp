@@ -73,6 +73,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   build_central();
   build_docks();
   views_ = std::make_unique<SequenceViews>(event_view_, frame_view_, space_time_);
+  views_->set_depth_view(depth_view_);
   demo_ = new DemoController(this, event_view_, frame_view_);
   build_menus();
   mode_label_ = new QLabel(this);
@@ -196,10 +197,20 @@ void MainWindow::build_docks() {
   plots_stack_ = new QStackedWidget(this);
   plots_stack_->addWidget(new widgets::MessagePanel(
       "No plots yet", "Time series of the sequence and its pipelines (TTC, IWE contrast, detections) appear here.", this));
-  plots_stack_->addWidget(plots_);
+  // Scrolled: a sequence with many series (IMU, odometry, pipelines) keeps the views' room.
+  auto* plots_scroll = new QScrollArea(this);
+  plots_scroll->setWidget(plots_);
+  plots_scroll->setWidgetResizable(true);
+  plots_scroll->setFrameShape(QFrame::NoFrame);
+  plots_scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  plots_stack_->addWidget(plots_scroll);
   add_dock("PlotsDock", "Plots", plots_stack_, Qt::BottomDockWidgetArea);
   space_time_ = new widgets::SpaceTimeView(this);
   add_dock("SpaceTimeDock", "Space-time (x, y, t)", space_time_, Qt::RightDockWidgetArea);
+  depth_view_ = new widgets::ImageView(this);
+  depth_view_->setObjectName("DepthImage");
+  add_dock("DepthDock", "Depth", depth_view_, Qt::RightDockWidgetArea)->hide();  // shown for sequences with depth
+  tabifyDockWidget(docks_["SpaceTimeDock"], docks_["DepthDock"]);
   ttc_panel_ = new TtcPanel(plots_, this);
   detection_panel_ = new DetectionPanel(plots_, this);
   auto* forms = new QWidget(this);
@@ -219,6 +230,7 @@ void MainWindow::build_docks() {
   add_dock("LogDock", "Log", log_view_, Qt::BottomDockWidgetArea);
   tabifyDockWidget(docks_["PlotsDock"], docks_["LogDock"]);
   docks_["PlotsDock"]->raise();
+  docks_["SpaceTimeDock"]->raise();
   resizeDocks({docks_["SpaceTimeDock"]}, {480}, Qt::Horizontal);
   resizeDocks({docks_["PipelinesDock"]}, {260}, Qt::Horizontal);
   resizeDocks({docks_["TimelineDock"], docks_["PlotsDock"]}, {110, 220}, Qt::Vertical);
@@ -235,7 +247,14 @@ void MainWindow::build_menus() {
   reload_action_->setShortcut(QKeySequence(Qt::Key_F5));
   reload_action_->setEnabled(false);
   file->addSeparator();
-  file->addAction("&Add RGB stream...", this, [this] { session_->add_stream_interactively(); });
+  QMenu* add = file->addMenu("&Add stream");
+  for (const auto& [text, role] : {std::pair<const char*, const char*>{"&RGB frames (video or image folder)...", "frames"},
+                                   {"&Depth (16-bit image folder)...", "depth"},
+                                   {"&IMU log (CSV)...", "imu"},
+                                   {"&Odometry log (CSV)...", "odometry"}}) {
+    const std::string r = role;
+    add->addAction(text, this, [this, r] { session_->add_stream_interactively(r); })->setObjectName(QString("add-") + role);
+  }
   QAction* save = file->addAction("&Save session", this, [this] { session_->save_interactively(false); });
   save->setShortcut(QKeySequence("Ctrl+Alt+S"));  // Ctrl+S saves the annotations
   QAction* save_as = file->addAction("Save session &as...", this, [this] { session_->save_interactively(true); });
@@ -247,7 +266,7 @@ void MainWindow::build_menus() {
   quit->setShortcut(QKeySequence::Quit);
 
   QMenu* view = menuBar()->addMenu("&View");
-  for (const char* name : {"TimelineDock", "PlotsDock", "SpaceTimeDock", "PipelinesDock", "LogDock"})
+  for (const char* name : {"TimelineDock", "PlotsDock", "SpaceTimeDock", "DepthDock", "PipelinesDock", "LogDock"})
     view->addAction(docks_[name]->toggleViewAction());
   view->addSeparator();
   AddRepresentationMenu(view, views_.get(), [this] { session_->mark_modified(); });
@@ -527,6 +546,7 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   timeline_->seek(t);
   // The session's saved view (playhead, ranges, mode, forms, layout); --at wins.
   if (session_->set_sequence(seq) && start_time_us_ >= 0) timeline_->seek(start_time_us_);
+  docks_["DepthDock"]->setVisible(seq->depth != nullptr);  // after the saved layout: it follows the data
   update_frame_markers();
   views_->show(timeline_->time());
   views_->show_cloud(timeline_->time());
@@ -542,6 +562,8 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
     files << QString::fromStdString(seq->session->source("events"))
           << QString::fromStdString(seq->session->resolve(seq->session->rig));
     for (const auto& [kind, p] : seq->session->gt) files << QString::fromStdString(seq->session->resolve(p));
+    for (const char* log : {"imu", "odometry"})
+      if (const std::string p = seq->session->source(log); !p.empty()) files << QString::fromStdString(p);
   }
   watcher_->watch(files);
   reload_action_->setEnabled(true);

@@ -120,6 +120,7 @@ class MainWindow : public QMainWindow {
   widgets::MessagePanel* frame_panel_ = nullptr;
   widgets::ImageView* event_view_ = nullptr;
   widgets::ImageView* frame_view_ = nullptr;
+  widgets::ImageView* depth_view_ = nullptr;
   QStackedWidget* event_stack_ = nullptr;
   QStackedWidget* frame_stack_ = nullptr;
   QProgressBar* progress_ = nullptr;

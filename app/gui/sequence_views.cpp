@@ -31,6 +31,23 @@ QImage ToQImage(const cv::Mat& bgr) {
                 keep);
 }
 
+cv::Mat DepthColourImage(const cv::Mat& depth, double* max_m) {
+  cv::Mat m;
+  depth.convertTo(m, CV_32F, depth.depth() == CV_16U ? 1e-3 : 1.0);  // metres
+  if (m.channels() > 1) cv::extractChannel(m, m, 0);
+  const cv::Mat valid = (m > 0) & (m == m) & (m < 1e6);  // m == m: not NaN
+  double hi = 0;
+  cv::minMaxLoc(m, nullptr, &hi, nullptr, nullptr, valid);
+  if (max_m) *max_m = hi;
+  cv::Mat grey;
+  // Near bright (255), far dark (1): turbo's red end is near.
+  m.convertTo(grey, CV_8U, hi > 0 ? -254.0 / hi : 0.0, 255.0);
+  cv::Mat out;
+  cv::applyColorMap(grey, out, cv::COLORMAP_TURBO);
+  out.setTo(cv::Scalar(0, 0, 0), ~valid);
+  return out;
+}
+
 namespace {
 
 // Ground-truth boxes of `camera` near t, as overlays.
@@ -55,6 +72,31 @@ std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
     }
     plots.push_back({"Event rate", {std::move(rate)}});
   }
+  // The IMU's three axes per sensor (x red, y green, z blue) and the odometry's speed.
+  const QColor axis[3] = {QColor(236, 96, 86), QColor(120, 220, 108), QColor(80, 160, 240)};
+  for (const bool gyro : {true, false}) {
+    if (seq.imu.empty()) break;
+    std::vector<widgets::TimeSeries> series;
+    for (int k = 0; k < 3; ++k) {
+      widgets::TimeSeries s{QString(gyro ? "gyro " : "accel ") + "xyz"[k], gyro ? "rad/s" : "m/s^2", axis[k], {}, {}};
+      s.t_us.reserve(seq.imu.size());
+      s.value.reserve(seq.imu.size());
+      for (const io::ImuSample& m : seq.imu) {
+        s.t_us.push_back(m.t_us);
+        s.value.push_back(gyro ? m.gyro_rad_s[k] : m.accel_m_s2[k]);
+      }
+      series.push_back(std::move(s));
+    }
+    plots.push_back({gyro ? "Gyroscope" : "Accelerometer", std::move(series)});
+  }
+  if (!seq.odometry.empty() && seq.odometry.front().has_velocity) {
+    widgets::TimeSeries speed{"speed", "m/s", QColor(240, 200, 80), {}, {}};
+    for (const io::OdometrySample& o : seq.odometry) {
+      speed.t_us.push_back(o.t_us);
+      speed.value.push_back(o.has_velocity ? o.velocity_m_s.norm() : std::nan(""));
+    }
+    plots.push_back({"Odometry speed", {std::move(speed)}});
+  }
   if (!seq.gt_ttc_t_us.empty()) {
     // Shown up to 10 s: beyond that a TTC says little and would flatten the curve.
     widgets::TimeSeries ttc{"TTC ground truth", "s", QColor(120, 220, 108), {}, {}};
@@ -72,7 +114,7 @@ SequenceViews::SequenceViews(widgets::ImageView* e, widgets::ImageView* f, widge
 
 void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
   seq_ = std::move(seq);
-  shown_frame_ = -1;
+  shown_frame_ = shown_depth_ = -1;
   undistorter_.reset();
   if (!seq_) return;
   frames_offset_us_ = seq_->session ? seq_->session->offset_us("frames") : 0;
@@ -266,7 +308,28 @@ void SequenceViews::show(int64_t t) {
               .arg(shift != 0 ? QString("  (offset %1 ms)").arg(shift / 1000.0) : QString()));
     }
   }
+  show_depth(t);
   apply_boxes();
+}
+
+void SequenceViews::show_depth(int64_t t) {
+  if (!depth_view_ || !seq_->depth || seq_->depth->size() == 0) return;
+  const auto& info = seq_->events->info;
+  const int64_t shift = seq_->session ? seq_->session->offset_us("depth") : 0;
+  const size_t k = seq_->depth->nearest(t - shift);
+  if (shown_depth_ == static_cast<int64_t>(k)) return;
+  auto img = seq_->depth->read(k);
+  if (!img.ok()) {
+    depth_view_->set_caption(QString("Depth frame %1: %2").arg(k).arg(QString::fromStdString(img.status().message())));
+    return;
+  }
+  double max_m = 0;
+  depth_view_->set_image(ToQImage(DepthColourImage(*img, &max_m)));
+  depth_view_->set_caption(QString("Depth frame %1  t = %2 s  (to %3 m)")
+                               .arg(k)
+                               .arg((seq_->depth->timestamps()[k] + shift - info.t_first_us) * 1e-6, 0, 'f', 3)
+                               .arg(max_m, 0, 'f', 2));
+  shown_depth_ = static_cast<int64_t>(k);
 }
 
 QImage SequenceViews::EventImage(const EventSpan& win, int64_t t, int64_t window_us) {

@@ -37,8 +37,14 @@ namespace saccade::app {
 // QImage that shares the Mat's pixels.
 QImage ToQImage(const cv::Mat& image);
 
-// The plots a sequence offers by itself: its event rate (per ms, ON and OFF) and,
-// from ground truth, its time to collision.
+// A depth image (16-bit mm or float m) coloured by distance (turbo, near red to
+// far blue) up to its farthest valid pixel; 0 / non-finite (no return) black.
+// `max_m` receives that distance.
+cv::Mat DepthColourImage(const cv::Mat& depth, double* max_m = nullptr);
+
+// The plots a sequence offers by itself: its event rate (per ms, ON and OFF), its
+// IMU (gyroscope, accelerometer) and odometry speed, and from ground truth its
+// time to collision.
 std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(const Sequence& seq);
 
 // What the TTC pipeline shows over the views for the playhead estimate.
@@ -75,6 +81,9 @@ class SequenceViews {
   SequenceViews(widgets::ImageView* events, widgets::ImageView* frames, widgets::SpaceTimeView* space_time);
 
   void set_sequence(std::shared_ptr<Sequence> seq);
+  // The view of the depth stream (the frame nearest to the playhead, coloured by
+  // distance); null: none.
+  void set_depth_view(widgets::ImageView* depth) { depth_view_ = depth; }
   const std::shared_ptr<Sequence>& sequence() const { return seq_; }
   // Shows the event window ending at t_us (by time or by count, see
   // set_window_us / set_window_events) and the RGB frame nearest to it.
@@ -151,6 +160,9 @@ class SequenceViews {
   int64_t window_events_ = 0;
   int64_t frames_offset_us_ = 0;
   int64_t shown_frame_ = -1;  // the RGB frame whose image the view holds (-1: none)
+  widgets::ImageView* depth_view_ = nullptr;
+  int64_t shown_depth_ = -1;  // likewise for the depth view
+  void show_depth(int64_t t);
   repr::Palette palette_ = repr::Palette::kDark;
   EventSpan shown_;  // the event window last drawn
   repr::NoiseFilterOptions noise_;

@@ -8,6 +8,7 @@
 
 #include "app/gui/annotation_controller.h"
 #include "app/gui/detection_panel.h"
+#include "engine/io/sensors.h"
 #include "app/gui/form_state.h"
 #include "app/gui/main_window.h"
 #include "app/gui/sequence_views.h"
@@ -173,13 +174,45 @@ void SessionController::autosave() {
   }
 }
 
+namespace {
+
+struct StreamRole {
+  const char* role;
+  const char* title;   // of the dialogs
+  const char* filter;  // of the file dialog
+  bool folder;         // an image folder, named by its images.txt / timestamps.txt
+};
+constexpr StreamRole kStreamRoles[] = {
+    {"frames", "Add RGB stream: a video, or an image folder's images.txt / timestamps.txt",
+     "Videos and image lists (*.mp4 *.avi *.mkv *.mov *.txt *.h5 *.hdf5);;All files (*)", true},
+    {"depth", "Add depth stream: an image folder of 16-bit depth (mm), its images.txt / timestamps.txt",
+     "Image lists (*.txt);;All files (*)", true},
+    {"imu", "Add IMU log: t, gyro_x..z (rad/s), accel_x..z (m/s^2)", "CSV logs (*.csv *.txt);;All files (*)", false},
+    {"odometry", "Add odometry log: t, px, py, pz, qx, qy, qz, qw[, vx, vy, vz]", "CSV logs (*.csv *.txt);;All files (*)",
+     false},
+};
+
+const StreamRole* FindRole(const std::string& role) {
+  for (const StreamRole& r : kStreamRoles)
+    if (role == r.role) return &r;
+  return nullptr;
+}
+
+// Reads the stream once, so that a bad file is refused before the session names it.
+Status CheckStream(const std::string& role, const std::string& path) {
+  if (role == "frames" || role == "depth") return io::OpenFrames(path).status();
+  if (role == "imu") return io::ReadImuCsv(path).status();
+  if (role == "odometry") return io::ReadOdometryCsv(path).status();
+  return Status::InvalidArgument("'" + role + "' is not a stream that can be added");
+}
+
+}  // namespace
+
 Status SessionController::add_stream(const std::string& role, const QString& path) {
+  if (!FindRole(role)) return Status::InvalidArgument("'" + role + "' is not a stream that can be added");
   if (!session_ || path_.isEmpty())
     return Status::InvalidArgument("the workspace has no session file to add a stream to: save it as a session first");
-  if (role == "frames") {
-    auto frames = io::OpenFrames(path.toStdString());
-    if (!frames.ok()) return frames.status();
-  }
+  SACCADE_RETURN_IF_ERROR(CheckStream(role, path.toStdString()));
   SessionFile s = session_for(path_);
   s.sources[role] = s.entry_for(path.toStdString());
   SACCADE_RETURN_IF_ERROR(WriteSessionFile(s.path, s));
@@ -189,21 +222,21 @@ Status SessionController::add_stream(const std::string& role, const QString& pat
   return Status::Ok();
 }
 
-void SessionController::add_stream_interactively() {
-  if (!seq_) return;
+void SessionController::add_stream_interactively(const std::string& role) {
+  const StreamRole* r = FindRole(role);
+  if (!seq_ || !r) return;
+  const QString title = QString(r->title).section(':', 0, 0);
   if (path_.isEmpty()) {
-    QMessageBox::information(w_, "Add RGB stream",
+    QMessageBox::information(w_, title,
                              "Streams are combined in a session file: choose where to save this workspace's session first.");
     if (!save_interactively(true)) return;
   }
-  QString path = QFileDialog::getOpenFileName(
-      w_, "Add RGB stream: a video, or an image folder's images.txt / timestamps.txt", QFileInfo(path_).absolutePath(),
-      "Videos and image lists (*.mp4 *.avi *.mkv *.mov *.txt *.h5 *.hdf5);;All files (*)");
+  QString path = QFileDialog::getOpenFileName(w_, r->title, QFileInfo(path_).absolutePath(), r->filter);
   if (path.isEmpty()) return;
-  if (path.endsWith(".txt")) path = QFileInfo(path).absolutePath();  // an image folder is named by its folder
-  const Status st = add_stream("frames", path);
+  if (r->folder && path.endsWith(".txt")) path = QFileInfo(path).absolutePath();  // an image folder is named by its folder
+  const Status st = add_stream(role, path);
   if (!st.ok()) {
-    QMessageBox::warning(w_, "Add RGB stream", QString::fromStdString(st.message()));
+    QMessageBox::warning(w_, title, QString::fromStdString(st.message()));
     return;
   }
   emit reload_requested();

@@ -50,13 +50,14 @@ class SessionController : public QObject {
   void set_autosave(bool on) { autosave_ = on; }
   void set_autosave_delay_ms(int ms) { autosave_timer_.setInterval(ms); }
 
-  // Adds a stream to the workspace's session ("frames": a video file or an image
-  // folder), checked by opening it, and writes the session; the caller reloads.
-  // InvalidArgument when the workspace has no session file yet.
+  // Adds a stream to the workspace's session, checked by reading it ("frames": a
+  // video or an image folder; "depth": an image folder of 16-bit depth in mm;
+  // "imu", "odometry": CSV logs), and writes the session; the caller reloads.
+  // InvalidArgument when the workspace has no session file yet or the role is unknown.
   Status add_stream(const std::string& role, const QString& path);
-  // File > Add RGB stream: asks for the frames (and for a session file first
-  // when there is none), then reloads the workspace with them.
-  void add_stream_interactively();
+  // File > Add stream > ...: asks for the stream of `role` (and for a session file
+  // first when there is none), then reloads the workspace with it.
+  void add_stream_interactively(const std::string& role);
   // Before the window closes: autosaves, or asks to save (Save, Discard, Cancel)
   // when `interactive` and settings changed. False: the user cancelled.
   bool confirm_close(bool interactive);

@@ -20,12 +20,28 @@ Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io
   auto rec = io::OpenRecording(events, options, progress.sub(0, 0.9));
   if (!rec.ok()) return rec.status();
   seq->events = std::move(rec).value();
+  seq->imu = seq->events->imu;
   if (seq->session) {
     const SessionFile& s = *seq->session;
     if (const std::string f = s.source("frames"); !f.empty()) {
       auto frames = io::OpenFrames(f);
       if (!frames.ok()) return frames.status();
       seq->frames = std::move(frames).value();
+    }
+    if (const std::string f = s.source("imu"); !f.empty()) {
+      auto imu = io::ReadImuCsv(f);
+      if (!imu.ok()) return imu.status();
+      seq->imu = std::move(imu).value();
+    }
+    if (const std::string f = s.source("odometry"); !f.empty()) {
+      auto odo = io::ReadOdometryCsv(f);
+      if (!odo.ok()) return odo.status();
+      seq->odometry = std::move(odo).value();
+    }
+    if (const std::string f = s.source("depth"); !f.empty()) {
+      auto depth = io::OpenFrames(f);
+      if (!depth.ok()) return depth.status();
+      seq->depth = std::move(depth).value();
     }
     if (auto it = s.gt.find("boxes"); it != s.gt.end()) {
       auto boxes = io::ReadBoxes(s.resolve(it->second));

@@ -11,6 +11,7 @@
 #include "engine/io/boxes.h"
 #include "engine/io/frames.h"
 #include "engine/io/open.h"
+#include "engine/io/sensors.h"
 #include "engine/session/rig.h"
 #include "engine/session/session_file.h"
 
@@ -21,6 +22,11 @@ struct Sequence {
   std::optional<SessionFile> session;
   std::unique_ptr<io::Recording> events;
   std::unique_ptr<io::FrameSource> frames;  // null without frames
+  // The sensors beside the events: the recording's own IMU or the session's
+  // "imu" log, the "odometry" log, and the "depth" image stream (16-bit, mm).
+  std::vector<io::ImuSample> imu;
+  std::vector<io::OdometrySample> odometry;
+  std::unique_ptr<io::FrameSource> depth;  // null without depth
   std::vector<io::Box> gt_boxes;
   // Ground-truth time to collision (gt/ttc.csv): time, TTC in s (inf when not closing).
   std::vector<int64_t> gt_ttc_t_us;
@@ -29,8 +35,8 @@ struct Sequence {
 };
 
 // Opens a session file or a recording (decoding into the cache on first use).
-// Frames, boxes and rig of a session that fail to load are reported as an error:
-// a session that names them must have them.
+// Frames, sensor logs, depth, boxes and rig of a session that fail to load are
+// reported as an error: a session that names them must have them.
 Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io::OpenOptions& options,
                                                const Progress& progress = Progress());
 

@@ -14,6 +14,7 @@
 #include <QLineEdit>
 #include <QWheelEvent>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <QAction>
 #include <QMimeData>
@@ -32,6 +33,7 @@
 #include "engine/session/session_file.h"
 #include "app/gui/timeline_controller.h"
 #include "widgets/image_view.h"
+#include "widgets/plot_panel.h"
 #include "widgets/timeline_widget.h"
 #include "tests/support/test_data.h"
 
@@ -543,6 +545,86 @@ TEST(MainWindowTest, AddingAnRgbStreamToASession) {
   ASSERT_TRUE(ready.wait(20000) && ready.last()[0].toBool());
   ASSERT_NE(w.views()->sequence()->frames, nullptr);
   EXPECT_EQ(w.views()->sequence()->frames->size(), 2u);
+  EXPECT_TRUE(w.source_watcher()->changed().isEmpty());
+}
+
+// File > Add stream > IMU, odometry and depth: checked when added (a bad log is
+// refused by line), then plotted and shown after the reload.
+TEST(MainWindowTest, AddingImuOdometryAndDepthStreams) {
+  const std::string dir = NcarsWithFrames({});
+  ASSERT_FALSE(dir.empty());
+  {
+    std::ofstream imu(dir + "/imu.csv");
+    imu << "t_us,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z\n";
+    for (int k = 0; k <= 20; ++k) imu << k * 5000 << ",0.5,0,-0.25,0,-9.81," << 0.01 * k << "\n";
+    std::ofstream(dir + "/bad_imu.csv") << "t_us,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z\n0,1,2,3,4,5,6\n5000,1,2,x,4,5,6\n";
+    std::ofstream odo(dir + "/odometry.csv");
+    odo << "t_us,px,py,pz,qx,qy,qz,qw,vx,vy,vz\n";
+    for (int k = 0; k <= 10; ++k) odo << k * 10000 << "," << 0.03 * k << ",0,0,0,0,0,1,3,4,0\n";
+  }
+  // Two 16-bit depth frames (mm): a near square (1 m) on a far wall (4 m), holes (0) in a corner.
+  std::filesystem::create_directories(dir + "/depth");
+  {
+    std::ofstream list(dir + "/depth/images.txt");
+    list << "# t_s path\n";
+    for (int k = 0; k < 2; ++k) {
+      cv::Mat d(48, 64, CV_16U, cv::Scalar(4000));
+      d(cv::Rect(20, 10, 16, 16)).setTo(1000);
+      d(cv::Rect(0, 0, 4, 4)).setTo(0);
+      const std::string name = "d" + std::to_string(k) + ".png";
+      ASSERT_TRUE(cv::imwrite(dir + "/depth/" + name, d));
+      list << 0.04 * k << ' ' << name << '\n';
+    }
+  }
+  const QString session = QString::fromStdString(dir + "/events.saccade");
+  std::ofstream(session.toStdString()) << R"({"saccade_session": 1, "sources": {"events": "ncars.dat"}})";
+  MainWindow w;
+  w.set_interactive(false);
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_path(session);
+  ASSERT_TRUE(ready.wait(20000) && ready.last()[0].toBool());
+  EXPECT_TRUE(w.dock("DepthDock")->isHidden());
+  EXPECT_EQ(w.plots()->find_plot("Gyroscope"), -1);
+  const Status bad = w.session()->add_stream("imu", QString::fromStdString(dir + "/bad_imu.csv"));
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("bad_imu.csv"), std::string::npos) << bad.message();
+  EXPECT_NE(bad.message().find("3"), std::string::npos) << bad.message();  // the line
+  EXPECT_EQ(w.session()->add_stream("gps", QString::fromStdString(dir + "/imu.csv")).code(), StatusCode::kInvalidArgument);
+  for (const char* role : {"imu", "odometry"})
+    ASSERT_TRUE(w.session()->add_stream(role, QString::fromStdString(dir + "/" + role + ".csv")).ok()) << role;
+  ASSERT_TRUE(w.session()->add_stream("depth", QString::fromStdString(dir + "/depth")).ok());
+  const auto saved = ReadSessionFile(session.toStdString());
+  ASSERT_TRUE(saved.ok());
+  EXPECT_EQ(saved->sources.at("imu"), "imu.csv");
+  EXPECT_EQ(saved->sources.at("depth"), "depth");
+  w.reload();
+  ASSERT_TRUE(ready.wait(20000) && ready.last()[0].toBool());
+
+  widgets::PlotPanel* plots = w.plots();
+  const int gyro = plots->find_plot("Gyroscope"), accel = plots->find_plot("Accelerometer");
+  const int speed = plots->find_plot("Odometry speed");
+  ASSERT_GE(gyro, 0);
+  ASSERT_GE(accel, 0);
+  ASSERT_GE(speed, 0);
+  ASSERT_EQ(plots->series_count(gyro), 3);
+  EXPECT_EQ(plots->series(gyro, 0).t_us.size(), 21u);
+  EXPECT_DOUBLE_EQ(plots->value_at(gyro, 0, 12500), 0.5);
+  EXPECT_DOUBLE_EQ(plots->value_at(gyro, 2, 40000), -0.25);
+  EXPECT_NEAR(plots->value_at(accel, 2, 50000), 0.1, 1e-6);  // interpolated between samples
+  EXPECT_DOUBLE_EQ(plots->value_at(speed, 0, 30000), 5.0);  // |(3, 4, 0)| m/s
+
+  // The depth view: the frame nearest to the playhead, near red, far blue, holes black.
+  EXPECT_FALSE(w.dock("DepthDock")->isHidden());
+  w.timeline()->seek(45000);
+  auto* depth = w.findChild<widgets::ImageView*>("DepthImage");
+  ASSERT_NE(depth, nullptr);
+  const QImage img = depth->image();
+  ASSERT_EQ(img.size(), QSize(64, 48));
+  EXPECT_TRUE(depth->caption().startsWith("Depth frame 1  t = 0.040 s  (to 4.00 m)")) << depth->caption().toStdString();
+  const QColor near = img.pixelColor(28, 18), far = img.pixelColor(50, 40), hole = img.pixelColor(1, 1);
+  EXPECT_GT(near.red(), near.blue());
+  EXPECT_GT(far.blue(), far.red());
+  EXPECT_EQ(hole, QColor(0, 0, 0));
   EXPECT_TRUE(w.source_watcher()->changed().isEmpty());
 }
 
