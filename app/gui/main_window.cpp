@@ -271,10 +271,7 @@ void MainWindow::build_menus() {
   view->addSeparator();
   AddRepresentationMenu(view, views_.get(), [this] { session_->mark_modified(); });
   AddEventViewMenus(view, views_.get(), [this] { session_->mark_modified(); });
-  AddStreamOffsetAction(view, this, views_.get(), [this] {
-    update_frame_markers();
-    session_->mark_modified();
-  });
+  AddStreamOffsetActions(view, this, views_.get(), [this](const std::string& role) { stream_offset_changed(role); });
   AddRoiMenu(
       view, this, views_.get(),
       [this](const QRect& r) {
@@ -537,7 +534,7 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
                                         : info.t_first_us + static_cast<int64_t>(0.6 * (info.t_last_us - info.t_first_us));
   timeline_panel_->timeline()->set_events(&seq->events->events);
   plots_->clear();
-  for (auto& plot : SequencePlots(*seq)) plots_->add_plot(plot.first, std::move(plot.second));
+  for (auto& plot : SequencePlots(*seq, views_->stream_offsets())) plots_->add_plot(plot.first, std::move(plot.second));
   ttc_panel_->set_sequence(seq);
   detection_panel_->set_sequence(seq);
   annotations_->set_sequence(seq);
@@ -569,6 +566,22 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   reload_action_->setEnabled(true);
   LogInfo("{}", views_->summary().toStdString());
   emit ready(true);
+}
+
+void MainWindow::stream_offset_changed(const std::string& role) {
+  if (role == "frames") update_frame_markers();
+  if (role == "imu" || role == "odometry") refresh_sensor_plots();
+  session_->mark_modified();
+}
+
+void MainWindow::refresh_sensor_plots() {
+  // The IMU and odometry series again, shifted by their offsets (same names: replaced in place).
+  if (!views_->sequence()) return;
+  for (auto& [title, series] : SequencePlots(*views_->sequence(), views_->stream_offsets())) {
+    const int p = plots_->find_plot(title);
+    if (p < 0 || (title != "Gyroscope" && title != "Accelerometer" && title != "Odometry speed")) continue;
+    for (auto& s : series) plots_->set_series(p, std::move(s));
+  }
 }
 
 void MainWindow::update_frame_markers() {

@@ -62,6 +62,9 @@ class MainWindow : public QMainWindow {
   // instead of asked about.
   void set_allow_outside_paths(bool allow) { allow_outside_paths_ = allow; }
   void set_interactive(bool interactive);
+  // After views()->set_stream_offset_us(role, ...): the timeline's frame ticks or
+  // the sensor plots follow, and the session is marked modified (the menu's path).
+  void stream_offset_changed(const std::string& role);
   bool loading() const;
   SequenceViews* views() const { return views_.get(); }
   TimelineController* timeline() const { return timeline_; }
@@ -112,6 +115,7 @@ class MainWindow : public QMainWindow {
   void build_annotation();
   void refresh_annotation_views();
   void update_frame_markers();  // RGB frame ticks on the timeline, at their shifted times
+  void refresh_sensor_plots();  // the IMU and odometry plots, at their shifted times
   void export_annotations();
   void import_annotations();
 

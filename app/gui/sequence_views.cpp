@@ -60,7 +60,12 @@ std::vector<widgets::OverlayBox> BoxesAt(const std::vector<io::Box>& all, int64_
 
 }  // namespace
 
-std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(const Sequence& seq) {
+std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
+    const Sequence& seq, const std::map<std::string, int64_t>& offsets) {
+  const auto offset = [&](const char* role) {
+    const auto it = offsets.find(role);
+    return it == offsets.end() ? int64_t{0} : it->second;
+  };
   std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> plots;
   const EventBuffer& ev = seq.events->events;
   const MsIndexView ix = ev.index();
@@ -82,7 +87,7 @@ std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
       s.t_us.reserve(seq.imu.size());
       s.value.reserve(seq.imu.size());
       for (const io::ImuSample& m : seq.imu) {
-        s.t_us.push_back(m.t_us);
+        s.t_us.push_back(m.t_us + offset("imu"));
         s.value.push_back(gyro ? m.gyro_rad_s[k] : m.accel_m_s2[k]);
       }
       series.push_back(std::move(s));
@@ -92,7 +97,7 @@ std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
   if (!seq.odometry.empty() && seq.odometry.front().has_velocity) {
     widgets::TimeSeries speed{"speed", "m/s", QColor(240, 200, 80), {}, {}};
     for (const io::OdometrySample& o : seq.odometry) {
-      speed.t_us.push_back(o.t_us);
+      speed.t_us.push_back(o.t_us + offset("odometry"));
       speed.value.push_back(o.has_velocity ? o.velocity_m_s.norm() : std::nan(""));
     }
     plots.push_back({"Odometry speed", {std::move(speed)}});
@@ -117,7 +122,10 @@ void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
   shown_frame_ = shown_depth_ = -1;
   undistorter_.reset();
   if (!seq_) return;
-  frames_offset_us_ = seq_->session ? seq_->session->offset_us("frames") : 0;
+  offsets_.clear();
+  if (seq_->session)
+    for (const auto& [role, us] : seq_->session->offsets_us)
+      if (us != 0) offsets_[role] = us;
   const auto& info = seq_->events->info;
   if (roi_) {
     // A reload may bring another sensor size.
@@ -141,13 +149,21 @@ void SequenceViews::set_window_events(int64_t events) {
   if (seq_) show(t_us_);
 }
 
-void SequenceViews::set_frames_offset_us(int64_t us) {
-  frames_offset_us_ = std::clamp<int64_t>(us, -kMaxStreamOffsetUs, kMaxStreamOffsetUs);
+void SequenceViews::set_stream_offset_us(const std::string& role, int64_t us) {
+  us = std::clamp<int64_t>(us, -kMaxStreamOffsetUs, kMaxStreamOffsetUs);
+  if (us == 0) offsets_.erase(role);
+  else offsets_[role] = us;
+  shown_depth_ = -1;
   if (seq_) show(t_us_);
 }
 
+int64_t SequenceViews::stream_offset_us(const std::string& role) const {
+  const auto it = offsets_.find(role);
+  return it == offsets_.end() ? 0 : it->second;
+}
+
 int64_t SequenceViews::frame_shift_us() const {
-  return frames_offset_us_ + (seq_ && seq_->rig ? seq_->rig->rgb_time_offset_us : 0);
+  return frames_offset_us() + (seq_ && seq_->rig ? seq_->rig->rgb_time_offset_us : 0);
 }
 
 void SequenceViews::set_noise_filter(const repr::NoiseFilterOptions& options) {
@@ -315,9 +331,9 @@ void SequenceViews::show(int64_t t) {
 void SequenceViews::show_depth(int64_t t) {
   if (!depth_view_ || !seq_->depth || seq_->depth->size() == 0) return;
   const auto& info = seq_->events->info;
-  const int64_t shift = seq_->session ? seq_->session->offset_us("depth") : 0;
+  const int64_t shift = stream_offset_us("depth");
   const size_t k = seq_->depth->nearest(t - shift);
-  if (shown_depth_ == static_cast<int64_t>(k)) return;
+  if (shown_depth_ == static_cast<int64_t>(k)) return;  // reset when the offset changes
   auto img = seq_->depth->read(k);
   if (!img.ok()) {
     depth_view_->set_caption(QString("Depth frame %1: %2").arg(k).arg(QString::fromStdString(img.status().message())));

@@ -10,7 +10,9 @@
 #include <QRectF>
 #include <QString>
 #include <optional>
+#include <map>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -45,7 +47,9 @@ cv::Mat DepthColourImage(const cv::Mat& depth, double* max_m = nullptr);
 // The plots a sequence offers by itself: its event rate (per ms, ON and OFF), its
 // IMU (gyroscope, accelerometer) and odometry speed, and from ground truth its
 // time to collision.
-std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(const Sequence& seq);
+// Sensor logs are shifted by `offsets` ("imu", "odometry"; absent: 0).
+std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
+    const Sequence& seq, const std::map<std::string, int64_t>& offsets = {});
 
 // What the TTC pipeline shows over the views for the playhead estimate.
 struct TtcOverlay {
@@ -94,11 +98,15 @@ class SequenceViews {
   void set_window_events(int64_t events);
   int64_t window_us() const { return window_us_; }
   int64_t window_events() const { return window_events_; }
-  // The RGB stream's offset to the event timeline that the user set (the
-  // session's offsets_us.frames), and the whole shift applied: that plus the
-  // rig's rgb_time_offset_us. A frame stamped t is shown at t + shift.
-  void set_frames_offset_us(int64_t us);
-  int64_t frames_offset_us() const { return frames_offset_us_; }
+  // A stream's offset to the event timeline that the user set (the session's
+  // offsets_us: "frames", "depth", "imu", "odometry"); a sample stamped t is shown
+  // at t + offset. For the RGB frames the whole shift adds the rig's
+  // rgb_time_offset_us.
+  void set_stream_offset_us(const std::string& role, int64_t us);
+  int64_t stream_offset_us(const std::string& role) const;
+  const std::map<std::string, int64_t>& stream_offsets() const { return offsets_; }
+  void set_frames_offset_us(int64_t us) { set_stream_offset_us("frames", us); }
+  int64_t frames_offset_us() const { return stream_offset_us("frames"); }
   int64_t frame_shift_us() const;
   // Noise filters on the event window (background activity, refractory).
   void set_noise_filter(const repr::NoiseFilterOptions& options);
@@ -158,7 +166,7 @@ class SequenceViews {
   QImage EventImage(const EventSpan& win, int64_t t, int64_t window_us);
   int64_t window_us_ = 10000;
   int64_t window_events_ = 0;
-  int64_t frames_offset_us_ = 0;
+  std::map<std::string, int64_t> offsets_;  // by stream role; absent: 0
   int64_t shown_frame_ = -1;  // the RGB frame whose image the view holds (-1: none)
   widgets::ImageView* depth_view_ = nullptr;
   int64_t shown_depth_ = -1;  // likewise for the depth view

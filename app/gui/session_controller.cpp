@@ -138,9 +138,8 @@ SessionFile SessionController::session_for(const QString& path) const {
   // The annotation file the workstation works on, once it exists.
   const QString annotations = w_->annotations()->path();
   if (!annotations.isEmpty() && QFileInfo(annotations).isFile()) s.annotations = s.entry_for(annotations.toStdString());
-  // The RGB offset set by hand (the rig's own offset stays in the rig).
-  if (const int64_t off = w_->views()->frames_offset_us(); off != 0) s.offsets_us["frames"] = off;
-  else s.offsets_us.erase("frames");
+  // The streams' offsets set by hand (the rig's own RGB offset stays in the rig).
+  s.offsets_us = w_->views()->stream_offsets();
   s.view = capture_view();
   return s;
 }

@@ -170,25 +170,44 @@ void Add3dViewMenu(QMenu* view, SequenceViews* views, const std::function<void()
   menu->addAction("&Reset camera", menu, reset);
 }
 
-void AddStreamOffsetAction(QMenu* view, QWidget* parent, SequenceViews* views, const std::function<void()>& changed) {
-  QAction* a = view->addAction("RGB stream time &offset...");
-  a->setObjectName("frames-offset");
-  QObject::connect(a, &QAction::triggered, parent, [parent, views, changed] {
-    if (!views->sequence() || !views->sequence()->frames) {
-      QMessageBox::information(parent, "RGB stream time offset", "This sequence has no RGB stream.");
-      return;
-    }
-    const int64_t rig = views->frame_shift_us() - views->frames_offset_us();
-    bool ok = false;
-    const double ms = QInputDialog::getDouble(
-        parent, "RGB stream time offset",
-        QString("Milliseconds added to the RGB timestamps to put the frames on the event timeline%1:")
-            .arg(rig != 0 ? QString(" (on top of the rig's %1 ms)").arg(rig / 1000.0) : QString()),
-        views->frames_offset_us() / 1000.0, -kMaxStreamOffsetUs / 1000.0, kMaxStreamOffsetUs / 1000.0, 3, &ok);
-    if (!ok) return;
-    views->set_frames_offset_us(static_cast<int64_t>(std::llround(ms * 1000.0)));
-    changed();
-  });
+void AddStreamOffsetActions(QMenu* view, QWidget* parent, SequenceViews* views,
+                            const std::function<void(const std::string&)>& changed) {
+  struct Stream {
+    const char* role;
+    const char* text;
+    const char* name;  // in the dialogs
+    bool (*present)(const Sequence&);
+  };
+  static const Stream kStreams[] = {
+      {"frames", "&RGB frames...", "RGB", [](const Sequence& s) { return s.frames != nullptr; }},
+      {"depth", "&Depth...", "depth", [](const Sequence& s) { return s.depth != nullptr; }},
+      {"imu", "&IMU...", "IMU", [](const Sequence& s) { return !s.imu.empty(); }},
+      {"odometry", "&Odometry...", "odometry", [](const Sequence& s) { return !s.odometry.empty(); }},
+  };
+  QMenu* menu = view->addMenu("Stream time &offsets");
+  for (const Stream& st : kStreams) {
+    QAction* a = menu->addAction(st.text);
+    a->setObjectName(QString(st.role) + "-offset");
+    QObject::connect(a, &QAction::triggered, parent, [parent, views, changed, &st] {
+      const QString title = QString("%1 stream time offset").arg(st.name);
+      if (!views->sequence() || !st.present(*views->sequence())) {
+        QMessageBox::information(parent, title, QString("This sequence has no %1 stream.").arg(st.name));
+        return;
+      }
+      const std::string role = st.role;
+      const int64_t rig = role == "frames" ? views->frame_shift_us() - views->frames_offset_us() : 0;
+      bool ok = false;
+      const double ms = QInputDialog::getDouble(
+          parent, title,
+          QString("Milliseconds added to the %1 timestamps to put them on the event timeline%2:")
+              .arg(st.name)
+              .arg(rig != 0 ? QString(" (on top of the rig's %1 ms)").arg(rig / 1000.0) : QString()),
+          views->stream_offset_us(role) / 1000.0, -kMaxStreamOffsetUs / 1000.0, kMaxStreamOffsetUs / 1000.0, 3, &ok);
+      if (!ok) return;
+      views->set_stream_offset_us(role, static_cast<int64_t>(std::llround(ms * 1000.0)));
+      changed(role);
+    });
+  }
 }
 
 nlohmann::json CaptureEventView(const SequenceViews& views) {

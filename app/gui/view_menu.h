@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 #include <nlohmann/json.hpp>
 
 class QMenu;
@@ -34,9 +35,11 @@ void AddRoiMenu(QMenu* view, QWidget* parent, SequenceViews* views, const std::f
 void Add3dViewMenu(QMenu* view, SequenceViews* views, const std::function<void()>& reset,
                    const std::function<void()>& changed);
 
-// View > RGB stream time offset: the user aligns frames recorded on another clock
-// by hand (paper 001 had to); `changed` after a new offset is applied.
-void AddStreamOffsetAction(QMenu* view, QWidget* parent, SequenceViews* views, const std::function<void()>& changed);
+// View > Stream time offsets > RGB frames / Depth / IMU / Odometry: the user
+// aligns streams recorded on another clock by hand (paper 001 had to); actions
+// "<role>-offset"; `changed(role)` after a new offset is applied.
+void AddStreamOffsetActions(QMenu* view, QWidget* parent, SequenceViews* views,
+                            const std::function<void(const std::string&)>& changed);
 
 // The window and overlays as a session keeps them, and back (through the
 // actions under `window`, so that the menu shows what is applied).

@@ -626,6 +626,23 @@ TEST(MainWindowTest, AddingImuOdometryAndDepthStreams) {
   EXPECT_GT(far.blue(), far.red());
   EXPECT_EQ(hole, QColor(0, 0, 0));
   EXPECT_TRUE(w.source_watcher()->changed().isEmpty());
+
+  // Offsets per stream: the IMU 10 ms late moves its plots, depth 30 ms early picks the later frame.
+  w.views()->set_stream_offset_us("imu", 10000);
+  w.stream_offset_changed("imu");
+  EXPECT_NEAR(plots->value_at(accel, 2, 60000), 0.1, 1e-6);
+  EXPECT_EQ(plots->series(gyro, 0).t_us.front(), 10000);
+  w.timeline()->seek(15000);
+  EXPECT_TRUE(depth->caption().startsWith("Depth frame 0  t = 0.000 s")) << depth->caption().toStdString();
+  w.views()->set_stream_offset_us("depth", -30000);
+  w.stream_offset_changed("depth");
+  EXPECT_TRUE(depth->caption().startsWith("Depth frame 1  t = 0.010 s")) << depth->caption().toStdString();
+  ASSERT_TRUE(w.session()->save().ok());
+  const auto offsets = ReadSessionFile(session.toStdString());
+  ASSERT_TRUE(offsets.ok());
+  EXPECT_EQ(offsets->offset_us("imu"), 10000);
+  EXPECT_EQ(offsets->offset_us("depth"), -30000);
+  EXPECT_EQ(offsets->offset_us("frames"), 0);
 }
 
 // Demo mode hides the working docks and brings them back; Export video writes
