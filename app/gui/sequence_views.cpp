@@ -247,6 +247,7 @@ void SequenceViews::show(int64_t t) {
     insets = {{"IWE, unwarped", ttc_->before}, {"IWE, warped by the estimate", ttc_->after}};
   }
   std::vector<widgets::OverlayPath> paths;
+  if (ttc_ && ttc_->a && pipelines) paths = FlowArrows(*ttc_);
   if (detection_ && pipelines) {
     // A colour of its own, apart from the GT tracks' and the TTC region's.
     const QColor orange(255, 96, 64);
@@ -346,6 +347,37 @@ void SequenceViews::show_depth(int64_t t) {
                                .arg((seq_->depth->timestamps()[k] + shift - info.t_first_us) * 1e-6, 0, 'f', 3)
                                .arg(max_m, 0, 'f', 2));
   shown_depth_ = static_cast<int64_t>(k);
+}
+
+std::vector<widgets::OverlayPath> SequenceViews::FlowArrows(const TtcOverlay& o) {
+  // Paper 000's flow at t_ref, u = (a_z x - a_x, a_z y - a_y) in normalised units per
+  // second, on a 5 x 5 grid over the region; scaled so that the fastest arrow spans
+  // most of a grid cell (the flow's shape, not its length, is what the eye reads).
+  if (!undistorter_) undistorter_ = ttc::EventUndistorter(*seq_);
+  const motion::PixelFrame& f = undistorter_->frame();
+  const auto& a = *o.a;
+  constexpr int kGrid = 5;
+  const double cell = std::min(o.region.width(), o.region.height()) / kGrid;
+  std::vector<std::pair<QPointF, QPointF>> flow;  // (point, px/s)
+  double fastest = 0;
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j) {
+      const QPointF p(o.region.left() + (i + 0.5) * o.region.width() / kGrid,
+                      o.region.top() + (j + 0.5) * o.region.height() / kGrid);
+      const double x = (p.x() - f.cx) / f.fx, y = (p.y() - f.cy) / f.fy;
+      const QPointF v(f.fx * (a[2] * x - a[0]), f.fy * (a[2] * y - a[1]));
+      fastest = std::max(fastest, std::hypot(v.x(), v.y()));
+      flow.push_back({p, v});
+    }
+  std::vector<widgets::OverlayPath> arrows;
+  if (!(fastest > 0) || !std::isfinite(fastest)) return arrows;
+  const double scale = 0.8 * cell / fastest;
+  for (const auto& [p, v] : flow) {
+    const QPointF d = v * scale;
+    if (std::hypot(d.x(), d.y()) < 2.0) continue;  // near the FoE: no direction to see
+    arrows.push_back({{p, p + d}, QColor(120, 230, 255), true, QString()});
+  }
+  return arrows;
 }
 
 QImage SequenceViews::EventImage(const EventSpan& win, int64_t t, int64_t window_us) {

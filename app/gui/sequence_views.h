@@ -164,6 +164,7 @@ class SequenceViews {
   bool iwe_ = false, iwe_warped_ = false;
   std::optional<motion::Undistorter> undistorter_;  // of the sequence's event camera, for the IWE
   QImage EventImage(const EventSpan& win, int64_t t, int64_t window_us);
+  std::vector<widgets::OverlayPath> FlowArrows(const TtcOverlay& o);
   int64_t window_us_ = 10000;
   int64_t window_events_ = 0;
   std::map<std::string, int64_t> offsets_;  // by stream role; absent: 0

@@ -129,6 +129,15 @@ TEST(TtcPanelTest, PlayheadEstimateShowsTheWarpedImage) {
   EXPECT_EQ(event_view->marker_count(), 1u);
   EXPECT_EQ(event_view->inset_count(), 2u);
   EXPECT_EQ(frame_view->marker_count(), 1u);
+  // The estimate's flow field as arrows over the region, pointing away from the FoE (expansion).
+  ASSERT_FALSE(event_view->paths().empty());
+  const QPointF foe_px = result.back()[4].toPointF();
+  for (const widgets::OverlayPath& arrow : event_view->paths()) {
+    ASSERT_EQ(arrow.points.size(), 2u);
+    EXPECT_TRUE(arrow.arrow);
+    const QPointF from = arrow.points[0] - foe_px, d = arrow.points[1] - arrow.points[0];
+    EXPECT_GT(from.x() * d.x() + from.y() * d.y(), 0) << "an arrow points towards the FoE";
+  }
   w.resize(1600, 1000);
   QApplication::processEvents();
   if (const char* shot = std::getenv("SACCADE_TTC_SCREENSHOT")) w.grab().save(shot);
