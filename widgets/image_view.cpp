@@ -85,6 +85,11 @@ void ImageView::set_rubber_band(const QRectF& r) {
   update();
 }
 
+void ImageView::set_legend(std::vector<std::pair<QColor, QString>> entries) {
+  legend_ = std::move(entries);
+  update();
+}
+
 void ImageView::wheelEvent(QWheelEvent* e) {
   const double steps = e->angleDelta().y() / 120.0;
   if (steps == 0) return;
@@ -253,6 +258,25 @@ void ImageView::paintEvent(QPaintEvent*) {
     p.setPen(QColor(230, 235, 245));
     p.drawText(QRectF(box.left(), y, w, line), Qt::AlignLeft | Qt::AlignVCenter, label);
     y += h + line + 8;
+  }
+  if (!legend_.empty()) {
+    // Bottom-left, one swatch and text per line, on a dark strip.
+    QFont lf = p.font();
+    lf.setBold(false);
+    lf.setPointSizeF(8 * text_scale_);
+    p.setFont(lf);
+    const double row = 14 * text_scale_, sw = 10 * text_scale_;
+    double wmax = 0;
+    for (const auto& e : legend_) wmax = std::max<double>(wmax, p.fontMetrics().horizontalAdvance(e.second));
+    const QRectF panel(r.left() + 6, r.bottom() - 6 - row * legend_.size() - 6, sw + 14 + wmax, row * legend_.size() + 6);
+    p.fillRect(panel, QColor(10, 14, 22, 200));
+    for (size_t i = 0; i < legend_.size(); ++i) {
+      const double y = panel.top() + 3 + row * i;
+      p.fillRect(QRectF(panel.left() + 5, y + (row - sw) / 2, sw, sw), legend_[i].first);
+      p.setPen(QColor(230, 235, 245));
+      p.drawText(QRectF(panel.left() + sw + 10, y, wmax + 4, row), Qt::AlignLeft | Qt::AlignVCenter, legend_[i].second);
+    }
+    p.setFont(f);
   }
   if (!caption_.isEmpty()) {
     p.setPen(QColor(230, 235, 245));

@@ -77,6 +77,9 @@ class ImageView : public QWidget {
   const QRectF& roi() const { return roi_; }
   // A rectangle being dragged out (dashed, no label); empty: none.
   void set_rubber_band(const QRectF& r);
+  // What the overlays' colours mean, as swatches in the bottom-left corner; empty: none.
+  void set_legend(std::vector<std::pair<QColor, QString>> entries);
+  const std::vector<std::pair<QColor, QString>>& legend() const { return legend_; }
   const std::vector<OverlayBox>& boxes() const { return boxes_; }
 
  signals:
@@ -101,6 +104,7 @@ class ImageView : public QWidget {
   QPointF pan_from_;           // widget position of the pan drag (negative: none)
   bool panning_ = false;
   QRectF roi_, rubber_band_;
+  std::vector<std::pair<QColor, QString>> legend_;
   QImage image_;
   std::vector<OverlayBox> boxes_;
   std::vector<OverlayMarker> markers_;

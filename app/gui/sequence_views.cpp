@@ -238,16 +238,18 @@ void SequenceViews::show(int64_t t) {
   shown_ = win;
   const bool gt = overlay_visible(Overlay::kGroundTruth), pipelines = overlay_visible(Overlay::kPipelines);
   std::vector<widgets::OverlayBox> boxes = gt ? BoxesAt(seq_->gt_boxes, t, "event") : std::vector<widgets::OverlayBox>();
+  gt_shown_ = boxes.size();
   std::vector<widgets::OverlayMarker> markers, rgb_markers;
   std::vector<std::pair<QString, QImage>> insets;
   if (ttc_ && pipelines) {
-    boxes.push_back({ttc_->region, "TTC region", 7});
+    boxes.push_back({ttc_->region, "TTC region", -1, QColor(255, 200, 60)});
     if (std::isfinite(ttc_->foe_event.x())) markers.push_back({ttc_->foe_event, "FoE  " + ttc_->label, QColor(255, 200, 60)});
     if (std::isfinite(ttc_->foe_rgb.x())) rgb_markers.push_back({ttc_->foe_rgb, "FoE", QColor(255, 200, 60)});
     insets = {{"IWE, unwarped", ttc_->before}, {"IWE, warped by the estimate", ttc_->after}};
   }
   std::vector<widgets::OverlayPath> paths;
   if (ttc_ && ttc_->a && pipelines) paths = FlowArrows(*ttc_);
+  flow_shown_ = !paths.empty();
   if (detection_ && pipelines) {
     // A colour of its own, apart from the GT tracks' and the TTC region's.
     const QColor orange(255, 96, 64);
@@ -288,6 +290,7 @@ void SequenceViews::show(int64_t t) {
                                                                         : QString())
                                                               .arg(noise_.any() ? " after the noise filter" : "")
                                                         : QString()));
+  rgb_gt_shown_ = 0;
   if (seq_->frames && seq_->frames->size() > 0) {
     // Frames are stamped on their own clock: shifted onto the event timeline.
     const int64_t shift = frame_shift_us();
@@ -309,6 +312,7 @@ void SequenceViews::show(int64_t t) {
     if (have) {
       std::vector<widgets::OverlayBox> rgb_boxes =
           gt ? BoxesAt(seq_->gt_boxes, frame_t, "rgb") : std::vector<widgets::OverlayBox>();
+      rgb_gt_shown_ = rgb_boxes.size();
       if (detection_ && pipelines && !detection_->rgb_classified.empty()) {
         rgb_boxes.insert(rgb_boxes.end(), detection_->rgb_classified.begin(), detection_->rgb_classified.end());
       } else if (detection_ && pipelines && seq_->rig) {
@@ -411,6 +415,21 @@ void SequenceViews::apply_boxes() {
   const bool annotations = overlay_visible(Overlay::kAnnotations);
   events_->set_boxes(annotations ? join(event_base_, event_annot_) : event_base_);
   frames_->set_boxes(annotations ? join(rgb_base_, rgb_annot_) : rgb_base_);
+  // The legend: what is drawn and in which colour.
+  const bool pipelines = overlay_visible(Overlay::kPipelines);
+  const auto legend = [&](size_t gt, size_t annot, bool event_view) {
+    std::vector<std::pair<QColor, QString>> l;
+    if (gt) l.push_back({widgets::TrackColor(1), QString("ground truth (%1, colour by track)").arg(gt)});
+    if (annotations && annot) l.push_back({widgets::TrackColor(2), QString("annotations (%1)").arg(annot)});
+    if (pipelines && detection_ && (!detection_->boxes.empty() || !detection_->rgb_classified.empty()))
+      l.push_back({QColor(255, 96, 64), detection_->label + " detections"});
+    if (pipelines && ttc_) l.push_back({QColor(255, 200, 60), "TTC region and focus of expansion"});
+    if (event_view && flow_shown_) l.push_back({QColor(120, 230, 255), "TTC flow (time-variant affine)"});
+    if (event_view && roi_) l.push_back({QColor(255, 214, 80), "region of interest"});
+    return l;
+  };
+  events_->set_legend(legend(gt_shown_, event_annot_.size(), true));
+  frames_->set_legend(legend(rgb_gt_shown_, rgb_annot_.size(), false));
 }
 
 void SequenceViews::set_ttc_overlay(std::optional<TtcOverlay> overlay) {

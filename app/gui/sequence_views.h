@@ -183,6 +183,8 @@ class SequenceViews {
   std::optional<DetectionOverlay> detection_;
   void apply_boxes();
   std::vector<widgets::OverlayBox> event_base_, rgb_base_, event_annot_, rgb_annot_;
+  size_t gt_shown_ = 0, rgb_gt_shown_ = 0;  // ground-truth boxes among the base boxes
+  bool flow_shown_ = false;
 };
 
 }  // namespace saccade::app

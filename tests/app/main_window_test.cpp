@@ -268,8 +268,11 @@ TEST(MainWindowTest, EventWindowByCountAndOverlayToggles) {
   auto* view = w.findChild<widgets::ImageView*>("EventImage");
   ASSERT_EQ(view->boxes().size(), 1u);
   EXPECT_TRUE(view->caption().contains("(10 ms window, ")) << view->caption().toStdString();
+  ASSERT_EQ(view->legend().size(), 1u);  // what the colours mean
+  EXPECT_EQ(view->legend()[0].second, "ground truth (1, colour by track)");
   w.findChild<QAction*>("overlay-gt")->setChecked(false);
   EXPECT_TRUE(view->boxes().empty());
+  EXPECT_TRUE(view->legend().empty());
   w.findChild<QAction*>("overlay-gt")->setChecked(true);
   EXPECT_EQ(view->boxes().size(), 1u);
   w.findChild<QAction*>("window-10000ev")->trigger();
