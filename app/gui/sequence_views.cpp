@@ -6,6 +6,7 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 
+#include "engine/core/time_range.h"
 #include "engine/detect/box_transfer.h"
 #include "engine/detect/obstacle.h"
 #include "engine/motion/contrast.h"
@@ -87,7 +88,7 @@ std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
       s.t_us.reserve(seq.imu.size());
       s.value.reserve(seq.imu.size());
       for (const io::ImuSample& m : seq.imu) {
-        s.t_us.push_back(m.t_us + offset("imu"));
+        s.t_us.push_back(SaturatingAdd(m.t_us, offset("imu")));
         s.value.push_back(gyro ? m.gyro_rad_s[k] : m.accel_m_s2[k]);
       }
       series.push_back(std::move(s));
@@ -97,7 +98,7 @@ std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
   if (!seq.odometry.empty() && seq.odometry.front().has_velocity) {
     widgets::TimeSeries speed{"speed", "m/s", QColor(240, 200, 80), {}, {}};
     for (const io::OdometrySample& o : seq.odometry) {
-      speed.t_us.push_back(o.t_us + offset("odometry"));
+      speed.t_us.push_back(SaturatingAdd(o.t_us, offset("odometry")));
       speed.value.push_back(o.has_velocity ? o.velocity_m_s.norm() : std::nan(""));
     }
     plots.push_back({"Odometry speed", {std::move(speed)}});
