@@ -5,6 +5,7 @@ saccade_add_library(saccade_calibration
     calibrate.cpp
     corners.cpp
     event_rgb.cpp
+    joint_refine.cpp
     rig_files.cpp
   PUBLIC_LIBS
     saccade_engine Ceres::ceres

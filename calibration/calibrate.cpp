@@ -4,6 +4,8 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 
+#include "calibration/joint_refine.h"
+
 namespace saccade::calib {
 
 namespace {
@@ -197,6 +199,35 @@ Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const
   }
   if (!std::isfinite(s.rms_px) || !cv::checkRange(R) || !cv::checkRange(T))
     return Status::InvalidArgument("the stereo calibration did not converge");
+  s.opencv_rms_px = s.rms_px;
+  // The start of each pair's pose: the board seen by the first camera.
+  std::vector<cv::Vec3d> rv1(objects.size()), tv1(objects.size());
+  for (size_t i = 0; i < objects.size(); ++i) cv::solvePnP(objects[i], p1[i], K1, D1, rv1[i], tv1[i]);
+  // With fewer pairs both cameras' distortion and principal points are poorly
+  // determined together (MATLAB asks for 10-20 views): on a 6-pose rig the joint
+  // fit moved the event camera's principal point 2.3 px from the truth and the
+  // rotation from 0.23 to 0.77 degrees, so OpenCV's stereo result stands there.
+  if (opt.model == DistortionModel::kRadTan && !opt.fix_aspect && objects.size() >= kMinJointPairs) {
+    JointRefineOptions jo;
+    jo.fix_k3 = opt.fix_k3;
+    jo.zero_tangential = opt.zero_tangential;
+    auto j = RefineStereoJoint(objects, p1, p2, K1, D1, K2, D2, R, T, rv1, tv1, jo);
+    if (!j.ok()) return j.status();
+    K1 = j->K1, D1 = j->D1, K2 = j->K2, D2 = j->D2, R = j->R, T = j->T;
+    rv1 = j->rvecs, tv1 = j->tvecs;
+    s.rms_px = j->rms_px;
+    s.first_std = j->first_std;
+    s.second_std = j->second_std;
+    s.rotation_std_deg = j->rotation_std_deg;
+    s.translation_std = j->translation_std;
+    s.joint_refined = true;
+    // The fundamental matrix of the refined rig: F = K2^-T [T]x R K1^-1.
+    const cv::Mat Tx = (cv::Mat_<double>(3, 3) << 0, -T.at<double>(2), T.at<double>(1), T.at<double>(2), 0,
+                        -T.at<double>(0), -T.at<double>(1), T.at<double>(0), 0);
+    F = K2.inv().t() * Tx * R * K1.inv();
+  }
+  s.first_camera = ToCamera(K1, D1, size, opt.model);
+  s.second_camera = ToCamera(K2, D2, second.front().image_size, opt.model);
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) s.second_from_first.rotation(r, c) = R.at<double>(r, c);
     s.second_from_first.translation[r] = T.at<double>(r);
@@ -206,14 +237,12 @@ Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const
   double epi = 0;
   size_t epi_n = 0;
   for (size_t i = 0; i < objects.size(); ++i) {
-    cv::Vec3d rv1, tv1;
-    cv::solvePnP(objects[i], p1[i], K1, D1, rv1, tv1);
     cv::Mat R1;
-    cv::Rodrigues(rv1, R1);
-    const cv::Mat R2 = R * R1, t2 = R * cv::Mat(tv1) + T;
+    cv::Rodrigues(rv1[i], R1);
+    const cv::Mat R2 = R * R1, t2 = R * cv::Mat(tv1[i]) + T;
     cv::Vec3d rv2;
     cv::Rodrigues(R2, rv2);
-    const double e1 = ViewRms(objects[i], p1[i], rv1, tv1, K1, D1, opt.model);
+    const double e1 = ViewRms(objects[i], p1[i], rv1[i], tv1[i], K1, D1, opt.model);
     const double e2 = ViewRms(objects[i], p2[i], rv2, cv::Vec3d(t2.at<double>(0), t2.at<double>(1), t2.at<double>(2)),
                               K2, D2, opt.model);
     s.per_view_rms_px.push_back(std::sqrt(0.5 * (e1 * e1 + e2 * e2)));

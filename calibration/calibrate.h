@@ -7,9 +7,13 @@
 // corners. Outlier views: error above median + k * 1.4826 * MAD (k = 3) and above
 // both 0.5 px and twice the median; they are proposed, not removed. A stereo
 // calibration proposes pairs by their pooled error; each camera's own proposals
-// stay in its MonoResult.
+// stay in its MonoResult. Stereo (radtan, aspect free): OpenCV's stereoCalibrate
+// with the mono intrinsics held gives the start of a joint refinement of both
+// cameras, all poses and the extrinsics (Ceres, Huber loss); the stereo figures
+// are the refinement's. It runs with at least kMinJointPairs pairs.
 #pragma once
 
+#include <array>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -20,6 +24,8 @@
 #include "engine/core/status.h"
 
 namespace saccade::calib {
+
+constexpr size_t kMinJointPairs = 10;
 
 struct MonoOptions {
   DistortionModel model = DistortionModel::kRadTan;
@@ -39,8 +45,16 @@ struct MonoResult {
 };
 
 struct StereoResult {
-  MonoResult first, second;
+  MonoResult first, second;            // each camera's own calibration and its figures
+  // The cameras of the rig: the joint refinement's (radtan), else the mono ones.
+  CameraModel first_camera, second_camera;
   RigidTransform second_from_first;    // x2 = R x1 + T, board units
+  bool joint_refined = false;          // by RefineStereoJoint (joint_refine.h)
+  double opencv_rms_px = 0;            // OpenCV's stereoCalibrate with the mono intrinsics held
+  // Standard deviations of the joint refinement (0 without it): per camera fx fy cx
+  // cy k1 k2 p1 p2 k3, the extrinsics' rotation about x, y, z (degrees) and translation.
+  std::array<double, 9> first_std{}, second_std{};
+  std::array<double, 3> rotation_std_deg{}, translation_std{};
   double rms_px = 0;
   std::vector<std::string> pairs;      // the first camera's view names
   std::vector<double> per_view_rms_px; // per pair, both cameras pooled

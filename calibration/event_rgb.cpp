@@ -8,8 +8,8 @@ namespace saccade::calib {
 
 Rig EventRgbResult::rig() const {
   Rig r;
-  r.event_camera = stereo.first.camera;
-  r.rgb_camera = stereo.second.camera;
+  r.event_camera = stereo.first_camera;
+  r.rgb_camera = stereo.second_camera;
   r.rgb_from_event = stereo.second_from_first;
   return r;
 }

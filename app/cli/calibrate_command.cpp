@@ -58,6 +58,23 @@ nlohmann::json MonoJson(const calib::MonoResult& m) {
           {"height", c.height()}};
 }
 
+// The joint refinement's cameras and uncertainties (the stereo figures are its own).
+nlohmann::json JointJson(const calib::StereoResult& s) {
+  const auto camera = [](const CameraModel& c, const std::array<double, 9>& sd) {
+    return nlohmann::json{{"K", {{c.fx(), 0.0, c.cx()}, {0.0, c.fy(), c.cy()}, {0.0, 0.0, 1.0}}},
+                          {"dist", c.distortion_coeffs()},
+                          {"std", {{"fx", sd[0]}, {"fy", sd[1]}, {"cx", sd[2]}, {"cy", sd[3]},
+                                   {"dist", {sd[4], sd[5], sd[6], sd[7], sd[8]}}}}};
+  };
+  if (!s.joint_refined) return {{"done", false}, {"opencv_rms_px", s.opencv_rms_px}};
+  return {{"done", true},
+          {"opencv_rms_px", s.opencv_rms_px},
+          {"first", camera(s.first_camera, s.first_std)},
+          {"second", camera(s.second_camera, s.second_std)},
+          {"rotation_std_deg", s.rotation_std_deg},
+          {"translation_std", s.translation_std}};
+}
+
 class CalibrateCommand final : public Command {
  public:
   using Command::Command;
@@ -118,8 +135,8 @@ class CalibrateCommand final : public Command {
     if (!s.ok()) return Fail(s.status());
     if (!out_.empty()) {
       Rig rig;
-      rig.event_camera = s->first.camera;
-      rig.rgb_camera = s->second.camera;
+      rig.event_camera = s->first_camera;
+      rig.rgb_camera = s->second_camera;
       rig.rgb_from_event = s->second_from_first;
       if (Status st = calib::WriteRigFile(out_, rig); !st.ok()) return Fail(st);
       auto fmt = calib::RigFormatOf(out_);
@@ -142,7 +159,8 @@ class CalibrateCommand final : public Command {
                      {"T", {T.x(), T.y(), T.z()}},
                      {"epipolar_px", s->epipolar_px},
                      {"outlier_views", s->outlier_views},
-                     {"skipped_pairs", skipped}};
+                     {"skipped_pairs", skipped},
+                     {"joint_refinement", JointJson(*s)}};
       nlohmann::json det = nlohmann::json::object();
       for (const auto* views : {&*l, &*r})
         for (const auto& v : *views) det[v.name] = v.found ? v.detector : "none";
@@ -246,7 +264,8 @@ int CalibrateCommand::RunEventRgb() {
     const auto& T = st.second_from_first.translation;
     j["stereo"] = {{"rms_px", st.rms_px}, {"per_view_rms_px", st.per_view_rms_px}, {"pairs", st.pairs},
                    {"R", {{R(0, 0), R(0, 1), R(0, 2)}, {R(1, 0), R(1, 1), R(1, 2)}, {R(2, 0), R(2, 1), R(2, 2)}}},
-                   {"T", {T.x(), T.y(), T.z()}}, {"epipolar_px", st.epipolar_px}, {"outlier_views", st.outlier_views}};
+                   {"T", {T.x(), T.y(), T.z()}}, {"epipolar_px", st.epipolar_px}, {"outlier_views", st.outlier_views},
+                   {"joint_refinement", JointJson(st)}};
     j["transfer_error_px"] = r->transfer_error_px;
     j["infinite_homography_error_px"] = r->infinite_homography_error_px;
     nlohmann::json poses = nlohmann::json::array();

@@ -54,11 +54,18 @@ TEST(StereoCalibration, ClassicDetectorReproducesOpenCvsSamples) {
   EXPECT_NEAR(s->second.per_view_rms_px[1], 1.203, 0.03);
   EXPECT_EQ(s->outlier_views, std::vector<std::string>{"left02.jpg"});
   EXPECT_EQ(s->first.outlier_views.front(), "left02.jpg");
-  // stereoCalibrate FIX_INTRINSIC: 0.446931, T = [-3.344, 0.042, 0.053] squares.
-  EXPECT_NEAR(s->rms_px, 0.446931, 1e-3);
-  EXPECT_NEAR(s->second_from_first.translation.x(), -3.344, 2e-3);
-  EXPECT_NEAR(s->second_from_first.translation.y(), 0.042, 2e-3);
-  EXPECT_NEAR(s->second_from_first.translation.z(), 0.053, 2e-3);
+  // stereoCalibrate FIX_INTRINSIC, the start: 0.446931 (T = [-3.344, 0.042, 0.053] squares).
+  EXPECT_NEAR(s->opencv_rms_px, 0.446931, 1e-3);
+  // The joint refinement frees the intrinsics: a lower pooled RMS, the same baseline
+  // to 0.3 %, the principal points and T_z adjusting together.
+  ASSERT_TRUE(s->joint_refined);
+  EXPECT_LT(s->rms_px, s->opencv_rms_px);
+  EXPECT_NEAR(s->rms_px, 0.44438, 1e-3);
+  EXPECT_NEAR(s->second_from_first.translation.x(), -3.3365, 2e-3);
+  EXPECT_NEAR(s->second_from_first.translation.y(), 0.0386, 2e-3);
+  EXPECT_NEAR(s->second_from_first.translation.z(), 0.0005, 2e-3);
+  EXPECT_NE(s->first_camera.fx(), s->first.camera.fx());  // refined, while the mono result stays OpenCV's
+  EXPECT_EQ(s->outlier_views, std::vector<std::string>{"left02.jpg"});  // still, with the refined figures
   EXPECT_EQ(s->pairs.size(), 13u);
 }
 
@@ -79,6 +86,21 @@ TEST(StereoCalibration, SectorBasedDetectorUsesEveryPairAndBeatsTheTargets) {
   EXPECT_LT(s->epipolar_px, 0.2);
   EXPECT_EQ(s->first.intrinsics_std.size(), 18u);  // OpenCV's fx..tau order
   EXPECT_LT(s->first.intrinsics_std[0], 2.0);      // fx known to a few pixels
+  // The joint refinement's uncertainties: positive, and small for 13 pairs of sub-pixel corners.
+  ASSERT_TRUE(s->joint_refined);
+  EXPECT_LT(s->rms_px, s->opencv_rms_px + 1e-9);
+  for (const auto* sd : {&s->first_std, &s->second_std}) {
+    EXPECT_GT((*sd)[0], 0.0);
+    EXPECT_LT((*sd)[0], 2.0);  // fx, px
+    EXPECT_GT((*sd)[2], 0.0);
+    EXPECT_LT((*sd)[2], 2.0);  // cx, px
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(s->rotation_std_deg[k], 0.0);
+    EXPECT_LT(s->rotation_std_deg[k], 0.2);
+    EXPECT_GT(s->translation_std[k], 0.0);
+    EXPECT_LT(s->translation_std[k], 0.05);  // squares
+  }
 }
 
 TEST(StereoCalibration, RigFilesRoundTripInEveryFormat) {

@@ -31,6 +31,7 @@ TEST(EventRgbCalibration, SmallRigRecoversTheSimulatedRig) {
   const auto j = nlohmann::json::parse(out.str());
   EXPECT_EQ(j["poses"].size(), 6u);  // one still interval per pose, none from the moves
   EXPECT_GE(j["stereo"]["pairs"].size(), 5u);
+  EXPECT_FALSE(j["stereo"]["joint_refinement"]["done"].get<bool>());  // 6 pairs: too few for the joint fit
   EXPECT_LT(j["event"]["rms_px"].get<double>(), 0.3);
   EXPECT_LT(j["rgb"]["rms_px"].get<double>(), 0.3);
   EXPECT_LT(j["vs_session_rig"]["translation_mm"].get<double>(), 3.0);
