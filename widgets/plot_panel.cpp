@@ -126,7 +126,8 @@ void PlotPanel::apply_style(Plot& p) {
   legend.setPointSizeF(8 * text_scale_);
   p.chart->legend()->setFont(legend);
   for (size_t i = 0; i < p.lines.size() && i < p.data.size(); ++i) p.lines[i]->setPen(QPen(p.data[i].color, 1.5 * text_scale_));
-  p.view->setMinimumHeight(static_cast<int>(110 * text_scale_));
+  // Low enough that a sequence with five plots (events, IMU, odometry, TTC) keeps the views' room.
+  p.view->setMinimumHeight(static_cast<int>(70 * text_scale_));
 }
 
 void PlotPanel::set_text_scale(double scale) {

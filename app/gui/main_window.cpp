@@ -197,13 +197,7 @@ void MainWindow::build_docks() {
   plots_stack_ = new QStackedWidget(this);
   plots_stack_->addWidget(new widgets::MessagePanel(
       "No plots yet", "Time series of the sequence and its pipelines (TTC, IWE contrast, detections) appear here.", this));
-  // Scrolled: a sequence with many series (IMU, odometry, pipelines) keeps the views' room.
-  auto* plots_scroll = new QScrollArea(this);
-  plots_scroll->setWidget(plots_);
-  plots_scroll->setWidgetResizable(true);
-  plots_scroll->setFrameShape(QFrame::NoFrame);
-  plots_scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-  plots_stack_->addWidget(plots_scroll);
+  plots_stack_->addWidget(plots_);
   add_dock("PlotsDock", "Plots", plots_stack_, Qt::BottomDockWidgetArea);
   space_time_ = new widgets::SpaceTimeView(this);
   add_dock("SpaceTimeDock", "Space-time (x, y, t)", space_time_, Qt::RightDockWidgetArea);
