@@ -571,11 +571,9 @@ void MainWindow::stream_offset_changed(const std::string& role) {
 void MainWindow::refresh_sensor_plots() {
   // The IMU and odometry series again, shifted by their offsets (same names: replaced in place).
   if (!views_->sequence()) return;
-  for (auto& [title, series] : SequencePlots(*views_->sequence(), views_->stream_offsets())) {
-    const int p = plots_->find_plot(title);
-    if (p < 0 || (title != "Gyroscope" && title != "Accelerometer" && title != "Odometry speed")) continue;
-    for (auto& s : series) plots_->set_series(p, std::move(s));
-  }
+  for (auto& [title, series] : SensorPlots(*views_->sequence(), views_->stream_offsets()))
+    if (const int p = plots_->find_plot(title); p >= 0)
+      for (auto& s : series) plots_->set_series(p, std::move(s));
 }
 
 void MainWindow::update_frame_markers() {

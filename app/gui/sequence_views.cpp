@@ -61,23 +61,13 @@ std::vector<widgets::OverlayBox> BoxesAt(const std::vector<io::Box>& all, int64_
 
 }  // namespace
 
-std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
+std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SensorPlots(
     const Sequence& seq, const std::map<std::string, int64_t>& offsets) {
   const auto offset = [&](const char* role) {
     const auto it = offsets.find(role);
     return it == offsets.end() ? int64_t{0} : it->second;
   };
   std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> plots;
-  const EventBuffer& ev = seq.events->events;
-  const MsIndexView ix = ev.index();
-  if (ix.valid()) {
-    widgets::TimeSeries rate{"event rate", "M events/s", QColor(64, 126, 200), {}, {}};
-    for (uint64_t k = 0; k < ix.bins; ++k) {
-      rate.t_us.push_back(ix.base_us + static_cast<int64_t>(k) * MsIndexView::kBinUs + MsIndexView::kBinUs / 2);
-      rate.value.push_back(ev.events_in_bin(k) * 1e-3);  // events per ms -> M events per s
-    }
-    plots.push_back({"Event rate", {std::move(rate)}});
-  }
   // The IMU's three axes per sensor (x red, y green, z blue) and the odometry's speed.
   const QColor axis[3] = {QColor(236, 96, 86), QColor(120, 220, 108), QColor(80, 160, 240)};
   for (const bool gyro : {true, false}) {
@@ -103,6 +93,23 @@ std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
     }
     plots.push_back({"Odometry speed", {std::move(speed)}});
   }
+  return plots;
+}
+
+std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
+    const Sequence& seq, const std::map<std::string, int64_t>& offsets) {
+  std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> plots;
+  const EventBuffer& ev = seq.events->events;
+  const MsIndexView ix = ev.index();
+  if (ix.valid()) {
+    widgets::TimeSeries rate{"event rate", "M events/s", QColor(64, 126, 200), {}, {}};
+    for (uint64_t k = 0; k < ix.bins; ++k) {
+      rate.t_us.push_back(ix.base_us + static_cast<int64_t>(k) * MsIndexView::kBinUs + MsIndexView::kBinUs / 2);
+      rate.value.push_back(ev.events_in_bin(k) * 1e-3);  // events per ms -> M events per s
+    }
+    plots.push_back({"Event rate", {std::move(rate)}});
+  }
+  for (auto& plot : SensorPlots(seq, offsets)) plots.push_back(std::move(plot));
   if (!seq.gt_ttc_t_us.empty()) {
     // Shown up to 10 s: beyond that a TTC says little and would flatten the curve.
     widgets::TimeSeries ttc{"TTC ground truth", "s", QColor(120, 220, 108), {}, {}};
@@ -354,12 +361,16 @@ void SequenceViews::show_depth(int64_t t) {
   shown_depth_ = static_cast<int64_t>(k);
 }
 
+const motion::Undistorter& SequenceViews::undistorter() {
+  if (!undistorter_) undistorter_ = ttc::EventUndistorter(*seq_);
+  return *undistorter_;
+}
+
 std::vector<widgets::OverlayPath> SequenceViews::FlowArrows(const TtcOverlay& o) {
   // Paper 000's flow at t_ref, u = (a_z x - a_x, a_z y - a_y) in normalised units per
   // second, on a 5 x 5 grid over the region; scaled so that the fastest arrow spans
   // most of a grid cell (the flow's shape, not its length, is what the eye reads).
-  if (!undistorter_) undistorter_ = ttc::EventUndistorter(*seq_);
-  const motion::PixelFrame& f = undistorter_->frame();
+  const motion::PixelFrame& f = undistorter().frame();
   const auto& a = *o.a;
   constexpr int kGrid = 5;
   const double cell = std::min(o.region.width(), o.region.height()) / kGrid;
@@ -391,8 +402,7 @@ QImage SequenceViews::EventImage(const EventSpan& win, int64_t t, int64_t window
   if (mreq_) return ToQImage(detect::MreqDisplayImage(win, info.width, info.height, detect::ObstacleParams().queue_k));
   if (!iwe_) return ToQImage(repr::DisplayImage(rep_, win, info.width, info.height, t, window_us, palette_));
   // Every event carried to the playhead, voting bilinearly into the whole sensor.
-  if (!undistorter_) undistorter_ = ttc::EventUndistorter(*seq_);
-  const motion::WindowEvents w = motion::MakeWindow(win, *undistorter_, t);
+  const motion::WindowEvents w = motion::MakeWindow(win, undistorter(), t);
   const std::array<double, 3> zero = {0, 0, 0};
   const std::array<double, 3>& a = ttc_ && ttc_->a ? *ttc_->a : zero;
   iwe_warped_ = ttc_ && ttc_->a;
@@ -485,17 +495,24 @@ void SequenceViews::show_cloud(int64_t t) {
                        static_cast<float>((ti - (t - span)) / 1000.0), true});
     }
   space_time_->set_track(track);
-  // Ground-truth boxes of the event camera as prisms: sampled every 2 ms.
-  std::map<int64_t, widgets::SpaceTimeView::Prism> prisms;
-  if (overlay_visible(Overlay::kGroundTruth) && !seq_->gt_boxes.empty())
-    for (int64_t ts = t - span; ts <= t; ts += 2000)
-      for (const auto& b : io::BoxesNear(seq_->gt_boxes, ts, "event", 1000)) {
-        auto& prism = prisms[b.track_id];
-        prism.color = widgets::TrackColor(static_cast<int>(b.track_id));
-        prism.samples.push_back({static_cast<float>((ts - (t - span)) / 1000.0), QRectF(b.x, b.y, b.w, b.h)});
-      }
+  // Ground-truth boxes of the event camera in the window as prisms, one pass over
+  // the boxes, a sample at most every 2 ms per track.
+  std::map<int64_t, std::vector<const io::Box*>> tracks;
+  if (overlay_visible(Overlay::kGroundTruth))
+    for (const io::Box& b : seq_->gt_boxes)
+      if ((b.camera.empty() || b.camera == "event") && b.t_us >= t - span && b.t_us <= t) tracks[b.track_id].push_back(&b);
   std::vector<widgets::SpaceTimeView::Prism> list;
-  for (auto& [id, prism] : prisms) list.push_back(std::move(prism));
+  for (auto& [id, boxes] : tracks) {
+    std::stable_sort(boxes.begin(), boxes.end(), [](const io::Box* a, const io::Box* b) { return a->t_us < b->t_us; });
+    widgets::SpaceTimeView::Prism prism{widgets::TrackColor(static_cast<int>(id)), {}};
+    int64_t last = INT64_MIN;
+    for (const io::Box* b : boxes) {
+      if (last != INT64_MIN && b->t_us - last < 2000) continue;
+      last = b->t_us;
+      prism.samples.push_back({static_cast<float>((b->t_us - (t - span)) / 1000.0), QRectF(b->x, b->y, b->w, b->h)});
+    }
+    list.push_back(std::move(prism));
+  }
   space_time_->set_prisms(list);
 }
 

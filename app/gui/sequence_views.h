@@ -50,6 +50,9 @@ cv::Mat DepthColourImage(const cv::Mat& depth, double* max_m = nullptr);
 // Sensor logs are shifted by `offsets` ("imu", "odometry"; absent: 0).
 std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
     const Sequence& seq, const std::map<std::string, int64_t>& offsets = {});
+// The sensor plots among them alone (Gyroscope, Accelerometer, Odometry speed).
+std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SensorPlots(
+    const Sequence& seq, const std::map<std::string, int64_t>& offsets = {});
 
 // What the TTC pipeline shows over the views for the playhead estimate.
 struct TtcOverlay {
@@ -162,7 +165,8 @@ class SequenceViews {
   repr::Representation rep_ = repr::Representation::kPolarity;
   bool mreq_ = false;
   bool iwe_ = false, iwe_warped_ = false;
-  std::optional<motion::Undistorter> undistorter_;  // of the sequence's event camera, for the IWE
+  std::optional<motion::Undistorter> undistorter_;  // of the sequence's event camera, built on first use
+  const motion::Undistorter& undistorter();
   QImage EventImage(const EventSpan& win, int64_t t, int64_t window_us);
   std::vector<widgets::OverlayPath> FlowArrows(const TtcOverlay& o);
   int64_t window_us_ = 10000;
