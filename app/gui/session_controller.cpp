@@ -8,7 +8,6 @@
 
 #include "app/gui/annotation_controller.h"
 #include "app/gui/detection_panel.h"
-#include "engine/io/sensors.h"
 #include "app/gui/form_state.h"
 #include "app/gui/main_window.h"
 #include "app/gui/sequence_views.h"
@@ -197,21 +196,13 @@ const StreamRole* FindRole(const std::string& role) {
   return nullptr;
 }
 
-// Reads the stream once, so that a bad file is refused before the session names it.
-Status CheckStream(const std::string& role, const std::string& path) {
-  if (role == "frames" || role == "depth") return io::OpenFrames(path).status();
-  if (role == "imu") return io::ReadImuCsv(path).status();
-  if (role == "odometry") return io::ReadOdometryCsv(path).status();
-  return Status::InvalidArgument("'" + role + "' is not a stream that can be added");
-}
-
 }  // namespace
 
 Status SessionController::add_stream(const std::string& role, const QString& path) {
   if (!FindRole(role)) return Status::InvalidArgument("'" + role + "' is not a stream that can be added");
   if (!session_ || path_.isEmpty())
     return Status::InvalidArgument("the workspace has no session file to add a stream to: save it as a session first");
-  SACCADE_RETURN_IF_ERROR(CheckStream(role, path.toStdString()));
+  SACCADE_RETURN_IF_ERROR(CheckStreamFile(role, path.toStdString()));  // refused before the session names it
   SessionFile s = session_for(path_);
   s.sources[role] = s.entry_for(path.toStdString());
   SACCADE_RETURN_IF_ERROR(WriteSessionFile(s.path, s));

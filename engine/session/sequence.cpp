@@ -4,6 +4,13 @@
 
 namespace saccade {
 
+Status CheckStreamFile(const std::string& role, const std::string& path) {
+  if (role == "frames" || role == "depth") return io::OpenFrames(path).status();
+  if (role == "imu") return io::ReadImuCsv(path).status();
+  if (role == "odometry") return io::ReadOdometryCsv(path).status();
+  return Status::InvalidArgument("'" + role + "' is not a stream that can be added");
+}
+
 Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io::OpenOptions& options,
                                                const Progress& progress) {
   auto seq = std::make_unique<Sequence>();
@@ -23,26 +30,20 @@ Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io
   seq->imu = seq->events->imu;
   if (seq->session) {
     const SessionFile& s = *seq->session;
-    if (const std::string f = s.source("frames"); !f.empty()) {
-      auto frames = io::OpenFrames(f);
-      if (!frames.ok()) return frames.status();
-      seq->frames = std::move(frames).value();
-    }
-    if (const std::string f = s.source("imu"); !f.empty()) {
-      auto imu = io::ReadImuCsv(f);
-      if (!imu.ok()) return imu.status();
-      seq->imu = std::move(imu).value();
-    }
-    if (const std::string f = s.source("odometry"); !f.empty()) {
-      auto odo = io::ReadOdometryCsv(f);
-      if (!odo.ok()) return odo.status();
-      seq->odometry = std::move(odo).value();
-    }
-    if (const std::string f = s.source("depth"); !f.empty()) {
-      auto depth = io::OpenFrames(f);
-      if (!depth.ok()) return depth.status();
-      seq->depth = std::move(depth).value();
-    }
+    // Each stream the session names is read here; one that fails is the load's error.
+    const auto load = [&s](const char* role, auto read, auto* into) -> Status {
+      const std::string f = s.source(role);
+      if (f.empty()) return Status::Ok();
+      auto r = read(f);
+      if (!r.ok()) return r.status();
+      *into = std::move(r).value();
+      return Status::Ok();
+    };
+    const auto frames = [](const std::string& f) { return io::OpenFrames(f); };
+    SACCADE_RETURN_IF_ERROR(load("frames", frames, &seq->frames));
+    SACCADE_RETURN_IF_ERROR(load("imu", io::ReadImuCsv, &seq->imu));
+    SACCADE_RETURN_IF_ERROR(load("odometry", io::ReadOdometryCsv, &seq->odometry));
+    SACCADE_RETURN_IF_ERROR(load("depth", frames, &seq->depth));
     if (auto it = s.gt.find("boxes"); it != s.gt.end()) {
       auto boxes = io::ReadBoxes(s.resolve(it->second));
       if (!boxes.ok()) return boxes.status();

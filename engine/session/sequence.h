@@ -34,6 +34,11 @@ struct Sequence {
   std::optional<Rig> rig;
 };
 
+// Reads a stream file of a session role once ("frames", "depth": a video or an
+// image folder; "imu", "odometry": CSV logs), as LoadSequence would: the check
+// before a session names it. InvalidArgument for another role.
+Status CheckStreamFile(const std::string& role, const std::string& path);
+
 // Opens a session file or a recording (decoding into the cache on first use).
 // Frames, sensor logs, depth, boxes and rig of a session that fail to load are
 // reported as an error: a session that names them must have them.
