@@ -63,24 +63,19 @@ SpaceTimeView::SpaceTimeView(QWidget* parent)
   axes_->GetYAxesLinesProperty()->SetColor(0.6, 0.65, 0.75);
   axes_->GetZAxesLinesProperty()->SetColor(0.6, 0.65, 0.75);
   renderer_->AddActor(axes_);
-  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  mapper->SetInputData(cloud_);
-  cloud_actor_->SetMapper(mapper);
-  cloud_actor_->GetProperty()->SetPointSize(2);
-  renderer_->AddActor(cloud_actor_);
-  auto track_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  track_mapper->SetInputData(track_);
-  track_actor_->SetMapper(track_mapper);
-  track_actor_->GetProperty()->SetColor(1.0, 0.376, 0.25);  // the detections' orange
-  track_actor_->GetProperty()->SetLineWidth(4);
-  renderer_->AddActor(track_actor_);
-  // Box prisms: coloured edges, and sides at low opacity so the events inside stay visible.
+  // Each poly data drawn by its own actor.
   const auto add = [this](vtkPolyData* data, vtkActor* actor) {
     auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
     m->SetInputData(data);
     actor->SetMapper(m);
     renderer_->AddActor(actor);
   };
+  add(cloud_, cloud_actor_);
+  cloud_actor_->GetProperty()->SetPointSize(2);
+  add(track_, track_actor_);
+  track_actor_->GetProperty()->SetColor(1.0, 0.376, 0.25);  // the detections' orange
+  track_actor_->GetProperty()->SetLineWidth(4);
+  // Box prisms: coloured edges, and sides at low opacity so the events inside stay visible.
   add(prism_edges_, prism_edges_actor_);
   prism_edges_actor_->GetProperty()->SetLineWidth(2);
   add(prism_sides_, prism_sides_actor_);

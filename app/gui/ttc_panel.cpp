@@ -211,6 +211,10 @@ void TtcPanel::set_fixed_box(int x0, int y0, int x1, int y1) {
   fixed_box_->setText(QString("%1,%2,%3,%4").arg(x0).arg(y0).arg(x1).arg(y1));
 }
 
+QString TtcPanel::fixed_box() const { return fixed_box_->text(); }
+
+bool TtcPanel::targets_fixed_box() const { return target_kind_->currentIndex() == 1; }
+
 void TtcPanel::set_at_playhead(bool on) { at_playhead_->setChecked(on); }
 
 ttc::TtcRunOptions TtcPanel::options() const {

@@ -52,6 +52,9 @@ class TtcPanel : public QWidget {
   void set_at_playhead(bool on);
   // Targets a fixed box (event-camera pixels, x0,y0,x1,y1), e.g. the event view's ROI.
   void set_fixed_box(int x0, int y0, int x1, int y1);
+  // The fixed box field's text ("x0,y0,x1,y1") and whether it is the target.
+  QString fixed_box() const;
+  bool targets_fixed_box() const;
 
   // Starts the range run of the chosen method, or of every method (comparison).
   void run_range();

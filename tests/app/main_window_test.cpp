@@ -11,7 +11,6 @@
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QFileInfo>
-#include <QLineEdit>
 #include <QWheelEvent>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -43,6 +42,16 @@
 
 namespace saccade::app {
 namespace {
+
+// Opens `path` in `w`, shown at `size`, and waits for it (false on failure).
+bool OpenShown(MainWindow& w, QSize size, const QString& path) {
+  w.set_interactive(false);
+  w.resize(size);
+  w.show();
+  QSignalSpy ready(&w, &MainWindow::ready);
+  w.open_path(path);
+  return ready.wait(20000) && ready[0][0].toBool();
+}
 
 TEST(MainWindowTest, HasTheDesignDocksAndModes) {
   MainWindow w;
@@ -325,12 +334,7 @@ TEST(MainWindowTest, SpaceTimeViewShowsBoxPrismsAndColoursByTime) {
   std::ofstream(session.toStdString())
       << R"({"saccade_session": 1, "sources": {"events": "ncars.dat"}, "gt": {"boxes": "boxes.csv"}})";
   MainWindow w;
-  w.set_interactive(false);
-  w.resize(1400, 900);
-  w.show();
-  QSignalSpy ready(&w, &MainWindow::ready);
-  w.open_path(session);
-  ASSERT_TRUE(ready.wait(20000) && ready[0][0].toBool());
+  ASSERT_TRUE(OpenShown(w, QSize(1400, 900), session));
   w.timeline()->seek(50000);
   w.views()->show_cloud(50000);
   widgets::SpaceTimeView* view = w.space_time_view();
@@ -372,12 +376,7 @@ TEST(MainWindowTest, SpaceTimeViewShowsBoxPrismsAndColoursByTime) {
 // interest that filters the window, goes to the TTC panel and into the session.
 TEST(MainWindowTest, EventViewZoomPanAndRegionOfInterest) {
   MainWindow w;
-  w.set_interactive(false);
-  w.resize(1400, 900);
-  w.show();
-  QSignalSpy ready(&w, &MainWindow::ready);
-  w.open_path(QString::fromStdString(test::RealData("sample_ncars.dat")));
-  ASSERT_TRUE(ready.wait(20000) && ready[0][0].toBool());
+  ASSERT_TRUE(OpenShown(w, QSize(1400, 900), QString::fromStdString(test::RealData("sample_ncars.dat"))));
   w.timeline()->seek(60000);
   auto* view = w.findChild<widgets::ImageView*>("EventImage");
   ASSERT_NE(view, nullptr);
@@ -434,12 +433,8 @@ TEST(MainWindowTest, EventViewZoomPanAndRegionOfInterest) {
             std::string::npos);
   // To the TTC panel as its fixed target box.
   w.findChild<QAction*>("roi-to-ttc")->trigger();
-  QLineEdit* box = nullptr;
-  for (QLineEdit* e : w.ttc_panel()->findChildren<QLineEdit*>())
-    if (e->placeholderText() == "x0,y0,x1,y1") box = e;
-  ASSERT_NE(box, nullptr);
-  EXPECT_EQ(box->text(), "20,10,70,30");
-  EXPECT_TRUE(box->isEnabled());
+  EXPECT_EQ(w.ttc_panel()->fixed_box(), "20,10,70,30");
+  EXPECT_TRUE(w.ttc_panel()->targets_fixed_box());
   // Kept in the session and restored.
   const nlohmann::json state = CaptureEventView(*w.views());
   EXPECT_EQ(state.at("roi"), nlohmann::json::array({20, 10, 70, 30}));
@@ -653,12 +648,7 @@ TEST(MainWindowTest, AddingImuOdometryAndDepthStreams) {
 // cancelled export leaves no file.
 TEST(MainWindowTest, DemoModeLayoutAndVideoExport) {
   MainWindow w;
-  w.set_interactive(false);
-  w.resize(1000, 701);
-  w.show();
-  QSignalSpy ready(&w, &MainWindow::ready);
-  w.open_path(QString::fromStdString(test::RealData("sample_ncars.dat")));
-  ASSERT_TRUE(ready.wait(20000) && ready[0][0].toBool());
+  ASSERT_TRUE(OpenShown(w, QSize(1000, 701), QString::fromStdString(test::RealData("sample_ncars.dat"))));
   EXPECT_FALSE(w.dock("PipelinesDock")->isHidden());
   ASSERT_GT(w.plots()->plot_count(), 0);
   const double label_size = w.plots()->label_point_size(0);
