@@ -4,6 +4,7 @@ saccade_add_library(saccade_calibration
     board.cpp
     calibrate.cpp
     corners.cpp
+    diagnostics.cpp
     event_rgb.cpp
     joint_refine.cpp
     rig_files.cpp

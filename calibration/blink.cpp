@@ -143,7 +143,8 @@ Result<std::vector<PosePair>> ExtractPosePairs(const EventSpan& events, int widt
     PosePair p;
     p.still = stills[s];
     const std::string name = "pose" + std::to_string(s + 1) + "@" + std::to_string(p.still.t0_us / 1000) + "ms";
-    p.event = DetectCorners(EventViewImage(blink, p.still, opt.median_ksize), board, detector, name);
+    p.event_image = EventViewImage(blink, p.still, opt.median_ksize);
+    p.event = DetectCorners(p.event_image, board, detector, name);
     p.rgb.name = name;
     if (frames) {
       const auto& ts = frames->timestamps();
@@ -168,6 +169,7 @@ Result<std::vector<PosePair>> ExtractPosePairs(const EventSpan& events, int widt
           best = v.sharpness_px;
           p.rgb = std::move(v);
           p.rgb_t_us = t;
+          p.rgb_frame = static_cast<int64_t>(k);
         }
       }
     }

@@ -59,6 +59,8 @@ struct PosePair {
   StillInterval still;
   CornerView event, rgb;            // rgb.found false when no RGB frame of the interval shows the board
   int64_t rgb_t_us = -1;
+  int64_t rgb_frame = -1;           // index of the RGB frame in its source (-1: none)
+  cv::Mat event_image;              // the event view the corners were found in (EventViewImage)
 };
 
 // Views of every still interval: the event view and the sharpest RGB frame with the board.

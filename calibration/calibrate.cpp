@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 
 #include "calibration/joint_refine.h"
@@ -67,17 +68,20 @@ Status CheckViews(const std::vector<CornerView>& views, const CheckerboardOption
 
 }  // namespace
 
+double OutlierThreshold(const std::vector<double>& errors, double k, double floor_px) {
+  if (errors.size() < 3) return std::numeric_limits<double>::infinity();
+  const double med = Median(errors);
+  std::vector<double> dev;
+  for (double e : errors) dev.push_back(std::fabs(e - med));
+  return std::max({med + k * 1.4826 * Median(dev), floor_px, 2 * med});
+}
+
 std::vector<std::string> OutlierViews(const std::vector<std::string>& names, const std::vector<double>& errors,
                                       double k, double floor_px) {
   std::vector<std::string> out;
-  if (errors.size() < 3) return out;
-  const double med = Median(errors);
-  floor_px = std::max(floor_px, 2 * med);
-  std::vector<double> dev;
-  for (double e : errors) dev.push_back(std::fabs(e - med));
-  const double mad = 1.4826 * Median(dev);
+  const double threshold = OutlierThreshold(errors, k, floor_px);
   for (size_t i = 0; i < errors.size(); ++i)
-    if (errors[i] > med + k * mad && errors[i] > floor_px) out.push_back(names[i]);
+    if (errors[i] > threshold) out.push_back(names[i]);
   return out;
 }
 
@@ -146,13 +150,17 @@ Result<MonoResult> CalibrateMono(const std::vector<CornerView>& views, const Che
 
 Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const std::vector<CornerView>& second,
                                      const CheckerboardOptions& board, const MonoOptions& opt,
-                                     std::vector<std::string>* skipped_out) {
+                                     std::vector<std::string>* skipped_out, const Progress& progress) {
+  const auto stage = [&](double f, const char* name) { return progress.report(f, name); };
+  const Status cancelled = Status::Cancelled("calibration cancelled");
   if (first.size() != second.size())
     return Status::InvalidArgument("the cameras have " + std::to_string(first.size()) + " and " +
                                    std::to_string(second.size()) + " views: stereo needs pairs");
   StereoResult s;
+  if (!stage(0.0, "first camera")) return cancelled;
   auto m1 = CalibrateMono(first, board, opt);
   if (!m1.ok()) return Status::InvalidArgument("first camera: " + m1.status().message());
+  if (!stage(0.3, "second camera")) return cancelled;
   auto m2 = CalibrateMono(second, board, opt);
   if (!m2.ok()) return Status::InvalidArgument("second camera: " + m2.status().message());
   s.first = std::move(m1).value();
@@ -179,6 +187,7 @@ Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const
   SACCADE_RETURN_IF_ERROR(CheckViews(first, board, objects.size(), skipped));
   cv::Mat K1 = s.first.camera.cv_K(), D1 = s.first.camera.cv_dist(), K2 = s.second.camera.cv_K(),
           D2 = s.second.camera.cv_dist();
+  if (!stage(0.6, "stereo")) return cancelled;
   cv::Mat R, T, E, F, per_view;
   const cv::Size size = first.front().image_size;
   try {
@@ -208,6 +217,7 @@ Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const
   // fit moved the event camera's principal point 2.3 px from the truth and the
   // rotation from 0.23 to 0.77 degrees, so OpenCV's stereo result stands there.
   if (opt.model == DistortionModel::kRadTan && !opt.fix_aspect && objects.size() >= kMinJointPairs) {
+    if (!stage(0.7, "joint refinement")) return cancelled;
     JointRefineOptions jo;
     jo.fix_k3 = opt.fix_k3;
     jo.zero_tangential = opt.zero_tangential;
@@ -263,6 +273,7 @@ Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const
   }
   s.epipolar_px = epi_n ? epi / static_cast<double>(epi_n) : std::nan("");
   s.outlier_views = OutlierViews(s.pairs, s.per_view_rms_px);
+  stage(1.0, "done");
   return s;
 }
 

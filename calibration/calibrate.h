@@ -21,6 +21,7 @@
 #include "calibration/board.h"
 #include "calibration/corners.h"
 #include "engine/core/camera_model.h"
+#include "engine/core/progress.h"
 #include "engine/core/status.h"
 
 namespace saccade::calib {
@@ -67,11 +68,14 @@ Result<MonoResult> CalibrateMono(const std::vector<CornerView>& views, const Che
                                  const MonoOptions& options = {}, std::vector<std::string>* skipped = nullptr);
 
 // Pairs are views at the same index; a pair is used when both views have corners.
+// Progress is reported per stage (each camera, the stereo start, the joint fit).
 Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const std::vector<CornerView>& second,
                                      const CheckerboardOptions& board, const MonoOptions& options = {},
-                                     std::vector<std::string>* skipped = nullptr);
+                                     std::vector<std::string>* skipped = nullptr, const Progress& progress = Progress());
 
-// The names of the values above median + k * 1.4826 * MAD, floor_px and twice the median.
+// The names of the values above OutlierThreshold: median + k * 1.4826 * MAD,
+// floor_px and twice the median (infinite with fewer than 3 values).
+double OutlierThreshold(const std::vector<double>& errors, double k = 3.0, double floor_px = 0.5);
 std::vector<std::string> OutlierViews(const std::vector<std::string>& names, const std::vector<double>& errors,
                                       double k = 3.0, double floor_px = 0.5);
 

@@ -15,7 +15,7 @@ Rig EventRgbResult::rig() const {
 }
 
 Result<EventRgbResult> CalibrateEventRgb(std::vector<PosePair> poses, const CheckerboardOptions& board,
-                                         const MonoOptions& options) {
+                                         const MonoOptions& options, const Progress& progress) {
   EventRgbResult out;
   out.poses = std::move(poses);
   std::vector<CornerView> ev, rgb;
@@ -35,7 +35,7 @@ Result<EventRgbResult> CalibrateEventRgb(std::vector<PosePair> poses, const Chec
                                    (list.empty() ? std::string() : "; without it: " + list) +
                                    ". Hold the rig still longer at each pose, and check the board size and the blink period.");
   }
-  auto s = CalibrateStereo(ev, rgb, board, options);
+  auto s = CalibrateStereo(ev, rgb, board, options, nullptr, progress);
   if (!s.ok()) return s.status();
   out.stereo = std::move(s).value();
   // Transfer of the event corners to the RGB image at the pattern's depth.

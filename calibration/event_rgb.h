@@ -23,7 +23,7 @@ struct EventRgbResult {
 };
 
 Result<EventRgbResult> CalibrateEventRgb(std::vector<PosePair> poses, const CheckerboardOptions& board,
-                                         const MonoOptions& options = {});
+                                         const MonoOptions& options = {}, const Progress& progress = Progress());
 
 // Rotation angle (degrees) between two rotations, and the other differences users check.
 struct RigDifference {

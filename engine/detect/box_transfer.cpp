@@ -5,20 +5,24 @@
 
 namespace saccade::detect {
 
+std::optional<Eigen::Vector2d> TransferPoint(const Eigen::Vector2d& event_px, const Rig& rig, const BoxTransfer& t) {
+  const Eigen::Vector3d ray = rig.event_camera.unproject(event_px);
+  Eigen::Vector3d in_rgb;
+  if (t.at_infinity) {
+    in_rgb = rig.rgb_from_event.rotation * ray;
+  } else {
+    if (ray.z() <= 1e-9) return std::nullopt;
+    in_rgb = rig.rgb_from_event.apply(ray * (t.depth_m / ray.z()));
+  }
+  return rig.rgb_camera.project(in_rgb);
+}
+
 std::optional<cv::Rect2d> TransferBox(const cv::Rect2d& box, const Rig& rig, const BoxTransfer& t) {
   constexpr int kPerSide = 8;
   double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
   bool any = false;
   const auto add = [&](double u, double v) {
-    const Eigen::Vector3d ray = rig.event_camera.unproject(Eigen::Vector2d(u, v));
-    Eigen::Vector3d in_rgb;
-    if (t.at_infinity) {
-      in_rgb = rig.rgb_from_event.rotation * ray;
-    } else {
-      if (ray.z() <= 1e-9) return;
-      in_rgb = rig.rgb_from_event.apply(ray * (t.depth_m / ray.z()));
-    }
-    const auto p = rig.rgb_camera.project(in_rgb);
+    const auto p = TransferPoint(Eigen::Vector2d(u, v), rig, t);
     if (!p) return;
     x0 = std::min(x0, p->x()), y0 = std::min(y0, p->y()), x1 = std::max(x1, p->x()), y1 = std::max(y1, p->y());
     any = true;

@@ -18,6 +18,9 @@ struct BoxTransfer {
   double padding_px = 0.0;  // added on every side in the RGB image (paper 001: 100)
 };
 
+// One event-camera pixel in the RGB image (nullopt: behind either camera).
+std::optional<Eigen::Vector2d> TransferPoint(const Eigen::Vector2d& event_px, const Rig& rig, const BoxTransfer& t = {});
+
 // Samples the box's outline (8 points per side), maps each point, and returns
 // the bounding box of those in front of the RGB camera, padded and clipped to
 // its image; nullopt when none lands in it.
