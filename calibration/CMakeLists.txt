@@ -3,6 +3,7 @@ saccade_add_library(saccade_calibration
     blink.cpp
     board.cpp
     calibrate.cpp
+    corner_truth.cpp
     corners.cpp
     diagnostics.cpp
     event_rgb.cpp

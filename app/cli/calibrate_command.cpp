@@ -12,6 +12,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
 #include "calibration/calibrate.h"
+#include "calibration/corner_truth.h"
 #include "calibration/event_rgb.h"
 #include "engine/io/frames.h"
 #include "engine/session/session_file.h"
@@ -203,7 +204,7 @@ class CalibrateCommand final : public Command {
 }  // namespace
 
 int CalibrateCommand::RunEventRgb() {
-  std::string events = events_, frames = frames_, rig_path;
+  std::string events = events_, frames = frames_, rig_path, gt_poses, gt_corners;
   std::string board_text = board_;
   double square = square_;
   bool square_given = er_->count("--square") > 0;
@@ -213,6 +214,8 @@ int CalibrateCommand::RunEventRgb() {
     events = s->source("events");
     frames = s->source("frames");
     if (!s->rig.empty()) rig_path = s->resolve(s->rig);
+    if (s->gt.count("poses") && s->gt.count("corners"))
+      gt_poses = s->resolve(s->gt.at("poses")), gt_corners = s->resolve(s->gt.at("corners"));
     if (s->board.is_object()) {
       if (board_text.empty() && s->board.contains("inner_cols"))
         board_text = std::to_string(s->board["inner_cols"].get<int>()) + "x" + std::to_string(s->board["inner_rows"].get<int>());
@@ -256,6 +259,13 @@ int CalibrateCommand::RunEventRgb() {
     auto ref = ReadRigJson(rig_path);
     if (ref.ok()) diff = calib::CompareRigs(rig, *ref);
   }
+  // The corners found against the simulator's true corners (sessions that have them).
+  std::optional<calib::CornerError> corner_error;
+  if (!gt_poses.empty()) {
+    auto truth = calib::ReadCornerTruth(gt_poses, gt_corners);
+    if (!truth.ok()) return Fail(truth.status());
+    corner_error = calib::CornerErrors(r->poses, *truth);
+  }
   const auto& st = r->stereo;
   if (json_) {
     nlohmann::json j;
@@ -275,6 +285,14 @@ int CalibrateCommand::RunEventRgb() {
                        {"event_found", p.event.found}, {"rgb_found", p.rgb.found}, {"rgb_t_us", p.rgb_t_us}});
     j["poses"] = poses;
     j["unused_poses"] = r->unused;
+    if (corner_error) {
+      const auto& c = *corner_error;
+      j["corner_error_px"] = {
+          {"event", {{"rms", c.event_rms_px}, {"max", c.event_max_px}, {"views", c.event_views},
+                     {"bias", {c.event_bias_px.x, c.event_bias_px.y}}}},
+          {"rgb", {{"rms", c.rgb_rms_px}, {"max", c.rgb_max_px}, {"views", c.rgb_views},
+                   {"bias", {c.rgb_bias_px.x, c.rgb_bias_px.y}}}}};
+    }
     if (diff)
       j["vs_session_rig"] = {{"rotation_deg", diff->rotation_deg}, {"translation_mm", diff->translation_mm},
                              {"event_fx_percent", diff->event_fx_percent}, {"event_fy_percent", diff->event_fy_percent},
@@ -285,6 +303,9 @@ int CalibrateCommand::RunEventRgb() {
              << " px; RGB camera: RMS " << st.second.rms_px << " px; stereo RMS " << st.rms_px << " px\n"
              << "event -> RGB transfer at the pattern's depth: " << r->transfer_error_px
              << " px (infinite homography: " << r->infinite_homography_error_px << " px)\n";
+    if (corner_error)
+      ctx_.out << "corners against the truth: event " << corner_error->event_rms_px << " px RMS, RGB "
+               << corner_error->rgb_rms_px << " px RMS\n";
     if (diff)
       ctx_.out << "against the session's rig: rotation " << diff->rotation_deg << " deg, translation "
                << diff->translation_mm << " mm, focal lengths " << diff->event_fx_percent << " / " << diff->rgb_fx_percent << " %\n";

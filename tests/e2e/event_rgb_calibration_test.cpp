@@ -39,6 +39,11 @@ TEST(EventRgbCalibration, SmallRigRecoversTheSimulatedRig) {
   EXPECT_LT(std::abs(j["vs_session_rig"]["event_fx_percent"].get<double>()), 1.0);
   EXPECT_LT(j["transfer_error_px"].get<double>(), 1.0);
   EXPECT_TRUE(std::filesystem::exists(rig));
+  // The corners against the simulator's true corners, per camera (0.19 / 0.09 px when measured).
+  EXPECT_EQ(j["corner_error_px"]["event"]["views"].get<int>(), 6);
+  EXPECT_LT(j["corner_error_px"]["event"]["rms"].get<double>(), 0.3);
+  EXPECT_GT(j["corner_error_px"]["event"]["rms"].get<double>(), 0.01);
+  EXPECT_LT(j["corner_error_px"]["rgb"]["rms"].get<double>(), 0.2);
 }
 
 }  // namespace
