@@ -29,6 +29,10 @@ if(SACCADE_GUI)
     gui/annotation_controller.cpp
     gui/annotation_panel.cpp
     gui/annotation_tool.cpp
+    gui/calibration_job.cpp
+    gui/calibration_results.cpp
+    gui/calibration_verify.cpp
+    gui/calibration_wizard.cpp
     gui/roi_tool.cpp
     gui/app_options.cpp
     gui/detection_job.cpp

@@ -1,11 +1,15 @@
 set(CMAKE_AUTOMOC ON)
 saccade_add_library(saccade_widgets
   SOURCES
+    corner_gallery.cpp
     image_view.cpp
     log_view.cpp
     message_panel.cpp
+    pattern_window.cpp
     plot_export.cpp
     plot_panel.cpp
+    reprojection_chart.cpp
+    rig_view.cpp
     space_time_view.cpp
     timeline_widget.cpp
   PUBLIC_LIBS

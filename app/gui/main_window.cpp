@@ -25,6 +25,7 @@
 #include "app/gui/annotation_controller.h"
 #include "app/gui/annotation_panel.h"
 #include "app/gui/annotation_tool.h"
+#include "app/gui/calibration_wizard.h"
 #include "app/gui/demo_controller.h"
 #include "app/gui/detection_panel.h"
 #include "app/gui/recent_files.h"
@@ -116,12 +117,24 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
           [this](const std::optional<DetectionOverlay>& o) { views_->set_detection_overlay(o); });
   connect(detection_panel_, &DetectionPanel::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
   build_annotation();
+  connect(calibration_, &CalibrationWizard::status, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
+  connect(calibration_, &CalibrationWizard::attach_requested, this, [this](const QString& rig) {
+    const Status st = session_->attach_rig(rig);
+    if (!st.ok()) {
+      statusBar()->showMessage(QString::fromStdString(st.message()), 8000);
+      if (interactive_) QMessageBox::warning(this, "Attach the rig", QString::fromStdString(st.message()));
+      return;
+    }
+    statusBar()->showMessage("The session now uses " + rig, 8000);
+    reload();
+  });
   connect(timeline_, &TimelineController::time_changed, this, [this](qint64 t) {
     views_->show(t);
     annotations_->set_time(t);
     plots_->set_cursor(t);
     ttc_panel_->set_time(t);
     detection_panel_->set_time(t);
+    calibration_->set_time(t);
     if (!cloud_timer_->isActive()) cloud_timer_->start();
   });
   connect(job_, &SequenceJob::failed, this, &MainWindow::on_failed);
@@ -176,7 +189,16 @@ void MainWindow::build_central() {
   split->addWidget(frame_stack_);
   split->setStretchFactor(0, 1);
   split->setStretchFactor(1, 1);
-  setCentralWidget(split);
+  calibration_ = new CalibrationWizard(this);
+  // Scrolled, so that the wizard's pages do not set the window's minimum size.
+  auto* calibration_scroll = new QScrollArea(this);
+  calibration_scroll->setWidgetResizable(true);
+  calibration_scroll->setFrameShape(QFrame::NoFrame);
+  calibration_scroll->setWidget(calibration_);
+  central_stack_ = new QStackedWidget(this);
+  central_stack_->addWidget(split);
+  central_stack_->addWidget(calibration_scroll);
+  setCentralWidget(central_stack_);
 }
 
 QDockWidget* MainWindow::add_dock(const QString& name, const QString& title, QWidget* content,
@@ -309,6 +331,23 @@ void MainWindow::set_mode(Mode mode) {
   mode_label_->setText("Mode: " + label);
   session_->mark_modified();
   annotation_panel_->set_active(mode == Mode::kAnnotate);
+  central_stack_->setCurrentIndex(mode == Mode::kCalibrate ? 1 : 0);
+  // The wizard takes the room of the pipelines, plots and 3-D docks; the timeline stays for scrubbing.
+  if (mode == Mode::kCalibrate && hidden_for_calibration_.isEmpty()) {
+    for (const char* name : {"PipelinesDock", "SpaceTimeDock", "PlotsDock", "LogDock", "AnnotationsDock", "DepthDock"})
+      if (QDockWidget* d = docks_.value(name); d && d->isVisible()) {
+        d->hide();
+        hidden_for_calibration_ << d;
+      }
+    // Alone at the bottom the timeline would take the plots' height from the wizard.
+    QDockWidget* t = docks_["TimelineDock"];
+    timeline_height_before_calibration_ = t->height();
+    resizeDocks({t}, {t->minimumSizeHint().height() + 10}, Qt::Vertical);
+  } else if (mode != Mode::kCalibrate && !hidden_for_calibration_.isEmpty()) {
+    for (QDockWidget* d : hidden_for_calibration_) d->show();
+    hidden_for_calibration_.clear();
+    resizeDocks({docks_["TimelineDock"]}, {timeline_height_before_calibration_}, Qt::Vertical);
+  }
   refresh_annotation_views();
   if (mode == Mode::kAnnotate) {
     docks_["AnnotationsDock"]->show();
@@ -321,6 +360,7 @@ void MainWindow::set_autosave(bool on) { session_->set_autosave(on); }
 void MainWindow::set_interactive(bool interactive) {
   interactive_ = interactive;
   annotations_->set_interactive(interactive);
+  calibration_->set_interactive(interactive);
 }
 
 AnnotationTool* MainWindow::annotation_tool(const std::string& camera) const {
@@ -532,6 +572,7 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   ttc_panel_->set_sequence(seq);
   detection_panel_->set_sequence(seq);
   annotations_->set_sequence(seq);
+  calibration_->set_sequence(seq);
   plots_stack_->setCurrentIndex(plots_->plot_count() > 0 ? 1 : 0);
   timeline_->set_range(info.t_first_us, info.t_last_us);
   timeline_->seek(t);

@@ -33,6 +33,7 @@ namespace saccade::app {
 class AnnotationController;
 class AnnotationPanel;
 class AnnotationTool;
+class CalibrationWizard;
 class RoiTool;
 class DemoController;
 class DetectionPanel;
@@ -77,6 +78,8 @@ class MainWindow : public QMainWindow {
   widgets::SpaceTimeView* space_time_view() const { return space_time_; }
   widgets::PlotPanel* plots() const { return plots_; }
   TtcPanel* ttc_panel() const { return ttc_panel_; }
+  // Calibrate mode's wizard (the central area in that mode).
+  CalibrationWizard* calibration() const { return calibration_; }
   DetectionPanel* detection_panel() const { return detection_panel_; }
   AnnotationController* annotations() const { return annotations_; }
   AnnotationPanel* annotation_panel() const { return annotation_panel_; }
@@ -127,6 +130,10 @@ class MainWindow : public QMainWindow {
   widgets::ImageView* depth_view_ = nullptr;
   QStackedWidget* event_stack_ = nullptr;
   QStackedWidget* frame_stack_ = nullptr;
+  QStackedWidget* central_stack_ = nullptr;  // the views, or the calibration wizard
+  CalibrationWizard* calibration_ = nullptr;
+  QList<QDockWidget*> hidden_for_calibration_;  // docks Calibrate mode hid, shown again on leaving it
+  int timeline_height_before_calibration_ = 0;
   QProgressBar* progress_ = nullptr;
   QToolButton* cancel_ = nullptr;
   SequenceJob* job_ = nullptr;

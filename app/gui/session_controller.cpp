@@ -17,6 +17,7 @@
 #include "engine/core/log.h"
 #include "engine/io/frames.h"
 #include "engine/repr/event_frame.h"
+#include "engine/session/rig.h"
 #include "engine/session/sequence.h"
 
 namespace saccade::app {
@@ -205,6 +206,19 @@ Status SessionController::add_stream(const std::string& role, const QString& pat
   SACCADE_RETURN_IF_ERROR(CheckStreamFile(role, path.toStdString()));  // refused before the session names it
   SessionFile s = session_for(path_);
   s.sources[role] = s.entry_for(path.toStdString());
+  SACCADE_RETURN_IF_ERROR(WriteSessionFile(s.path, s));
+  session_ = s;
+  modified_ = view_moved_ = false;
+  emit saved(path_);
+  return Status::Ok();
+}
+
+Status SessionController::attach_rig(const QString& path) {
+  if (!session_ || path_.isEmpty())
+    return Status::InvalidArgument("the workspace has no session file to attach a rig to: save it as a session first");
+  SACCADE_RETURN_IF_ERROR(ReadRigJson(path.toStdString()).status());
+  SessionFile s = session_for(path_);
+  s.rig = s.entry_for(path.toStdString());
   SACCADE_RETURN_IF_ERROR(WriteSessionFile(s.path, s));
   session_ = s;
   modified_ = view_moved_ = false;

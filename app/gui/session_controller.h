@@ -55,6 +55,9 @@ class SessionController : public QObject {
   // "imu", "odometry": CSV logs), and writes the session; the caller reloads.
   // InvalidArgument when the workspace has no session file yet or the role is unknown.
   Status add_stream(const std::string& role, const QString& path);
+  // Names a rig file (Saccade JSON, checked by reading it) as the session's rig and
+  // writes the session; the caller reloads. InvalidArgument without a session file.
+  Status attach_rig(const QString& path);
   // File > Add stream > ...: asks for the stream of `role` (and for a session file
   // first when there is none), then reloads the workspace with it.
   void add_stream_interactively(const std::string& role);

@@ -23,3 +23,6 @@ vtk_module_autoinit(TARGETS app_annotation_test MODULES ${VTK_LIBRARIES})
 
 saccade_add_test(app_responsiveness_test GUI SOURCES responsiveness_test.cpp LIBS saccade_app)
 vtk_module_autoinit(TARGETS app_responsiveness_test MODULES ${VTK_LIBRARIES})
+
+saccade_add_test(app_calibration_wizard_test GUI SOURCES calibration_wizard_test.cpp LIBS saccade_app)
+vtk_module_autoinit(TARGETS app_calibration_wizard_test MODULES ${VTK_LIBRARIES})

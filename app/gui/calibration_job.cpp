@@ -1,0 +1,218 @@
+#include "app/gui/calibration_job.h"
+
+#include <QMetaObject>
+#include <QPointer>
+#include <algorithm>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "app/gui/progress_throttle.h"
+#include "app/gui/sequence_views.h"
+#include "engine/session/sequence.h"
+
+namespace saccade::app {
+
+namespace {
+
+// Parallax is tabulated at these depths (metres).
+const double kDepths[] = {0.3, 0.5, 1.0, 2.0, 5.0, 10.0, 100.0};
+
+RigidTransform FromCv(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
+  cv::Mat R;
+  cv::Rodrigues(rvec, R);
+  RigidTransform t;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) t.rotation(r, c) = R.at<double>(r, c);
+    t.translation[r] = tvec[r];
+  }
+  return t;
+}
+
+}  // namespace
+
+QImage CornersImage(const cv::Mat& image, const calib::CornerView& view, int max_height) {
+  if (image.empty()) return {};
+  cv::Mat bgr;
+  if (image.channels() == 1)
+    cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+  else if (image.channels() == 4)
+    cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
+  else
+    bgr = image.clone();
+  if (bgr.depth() != CV_8U) bgr.convertTo(bgr, CV_8U, 1.0 / 257.0);
+  double scale = 1.0;
+  if (max_height > 0 && bgr.rows > max_height) {
+    scale = static_cast<double>(max_height) / bgr.rows;
+    cv::resize(bgr, bgr, cv::Size(), scale, scale, cv::INTER_AREA);
+  }
+  if (view.found && !view.corners.empty()) {
+    std::vector<cv::Point2f> c = view.corners;
+    for (auto& p : c) p *= static_cast<float>(scale);
+    for (size_t k = 0; k < c.size(); ++k) {
+      const double hue = 180.0 * static_cast<double>(k) / static_cast<double>(c.size());
+      cv::Mat px(1, 1, CV_8UC3, cv::Scalar(hue, 255, 255));
+      cv::cvtColor(px, px, cv::COLOR_HSV2BGR);
+      const cv::Vec3b col = px.at<cv::Vec3b>(0, 0);
+      cv::circle(bgr, c[k], std::max(2, bgr.rows / 120), cv::Scalar(col[0], col[1], col[2]), -1,
+                 cv::LINE_AA);
+      if (k > 0) cv::line(bgr, c[k - 1], c[k], cv::Scalar(col[0], col[1], col[2]), 1, cv::LINE_AA);
+    }
+  }
+  return ToQImage(bgr).copy();
+}
+
+CalibrationJob::CalibrationJob(QObject* parent) : QObject(parent) {}
+
+CalibrationJob::~CalibrationJob() {
+  cancel_ = true;
+  join();
+}
+
+void CalibrationJob::join() {
+  if (worker_.joinable()) worker_.join();
+}
+
+void CalibrationJob::start(std::function<void(const Post&, const Progress&)> work) {
+  cancel_ = true;
+  join();
+  cancel_ = false;
+  running_ = true;
+  QPointer<CalibrationJob> self(this);
+  worker_ = std::thread([this, self, work = std::move(work)] {
+    const Post post = [self](std::function<void(CalibrationJob*)> fn) {
+      QMetaObject::invokeMethod(
+          self.data(),
+          [self, fn] {
+            if (self) fn(self.data());
+          },
+          Qt::QueuedConnection);
+    };
+    auto throttle = std::make_shared<ProgressThrottle>();
+    const Progress progress([this, post, throttle](double f, const std::string& stage) {
+      if (throttle->due(f))
+        post([f, s = QString::fromStdString(stage)](CalibrationJob* j) { emit j->progress(f, s); });
+      return !cancel_.load();
+    });
+    work(post, progress);
+  });
+}
+
+void CalibrationJob::extract(ExtractRequest req) {
+  start([this, req = std::move(req)](const Post& post, const Progress& progress) {
+    const auto fail = [post, this](const std::string& m) {
+      post([m, this](CalibrationJob* j) {
+        running_ = false;
+        emit j->extracted(false, QString::fromStdString(m));
+      });
+    };
+    std::unique_ptr<io::Recording> own;
+    const io::Recording* rec = nullptr;
+    if (req.sequence && req.sequence->events && req.sequence->session &&
+        req.sequence->session->source("events") == req.events) {
+      rec = req.sequence->events.get();
+    } else {
+      auto r = io::OpenRecording(req.events, req.open, progress.sub(0, 0.3));
+      if (!r.ok()) return fail(req.events + ": " + r.status().message());
+      own = std::move(r).value();
+      rec = own.get();
+    }
+    auto frames = io::OpenFrames(req.frames);
+    if (!frames.ok()) return fail(req.frames + ": " + frames.status().message());
+    auto out = std::make_shared<ExtractedPoses>();
+    out->event_size = cv::Size(rec->info.width, rec->info.height);
+    out->rgb_size = cv::Size((*frames)->width(), (*frames)->height());
+    auto pairs = calib::ExtractPosePairs(rec->events.span(), rec->info.width, rec->info.height,
+                                         frames->get(), req.board, req.blink, req.detector,
+                                         progress.sub(own ? 0.3 : 0.0, 0.95));
+    if (!pairs.ok()) return fail(pairs.status().message());
+    out->poses = std::move(pairs).value();
+    if (!req.true_poses.empty()) {
+      auto truth = calib::ReadCornerTruth(req.true_poses, req.true_corners);
+      if (!truth.ok()) return fail("ground truth: " + truth.status().message());
+      out->truth = std::move(truth).value();
+    }
+    for (const auto& p : out->poses) {
+      if (cancel_) return fail("cancelled");
+      out->event_images.push_back(CornersImage(p.event_image, p.event, 0));
+      cv::Mat rgb;
+      if (p.rgb_frame >= 0)
+        if (auto m = (*frames)->read(static_cast<size_t>(p.rgb_frame)); m.ok()) rgb = *m;
+      out->rgb_images.push_back(CornersImage(rgb, p.rgb, 480));
+    }
+    post([out, this](CalibrationJob* j) {
+      poses_ = out;
+      outcome_.reset();
+      running_ = false;
+      emit j->extracted(true, QString("%1 still poses found").arg(out->poses.size()));
+    });
+  });
+}
+
+void CalibrationJob::calibrate(std::vector<int> indices, calib::CheckerboardOptions board,
+                               calib::MonoOptions options) {
+  if (!poses_) return;
+  start(
+      [this, indices, board, options, poses = poses_](const Post& post, const Progress& progress) {
+        std::vector<calib::PosePair> chosen;  // also kept for the corner error
+        auto out = std::make_shared<CalibrationOutcome>();
+        for (int i : indices)
+          if (i >= 0 && i < static_cast<int>(poses->poses.size()))
+            chosen.push_back(poses->poses[static_cast<size_t>(i)]);
+        if (!poses->truth.empty()) out->corner_error = calib::CornerErrors(chosen, poses->truth);
+    auto r = calib::CalibrateEventRgb(std::move(chosen), board, options, progress.sub(0, 0.85));
+        if (!r.ok()) {
+          post([m = QString::fromStdString(r.status().message()), this](CalibrationJob* j) {
+            running_ = false;
+            emit j->calibrated(false, m);
+          });
+          return;
+        }
+        out->result = std::move(r).value();
+        progress.report(0.9, "diagnostics");
+        const calib::StereoResult& st = out->result.stereo;
+        std::vector<calib::CornerView> ev, rgb;
+        for (size_t k = 0; k < indices.size(); ++k) {
+          const auto& p = poses->poses[static_cast<size_t>(indices[k])];
+          if (p.event.found && p.rgb.found) {
+            ev.push_back(p.event);
+            rgb.push_back(p.rgb);
+            out->pose_indices.push_back(indices[k]);
+          }
+        }
+        out->event_residuals = calib::Residuals(st.first, ev, board);
+        out->rgb_residuals = calib::Residuals(st.second, rgb, board);
+        out->event_coverage = calib::CoverageMap(ev, poses->event_size, 16, 12);
+        out->rgb_coverage = calib::CoverageMap(rgb, poses->rgb_size, 16, 12);
+        out->rectified_row_error_px = calib::RectifiedRowErrorPx(st, ev, rgb);
+        const auto corners = board.corner_positions();
+        const Eigen::Vector3d centre = 0.5 * (corners.front() + corners.back());
+        std::vector<double> depths;
+        for (size_t k = 0; k < st.first.rvecs.size(); ++k) {
+          out->event_from_board.push_back(FromCv(st.first.rvecs[k], st.first.tvecs[k]));
+          depths.push_back(out->event_from_board.back().apply(centre).z());
+        }
+        if (!depths.empty()) {
+          std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 2),
+                           depths.end());
+          out->pattern_depth_m = depths[depths.size() / 2];
+        }
+        const Rig rig = out->result.rig();
+        detect::BoxTransfer plane, inf;
+        plane.depth_m = out->pattern_depth_m > 0 ? out->pattern_depth_m : 1.0;
+        inf.at_infinity = true;
+        for (double d : kDepths) {
+          out->depths_m.push_back(d);
+          out->parallax_plane_px.push_back(calib::ParallaxPx(rig, plane, d));
+          out->parallax_infinite_px.push_back(calib::ParallaxPx(rig, inf, d));
+        }
+        progress.report(1.0, "done");
+        post([out, this](CalibrationJob* j) {
+          outcome_ = out;
+          running_ = false;
+          emit j->calibrated(
+              true, QString("calibrated from %1 pose pairs").arg(out->result.stereo.pairs.size()));
+        });
+      });
+}
+
+}  // namespace saccade::app

@@ -1,0 +1,107 @@
+// CalibrationJob: the calibration wizard's work on a worker thread. extract()
+// opens the blinking-pattern recording and its RGB frames and finds the still
+// poses and their corners (calib::ExtractPosePairs), with a thumbnail of each
+// camera's view per pose; calibrate() calibrates the rig from the poses the user
+// kept and computes what the results page shows (residuals, coverage,
+// rectification, transfer and parallax). Progress is posted to the GUI thread.
+#pragma once
+
+#include <QImage>
+#include <QObject>
+#include <QString>
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <opencv2/core.hpp>
+#include <thread>
+#include <vector>
+
+#include "calibration/blink.h"
+#include "calibration/corner_truth.h"
+#include "calibration/diagnostics.h"
+#include "calibration/event_rgb.h"
+#include "engine/io/open.h"
+
+namespace saccade {
+struct Sequence;
+}
+
+namespace saccade::app {
+
+struct ExtractRequest {
+  std::string events, frames;  // paths of the two recordings
+  calib::CheckerboardOptions board;
+  calib::BlinkOptions blink;
+  calib::Detector detector = calib::Detector::kAuto;
+  io::OpenOptions open;
+  // The simulator's truth (gt/poses.csv, gt/corners.csv), "" without it.
+  std::string true_poses, true_corners;
+  // The open sequence: its events are used instead of opening `events` again when it is that file.
+  std::shared_ptr<Sequence> sequence;
+};
+
+struct ExtractedPoses {
+  std::vector<calib::PosePair> poses;
+  std::vector<QImage> event_images,
+      rgb_images;  // per pose, with the corners drawn (RGB scaled down)
+  cv::Size event_size, rgb_size;
+  std::vector<calib::TruePose> truth;  // empty without ground truth
+};
+
+struct CalibrationOutcome {
+  calib::EventRgbResult result;
+  std::vector<int> pose_indices;  // into ExtractedPoses::poses, per calibrated pair
+  std::vector<calib::ViewResiduals> event_residuals, rgb_residuals;  // per pair (by name)
+  cv::Mat event_coverage, rgb_coverage;  // corners per cell (calib::CoverageMap)
+  double rectified_row_error_px = 0;
+  double pattern_depth_m = 0;  // median depth of the board's centre in the event camera
+  std::vector<RigidTransform> event_from_board;  // per pair
+  std::optional<calib::CornerError> corner_error;  // of the calibrated poses, with ground truth
+  // Parallax of the plane-induced transfer at the pattern's depth and of the
+  // infinite homography, for points at depths_m.
+  std::vector<double> depths_m, parallax_plane_px, parallax_infinite_px;
+};
+
+class CalibrationJob : public QObject {
+  Q_OBJECT
+ public:
+  explicit CalibrationJob(QObject* parent = nullptr);
+  ~CalibrationJob() override;  // cancels and joins
+
+  void extract(ExtractRequest request);
+  // Calibrates with the poses at `indices` of the last extraction.
+  void calibrate(std::vector<int> indices, calib::CheckerboardOptions board,
+                 calib::MonoOptions options);
+  void cancel() { cancel_ = true; }
+  bool running() const { return running_; }
+
+  // GUI thread, after extracted() / calibrated() succeeded.
+  const ExtractedPoses& poses() const { return *poses_; }
+  bool has_poses() const { return poses_ != nullptr; }
+  const CalibrationOutcome& outcome() const { return *outcome_; }
+  bool has_outcome() const { return outcome_ != nullptr; }
+
+ signals:
+  void progress(double fraction, const QString& stage);
+  void extracted(bool ok, const QString& message);
+  void calibrated(bool ok, const QString& message);
+
+ private:
+  // Runs `work` on the worker thread with a way to post to the GUI thread and a
+  // throttled, cancellable progress reporter.
+  using Post = std::function<void(std::function<void(CalibrationJob*)>)>;
+  void start(std::function<void(const Post&, const Progress&)> work);
+  void join();
+  std::thread worker_;
+  std::atomic<bool> cancel_{false};
+  std::atomic<bool> running_{false};
+  std::shared_ptr<const ExtractedPoses> poses_;
+  std::shared_ptr<const CalibrationOutcome> outcome_;
+};
+
+// A view with its corners drawn (OpenCV's coloured corner chain), scaled to at most max_height
+// rows.
+QImage CornersImage(const cv::Mat& image, const calib::CornerView& view, int max_height);
+
+}  // namespace saccade::app

@@ -1,0 +1,314 @@
+#include "app/gui/calibration_results.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPainter>
+#include <QPushButton>
+#include <QSpinBox>
+#include <QSplitter>
+#include <QTabWidget>
+#include <QVBoxLayout>
+#include <algorithm>
+#include <cmath>
+
+#include "widgets/image_view.h"
+#include "widgets/reprojection_chart.h"
+#include "widgets/rig_view.h"
+
+namespace saccade::app {
+
+namespace {
+
+QString Pm(double v, double sd, int prec) {
+  if (sd > 0) return QString("%1 &plusmn; %2").arg(v, 0, 'f', prec).arg(sd, 0, 'f', prec);
+  return QString::number(v, 'f', prec);
+}
+
+QString CameraRow(const QString& name, const CameraModel& c, const std::array<double, 9>& sd,
+                  double rms) {
+  return QString(
+             "<tr><td><b>%1</b></td><td>%2</td><td>%3</td><td>%4</td><td>%5</td><td>%6</td></tr>")
+      .arg(name, Pm(c.fx(), sd[0], 2), Pm(c.fy(), sd[1], 2), Pm(c.cx(), sd[2], 2),
+           Pm(c.cy(), sd[3], 2))
+      .arg(rms, 0, 'f', 3);
+}
+
+// Viridis-like ramp for the heat map (dark: few corners).
+QColor Heat(double f) {
+  f = std::clamp(f, 0.0, 1.0);
+  const QColor a(40, 20, 70), b(40, 140, 140), c(250, 230, 40);
+  const auto mix = [](const QColor& x, const QColor& y, double t) {
+    return QColor(static_cast<int>(x.red() + (y.red() - x.red()) * t),
+                  static_cast<int>(x.green() + (y.green() - x.green()) * t),
+                  static_cast<int>(x.blue() + (y.blue() - x.blue()) * t));
+  };
+  return f < 0.5 ? mix(a, b, f * 2) : mix(b, c, f * 2 - 1);
+}
+
+}  // namespace
+
+CalibrationResults::CalibrationResults(QWidget* parent) : QWidget(parent) {
+  setObjectName("CalibrationResults");
+  auto* layout = new QVBoxLayout(this);
+  numbers_ = new QLabel("No calibration yet.", this);
+  numbers_->setObjectName("CalibrationNumbers");
+  numbers_->setTextFormat(Qt::RichText);
+  numbers_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  numbers_->setWordWrap(true);
+  layout->addWidget(numbers_);
+  auto* split = new QSplitter(Qt::Vertical, this);
+  auto* top = new QWidget(split);
+  auto* tl = new QVBoxLayout(top);
+  tl->setContentsMargins(0, 0, 0, 0);
+  chart_ = new widgets::ReprojectionChart(top);
+  tl->addWidget(chart_, 1);
+  auto* buttons = new QHBoxLayout;
+  propose_ = new QPushButton("Select proposed outliers", top);
+  propose_->setToolTip("Select the poses whose error is above median + 3 MAD");
+  exclude_ = new QPushButton("Exclude selected and recalibrate", top);
+  exclude_->setObjectName("ExcludeAndRecalibrate");
+  exclude_->setEnabled(false);
+  buttons->addWidget(propose_);
+  buttons->addWidget(exclude_);
+  buttons->addStretch();
+  tl->addLayout(buttons);
+  split->addWidget(top);
+  tabs_ = new QTabWidget(split);
+  auto* res = new QWidget(tabs_);
+  auto* rl = new QVBoxLayout(res);
+  auto* rbar = new QHBoxLayout;
+  residual_camera_ = new QComboBox(res);
+  residual_camera_->addItems({"Event camera", "RGB camera"});
+  magnify_ = new QSpinBox(res);
+  magnify_->setRange(1, 500);
+  magnify_->setValue(50);
+  magnify_->setPrefix("vectors x");
+  rbar->addWidget(new QLabel("Residuals of the selected pose in", res));
+  rbar->addWidget(residual_camera_);
+  rbar->addWidget(magnify_);
+  rbar->addStretch();
+  rl->addLayout(rbar);
+  residual_view_ = new widgets::ImageView(res);
+  residual_view_->setObjectName("ResidualView");
+  rl->addWidget(residual_view_, 1);
+  tabs_->addTab(res, "Residuals");
+  coverage_view_ = new widgets::ImageView(tabs_);
+  coverage_view_->setObjectName("CoverageView");
+  tabs_->addTab(coverage_view_, "Coverage");
+  auto* rigw = new QWidget(tabs_);
+  auto* rgl = new QVBoxLayout(rigw);
+  pattern_centric_ = new QCheckBox("Pattern-centric (the board fixed, the rig at each pose)", rigw);
+  rgl->addWidget(pattern_centric_);
+  rig_view_ = new widgets::RigView(rigw);
+  rgl->addWidget(rig_view_, 1);
+  tabs_->addTab(rigw, "Rig 3-D");
+  split->addWidget(tabs_);
+  split->setStretchFactor(0, 1);
+  split->setStretchFactor(1, 2);
+  layout->addWidget(split, 1);
+
+  connect(chart_, &widgets::ReprojectionChart::selection_changed, this, [this] {
+    exclude_->setEnabled(!chart_->selection().empty());
+    if (!chart_->selection().empty()) show_pose(*chart_->selection().rbegin());
+  });
+  connect(chart_, &widgets::ReprojectionChart::pose_activated, this, [this](int i) {
+    show_pose(i);
+    tabs_->setCurrentIndex(0);
+  });
+  connect(propose_, &QPushButton::clicked, this, &CalibrationResults::select_proposed);
+  connect(exclude_, &QPushButton::clicked, this, [this] {
+    const auto sel = selected_poses();
+    if (!sel.empty()) emit exclude_requested(sel);
+  });
+  connect(residual_camera_, qOverload<int>(&QComboBox::currentIndexChanged), this,
+          [this] { show_pose(shown_); });
+  connect(magnify_, qOverload<int>(&QSpinBox::valueChanged), this, [this] { show_pose(shown_); });
+  connect(pattern_centric_, &QCheckBox::toggled, rig_view_, &widgets::RigView::set_pattern_centric);
+}
+
+void CalibrationResults::set_outcome(const CalibrationOutcome& o, const ExtractedPoses& poses,
+                                     const calib::CheckerboardOptions& board) {
+  outcome_ = &o;
+  poses_ = &poses;
+  const calib::StereoResult& s = o.result.stereo;
+  numbers_->setText(summary_text());
+  std::vector<QString> names;
+  std::vector<double> e1, e2;
+  for (size_t i = 0; i < o.event_residuals.size() && i < o.rgb_residuals.size(); ++i) {
+    names.push_back(QString::fromStdString(o.event_residuals[i].name));
+    e1.push_back(o.event_residuals[i].rms_px);
+    e2.push_back(o.rgb_residuals[i].rms_px);
+  }
+  // The threshold of the outlier proposal, on the pairs' pooled errors.
+  const double thr = calib::OutlierThreshold(s.per_view_rms_px);
+  chart_->set_data(names, e1, e2, std::isfinite(thr) ? thr : 0.0);
+  rig_view_->set_rig(s.first_camera, s.second_camera, s.second_from_first, o.event_from_board,
+                     (board.inner_cols + 1) * board.square_m,
+                     (board.inner_rows + 1) * board.square_m, -board.square_m, -board.square_m);
+  QImage a = CoverageImage(o.event_coverage, poses.event_size, "Event camera"),
+         b = CoverageImage(o.rgb_coverage, poses.rgb_size, "RGB camera");
+  b = b.scaledToHeight(a.height(), Qt::SmoothTransformation);
+  QImage both(a.width() + b.width() + 8, a.height(), QImage::Format_RGB32);
+  both.fill(QColor(30, 37, 52));
+  QPainter p(&both);
+  p.drawImage(0, 0, a);
+  p.drawImage(a.width() + 8, 0, b);
+  p.end();
+  coverage_view_->set_image(both);
+  coverage_view_->set_caption(
+      QString("Corners per cell: event camera %1 %, RGB camera %2 % of the cells covered")
+          .arg(100 * calib::CoverageFraction(o.event_coverage), 0, 'f', 0)
+          .arg(100 * calib::CoverageFraction(o.rgb_coverage), 0, 'f', 0));
+  show_pose(names.empty() ? -1 : 0);
+}
+
+QString CalibrationResults::summary_text() const {
+  if (!outcome_) return "No calibration yet.";
+  const CalibrationOutcome& o = *outcome_;
+  const calib::StereoResult& s = o.result.stereo;
+  const Eigen::Vector3d T = s.second_from_first.translation;
+  const Eigen::AngleAxisd aa(s.second_from_first.rotation);
+  QString t =
+      "<table cellspacing=6><tr><th></th><th>fx</th><th>fy</th><th>cx</th><th>cy</th><th>RMS "
+      "px</th></tr>";
+  // Standard deviations: the joint refinement's, else each camera's own (OpenCV's).
+  const auto sd = [&](const calib::MonoResult& m, const std::array<double, 9>& joint) {
+    if (s.joint_refined) return joint;
+    std::array<double, 9> a{};
+    for (size_t k = 0; k < a.size() && k < m.intrinsics_std.size(); ++k) a[k] = m.intrinsics_std[k];
+    return a;
+  };
+  t += CameraRow("Event", s.first_camera, sd(s.first, s.first_std), s.first.rms_px);
+  t += CameraRow("RGB", s.second_camera, sd(s.second, s.second_std), s.second.rms_px);
+  t += "</table>";
+  t += QString("Stereo RMS <b>%1 px</b> over %2 pairs%3; epipolar %4 px; rectified rows %5 px<br>")
+           .arg(s.rms_px, 0, 'f', 3)
+           .arg(s.pairs.size())
+           .arg(s.joint_refined ? " (joint refinement)"
+                                : " (OpenCV stereo, too few pairs to refine jointly)")
+           .arg(s.epipolar_px, 0, 'f', 3)
+           .arg(o.rectified_row_error_px, 0, 'f', 3);
+  t += QString("T = [%1, %2, %3] mm, rotation %4&deg;")
+           .arg(T.x() * 1000, 0, 'f', 2)
+           .arg(T.y() * 1000, 0, 'f', 2)
+           .arg(T.z() * 1000, 0, 'f', 2)
+           .arg(aa.angle() * 180 / M_PI, 0, 'f', 3);
+  if (s.joint_refined)
+    t += QString(" (&plusmn; %1, %2, %3 mm; &plusmn; %4, %5, %6&deg; about x, y, z)")
+             .arg(s.translation_std[0] * 1000, 0, 'f', 2)
+             .arg(s.translation_std[1] * 1000, 0, 'f', 2)
+             .arg(s.translation_std[2] * 1000, 0, 'f', 2)
+             .arg(s.rotation_std_deg[0], 0, 'f', 3)
+             .arg(s.rotation_std_deg[1], 0, 'f', 3)
+             .arg(s.rotation_std_deg[2], 0, 'f', 3);
+  t += "<br>";
+  t += QString(
+           "Event &rarr; RGB transfer at the pattern's depth (%1 m): <b>%2 px</b> (infinite "
+           "homography %3 px)")
+           .arg(o.pattern_depth_m, 0, 'f', 2)
+           .arg(o.result.transfer_error_px, 0, 'f', 3)
+           .arg(o.result.infinite_homography_error_px, 0, 'f', 2);
+  if (o.corner_error)
+    t += QString("<br>Corners against the simulator's truth: event camera %1 px RMS (bias %2, %3), RGB camera %4 px RMS")
+             .arg(o.corner_error->event_rms_px, 0, 'f', 3)
+             .arg(o.corner_error->event_bias_px.x, 0, 'f', 3)
+             .arg(o.corner_error->event_bias_px.y, 0, 'f', 3)
+             .arg(o.corner_error->rgb_rms_px, 0, 'f', 3);
+  if (!s.outlier_views.empty()) {
+    QStringList l;
+    for (const auto& n : s.outlier_views) l << QString::fromStdString(n);
+    t += "<br><span style='color:#e06060'>Proposed outliers: " + l.join(", ") + "</span>";
+  }
+  return t;
+}
+
+std::vector<int> CalibrationResults::selected_poses() const {
+  std::vector<int> out;
+  if (!outcome_) return out;
+  for (int i : chart_->selection())
+    if (i >= 0 && i < static_cast<int>(outcome_->pose_indices.size()))
+      out.push_back(outcome_->pose_indices[static_cast<size_t>(i)]);
+  return out;
+}
+
+void CalibrationResults::select_proposed() {
+  if (!outcome_) return;
+  std::set<int> sel;
+  const auto& pairs = outcome_->result.stereo.pairs;
+  for (const auto& n : outcome_->result.stereo.outlier_views)
+    for (size_t i = 0; i < pairs.size(); ++i)
+      if (pairs[i] == n) sel.insert(static_cast<int>(i));
+  chart_->set_selection(sel);
+}
+
+void CalibrationResults::show_pose(int i) {
+  shown_ = i;
+  if (!outcome_ || !poses_ || i < 0 || i >= static_cast<int>(outcome_->pose_indices.size())) {
+    residual_view_->set_image(QImage());
+    residual_view_->set_caption("Select a pose in the chart");
+    return;
+  }
+  const bool rgb = residual_camera_->currentIndex() == 1;
+  const auto& res =
+      (rgb ? outcome_->rgb_residuals : outcome_->event_residuals)[static_cast<size_t>(i)];
+  const auto& pose =
+      poses_->poses[static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)])];
+  // The view at full size: the event view, or the RGB thumbnail scaled back up.
+  const QImage base =
+      rgb ? poses_->rgb_images[static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)])]
+          : poses_
+                ->event_images[static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)])];
+  const cv::Size full = rgb ? poses_->rgb_size : poses_->event_size;
+  // Grey, so that the vectors stand out from the coloured corner chain.
+  QImage img =
+      base.convertToFormat(QImage::Format_Grayscale8).convertToFormat(QImage::Format_RGB32);
+  const double s = full.width > 0 ? static_cast<double>(img.width()) / full.width : 1.0;
+  QPainter p(&img);
+  p.setRenderHint(QPainter::Antialiasing);
+  const double m = magnify_->value();
+  for (size_t k = 0; k < res.detected.size(); ++k) {
+    const QPointF a(res.detected[k].x * s, res.detected[k].y * s);
+    const QPointF d((res.reprojected[k].x - res.detected[k].x) * s * m,
+                    (res.reprojected[k].y - res.detected[k].y) * s * m);
+    p.setPen(QPen(QColor(255, 60, 200), 1.5));
+    p.drawLine(a, a + d);
+    p.setPen(QPen(QColor(60, 255, 120), 1));
+    p.drawEllipse(a, 2, 2);
+  }
+  p.end();
+  residual_view_->set_image(img);
+  residual_view_->set_caption(
+      QString("%1, %2 camera: RMS %3 px; green: detected corners, magenta: error x%4 "
+              "(towards the reprojection)")
+          .arg(QString::fromStdString(pose.event.name), rgb ? "RGB" : "event")
+          .arg(res.rms_px, 0, 'f', 3)
+          .arg(magnify_->value()));
+}
+
+QImage CalibrationResults::CoverageImage(const cv::Mat& coverage, cv::Size image,
+                                         const QString& title) {
+  const int w = 480, h = image.width > 0 ? w * image.height / image.width : 360;
+  QImage out(w, h, QImage::Format_RGB32);
+  out.fill(Qt::black);
+  if (coverage.empty()) return out;
+  double mx = 1;
+  cv::minMaxLoc(coverage, nullptr, &mx);
+  QPainter p(&out);
+  const double cw = static_cast<double>(w) / coverage.cols,
+               ch = static_cast<double>(h) / coverage.rows;
+  for (int y = 0; y < coverage.rows; ++y)
+    for (int x = 0; x < coverage.cols; ++x) {
+      const int n = coverage.at<int>(y, x);
+      const QRectF r(x * cw, y * ch, cw, ch);
+      p.fillRect(r, n == 0 ? QColor(0, 0, 0) : Heat(static_cast<double>(n) / std::max(1.0, mx)));
+      p.setPen(n == 0 ? QColor(200, 60, 60) : QColor(255, 255, 255));
+      p.drawText(r, Qt::AlignCenter, QString::number(n));
+    }
+  p.setPen(Qt::white);
+  p.drawText(QRectF(4, 2, w - 8, 18), Qt::AlignLeft, title);
+  return out;
+}
+
+}  // namespace saccade::app
