@@ -144,7 +144,7 @@ Result<std::vector<PosePair>> ExtractPosePairs(const EventSpan& events, int widt
     p.still = stills[s];
     const std::string name = "pose" + std::to_string(s + 1) + "@" + std::to_string(p.still.t0_us / 1000) + "ms";
     p.event_image = EventViewImage(blink, p.still, opt.median_ksize);
-    p.event = DetectCorners(p.event_image, board, detector, name);
+    p.event = DetectCorners(p.event_image, board, detector, name, CornerRefinement::kSectorBased);
     p.rgb.name = name;
     if (frames) {
       const auto& ts = frames->timestamps();

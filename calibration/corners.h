@@ -28,9 +28,17 @@ struct CornerView {
   double sharpness_px = 0;           // OpenCV's edge-width estimate (smaller is sharper; 0 if unknown)
 };
 
+// How the sector-based detector's corners are refined: by cornerSubPix on the
+// image's grey levels (camera images), or by the detector's own CALIB_CB_ACCURACY
+// pass (binary images such as blink masks, whose two levels give cornerSubPix's
+// gradient fit nothing to work with: on the event views of calibration-rig it
+// erred by 0.49 px RMS against 0.19 px).
+enum class CornerRefinement { kSubPix, kSectorBased };
+
 // 8-bit grey or colour image.
 CornerView DetectCorners(const cv::Mat& image, const CheckerboardOptions& board, Detector detector,
-                         const std::string& name = std::string());
+                         const std::string& name = std::string(),
+                         CornerRefinement refinement = CornerRefinement::kSubPix);
 
 // Reads and detects every image; an unreadable image is an error naming it.
 Result<std::vector<CornerView>> DetectCornersInFiles(const std::vector<std::string>& paths,

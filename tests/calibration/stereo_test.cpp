@@ -78,6 +78,11 @@ TEST(StereoCalibration, SectorBasedDetectorUsesEveryPairAndBeatsTheTargets) {
   EXPECT_LE(s->first.rms_px, 0.26);
   EXPECT_LE(s->second.rms_px, 0.26);
   EXPECT_LE(s->rms_px, 0.28);
+  // The sector-based corners refined by cornerSubPix (0.2564 / 0.2494 / 0.2709 with
+  // the detector's own accuracy pass instead).
+  EXPECT_NEAR(s->first.rms_px, 0.1781, 2e-3);
+  EXPECT_NEAR(s->second.rms_px, 0.1835, 2e-3);
+  EXPECT_NEAR(s->rms_px, 0.1958, 2e-3);
   EXPECT_EQ(s->pairs.size(), 13u);
   EXPECT_TRUE(s->outlier_views.empty());
   EXPECT_NEAR(s->second_from_first.translation.norm(), 3.318, 0.01);
