@@ -8,6 +8,7 @@ saccade_add_library(saccade_calibration
     diagnostics.cpp
     event_rgb.cpp
     joint_refine.cpp
+    matlab_rig.cpp
     rig_files.cpp
   PUBLIC_LIBS
     saccade_engine Ceres::ceres

@@ -10,7 +10,9 @@
 #include <opencv2/core.hpp>
 
 #include "engine/core/atomic_file.h"
+#include "engine/core/json_file.h"
 #include "engine/core/opencv_text.h"
+#include "calibration/matlab_rig.h"
 
 namespace saccade::calib {
 
@@ -220,7 +222,12 @@ Result<Rig> ReadRigFile(const std::string& path) {
   auto f = RigFormatOf(path);
   if (!f.ok()) return f.status();
   switch (*f) {
-    case RigFormat::kSaccadeJson: return ReadRigJson(path);
+    case RigFormat::kSaccadeJson: {
+      // A MATLAB stereoParameters export is JSON too: told apart by its fields.
+      auto j = ReadJsonFile(path);
+      if (j.ok() && IsMatlabStereoJson(*j)) return RigFromMatlabJson(*j, path);
+      return ReadRigJson(path);
+    }
     case RigFormat::kOpenCvYaml: return ReadOpenCv(path);
     case RigFormat::kKalibrCamchain: return ReadKalibr(path);
   }

@@ -19,6 +19,8 @@ enum class RigFormat { kSaccadeJson, kOpenCvYaml, kKalibrCamchain };
 Result<RigFormat> RigFormatOf(const std::string& path);
 
 Status WriteRigFile(const std::string& path, const Rig& rig);
+// Reads any of the three, and a MATLAB stereoParameters structure saved as JSON
+// (jsonencode(toStruct(stereoParams)), see matlab_rig.h) under a .json name.
 Result<Rig> ReadRigFile(const std::string& path);
 
 }  // namespace saccade::calib

@@ -106,9 +106,28 @@ class CalibrateCommand final : public Command {
     er_->add_flag("--json", json_, "Print the results as JSON");
     er_->add_option("-o,--output", out_, "Rig file: .json (Saccade), .yml (OpenCV), *camchain.yaml (Kalibr)");
     AddInputOptions(er_, &input_);
+
+    convert_ = sub_->add_subcommand("convert", "Convert a rig file between formats (Saccade JSON, OpenCV YAML, Kalibr "
+                                               "camchain; a MATLAB stereoParameters JSON export is read too)");
+    convert_->add_option("input", convert_in_, "Rig file to read")->required();
+    convert_->add_option("output", convert_out_, "Rig file to write: .json, .yml or *camchain.yaml")->required();
   }
 
-  int Run() override { return er_->parsed() ? RunEventRgb() : RunStereo(); }
+  int Run() override {
+    if (convert_->parsed()) return RunConvert();
+    return er_->parsed() ? RunEventRgb() : RunStereo();
+  }
+
+  int RunConvert() {
+    auto rig = calib::ReadRigFile(convert_in_);
+    if (!rig.ok()) return Fail(rig.status());
+    if (Status st = calib::WriteRigFile(convert_out_, *rig); !st.ok()) return Fail(st);
+    const auto& t = rig->rgb_from_event.translation;
+    ctx_.out << "wrote " << convert_out_ << ": " << rig->event_camera.width() << "x" << rig->event_camera.height()
+             << " and " << rig->rgb_camera.width() << "x" << rig->rgb_camera.height() << " cameras, baseline "
+             << t.norm() << " (T = [" << t.x() << ", " << t.y() << ", " << t.z() << "])\n";
+    return kExitOk;
+  }
 
   int RunStereo() {
     auto board = calib::CheckerboardOptions::Parse(board_, square_);
@@ -192,6 +211,8 @@ class CalibrateCommand final : public Command {
 
   CLI::App* stereo_ = nullptr;
   CLI::App* er_ = nullptr;
+  CLI::App* convert_ = nullptr;
+  std::string convert_in_, convert_out_;
   std::string session_, events_, frames_;
   calib::BlinkOptions blink_;
   InputArgs input_;

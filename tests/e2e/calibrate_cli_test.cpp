@@ -1,6 +1,7 @@
 // saccade-cli calibrate stereo on OpenCV's stereo samples, in process.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -60,6 +61,40 @@ TEST(CalibrateCli, MismatchedInputsAreUsageErrors) {
   std::ostringstream out2, err2;
   EXPECT_NE(cli::RunCli(a, out2, err2), 0);
   EXPECT_NE(err2.str().find("pairs"), std::string::npos) << err2.str();
+}
+
+}  // namespace
+}  // namespace saccade
+
+namespace saccade {
+namespace {
+
+TEST(CalibrateCli, ConvertBetweenRigFormatsIncludingMatlabsExport) {
+  const std::string dir = test::ScratchDir("");
+  {
+    std::ofstream f(dir + "/stereoParams.json");
+    f << R"({"CameraParameters1": {"IntrinsicMatrix": [[500, 0, 0], [0, 500, 0], [321, 241, 1]],
+              "RadialDistortion": [0.1, -0.05], "ImageSize": [480, 640]},
+            "CameraParameters2": {"IntrinsicMatrix": [[900, 0, 0], [0, 900, 0], [641, 481, 1]],
+              "RadialDistortion": [0, 0], "ImageSize": [960, 1280]},
+            "RotationOfCamera2": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "TranslationOfCamera2": [-120, 0, 0],
+            "WorldUnits": "millimeters"})";
+  }
+  std::ostringstream out, err;
+  ASSERT_EQ(cli::RunCli({"saccade-cli", "calibrate", "convert", dir + "/stereoParams.json", dir + "/rig.yml"}, out, err), 0)
+      << err.str();
+  EXPECT_NE(out.str().find("baseline 0.12"), std::string::npos) << out.str();
+  const auto rig = calib::ReadRigFile(dir + "/rig.yml");
+  ASSERT_TRUE(rig.ok()) << rig.status().message();
+  EXPECT_DOUBLE_EQ(rig->event_camera.cx(), 320);
+  EXPECT_DOUBLE_EQ(rig->rgb_camera.cy(), 480);
+  EXPECT_DOUBLE_EQ(rig->rgb_from_event.translation.x(), -0.12);
+  std::ostringstream out2, err2;
+  EXPECT_NE(cli::RunCli({"saccade-cli", "calibrate", "convert", dir + "/missing.json", dir + "/x.yml"}, out2, err2), 0);
+  EXPECT_NE(err2.str().find("missing.json"), std::string::npos) << err2.str();
+  std::ostringstream out3, err3;
+  EXPECT_NE(cli::RunCli({"saccade-cli", "calibrate", "convert", dir + "/rig.yml", dir + "/x.txt"}, out3, err3), 0);
+  EXPECT_NE(err3.str().find("x.txt"), std::string::npos) << err3.str();
 }
 
 }  // namespace
