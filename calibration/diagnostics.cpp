@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace saccade::calib {
 
@@ -73,20 +74,61 @@ double CoverageFraction(const cv::Mat& coverage) {
   return static_cast<double>(cv::countNonZero(coverage)) / static_cast<double>(coverage.total());
 }
 
-double RectifiedRowErrorPx(const StereoResult& s, const std::vector<CornerView>& first,
-                           const std::vector<CornerView>& second) {
+namespace {
+
+struct Rectification {
+  cv::Mat R1, R2, P1, P2;
+};
+
+// Both cameras rectified into the first camera's size (their rows must agree).
+Rectification Rectify(const StereoResult& s) {
   const CameraModel& c1 = s.first_camera;
   const CameraModel& c2 = s.second_camera;
-  if (c1.distortion_model() == DistortionModel::kEquidistant) return std::nan("");
   cv::Mat R(3, 3, CV_64F), T(3, 1, CV_64F);
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) R.at<double>(r, c) = s.second_from_first.rotation(r, c);
     T.at<double>(r) = s.second_from_first.translation[r];
   }
-  // Both images rectified into the first camera's size (their rows must agree).
-  cv::Mat R1, R2, P1, P2, Q;
-  cv::stereoRectify(c1.cv_K(), c1.cv_dist(), c2.cv_K(), c2.cv_dist(),
-                    cv::Size(c1.width(), c1.height()), R, T, R1, R2, P1, P2, Q, 0, -1);
+  Rectification out;
+  cv::Mat Q;
+  cv::stereoRectify(c1.cv_K(), c1.cv_dist(), c2.cv_K(), c2.cv_dist(), cv::Size(c1.width(), c1.height()), R, T, out.R1,
+                    out.R2, out.P1, out.P2, Q, 0, -1);
+  return out;
+}
+
+cv::Mat Remapped(const cv::Mat& image, const CameraModel& cam, const cv::Mat& Rr, const cv::Mat& P, cv::Size size) {
+  cv::Mat K = cam.cv_K().clone();
+  const double scale = cam.width() > 0 ? static_cast<double>(image.cols) / cam.width() : 1.0;
+  K.row(0) *= scale;
+  K.row(1) *= scale;
+  cv::Mat mx, my, out;
+  cv::initUndistortRectifyMap(K, cam.cv_dist(), Rr, P, size, CV_32FC1, mx, my);
+  cv::remap(image, out, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(40));
+  if (out.channels() == 1) cv::cvtColor(out, out, cv::COLOR_GRAY2BGR);
+  return out;
+}
+
+}  // namespace
+
+cv::Mat RectifiedPair(const StereoResult& s, const cv::Mat& first, const cv::Mat& second) {
+  if (first.empty() || second.empty() || s.first_camera.distortion_model() == DistortionModel::kEquidistant) return {};
+  const Rectification r = Rectify(s);
+  const cv::Size size(s.first_camera.width(), s.first_camera.height());
+  const cv::Mat a = Remapped(first, s.first_camera, r.R1, r.P1, size);
+  const cv::Mat b = Remapped(second, s.second_camera, r.R2, r.P2, size);
+  cv::Mat out;
+  cv::hconcat(a, b, out);
+  for (int y = 12; y < out.rows; y += 24) cv::line(out, cv::Point(0, y), cv::Point(out.cols - 1, y), cv::Scalar(0, 200, 0), 1);
+  return out;
+}
+
+double RectifiedRowErrorPx(const StereoResult& s, const std::vector<CornerView>& first,
+                           const std::vector<CornerView>& second) {
+  const CameraModel& c1 = s.first_camera;
+  const CameraModel& c2 = s.second_camera;
+  if (c1.distortion_model() == DistortionModel::kEquidistant) return std::nan("");
+  const Rectification rect = Rectify(s);
+  const cv::Mat &R1 = rect.R1, &R2 = rect.R2, &P1 = rect.P1, &P2 = rect.P2;
   double sum = 0;
   size_t n = 0;
   for (size_t i = 0; i < first.size() && i < second.size(); ++i) {

@@ -35,6 +35,12 @@ double CoverageFraction(const cv::Mat& coverage);
 double RectifiedRowErrorPx(const StereoResult& stereo, const std::vector<CornerView>& first,
                            const std::vector<CornerView>& second);
 
+// Both views rectified side by side into the first camera's size each, with
+// horizontal lines every 24 rows: the eye checks that a corner lies on the same row
+// in both (MATLAB's "Show Rectified"). The images may be scaled copies of the
+// cameras' images (their width over the camera's width is the scale); 8-bit grey or BGR.
+cv::Mat RectifiedPair(const StereoResult& stereo, const cv::Mat& first, const cv::Mat& second);
+
 // Where each event-camera pixel lands in the RGB image through `plane` (CV_32FC2,
 // the event camera's size; NaN where it does not land in front of the RGB camera).
 cv::Mat TransferMap(const Rig& rig, const detect::BoxTransfer& plane);

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/gui/sequence_views.h"
 #include "widgets/image_view.h"
 #include "widgets/reprojection_chart.h"
 #include "widgets/rig_view.h"
@@ -97,6 +98,9 @@ CalibrationResults::CalibrationResults(QWidget* parent) : QWidget(parent) {
   coverage_view_ = new widgets::ImageView(tabs_);
   coverage_view_->setObjectName("CoverageView");
   tabs_->addTab(coverage_view_, "Coverage");
+  rectified_view_ = new widgets::ImageView(tabs_);
+  rectified_view_->setObjectName("RectifiedView");
+  tabs_->addTab(rectified_view_, "Rectified");
   auto* rigw = new QWidget(tabs_);
   auto* rgl = new QVBoxLayout(rigw);
   pattern_centric_ = new QCheckBox("Pattern-centric (the board fixed, the rig at each pose)", rigw);
@@ -278,6 +282,21 @@ void CalibrationResults::show_pose(int i) {
     p.drawEllipse(a, 2, 2);
   }
   p.end();
+  // The pair rectified (from the views as shown, corners drawn): a corner on the same row in both.
+  const size_t pi = static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)]);
+  const auto to_cv = [](const QImage& q) {
+    const QImage c = q.convertToFormat(QImage::Format_RGB888).rgbSwapped();
+    return cv::Mat(c.height(), c.width(), CV_8UC3, const_cast<uchar*>(c.bits()), static_cast<size_t>(c.bytesPerLine()))
+        .clone();
+  };
+  const cv::Mat pair =
+      calib::RectifiedPair(outcome_->result.stereo, to_cv(poses_->event_images[pi]), to_cv(poses_->rgb_images[pi]));
+  rectified_view_->set_image(pair.empty() ? QImage() : ToQImage(pair).copy());
+  rectified_view_->set_caption(pair.empty() ? QString("No rectification for this camera model")
+                                            : QString("%1 rectified: event camera | RGB camera; mean row difference of "
+                                                      "the corners over all pairs %2 px")
+                                                  .arg(QString::fromStdString(pose.event.name))
+                                                  .arg(outcome_->rectified_row_error_px, 0, 'f', 3));
   residual_view_->set_image(img);
   residual_view_->set_caption(
       QString("%1, %2 camera: RMS %3 px; green: detected corners, magenta: error x%4 "

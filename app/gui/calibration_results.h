@@ -36,6 +36,7 @@ class CalibrationResults : public QWidget {
   widgets::RigView* rig_view() const { return rig_view_; }
   widgets::ImageView* residual_view() const { return residual_view_; }
   widgets::ImageView* coverage_view() const { return coverage_view_; }
+  widgets::ImageView* rectified_view() const { return rectified_view_; }
   QTabWidget* tabs() const { return tabs_; }
   QString summary_text() const;
   // Shows pose i of the chart (its residuals, in the camera chosen).
@@ -62,6 +63,7 @@ class CalibrationResults : public QWidget {
   QComboBox* residual_camera_ = nullptr;
   QSpinBox* magnify_ = nullptr;
   widgets::ImageView* coverage_view_ = nullptr;
+  widgets::ImageView* rectified_view_ = nullptr;
   widgets::RigView* rig_view_ = nullptr;
   QCheckBox* pattern_centric_ = nullptr;
   const CalibrationOutcome* outcome_ = nullptr;

@@ -219,7 +219,14 @@ TEST(CalibrationWizardTest, CalibratesTheSimulatedRigEndToEnd) {
   wiz->results()->tabs()->setCurrentIndex(1);
   EXPECT_FALSE(wiz->results()->coverage_view()->image().isNull());
   Shot(&w, "5-coverage");
+  // The selected pair rectified side by side, each in the event camera's size.
+  const QImage rect = wiz->results()->rectified_view()->image();
+  ASSERT_FALSE(rect.isNull());
+  EXPECT_EQ(rect.width(), 2 * 320);
+  EXPECT_EQ(rect.height(), 240);
   wiz->results()->tabs()->setCurrentIndex(2);
+  Shot(&w, "5-rectified");
+  wiz->results()->tabs()->setCurrentIndex(3);
   widgets::RigView* rv = wiz->results()->rig_view();
   EXPECT_EQ(rv->frustum_count(), 2);
   EXPECT_EQ(rv->board_count(), static_cast<int>(usable.size()));

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "calibration/diagnostics.h"
 #include "tests/support/test_data.h"
@@ -74,6 +75,21 @@ TEST(CalibrationDiagnostics, ExactViewsHaveNoResidualsAndShareRectifiedRows) {
     EXPECT_EQ(res[i].detected.size(), 54u);
   }
   EXPECT_LT(RectifiedRowErrorPx(*s, ev, rgb), 1e-2);
+  // The picture: a bright dot at one corner in each camera (the RGB image at half
+  // size) lands on the same row of both rectified halves.
+  cv::Mat a = cv::Mat::zeros(480, 640, CV_8U), b = cv::Mat::zeros(480, 640, CV_8U);
+  cv::circle(a, cv::Point(cvRound(ev[3].corners[20].x), cvRound(ev[3].corners[20].y)), 2, cv::Scalar(255), -1);
+  cv::circle(b, cv::Point(cvRound(rgb[3].corners[20].x / 2), cvRound(rgb[3].corners[20].y / 2)), 2, cv::Scalar(255), -1);
+  const cv::Mat pair = RectifiedPair(*s, a, b);
+  ASSERT_EQ(pair.size(), cv::Size(1280, 480));
+  cv::Mat grey;
+  cv::cvtColor(pair, grey, cv::COLOR_BGR2GRAY);
+  cv::Point pa, pb;
+  cv::minMaxLoc(grey(cv::Rect(0, 0, 640, 480)), nullptr, nullptr, nullptr, &pa);
+  cv::minMaxLoc(grey(cv::Rect(640, 0, 640, 480)), nullptr, nullptr, nullptr, &pb);
+  EXPECT_GT(grey.at<uchar>(pa), 150);
+  EXPECT_GT(grey(cv::Rect(640, 0, 640, 480)).at<uchar>(pb), 150);
+  EXPECT_NEAR(pa.y, pb.y, 2);
   // One corner moved by 3 px down in one RGB view: its rows disagree by about that much.
   rgb[2].corners[10].y += 3;
   const double moved = RectifiedRowErrorPx(*s, ev, rgb);
