@@ -91,6 +91,7 @@ class CalibrateCommand final : public Command {
     stereo_->add_option("--detector", detector_, "sb, classic or auto (sb, then classic)")->capture_default_str();
     stereo_->add_option("--model", model_, "radtan or equidistant")->capture_default_str();
     stereo_->add_flag("--json", json_, "Print the results as JSON");
+    AddModelFlags(stereo_);
     stereo_->add_option("-o,--output", out_, "Rig file: .json (Saccade), .yml (OpenCV), *camchain.yaml (Kalibr)");
 
     er_ = sub_->add_subcommand("event-rgb", "Event + RGB rig calibration from a blinking-checkerboard recording");
@@ -104,6 +105,7 @@ class CalibrateCommand final : public Command {
     er_->add_option("--detector", detector_, "sb, classic or auto")->capture_default_str();
     er_->add_option("--model", model_, "radtan or equidistant")->capture_default_str();
     er_->add_flag("--json", json_, "Print the results as JSON");
+    AddModelFlags(er_);
     er_->add_option("-o,--output", out_, "Rig file: .json (Saccade), .yml (OpenCV), *camchain.yaml (Kalibr)");
     AddInputOptions(er_, &input_);
 
@@ -111,6 +113,18 @@ class CalibrateCommand final : public Command {
                                                "camchain; a MATLAB stereoParameters JSON export is read too)");
     convert_->add_option("input", convert_in_, "Rig file to read")->required();
     convert_->add_option("output", convert_out_, "Rig file to write: .json, .yml or *camchain.yaml")->required();
+  }
+
+  void AddModelFlags(CLI::App* app) {
+    app->add_flag("--fix-k3", fix_k3_, "Hold k3 at zero (MATLAB's default of two radial coefficients)");
+    app->add_flag("--fix-aspect", fix_aspect_, "Hold the aspect ratio fx / fy");
+    app->add_flag("--zero-tangential", zero_tangential_, "No tangential distortion (p1 = p2 = 0)");
+  }
+
+  void ApplyModelFlags(calib::MonoOptions* mo) const {
+    mo->fix_k3 = fix_k3_;
+    mo->fix_aspect = fix_aspect_;
+    mo->zero_tangential = zero_tangential_;
   }
 
   int Run() override {
@@ -135,6 +149,7 @@ class CalibrateCommand final : public Command {
     const auto detector = calib::ParseDetector(detector_);
     if (!detector) return Fail(Status::InvalidArgument("--detector '" + detector_ + "' is not sb, classic or auto"));
     calib::MonoOptions mo;
+    ApplyModelFlags(&mo);
     if (model_ == "radtan") mo.model = DistortionModel::kRadTan;
     else if (model_ == "equidistant") mo.model = DistortionModel::kEquidistant;
     else return Fail(Status::InvalidArgument("--model '" + model_ + "' is not radtan or equidistant"));
@@ -220,6 +235,7 @@ class CalibrateCommand final : public Command {
   std::string board_, detector_ = "auto", model_ = "radtan", out_;
   double square_ = 1;
   bool json_ = false;
+  bool fix_k3_ = false, fix_aspect_ = false, zero_tangential_ = false;
 };
 
 }  // namespace
@@ -252,6 +268,7 @@ int CalibrateCommand::RunEventRgb() {
   const auto detector = calib::ParseDetector(detector_);
   if (!detector) return Fail(Status::InvalidArgument("--detector '" + detector_ + "' is not sb, classic or auto"));
   calib::MonoOptions mo;
+  ApplyModelFlags(&mo);
   if (model_ == "equidistant") mo.model = DistortionModel::kEquidistant;
   else if (model_ != "radtan") return Fail(Status::InvalidArgument("--model '" + model_ + "' is not radtan or equidistant"));
   if (!out_.empty()) {

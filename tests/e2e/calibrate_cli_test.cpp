@@ -69,6 +69,26 @@ TEST(CalibrateCli, MismatchedInputsAreUsageErrors) {
 namespace saccade {
 namespace {
 
+TEST(CalibrateCli, ModelFlagsHoldTheirCoefficients) {
+  const std::string dir = test::ScratchDir("");
+  auto args = Args(dir + "/rig.json", "sb");
+  args.insert(args.begin() + 3, {"--fix-k3", "--zero-tangential"});
+  std::ostringstream out, err;
+  ASSERT_EQ(cli::RunCli(args, out, err), 0) << err.str();
+  const auto j = nlohmann::json::parse(out.str());
+  for (const char* cam : {"left", "right"}) {
+    const auto d = j[cam]["dist"].get<std::vector<double>>();
+    ASSERT_EQ(d.size(), 5u);
+    EXPECT_EQ(d[2], 0.0) << cam;  // p1
+    EXPECT_EQ(d[3], 0.0) << cam;  // p2
+    EXPECT_EQ(d[4], 0.0) << cam;  // k3
+  }
+  const auto rig = calib::ReadRigFile(dir + "/rig.json");
+  ASSERT_TRUE(rig.ok());
+  EXPECT_EQ(rig->event_camera.distortion_coeffs()[4], 0.0);  // the joint refinement holds them too
+  EXPECT_EQ(rig->rgb_camera.distortion_coeffs()[2], 0.0);
+}
+
 TEST(CalibrateCli, ConvertBetweenRigFormatsIncludingMatlabsExport) {
   const std::string dir = test::ScratchDir("");
   {
