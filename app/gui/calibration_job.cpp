@@ -14,9 +14,6 @@ namespace saccade::app {
 
 namespace {
 
-// Parallax is tabulated at these depths (metres).
-const double kDepths[] = {0.3, 0.5, 1.0, 2.0, 5.0, 10.0, 100.0};
-
 RigidTransform FromCv(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
   cv::Mat R;
   cv::Rodrigues(rvec, R);
@@ -159,7 +156,7 @@ void CalibrationJob::calibrate(std::vector<int> indices, calib::CheckerboardOpti
           if (i >= 0 && i < static_cast<int>(poses->poses.size()))
             chosen.push_back(poses->poses[static_cast<size_t>(i)]);
         if (!poses->truth.empty()) out->corner_error = calib::CornerErrors(chosen, poses->truth);
-    auto r = calib::CalibrateEventRgb(std::move(chosen), board, options, progress.sub(0, 0.85));
+        auto r = calib::CalibrateEventRgb(std::move(chosen), board, options, progress.sub(0, 0.85));
         if (!r.ok()) {
           post([m = QString::fromStdString(r.status().message()), this](CalibrationJob* j) {
             running_ = false;
@@ -195,15 +192,6 @@ void CalibrationJob::calibrate(std::vector<int> indices, calib::CheckerboardOpti
           std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 2),
                            depths.end());
           out->pattern_depth_m = depths[depths.size() / 2];
-        }
-        const Rig rig = out->result.rig();
-        detect::BoxTransfer plane, inf;
-        plane.depth_m = out->pattern_depth_m > 0 ? out->pattern_depth_m : 1.0;
-        inf.at_infinity = true;
-        for (double d : kDepths) {
-          out->depths_m.push_back(d);
-          out->parallax_plane_px.push_back(calib::ParallaxPx(rig, plane, d));
-          out->parallax_infinite_px.push_back(calib::ParallaxPx(rig, inf, d));
         }
         progress.report(1.0, "done");
         post([out, this](CalibrationJob* j) {

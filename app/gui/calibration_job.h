@@ -12,8 +12,8 @@
 #include <atomic>
 #include <functional>
 #include <memory>
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -56,11 +56,8 @@ struct CalibrationOutcome {
   cv::Mat event_coverage, rgb_coverage;  // corners per cell (calib::CoverageMap)
   double rectified_row_error_px = 0;
   double pattern_depth_m = 0;  // median depth of the board's centre in the event camera
-  std::vector<RigidTransform> event_from_board;  // per pair
+  std::vector<RigidTransform> event_from_board;    // per pair
   std::optional<calib::CornerError> corner_error;  // of the calibrated poses, with ground truth
-  // Parallax of the plane-induced transfer at the pattern's depth and of the
-  // infinite homography, for points at depths_m.
-  std::vector<double> depths_m, parallax_plane_px, parallax_infinite_px;
 };
 
 class CalibrationJob : public QObject {

@@ -215,7 +215,9 @@ QString CalibrationResults::summary_text() const {
            .arg(o.result.transfer_error_px, 0, 'f', 3)
            .arg(o.result.infinite_homography_error_px, 0, 'f', 2);
   if (o.corner_error)
-    t += QString("<br>Corners against the simulator's truth: event camera %1 px RMS (bias %2, %3), RGB camera %4 px RMS")
+    t += QString(
+             "<br>Corners against the simulator's truth: event camera %1 px RMS (bias %2, %3), RGB "
+             "camera %4 px RMS")
              .arg(o.corner_error->event_rms_px, 0, 'f', 3)
              .arg(o.corner_error->event_bias_px.x, 0, 'f', 3)
              .arg(o.corner_error->event_bias_px.y, 0, 'f', 3)
@@ -286,17 +288,19 @@ void CalibrationResults::show_pose(int i) {
   const size_t pi = static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)]);
   const auto to_cv = [](const QImage& q) {
     const QImage c = q.convertToFormat(QImage::Format_RGB888).rgbSwapped();
-    return cv::Mat(c.height(), c.width(), CV_8UC3, const_cast<uchar*>(c.bits()), static_cast<size_t>(c.bytesPerLine()))
+    return cv::Mat(c.height(), c.width(), CV_8UC3, const_cast<uchar*>(c.bits()),
+                   static_cast<size_t>(c.bytesPerLine()))
         .clone();
   };
-  const cv::Mat pair =
-      calib::RectifiedPair(outcome_->result.stereo, to_cv(poses_->event_images[pi]), to_cv(poses_->rgb_images[pi]));
+  const cv::Mat pair = calib::RectifiedPair(
+      outcome_->result.stereo, to_cv(poses_->event_images[pi]), to_cv(poses_->rgb_images[pi]));
   rectified_view_->set_image(pair.empty() ? QImage() : ToQImage(pair).copy());
-  rectified_view_->set_caption(pair.empty() ? QString("No rectification for this camera model")
-                                            : QString("%1 rectified: event camera | RGB camera; mean row difference of "
-                                                      "the corners over all pairs %2 px")
-                                                  .arg(QString::fromStdString(pose.event.name))
-                                                  .arg(outcome_->rectified_row_error_px, 0, 'f', 3));
+  rectified_view_->set_caption(
+      pair.empty() ? QString("No rectification for this camera model")
+                   : QString("%1 rectified: event camera | RGB camera; mean row difference of "
+                             "the corners over all pairs %2 px")
+                         .arg(QString::fromStdString(pose.event.name))
+                         .arg(outcome_->rectified_row_error_px, 0, 'f', 3));
   residual_view_->set_image(img);
   residual_view_->set_caption(
       QString("%1, %2 camera: RMS %3 px; green: detected corners, magenta: error x%4 "

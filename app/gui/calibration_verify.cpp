@@ -65,25 +65,35 @@ void CalibrationVerify::set_sequence(std::shared_ptr<Sequence> seq) {
 }
 
 void CalibrationVerify::set_outcome(const Rig& rig, const CalibrationOutcome& o) {
+  set_rig(rig, o.pattern_depth_m,
+          QString("Transfer error on the pattern's corners: <b>%1 px</b> through the board's "
+                  "plane, %2 px through "
+                  "the infinite homography.")
+              .arg(o.result.transfer_error_px, 0, 'f', 3)
+              .arg(o.result.infinite_homography_error_px, 0, 'f', 2));
+}
+
+void CalibrationVerify::set_rig(const Rig& rig, double plane_depth_m, const QString& measured) {
   rig_ = rig;
-  pattern_depth_m_ = o.pattern_depth_m > 0 ? o.pattern_depth_m : 1.0;
+  pattern_depth_m_ = plane_depth_m > 0 ? plane_depth_m : 1.0;
   plane_->setItemText(
       0, QString("Plane at the pattern's depth (%1 m)").arg(pattern_depth_m_, 0, 'f', 2));
+  // The parallax of each transfer for points at other depths (calib::ParallaxPx).
+  detect::BoxTransfer plane, inf;
+  plane.depth_m = pattern_depth_m_;
+  inf.at_infinity = true;
   QString t =
+      measured +
       QString(
-          "Transfer error on the pattern's corners: <b>%1 px</b> through the board's plane, %2 px "
-          "through the infinite homography.<br><br>Parallax (px, worst over the image) of a point "
-          "at a "
-          "depth other than the plane's:<table cellspacing=4><tr><th>depth</th><th>plane %3 m</th>"
-          "<th>infinite</th></tr>")
-          .arg(o.result.transfer_error_px, 0, 'f', 3)
-          .arg(o.result.infinite_homography_error_px, 0, 'f', 2)
+          "<br><br>Parallax (px, worst over the image) of a point at a depth other than the "
+          "plane's:<table cellspacing=4><tr><th>depth</th><th>plane %1 "
+          "m</th><th>infinite</th></tr>")
           .arg(pattern_depth_m_, 0, 'f', 2);
-  for (size_t i = 0; i < o.depths_m.size(); ++i)
+  for (double d : {0.3, 0.5, 1.0, 2.0, 5.0, 10.0, 100.0})
     t += QString("<tr><td>%1 m</td><td>%2</td><td>%3</td></tr>")
-             .arg(o.depths_m[i])
-             .arg(o.parallax_plane_px[i], 0, 'f', 2)
-             .arg(o.parallax_infinite_px[i], 0, 'f', 2);
+             .arg(d)
+             .arg(calib::ParallaxPx(rig, plane, d), 0, 'f', 2)
+             .arg(calib::ParallaxPx(rig, inf, d), 0, 'f', 2);
   t += "</table>A homography is good enough where its parallax is below the error you can accept.";
   figures_ = t;
   figures_label_->setText(t);

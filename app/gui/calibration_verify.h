@@ -37,6 +37,9 @@ class CalibrationVerify : public QWidget {
   void set_sequence(std::shared_ptr<Sequence> seq);
   // The rig to verify and what was measured with it (rig offset included).
   void set_outcome(const Rig& rig, const CalibrationOutcome& outcome);
+  // A rig from elsewhere (a rig file): `measured` says what is known of its errors;
+  // the parallax table is computed for a plane at plane_depth_m.
+  void set_rig(const Rig& rig, double plane_depth_m, const QString& measured);
   void set_time(qint64 t_us);
   // The transfer in use (after the plane choice).
   detect::BoxTransfer transfer() const;

@@ -396,8 +396,20 @@ QWidget* CalibrationWizard::build_export_page() {
   auto* save = new QPushButton("Export", w);
   auto* attach = new QPushButton("Attach to the session", w);
   attach->setObjectName("AttachRig");
+  auto* load = new QPushButton("Verify a rig file...", w);
+  load->setToolTip(
+      "Read a rig (Saccade, OpenCV, Kalibr or MATLAB's stereoParameters JSON) to verify, export or "
+      "attach it");
   row->addWidget(save);
   row->addWidget(attach);
+  row->addWidget(load);
+  connect(load, &QPushButton::clicked, this, [this] {
+    const QString p = QFileDialog::getOpenFileName(this, "Rig file",
+                                                   QFileInfo(export_path_->text()).absolutePath(),
+                                                   "Rig files (*.json *.yml *.yaml)");
+    if (p.isEmpty()) return;
+    if (const Status st = load_rig(p); !st.ok()) say(QString::fromStdString(st.message()), true);
+  });
   row->addStretch();
   l->addLayout(row);
   export_preview_ = new QPlainTextEdit(w);
@@ -497,11 +509,16 @@ calib::MonoOptions CalibrationWizard::mono_options() const {
   return o;
 }
 
-std::optional<Rig> CalibrationWizard::rig() const {
-  if (!job_->has_outcome()) return std::nullopt;
-  Rig r = job_->outcome().result.rig();
-  r.rgb_time_offset_us = extracted_offset_us_;
-  return r;
+Status CalibrationWizard::load_rig(const QString& path) {
+  auto r = calib::ReadRigFile(path.toStdString());
+  if (!r.ok()) return r.status();
+  rig_ = *r;
+  verify_->set_rig(*r, 1.0,
+                   "Rig read from " + QFileInfo(path).fileName() +
+                       ": its transfer error is measured when it is calibrated here.");
+  say("Read the rig of " + path + ": verify it on the open sequence, export or attach it");
+  go_to(kVerify);
+  return Status::Ok();
 }
 
 void CalibrationWizard::extract() {
@@ -521,7 +538,8 @@ void CalibrationWizard::extract() {
                : detector_->currentIndex() == 2 ? calib::Detector::kClassic
                                                 : calib::Detector::kAuto;
   r.sequence = seq_;
-  if (seq_ && seq_->session && seq_->session->gt.count("poses") && seq_->session->gt.count("corners")) {
+  if (seq_ && seq_->session && seq_->session->gt.count("poses") &&
+      seq_->session->gt.count("corners")) {
     r.true_poses = seq_->session->resolve(seq_->session->gt.at("poses"));
     r.true_corners = seq_->session->resolve(seq_->session->gt.at("corners"));
   }
@@ -601,6 +619,8 @@ void CalibrationWizard::on_calibrated(bool ok, const QString& m) {
     return say("The calibration failed: " + m, true);
   }
   const CalibrationOutcome& o = job_->outcome();
+  rig_ = o.result.rig();
+  rig_->rgb_time_offset_us = extracted_offset_us_;
   results_->set_outcome(o, job_->poses(), *board());
   verify_->set_outcome(*rig(), o);
   const auto& s = o.result.stereo;

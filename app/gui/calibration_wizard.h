@@ -70,8 +70,12 @@ class CalibrationWizard : public QWidget {
   Result<calib::CheckerboardOptions> board() const;
   calib::BlinkOptions blink() const;
   calib::MonoOptions mono_options() const;
-  // The rig found (with the RGB time offset used), nullopt before a calibration.
-  std::optional<Rig> rig() const;
+  // The rig found (with the RGB time offset used), or the one loaded last by
+  // load_rig, whichever came later; nullopt before either.
+  std::optional<Rig> rig() const { return rig_; }
+  // Reads a rig file in any format (MATLAB's stereoParameters JSON too) to verify,
+  // export or attach it.
+  Status load_rig(const QString& path);
 
   CalibrationJob* job() const { return job_; }
   widgets::CornerGallery* gallery() const { return gallery_; }
@@ -103,6 +107,7 @@ class CalibrationWizard : public QWidget {
   std::shared_ptr<Sequence> seq_;
   CalibrationJob* job_ = nullptr;
   int64_t extracted_offset_us_ = 0;
+  std::optional<Rig> rig_;
   QString message_, exported_;
   QListWidget* steps_ = nullptr;
   QStackedWidget* pages_ = nullptr;

@@ -211,7 +211,6 @@ TEST(CalibrationWizardTest, CalibratesTheSimulatedRigEndToEnd) {
   EXPECT_EQ(cv::sum(o.event_coverage)[0], 54.0 * usable.size());
   EXPECT_LT(o.rectified_row_error_px, 0.5);
   EXPECT_NEAR(o.pattern_depth_m, 0.7, 0.2);  // the poses are 0.55-0.85 m from the screen
-  ASSERT_EQ(o.depths_m.size(), o.parallax_plane_px.size());
   // Residuals of the shown pose: a picture with the vectors.
   EXPECT_FALSE(wiz->results()->residual_view()->image().isNull());
   EXPECT_TRUE(wiz->results()->residual_view()->caption().contains("RMS"));
@@ -291,6 +290,20 @@ TEST(CalibrationWizardTest, CalibratesTheSimulatedRigEndToEnd) {
     EXPECT_LT(calib::CompareRigs(*back, *wiz->rig()).translation_mm, 1e-6) << name;
   }
   EXPECT_FALSE(wiz->export_rig("").ok());
+  // A rig file from elsewhere is verified like a calibrated one (here, the simulator's truth).
+  const Rig found = *wiz->rig();
+  ASSERT_TRUE(wiz->load_rig(QString::fromStdString(rig.dir + "/rig.json")).ok());
+  EXPECT_EQ(wiz->step(), CalibrationWizard::kVerify);
+  EXPECT_LT(calib::CompareRigs(*wiz->rig(), rig.truth).rotation_deg, 1e-9);
+  EXPECT_GT(v->drawn_events(), 1000u);
+  EXPECT_TRUE(v->figures_text().contains("Parallax"));
+  EXPECT_FALSE(wiz->load_rig(QString::fromStdString(rig.dir + "/missing.json")).ok());
+  wiz->calibrate();  // back to the calibrated rig
+  {
+    QSignalSpy again(wiz->job(), &CalibrationJob::calibrated);
+    ASSERT_TRUE(again.wait(120000));
+  }
+  EXPECT_LT(calib::CompareRigs(*wiz->rig(), found).rotation_deg, 1e-9);
   wiz->go_to(CalibrationWizard::kExport);
   Shot(&w, "7-export");
   // Attach: the session names the rig and the sequence reloads with it.
