@@ -106,7 +106,7 @@ void PatternWindow::paintEvent(QPaintEvent*) {
       for (int i = 0; i < pattern_.squares_x; ++i)
         if ((i + j) % 2 == 0) p.fillRect(x0 + i * s, y0 + j * s, s, s, Qt::black);
   }
-  // The text stays in both phases (it does not blink, so events ignore it), away from the board.
+  // The text is drawn in both phases, away from the board (only its phase word changes).
   QFont f = font();
   f.setPointSizeF(std::max(9.0, f.pointSizeF()));
   p.setFont(f);
