@@ -320,7 +320,7 @@ TEST(CalibrationWizardTest, CalibratesTheSimulatedRigEndToEnd) {
   EXPECT_TRUE(w.dock("SpaceTimeDock")->isVisible());
 }
 
-TEST(CalibrationWizardTest, BadInputSaysWhatToDo) {
+TEST(CalibrationWizardTest, BadInputIsRefusedWithTheNextStepToTake) {
   CalibrationWizard wiz;
   wiz.set_interactive(false);
   wiz.calibrate();
