@@ -142,6 +142,7 @@ Result<std::vector<PosePair>> ExtractPosePairs(const EventSpan& events, int widt
     if (progress.cancelled()) return Status::Cancelled("calibration cancelled");
     PosePair p;
     p.still = stills[s];
+    p.rgb_time_offset_us = opt.rgb_time_offset_us;
     const std::string name = "pose" + std::to_string(s + 1) + "@" + std::to_string(p.still.t0_us / 1000) + "ms";
     p.event_image = EventViewImage(blink, p.still, opt.median_ksize);
     p.event = DetectCorners(p.event_image, board, detector, name, CornerRefinement::kSectorBased);

@@ -60,6 +60,7 @@ struct PosePair {
   CornerView event, rgb;            // rgb.found false when no RGB frame of the interval shows the board
   int64_t rgb_t_us = -1;
   int64_t rgb_frame = -1;           // index of the RGB frame in its source (-1: none)
+  int64_t rgb_time_offset_us = 0;   // the offset the RGB frames were paired with (BlinkOptions)
   cv::Mat event_image;              // the event view the corners were found in (EventViewImage)
 };
 

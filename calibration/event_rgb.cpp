@@ -11,6 +11,7 @@ Rig EventRgbResult::rig() const {
   r.event_camera = stereo.first_camera;
   r.rgb_camera = stereo.second_camera;
   r.rgb_from_event = stereo.second_from_first;
+  if (!poses.empty()) r.rgb_time_offset_us = poses.front().rgb_time_offset_us;
   return r;
 }
 

@@ -19,6 +19,7 @@ struct EventRgbResult {
   std::vector<std::string> unused;   // pose names without the board in both cameras
   double transfer_error_px = 0;      // plane-induced homography at the pattern's depth, RMS over corners
   double infinite_homography_error_px = 0;
+  // The rig found, with the RGB time offset its poses were paired with.
   Rig rig() const;
 };
 

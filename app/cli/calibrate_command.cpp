@@ -288,8 +288,7 @@ int CalibrateCommand::RunEventRgb() {
   if (!pairs.ok()) return Fail(pairs.status());
   auto r = calib::CalibrateEventRgb(std::move(pairs).value(), *board, mo);
   if (!r.ok()) return Fail(r.status());
-  Rig rig = r->rig();
-  rig.rgb_time_offset_us = blink_.rgb_time_offset_us;  // the offset the poses were paired with
+  const Rig rig = r->rig();
   if (!out_.empty())
     if (Status st = calib::WriteRigFile(out_, rig); !st.ok()) return Fail(st);
   std::optional<calib::RigDifference> diff;

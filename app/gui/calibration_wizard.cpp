@@ -543,7 +543,6 @@ void CalibrationWizard::extract() {
     r.true_poses = seq_->session->resolve(seq_->session->gt.at("poses"));
     r.true_corners = seq_->session->resolve(seq_->session->gt.at("corners"));
   }
-  extracted_offset_us_ = r.blink.rgb_time_offset_us;
   gallery_->set_entries({});
   progress_->setValue(0);
   progress_->show();
@@ -620,7 +619,6 @@ void CalibrationWizard::on_calibrated(bool ok, const QString& m) {
   }
   const CalibrationOutcome& o = job_->outcome();
   rig_ = o.result.rig();
-  rig_->rgb_time_offset_us = extracted_offset_us_;
   results_->set_outcome(o, job_->poses(), *board());
   verify_->set_outcome(*rig(), o);
   const auto& s = o.result.stereo;

@@ -106,7 +106,6 @@ class CalibrationWizard : public QWidget {
   bool interactive_ = true;
   std::shared_ptr<Sequence> seq_;
   CalibrationJob* job_ = nullptr;
-  int64_t extracted_offset_us_ = 0;
   std::optional<Rig> rig_;
   QString message_, exported_;
   QListWidget* steps_ = nullptr;

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "calibration/diagnostics.h"
+#include "calibration/event_rgb.h"
 #include "tests/support/test_data.h"
 
 namespace saccade::calib {
@@ -75,6 +76,13 @@ TEST(CalibrationDiagnostics, ExactViewsHaveNoResidualsAndShareRectifiedRows) {
     EXPECT_EQ(res[i].detected.size(), 54u);
   }
   EXPECT_LT(RectifiedRowErrorPx(*s, ev, rgb), 1e-2);
+  // The event + RGB calibration of the same views: its rig keeps the offset the poses were paired with.
+  std::vector<PosePair> pairs(ev.size());
+  for (size_t i = 0; i < ev.size(); ++i) pairs[i].event = ev[i], pairs[i].rgb = rgb[i], pairs[i].rgb_time_offset_us = -1234;
+  const auto er = CalibrateEventRgb(pairs, Board());
+  ASSERT_TRUE(er.ok()) << er.status().message();
+  EXPECT_EQ(er->rig().rgb_time_offset_us, -1234);
+  EXPECT_LT(er->transfer_error_px, 1e-2);
   // The picture: a bright dot at one corner in each camera (the RGB image at half
   // size) lands on the same row of both rectified halves.
   cv::Mat a = cv::Mat::zeros(480, 640, CV_8U), b = cv::Mat::zeros(480, 640, CV_8U);
