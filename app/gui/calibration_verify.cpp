@@ -61,6 +61,7 @@ CalibrationVerify::CalibrationVerify(QWidget* parent) : QWidget(parent) {
 
 void CalibrationVerify::set_sequence(std::shared_ptr<Sequence> seq) {
   seq_ = std::move(seq);
+  frame_index_ = SIZE_MAX;
   redraw();
 }
 
@@ -142,18 +143,20 @@ void CalibrationVerify::redraw() {
   // The RGB frame at the playhead on the event clock (the rig's offset).
   const size_t k = seq_->frames->nearest(t_us_ - rig_->rgb_time_offset_us);
   if (k >= seq_->frames->size()) return;
-  auto frame = seq_->frames->read(k);
-  if (!frame.ok()) {
-    view_->set_caption(
-        QString::fromStdString("RGB frame " + std::to_string(k) + ": " + frame.status().message()));
-    return;
+  // The frame is decoded (and dimmed, so the events stand out) once per frame, not per scrub step.
+  if (k != frame_index_) {
+    auto frame = seq_->frames->read(k);
+    if (!frame.ok()) {
+      view_->set_caption(QString::fromStdString("RGB frame " + std::to_string(k) + ": " +
+                                                frame.status().message()));
+      return;
+    }
+    frame_image_ = ToQImage(io::Grey8(*frame)).convertToFormat(QImage::Format_RGB32);
+    QPainter p(&frame_image_);
+    p.fillRect(frame_image_.rect(), QColor(0, 0, 0, 110));
+    frame_index_ = k;
   }
-  QImage img = ToQImage(io::Grey8(*frame)).convertToFormat(QImage::Format_RGB32);
-  // Dim the frame so the events stand out.
-  {
-    QPainter p(&img);
-    p.fillRect(img.rect(), QColor(0, 0, 0, 110));
-  }
+  QImage img = frame_image_.copy();
   const EventSpan win = seq_->events->events.slice(t_us_ - window_ms_->value() * 1000LL, t_us_ + 1);
   const QRgb on = qRgb(80, 200, 255), off = qRgb(255, 110, 60);
   for (const Event& e : win) {

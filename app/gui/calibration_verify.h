@@ -6,7 +6,9 @@
 // transfer makes for points at other depths.
 #pragma once
 
+#include <QImage>
 #include <QWidget>
+#include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -56,6 +58,8 @@ class CalibrationVerify : public QWidget {
   QString figures_;
   cv::Mat map_;  // event pixel -> RGB pixel (calib::TransferMap)
   qint64 t_us_ = 0;
+  size_t frame_index_ = SIZE_MAX;  // the frame in frame_image_
+  QImage frame_image_;             // decoded, grey and dimmed
   size_t drawn_ = 0;
   QComboBox* plane_ = nullptr;
   QDoubleSpinBox* depth_ = nullptr;
