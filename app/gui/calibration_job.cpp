@@ -27,7 +27,8 @@ RigidTransform FromCv(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
 
 }  // namespace
 
-QImage CornersImage(const cv::Mat& image, const calib::CornerView& view, int max_height) {
+cv::Mat CornersView(const cv::Mat& image, const calib::CornerView& view, cv::Size pattern,
+                    int max_height) {
   if (image.empty()) return {};
   cv::Mat bgr;
   if (image.channels() == 1)
@@ -45,17 +46,9 @@ QImage CornersImage(const cv::Mat& image, const calib::CornerView& view, int max
   if (view.found && !view.corners.empty()) {
     std::vector<cv::Point2f> c = view.corners;
     for (auto& p : c) p *= static_cast<float>(scale);
-    for (size_t k = 0; k < c.size(); ++k) {
-      const double hue = 180.0 * static_cast<double>(k) / static_cast<double>(c.size());
-      cv::Mat px(1, 1, CV_8UC3, cv::Scalar(hue, 255, 255));
-      cv::cvtColor(px, px, cv::COLOR_HSV2BGR);
-      const cv::Vec3b col = px.at<cv::Vec3b>(0, 0);
-      cv::circle(bgr, c[k], std::max(2, bgr.rows / 120), cv::Scalar(col[0], col[1], col[2]), -1,
-                 cv::LINE_AA);
-      if (k > 0) cv::line(bgr, c[k - 1], c[k], cv::Scalar(col[0], col[1], col[2]), 1, cv::LINE_AA);
-    }
+    cv::drawChessboardCorners(bgr, pattern, c, true);  // coloured rows: a reversed detection shows
   }
-  return ToQImage(bgr).copy();
+  return bgr;
 }
 
 CalibrationJob::CalibrationJob(QObject* parent) : QObject(parent) {}
@@ -128,13 +121,14 @@ void CalibrationJob::extract(ExtractRequest req) {
       if (!truth.ok()) return fail("ground truth: " + truth.status().message());
       out->truth = std::move(truth).value();
     }
+    const cv::Size pattern(req.board.inner_cols, req.board.inner_rows);
     for (const auto& p : out->poses) {
       if (cancel_) return fail("cancelled");
-      out->event_images.push_back(CornersImage(p.event_image, p.event, 0));
+      out->event_views.push_back(CornersView(p.event_image, p.event, pattern, 0));
       cv::Mat rgb;
       if (p.rgb_frame >= 0)
         if (auto m = (*frames)->read(static_cast<size_t>(p.rgb_frame)); m.ok()) rgb = *m;
-      out->rgb_images.push_back(CornersImage(rgb, p.rgb, 480));
+      out->rgb_views.push_back(CornersView(rgb, p.rgb, pattern, 480));
     }
     post([out, this](CalibrationJob* j) {
       poses_ = out;

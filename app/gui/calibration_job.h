@@ -43,8 +43,9 @@ struct ExtractRequest {
 
 struct ExtractedPoses {
   std::vector<calib::PosePair> poses;
-  std::vector<QImage> event_images,
-      rgb_images;  // per pose, with the corners drawn (RGB scaled down)
+  // Per pose, each camera's view with its corners drawn (BGR; the RGB frame scaled to at most 480
+  // rows).
+  std::vector<cv::Mat> event_views, rgb_views;
   cv::Size event_size, rgb_size;
   std::vector<calib::TruePose> truth;  // empty without ground truth
 };
@@ -97,8 +98,9 @@ class CalibrationJob : public QObject {
   std::shared_ptr<const CalibrationOutcome> outcome_;
 };
 
-// A view with its corners drawn (OpenCV's coloured corner chain), scaled to at most max_height
-// rows.
-QImage CornersImage(const cv::Mat& image, const calib::CornerView& view, int max_height);
+// A view with its corners drawn (OpenCV's drawChessboardCorners), BGR, scaled to at most
+// max_height rows (0: as it is).
+cv::Mat CornersView(const cv::Mat& image, const calib::CornerView& view, cv::Size pattern,
+                    int max_height);
 
 }  // namespace saccade::app

@@ -12,6 +12,7 @@
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "app/gui/sequence_views.h"
 #include "widgets/image_view.h"
@@ -34,18 +35,6 @@ QString CameraRow(const QString& name, const CameraModel& c, const std::array<do
       .arg(name, Pm(c.fx(), sd[0], 2), Pm(c.fy(), sd[1], 2), Pm(c.cx(), sd[2], 2),
            Pm(c.cy(), sd[3], 2))
       .arg(rms, 0, 'f', 3);
-}
-
-// Viridis-like ramp for the heat map (dark: few corners).
-QColor Heat(double f) {
-  f = std::clamp(f, 0.0, 1.0);
-  const QColor a(40, 20, 70), b(40, 140, 140), c(250, 230, 40);
-  const auto mix = [](const QColor& x, const QColor& y, double t) {
-    return QColor(static_cast<int>(x.red() + (y.red() - x.red()) * t),
-                  static_cast<int>(x.green() + (y.green() - x.green()) * t),
-                  static_cast<int>(x.blue() + (y.blue() - x.blue()) * t));
-  };
-  return f < 0.5 ? mix(a, b, f * 2) : mix(b, c, f * 2 - 1);
 }
 
 }  // namespace
@@ -136,6 +125,7 @@ void CalibrationResults::set_outcome(const CalibrationOutcome& o, const Extracte
                                      const calib::CheckerboardOptions& board) {
   outcome_ = &o;
   poses_ = &poses;
+  rectified_pose_ = -1;
   const calib::StereoResult& s = o.result.stereo;
   numbers_->setText(summary_text());
   std::vector<QString> names;
@@ -259,17 +249,14 @@ void CalibrationResults::show_pose(int i) {
   const bool rgb = residual_camera_->currentIndex() == 1;
   const auto& res =
       (rgb ? outcome_->rgb_residuals : outcome_->event_residuals)[static_cast<size_t>(i)];
-  const auto& pose =
-      poses_->poses[static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)])];
-  // The view at full size: the event view, or the RGB thumbnail scaled back up.
-  const QImage base =
-      rgb ? poses_->rgb_images[static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)])]
-          : poses_
-                ->event_images[static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)])];
+  const size_t pi = static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)]);
+  const auto& pose = poses_->poses[pi];
+  // The view as drawn in the gallery, grey, so that the vectors stand out from the corner chain.
+  const cv::Mat& view = rgb ? poses_->rgb_views[pi] : poses_->event_views[pi];
   const cv::Size full = rgb ? poses_->rgb_size : poses_->event_size;
-  // Grey, so that the vectors stand out from the coloured corner chain.
-  QImage img =
-      base.convertToFormat(QImage::Format_Grayscale8).convertToFormat(QImage::Format_RGB32);
+  QImage img = ToQImage(view)
+                   .convertToFormat(QImage::Format_Grayscale8)
+                   .convertToFormat(QImage::Format_RGB32);
   const double s = full.width > 0 ? static_cast<double>(img.width()) / full.width : 1.0;
   QPainter p(&img);
   p.setRenderHint(QPainter::Antialiasing);
@@ -284,23 +271,20 @@ void CalibrationResults::show_pose(int i) {
     p.drawEllipse(a, 2, 2);
   }
   p.end();
-  // The pair rectified (from the views as shown, corners drawn): a corner on the same row in both.
-  const size_t pi = static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)]);
-  const auto to_cv = [](const QImage& q) {
-    const QImage c = q.convertToFormat(QImage::Format_RGB888).rgbSwapped();
-    return cv::Mat(c.height(), c.width(), CV_8UC3, const_cast<uchar*>(c.bits()),
-                   static_cast<size_t>(c.bytesPerLine()))
-        .clone();
-  };
-  const cv::Mat pair = calib::RectifiedPair(
-      outcome_->result.stereo, to_cv(poses_->event_images[pi]), to_cv(poses_->rgb_images[pi]));
-  rectified_view_->set_image(pair.empty() ? QImage() : ToQImage(pair).copy());
-  rectified_view_->set_caption(
-      pair.empty() ? QString("No rectification for this camera model")
-                   : QString("%1 rectified: event camera | RGB camera; mean row difference of "
-                             "the corners over all pairs %2 px")
-                         .arg(QString::fromStdString(pose.event.name))
-                         .arg(outcome_->rectified_row_error_px, 0, 'f', 3));
+  // The pair rectified (a corner on the same row in both): only when the pose changes,
+  // not for another camera or magnification of the same one.
+  if (static_cast<int>(pi) != rectified_pose_) {
+    rectified_pose_ = static_cast<int>(pi);
+    const cv::Mat pair = calib::RectifiedPair(outcome_->result.stereo, poses_->event_views[pi],
+                                              poses_->rgb_views[pi]);
+    rectified_view_->set_image(pair.empty() ? QImage() : ToQImage(pair).copy());
+    rectified_view_->set_caption(
+        pair.empty() ? QString("No rectification for this camera model")
+                     : QString("%1 rectified: event camera | RGB camera; mean row difference "
+                               "of the corners over all pairs %2 px")
+                           .arg(QString::fromStdString(pose.event.name))
+                           .arg(outcome_->rectified_row_error_px, 0, 'f', 3));
+  }
   residual_view_->set_image(img);
   residual_view_->set_caption(
       QString("%1, %2 camera: RMS %3 px; green: detected corners, magenta: error x%4 "
@@ -318,6 +302,10 @@ QImage CalibrationResults::CoverageImage(const cv::Mat& coverage, cv::Size image
   if (coverage.empty()) return out;
   double mx = 1;
   cv::minMaxLoc(coverage, nullptr, &mx);
+  // Cell colours from OpenCV's viridis map (dark: few corners); empty cells stay black.
+  cv::Mat level, colour;
+  coverage.convertTo(level, CV_8U, 255.0 / std::max(1.0, mx));
+  cv::applyColorMap(level, colour, cv::COLORMAP_VIRIDIS);
   QPainter p(&out);
   const double cw = static_cast<double>(w) / coverage.cols,
                ch = static_cast<double>(h) / coverage.rows;
@@ -325,7 +313,8 @@ QImage CalibrationResults::CoverageImage(const cv::Mat& coverage, cv::Size image
     for (int x = 0; x < coverage.cols; ++x) {
       const int n = coverage.at<int>(y, x);
       const QRectF r(x * cw, y * ch, cw, ch);
-      p.fillRect(r, n == 0 ? QColor(0, 0, 0) : Heat(static_cast<double>(n) / std::max(1.0, mx)));
+      const cv::Vec3b c = colour.at<cv::Vec3b>(y, x);
+      p.fillRect(r, n == 0 ? QColor(0, 0, 0) : QColor(c[2], c[1], c[0]));
       p.setPen(n == 0 ? QColor(200, 60, 60) : QColor(255, 255, 255));
       p.drawText(r, Qt::AlignCenter, QString::number(n));
     }

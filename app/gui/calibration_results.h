@@ -69,6 +69,7 @@ class CalibrationResults : public QWidget {
   const CalibrationOutcome* outcome_ = nullptr;
   const ExtractedPoses* poses_ = nullptr;
   int shown_ = -1;
+  int rectified_pose_ = -1;  // the extracted pose the rectified picture shows
 };
 
 }  // namespace saccade::app

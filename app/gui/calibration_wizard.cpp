@@ -25,6 +25,7 @@
 
 #include "app/gui/calibration_results.h"
 #include "app/gui/calibration_verify.h"
+#include "app/gui/sequence_views.h"
 #include "calibration/rig_files.h"
 #include "engine/session/sequence.h"
 #include "widgets/corner_gallery.h"
@@ -317,8 +318,9 @@ QWidget* CalibrationWizard::build_poses_page() {
   const auto preview = [this](int i) {
     preview_->set_image(
         job_->has_poses() && i >= 0 && i < static_cast<int>(job_->poses().poses.size())
-            ? widgets::CornerGallery::Compose(job_->poses().event_images[static_cast<size_t>(i)],
-                                              job_->poses().rgb_images[static_cast<size_t>(i)], 480)
+            ? widgets::CornerGallery::Compose(
+                  ToQImage(job_->poses().event_views[static_cast<size_t>(i)]).copy(),
+                  ToQImage(job_->poses().rgb_views[static_cast<size_t>(i)]).copy(), 480)
             : QImage());
     if (job_->has_poses() && i >= 0 && i < static_cast<int>(job_->poses().poses.size())) {
       const auto& p = job_->poses().poses[static_cast<size_t>(i)];
@@ -560,8 +562,8 @@ void CalibrationWizard::fill_gallery() {
     const auto& p = x.poses[i];
     widgets::CornerGallery::Entry e;
     e.name = QString::fromStdString(p.event.name);
-    e.event = x.event_images[i];
-    e.rgb = x.rgb_images[i];
+    e.event = ToQImage(x.event_views[i]).copy();
+    e.rgb = ToQImage(x.rgb_views[i]).copy();
     e.usable = p.event.found && p.rgb.found;
     e.status = e.usable ? QString("both cameras (%1 / %2)")
                               .arg(QString::fromStdString(p.event.detector),
