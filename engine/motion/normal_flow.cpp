@@ -45,46 +45,55 @@ PixelEventIndex::PixelEventIndex(const WindowEvents& ev, const PixelRoi& roi) : 
 
 void PixelEventIndex::BuildByRows(const WindowEvents& ev) {
   // Each image row's events are one run: a counting sort by column per run, whose
-  // counters stay in L1 and whose output is one contiguous stretch.
+  // counters stay in L1 and whose output is one contiguous stretch. Events outside
+  // the ROI's columns count in a spare counter past the row's end.
   const int w = roi_.width(), h = roi_.height();
   const size_t n = ev.size();
-  start_.assign(static_cast<size_t>(w) * static_cast<size_t>(h) + 1, 0);
+  start_.resize(static_cast<size_t>(w) * static_cast<size_t>(h) + 1);
   times_.resize(n);
   std::vector<uint32_t> pos(static_cast<size_t>(w) + 2);
+  const int16_t* col = ev.col.data();
+  const int16_t* row = ev.row.data();
+  const float* dt = ev.dt.data();
+  const int x0 = roi_.x0;
+  const auto slot = [&](size_t k) -> uint32_t {
+    const int u = col[k] - x0;
+    return (col[k] >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w))
+               ? static_cast<uint32_t>(u)
+               : static_cast<uint32_t>(w);
+  };
   uint32_t base = 0;
   int filled_rows = 0;  // ROI rows whose cell starts are set
   for (size_t i = 0; i < n;) {
+    const int16_t r = row[i];
+    const int v = r - roi_.y0;
     size_t j = i;
-    while (j < n && ev.row[j] == ev.row[i]) ++j;
-    const int v = ev.row[i] - roi_.y0;
-    if (ev.row[i] >= 0 && v >= 0 && v < h) {
-      for (; filled_rows < v; ++filled_rows)
-        std::fill_n(start_.begin() + static_cast<ptrdiff_t>(filled_rows) * w, w, base);
-      // pos[u + 1]: events at column u; pos[w + 1]: outside the ROI's columns.
-      std::fill(pos.begin(), pos.end(), 0u);
-      const auto slot = [&](size_t k) -> size_t {
-        const int u = ev.col[k] - roi_.x0;
-        const bool in = (ev.col[k] >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w));
-        return in ? static_cast<size_t>(u) : static_cast<size_t>(w);
-      };
-      for (size_t k = i; k < j; ++k) ++pos[slot(k) + 1];
-      uint32_t* row_start = start_.data() + static_cast<size_t>(v) * static_cast<size_t>(w);
-      pos[0] = base;
-      for (int u = 0; u < w; ++u) {
-        row_start[u] = pos[static_cast<size_t>(u)];
-        pos[static_cast<size_t>(u) + 1] += pos[static_cast<size_t>(u)];
-      }
-      const uint32_t row_end = pos[static_cast<size_t>(w)];
-      for (size_t k = i; k < j; ++k) {
-        const size_t u = slot(k);
-        if (u < static_cast<size_t>(w)) times_[pos[u]++] = -ev.dt[k];
-      }
-      base = row_end;
-      filled_rows = v + 1;
+    if (r < 0 || v < 0 || v >= h) {
+      while (j < n && row[j] == r) ++j;
+      i = j;
+      continue;
     }
+    for (; filled_rows < v; ++filled_rows)
+      std::fill_n(start_.begin() + static_cast<ptrdiff_t>(filled_rows) * w, w, base);
+    // pos[u + 1]: events at column u, found in the same pass as the run's end.
+    std::fill(pos.begin(), pos.end(), 0u);
+    for (; j < n && row[j] == r; ++j) ++pos[slot(j) + 1];
+    uint32_t* row_start = start_.data() + static_cast<size_t>(v) * static_cast<size_t>(w);
+    pos[0] = base;
+    for (int u = 0; u < w; ++u) {
+      row_start[u] = pos[static_cast<size_t>(u)];
+      pos[static_cast<size_t>(u) + 1] += pos[static_cast<size_t>(u)];
+    }
+    const uint32_t row_end = pos[static_cast<size_t>(w)];
+    // Events outside the columns are written past the row's end, where the next
+    // row overwrites them (and the final resize drops them).
+    for (size_t k = i; k < j; ++k) times_[pos[slot(k)]++] = -dt[k];
+    base = row_end;
+    filled_rows = v + 1;
     i = j;
   }
-  for (; filled_rows < h; ++filled_rows) std::fill_n(start_.begin() + static_cast<ptrdiff_t>(filled_rows) * w, w, base);
+  for (; filled_rows < h; ++filled_rows)
+    std::fill_n(start_.begin() + static_cast<ptrdiff_t>(filled_rows) * w, w, base);
   start_.back() = base;
   times_.resize(base);
 }
@@ -93,47 +102,75 @@ namespace {
 
 // At most one sample per pixel of a (2r+1)^2 window (r <= 16).
 constexpr int kMaxSamples = (2 * 16 + 1) * (2 * 16 + 1);
+// Events of one window row gathered at once; longer rows (hot pixels) take the per-pixel path.
+constexpr uint32_t kMaxRowEvents = 1024;
 
+// Per pixel of the window: offset (px), mean time in the band minus the centre's
+// (s) and event count. Floats, so that the weighted sums of the fit run four
+// samples to an SSE register; the 3x3 solve is in double.
 struct PlaneSamples {
-  double X[kMaxSamples], Y[kMaxSamples], T[kMaxSamples], N[kMaxSamples];
+  alignas(16) float X[kMaxSamples];
+  alignas(16) float Y[kMaxSamples];
+  alignas(16) float T[kMaxSamples];
+  alignas(16) float N[kMaxSamples];
   int m = 0, events = 0;
 };
 
+struct PlaneSums {
+  double sxx = 0, sxy = 0, sx = 0, syy = 0, sy = 0, s1 = 0, sxt = 0, syt = 0, st = 0, r2 = 0;
+};
+
+// The weighted sums of the normal equations for t = A dx + B dy + C with weights
+// N (first pass) or the Cauchy weights N s^2 / (s^2 + r^2) of the residuals of p.
+template <bool kReweight>
+PlaneSums Accumulate(const PlaneSamples& smp, const double p[3], double s2) {
+  const float *X = smp.X, *Y = smp.Y, *T = smp.T, *N = smp.N;
+  const float p0 = static_cast<float>(p[0]), p1 = static_cast<float>(p[1]),
+              p2 = static_cast<float>(p[2]);
+  const float s2f = static_cast<float>(s2);
+  float sxx = 0, sxy = 0, sx = 0, syy = 0, sy = 0, s1 = 0, sxt = 0, syt = 0, st = 0, r2 = 0;
+#pragma omp simd reduction(+ : sxx, sxy, sx, syy, sy, s1, sxt, syt, st, r2)
+  for (int k = 0; k < smp.m; ++k) {
+    const float res = X[k] * p0 + Y[k] * p1 + p2 - T[k];
+    const float w = kReweight ? N[k] * s2f / (s2f + res * res) : N[k];
+    r2 += w * res * res;
+    const float wx = w * X[k], wy = w * Y[k];
+    sxx += wx * X[k];
+    sxy += wx * Y[k];
+    sx += wx;
+    syy += wy * Y[k];
+    sy += wy;
+    s1 += w;
+    sxt += wx * T[k];
+    syt += wy * T[k];
+    st += w * T[k];
+  }
+  return {sxx, sxy, sx, syy, sy, s1, sxt, syt, st, r2};
+}
+
 std::optional<NormalFlow> FitPlane(const PlaneSamples& smp, double t_centre_s, double band,
                                    const NormalFlowOptions& opt) {
-  const double *X = smp.X, *Y = smp.Y, *T = smp.T, *N = smp.N;
-  const int m = smp.m, events = smp.events;
-  if (events < opt.min_events || m < 6) return std::nullopt;
+  if (smp.events < opt.min_events || smp.m < 6) return std::nullopt;
   double p[3] = {0, 0, 0};  // A, B, C
   double scale = band, rms = 0;
   for (int it = 0; it <= opt.irls_iterations; ++it) {
-    double sxx = 0, sxy = 0, sx = 0, syy = 0, sy = 0, s1 = 0, sxt = 0, syt = 0, st = 0, wsum = 0, r2 = 0;
-    // Cauchy weights N s^2 / (s^2 + r^2) after the first pass (s = infinity: plain least squares).
-    const double s2 = it > 0 ? scale * scale : 0.0, p0 = p[0], p1 = p[1], p2 = p[2];
-    const bool reweight = it > 0;
-#pragma omp simd reduction(+ : sxx, sxy, sx, syy, sy, s1, sxt, syt, st, wsum, r2)
-    for (int k = 0; k < m; ++k) {
-      const double res = X[k] * p0 + Y[k] * p1 + p2 - T[k];
-      const double w = reweight ? N[k] * s2 / (s2 + res * res) : N[k];
-      wsum += w;
-      r2 += w * res * res;
-      const double wx = w * X[k], wy = w * Y[k];
-      sxx += wx * X[k]; sxy += wx * Y[k]; sx += wx;
-      syy += wy * Y[k]; sy += wy; s1 += w;
-      sxt += wx * T[k]; syt += wy * T[k]; st += w * T[k];
-    }
+    // Cauchy weights after the first pass (s = infinity: plain least squares).
+    const PlaneSums q =
+        it > 0 ? Accumulate<true>(smp, p, scale * scale) : Accumulate<false>(smp, p, 0.0);
     if (it > 0) {
-      rms = std::sqrt(r2 / std::max(wsum, 1e-12));
+      rms = std::sqrt(q.r2 / std::max(q.s1, 1e-12));
       scale = std::max(opt.min_scale_s, 1.5 * rms);
     }
     // The symmetric 3x3 normal equations by Cramer's rule.
-    const double c00 = syy * s1 - sy * sy, c01 = sx * sy - sxy * s1, c02 = sxy * sy - syy * sx;
-    const double det = sxx * c00 + sxy * c01 + sx * c02;
-    if (!(std::fabs(det) > 1e-9 * std::max(1.0, s1 * s1 * s1))) return std::nullopt;
-    const double c11 = sxx * s1 - sx * sx, c12 = sxy * sx - sxx * sy, c22 = sxx * syy - sxy * sxy;
-    p[0] = (c00 * sxt + c01 * syt + c02 * st) / det;
-    p[1] = (c01 * sxt + c11 * syt + c12 * st) / det;
-    p[2] = (c02 * sxt + c12 * syt + c22 * st) / det;
+    const double c00 = q.syy * q.s1 - q.sy * q.sy, c01 = q.sx * q.sy - q.sxy * q.s1,
+                 c02 = q.sxy * q.sy - q.syy * q.sx;
+    const double det = q.sxx * c00 + q.sxy * c01 + q.sx * c02;
+    if (!(std::fabs(det) > 1e-9 * std::max(1.0, q.s1 * q.s1 * q.s1))) return std::nullopt;
+    const double c11 = q.sxx * q.s1 - q.sx * q.sx, c12 = q.sxy * q.sx - q.sxx * q.sy,
+                 c22 = q.sxx * q.syy - q.sxy * q.sxy;
+    p[0] = (c00 * q.sxt + c01 * q.syt + c02 * q.st) / det;
+    p[1] = (c01 * q.sxt + c11 * q.syt + c12 * q.st) / det;
+    p[2] = (c02 * q.sxt + c12 * q.syt + c22 * q.st) / det;
   }
   const double g2 = p[0] * p[0] + p[1] * p[1];
   if (!(g2 > 0) || 1.0 / std::sqrt(g2) > opt.max_speed_px_s) return std::nullopt;
@@ -144,14 +181,24 @@ std::optional<NormalFlow> FitPlane(const PlaneSamples& smp, double t_centre_s, d
   f.nx = p[0] / g2;
   f.ny = p[1] / g2;
   f.rms_s = rms;
-  f.events = events;
+  f.events = smp.events;
   return f;
+}
+
+void AddSample(PlaneSamples* smp, int dx, int dy, double sum, int cnt) {
+  smp->X[smp->m] = static_cast<float>(dx);
+  smp->Y[smp->m] = static_cast<float>(dy);
+  smp->T[smp->m] = static_cast<float>(sum / std::max(cnt, 1));
+  smp->N[smp->m] = static_cast<float>(cnt);
+  smp->m += cnt > 0;
+  smp->events += cnt;
 }
 
 }  // namespace
 
-std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int v, double t_centre_s,
-                                        double gradient_hint, const NormalFlowOptions& opt) {
+std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int v,
+                                        double t_centre_s, double gradient_hint,
+                                        const NormalFlowOptions& opt) {
   const PixelRoi& roi = index.roi();
   const int r = opt.radius_px;
   if (u - r < 0 || v - r < 0 || u + r >= roi.width() || v + r >= roi.height()) return std::nullopt;
@@ -162,26 +209,48 @@ std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int
   // times towards the centre's and the flow towards higher speeds).
   PlaneSamples smp;
   const int rr = std::min(r, 16);
-  const float lo = static_cast<float>(t_centre_s - band), hi = static_cast<float>(t_centre_s + band);
-  // Per pixel, the events inside the band are a run of its time-ordered list.
-  for (int dy = -rr; dy <= rr; ++dy)
-    for (int dx = -rr; dx <= rr; ++dx) {
-      const float* b = index.begin(u + dx, v + dy);
-      const float* e = index.end(u + dx, v + dy);
-      const float* first = std::lower_bound(b, e, lo);
-      const float* last = std::upper_bound(first, e, hi);
-      const int cnt = static_cast<int>(last - first);
-      if (cnt == 0) continue;
-      double sum = 0;
-      for (const float* it = first; it != last; ++it) sum += *it;
-      smp.X[smp.m] = dx;
-      smp.Y[smp.m] = dy;
-      smp.T[smp.m] = sum / cnt - t_centre_s;
-      smp.N[smp.m] = cnt;
-      ++smp.m;
-      smp.events += cnt;
+  const float lo = static_cast<float>(t_centre_s - band),
+              hi = static_cast<float>(t_centre_s + band);
+  const float tc = static_cast<float>(t_centre_s);
+  const float* times = index.times();
+  // The pixels of a window row are one run of the index. One branch-free pass
+  // over the run keeps running in-band counts and sums (times relative to the
+  // centre's); each pixel's are the difference at its two ends. The per-pixel
+  // event lists are short (a few events), so searching each would mostly pay
+  // for mispredicted branches.
+  float run_sum[kMaxRowEvents + 1];
+  int run_cnt[kMaxRowEvents + 1];
+  for (int dy = -rr; dy <= rr; ++dy) {
+    const uint32_t* st = index.starts(u - rr, v + dy);  // 2rr + 2 pixel boundaries
+    const uint32_t b = st[0], n = st[2 * rr + 1] - b;
+    if (n > kMaxRowEvents) {
+      for (int dx = -rr; dx <= rr; ++dx) {
+        double sum = 0;
+        int cnt = 0;
+        for (uint32_t k = st[dx + rr]; k < st[dx + rr + 1]; ++k)
+          if (times[k] >= lo && times[k] <= hi) sum += times[k] - tc, ++cnt;
+        AddSample(&smp, dx, dy, sum, cnt);
+      }
+      continue;
     }
-  return FitPlane(smp, t_centre_s, band, opt);
+    float acc = 0;
+    int cnt = 0;
+    run_sum[0] = 0;
+    run_cnt[0] = 0;
+    for (uint32_t k = 0; k < n; ++k) {
+      const float t = times[b + k];
+      const bool in = (t >= lo) & (t <= hi);
+      acc += in ? t - tc : 0.0f;
+      cnt += in;
+      run_sum[k + 1] = acc;
+      run_cnt[k + 1] = cnt;
+    }
+    for (int j = 0; j <= 2 * rr; ++j) {
+      const uint32_t k0 = st[j] - b, k1 = st[j + 1] - b;
+      AddSample(&smp, j - rr, dy, run_sum[k1] - run_sum[k0], run_cnt[k1] - run_cnt[k0]);
+    }
+  }
+  return FitPlane(smp, static_cast<double>(tc), band, opt);  // T is relative to tc
 }
 
 }  // namespace saccade::motion

@@ -23,6 +23,9 @@ class PixelEventIndex {
   // Position in the index of the first event at (u, v); times() and cols() are indexed by it.
   uint32_t first(int u, int v) const { return start_[cell(u, v)]; }
   const float* times() const { return times_.data(); }
+  // Index positions of the first events of pixels (u, v), (u + 1, v), ...: the pixels
+  // of a row are one run, pixel u + j's events in [starts[j], starts[j + 1]).
+  const uint32_t* starts(int u, int v) const { return start_.data() + cell(u, v); }
 
  private:
   void BuildByRows(const WindowEvents& events);
