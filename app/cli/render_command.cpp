@@ -9,6 +9,7 @@
 #include "engine/io/boxes.h"
 #include "engine/io/frames.h"
 #include "engine/repr/event_frame.h"
+#include "engine/session/rig.h"
 #include "engine/session/session_file.h"
 
 namespace saccade::cli {
@@ -50,11 +51,18 @@ class RenderCommand final : public Command {
     auto rec = OpenInput(in_, input_, ctx_.err);
     if (!rec.ok()) return Fail(rec.status());
     std::string boxes_path = boxes_, frames_path = frames_;
+    int64_t frames_shift_us = 0;  // the session's frames on the event clock (FramesShiftUs)
     if (IsSessionFile(in_)) {
       auto s = ReadSessionFile(in_, input_.open.allow_outside_paths);
       if (!s.ok()) return Fail(s.status());
       if (boxes_path.empty() && s->gt.count("boxes")) boxes_path = s->resolve(s->gt.at("boxes"));
       if (frames_path.empty()) frames_path = s->source("frames");
+      frames_shift_us = s->offset_us("frames");
+      if (!s->rig.empty()) {
+        auto rig = ReadRigJson(s->resolve(s->rig));
+        if (!rig.ok()) return Fail(rig.status());
+        frames_shift_us += rig->rgb_time_offset_us;
+      }
     }
     const io::SourceInfo& info = (*rec)->info;
     const int64_t t = at_us_ ? *at_us_ : (info.t_first_us + info.t_last_us) / 2;
@@ -74,7 +82,7 @@ class RenderCommand final : public Command {
     if (!frames_path.empty()) {
       auto frames = io::OpenFrames(frames_path);
       if (!frames.ok()) return Fail(frames.status());
-      const size_t k = (*frames)->nearest(t);
+      const size_t k = (*frames)->nearest(t - frames_shift_us);
       auto frame = (*frames)->read(k);
       if (!frame.ok()) return Fail(frame.status());
       cv::Mat rgb = *frame;

@@ -168,10 +168,20 @@ void AnnotationController::set_time(int64_t t) {
   emit time_changed();  // not changed(): the list and the coverage do not depend on the playhead
 }
 
+void AnnotationController::set_frame_shift_us(int64_t us) {
+  if (us == frame_shift_us_) return;
+  frame_shift_us_ = us;
+  emit time_changed();  // the RGB frame at the playhead may be another one
+}
+
 int64_t AnnotationController::time_for(const std::string& camera) const {
   if (camera == "rgb" && seq_ && seq_->frames && seq_->frames->size() > 0)
-    return seq_->frames->timestamps()[seq_->frames->nearest(t_us_)];
+    return seq_->frames->timestamps()[seq_->frames->nearest(t_us_ - frame_shift_us_)];
   return t_us_;
+}
+
+int64_t AnnotationController::timeline_time(const std::string& camera, int64_t t_us) const {
+  return camera == "rgb" ? t_us + frame_shift_us_ : t_us;
 }
 
 std::vector<int64_t> AnnotationController::step_times(const std::string& camera) const {
@@ -513,12 +523,16 @@ std::optional<int64_t> AnnotationController::derive_to_other_camera(double depth
 
 std::optional<int64_t> AnnotationController::next_keyframe() const {
   const Object* o = selected_object();
-  return o ? annot::NextKeyframe(*o, time_for(o->camera)) : std::nullopt;
+  if (!o) return std::nullopt;
+  const auto t = annot::NextKeyframe(*o, time_for(o->camera));
+  return t ? std::optional<int64_t>(timeline_time(o->camera, *t)) : std::nullopt;
 }
 
 std::optional<int64_t> AnnotationController::previous_keyframe() const {
   const Object* o = selected_object();
-  return o ? annot::PreviousKeyframe(*o, time_for(o->camera)) : std::nullopt;
+  if (!o) return std::nullopt;
+  const auto t = annot::PreviousKeyframe(*o, time_for(o->camera));
+  return t ? std::optional<int64_t>(timeline_time(o->camera, *t)) : std::nullopt;
 }
 
 bool AnnotationController::undo() {
@@ -671,7 +685,7 @@ std::vector<std::pair<qint64, qint64>> AnnotationController::coverage(const std:
 std::vector<qint64> AnnotationController::selected_keyframes() const {
   std::vector<qint64> out;
   if (const Object* o = selected_object())
-    for (const auto& k : o->keyframes) out.push_back(k.t_us);
+    for (const auto& k : o->keyframes) out.push_back(timeline_time(o->camera, k.t_us));
   return out;
 }
 

@@ -47,8 +47,15 @@ class AnnotationController : public QObject {
 
   void set_time(int64_t t_us);
   int64_t time() const { return t_us_; }
-  // The time annotations on `camera` are made at: the playhead, or the RGB frame nearest to it.
+  // The RGB frames' shift onto the event timeline (the session's frames offset plus
+  // the rig's): a frame stamped t shows at t + shift, as in the views.
+  void set_frame_shift_us(int64_t us);
+  int64_t frame_shift_us() const { return frame_shift_us_; }
+  // The time annotations on `camera` are made at: the playhead, or (RGB) the
+  // timestamp of the frame shown at the playhead, on the frames' own clock.
   int64_t time_for(const std::string& camera) const;
+  // An annotation time on `camera` as a playhead position on the event timeline.
+  int64_t timeline_time(const std::string& camera, int64_t t_us) const;
   // The frame times edits step through on `camera` (RGB frames; the event camera every 33.3 ms).
   std::vector<int64_t> step_times(const std::string& camera) const;
   // How far from its time a shape still shows on `camera` (0 on the RGB frames, 5 ms on events).
@@ -84,6 +91,7 @@ class AnnotationController : public QObject {
   int accept_detections(const std::vector<QRectF>& event_boxes, const QString& label);
   // A copy of the selected object on the other camera, through the rig at `depth_m`.
   std::optional<int64_t> derive_to_other_camera(double depth_m = 10.0);
+  // The selected object's next / previous keyframe, as a playhead position (timeline_time).
   std::optional<int64_t> next_keyframe() const;
   std::optional<int64_t> previous_keyframe() const;
   bool undo();
@@ -104,6 +112,7 @@ class AnnotationController : public QObject {
   std::vector<widgets::OverlayBox> boxes_for(const std::string& camera) const;
   // Covered intervals of `camera` over the sequence, and their share of it.
   std::vector<std::pair<qint64, qint64>> coverage(const std::string& camera, double* fraction) const;
+  // The selected object's keyframes as playhead positions (timeline_time), for the timeline.
   std::vector<qint64> selected_keyframes() const;
 
   // Forgets the unsaved edits (the user said so): the journal goes, the file stays as saved.
@@ -130,6 +139,7 @@ class AnnotationController : public QObject {
   QString path_;
   QTimer* sync_timer_;
   int64_t t_us_ = 0;
+  int64_t frame_shift_us_ = 0;
   int label_ = 0;
   std::optional<int64_t> selected_;
   std::optional<annot::Object> clipboard_;

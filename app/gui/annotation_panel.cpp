@@ -118,7 +118,7 @@ AnnotationPanel::AnnotationPanel(AnnotationController* c, std::vector<Annotation
   });
   connect(objects_, &QTreeWidget::itemDoubleClicked, this, [this](QTreeWidgetItem* item) {
     const annot::Object* o = c_->annotations().object(item->text(0).toLongLong());
-    if (o && seek_ && !o->keyframes.empty()) seek_(o->keyframes.front().t_us);
+    if (o && seek_ && !o->keyframes.empty()) seek_(c_->timeline_time(o->camera, o->keyframes.front().t_us));
   });
   connect(c_, &AnnotationController::changed, this, [this] { refresh(); });
   // The playhead moves often (playback): only the selection's read-out follows it.

@@ -140,8 +140,10 @@ void CalibrationVerify::redraw() {
             .arg(seq_->events->info.height));
     return;
   }
-  // The RGB frame at the playhead on the event clock (the rig's offset).
-  const size_t k = seq_->frames->nearest(t_us_ - rig_->rgb_time_offset_us);
+  // The RGB frame at the playhead on the event clock: the session's frames offset
+  // plus the offset of the rig being verified (as FramesShiftUs, with this rig).
+  const int64_t shift = (seq_->session ? seq_->session->offset_us("frames") : 0) + rig_->rgb_time_offset_us;
+  const size_t k = seq_->frames->nearest(t_us_ - shift);
   if (k >= seq_->frames->size()) return;
   // The frame is decoded (and dimmed, so the events stand out) once per frame, not per scrub step.
   if (k != frame_index_) {

@@ -41,8 +41,9 @@ std::vector<QRectF> Rects(const std::vector<detect::ClusterBox>& boxes) {
 // Paper 001's classifier on the proposals: the RGB frame nearest each window's
 // end, the proposals through the rig (plane at 10 m), labelled by the HOG-SVM
 // model; per class and IoU threshold against the RGB GT (parked cars as crowd).
-Status ClassifyProposals(const Sequence& seq, const std::string& model_path, const std::vector<detect::WindowProposals>& r,
-                         const Progress& progress, std::vector<DetectionWindow>* windows, std::vector<ClassMetrics>* metrics) {
+Status ClassifyProposals(const Sequence& seq, const std::string& model_path, std::optional<int64_t> frames_shift_us,
+                         const std::vector<detect::WindowProposals>& r, const Progress& progress,
+                         std::vector<DetectionWindow>* windows, std::vector<ClassMetrics>* metrics) {
   const std::string frames_path = seq.session ? seq.session->source("frames") : std::string();
   if (frames_path.empty() || !seq.rig) return Status::InvalidArgument("the classifier needs a session with RGB frames and a rig");
   auto model = detect::LoadHogSvm(model_path);
@@ -50,7 +51,9 @@ Status ClassifyProposals(const Sequence& seq, const std::string& model_path, con
   auto det = detect::MakeHogSvmDetector(std::move(model).value());
   auto frames = io::OpenFrames(frames_path);  // the worker's own decoder: the views read theirs
   if (!frames.ok()) return frames.status();
-  auto e = detect::RunEpcnet(r, **frames, *seq.rig, *det, detect::EpcnetOptions(), progress);
+  detect::EpcnetOptions eo;
+  eo.frames_shift_us = frames_shift_us.value_or(FramesShiftUs(seq));
+  auto e = detect::RunEpcnet(r, **frames, *seq.rig, *det, eo, progress);
   if (!e.ok()) return e.status();
   for (size_t i = 0; i < e->frame_t_us.size() && i < windows->size(); ++i)
     for (const io::Box& b : e->epcnet)
@@ -167,7 +170,7 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
           }
         }
         if (!settings.classifier.empty() && !cancel_)
-          st = ClassifyProposals(*seq, settings.classifier, *r, progress.sub(0.3, 1.0), &windows, &class_metrics);
+          st = ClassifyProposals(*seq, settings.classifier, settings.frames_shift_us, *r, progress.sub(0.3, 1.0), &windows, &class_metrics);
       }
     } else {
       auto sensors = SensorsFor(seq);

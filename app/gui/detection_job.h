@@ -34,6 +34,8 @@ struct DetectionSettings {
   // dbscan over a range: a HOG-SVM model (saccade-cli train-detector) that labels
   // the proposals on the RGB frames through the rig (paper 001's EPCNet); "" = none.
   std::string classifier;
+  // Frame timestamp + this = event clock; unset: FramesShiftUs of the sequence.
+  std::optional<int64_t> frames_shift_us;
 };
 
 // A proposal on the RGB frame with the classifier's label.

@@ -201,6 +201,7 @@ DetectionSettings DetectionPanel::settings() const {
   s.obstacle.queue_k = queue_k_->value();
   s.obstacle.window.n = n_->value();
   s.classifier = classifier_->text().trimmed().toStdString();
+  s.frames_shift_us = frames_shift_us_;
   return s;
 }
 

@@ -46,6 +46,9 @@ class DetectionPanel : public QWidget {
   DetectionSettings settings() const;
   void set_method(DetectionMethod m);
   void set_at_playhead(bool on);
+  // The RGB frames' current shift onto the event timeline (the views'), for the
+  // pipelines that read frames.
+  void set_frames_shift_us(qint64 us) { frames_shift_us_ = us; }
   void run_range();
   DetectionJob* job() const { return job_; }
   QTableWidget* table() const { return table_; }
@@ -64,6 +67,7 @@ class DetectionPanel : public QWidget {
 
   widgets::PlotPanel* plots_;
   std::shared_ptr<Sequence> seq_;
+  std::optional<qint64> frames_shift_us_;
   DetectionJob* job_;
   QComboBox* method_;
   QDoubleSpinBox* window_ms_;

@@ -618,6 +618,9 @@ void MainWindow::refresh_sensor_plots() {
 }
 
 void MainWindow::update_frame_markers() {
+  annotations_->set_frame_shift_us(views_->frame_shift_us());
+  ttc_panel_->set_frames_shift_us(views_->frame_shift_us());
+  detection_panel_->set_frames_shift_us(views_->frame_shift_us());
   const auto& seq = views_->sequence();
   std::vector<qint64> marks;
   if (seq && seq->frames) {

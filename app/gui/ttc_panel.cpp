@@ -227,6 +227,7 @@ ttc::TtcRunOptions TtcPanel::options() const {
     default: o.window_us = static_cast<int64_t>(v * 1000); break;
   }
   o.step_us = static_cast<int64_t>(step_ms_->value() * 1000);
+  o.frames_shift_us = frames_shift_us_;
   return o;
 }
 

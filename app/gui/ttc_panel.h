@@ -50,6 +50,9 @@ class TtcPanel : public QWidget {
   ttc::TargetChoice target(QString* error = nullptr) const;
   void set_method(ttc::TtcMethod m);
   void set_at_playhead(bool on);
+  // The RGB frames' current shift onto the event timeline (the views'), for the
+  // pipelines that read frames.
+  void set_frames_shift_us(qint64 us) { frames_shift_us_ = us; }
   // Targets a fixed box (event-camera pixels, x0,y0,x1,y1), e.g. the event view's ROI.
   void set_fixed_box(int x0, int y0, int x1, int y1);
   // The fixed box field's text ("x0,y0,x1,y1") and whether it is the target.
@@ -79,6 +82,7 @@ class TtcPanel : public QWidget {
 
   widgets::PlotPanel* plots_;
   std::shared_ptr<Sequence> seq_;
+  std::optional<qint64> frames_shift_us_;
   TtcJob* job_;
   QComboBox* method_;
   QComboBox* window_kind_;

@@ -29,15 +29,16 @@ Result<EpcnetResult> RunEpcnet(const std::vector<WindowProposals>& windows, io::
   EpcnetResult r;
   ImageDetector& cls = proposal_classifier ? *proposal_classifier : det;
   if (frames.size() == 0) return Status::InvalidArgument("the comparison needs RGB frames");
+  const int64_t shift = o.frames_shift_us.value_or(rig.rgb_time_offset_us);
   for (size_t i = 0; i < windows.size(); ++i) {
     if (!progress.report(static_cast<double>(i) / static_cast<double>(windows.size()), "detecting in RGB frames"))
       return Status::Cancelled();
     const WindowProposals& w = windows[i];
-    // Frame times are on the RGB clock; the rig's offset puts them on the event clock.
-    const size_t k = frames.nearest(w.t_us - rig.rgb_time_offset_us);
+    // Frame times are on the RGB clock; the shift puts them on the event clock.
+    const size_t k = frames.nearest(w.t_us - shift);
     auto frame = frames.read(k);
     if (!frame.ok()) return frame.status();
-    const int64_t t = frames.timestamps()[k] + rig.rgb_time_offset_us;
+    const int64_t t = frames.timestamps()[k] + shift;
     r.frame_t_us.push_back(t);
 
     auto t0 = std::chrono::steady_clock::now();

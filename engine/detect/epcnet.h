@@ -5,6 +5,7 @@
 // the event camera as region proposer, the detector as classifier).
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "engine/core/progress.h"
@@ -21,6 +22,9 @@ struct EpcnetOptions {
   BoxTransfer transfer;       // plane depth of the proposals in the RGB camera
   double crop_padding_px = 100;  // paper 001's pixel error added to each crop
   int full_frame_side = 640;     // the detector's input limit for FF
+  // Frame timestamp + this = event clock; unset: the rig's rgb_time_offset_us
+  // (a session's "frames" offset adds to it: FramesShiftUs).
+  std::optional<int64_t> frames_shift_us;
 };
 
 struct EpcnetResult {

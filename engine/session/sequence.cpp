@@ -4,6 +4,10 @@
 
 namespace saccade {
 
+int64_t FramesShiftUs(const Sequence& seq) {
+  return (seq.session ? seq.session->offset_us("frames") : 0) + (seq.rig ? seq.rig->rgb_time_offset_us : 0);
+}
+
 Status CheckStreamFile(const std::string& role, const std::string& path) {
   if (role == "frames" || role == "depth") return io::OpenFrames(path).status();
   if (role == "imu") return io::ReadImuCsv(path).status();

@@ -45,4 +45,8 @@ Status CheckStreamFile(const std::string& role, const std::string& path);
 Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io::OpenOptions& options,
                                                const Progress& progress = Progress());
 
+// What puts the RGB frames' timestamps on the event clock: the session's "frames"
+// offset plus the rig's rgb_time_offset_us (a frame stamped t is at t + shift).
+int64_t FramesShiftUs(const Sequence& seq);
+
 }  // namespace saccade

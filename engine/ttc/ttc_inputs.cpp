@@ -30,6 +30,7 @@ Result<TtcInputs> TtcInputsFromSequence(const Sequence& seq, const TargetChoice&
     if (!f.ok()) return f.status();
     *frames = std::move(f).value();
     in.frames = frames->get();
+    in.frames_shift_us = FramesShiftUs(seq);
     auto t = BoxTrack::FromBoxes(seq.gt_boxes, "rgb", in.track.track_id());
     if (!t.ok()) return Status::InvalidArgument("rgb-foe needs boxes in the RGB camera: " + t.status().message());
     in.rgb_track = std::move(t).value();

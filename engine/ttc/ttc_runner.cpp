@@ -166,7 +166,9 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
 
 std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us) {
   if (!in_.frames || in_.frames->size() < 2) return std::nullopt;
-  const size_t k = in_.frames->at_or_before(t_end_us);
+  // Frames and their boxes are on the RGB clock; estimates go on the event timeline.
+  const int64_t shift = opt_.frames_shift_us.value_or(in_.frames_shift_us);
+  const size_t k = in_.frames->at_or_before(t_end_us - shift);
   if (k >= in_.frames->size() || k == 0) return std::nullopt;
   const auto& ts = in_.frames->timestamps();
   const auto b1 = in_.rgb_track.at(ts[k]);
@@ -177,7 +179,7 @@ std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us) {
   size_t j = k - 1;
   const double size1 = 0.5 * (b1->width() + b1->height());
   for (size_t c = k; c-- > 0;) {
-    if (ts[k] - ts[c] > opt_.rgb.max_gap_us || ts[c] < range_begin_us_) break;
+    if (ts[k] - ts[c] > opt_.rgb.max_gap_us || ts[c] + shift < range_begin_us_) break;
     const auto bc = in_.rgb_track.at(ts[c]);
     if (!bc) break;
     j = c;
@@ -189,9 +191,9 @@ std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us) {
   auto f1 = in_.frames->read(k);
   if (!f0.ok() || !f1.ok()) return std::nullopt;
   TtcEstimate e;
-  e.t_us = ts[k];
-  e.window_begin_us = ts[j];
-  e.window_end_us = ts[k];
+  e.t_us = ts[k] + shift;
+  e.window_begin_us = ts[j] + shift;
+  e.window_end_us = ts[k] + shift;
   const auto start = std::chrono::steady_clock::now();
   const RgbTtcResult r = EstimateRgbTtc(*f0, *b0, *f1, *b1, static_cast<double>(ts[k] - ts[j]) * 1e-6, opt_.rgb);
   e.runtime_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

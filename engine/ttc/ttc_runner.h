@@ -57,6 +57,8 @@ struct TtcRunOptions {
   motion::CmaxOptions cmax;
   bool cmax_grid = false;          // CMax methods: start from the best of a coarse divergence grid
   RgbTtcOptions rgb;
+  // rgb-foe: replaces TtcInputs::frames_shift_us when set (the GUI's current offsets).
+  std::optional<int64_t> frames_shift_us;
 };
 
 struct TtcEstimate {
@@ -81,7 +83,8 @@ struct TtcInputs {
   motion::Undistorter undistorter;
   BoxTrack track;             // event camera
   io::FrameSource* frames = nullptr;
-  BoxTrack rgb_track;
+  int64_t frames_shift_us = 0;  // frame timestamp + this = event clock (FramesShiftUs)
+  BoxTrack rgb_track;           // on the frames' own clock, as RGB annotations are
 };
 
 class TtcRunner {

@@ -1,4 +1,6 @@
 #include "app/gui/main_window.h"
+
+#include "app/gui/annotation_controller.h"
 #include "app/gui/sequence_views.h"
 
 #include <gtest/gtest.h>
@@ -472,8 +474,8 @@ std::string NcarsWithFrames(const std::vector<double>& times_s) {
 }
 
 // View > RGB stream time offset: frames stamped on another clock are moved onto
-// the event timeline (the view, its caption and the timeline's frame ticks), and
-// the session keeps the offset.
+// the event timeline (the view, its caption, the timeline's frame ticks and the
+// frame RGB annotations are made on), and the session keeps the offset.
 TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
   const std::string dir = NcarsWithFrames({0.000, 0.050, 0.090});
   ASSERT_FALSE(dir.empty());
@@ -501,8 +503,15 @@ TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
     EXPECT_EQ(frame->image().cacheKey(), decoded);
     w.timeline()->seek(45000);
     // 30 ms early: at 45 ms the views show the frame stamped 90 ms, now at 60 ms.
+    EXPECT_EQ(w.annotations()->time_for("rgb"), 50000);
     w.views()->set_frames_offset_us(-30000);
+    w.stream_offset_changed("frames");
     EXPECT_EQ(frame->caption(), "RGB frame 2  t = 0.060 s  (offset -30 ms)");
+    // RGB annotations go to the frame shown (stamped 90 ms on its own clock), and
+    // its keyframes are seeked to where it shows on the event timeline.
+    EXPECT_EQ(w.annotations()->time_for("rgb"), 90000);
+    EXPECT_EQ(w.annotations()->timeline_time("rgb", 90000), 60000);
+    EXPECT_EQ(w.annotations()->timeline_time("event", 90000), 90000);
     ASSERT_TRUE(w.session()->save().ok());
   }
   const auto saved = ReadSessionFile(session.toStdString());

@@ -164,6 +164,21 @@ TEST(ImageDetectorTest, EpcnetRunsFullFrameCropAndProposalVariants) {
   EXPECT_EQ(r->epcnet[0].label, "x");
   EXPECT_NEAR(r->crop[0].x, (px + 1 - 50) + (r->epcnet[0].w + 100) / 4, 2.5);  // the crop's centred half box
   EXPECT_EQ(r->full_frame_ms.size(), 1u);
+  // Frames stamped 30 ms late on their own clock (a session's frames offset of
+  // -30 ms): the window's frame is the one stamped 66.7 ms, on the event clock at
+  // 36.7 ms, where its boxes are put.
+  o.frames_shift_us = -30000;
+  r = RunEpcnet({w}, frames, rig, det, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->frame_t_us, std::vector<int64_t>{36666});
+  ASSERT_EQ(r->epcnet.size(), 1u);
+  EXPECT_EQ(r->epcnet[0].t_us, 36666);
+  // Unset, the rig's offset applies.
+  o.frames_shift_us.reset();
+  rig.rgb_time_offset_us = -30000;
+  r = RunEpcnet({w}, frames, rig, det, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->frame_t_us, std::vector<int64_t>{36666});
 }
 
 TEST(ImageDetectorTest, HogFindsNoOneInAPlainImageAndSkipsTinyOnes) {
