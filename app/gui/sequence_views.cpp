@@ -128,6 +128,8 @@ SequenceViews::SequenceViews(widgets::ImageView* e, widgets::ImageView* f, widge
 void SequenceViews::set_sequence(std::shared_ptr<Sequence> seq) {
   seq_ = std::move(seq);
   shown_frame_ = shown_depth_ = -1;
+  shown_ = EventSpan();
+  readout_valid_ = false;
   undistorter_.reset();
   if (!seq_) return;
   offsets_.clear();
@@ -189,10 +191,22 @@ QString SequenceViews::event_readout(QPointF pos) const {
   const auto& info = seq_->events->info;
   const int x = static_cast<int>(std::floor(pos.x())), y = static_cast<int>(std::floor(pos.y()));
   if (x < 0 || y < 0 || x >= info.width || y >= info.height) return QString();
-  size_t n = 0;
-  const Event* last = nullptr;
-  for (const Event& e : shown_)
-    if (e.x == x && e.y == y) ++n, last = &e;
+  const size_t pixels = static_cast<size_t>(info.width) * static_cast<size_t>(info.height);
+  if (!readout_valid_ || readout_count_.size() != pixels) {
+    readout_count_.assign(pixels, 0);
+    readout_last_.assign(pixels, -1);
+    for (size_t i = 0; i < shown_.size(); ++i) {
+      const Event& e = shown_[i];
+      if (e.x >= info.width || e.y >= info.height) continue;
+      const size_t p = static_cast<size_t>(e.y) * static_cast<size_t>(info.width) + e.x;
+      ++readout_count_[p];
+      readout_last_[p] = static_cast<int64_t>(i);
+    }
+    readout_valid_ = true;
+  }
+  const size_t p = static_cast<size_t>(y) * static_cast<size_t>(info.width) + static_cast<size_t>(x);
+  const size_t n = readout_count_[p];
+  const Event* last = readout_last_[p] >= 0 ? &shown_[static_cast<size_t>(readout_last_[p])] : nullptr;
   QString s = QString("x %1, y %2: %3 event%4 in the window").arg(x).arg(y).arg(n).arg(n == 1 ? "" : "s");
   if (last)
     s += QString(", last at t = %1 s (%2)").arg((last->t_us - info.t_first_us) * 1e-6, 0, 'f', 6).arg(last->polarity ? "ON" : "OFF");
@@ -244,6 +258,7 @@ void SequenceViews::show(int64_t t) {
   }
   events_->set_image(EventImage(win, t, window_us));
   shown_ = win;
+  readout_valid_ = false;
   const bool gt = overlay_visible(Overlay::kGroundTruth), pipelines = overlay_visible(Overlay::kPipelines);
   std::vector<widgets::OverlayBox> boxes = gt ? BoxesAt(seq_->gt_boxes, t, "event") : std::vector<widgets::OverlayBox>();
   gt_shown_ = boxes.size();

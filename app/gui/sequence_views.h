@@ -178,6 +178,12 @@ class SequenceViews {
   void show_depth(int64_t t);
   repr::Palette palette_ = repr::Palette::kDark;
   EventSpan shown_;  // the event window last drawn
+  // The read-out's per-pixel event count and last event (index into shown_, -1:
+  // none) of the window shown, built at the first read-out after each redraw:
+  // a mouse move then costs a lookup, not a scan of the window.
+  mutable std::vector<uint32_t> readout_count_;
+  mutable std::vector<int64_t> readout_last_;
+  mutable bool readout_valid_ = false;
   repr::NoiseFilterOptions noise_;
   std::vector<Event> filtered_;  // shown_'s events when a noise filter or the ROI is on
   std::optional<QRect> roi_;

@@ -305,6 +305,14 @@ TEST(MainWindowTest, EventWindowByCountAndOverlayToggles) {
   EXPECT_EQ(r.rfind(QString("x %1, y %2: %3 event").arg(e.x).arg(e.y).arg(n).toStdString(), 0), 0u) << r;
   EXPECT_NE(r.find(e.polarity ? "(ON)" : "(OFF)"), std::string::npos) << r;
   EXPECT_TRUE(w.views()->event_readout(QPointF(-1, 3)).isEmpty());
+  // After a redraw it counts the new window's events.
+  w.findChild<QAction*>("window-10000us")->trigger();
+  size_t wide = 0;
+  for (const Event& x : w.views()->sequence()->events->events.slice(50000 - 10000, 50000))
+    wide += x.x == e.x && x.y == e.y;
+  const std::string r10 = w.views()->event_readout(QPointF(e.x + 0.5, e.y + 0.5)).toStdString();
+  EXPECT_EQ(r10.rfind(QString("x %1, y %2: %3 event").arg(e.x).arg(e.y).arg(wide).toStdString(), 0), 0u) << r10;
+  w.findChild<QAction*>("window-1000us")->trigger();
   // Palettes: Metavision's light one has a white background.
   const QColor dark = view->image().pixelColor(0, 0);
   w.findChild<QAction*>("palette-light")->trigger();
