@@ -244,8 +244,9 @@ void SequenceViews::show(int64_t t) {
   if (noise_.any() && !win.empty()) {
     // The correlation time before the window gives its first events their support.
     const int64_t from = win.front().t_us;
-    filtered_ = repr::FilterNoise(all.slice(from - noise_.correlation_us, t), from, info.width, info.height, noise_);
-    win = EventSpan(filtered_.data(), filtered_.size());
+    const std::vector<Event>& kept =
+        noise_filter_.run(all.slice(from - noise_.correlation_us, t), from, info.width, info.height, noise_);
+    win = EventSpan(kept.data(), kept.size());
   }
   if (roi_ && !win.empty()) {
     std::vector<Event> inside;

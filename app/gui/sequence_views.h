@@ -185,7 +185,8 @@ class SequenceViews {
   mutable std::vector<int64_t> readout_last_;
   mutable bool readout_valid_ = false;
   repr::NoiseFilterOptions noise_;
-  std::vector<Event> filtered_;  // shown_'s events when a noise filter or the ROI is on
+  repr::NoiseFilter noise_filter_;  // holds shown_'s events when a noise filter is on (and no ROI)
+  std::vector<Event> filtered_;     // shown_'s events when the ROI is on
   std::optional<QRect> roi_;
   bool overlays_[4] = {true, true, true, true};
   bool cloud_by_time_ = false;

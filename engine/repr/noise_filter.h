@@ -27,4 +27,18 @@ struct NoiseFilterOptions {
 std::vector<Event> FilterNoise(const EventSpan& events, int64_t keep_from_us, int width, int height,
                                const NoiseFilterOptions& options);
 
+// The same filters, keeping their per-pixel state and output between calls, so
+// that filtering every redraw of a view does not allocate (and fault in) two
+// sensor-sized maps each time.
+class NoiseFilter {
+ public:
+  // The filtered events, valid until the next call.
+  const std::vector<Event>& run(const EventSpan& events, int64_t keep_from_us, int width, int height,
+                                const NoiseFilterOptions& options);
+
+ private:
+  std::vector<Event> out_;
+  std::vector<int64_t> support_, last_;
+};
+
 }  // namespace saccade::repr
