@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "engine/core/log.h"
 #include "engine/io/reader_util.h"
 
 namespace saccade::io {
@@ -131,6 +132,10 @@ class Child {
     ::fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);  // fewer wake-ups for event batches
     pid_ = ::fork();
     if (pid_ == 0) {
+      // The child has only this thread: a lock another thread held at the fork
+      // (a log sink's, or the workstation's log dock) would never be released, so
+      // the child logs nothing. The level is an atomic store, no lock.
+      SetLogLevel(LogLevel::kOff);
       ::close(fds[0]);
       body(fds[1]);
       ::_exit(1);  // not reached: bodies end the child themselves
