@@ -221,6 +221,7 @@ Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const
     JointRefineOptions jo;
     jo.fix_k3 = opt.fix_k3;
     jo.zero_tangential = opt.zero_tangential;
+    jo.weight_views = opt.weight_views;
     auto j = RefineStereoJoint(objects, p1, p2, K1, D1, K2, D2, R, T, rv1, tv1, jo);
     if (!j.ok()) return j.status();
     K1 = j->K1, D1 = j->D1, K2 = j->K2, D2 = j->D2, R = j->R, T = j->T;

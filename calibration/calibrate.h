@@ -33,6 +33,8 @@ struct MonoOptions {
   bool fix_aspect = false;
   bool fix_k3 = false;
   bool zero_tangential = false;
+  // Stereo: the joint refinement weights each view by its inverse RMS (JointRefineOptions::weight_views).
+  bool weight_views = true;
 };
 
 struct MonoResult {

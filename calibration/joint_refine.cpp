@@ -106,40 +106,46 @@ Result<JointRefineResult> RefineStereoJoint(const std::vector<std::vector<cv::Po
     cv::Rodrigues(R, rv);
     for (int k = 0; k < 3; ++k) extr[k] = rv.at<double>(k), extr[3 + k] = T.at<double>(k);
   }
-  // The plain problem (for errors and the covariance) and the robust one (for the fit) share the parameters.
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem robust(po), plain(po);
-  size_t residuals = 0;
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i = 0; i < n; ++i)
     if (objects[i].size() != p1[i].size() || objects[i].size() != p2[i].size())
       return Status::InvalidArgument("joint refinement: view " + std::to_string(i) + " has unequal corner counts");
-    for (size_t k = 0; k < objects[i].size(); ++k) {
-      for (ceres::Problem* pr : {&robust, &plain}) {
-        ceres::LossFunction* loss = pr == &robust ? new ceres::HuberLoss(opt.huber_px) : nullptr;
-        pr->AddResidualBlock(new ceres::AutoDiffCostFunction<FirstCameraCorner, 2, 9, 6>(
-                                 new FirstCameraCorner(objects[i][k], p1[i][k], pr == &robust ? opt.first_weight : 1.0)),
-                             loss, in1.data(), poses[i].data());
-        loss = pr == &robust ? new ceres::HuberLoss(opt.huber_px) : nullptr;
-        pr->AddResidualBlock(new ceres::AutoDiffCostFunction<SecondCameraCorner, 2, 9, 6, 6>(
-                                 new SecondCameraCorner(objects[i][k], p2[i][k], pr == &robust ? opt.second_weight : 1.0)),
-                             loss, in2.data(), poses[i].data(), extr.data());
-      }
-      residuals += 4;
-    }
-  }
   // Held coefficients, as the calibration's own flags (k3 at index 8, p1 p2 at 6 and 7).
   std::vector<int> held;
   if (opt.fix_k3) held.push_back(8);
   if (opt.zero_tangential) held.insert(held.end(), {6, 7});
   std::unique_ptr<ceres::SubsetManifold> subset;
-  if (!held.empty()) {
-    subset = std::make_unique<ceres::SubsetManifold>(9, held);
-    for (ceres::Problem* pr : {&robust, &plain}) {
+  if (!held.empty()) subset = std::make_unique<ceres::SubsetManifold>(9, held);
+  // Every problem shares the parameters: the plain one (unit weights, no loss: the
+  // errors), the fits (Huber, weighted) and the weighted one of the covariance.
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  const size_t residuals = [&] {
+    size_t r = 0;
+    for (const auto& o : objects) r += 4 * o.size();
+    return r;
+  }();
+  // w1[i], w2[i]: the weights of view i's corners in each camera.
+  const auto build = [&](ceres::Problem* pr, bool huber, const std::vector<double>& w1, const std::vector<double>& w2) {
+    for (size_t i = 0; i < n; ++i)
+      for (size_t k = 0; k < objects[i].size(); ++k) {
+        pr->AddResidualBlock(new ceres::AutoDiffCostFunction<FirstCameraCorner, 2, 9, 6>(
+                                 new FirstCameraCorner(objects[i][k], p1[i][k], w1[i])),
+                             huber ? new ceres::HuberLoss(opt.huber_px) : nullptr, in1.data(), poses[i].data());
+        pr->AddResidualBlock(new ceres::AutoDiffCostFunction<SecondCameraCorner, 2, 9, 6, 6>(
+                                 new SecondCameraCorner(objects[i][k], p2[i][k], w2[i])),
+                             huber ? new ceres::HuberLoss(opt.huber_px) : nullptr, in2.data(), poses[i].data(),
+                             extr.data());
+      }
+    if (subset) {
       pr->SetManifold(in1.data(), subset.get());
       pr->SetManifold(in2.data(), subset.get());
     }
-  }
+  };
+  const std::vector<double> ones(n, 1.0);
+  std::vector<double> w1(n, opt.first_weight), w2(n, opt.second_weight);
+  ceres::Problem plain(po), fit(po);
+  build(&plain, false, ones, ones);
+  build(&fit, true, w1, w2);
   JointRefineResult out;
   out.start_rms_px = PooledRms(plain);
   ceres::Solver::Options so;
@@ -150,19 +156,56 @@ Result<JointRefineResult> RefineStereoJoint(const std::vector<std::vector<cv::Po
   so.gradient_tolerance = 1e-14;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &robust, &summary);
   const auto finite = [](const double* v, size_t k) {
     for (size_t i = 0; i < k; ++i)
       if (!std::isfinite(v[i])) return false;
     return true;
   };
-  if (!summary.IsSolutionUsable() || !finite(in1.data(), 9) || !finite(in2.data(), 9) || !finite(extr.data(), 6))
-    return Status::InvalidArgument("the joint stereo refinement did not converge: " + summary.BriefReport());
-  out.iterations = static_cast<int>(summary.iterations.size());
+  const auto solve = [&](ceres::Problem* pr) -> Status {
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, pr, &summary);
+    if (!summary.IsSolutionUsable() || !finite(in1.data(), 9) || !finite(in2.data(), 9) || !finite(extr.data(), 6))
+      return Status::InvalidArgument("the joint stereo refinement did not converge: " + summary.BriefReport());
+    out.iterations += static_cast<int>(summary.iterations.size());
+    return Status::Ok();
+  };
+  if (Status st = solve(&fit); !st.ok()) return st;
+  if (opt.weight_views) {
+    // Each view's weight in a camera: that camera's pooled RMS over the view's own
+    // (inverse standard deviation, relative, so Huber's scale keeps its meaning in
+    // pixels), then a second fit from the first's solution.
+    std::vector<double> e1(n, 0.0), e2(n, 0.0);
+    double s1 = 0, s2 = 0;
+    size_t m = 0;
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t k = 0; k < objects[i].size(); ++k) {
+        double r[2];
+        FirstCameraCorner(objects[i][k], p1[i][k], 1.0)(in1.data(), poses[i].data(), r);
+        e1[i] += r[0] * r[0] + r[1] * r[1];
+        SecondCameraCorner(objects[i][k], p2[i][k], 1.0)(in2.data(), poses[i].data(), extr.data(), r);
+        e2[i] += r[0] * r[0] + r[1] * r[1];
+      }
+      s1 += e1[i], s2 += e2[i], m += objects[i].size();
+      e1[i] = std::sqrt(e1[i] / std::max<size_t>(1, objects[i].size()));
+      e2[i] = std::sqrt(e2[i] / std::max<size_t>(1, objects[i].size()));
+    }
+    const double pooled1 = std::sqrt(s1 / std::max<size_t>(1, m)), pooled2 = std::sqrt(s2 / std::max<size_t>(1, m));
+    for (size_t i = 0; i < n; ++i) {
+      w1[i] = opt.first_weight * pooled1 / std::max(e1[i], opt.view_rms_floor_px);
+      w2[i] = opt.second_weight * pooled2 / std::max(e2[i], opt.view_rms_floor_px);
+    }
+    out.first_view_weights = w1;
+    out.second_view_weights = w2;
+    ceres::Problem refit(po);
+    build(&refit, true, w1, w2);
+    if (Status st = solve(&refit); !st.ok()) return st;
+  }
   out.rms_px = PooledRms(plain);
 
-  // Covariance of the plain least-squares problem at the solution.
+  // Covariance of the least-squares problem with the fit's weights at the
+  // solution, its variance factor from that problem's residuals.
+  ceres::Problem weighted(po);
+  build(&weighted, false, w1, w2);
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
   co.null_space_rank = -1;
@@ -170,11 +213,11 @@ Result<JointRefineResult> RefineStereoJoint(const std::vector<std::vector<cv::Po
   const std::vector<std::pair<const double*, const double*>> blocks = {
       {in1.data(), in1.data()}, {in2.data(), in2.data()}, {extr.data(), extr.data()}};
   const size_t free_params = 2 * (9 - held.size()) + 6 * n + 6;
-  if (residuals > free_params && cov.Compute(blocks, &plain)) {
+  if (residuals > free_params && cov.Compute(blocks, &weighted)) {
     double ss = 0;
     {
       double cost = 0;
-      plain.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+      weighted.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
       ss = 2 * cost;
     }
     const double sigma2 = ss / static_cast<double>(residuals - free_params);

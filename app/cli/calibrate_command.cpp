@@ -119,12 +119,15 @@ class CalibrateCommand final : public Command {
     app->add_flag("--fix-k3", fix_k3_, "Hold k3 at zero (MATLAB's default of two radial coefficients)");
     app->add_flag("--fix-aspect", fix_aspect_, "Hold the aspect ratio fx / fy");
     app->add_flag("--zero-tangential", zero_tangential_, "No tangential distortion (p1 = p2 = 0)");
+    app->add_flag("--equal-view-weights", equal_view_weights_,
+                  "Stereo: every view counts alike in the joint refinement (default: by the inverse of its RMS)");
   }
 
   void ApplyModelFlags(calib::MonoOptions* mo) const {
     mo->fix_k3 = fix_k3_;
     mo->fix_aspect = fix_aspect_;
     mo->zero_tangential = zero_tangential_;
+    mo->weight_views = !equal_view_weights_;
   }
 
   int Run() override {
@@ -235,7 +238,7 @@ class CalibrateCommand final : public Command {
   std::string board_, detector_ = "auto", model_ = "radtan", out_;
   double square_ = 1;
   bool json_ = false;
-  bool fix_k3_ = false, fix_aspect_ = false, zero_tangential_ = false;
+  bool fix_k3_ = false, fix_aspect_ = false, zero_tangential_ = false, equal_view_weights_ = false;
 };
 
 }  // namespace

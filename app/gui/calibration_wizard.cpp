@@ -363,10 +363,15 @@ QWidget* CalibrationWizard::build_calibrate_page() {
   fix_k3_ = new QCheckBox("Fix k3 (zero)", w);
   fix_aspect_ = new QCheckBox("Fix the aspect ratio fx / fy", w);
   zero_tangential_ = new QCheckBox("No tangential distortion", w);
+  weight_views_ = new QCheckBox("Weight each view by its accuracy (joint refinement)", w);
+  weight_views_->setChecked(true);
+  weight_views_->setToolTip("Each pose's corners count by the inverse of their RMS in a first fit: noisy views "
+                            "(a distant board) pull the result less. Off: every view counts alike.");
   form->addRow("Model", model_);
   form->addRow(fix_k3_);
   form->addRow(fix_aspect_);
   form->addRow(zero_tangential_);
+  form->addRow(weight_views_);
   l->addLayout(form);
   auto* go = new QPushButton("Calibrate", w);
   connect(go, &QPushButton::clicked, this, &CalibrationWizard::calibrate);
@@ -508,6 +513,7 @@ calib::MonoOptions CalibrationWizard::mono_options() const {
   o.fix_k3 = fix_k3_->isChecked();
   o.fix_aspect = fix_aspect_->isChecked();
   o.zero_tangential = zero_tangential_->isChecked();
+  o.weight_views = weight_views_->isChecked();
   return o;
 }
 

@@ -140,6 +140,7 @@ class CalibrationWizard : public QWidget {
   QCheckBox* fix_k3_ = nullptr;
   QCheckBox* fix_aspect_ = nullptr;
   QCheckBox* zero_tangential_ = nullptr;
+  QCheckBox* weight_views_ = nullptr;
   QPlainTextEdit* log_ = nullptr;
   // 5, 6
   CalibrationResults* results_ = nullptr;

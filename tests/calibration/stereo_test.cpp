@@ -56,14 +56,15 @@ TEST(StereoCalibration, ClassicDetectorReproducesOpenCvsSamples) {
   EXPECT_EQ(s->first.outlier_views.front(), "left02.jpg");
   // stereoCalibrate FIX_INTRINSIC, the start: 0.446931 (T = [-3.344, 0.042, 0.053] squares).
   EXPECT_NEAR(s->opencv_rms_px, 0.446931, 1e-3);
-  // The joint refinement frees the intrinsics: a lower pooled RMS, the same baseline
-  // to 0.3 %, the principal points and T_z adjusting together.
+  // The joint refinement frees the intrinsics and weights each view by the inverse
+  // of its RMS: the 1.2 px pair counts about a third of the others, so the pooled
+  // (unweighted) RMS ends a little above the start's (0.4483 against 0.4469; with
+  // equal weights it was 0.4444), the baseline within 0.4 % of OpenCV's.
   ASSERT_TRUE(s->joint_refined);
-  EXPECT_LT(s->rms_px, s->opencv_rms_px);
-  EXPECT_NEAR(s->rms_px, 0.44438, 1e-3);
-  EXPECT_NEAR(s->second_from_first.translation.x(), -3.3365, 2e-3);
-  EXPECT_NEAR(s->second_from_first.translation.y(), 0.0386, 2e-3);
-  EXPECT_NEAR(s->second_from_first.translation.z(), 0.0005, 2e-3);
+  EXPECT_NEAR(s->rms_px, 0.44829, 1e-3);
+  EXPECT_NEAR(s->second_from_first.translation.x(), -3.3297, 2e-3);
+  EXPECT_NEAR(s->second_from_first.translation.y(), 0.0361, 2e-3);
+  EXPECT_NEAR(s->second_from_first.translation.z(), -0.0057, 2e-3);
   EXPECT_NE(s->first_camera.fx(), s->first.camera.fx());  // refined, while the mono result stays OpenCV's
   EXPECT_EQ(s->outlier_views, std::vector<std::string>{"left02.jpg"});  // still, with the refined figures
   EXPECT_EQ(s->pairs.size(), 13u);

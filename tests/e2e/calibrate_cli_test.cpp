@@ -36,9 +36,9 @@ TEST(CalibrateCli, StereoJsonAndRigFile) {
   const auto& joint = j["stereo"]["joint_refinement"];
   EXPECT_TRUE(joint["done"].get<bool>());
   EXPECT_NEAR(joint["opencv_rms_px"].get<double>(), 0.4469, 0.002);
-  EXPECT_NEAR(j["stereo"]["rms_px"].get<double>(), 0.4444, 0.002);
+  EXPECT_NEAR(j["stereo"]["rms_px"].get<double>(), 0.4483, 0.002);
   EXPECT_EQ(j["stereo"]["T"].size(), 3u);
-  EXPECT_NEAR(j["stereo"]["T"][0].get<double>(), -3.3365, 0.003);
+  EXPECT_NEAR(j["stereo"]["T"][0].get<double>(), -3.3297, 0.003);
   EXPECT_EQ(joint["first"]["K"].size(), 3u);
   EXPECT_EQ(joint["first"]["std"]["dist"].size(), 5u);
   EXPECT_GT(joint["rotation_std_deg"][1].get<double>(), 0.0);
@@ -47,7 +47,7 @@ TEST(CalibrateCli, StereoJsonAndRigFile) {
   EXPECT_EQ(j["detector"]["left02.jpg"], "classic");
   const auto r = calib::ReadRigFile(rig);
   ASSERT_TRUE(r.ok()) << r.status().message();
-  EXPECT_NEAR(r->rgb_from_event.translation.x(), -3.3365, 0.003);
+  EXPECT_NEAR(r->rgb_from_event.translation.x(), -3.3297, 0.003);
   EXPECT_NEAR(r->event_camera.fx(), joint["first"]["K"][0][0].get<double>(), 1e-9);  // the rig holds the refined cameras
 }
 
