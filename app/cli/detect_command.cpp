@@ -28,6 +28,7 @@
 #include "engine/eval/coco_json.h"
 #include "engine/eval/ttc_metrics.h"
 #include "engine/session/rig.h"
+#include "engine/session/sequence.h"
 #include "engine/session/session_file.h"
 
 namespace saccade::cli {
@@ -270,7 +271,7 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
   eo.transfer.at_infinity = rgb_depth_m_ && *rgb_depth_m_ == 0;
   eo.transfer.depth_m = rgb_depth_m_ && *rgb_depth_m_ > 0 ? *rgb_depth_m_ : 10.0;
   eo.crop_padding_px = rgb_pad_px_ > 0 ? rgb_pad_px_ : 100.0;
-  eo.frames_shift_us = session_->offset_us("frames") + rig->rgb_time_offset_us;  // as FramesShiftUs
+  eo.frames_shift_us = FramesShiftUs(&*session_, &*rig);
   TerminalProgress progress(ctx_.err, "detect");
   std::unique_ptr<detect::ImageDetector> proposal_det;
   if (!proposal_classifier_.empty()) {

@@ -10,6 +10,7 @@
 #include "engine/io/frames.h"
 #include "engine/repr/event_frame.h"
 #include "engine/session/rig.h"
+#include "engine/session/sequence.h"
 #include "engine/session/session_file.h"
 
 namespace saccade::cli {
@@ -51,18 +52,19 @@ class RenderCommand final : public Command {
     auto rec = OpenInput(in_, input_, ctx_.err);
     if (!rec.ok()) return Fail(rec.status());
     std::string boxes_path = boxes_, frames_path = frames_;
-    int64_t frames_shift_us = 0;  // the session's frames on the event clock (FramesShiftUs)
+    int64_t frames_shift_us = 0;  // the session's frames on the event clock
     if (IsSessionFile(in_)) {
       auto s = ReadSessionFile(in_, input_.open.allow_outside_paths);
       if (!s.ok()) return Fail(s.status());
       if (boxes_path.empty() && s->gt.count("boxes")) boxes_path = s->resolve(s->gt.at("boxes"));
       if (frames_path.empty()) frames_path = s->source("frames");
-      frames_shift_us = s->offset_us("frames");
+      std::optional<Rig> rig;
       if (!s->rig.empty()) {
-        auto rig = ReadRigJson(s->resolve(s->rig));
-        if (!rig.ok()) return Fail(rig.status());
-        frames_shift_us += rig->rgb_time_offset_us;
+        auto r = ReadRigJson(s->resolve(s->rig));
+        if (!r.ok()) return Fail(r.status());
+        rig = std::move(r).value();
       }
+      frames_shift_us = FramesShiftUs(&*s, rig ? &*rig : nullptr);
     }
     const io::SourceInfo& info = (*rec)->info;
     const int64_t t = at_us_ ? *at_us_ : (info.t_first_us + info.t_last_us) / 2;

@@ -142,7 +142,7 @@ void CalibrationVerify::redraw() {
   }
   // The RGB frame at the playhead on the event clock: the session's frames offset
   // plus the offset of the rig being verified (as FramesShiftUs, with this rig).
-  const int64_t shift = (seq_->session ? seq_->session->offset_us("frames") : 0) + rig_->rgb_time_offset_us;
+  const int64_t shift = FramesShiftUs(seq_->session ? &*seq_->session : nullptr, &*rig_);
   const size_t k = seq_->frames->nearest(t_us_ - shift);
   if (k >= seq_->frames->size()) return;
   // The frame is decoded (and dimmed, so the events stand out) once per frame, not per scrub step.

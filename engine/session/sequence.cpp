@@ -4,8 +4,12 @@
 
 namespace saccade {
 
+int64_t FramesShiftUs(const SessionFile* session, const Rig* rig) {
+  return (session ? session->offset_us("frames") : 0) + (rig ? rig->rgb_time_offset_us : 0);
+}
+
 int64_t FramesShiftUs(const Sequence& seq) {
-  return (seq.session ? seq.session->offset_us("frames") : 0) + (seq.rig ? seq.rig->rgb_time_offset_us : 0);
+  return FramesShiftUs(seq.session ? &*seq.session : nullptr, seq.rig ? &*seq.rig : nullptr);
 }
 
 Status CheckStreamFile(const std::string& role, const std::string& path) {

@@ -47,6 +47,8 @@ Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io
 
 // What puts the RGB frames' timestamps on the event clock: the session's "frames"
 // offset plus the rig's rgb_time_offset_us (a frame stamped t is at t + shift).
+// Either may be absent (null).
+int64_t FramesShiftUs(const SessionFile* session, const Rig* rig);
 int64_t FramesShiftUs(const Sequence& seq);
 
 }  // namespace saccade
