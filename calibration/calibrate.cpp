@@ -231,6 +231,8 @@ Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const
     s.second_std = j->second_std;
     s.rotation_std_deg = j->rotation_std_deg;
     s.translation_std = j->translation_std;
+    s.first_view_weights = j->first_view_weights;
+    s.second_view_weights = j->second_view_weights;
     s.joint_refined = true;
     // The fundamental matrix of the refined rig: F = K2^-T [T]x R K1^-1.
     const cv::Mat Tx = (cv::Mat_<double>(3, 3) << 0, -T.at<double>(2), T.at<double>(1), T.at<double>(2), 0,

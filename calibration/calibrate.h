@@ -58,6 +58,8 @@ struct StereoResult {
   // cy k1 k2 p1 p2 k3, the extrinsics' rotation about x, y, z (degrees) and translation.
   std::array<double, 9> first_std{}, second_std{};
   std::array<double, 3> rotation_std_deg{}, translation_std{};
+  // The joint refinement's weight of each pair's corners per camera (empty: equal weights).
+  std::vector<double> first_view_weights, second_view_weights;
   double rms_px = 0;
   std::vector<std::string> pairs;      // the first camera's view names
   std::vector<double> per_view_rms_px; // per pair, both cameras pooled

@@ -73,7 +73,9 @@ nlohmann::json JointJson(const calib::StereoResult& s) {
           {"first", camera(s.first_camera, s.first_std)},
           {"second", camera(s.second_camera, s.second_std)},
           {"rotation_std_deg", s.rotation_std_deg},
-          {"translation_std", s.translation_std}};
+          {"translation_std", s.translation_std},
+          // Per pair, in the order of per_view_rms_px; empty with --equal-view-weights.
+          {"view_weights", {{"first", s.first_view_weights}, {"second", s.second_view_weights}}}};
 }
 
 class CalibrateCommand final : public Command {

@@ -1,6 +1,7 @@
 // saccade-cli calibrate stereo on OpenCV's stereo samples, in process.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -42,6 +43,13 @@ TEST(CalibrateCli, StereoJsonAndRigFile) {
   EXPECT_EQ(joint["first"]["K"].size(), 3u);
   EXPECT_EQ(joint["first"]["std"]["dist"].size(), 5u);
   EXPECT_GT(joint["rotation_std_deg"][1].get<double>(), 0.0);
+  // Each pair's weight in the fit: the poor pair 02 (the second) counts least in both cameras.
+  for (const char* cam : {"first", "second"}) {
+    const auto w = joint["view_weights"][cam].get<std::vector<double>>();
+    ASSERT_EQ(w.size(), 13u) << cam;
+    EXPECT_EQ(std::min_element(w.begin(), w.end()) - w.begin(), 1) << cam;
+    EXPECT_LT(w[1], 0.5) << cam;
+  }
   EXPECT_EQ(j["stereo"]["outlier_views"], nlohmann::json::array({"left02.jpg"}));
   EXPECT_GT(j["stereo"]["epipolar_px"].get<double>(), 0.0);
   EXPECT_EQ(j["detector"]["left02.jpg"], "classic");
