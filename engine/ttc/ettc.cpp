@@ -190,11 +190,6 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
     }
     picked.insert(picked.end(), q.begin(), q.begin() + static_cast<ptrdiff_t>(n));
   }
-  // Fitted in raster order: neighbouring points share the pixels, and so the cache
-  // lines, of their windows.
-  std::sort(picked.begin(), picked.end(), [](const auto& l, const auto& r) {
-    return l.second != r.second ? l.second < r.second : l.first < r.first;
-  });
   out.points = static_cast<int>(picked.size());
   if (out.points < opt.min_points) return out;
 
