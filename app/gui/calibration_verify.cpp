@@ -110,6 +110,12 @@ detect::BoxTransfer CalibrationVerify::transfer() const {
 
 QString CalibrationVerify::figures_text() const { return figures_; }
 
+void CalibrationVerify::set_frames_offset_us(qint64 us) {
+  if (us == frames_offset_us_) return;
+  frames_offset_us_ = us;
+  redraw();
+}
+
 void CalibrationVerify::set_time(qint64 t_us) {
   t_us_ = t_us;
   if (isVisible()) redraw();
@@ -140,9 +146,9 @@ void CalibrationVerify::redraw() {
             .arg(seq_->events->info.height));
     return;
   }
-  // The RGB frame at the playhead on the event clock: the session's frames offset
-  // plus the offset of the rig being verified (as FramesShiftUs, with this rig).
-  const int64_t shift = FramesShiftUs(seq_->session ? &*seq_->session : nullptr, &*rig_);
+  // The RGB frame at the playhead on the event clock: the frames offset plus the
+  // offset of the rig being verified (FramesShiftUs, with this rig).
+  const int64_t shift = frames_offset_us_ + rig_->rgb_time_offset_us;
   const size_t k = seq_->frames->nearest(t_us_ - shift);
   if (k >= seq_->frames->size()) return;
   // The frame is decoded (and dimmed, so the events stand out) once per frame, not per scrub step.

@@ -43,6 +43,10 @@ class CalibrationVerify : public QWidget {
   // the parallax table is computed for a plane at plane_depth_m.
   void set_rig(const Rig& rig, double plane_depth_m, const QString& measured);
   void set_time(qint64 t_us);
+  // The session's RGB frames offset as the views apply it now (View > Stream time
+  // offsets); the rig being verified adds its own.
+  void set_frames_offset_us(qint64 us);
+  qint64 frames_offset_us() const { return frames_offset_us_; }
   // The transfer in use (after the plane choice).
   detect::BoxTransfer transfer() const;
   widgets::ImageView* view() const { return view_; }
@@ -58,6 +62,7 @@ class CalibrationVerify : public QWidget {
   QString figures_;
   cv::Mat map_;  // event pixel -> RGB pixel (calib::TransferMap)
   qint64 t_us_ = 0;
+  qint64 frames_offset_us_ = 0;
   size_t frame_index_ = SIZE_MAX;  // the frame in frame_image_
   QImage frame_image_;             // decoded, grey and dimmed
   size_t drawn_ = 0;

@@ -468,6 +468,7 @@ void CalibrationWizard::set_sequence(std::shared_ptr<Sequence> seq) {
 }
 
 void CalibrationWizard::set_time(qint64 t_us) { verify_->set_time(t_us); }
+void CalibrationWizard::set_frames_offset_us(qint64 us) { verify_->set_frames_offset_us(us); }
 
 void CalibrationWizard::go_to(Step s) {
   steps_->setCurrentRow(static_cast<int>(s));

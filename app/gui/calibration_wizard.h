@@ -51,6 +51,8 @@ class CalibrationWizard : public QWidget {
   // The open sequence: its recordings and its session's board fill step 2.
   void set_sequence(std::shared_ptr<Sequence> seq);
   void set_time(qint64 t_us);
+  // The session's RGB frames offset as the views apply it (for the Verify step).
+  void set_frames_offset_us(qint64 us);
   void set_interactive(bool on) { interactive_ = on; }
 
   void go_to(Step s);

@@ -579,7 +579,7 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   // The session's saved view (playhead, ranges, mode, forms, layout); --at wins.
   if (session_->set_sequence(seq) && start_time_us_ >= 0) timeline_->seek(start_time_us_);
   docks_["DepthDock"]->setVisible(seq->depth != nullptr);  // after the saved layout: it follows the data
-  update_frame_markers();
+  frames_shift_changed();
   views_->show(timeline_->time());
   views_->show_cloud(timeline_->time());
   event_stack_->setCurrentWidget(event_view_);
@@ -604,7 +604,7 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
 }
 
 void MainWindow::stream_offset_changed(const std::string& role) {
-  if (role == "frames") update_frame_markers();
+  if (role == "frames") frames_shift_changed();
   if (role == "imu" || role == "odometry") refresh_sensor_plots();
   session_->mark_modified();
 }
@@ -617,16 +617,18 @@ void MainWindow::refresh_sensor_plots() {
       for (auto& s : series) plots_->set_series(p, std::move(s));
 }
 
-void MainWindow::update_frame_markers() {
-  annotations_->set_frame_shift_us(views_->frame_shift_us());
-  ttc_panel_->set_frames_shift_us(views_->frame_shift_us());
-  detection_panel_->set_frames_shift_us(views_->frame_shift_us());
+void MainWindow::frames_shift_changed() {
+  // Everything that reads RGB frames places them as the views do.
+  const int64_t shift = views_->frame_shift_us();
+  annotations_->set_frame_shift_us(shift);
+  ttc_panel_->set_frames_shift_us(shift);
+  detection_panel_->set_frames_shift_us(shift);
+  calibration_->set_frames_offset_us(views_->frames_offset_us());  // it verifies rigs of its own
+  // The RGB frame ticks on the timeline, at their shifted times.
   const auto& seq = views_->sequence();
   std::vector<qint64> marks;
-  if (seq && seq->frames) {
-    const int64_t shift = views_->frame_shift_us();  // frames shown on the event timeline
+  if (seq && seq->frames)
     for (int64_t t : seq->frames->timestamps()) marks.push_back(t + shift);
-  }
   timeline_panel_->timeline()->set_markers(std::move(marks));
 }
 

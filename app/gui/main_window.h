@@ -117,7 +117,8 @@ class MainWindow : public QMainWindow {
   void choose_file();
   void build_annotation();
   void refresh_annotation_views();
-  void update_frame_markers();  // RGB frame ticks on the timeline, at their shifted times
+  // The RGB frames' shift (session offset + rig) to every consumer, and the frame ticks.
+  void frames_shift_changed();
   void refresh_sensor_plots();  // the IMU and odometry plots, at their shifted times
   void export_annotations();
   void import_annotations();

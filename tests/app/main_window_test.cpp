@@ -1,6 +1,9 @@
 #include "app/gui/main_window.h"
 
 #include "app/gui/annotation_controller.h"
+#include "app/gui/calibration_verify.h"
+#include "app/gui/calibration_wizard.h"
+#include "app/gui/detection_panel.h"
 #include "app/gui/sequence_views.h"
 
 #include <gtest/gtest.h>
@@ -520,6 +523,10 @@ TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
     EXPECT_EQ(w.annotations()->time_for("rgb"), 90000);
     EXPECT_EQ(w.annotations()->timeline_time("rgb", 90000), 60000);
     EXPECT_EQ(w.annotations()->timeline_time("event", 90000), 90000);
+    // The pipelines that read frames get the same shift, and the calibration Verify step the offset.
+    EXPECT_EQ(w.ttc_panel()->options().frames_shift_us, std::optional<int64_t>(-30000));
+    EXPECT_EQ(w.detection_panel()->settings().frames_shift_us, std::optional<int64_t>(-30000));
+    EXPECT_EQ(w.calibration()->verify()->frames_offset_us(), -30000);
     ASSERT_TRUE(w.session()->save().ok());
   }
   const auto saved = ReadSessionFile(session.toStdString());
