@@ -24,7 +24,7 @@ void TtcJob::join() {
 void TtcJob::cancel() { cancel_ = true; }
 
 Result<ttc::TtcInputs> TtcJob::Inputs(const std::shared_ptr<Sequence>& seq, const ttc::TargetChoice& target,
-                                      bool with_frames) {
+                                      bool with_frames, std::optional<qint64> frames_shift_us) {
   const auto same_box = [](const std::optional<ttc::Rect>& a, const std::optional<ttc::Rect>& b) {
     return a.has_value() == b.has_value() &&
            (!a || (a->x0 == b->x0 && a->y0 == b->y0 && a->x1 == b->x1 && a->y1 == b->y1));
@@ -40,7 +40,9 @@ Result<ttc::TtcInputs> TtcJob::Inputs(const std::shared_ptr<Sequence>& seq, cons
     c.inputs = std::move(in).value();
     cache_ = std::move(c);
   }
-  return cache_->inputs;
+  ttc::TtcInputs in = cache_->inputs;
+  if (frames_shift_us) in.frames_shift_us = *frames_shift_us;
+  return in;
 }
 
 const std::vector<ttc::TtcEstimate>& TtcJob::estimates(const QString& method) const {
@@ -66,7 +68,8 @@ QImage IweImage(const cv::Mat& iwe) {
 }
 
 void TtcJob::run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options,
-                       std::vector<ttc::TtcMethod> methods, qint64 from_us, qint64 to_us) {
+                       std::vector<ttc::TtcMethod> methods, qint64 from_us, qint64 to_us,
+                       std::optional<qint64> frames_shift_us) {
   cancel_ = true;
   join();
   cancel_ = false;
@@ -74,7 +77,7 @@ void TtcJob::run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, 
   table_.clear();
   results_.clear();
   QPointer<TtcJob> self(this);
-  worker_ = std::thread([this, self, seq, target, options, methods, from_us, to_us] {
+  worker_ = std::thread([this, self, seq, target, options, methods, from_us, to_us, frames_shift_us] {
     const auto post = [self](auto fn) {
       QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
     };
@@ -83,7 +86,7 @@ void TtcJob::run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, 
     for (size_t mi = 0; mi < methods.size() && !cancel_; ++mi) {
       const ttc::TtcMethod m = methods[mi];
       const QString name = ttc::TtcMethodName(m);
-      auto in = Inputs(seq, target, m == ttc::TtcMethod::kRgb);
+      auto in = Inputs(seq, target, m == ttc::TtcMethod::kRgb, frames_shift_us);
       if (!in.ok()) {
         if (methods.size() == 1) error = QString::fromStdString(in.status().message());
         continue;  // in a comparison, a method the sequence cannot feed is left out
@@ -121,13 +124,14 @@ void TtcJob::run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, 
   });
 }
 
-void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options, qint64 t_us) {
+void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options, qint64 t_us,
+                    std::optional<qint64> frames_shift_us) {
   if (running_) return;
   join();
   cancel_ = false;
   running_ = true;
   QPointer<TtcJob> self(this);
-  worker_ = std::thread([this, self, seq, target, options, t_us] {
+  worker_ = std::thread([this, self, seq, target, options, t_us, frames_shift_us] {
     const auto post = [self](auto fn) {
       QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
     };
@@ -137,7 +141,7 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
     QPointF foe_ev(nan, nan), foe_rgb(nan, nan);
     QRectF region;
     QVector<double> a;
-    auto in = Inputs(seq, target, options.method == ttc::TtcMethod::kRgb);
+    auto in = Inputs(seq, target, options.method == ttc::TtcMethod::kRgb, frames_shift_us);
     if (!in.ok()) {
       text = QString::fromStdString(in.status().message());
     } else {

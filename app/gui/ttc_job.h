@@ -28,10 +28,14 @@ class TtcJob : public QObject {
   ~TtcJob() override;  // cancels and joins
 
   // Runs each method over [from_us, to_us] with `options` (its method is replaced).
+  // frames_shift_us: where the RGB frames sit on the event clock (the views' current
+  // shift); unset: the sequence's (FramesShiftUs).
   void run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options,
-                 std::vector<ttc::TtcMethod> methods, qint64 from_us, qint64 to_us);
+                 std::vector<ttc::TtcMethod> methods, qint64 from_us, qint64 to_us,
+                 std::optional<qint64> frames_shift_us = std::nullopt);
   // One estimate of the window ending at t_us; ignored while a job runs.
-  void run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options, qint64 t_us);
+  void run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options, qint64 t_us,
+              std::optional<qint64> frames_shift_us = std::nullopt);
   void cancel();
   bool running() const { return running_; }
 
@@ -56,7 +60,8 @@ class TtcJob : public QObject {
   // The inputs for a run, rebuilt only when the sequence or the target changes (an
   // undistortion table costs a Newton solve per pixel; scrubbing would redo it per
   // estimate). Worker thread only: runs never overlap.
-  Result<ttc::TtcInputs> Inputs(const std::shared_ptr<Sequence>& seq, const ttc::TargetChoice& target, bool with_frames);
+  Result<ttc::TtcInputs> Inputs(const std::shared_ptr<Sequence>& seq, const ttc::TargetChoice& target, bool with_frames,
+                                std::optional<qint64> frames_shift_us);
 
   struct CachedInputs {
     std::weak_ptr<Sequence> seq;

@@ -227,7 +227,6 @@ ttc::TtcRunOptions TtcPanel::options() const {
     default: o.window_us = static_cast<int64_t>(v * 1000); break;
   }
   o.step_us = static_cast<int64_t>(step_ms_->value() * 1000);
-  o.frames_shift_us = frames_shift_us_;
   return o;
 }
 
@@ -268,7 +267,7 @@ void TtcPanel::start(std::vector<ttc::TtcMethod> methods) {
   progress_->setValue(0);
   progress_->show();
   result_->setText(methods.size() > 1 ? "Comparing the methods..." : "Running " + QString(ttc::TtcMethodName(methods[0])) + "...");
-  job_->run_range(seq_, t, options(), methods, from_us_, to_us_);
+  job_->run_range(seq_, t, options(), methods, from_us_, to_us_, frames_shift_us_);
 }
 
 void TtcPanel::on_estimate(const QString& method, qint64 t_us, double ttc_s, double contrast, bool valid) {
@@ -343,7 +342,7 @@ void TtcPanel::request_playhead() {
     result_->setText("Target: " + error);
     return;
   }
-  job_->run_at(seq_, t, options(), time_us_);
+  job_->run_at(seq_, t, options(), time_us_, frames_shift_us_);
 }
 
 }  // namespace saccade::app

@@ -53,6 +53,7 @@ class TtcPanel : public QWidget {
   // The RGB frames' current shift onto the event timeline (the views'), for the
   // pipelines that read frames.
   void set_frames_shift_us(qint64 us) { frames_shift_us_ = us; }
+  std::optional<qint64> frames_shift_us() const { return frames_shift_us_; }
   // Targets a fixed box (event-camera pixels, x0,y0,x1,y1), e.g. the event view's ROI.
   void set_fixed_box(int x0, int y0, int x1, int y1);
   // The fixed box field's text ("x0,y0,x1,y1") and whether it is the target.

@@ -167,7 +167,7 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
 std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us) {
   if (!in_.frames || in_.frames->size() < 2) return std::nullopt;
   // Frames and their boxes are on the RGB clock; estimates go on the event timeline.
-  const int64_t shift = opt_.frames_shift_us.value_or(in_.frames_shift_us);
+  const int64_t shift = in_.frames_shift_us;
   const size_t k = in_.frames->at_or_before(t_end_us - shift);
   if (k >= in_.frames->size() || k == 0) return std::nullopt;
   const auto& ts = in_.frames->timestamps();

@@ -57,8 +57,6 @@ struct TtcRunOptions {
   motion::CmaxOptions cmax;
   bool cmax_grid = false;          // CMax methods: start from the best of a coarse divergence grid
   RgbTtcOptions rgb;
-  // rgb-foe: replaces TtcInputs::frames_shift_us when set (the GUI's current offsets).
-  std::optional<int64_t> frames_shift_us;
 };
 
 struct TtcEstimate {

@@ -524,7 +524,7 @@ TEST(MainWindowTest, TheRgbStreamOffsetShiftsFramesAndIsKeptInTheSession) {
     EXPECT_EQ(w.annotations()->timeline_time("rgb", 90000), 60000);
     EXPECT_EQ(w.annotations()->timeline_time("event", 90000), 90000);
     // The pipelines that read frames get the same shift, and the calibration Verify step the offset.
-    EXPECT_EQ(w.ttc_panel()->options().frames_shift_us, std::optional<int64_t>(-30000));
+    EXPECT_EQ(w.ttc_panel()->frames_shift_us(), std::optional<qint64>(-30000));
     EXPECT_EQ(w.detection_panel()->settings().frames_shift_us, std::optional<int64_t>(-30000));
     EXPECT_EQ(w.calibration()->verify()->frames_offset_us(), -30000);
     ASSERT_TRUE(w.session()->save().ok());

@@ -73,8 +73,8 @@ TEST(RgbTtcRunner, EstimatesGoOnTheEventClockAtTheFramesShift) {
   EXPECT_TRUE(e->valid);
   // (s - 1) / dt between two frames of this zoom is exactly 1 / TTC at the later one.
   EXPECT_NEAR(e->ttc_s, kTtcAtZero - 0.4, 0.03 * (kTtcAtZero - 0.4));
-  // The GUI's current shift replaces the sequence's.
-  opt.frames_shift_us = 0;
+  // Without the shift, the latest frame at 540 ms is the one stamped 500 ms.
+  in.frames_shift_us = 0;
   TtcRunner unshifted(in, opt);
   auto f = unshifted.Single(0, 540000);
   ASSERT_TRUE(f.ok()) << f.status().message();
