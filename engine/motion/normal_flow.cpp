@@ -102,7 +102,7 @@ namespace {
 
 // At most one sample per pixel of a (2r+1)^2 window (r <= 16).
 constexpr int kMaxSamples = (2 * 16 + 1) * (2 * 16 + 1);
-// Events of one window row gathered at once; longer rows (hot pixels) take the per-pixel path.
+// Events of one window row gathered on the stack; longer rows (hot pixels) use the heap.
 constexpr uint32_t kMaxRowEvents = 1024;
 
 // Per pixel of the window: offset (px), mean time in the band minus the centre's
@@ -213,25 +213,25 @@ std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int
               hi = static_cast<float>(t_centre_s + band);
   const float tc = static_cast<float>(t_centre_s);
   const float* times = index.times();
-  // The pixels of a window row are one run of the index. One branch-free pass
-  // over the run keeps running in-band counts and sums (times relative to the
-  // centre's); each pixel's are the difference at its two ends. The per-pixel
-  // event lists are short (a few events), so searching each would mostly pay
-  // for mispredicted branches.
-  float run_sum[kMaxRowEvents + 1];
-  int run_cnt[kMaxRowEvents + 1];
+  // The pixels of a window row are one run of the index. One pass over the run
+  // keeps running in-band counts and sums (times relative to the centre's); each
+  // pixel's are the difference at its two ends. The per-pixel event lists are short
+  // (a few events), so searching each would mostly pay for mispredicted branches.
+  // Runs longer than the stack buffers (hot pixels) use heap ones.
+  float stack_sum[kMaxRowEvents + 1];
+  int stack_cnt[kMaxRowEvents + 1];
+  std::vector<float> heap_sum;
+  std::vector<int> heap_cnt;
   for (int dy = -rr; dy <= rr; ++dy) {
     const uint32_t* st = index.starts(u - rr, v + dy);  // 2rr + 2 pixel boundaries
     const uint32_t b = st[0], n = st[2 * rr + 1] - b;
+    float* run_sum = stack_sum;
+    int* run_cnt = stack_cnt;
     if (n > kMaxRowEvents) {
-      for (int dx = -rr; dx <= rr; ++dx) {
-        double sum = 0;
-        int cnt = 0;
-        for (uint32_t k = st[dx + rr]; k < st[dx + rr + 1]; ++k)
-          if (times[k] >= lo && times[k] <= hi) sum += times[k] - tc, ++cnt;
-        AddSample(&smp, dx, dy, sum, cnt);
-      }
-      continue;
+      heap_sum.resize(n + 1);
+      heap_cnt.resize(n + 1);
+      run_sum = heap_sum.data();
+      run_cnt = heap_cnt.data();
     }
     float acc = 0;
     int cnt = 0;

@@ -39,6 +39,23 @@ TEST(NormalFlow, PlaneFitRecoversTheEdgeVelocity) {
   }
 }
 
+// A hot pixel in the window (3000 events, most outside the time band) makes its
+// row's run longer than the fit's stack buffers; its in-band events still count.
+TEST(NormalFlow, AHotPixelsLongRunIsGatheredToo) {
+  WindowEvents w = MovingEdge(0.7, 250, 0, 1);
+  const WindowEvents clean = w;
+  for (int k = 0; k < 3000; ++k)  // evenly from -0.1 to 0.1 s
+    w.push(Eigen::Vector2f(22.f, 20.f), static_cast<float>(-0.1 + 0.2 * k / 3000.0), -1);
+  const PixelEventIndex index(w, {0, 0, 40, 40}), clean_index(clean, {0, 0, 40, 40});
+  const auto f = FitNormalFlow(index, 20, 20, 0.0, 1.0 / 250);
+  const auto g = FitNormalFlow(clean_index, 20, 20, 0.0, 1.0 / 250);
+  ASSERT_TRUE(f.has_value());
+  ASSERT_TRUE(g.has_value());
+  // The band is +-6 px of crossing time, 0.024 s: events 1140 to 1860 of the hot pixel's fall in it.
+  EXPECT_EQ(f->events, 81 + 721);
+  EXPECT_EQ(g->events, 81);
+}
+
 TEST(NormalFlow, RobustToOutliers) {
   const WindowEvents w = MovingEdge(0.4, 150, 0.15, 2);
   const PixelEventIndex index(w, {0, 0, 40, 40});
