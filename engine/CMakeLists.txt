@@ -68,8 +68,10 @@ saccade_add_library(saccade_engine
     motion/cmax.cpp
     motion/contrast.cpp
     motion/normal_flow.cpp
+    motion/pixel_event_index.cpp
     motion/warp.cpp
     motion/window_events.cpp
+    repr/bilateral.cpp
     repr/event_frame.cpp
     repr/linear_time_surface.cpp
     repr/noise_filter.cpp

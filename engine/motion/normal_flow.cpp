@@ -2,101 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace saccade::motion {
-
-PixelEventIndex::PixelEventIndex(const WindowEvents& ev, const PixelRoi& roi) : roi_(roi) {
-  const int w = std::max(0, roi.width()), h = std::max(0, roi.height());
-  const uint32_t cells = static_cast<uint32_t>(w) * static_cast<uint32_t>(h);
-  const size_t n = ev.size();
-  // Time order inside each pixel comes for free from events in recording order, or
-  // sorted by row and in recording order within a row (as MakeWindow leaves them).
-  bool by_time = true, by_row_then_time = true;
-  for (size_t i = 1; i < n; ++i) {
-    const bool later = ev.dt[i] <= ev.dt[i - 1];
-    by_time &= later;
-    by_row_then_time &= (ev.row[i] > ev.row[i - 1]) | ((ev.row[i] == ev.row[i - 1]) & later);
-  }
-  if (by_row_then_time && n > 0) {
-    BuildByRows(ev);
-    return;
-  }
-  // Any order: one counting sort over the whole ROI. Events outside it go to a
-  // spare cell past the end; no data-dependent branches.
-  const auto cell_of = [&](size_t i) -> uint32_t {
-    const int u = ev.col[i] - roi.x0, v = ev.row[i] - roi.y0;
-    const bool in = (ev.col[i] >= 0) & (ev.row[i] >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w)) &
-                    (static_cast<unsigned>(v) < static_cast<unsigned>(h));
-    return in ? static_cast<uint32_t>(v) * static_cast<uint32_t>(w) + static_cast<uint32_t>(u) : cells;
-  };
-  start_.assign(static_cast<size_t>(cells) + 2, 0);
-  for (size_t i = 0; i < n; ++i) ++start_[cell_of(i) + 1];
-  for (uint32_t c = 0; c <= cells; ++c) start_[c + 1] += start_[c];
-  times_.resize(start_[cells]);
-  std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t k = fill[cell_of(i)]++;
-    if (k < times_.size()) times_[k] = -ev.dt[i];
-  }
-  if (!by_time)
-    for (uint32_t c = 0; c < cells; ++c) std::sort(times_.data() + start_[c], times_.data() + start_[c + 1]);
-  start_.pop_back();
-}
-
-void PixelEventIndex::BuildByRows(const WindowEvents& ev) {
-  // Each image row's events are one run: a counting sort by column per run, whose
-  // counters stay in L1 and whose output is one contiguous stretch. Events outside
-  // the ROI's columns count in a spare counter past the row's end.
-  const int w = roi_.width(), h = roi_.height();
-  const size_t n = ev.size();
-  start_.resize(static_cast<size_t>(w) * static_cast<size_t>(h) + 1);
-  times_.resize(n);
-  std::vector<uint32_t> pos(static_cast<size_t>(w) + 2);
-  const int16_t* col = ev.col.data();
-  const int16_t* row = ev.row.data();
-  const float* dt = ev.dt.data();
-  const int x0 = roi_.x0;
-  const auto slot = [&](size_t k) -> uint32_t {
-    const int u = col[k] - x0;
-    return (col[k] >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w))
-               ? static_cast<uint32_t>(u)
-               : static_cast<uint32_t>(w);
-  };
-  uint32_t base = 0;
-  int filled_rows = 0;  // ROI rows whose cell starts are set
-  for (size_t i = 0; i < n;) {
-    const int16_t r = row[i];
-    const int v = r - roi_.y0;
-    size_t j = i;
-    if (r < 0 || v < 0 || v >= h) {
-      while (j < n && row[j] == r) ++j;
-      i = j;
-      continue;
-    }
-    for (; filled_rows < v; ++filled_rows)
-      std::fill_n(start_.begin() + static_cast<ptrdiff_t>(filled_rows) * w, w, base);
-    // pos[u + 1]: events at column u, found in the same pass as the run's end.
-    std::fill(pos.begin(), pos.end(), 0u);
-    for (; j < n && row[j] == r; ++j) ++pos[slot(j) + 1];
-    uint32_t* row_start = start_.data() + static_cast<size_t>(v) * static_cast<size_t>(w);
-    pos[0] = base;
-    for (int u = 0; u < w; ++u) {
-      row_start[u] = pos[static_cast<size_t>(u)];
-      pos[static_cast<size_t>(u) + 1] += pos[static_cast<size_t>(u)];
-    }
-    const uint32_t row_end = pos[static_cast<size_t>(w)];
-    // Events outside the columns are written past the row's end, where the next
-    // row overwrites them (and the final resize drops them).
-    for (size_t k = i; k < j; ++k) times_[pos[slot(k)]++] = -dt[k];
-    base = row_end;
-    filled_rows = v + 1;
-    i = j;
-  }
-  for (; filled_rows < h; ++filled_rows)
-    std::fill_n(start_.begin() + static_cast<ptrdiff_t>(filled_rows) * w, w, base);
-  start_.back() = base;
-  times_.resize(base);
-}
 
 namespace {
 
@@ -194,6 +104,48 @@ void AddSample(PlaneSamples* smp, int dx, int dy, double sum, int cnt) {
   smp->events += cnt;
 }
 
+// Running in-band sums over the n times of one run: sum[k] (of t - tc) and cnt[k]
+// over the first k times, for k = 0 .. n. A scalar running sum waits a float add's
+// latency per event; four at a time, a prefix sum inside an SSE register, the
+// chain is one add per four events.
+void RunningBandSums(const float* t, uint32_t n, float lo, float hi, float tc, float* sum, int* cnt) {
+  sum[0] = 0;
+  cnt[0] = 0;
+  uint32_t k = 0;
+  float acc = 0;
+  int c = 0;
+#if defined(__SSE2__)
+  const __m128 vlo = _mm_set1_ps(lo), vhi = _mm_set1_ps(hi), vtc = _mm_set1_ps(tc);
+  __m128 carry = _mm_setzero_ps();
+  __m128i count_carry = _mm_setzero_si128();
+  for (; k + 4 <= n; k += 4) {
+    const __m128 x = _mm_loadu_ps(t + k);
+    const __m128 in = _mm_and_ps(_mm_cmpge_ps(x, vlo), _mm_cmple_ps(x, vhi));
+    __m128 v = _mm_and_ps(_mm_sub_ps(x, vtc), in);
+    __m128i m = _mm_castps_si128(in);  // -1 in band, 0 outside
+    v = _mm_add_ps(v, _mm_castsi128_ps(_mm_slli_si128(_mm_castps_si128(v), 4)));
+    v = _mm_add_ps(v, _mm_castsi128_ps(_mm_slli_si128(_mm_castps_si128(v), 8)));
+    m = _mm_add_epi32(m, _mm_slli_si128(m, 4));
+    m = _mm_add_epi32(m, _mm_slli_si128(m, 8));
+    v = _mm_add_ps(v, carry);
+    const __m128i counts = _mm_sub_epi32(count_carry, m);
+    _mm_storeu_ps(sum + k + 1, v);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(cnt + k + 1), counts);
+    carry = _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 3, 3, 3));
+    count_carry = _mm_shuffle_epi32(counts, _MM_SHUFFLE(3, 3, 3, 3));
+  }
+  acc = sum[k];
+  c = cnt[k];
+#endif
+  for (; k < n; ++k) {
+    const bool in = (t[k] >= lo) & (t[k] <= hi);
+    acc += in ? t[k] - tc : 0.0f;
+    c += in;
+    sum[k + 1] = acc;
+    cnt[k + 1] = c;
+  }
+}
+
 }  // namespace
 
 std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int v,
@@ -233,18 +185,7 @@ std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int
       run_sum = heap_sum.data();
       run_cnt = heap_cnt.data();
     }
-    float acc = 0;
-    int cnt = 0;
-    run_sum[0] = 0;
-    run_cnt[0] = 0;
-    for (uint32_t k = 0; k < n; ++k) {
-      const float t = times[b + k];
-      const bool in = (t >= lo) & (t <= hi);
-      acc += in ? t - tc : 0.0f;
-      cnt += in;
-      run_sum[k + 1] = acc;
-      run_cnt[k + 1] = cnt;
-    }
+    RunningBandSums(times + b, n, lo, hi, tc, run_sum, run_cnt);
     for (int j = 0; j <= 2 * rr; ++j) {
       const uint32_t k0 = st[j] - b, k1 = st[j + 1] - b;
       AddSample(&smp, j - rr, dy, run_sum[k1] - run_sum[k0], run_cnt[k1] - run_cnt[k0]);

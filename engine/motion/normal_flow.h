@@ -7,33 +7,9 @@
 #include <optional>
 #include <vector>
 
-#include "engine/motion/window_events.h"
+#include "engine/motion/pixel_event_index.h"
 
 namespace saccade::motion {
-
-// The events of a window bucketed by their nearest undistorted pixel inside a
-// ROI (counting sort), so the events around a pixel are found without a search.
-class PixelEventIndex {
- public:
-  PixelEventIndex(const WindowEvents& events, const PixelRoi& roi);
-  const PixelRoi& roi() const { return roi_; }
-  // Times t_k - t_ref (s) of the events at ROI-relative pixel (u, v), in time order.
-  const float* begin(int u, int v) const { return times_.data() + start_[cell(u, v)]; }
-  const float* end(int u, int v) const { return times_.data() + start_[cell(u, v) + 1]; }
-  // Position in the index of the first event at (u, v); times() and cols() are indexed by it.
-  uint32_t first(int u, int v) const { return start_[cell(u, v)]; }
-  const float* times() const { return times_.data(); }
-  // Index positions of the first events of pixels (u, v), (u + 1, v), ...: the pixels
-  // of a row are one run, pixel u + j's events in [starts[j], starts[j + 1]).
-  const uint32_t* starts(int u, int v) const { return start_.data() + cell(u, v); }
-
- private:
-  void BuildByRows(const WindowEvents& events);
-  size_t cell(int u, int v) const { return static_cast<size_t>(v) * static_cast<size_t>(roi_.width()) + static_cast<size_t>(u); }
-  PixelRoi roi_;
-  std::vector<uint32_t> start_;
-  std::vector<float> times_;
-};
 
 struct NormalFlowOptions {
   int radius_px = 4;            // the fit uses the (2r+1)^2 window, as paper 000's code (at most 16)

@@ -5,61 +5,61 @@
 #include <vector>
 #include <opencv2/imgproc.hpp>
 
+#include "engine/repr/bilateral.h"
+
 namespace saccade::repr {
+
+namespace {
+
+// The raw surface's images and where the gathering pass writes them.
+motion::NearestTimes RawSurface(LinearTimeSurface* s, const motion::WindowEvents& ev, const motion::PixelRoi& roi,
+                                const LtsOptions& opt) {
+  s->roi = roi;
+  const int w = std::max(1, roi.width()), h = std::max(1, roi.height());
+  s->empty_value = 0.5 * ev.span_s;
+  s->raw.create(h, w, CV_32F);
+  s->count.create(h, w, CV_32S);
+  if (roi.empty()) {  // a 1x1 surface without events
+    s->raw.setTo(s->empty_value);
+    s->count.setTo(0);
+  }
+  motion::NearestTimes nt;
+  nt.polarity = opt.polarity == PolaritySelect::kOn ? 1 : opt.polarity == PolaritySelect::kOff ? -1 : 0;
+  nt.empty = static_cast<float>(s->empty_value);
+  nt.t = s->raw.ptr<float>();
+  nt.count = s->count.ptr<int32_t>();
+  return nt;
+}
+
+void Smooth(LinearTimeSurface* s, const LtsOptions& opt) {
+  if (!opt.smooth) return;
+  cv::Mat m, b;
+  cv::medianBlur(s->raw, m, 3);
+  if (opt.bilateral_diameter > 0)
+    BilateralFilter(m, b, opt.bilateral_diameter, opt.bilateral_sigma_time_s, opt.bilateral_sigma_space_px);
+  else
+    b = m;
+  if (opt.gaussian_sigma_px > 0) cv::GaussianBlur(b, s->smoothed, cv::Size(0, 0), opt.gaussian_sigma_px);
+  else s->smoothed = b;
+}
+
+}  // namespace
 
 LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const motion::PixelRoi& roi,
                                          const LtsOptions& opt) {
   LinearTimeSurface s;
-  s.roi = roi;
-  const int w = std::max(1, roi.width()), h = std::max(1, roi.height());
-  s.empty_value = 0.5 * ev.span_s;
-  s.raw = cv::Mat(h, w, CV_32F, cv::Scalar(static_cast<float>(s.empty_value)));
-  s.count = cv::Mat::zeros(h, w, CV_32S);
-  // Time and count side by side: one cache line per pixel visit. The loop has no
-  // data-dependent branch (polarities and "nearer in time" are random, and a
-  // mispredicted branch per event would cost more than the rest of the loop):
-  // events that are skipped land in a spare cell past the end.
-  struct Cell {
-    float t;
-    int count;
-  };
-  const size_t n_cells = static_cast<size_t>(w) * static_cast<size_t>(h);
-  std::vector<Cell> cells(n_cells + 1, Cell{static_cast<float>(s.empty_value), 0});
-  const int8_t want = opt.polarity == PolaritySelect::kOn ? 1 : -1;
-  const bool both = opt.polarity == PolaritySelect::kBoth;
-  const int16_t* col = ev.col.data();
-  const int16_t* row = ev.row.data();
-  const int8_t* pol = ev.polarity.data();
-  const float* dt = ev.dt.data();
-  for (size_t i = 0, n = ev.size(); i < n; ++i) {
-    const int u = col[i] - roi.x0, v = row[i] - roi.y0;
-    const bool keep = (both | (pol[i] == want)) & (col[i] >= 0) & (row[i] >= 0) &
-                      (static_cast<unsigned>(u) < static_cast<unsigned>(w)) &
-                      (static_cast<unsigned>(v) < static_cast<unsigned>(h));
-    const size_t k = keep ? static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u) : n_cells;
-    Cell& c = cells[k];
-    float t = -dt[i];  // t_k - t_ref
-    t = (t == 0.0f) ? 1e-10f : t;
-    const bool nearer = (c.count == 0) | (std::fabs(t) < std::fabs(c.t));
-    c.t = nearer ? t : c.t;
-    ++c.count;
-  }
-  float* T = s.raw.ptr<float>();
-  int* C = s.count.ptr<int>();
-  for (size_t k = 0; k < n_cells; ++k) {
-    T[k] = cells[k].t;
-    C[k] = cells[k].count;
-  }
-  if (opt.smooth) {
-    cv::Mat m, b;
-    cv::medianBlur(s.raw, m, 3);
-    if (opt.bilateral_diameter > 0)
-      cv::bilateralFilter(m, b, opt.bilateral_diameter, opt.bilateral_sigma_time_s, opt.bilateral_sigma_space_px);
-    else
-      b = m;
-    if (opt.gaussian_sigma_px > 0) cv::GaussianBlur(b, s.smoothed, cv::Size(0, 0), opt.gaussian_sigma_px);
-    else s.smoothed = b;
-  }
+  const motion::NearestTimes nt = RawSurface(&s, ev, roi, opt);
+  if (!roi.empty()) motion::GatherNearestTimes(ev, roi, nt);
+  Smooth(&s, opt);
+  return s;
+}
+
+LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const motion::PixelRoi& roi,
+                                         const LtsOptions& opt, std::optional<motion::PixelEventIndex>* index) {
+  LinearTimeSurface s;
+  const motion::NearestTimes nt = RawSurface(&s, ev, roi, opt);
+  index->emplace(ev, roi, roi.empty() ? nullptr : &nt);
+  Smooth(&s, opt);
   return s;
 }
 

@@ -6,7 +6,9 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 
+#include "engine/motion/pixel_event_index.h"
 #include "engine/motion/window_events.h"
 
 namespace saccade::repr {
@@ -35,6 +37,10 @@ struct LinearTimeSurface {
 // Events are placed at their nearest undistorted pixel; those outside the ROI are ignored.
 LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& events, const motion::PixelRoi& roi,
                                          const LtsOptions& options = {});
+// The same surface, and the events bucketed by pixel (for plane fits) in *index,
+// from the one pass that buckets them.
+LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& events, const motion::PixelRoi& roi,
+                                         const LtsOptions& options, std::optional<motion::PixelEventIndex>* index);
 
 // The smoothed OFF-polarity surface of a window over the whole sensor (ideal
 // camera, t_ref at the window's midpoint), for display: blue where the edge

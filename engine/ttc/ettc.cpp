@@ -149,7 +149,12 @@ Registration Register(const repr::LinearTimeSurface& lts, const motion::PixelFra
 EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi& roi, const EttcOptions& opt) {
   EttcEstimate out;
   if (roi.empty() || ev.size() == 0) return out;
-  const repr::LinearTimeSurface lts = repr::BuildLinearTimeSurface(ev, roi, opt.lts);
+  // Plane fits bucket the window's events by pixel, in the pass that builds the
+  // LTS; the LTS-gradient variant needs no bucketing.
+  std::optional<motion::PixelEventIndex> index;
+  const repr::LinearTimeSurface lts = opt.flow_source == FlowSource::kPlaneFit
+                                          ? repr::BuildLinearTimeSurface(ev, roi, opt.lts, &index)
+                                          : repr::BuildLinearTimeSurface(ev, roi, opt.lts);
   const cv::Mat& S = lts.surface();
   cv::Mat gx, gy, gxx, gyy, gxy;
   cv::Sobel(S, gx, CV_32F, 1, 0, 3, 1.0 / 8);
@@ -197,9 +202,6 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
   std::vector<FlowRow> rows;
   rows.reserve(picked.size());
   out.contour.reserve(picked.size());
-  // Plane fits bucket the window's events by pixel; the LTS-gradient variant needs no pass over them.
-  std::optional<motion::PixelEventIndex> index;
-  if (opt.flow_source == FlowSource::kPlaneFit) index.emplace(ev, roi);
   for (const auto& [u, v] : picked) {
     const double x = (u + roi.x0 - fr.cx) / fr.fx, y = (v + roi.y0 - fr.cy) / fr.fy;
     const double t_s = S.at<float>(v, u);

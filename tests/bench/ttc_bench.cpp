@@ -3,10 +3,15 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "engine/motion/cmax.h"
+#include "engine/motion/normal_flow.h"
+#include "engine/repr/bilateral.h"
 #include "engine/repr/linear_time_surface.h"
 #include "engine/ttc/ettc.h"
 #include "tests/support/motion_generators.h"
@@ -125,6 +130,133 @@ void BM_EttcCmaxRefinement(benchmark::State& state) {
   Label(state, win);
 }
 BENCHMARK(BM_EttcCmaxRefinement)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
+
+// Stages of one linear-only estimate, each alone on the benchmark window.
+cv::Mat RawLts(const Window& win) {
+  repr::LtsOptions o;
+  o.smooth = false;
+  return repr::BuildLinearTimeSurface(win.w, win.scene.roi, o).raw;
+}
+
+// The raw LTS by a scatter of the events (the --flow lts path).
+void BM_StageLtsScatter(benchmark::State& state) {
+  const Window& win = TheWindow();
+  repr::LtsOptions o;
+  o.smooth = false;
+  for (auto _ : state) benchmark::DoNotOptimize(repr::BuildLinearTimeSurface(win.w, win.scene.roi, o).raw.data);
+}
+BENCHMARK(BM_StageLtsScatter)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Fastest);
+
+// The events bucketed by pixel for the plane fits, alone...
+void BM_StageIndex(benchmark::State& state) {
+  const Window& win = TheWindow();
+  for (auto _ : state) {
+    motion::PixelEventIndex idx(win.w, win.scene.roi);
+    benchmark::DoNotOptimize(idx.times());
+  }
+}
+BENCHMARK(BM_StageIndex)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Fastest);
+
+// ...and with the raw LTS gathered in the same pass (the plane-fit path).
+void BM_StageLtsAndIndex(benchmark::State& state) {
+  const Window& win = TheWindow();
+  repr::LtsOptions o;
+  o.smooth = false;
+  for (auto _ : state) {
+    std::optional<motion::PixelEventIndex> idx;
+    benchmark::DoNotOptimize(repr::BuildLinearTimeSurface(win.w, win.scene.roi, o, &idx).raw.data);
+    benchmark::DoNotOptimize(idx->times());
+  }
+}
+BENCHMARK(BM_StageLtsAndIndex)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Fastest);
+
+// The smoothing chain: median 3x3, bilateral, Gaussian.
+void BM_StageSmoothing(benchmark::State& state) {
+  const cv::Mat raw = RawLts(TheWindow());
+  const repr::LtsOptions o;
+  cv::Mat m, b, g;
+  for (auto _ : state) {
+    cv::medianBlur(raw, m, 3);
+    repr::BilateralFilter(m, b, o.bilateral_diameter, o.bilateral_sigma_time_s, o.bilateral_sigma_space_px);
+    cv::GaussianBlur(b, g, cv::Size(0, 0), o.gaussian_sigma_px);
+    benchmark::DoNotOptimize(g.data);
+  }
+}
+BENCHMARK(BM_StageSmoothing)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Fastest);
+
+// The bilateral filter alone, Saccade's and OpenCV's (max_diff: their largest difference, s).
+void BM_StageBilateral(benchmark::State& state) {
+  const cv::Mat raw = RawLts(TheWindow());
+  const repr::LtsOptions o;
+  cv::Mat m, ref;
+  cv::bilateralFilter(raw, ref, o.bilateral_diameter, o.bilateral_sigma_time_s, o.bilateral_sigma_space_px);
+  for (auto _ : state) {
+    repr::BilateralFilter(raw, m, o.bilateral_diameter, o.bilateral_sigma_time_s, o.bilateral_sigma_space_px);
+    benchmark::DoNotOptimize(m.data);
+  }
+  state.counters["max_diff"] = cv::norm(m, ref, cv::NORM_INF);
+}
+BENCHMARK(BM_StageBilateral)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Fastest);
+
+void BM_StageBilateralOpenCv(benchmark::State& state) {
+  const cv::Mat raw = RawLts(TheWindow());
+  const repr::LtsOptions o;
+  cv::Mat m;
+  for (auto _ : state) {
+    cv::bilateralFilter(raw, m, o.bilateral_diameter, o.bilateral_sigma_time_s, o.bilateral_sigma_space_px);
+    benchmark::DoNotOptimize(m.data);
+  }
+}
+BENCHMARK(BM_StageBilateralOpenCv)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Fastest);
+
+// The gradients and second derivatives of the contour band.
+void BM_StageSobel(benchmark::State& state) {
+  const Window& win = TheWindow();
+  const cv::Mat S = repr::BuildLinearTimeSurface(win.w, win.scene.roi).surface();
+  cv::Mat gx, gy, gxx, gyy, gxy;
+  for (auto _ : state) {
+    cv::Sobel(S, gx, CV_32F, 1, 0, 3, 1.0 / 8);
+    cv::Sobel(S, gy, CV_32F, 0, 1, 3, 1.0 / 8);
+    cv::Sobel(gx, gxx, CV_32F, 1, 0, 3, 1.0 / 8);
+    cv::Sobel(gy, gyy, CV_32F, 0, 1, 3, 1.0 / 8);
+    cv::Sobel(gx, gxy, CV_32F, 0, 1, 3, 1.0 / 8);
+    benchmark::DoNotOptimize(gxy.data);
+  }
+}
+BENCHMARK(BM_StageSobel)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Fastest);
+
+// The plane fits at the estimate's own contour points.
+void BM_StageFits(benchmark::State& state) {
+  const Window& win = TheWindow();
+  ttc::EttcOptions o;
+  o.refine = false;
+  const ttc::EttcEstimate e = ttc::EstimateEttc(win.w, win.scene.roi, o);
+  std::optional<motion::PixelEventIndex> idx;
+  const repr::LinearTimeSurface lts = repr::BuildLinearTimeSurface(win.w, win.scene.roi, o.lts, &idx);
+  const cv::Mat& S = lts.surface();
+  cv::Mat gx, gy;
+  cv::Sobel(S, gx, CV_32F, 1, 0, 3, 1.0 / 8);
+  cv::Sobel(S, gy, CV_32F, 0, 1, 3, 1.0 / 8);
+  const motion::PixelFrame& fr = win.w.frame;
+  struct Point {
+    int u, v;
+    double t, hint;
+  };
+  std::vector<Point> points;
+  for (const auto& c : e.contour) {
+    const int u = static_cast<int>(std::lround(c.x * fr.fx + fr.cx)) - win.scene.roi.x0;
+    const int v = static_cast<int>(std::lround(c.y * fr.fy + fr.cy)) - win.scene.roi.y0;
+    points.push_back({u, v, S.at<float>(v, u), std::hypot(gx.at<float>(v, u), gy.at<float>(v, u))});
+  }
+  int ok = 0;
+  for (auto _ : state) {
+    ok = 0;
+    for (const Point& p : points) ok += motion::FitNormalFlow(*idx, p.u, p.v, p.t, p.hint, o.flow).has_value();
+  }
+  state.counters["fits"] = static_cast<double>(points.size());
+  state.counters["ok"] = ok;
+}
+BENCHMARK(BM_StageFits)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Fastest);
 
 }  // namespace
 }  // namespace saccade

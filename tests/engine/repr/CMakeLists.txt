@@ -1,1 +1,1 @@
-saccade_add_test(engine_repr_test SOURCES event_frame_test.cpp noise_filter_test.cpp LIBS saccade_engine)
+saccade_add_test(engine_repr_test SOURCES event_frame_test.cpp linear_time_surface_test.cpp noise_filter_test.cpp LIBS saccade_engine saccade_test_support)

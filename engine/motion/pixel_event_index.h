@@ -1,0 +1,55 @@
+// The events of a window bucketed by pixel, for fits to the events around a pixel.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/motion/window_events.h"
+
+namespace saccade::motion {
+
+// Per pixel of a ROI, the signed time t_k - t_ref (s) of the event of one polarity
+// nearest in time to t_ref and the number of such events: the raw linear time
+// surface (repr::BuildLinearTimeSurface). An exact 0 is stored as 1e-10, pixels
+// without such an event hold `empty`. The arrays are row-major, roi.width() wide,
+// allocated by the caller.
+struct NearestTimes {
+  int polarity = -1;         // +1 ON, -1 OFF, 0 both
+  float empty = 0;
+  float* t = nullptr;
+  int32_t* count = nullptr;
+};
+
+// The nearest times of the events inside roi, by one pass over the events in any order.
+void GatherNearestTimes(const WindowEvents& events, const PixelRoi& roi, const NearestTimes& out);
+
+// The events of a window bucketed by their nearest undistorted pixel inside a
+// ROI (counting sort), so the events around a pixel are found without a search.
+class PixelEventIndex {
+ public:
+  // With `nearest`, the pass that places the events also gathers each pixel's
+  // nearest-in-time event of one polarity into it.
+  PixelEventIndex(const WindowEvents& events, const PixelRoi& roi, const NearestTimes* nearest = nullptr);
+  const PixelRoi& roi() const { return roi_; }
+  // Times t_k - t_ref (s) of the events at ROI-relative pixel (u, v), in time order.
+  const float* begin(int u, int v) const { return times_.data() + start_[cell(u, v)]; }
+  const float* end(int u, int v) const { return times_.data() + start_[cell(u, v) + 1]; }
+  // Position in the index of the first event at (u, v); times() is indexed by it.
+  uint32_t first(int u, int v) const { return start_[cell(u, v)]; }
+  const float* times() const { return times_.data(); }
+  // Index positions of the first events of pixels (u, v), (u + 1, v), ...: the pixels
+  // of a row are one run, pixel u + j's events in [starts[j], starts[j + 1]).
+  const uint32_t* starts(int u, int v) const { return start_.data() + cell(u, v); }
+
+ private:
+  template <bool kNearest>
+  void BuildByRows(const WindowEvents& events, const NearestTimes* nearest);
+  // Rows [v0, v1) without events: empty cells (and nearest times).
+  void FillRows(int v0, int v1, uint32_t base, const NearestTimes* nearest);
+  size_t cell(int u, int v) const { return static_cast<size_t>(v) * static_cast<size_t>(roi_.width()) + static_cast<size_t>(u); }
+  PixelRoi roi_;
+  std::vector<uint32_t> start_;
+  std::vector<float> times_;
+};
+
+}  // namespace saccade::motion

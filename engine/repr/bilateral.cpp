@@ -1,0 +1,179 @@
+#include "engine/repr/bilateral.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+#include <opencv2/core.hpp>
+#include <cstdint>
+#include <cstring>
+
+// The AVX2 instantiation passes 32-byte vectors only between always-inlined
+// functions of one AVX2 function, so no call crosses the ABI that GCC warns about.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+namespace saccade::repr {
+
+namespace {
+
+// One pass of the pair weights, written once for GCC/Clang vector types of any
+// width and compiled twice: for SSE2 (the baseline) and for AVX2 with FMA, chosen
+// at run time.
+template <typename VF>
+struct Lanes {
+  static constexpr int kN = static_cast<int>(sizeof(VF) / sizeof(float));
+};
+
+// e^x for x <= 0: x = n ln 2 + r with |r| <= ln 2 / 2, e^r by the polynomial of
+// the Cephes library's expf (relative error about 1e-7), 2^n built in the exponent
+// bits. Below -87 the argument is clamped (the result is then about 1e-38).
+template <typename VF, typename VI>
+inline __attribute__((always_inline)) VF ExpNonPositive(VF x) {
+  x = x < -87.0f ? VF{} - 87.0f : x;
+  // Truncating y - 1/2 rounds y <= 0 to a nearest integer.
+  const VI n = __builtin_convertvector(x * 1.44269504088896341f - 0.5f, VI);
+  const VF nf = __builtin_convertvector(n, VF);
+  VF r = x - nf * 0.693359375f;
+  r = r - nf * -2.12194440e-4f;
+  VF y = r * 1.9875691500e-4f + 1.3981999507e-3f;
+  y = y * r + 8.3334519073e-3f;
+  y = y * r + 4.1665795894e-2f;
+  y = y * r + 1.6666665459e-1f;
+  y = y * r + 5.0000001201e-1f;
+  y = y * r * r + r + 1.0f;
+  const VI bits = (n + 127) << 23;
+  VF pow2n;
+  std::memcpy(&pow2n, &bits, sizeof pow2n);
+  return y * pow2n;
+}
+
+template <typename VF>
+inline __attribute__((always_inline)) VF Load(const float* p) {
+  VF v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+template <typename VF>
+inline __attribute__((always_inline)) void Store(float* p, VF v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+// For x in [x0, x1): the weight of the pair (a[x], b[x]) added to both ends' sums.
+template <typename VF, typename VI>
+inline __attribute__((always_inline)) void PairPass(const float* a, const float* b, float* sa, float* wa, float* sb,
+                                                    float* wb, int x0, int x1, float range_coeff, float space_weight) {
+  constexpr int kN = Lanes<VF>::kN;
+  int x = x0;
+  for (; x + kN <= x1; x += kN) {
+    const VF va = Load<VF>(a + x), vb = Load<VF>(b + x);
+    const VF d = vb - va;
+    const VF wk = space_weight * ExpNonPositive<VF, VI>(range_coeff * (d * d));
+    Store(sa + x, Load<VF>(sa + x) + wk * vb);
+    Store(wa + x, Load<VF>(wa + x) + wk);
+    Store(sb + x, Load<VF>(sb + x) + wk * va);
+    Store(wb + x, Load<VF>(wb + x) + wk);
+  }
+  for (; x < x1; ++x) {
+    const float d = b[x] - a[x];
+    const float wk = space_weight * std::exp(range_coeff * d * d);
+    sa[x] += wk * b[x];
+    wa[x] += wk;
+    sb[x] += wk * a[x];
+    wb[x] += wk;
+  }
+}
+
+using PairPassFn = void (*)(const float*, const float*, float*, float*, float*, float*, int, int, float, float);
+
+typedef float F4 __attribute__((vector_size(16)));
+typedef int32_t I4 __attribute__((vector_size(16)));
+void PairPass4(const float* a, const float* b, float* sa, float* wa, float* sb, float* wb, int x0, int x1, float rc,
+               float sw) {
+  PairPass<F4, I4>(a, b, sa, wa, sb, wb, x0, x1, rc, sw);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+typedef float F8 __attribute__((vector_size(32)));
+typedef int32_t I8 __attribute__((vector_size(32)));
+__attribute__((target("avx2,fma"))) void PairPass8(const float* a, const float* b, float* sa, float* wa, float* sb,
+                                                   float* wb, int x0, int x1, float rc, float sw) {
+  PairPass<F8, I8>(a, b, sa, wa, sb, wb, x0, x1, rc, sw);
+}
+#endif
+
+PairPassFn ChoosePairPass() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return PairPass8;
+#endif
+  return PairPass4;
+}
+
+}  // namespace
+
+void BilateralFilter(const cv::Mat& src, cv::Mat& dst, int diameter, double sigma_range, double sigma_space) {
+  CV_Assert(src.type() == CV_32FC1 && src.data != dst.data);
+  if (src.empty() || sigma_range <= 1e-6 || sigma_space <= 1e-6) {
+    src.copyTo(dst);
+    return;
+  }
+  const int radius = std::max(1, diameter <= 0 ? static_cast<int>(std::lround(sigma_space * 1.5)) : diameter / 2);
+  const float range_coeff = static_cast<float>(-0.5 / (sigma_range * sigma_range));
+  const double space_coeff = -0.5 / (sigma_space * sigma_space);
+  cv::Mat padded;
+  cv::copyMakeBorder(src, padded, radius, radius, radius, radius, cv::BORDER_REFLECT_101);
+  // A pair of pixels has one weight for both: each pair is visited once, from the
+  // upper (or, in a row, the left) one, by the half of the disc's offsets with
+  // dy > 0 or dy = 0 < dx; both ends accumulate it. Rows are done in order, so a
+  // row is complete once its own pairs are (those with rows above came before),
+  // and the sums live in a ring of radius + 1 padded rows.
+  struct Offset {
+    int dy, dx;
+    float space_weight;
+  };
+  std::vector<Offset> half;
+  for (int i = 0; i <= radius; ++i)
+    for (int j = -radius; j <= radius; ++j) {
+      const double r = std::sqrt(static_cast<double>(i * i + j * j));
+      if (r > radius || (i == 0 && j <= 0)) continue;
+      half.push_back({i, j, static_cast<float>(std::exp(r * r * space_coeff))});
+    }
+  const int wp = padded.cols, hp = padded.rows, ring = radius + 1;
+  std::vector<float> sum(static_cast<size_t>(ring) * static_cast<size_t>(wp));
+  std::vector<float> wsum(sum.size());
+  const auto ring_row = [&](std::vector<float>& v, int y) { return v.data() + static_cast<size_t>(y % ring) * static_cast<size_t>(wp); };
+  // Row y's sums start from its own value with weight 1.
+  const auto start_row = [&](int y) {
+    const float* p = padded.ptr<float>(y);
+    std::copy_n(p, wp, ring_row(sum, y));
+    std::fill_n(ring_row(wsum, y), wp, 1.0f);
+  };
+  for (int y = 0; y < std::min(ring, hp); ++y) start_row(y);
+  dst.create(src.size(), CV_32FC1);
+  static const PairPassFn pair_pass = ChoosePairPass();
+  for (int y = 0; y < hp; ++y) {
+    const float* a = padded.ptr<float>(y);
+    for (const Offset& o : half) {
+      if (y + o.dy >= hp) continue;
+      const float* b = padded.ptr<float>(y + o.dy) + o.dx;
+      float* sa = ring_row(sum, y);
+      float* wa = ring_row(wsum, y);
+      float* sb = ring_row(sum, y + o.dy) + o.dx;
+      float* wb = ring_row(wsum, y + o.dy) + o.dx;
+      // Pixels x of row y whose partner x + dx is in the padded row.
+      const int x0 = std::max(0, -o.dx), x1 = std::min(wp, wp - o.dx);
+      pair_pass(a, b, sa, wa, sb, wb, x0, x1, range_coeff, o.space_weight);
+    }
+    // Row y is complete: an output row if inside the border; its ring slot goes to row y + ring.
+    if (y >= radius && y < hp - radius) {
+      const float* s = ring_row(sum, y) + radius;
+      const float* ws = ring_row(wsum, y) + radius;
+      float* out = dst.ptr<float>(y - radius);
+      for (int x = 0; x < src.cols; ++x) out[x] = s[x] / ws[x];
+    }
+    if (y + ring < hp) start_row(y + ring);
+  }
+}
+
+}  // namespace saccade::repr

@@ -1,0 +1,120 @@
+#include "engine/repr/linear_time_surface.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <algorithm>
+#include <optional>
+#include <random>
+#include <tuple>
+
+#include "engine/repr/bilateral.h"
+#include "tests/support/motion_generators.h"
+
+namespace saccade::repr {
+namespace {
+
+// A window of a looming scene with bursts (several events per pixel, of both
+// polarities), and the same events in time order instead of by row.
+struct Windows {
+  motion::WindowEvents by_row, by_time;
+  motion::PixelRoi roi;
+};
+
+Windows Looming() {
+  test::LoomingScene scene;
+  scene.a_z = 1.0;
+  scene.rings = 20;
+  scene.repeats = 3;
+  const std::vector<Event> events = test::LoomingEvents(scene);
+  const motion::Undistorter und(320, 240, scene.frame);
+  Windows w;
+  w.roi = scene.roi;
+  w.by_row = motion::MakeWindow(EventSpan(events.data(), events.size()), und, scene.t_ref_us);
+  // The scene's events are all OFF: make every third ON, so that polarity selection matters.
+  for (size_t k = 0; k < w.by_row.size(); k += 3) w.by_row.polarity[k] = 1;
+  // Time order: the same events, stably sorted by time.
+  std::vector<size_t> order(w.by_row.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return w.by_row.dt[a] > w.by_row.dt[b]; });
+  w.by_time.frame = w.by_row.frame;
+  w.by_time.span_s = w.by_row.span_s;
+  for (const size_t k : order) {
+    w.by_time.x.push_back(w.by_row.x[k]);
+    w.by_time.y.push_back(w.by_row.y[k]);
+    w.by_time.dt.push_back(w.by_row.dt[k]);
+    w.by_time.polarity.push_back(w.by_row.polarity[k]);
+    w.by_time.col.push_back(w.by_row.col[k]);
+    w.by_time.row.push_back(w.by_row.row[k]);
+  }
+  return w;
+}
+
+bool Identical(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a != b) == 0;
+}
+
+TEST(LinearTimeSurface, TheIndexPassGathersTheSameSurfaceAsTheScatter) {
+  const Windows w = Looming();
+  ASSERT_GT(w.by_row.size(), 100000u);
+  for (const PolaritySelect p : {PolaritySelect::kOff, PolaritySelect::kOn, PolaritySelect::kBoth}) {
+    LtsOptions o;
+    o.polarity = p;
+    const LinearTimeSurface ref = BuildLinearTimeSurface(w.by_row, w.roi, o);
+    for (const motion::WindowEvents* ev : {&w.by_row, &w.by_time}) {
+      std::optional<motion::PixelEventIndex> index;
+      const LinearTimeSurface s = BuildLinearTimeSurface(*ev, w.roi, o, &index);
+      ASSERT_TRUE(index.has_value());
+      EXPECT_TRUE(Identical(s.raw, ref.raw)) << static_cast<int>(p);
+      EXPECT_TRUE(Identical(s.count, ref.count)) << static_cast<int>(p);
+      EXPECT_TRUE(Identical(s.smoothed, ref.smoothed)) << static_cast<int>(p);
+    }
+    EXPECT_GT(cv::countNonZero(ref.count), 1000);
+  }
+}
+
+TEST(LinearTimeSurface, TheIndexHoldsEachPixelsEventsInTimeOrderWhateverTheInputOrder) {
+  // By row, long rows are placed in four interleaved segments; in time order, the
+  // general counting sort runs. Both must give the same lists.
+  const Windows w = Looming();
+  const motion::PixelEventIndex a(w.by_row, w.roi), b(w.by_time, w.roi);
+  size_t events = 0;
+  for (int v = 0; v < w.roi.height(); ++v)
+    for (int u = 0; u < w.roi.width(); ++u) {
+      const std::vector<float> la(a.begin(u, v), a.end(u, v)), lb(b.begin(u, v), b.end(u, v));
+      ASSERT_EQ(la, lb) << u << "," << v;
+      ASSERT_TRUE(std::is_sorted(la.begin(), la.end())) << u << "," << v;
+      events += la.size();
+    }
+  EXPECT_GT(events, 100000u);
+}
+
+TEST(Bilateral, AgreesWithOpenCvToFloatRounding) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> U(-0.1f, 0.1f);
+  // A time-surface-like image: smooth ramps, noise, and patches of the empty value.
+  cv::Mat img(61, 83, CV_32F);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      img.at<float>(y, x) = ((x / 9 + y / 7) % 3 == 0) ? 0.1f : 0.002f * (x - 40) + 0.1f * U(rng) * 0.05f;
+  for (const auto& [d, sr, ss] : {std::tuple{5, 0.1, 1.0}, std::tuple{7, 0.02, 2.0}, std::tuple{3, 0.5, 0.7},
+                                  std::tuple{0, 0.05, 1.5}}) {
+    cv::Mat ref, own;
+    cv::bilateralFilter(img, ref, d, sr, ss);
+    BilateralFilter(img, own, d, sr, ss);
+    ASSERT_EQ(own.size(), img.size());
+    EXPECT_LT(cv::norm(own, ref, cv::NORM_INF), 2e-6) << d << " " << sr << " " << ss;
+    // And it smooths: not the input.
+    EXPECT_GT(cv::norm(own, img, cv::NORM_INF), 1e-3);
+  }
+  // Image narrower than a vector of lanes, and a constant one.
+  cv::Mat small(3, 2, CV_32F, cv::Scalar(0.05f)), out;
+  small.at<float>(1, 1) = -0.05f;
+  cv::Mat ref;
+  cv::bilateralFilter(small, ref, 5, 0.1, 1.0);
+  BilateralFilter(small, out, 5, 0.1, 1.0);
+  EXPECT_LT(cv::norm(out, ref, cv::NORM_INF), 2e-6);
+}
+
+}  // namespace
+}  // namespace saccade::repr
