@@ -78,6 +78,10 @@ class TtcCommand final : public Command {
     sub_->add_flag("--normalized", opt_.cmax.contrast.normalized, "CMax: the normalised objective");
     sub_->add_option("--flow", flow_, "ettc normal flow: plane (fits to the events) or lts (the smoothed LTS gradient, faster)")
         ->capture_default_str();
+    sub_->add_option("--flow-radius", opt_.ettc.flow.radius_px,
+                     "ettc plane fits: window radius, px (the window is 2r+1 square; paper 000's code: 4)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 16));
     sub_->add_option("--lts-bilateral", opt_.ettc.lts.bilateral_diameter,
                      "ettc LTS smoothing: bilateral filter diameter, px (0: median and Gaussian only)")
         ->capture_default_str()

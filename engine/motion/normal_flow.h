@@ -12,7 +12,9 @@
 namespace saccade::motion {
 
 struct NormalFlowOptions {
-  int radius_px = 4;            // the fit uses the (2r+1)^2 window, as paper 000's code (at most 16)
+  // The fit uses the (2r+1)^2 window (at most r = 16). Paper 000's code takes 9x9 (r = 4);
+  // 7x7 halved e_TTC on the simulated sequences (docs/ACCURACY.md) at less cost.
+  int radius_px = 3;
   int min_events = 12;          // events in the band (and at least 6 pixels)
   // Events are kept within a time band around the centre's time: the time the
   // edge needs to cross band_px pixels (from the time-gradient hint), at least min_band_s.

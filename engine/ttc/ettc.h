@@ -81,7 +81,7 @@ struct EttcOptions {
   motion::NormalFlowOptions flow;
   double min_gradient_sq = 1e-7;        // (s/px)^2: flatter LTS pixels are not contour
   double max_second_derivative = 1e-3;  // (s/px^2)^2: curvature energy bound of the contour band
-  int points_per_quadrant = 250;        // of gradient direction (the paper: 4 x 500)
+  int points_per_quadrant = 150;        // of gradient direction (the paper: 4 x 500)
   int min_points = 40;
   int linear_iterations = 6;
   bool refine = true;                   // registration after the linear solve

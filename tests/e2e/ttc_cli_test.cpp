@@ -63,6 +63,24 @@ TEST(TtcCli, SingleEstimateRecoversTheDivergence) {
   }
 }
 
+TEST(TtcCli, ThePlaneFitWindowIsAnOption) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  const std::string rec = LoomingRecording(dir);
+  for (const std::string radius : {"2", "3", "4"}) {
+    const auto j = RunJson({"ttc", rec, "--box", "20,10,300,230", "--single", "--flow-radius", radius, "--json",
+                            "--size", "320x240", "--cache-dir", dir + "/cache"});
+    ASSERT_FALSE(j.contains("error")) << j.dump();
+    EXPECT_NEAR(j["a_z"].get<double>(), 0.8, 0.04) << radius;
+  }
+  for (const std::string radius : {"0", "17"}) {
+    int code = 0;
+    const auto j = RunJson({"ttc", rec, "--box", "20,10,300,230", "--single", "--flow-radius", radius, "--size",
+                            "320x240", "--cache-dir", dir + "/cache"}, &code);
+    EXPECT_EQ(code, 2) << radius;
+    EXPECT_NE(j["error"].get<std::string>().find("flow-radius"), std::string::npos) << j.dump();
+  }
+}
+
 TEST(TtcCli, SteppedWindowsWriteTheCsvAndScoreAgainstGroundTruth) {
   const std::string dir = test::ScratchDir("ttc_cli");
   const std::string rec = LoomingRecording(dir);

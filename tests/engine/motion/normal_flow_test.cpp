@@ -27,16 +27,19 @@ WindowEvents MovingEdge(double angle, double speed, double outlier_fraction, uns
 }
 
 TEST(NormalFlow, PlaneFitRecoversTheEdgeVelocity) {
-  for (double angle : {0.0, 0.7, 2.0, -2.5}) {
-    const WindowEvents w = MovingEdge(angle, 250, 0, 1);
-    const PixelEventIndex index(w, {0, 0, 40, 40});
-    const auto f = FitNormalFlow(index, 20, 20, 0.0, 1.0 / 250);
-    ASSERT_TRUE(f.has_value()) << angle;
-    EXPECT_NEAR(f->nx, 250 * std::cos(angle), 1e-3) << angle;
-    EXPECT_NEAR(f->ny, 250 * std::sin(angle), 1e-3) << angle;
-    EXPECT_NEAR(f->t, 0.0, 1e-9);
-    EXPECT_EQ(f->events, 81);
-  }
+  for (const int radius : {2, 3, 4})
+    for (double angle : {0.0, 0.7, 2.0, -2.5}) {
+      const WindowEvents w = MovingEdge(angle, 250, 0, 1);
+      const PixelEventIndex index(w, {0, 0, 40, 40});
+      NormalFlowOptions o;
+      o.radius_px = radius;
+      const auto f = FitNormalFlow(index, 20, 20, 0.0, 1.0 / 250, o);
+      ASSERT_TRUE(f.has_value()) << angle;
+      EXPECT_NEAR(f->nx, 250 * std::cos(angle), 1e-3) << angle << " r " << radius;
+      EXPECT_NEAR(f->ny, 250 * std::sin(angle), 1e-3) << angle << " r " << radius;
+      EXPECT_NEAR(f->t, 0.0, 1e-9);
+      EXPECT_EQ(f->events, (2 * radius + 1) * (2 * radius + 1));
+    }
 }
 
 // A hot pixel in the window (3000 events, most outside the time band) makes its
@@ -52,8 +55,8 @@ TEST(NormalFlow, AHotPixelsLongRunIsGatheredToo) {
   ASSERT_TRUE(f.has_value());
   ASSERT_TRUE(g.has_value());
   // The band is +-6 px of crossing time, 0.024 s: events 1140 to 1860 of the hot pixel's fall in it.
-  EXPECT_EQ(f->events, 81 + 721);
-  EXPECT_EQ(g->events, 81);
+  EXPECT_EQ(f->events, 49 + 721);  // the default 7x7 window
+  EXPECT_EQ(g->events, 49);
 }
 
 TEST(NormalFlow, RobustToOutliers) {
