@@ -143,7 +143,7 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
   float* times = times_.data();
   const auto slot = [&](size_t k) -> uint32_t {
     const int u = col[k] - x0;
-    return (col[k] >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w))
+    return ((col[k] >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w)))
                ? static_cast<uint32_t>(u)
                : static_cast<uint32_t>(w);
   };
