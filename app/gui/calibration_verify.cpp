@@ -146,9 +146,8 @@ void CalibrationVerify::redraw() {
             .arg(seq_->events->info.height));
     return;
   }
-  // The RGB frame at the playhead on the event clock: the frames offset plus the
-  // offset of the rig being verified (FramesShiftUs, with this rig).
-  const int64_t shift = frames_offset_us_ + rig_->rgb_time_offset_us;
+  // The RGB frame at the playhead on the event clock, with the rig being verified.
+  const int64_t shift = FramesShiftUs(frames_offset_us_, &*rig_);
   const size_t k = seq_->frames->nearest(t_us_ - shift);
   if (k >= seq_->frames->size()) return;
   // The frame is decoded (and dimmed, so the events stand out) once per frame, not per scrub step.

@@ -173,7 +173,7 @@ int64_t SequenceViews::stream_offset_us(const std::string& role) const {
 }
 
 int64_t SequenceViews::frame_shift_us() const {
-  return frames_offset_us() + (seq_ && seq_->rig ? seq_->rig->rgb_time_offset_us : 0);
+  return FramesShiftUs(frames_offset_us(), seq_ && seq_->rig ? &*seq_->rig : nullptr);
 }
 
 void SequenceViews::set_noise_filter(const repr::NoiseFilterOptions& options) {

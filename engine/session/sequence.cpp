@@ -4,8 +4,12 @@
 
 namespace saccade {
 
+int64_t FramesShiftUs(int64_t frames_offset_us, const Rig* rig) {
+  return frames_offset_us + (rig ? rig->rgb_time_offset_us : 0);
+}
+
 int64_t FramesShiftUs(const SessionFile* session, const Rig* rig) {
-  return (session ? session->offset_us("frames") : 0) + (rig ? rig->rgb_time_offset_us : 0);
+  return FramesShiftUs(session ? session->offset_us("frames") : 0, rig);
 }
 
 int64_t FramesShiftUs(const Sequence& seq) {

@@ -47,7 +47,9 @@ Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io
 
 // What puts the RGB frames' timestamps on the event clock: the session's "frames"
 // offset plus the rig's rgb_time_offset_us (a frame stamped t is at t + shift).
-// Either may be absent (null).
+// Either may be absent (null). The first form takes the frames offset as given
+// (e.g. the views' current one, which the user may have changed since the save).
+int64_t FramesShiftUs(int64_t frames_offset_us, const Rig* rig);
 int64_t FramesShiftUs(const SessionFile* session, const Rig* rig);
 int64_t FramesShiftUs(const Sequence& seq);
 
