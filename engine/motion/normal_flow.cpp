@@ -156,7 +156,7 @@ std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int
   if (u - r < 0 || v - r < 0 || u + r >= roi.width() || v + r >= roi.height()) return std::nullopt;
   const double band = std::max(opt.min_band_s, opt.band_px * gradient_hint);
   // One sample per pixel of the window: the mean time of its events inside the band,
-  // weighted by their number (the same fit as to every event, on at most 81 rows;
+  // weighted by their number (the same fit as to every event, on at most (2r+1)^2 rows;
   // picking one event per pixel instead, e.g. the nearest in time, would bias the
   // times towards the centre's and the flow towards higher speeds).
   PlaneSamples smp;

@@ -28,6 +28,15 @@ inline void UpdateNearest(float* t_cell, int32_t* count_cell, float dt, int8_t p
   *count_cell = count + static_cast<int32_t>(keep);
 }
 
+// The ROI-relative cell of an event's pixel, row-major, or `outside` for an event
+// outside the ROI (or the image), without a branch.
+inline uint32_t CellOf(int16_t col, int16_t row, const PixelRoi& roi, int w, int h, uint32_t outside) {
+  const int u = col - roi.x0, v = row - roi.y0;
+  const bool in = (col >= 0) & (row >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w)) &
+                  (static_cast<unsigned>(v) < static_cast<unsigned>(h));
+  return in ? static_cast<uint32_t>(v) * static_cast<uint32_t>(w) + static_cast<uint32_t>(u) : outside;
+}
+
 }  // namespace
 
 void GatherNearestTimes(const WindowEvents& ev, const PixelRoi& roi, const NearestTimes& out) {
@@ -44,12 +53,11 @@ void GatherNearestTimes(const WindowEvents& ev, const PixelRoi& roi, const Neare
   const float* dt = ev.dt.data();
   float* t_out = out.t;
   int32_t* count_out = out.count;
-  const int want = out.polarity, x0 = roi.x0, y0 = roi.y0;
+  const int want = out.polarity;
+  const uint32_t outside = static_cast<uint32_t>(cells);
   for (size_t i = 0, n = ev.size(); i < n; ++i) {
-    const int u = col[i] - x0, v = row[i] - y0;
-    const bool in = (col[i] >= 0) & (row[i] >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w)) &
-                    (static_cast<unsigned>(v) < static_cast<unsigned>(h));
-    const size_t c = in ? static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u) : 0;
+    const uint32_t c = CellOf(col[i], row[i], roi, w, h, outside);
+    const bool in = c != outside;
     UpdateNearest(in ? t_out + c : &spare_t, in ? count_out + c : &spare_count, dt[i], pol[i], want);
   }
 }
@@ -80,12 +88,7 @@ PixelEventIndex::PixelEventIndex(const WindowEvents& ev, const PixelRoi& roi, co
   if (nearest) GatherNearestTimes(ev, roi, *nearest);
   // Any order: one counting sort over the whole ROI. Events outside it go to a
   // spare cell past the end; no data-dependent branches.
-  const auto cell_of = [&](size_t i) -> uint32_t {
-    const int u = ev.col[i] - roi.x0, v = ev.row[i] - roi.y0;
-    const bool in = (ev.col[i] >= 0) & (ev.row[i] >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w)) &
-                    (static_cast<unsigned>(v) < static_cast<unsigned>(h));
-    return in ? static_cast<uint32_t>(v) * static_cast<uint32_t>(w) + static_cast<uint32_t>(u) : cells;
-  };
+  const auto cell_of = [&](size_t i) { return CellOf(ev.col[i], ev.row[i], roi, w, h, cells); };
   start_.assign(static_cast<size_t>(cells) + 2, 0);
   for (size_t i = 0; i < n; ++i) ++start_[cell_of(i) + 1];
   for (uint32_t c = 0; c <= cells; ++c) start_[c + 1] += start_[c];
@@ -100,14 +103,12 @@ PixelEventIndex::PixelEventIndex(const WindowEvents& ev, const PixelRoi& roi, co
   start_.pop_back();
 }
 
-void PixelEventIndex::FillRows(int v0, int v1, uint32_t base, const NearestTimes* nearest) {
-  const size_t w = static_cast<size_t>(roi_.width());
-  for (size_t v = static_cast<size_t>(std::max(0, v0)); v < static_cast<size_t>(std::max(0, v1)); ++v) {
-    std::fill_n(start_.begin() + static_cast<ptrdiff_t>(v * w), w, base);
-    if (nearest) {
-      std::fill_n(nearest->t + v * w, w, nearest->empty);
-      std::fill_n(nearest->count + v * w, w, 0);
-    }
+void PixelEventIndex::FillEmptyRow(int v, uint32_t base, const NearestTimes* nearest) {
+  const size_t w = static_cast<size_t>(roi_.width()), o = static_cast<size_t>(v) * w;
+  std::fill_n(start_.begin() + static_cast<ptrdiff_t>(o), w, base);
+  if (nearest) {
+    std::fill_n(nearest->t + o, w, nearest->empty);
+    std::fill_n(nearest->count + o, w, 0);
   }
 }
 
@@ -153,7 +154,7 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
     const size_t i = static_cast<size_t>(std::lower_bound(row, row + n, r) - row);
     const size_t j = static_cast<size_t>(std::upper_bound(row + i, row + n, r) - row);
     if (r < 0 || r > 32767 || i == j) {
-      FillRows(v, v + 1, base, nearest);
+      FillEmptyRow(v, base, nearest);
       continue;
     }
     const size_t len = j - i, seg = len / kSeg;

@@ -34,8 +34,6 @@ class PixelEventIndex {
   // Times t_k - t_ref (s) of the events at ROI-relative pixel (u, v), in time order.
   const float* begin(int u, int v) const { return times_.data() + start_[cell(u, v)]; }
   const float* end(int u, int v) const { return times_.data() + start_[cell(u, v) + 1]; }
-  // Position in the index of the first event at (u, v); times() is indexed by it.
-  uint32_t first(int u, int v) const { return start_[cell(u, v)]; }
   const float* times() const { return times_.data(); }
   // Index positions of the first events of pixels (u, v), (u + 1, v), ...: the pixels
   // of a row are one run, pixel u + j's events in [starts[j], starts[j + 1]).
@@ -44,8 +42,8 @@ class PixelEventIndex {
  private:
   template <bool kNearest>
   void BuildByRows(const WindowEvents& events, const NearestTimes* nearest);
-  // Rows [v0, v1) without events: empty cells (and nearest times).
-  void FillRows(int v0, int v1, uint32_t base, const NearestTimes* nearest);
+  // ROI row v without events: empty cells (and nearest times).
+  void FillEmptyRow(int v, uint32_t base, const NearestTimes* nearest);
   size_t cell(int u, int v) const { return static_cast<size_t>(v) * static_cast<size_t>(roi_.width()) + static_cast<size_t>(u); }
   PixelRoi roi_;
   std::vector<uint32_t> start_;

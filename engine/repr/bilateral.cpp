@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
-#include <opencv2/core.hpp>
 #include <cstdint>
 #include <cstring>
+#include <opencv2/core.hpp>
+#include <vector>
 
 // The AVX2 instantiation passes 32-byte vectors only between always-inlined
 // functions of one AVX2 function, so no call crosses the ABI that GCC warns about.
@@ -16,14 +16,6 @@
 namespace saccade::repr {
 
 namespace {
-
-// One pass of the pair weights, written once for GCC/Clang vector types of any
-// width and compiled twice: for SSE2 (the baseline) and for AVX2 with FMA, chosen
-// at run time.
-template <typename VF>
-struct Lanes {
-  static constexpr int kN = static_cast<int>(sizeof(VF) / sizeof(float));
-};
 
 // e^x for x <= 0: x = n ln 2 + r with |r| <= ln 2 / 2, e^r by the polynomial of
 // the Cephes library's expf (relative error about 1e-7), 2^n built in the exponent
@@ -61,10 +53,12 @@ inline __attribute__((always_inline)) void Store(float* p, VF v) {
 }
 
 // For x in [x0, x1): the weight of the pair (a[x], b[x]) added to both ends' sums.
+// Written once for GCC/Clang vector types of any width and compiled twice: for SSE2
+// (the baseline) and for AVX2 with FMA, chosen at run time.
 template <typename VF, typename VI>
 inline __attribute__((always_inline)) void PairPass(const float* a, const float* b, float* sa, float* wa, float* sb,
                                                     float* wb, int x0, int x1, float range_coeff, float space_weight) {
-  constexpr int kN = Lanes<VF>::kN;
+  constexpr int kN = static_cast<int>(sizeof(VF) / sizeof(float));
   int x = x0;
   for (; x + kN <= x1; x += kN) {
     const VF va = Load<VF>(a + x), vb = Load<VF>(b + x);

@@ -1,8 +1,8 @@
 // Bilateral filter of a float image, as cv::bilateralFilter computes it for CV_32FC1
 // (a disc of taps of radius diameter / 2, Gaussian space and range weights, the
 // centre's weight 1, borders reflected without repeating the edge pixel), with
-// the range weight computed directly instead of from a table: four pixels at a
-// time, one exp each by a polynomial. The time surfaces' smoothing spends most
+// the range weight computed directly instead of from a table, by a polynomial exp
+// four or eight pixels at a time, and each pair's weight once for both pixels. The time surfaces' smoothing spends most
 // of its time here. Values agree with OpenCV's to float rounding (its table's
 // interpolation error is of the same order).
 #pragma once

@@ -31,7 +31,9 @@ motion::NearestTimes RawSurface(LinearTimeSurface* s, const motion::WindowEvents
   return nt;
 }
 
-void Smooth(LinearTimeSurface* s, const LtsOptions& opt) {
+}  // namespace
+
+void SmoothLinearTimeSurface(LinearTimeSurface* s, const LtsOptions& opt) {
   if (!opt.smooth) return;
   cv::Mat m, b;
   cv::medianBlur(s->raw, m, 3);
@@ -43,14 +45,12 @@ void Smooth(LinearTimeSurface* s, const LtsOptions& opt) {
   else s->smoothed = b;
 }
 
-}  // namespace
-
 LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const motion::PixelRoi& roi,
                                          const LtsOptions& opt) {
   LinearTimeSurface s;
   const motion::NearestTimes nt = RawSurface(&s, ev, roi, opt);
   if (!roi.empty()) motion::GatherNearestTimes(ev, roi, nt);
-  Smooth(&s, opt);
+  SmoothLinearTimeSurface(&s, opt);
   return s;
 }
 
@@ -59,7 +59,7 @@ LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const m
   LinearTimeSurface s;
   const motion::NearestTimes nt = RawSurface(&s, ev, roi, opt);
   index->emplace(ev, roi, roi.empty() ? nullptr : &nt);
-  Smooth(&s, opt);
+  SmoothLinearTimeSurface(&s, opt);
   return s;
 }
 

@@ -37,6 +37,8 @@ struct LinearTimeSurface {
 // Events are placed at their nearest undistorted pixel; those outside the ROI are ignored.
 LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& events, const motion::PixelRoi& roi,
                                          const LtsOptions& options = {});
+// The smoothing chain on s->raw into s->smoothed (nothing unless options.smooth).
+void SmoothLinearTimeSurface(LinearTimeSurface* s, const LtsOptions& options);
 // The same surface, and the events bucketed by pixel (for plane fits) in *index,
 // from the one pass that buckets them.
 LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& events, const motion::PixelRoi& roi,

@@ -172,14 +172,12 @@ BENCHMARK(BM_StageLtsAndIndex)->Unit(benchmark::kMicrosecond)->ComputeStatistics
 
 // The smoothing chain: median 3x3, bilateral, Gaussian.
 void BM_StageSmoothing(benchmark::State& state) {
-  const cv::Mat raw = RawLts(TheWindow());
+  repr::LinearTimeSurface lts;
+  lts.raw = RawLts(TheWindow());
   const repr::LtsOptions o;
-  cv::Mat m, b, g;
   for (auto _ : state) {
-    cv::medianBlur(raw, m, 3);
-    repr::BilateralFilter(m, b, o.bilateral_diameter, o.bilateral_sigma_time_s, o.bilateral_sigma_space_px);
-    cv::GaussianBlur(b, g, cv::Size(0, 0), o.gaussian_sigma_px);
-    benchmark::DoNotOptimize(g.data);
+    repr::SmoothLinearTimeSurface(&lts, o);
+    benchmark::DoNotOptimize(lts.smoothed.data);
   }
 }
 BENCHMARK(BM_StageSmoothing)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Fastest);
