@@ -14,13 +14,14 @@ PixelRoi PixelRoi::clipped(int w, int h) const {
 Undistorter::Undistorter(const CameraModel& cam)
     : frame_(PixelFrame::Of(cam)), width_(cam.width()), height_(cam.height()) {
   if (cam.distortion_model() == DistortionModel::kNone) return;
-  table_.resize(static_cast<size_t>(width_) * static_cast<size_t>(height_));
+  auto table = std::make_shared<std::vector<Eigen::Vector2f>>(static_cast<size_t>(width_) * static_cast<size_t>(height_));
   for (int y = 0; y < height_; ++y)
     for (int x = 0; x < width_; ++x) {
       const Eigen::Vector3d b = cam.unproject(Eigen::Vector2d(x, y));
-      table_[static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x)] =
+      (*table)[static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x)] =
           Eigen::Vector2f(static_cast<float>(b.x() / b.z()), static_cast<float>(b.y() / b.z()));
     }
+  table_ = std::move(table);
 }
 
 Undistorter::Undistorter(int width, int height, const PixelFrame& frame)

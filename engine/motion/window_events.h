@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "engine/core/camera_model.h"
@@ -41,6 +42,8 @@ struct PixelFrame {
 };
 
 // Per-pixel normalised coordinates of a camera (undistortion done once per pixel).
+// Copies share the table, which is never changed after construction: a copy per
+// run or per estimate (TtcInputs holds one) does not copy 8 bytes per pixel.
 class Undistorter {
  public:
   Undistorter() = default;
@@ -51,15 +54,15 @@ class Undistorter {
   int height() const { return height_; }
   // Normalised coordinates of the pixel (x, y) (which must be inside the image).
   Eigen::Vector2f normalised(int x, int y) const {
-    if (table_.empty())
+    if (!table_)
       return {static_cast<float>((x - frame_.cx) / frame_.fx), static_cast<float>((y - frame_.cy) / frame_.fy)};
-    return table_[static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x)];
+    return (*table_)[static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x)];
   }
 
  private:
   PixelFrame frame_;
   int width_ = 0, height_ = 0;
-  std::vector<Eigen::Vector2f> table_;
+  std::shared_ptr<const std::vector<Eigen::Vector2f>> table_;
 };
 
 struct WindowEvents {

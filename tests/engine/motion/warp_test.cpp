@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+
+#include "engine/motion/window_events.h"
+
 #include "tests/support/motion_generators.h"
 
 namespace saccade::motion {
@@ -11,6 +15,21 @@ const WarpKind kAll[] = {WarpKind::kTranslation, WarpKind::kRotation, WarpKind::
                          WarpKind::kSimilarity, WarpKind::kTimeVariantAffine, WarpKind::kScaling};
 
 const double kTheta[6] = {0.3, -0.2, 0.5, 0.1, -0.4, 0.25};
+
+// A distorted camera's undistortion table: each pixel's normalised coordinates are
+// the camera's unprojection, in the original and in a copy (which shares the table).
+TEST(Undistorter, TableMatchesTheCameraAndCopiesAgree) {
+  const CameraModel cam(320, 240, 300.5, 299.2, 161.3, 118.7, DistortionModel::kRadTan,
+                        {-0.28, 0.09, 0.0012, -0.0008, -0.012});
+  const Undistorter und(cam);
+  const Undistorter copy = und;
+  for (const auto& [x, y] : {std::pair{0, 0}, std::pair{319, 239}, std::pair{160, 120}, std::pair{37, 201}}) {
+    const Eigen::Vector3d b = cam.unproject(Eigen::Vector2d(x, y));
+    EXPECT_NEAR(und.normalised(x, y).x(), b.x() / b.z(), 1e-6) << x << "," << y;
+    EXPECT_NEAR(und.normalised(x, y).y(), b.y() / b.z(), 1e-6) << x << "," << y;
+    EXPECT_EQ(copy.normalised(x, y), und.normalised(x, y));
+  }
+}
 
 TEST(Warp, NamesRoundTrip) {
   for (WarpKind k : kAll) EXPECT_EQ(ParseWarp(WarpName(k)), k);
