@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "engine/core/parallel.h"
+#include "engine/sim/ray_cast.h"
 
 namespace saccade::sim {
 
@@ -20,155 +21,18 @@ Renderer::Renderer(const CameraModel& camera) : camera_(camera) {
 
 namespace {
 
-struct Hit {
-  double t = std::numeric_limits<double>::infinity();
-  int object = -1;
-  int face = 0;
-  double u = 0, v = 0;
-  Eigen::Vector3d normal_body = Eigen::Vector3d::Zero();
-};
-
-// Posed object for one render: body-from-world transform and its rotation.
-struct Posed {
-  Eigen::Matrix3d body_from_world_r;
-  Eigen::Vector3d body_from_world_t;
-  Eigen::Matrix3d world_from_body_r;
-  Eigen::Vector3d camera_in_body;  // every ray's origin, in the body frame
-};
-
-void IntersectPlane(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double cos_min, int id, Hit* hit) {
-  if (std::abs(d.z()) < 1e-12) return;
-  const double t = -o.z() / d.z();
-  if (t <= 1e-6 || t >= hit->t) return;
-  (void)cos_min;
-  hit->t = t, hit->object = id, hit->face = 0;
-  hit->u = o.x() + t * d.x(), hit->v = o.y() + t * d.y();
-  hit->normal_body = Eigen::Vector3d(0, 0, d.z() > 0 ? -1 : 1);
-}
-
-void IntersectRect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& size, int id, Hit* hit) {
-  if (std::abs(d.z()) < 1e-12) return;
-  const double t = -o.z() / d.z();
-  if (t <= 1e-6 || t >= hit->t) return;
-  const double x = o.x() + t * d.x(), y = o.y() + t * d.y();
-  if (x < 0 || y < 0 || x > size.x() || y > size.y()) return;
-  hit->t = t, hit->object = id, hit->face = 0, hit->u = x, hit->v = y;
-  hit->normal_body = Eigen::Vector3d(0, 0, d.z() > 0 ? -1 : 1);
-}
-
-void IntersectBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h, int id, Hit* hit) {
-  double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
-  int axis0 = 0;
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(d[k]) < 1e-15) {
-      if (o[k] < -h[k] || o[k] > h[k]) return;
-      continue;
-    }
-    double a = (-h[k] - o[k]) / d[k], b = (h[k] - o[k]) / d[k];
-    if (a > b) std::swap(a, b);
-    if (a > t0) t0 = a, axis0 = k;
-    t1 = std::min(t1, b);
-  }
-  if (t0 > t1 || t0 <= 1e-6 || t0 >= hit->t) return;
-  const Eigen::Vector3d p = o + t0 * d;
-  const int sign = d[axis0] > 0 ? 0 : 1;  // entering through the -axis face when moving +
-  hit->t = t0, hit->object = id, hit->face = 2 * axis0 + sign;
-  hit->normal_body = Eigen::Vector3d::Zero();
-  hit->normal_body[axis0] = sign ? 1.0 : -1.0;
-  // Face coordinates from the face's corner, metres; v points up (world y is down).
-  if (axis0 == 1) {
-    hit->u = p.x() + h.x(), hit->v = p.z() + h.z();
-  } else {
-    const int uax = axis0 == 0 ? 2 : 0;
-    hit->u = p[uax] + h[uax], hit->v = h.y() - p.y();
-  }
-}
-
-void IntersectSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double r, int id, Hit* hit) {
-  const double b = o.dot(d), c = o.squaredNorm() - r * r;
-  const double disc = b * b - c;
-  if (disc < 0) return;
-  const double t = -b - std::sqrt(disc);
-  if (t <= 1e-6 || t >= hit->t) return;
-  const Eigen::Vector3d p = o + t * d;
-  hit->t = t, hit->object = id, hit->face = 0;
-  hit->normal_body = p / r;
-  hit->u = std::atan2(p.x(), p.z()) * r, hit->v = std::asin(std::clamp(-p.y() / r, -1.0, 1.0)) * r;
-}
-
-}  // namespace
-
-namespace {
-
 struct Sample {
   Rgb color;
   int16_t id;
   float depth;
 };
 
-// The scene posed for one time and camera: each object's transforms, and a
-// bounding sphere per bounded object in the camera frame (to skip most rays cheaply).
-struct PosedScene {
-  std::vector<Posed> posed;
-  std::vector<Eigen::Vector3d> bound_c;
-  std::vector<double> bound_r2;
-  Eigen::Matrix3d R;  // world_from_camera rotation
+struct Surface {
+  const Texture* texture = nullptr;
+  double u = 0, v = 0, footprint = 0;
+  float shading = 1;
+  float depth = 0;
 };
-
-PosedScene PoseScene(const Scene& scene, double t, const RigidTransform& world_from_camera) {
-  const size_t n_obj = scene.objects.size();
-  PosedScene ps;
-  ps.posed.resize(n_obj);
-  ps.bound_c.resize(n_obj);
-  ps.bound_r2.assign(n_obj, -1.0);
-  ps.R = world_from_camera.rotation;
-  const RigidTransform camera_from_world = world_from_camera.inverse();
-  for (size_t i = 0; i < n_obj; ++i) {
-    const Object& ob = scene.objects[i];
-    const RigidTransform wb = ob.motion(t).world_from_body;
-    const RigidTransform bw = wb.inverse();
-    ps.posed[i] = Posed{bw.rotation, bw.translation, wb.rotation, bw.apply(world_from_camera.translation)};
-    Eigen::Vector3d centre_body = Eigen::Vector3d::Zero();
-    double radius = -1;
-    if (ob.shape == ShapeKind::kBox) radius = ob.size.norm();
-    if (ob.shape == ShapeKind::kSphere) radius = ob.size.x();
-    if (ob.shape == ShapeKind::kRect) {
-      centre_body = Eigen::Vector3d(ob.size.x() / 2, ob.size.y() / 2, 0);
-      radius = centre_body.norm();
-    }
-    if (radius > 0) {
-      ps.bound_c[i] = camera_from_world.apply(wb.apply(centre_body));
-      ps.bound_r2[i] = radius * radius * 1.0001;
-    }
-  }
-  return ps;
-}
-
-// The nearest hit of the camera-frame ray among all objects, or on object `only` alone.
-Hit Cast(const Scene& scene, const PosedScene& ps, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world,
-         int only = -1) {
-  Hit hit;
-  const size_t n_obj = scene.objects.size();
-  for (size_t i = 0; i < n_obj; ++i) {
-    if (only >= 0 && static_cast<int>(i) != only) continue;
-    if (ps.bound_r2[i] > 0) {
-      const double along = ray_c.dot(ps.bound_c[i]);
-      const double off2 = ps.bound_c[i].squaredNorm() - along * along;
-      if (off2 > ps.bound_r2[i] || (along < 0 && ps.bound_c[i].squaredNorm() > ps.bound_r2[i])) continue;
-    }
-    const Object& ob = scene.objects[i];
-    const Eigen::Vector3d& o = ps.posed[i].camera_in_body;
-    const Eigen::Vector3d d = ps.posed[i].body_from_world_r * d_world;
-    const int id = static_cast<int>(i);
-    switch (ob.shape) {
-      case ShapeKind::kPlane: IntersectPlane(o, d, 0, id, &hit); break;
-      case ShapeKind::kRect: IntersectRect(o, d, ob.size, id, &hit); break;
-      case ShapeKind::kBox: IntersectBox(o, d, ob.size, id, &hit); break;
-      case ShapeKind::kSphere: IntersectSphere(o, d, ob.size.x(), id, &hit); break;
-    }
-  }
-  return hit;
-}
 
 }  // namespace
 
@@ -183,28 +47,70 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   const Eigen::Matrix3d R = world_from_camera.rotation;
   const Eigen::Vector3d light = scene.light_dir.normalized();
 
+  // What a ray's hit (`hit` is Cast's for it) shows: texture, point, footprint, shading, depth.
+  const auto surface = [&](const Hit& hit, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world) -> Surface {
+    const Object& ob = scene.objects[hit.object];
+    const Eigen::Vector3d n_world = Rotate(ps.posed[hit.object].world_from_body_r, hit.normal_body);
+    const double cos_view = std::max(0.05, std::abs(Dot(n_world, d_world)));
+    const size_t ti = std::min(static_cast<size_t>(hit.face), ob.textures.size() - 1);
+    Surface s;
+    s.texture = ob.textures[ti].get();
+    s.u = hit.u, s.v = hit.v;
+    s.footprint = hit.t * pixel_angle_ / cos_view;
+    s.shading = static_cast<float>(scene.ambient + (1 - scene.ambient) * std::max(0.0, Dot(n_world, light)));
+    s.depth = out.depth ? static_cast<float>(hit.t * ray_c.z() / ray_c.norm()) : 0.0f;
+    return s;
+  };
   const auto shade = [&](const Eigen::Vector3d& ray_c) -> Sample {
-    const Eigen::Vector3d d_world = R * ray_c;
+    const Eigen::Vector3d d_world = Rotate(R, ray_c);
     const Hit hit = Cast(scene, ps, ray_c, d_world);
     if (hit.object < 0) return Sample{scene.sky, -1, 0.0f};
-    const Object& ob = scene.objects[hit.object];
-    const Eigen::Vector3d n_world = ps.posed[hit.object].world_from_body_r * hit.normal_body;
-    const double cos_view = std::max(0.05, std::abs(n_world.dot(d_world)));
-    const double footprint = hit.t * pixel_angle_ / cos_view;
-    const size_t ti = std::min(static_cast<size_t>(hit.face), ob.textures.size() - 1);
-    const double sh = scene.ambient + (1 - scene.ambient) * std::max(0.0, n_world.dot(light));
-    return Sample{ob.textures[ti]->at(hit.u, hit.v, footprint, t) * static_cast<float>(sh),
-                  static_cast<int16_t>(hit.object), static_cast<float>(hit.t * ray_c.z() / ray_c.norm())};
+    const Surface s = surface(hit, ray_c, d_world);
+    return Sample{s.texture->at(s.u, s.v, s.footprint, t) * s.shading, static_cast<int16_t>(hit.object), s.depth};
   };
 
-  // Pass 1: one ray per pixel centre. Rows cost unevenly (sky against textured
-  // road), so threads take small runs of rows in turn.
+  // Pass 1: one ray per pixel centre, a row at a time. CastRow finds each ray's
+  // object, Cast on that object alone its surface point, and each run of pixels
+  // showing one texture is coloured by one call (the textures' at_many). Rows
+  // cost unevenly (sky against textured road), so threads take small runs of rows in turn.
   constexpr size_t kRows = 8;
   std::vector<Sample> px(static_cast<size_t>(W) * H);
   ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
-    for (size_t v = r0; v < r1; ++v)
-      for (int u = 0; u < W; ++u) px[v * W + u] = shade(rays_[v * W + u].cast<double>());
+    RowCast row;
+    std::vector<const Texture*> texture(W);
+    std::vector<double> tu(W), tv(W), footprint(W);
+    std::vector<float> shading(W);
+    std::vector<Rgb> colour(W);
+    for (size_t v = r0; v < r1; ++v) {
+      Sample* line = &px[v * W];
+      CastRow(scene, ps, &rays_[v * W], static_cast<size_t>(W), &row);
+      for (int u = 0; u < W; ++u) {
+        const int object = static_cast<int>(row.object[u]);
+        texture[u] = nullptr;
+        if (object < 0) {
+          line[u] = Sample{scene.sky, -1, 0.0f};
+          continue;
+        }
+        const Eigen::Vector3d ray_c(row.rx[u], row.ry[u], row.rz[u]), d_world(row.wx[u], row.wy[u], row.wz[u]);
+        const Surface s = surface(Cast(scene, ps, ray_c, d_world, object), ray_c, d_world);
+        texture[u] = s.texture;
+        tu[u] = s.u, tv[u] = s.v, footprint[u] = s.footprint, shading[u] = s.shading;
+        line[u].id = static_cast<int16_t>(object);
+        line[u].depth = s.depth;
+      }
+      for (int u = 0; u < W;) {
+        if (!texture[u]) {
+          ++u;
+          continue;
+        }
+        int e = u + 1;
+        while (e < W && texture[e] == texture[u]) ++e;
+        texture[u]->at_many(&tu[u], &tv[u], &footprint[u], static_cast<size_t>(e - u), t, &colour[u]);
+        for (; u < e; ++u) line[u].color = colour[u] * shading[u];
+      }
+    }
   });
+
   // Pass 2: pixels on a silhouette (a neighbour sees another object) average 4
   // sub-pixel rays, as a real pixel integrates light over its area; this keeps
   // moving outlines from jumping by a whole contrast step.
@@ -304,7 +210,7 @@ double ObjectVisibility(const Scene& scene, size_t object, double t, const Rigid
     for (int i = 0; i < grid; ++i) {
       const Eigen::Vector2d px(box.x + (i + 0.5) * box.width / grid, box.y + (j + 0.5) * box.height / grid);
       const Eigen::Vector3d ray_c = cam.unproject(px);
-      const Eigen::Vector3d d_world = ps.R * ray_c;
+      const Eigen::Vector3d d_world = Rotate(ps.R, ray_c);
       if (Cast(scene, ps, ray_c, d_world, id).object != id) continue;  // outside the object's silhouette
       ++on_object;
       if (Cast(scene, ps, ray_c, d_world).object == id) ++seen;

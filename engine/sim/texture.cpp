@@ -6,6 +6,10 @@
 
 namespace saccade::sim {
 
+void Texture::at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const {
+  for (size_t k = 0; k < n; ++k) out[k] = at(u[k], v[k], fp[k], t);
+}
+
 namespace {
 
 // Integral from 0 to x of the indicator of the square wave of period 2 that is 1
@@ -30,6 +34,82 @@ double FilteredStep(double x, double a, double b, double w) {
 }
 
 Rgb Mix(const Rgb& a, const Rgb& b, double t) { return a * static_cast<float>(1 - t) + b * static_cast<float>(t); }
+
+// Value noise at many points, NoiseTex::at's arithmetic restated without
+// branches so that it vectorises: the octave loop's break becomes a mask (an
+// octave is used while every coarser one was), and the lattice index, of which
+// only the low 10 bits count, comes from the cell's coordinates modulo 1024
+// (exact for |x| < 2^53; the octaves it is wrong for are masked out).
+constexpr size_t kLattice = 1024;
+constexpr size_t kNoiseBlock = 256;
+
+inline __attribute__((always_inline)) double Clamp01(double x) { return x < 0.0 ? 0.0 : (1.0 < x ? 1.0 : x); }
+
+// floor(x) modulo 1024, in [0, 1024); 0 where that is not a finite number.
+inline __attribute__((always_inline)) int32_t CellMod1024(double fx) {
+  const double r = fx - 1024.0 * std::floor(fx / 1024.0);
+  return static_cast<int32_t>(((r >= 0.0) & (r < 1024.0)) ? r : 0.0);
+}
+
+inline __attribute__((always_inline)) double ValueNoise(const float* lattice, double x, double y) {
+  constexpr int32_t kA = 73856093 & 1023, kB = 19349663 & 1023;  // the hash's factors modulo 1024
+  const double fx = std::floor(x), fy = std::floor(y);
+  const int32_t i = CellMod1024(fx), j = CellMod1024(fy);
+  const int32_t a0 = (i * kA) & 1023, a1 = ((i + 1) * kA) & 1023;
+  const int32_t b0 = (j * kB) & 1023, b1 = ((j + 1) * kB) & 1023;
+  const float l00 = lattice[a0 ^ b0], l10 = lattice[a1 ^ b0], l01 = lattice[a0 ^ b1], l11 = lattice[a1 ^ b1];
+  double tx = x - fx, ty = y - fy;
+  tx = tx * tx * (3 - 2 * tx);
+  ty = ty * ty * (3 - 2 * ty);
+  const double a = l00 + (l10 - l00) * tx;
+  const double b = l01 + (l11 - l01) * tx;
+  return a + (b - a) * ty;
+}
+
+// The normalised octave sum of NoiseTex::at at n points.
+inline __attribute__((always_inline)) void NoiseManyBody(const float* lattice, double scale, const double* u,
+                                                         const double* v, const double* fp, size_t n, double* out) {
+  for (size_t k = 0; k < n; ++k) {
+    double sum = 0, amp = 1, norm = 0, s = scale;
+    bool on = true;
+#pragma GCC unroll 3
+    for (int o = 0; o < 3; ++o) {
+      const double fade = Clamp01((s - 2 * fp[k]) / (2 * fp[k] + 1e-12));
+      on = on & !(fade <= 0);
+      const double val = ValueNoise(lattice, u[k] / s + 17.3 * o, v[k] / s - 9.1 * o);
+      // Computed unconditionally, then selected (a conditional add would not vectorise).
+      const double sum_on = sum + amp * fade * val, norm_on = norm + amp;
+      sum = on ? sum_on : sum;
+      norm = on ? norm_on : norm;
+      amp *= 0.55;
+      s *= 0.5;
+    }
+    const double mean = sum / (norm > 0 ? norm : 1.0);
+    out[k] = norm > 0 ? mean : 0.0;
+  }
+}
+
+using NoiseManyFn = void (*)(const float*, double, const double*, const double*, const double*, size_t, double*);
+
+void NoiseManyBaseline(const float* lattice, double scale, const double* u, const double* v, const double* fp,
+                       size_t n, double* out) {
+  NoiseManyBody(lattice, scale, u, v, fp, n, out);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// AVX2 without FMA: a fused multiply-add would round differently from at().
+__attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double scale, const double* u,
+                                                   const double* v, const double* fp, size_t n, double* out) {
+  NoiseManyBody(lattice, scale, u, v, fp, n, out);
+}
+#endif
+
+NoiseManyFn ChooseNoiseMany() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (__builtin_cpu_supports("avx2")) return NoiseManyAvx2;
+#endif
+  return NoiseManyBaseline;
+}
 
 class UniformTex final : public Texture {
  public:
@@ -85,11 +165,20 @@ class NoiseTex final : public Texture {
       amp *= 0.55;
       s *= 0.5;
     }
-    const double n = norm > 0 ? sum / norm : 0.0;
-    return base_ * static_cast<float>(std::clamp(1.0 + contrast_ * n, 0.02, 2.0));
+    return Shade(norm > 0 ? sum / norm : 0.0);
+  }
+  void at_many(const double* u, const double* v, const double* fp, size_t n, double, Rgb* out) const override {
+    static const NoiseManyFn many = ChooseNoiseMany();
+    double noise[kNoiseBlock];
+    for (size_t k0 = 0; k0 < n; k0 += kNoiseBlock) {
+      const size_t m = std::min(kNoiseBlock, n - k0);
+      many(lattice_, scale_, u + k0, v + k0, fp + k0, m, noise);
+      for (size_t k = 0; k < m; ++k) out[k0 + k] = Shade(noise[k]);
+    }
   }
 
  private:
+  Rgb Shade(double n) const { return base_ * static_cast<float>(std::clamp(1.0 + contrast_ * n, 0.02, 2.0)); }
   float lat(long i, long j) const { return lattice_[static_cast<size_t>((i * 73856093L) ^ (j * 19349663L)) & 1023]; }
   double value(double x, double y) const {
     const double fx = std::floor(x), fy = std::floor(y);
@@ -104,23 +193,27 @@ class NoiseTex final : public Texture {
   double scale_;
   Rgb base_;
   double contrast_;
-  float lattice_[1024];
+  float lattice_[kLattice];
 };
 
 class RoadTex final : public Texture {
  public:
   RoadTex(double lane, unsigned seed) : lane_(lane), asphalt_(0.8, Rgb(0.22f, 0.22f, 0.23f), 0.35, seed) {}
-  Rgb at(double u, double v, double fp, double t) const override {
-    const Rgb base = asphalt_.at(u, v, fp, t);
-    // Lane markings: 0.15 m wide lines at every multiple of lane_, dashed 3 m on / 6 m off along v.
+  Rgb at(double u, double v, double fp, double t) const override { return Markings(u, v, fp, asphalt_.at(u, v, fp, t)); }
+  void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
+    asphalt_.at_many(u, v, fp, n, t, out);
+    for (size_t k = 0; k < n; ++k) out[k] = Markings(u[k], v[k], fp[k], out[k]);
+  }
+
+ private:
+  // Lane markings: 0.15 m wide lines at every multiple of lane_, dashed 3 m on / 6 m off along v.
+  Rgb Markings(double u, double v, double fp, const Rgb& base) const {
     const double k = std::round(u / lane_);
     const double across = FilteredStep(u, k * lane_ - 0.075, k * lane_ + 0.075, fp);
     const double vv = v - 9.0 * std::floor(v / 9.0);
     const double along = FilteredStep(vv, 0.0, 3.0, fp);
     return Mix(base, Rgb(0.85f, 0.85f, 0.8f), across * along);
   }
-
- private:
   double lane_;
   NoiseTex asphalt_;
 };
@@ -202,13 +295,35 @@ class PatchTex final : public Texture {
   PatchTex(TexturePtr outer, TexturePtr inner, double u0, double v0, double u1, double v1)
       : outer_(std::move(outer)), inner_(std::move(inner)), u0_(u0), v0_(v0), u1_(u1), v1_(v1) {}
   Rgb at(double u, double v, double fp, double t) const override {
-    const double m = FilteredStep(u, u0_, u1_, fp) * FilteredStep(v, v0_, v1_, fp);
+    const double m = Inside(u, v, fp);
     if (m <= 0) return outer_->at(u, v, fp, t);
     if (m >= 1) return inner_->at(u, v, fp, t);
     return Mix(outer_->at(u, v, fp, t), inner_->at(u, v, fp, t), m);
   }
+  // Runs of points wholly outside or wholly inside go to that texture's at_many.
+  void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
+    size_t k = 0;
+    while (k < n) {
+      const double m = Inside(u[k], v[k], fp[k]);
+      const int side = Side(m);
+      if (side == 2) {
+        out[k] = Mix(outer_->at(u[k], v[k], fp[k], t), inner_->at(u[k], v[k], fp[k], t), m);
+        ++k;
+        continue;
+      }
+      size_t e = k + 1;
+      while (e < n && Side(Inside(u[e], v[e], fp[e])) == side) ++e;
+      (side == 0 ? outer_ : inner_)->at_many(u + k, v + k, fp + k, e - k, t, out + k);
+      k = e;
+    }
+  }
 
  private:
+  // 0: outer only, 1: inner only, 2: both mixed (at()'s three cases).
+  static int Side(double m) { return m <= 0 ? 0 : (m >= 1 ? 1 : 2); }
+  double Inside(double u, double v, double fp) const {
+    return FilteredStep(u, u0_, u1_, fp) * FilteredStep(v, v0_, v1_, fp);
+  }
   TexturePtr outer_, inner_;
   double u0_, v0_, u1_, v1_;
 };

@@ -18,6 +18,9 @@ class Texture {
   virtual ~Texture() = default;
   // Reflectance at (u, v) metres, time t seconds (for screens that blink).
   virtual Rgb at(double u, double v, double footprint_m, double t_s) const = 0;
+  // at() at n points (u[k], v[k], footprint fp[k]), to the bit; textures that
+  // gain from it (value noise) compute many points at once.
+  virtual void at_many(const double* u, const double* v, const double* fp, size_t n, double t_s, Rgb* out) const;
 };
 
 using TexturePtr = std::shared_ptr<const Texture>;

@@ -2,6 +2,7 @@ saccade_add_test(engine_sim_test
   SOURCES
     event_simulator_test.cpp
     scenario_test.cpp
+    ray_cast_test.cpp
     scene_test.cpp
   LIBS saccade_engine
 )

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+#include <random>
+
 #include "engine/sim/scenarios.h"
 
 namespace saccade::sim {
@@ -26,6 +30,33 @@ TEST(TextureTest, FilteredCheckerStaysInRangeAndAveragesOut) {
   // Sharp in the middle of a cell.
   EXPECT_NEAR(c->at(0.5, 0.5, 0.01, 0)[0], 1.0f, 1e-6);
   EXPECT_NEAR(c->at(1.5, 0.5, 0.01, 0)[0], 0.0f, 1e-6);
+}
+
+TEST(TextureTest, ManyPointsAtOnceAreAtToTheBit) {
+  const TexturePtr noise = Noise(0.7, Rgb(0.5f, 0.4f, 0.3f), 0.4, 9);
+  const std::vector<TexturePtr> textures = {
+      noise, Road(3.5, 4), Checker(0.3, Rgb(1, 1, 1), Rgb(0, 0, 0)), CarRear(1.8, 1.5, Rgb(0.7f, 0.7f, 0.7f)),
+      Clothing(Rgb(0.2f, 0.3f, 0.8f), Rgb(0.3f, 0.3f, 0.3f), 1.7, 2), BlinkingCheckerboard(9, 6, 0.03, 0.02, 0.01),
+      Patch(noise, Checker(1.8, Rgb(0.2f, 0.3f, 0.4f), Rgb(0.6f, 0.6f, 0.5f)), 0, 1.0, 1e4, 5.0)};
+  // Points across every octave's band limit (footprints from 0 to beyond the
+  // coarsest scale), negative and far coordinates (the lattice hash), and runs
+  // that enter and leave the patch.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coord(-40, 40), logfp(-9, 1.5);
+  std::vector<double> u, v, fp;
+  for (int k = 0; k < 3000; ++k) {
+    u.push_back(k % 500 == 0 ? 3.7e7 : coord(rng));
+    v.push_back(k < 1500 ? 0.002 * k : coord(rng));
+    fp.push_back(k % 97 == 0 ? 0.0 : std::exp(logfp(rng)));
+  }
+  for (size_t i = 0; i < textures.size(); ++i) {
+    std::vector<Rgb> many(u.size());
+    textures[i]->at_many(u.data(), v.data(), fp.data(), u.size(), 0.004, many.data());
+    for (size_t k = 0; k < u.size(); ++k) {
+      const Rgb one = textures[i]->at(u[k], v[k], fp[k], 0.004);
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(std::memcmp(&many[k][c], &one[c], sizeof(float)), 0) << i << " " << k;
+    }
+  }
 }
 
 TEST(TextureTest, BlinkingBoardAlternatesWithThePeriod) {

@@ -1,0 +1,283 @@
+#include "engine/sim/ray_cast.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace saccade::sim {
+
+namespace {
+
+void IntersectPlane(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int id, Hit* hit) {
+  if (std::abs(d.z()) < 1e-12) return;
+  const double t = -o.z() / d.z();
+  if (t <= 1e-6 || t >= hit->t) return;
+  hit->t = t, hit->object = id, hit->face = 0;
+  hit->u = o.x() + t * d.x(), hit->v = o.y() + t * d.y();
+  hit->normal_body = Eigen::Vector3d(0, 0, d.z() > 0 ? -1 : 1);
+}
+
+void IntersectRect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& size, int id, Hit* hit) {
+  if (std::abs(d.z()) < 1e-12) return;
+  const double t = -o.z() / d.z();
+  if (t <= 1e-6 || t >= hit->t) return;
+  const double x = o.x() + t * d.x(), y = o.y() + t * d.y();
+  if (x < 0 || y < 0 || x > size.x() || y > size.y()) return;
+  hit->t = t, hit->object = id, hit->face = 0, hit->u = x, hit->v = y;
+  hit->normal_body = Eigen::Vector3d(0, 0, d.z() > 0 ? -1 : 1);
+}
+
+void IntersectBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h, int id, Hit* hit) {
+  double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+  int axis0 = 0;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-15) {
+      if (o[k] < -h[k] || o[k] > h[k]) return;
+      continue;
+    }
+    double a = (-h[k] - o[k]) / d[k], b = (h[k] - o[k]) / d[k];
+    if (a > b) std::swap(a, b);
+    if (a > t0) t0 = a, axis0 = k;
+    t1 = std::min(t1, b);
+  }
+  if (t0 > t1 || t0 <= 1e-6 || t0 >= hit->t) return;
+  const Eigen::Vector3d p = o + t0 * d;
+  const int sign = d[axis0] > 0 ? 0 : 1;  // entering through the -axis face when moving +
+  hit->t = t0, hit->object = id, hit->face = 2 * axis0 + sign;
+  hit->normal_body = Eigen::Vector3d::Zero();
+  hit->normal_body[axis0] = sign ? 1.0 : -1.0;
+  // Face coordinates from the face's corner, metres; v points up (world y is down).
+  if (axis0 == 1) {
+    hit->u = p.x() + h.x(), hit->v = p.z() + h.z();
+  } else {
+    const int uax = axis0 == 0 ? 2 : 0;
+    hit->u = p[uax] + h[uax], hit->v = h.y() - p.y();
+  }
+}
+
+void IntersectSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double r, int id, Hit* hit) {
+  const double b = Dot(o, d), c = Dot(o, o) - r * r;
+  const double disc = b * b - c;
+  if (disc < 0) return;
+  const double t = -b - std::sqrt(disc);
+  if (t <= 1e-6 || t >= hit->t) return;
+  const Eigen::Vector3d p = o + t * d;
+  hit->t = t, hit->object = id, hit->face = 0;
+  hit->normal_body = p / r;
+  hit->u = std::atan2(p.x(), p.z()) * r, hit->v = std::asin(std::clamp(-p.y() / r, -1.0, 1.0)) * r;
+}
+
+// Whether the ray misses object i's bounding sphere (never for unbounded objects).
+bool OutsideBound(const PosedScene& ps, size_t i, const Eigen::Vector3d& ray_c) {
+  if (ps.bound_r2[i] <= 0) return false;
+  const double along = Dot(ray_c, ps.bound_c[i]);
+  const double off2 = ps.bound_c2[i] - along * along;
+  return off2 > ps.bound_r2[i] || (along < 0 && ps.bound_c2[i] > ps.bound_r2[i]);
+}
+
+}  // namespace
+
+PosedScene PoseScene(const Scene& scene, double t, const RigidTransform& world_from_camera) {
+  const size_t n_obj = scene.objects.size();
+  PosedScene ps;
+  ps.posed.resize(n_obj);
+  ps.bound_c.resize(n_obj);
+  ps.bound_c2.assign(n_obj, 0.0);
+  ps.bound_r2.assign(n_obj, -1.0);
+  ps.R = world_from_camera.rotation;
+  const RigidTransform camera_from_world = world_from_camera.inverse();
+  for (size_t i = 0; i < n_obj; ++i) {
+    const Object& ob = scene.objects[i];
+    const RigidTransform wb = ob.motion(t).world_from_body;
+    const RigidTransform bw = wb.inverse();
+    ps.posed[i] = Posed{bw.rotation, bw.translation, wb.rotation, bw.apply(world_from_camera.translation)};
+    Eigen::Vector3d centre_body = Eigen::Vector3d::Zero();
+    double radius = -1;
+    if (ob.shape == ShapeKind::kBox) radius = ob.size.norm();
+    if (ob.shape == ShapeKind::kSphere) radius = ob.size.x();
+    if (ob.shape == ShapeKind::kRect) {
+      centre_body = Eigen::Vector3d(ob.size.x() / 2, ob.size.y() / 2, 0);
+      radius = centre_body.norm();
+    }
+    if (radius > 0) {
+      ps.bound_c[i] = camera_from_world.apply(wb.apply(centre_body));
+      ps.bound_c2[i] = Dot(ps.bound_c[i], ps.bound_c[i]);
+      ps.bound_r2[i] = radius * radius * 1.0001;
+    }
+  }
+  return ps;
+}
+
+Hit Cast(const Scene& scene, const PosedScene& ps, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world,
+         int only) {
+  Hit hit;
+  const size_t n_obj = scene.objects.size();
+  for (size_t i = 0; i < n_obj; ++i) {
+    if (only >= 0 && static_cast<int>(i) != only) continue;
+    if (OutsideBound(ps, i, ray_c)) continue;
+    const Object& ob = scene.objects[i];
+    const Eigen::Vector3d& o = ps.posed[i].camera_in_body;
+    const Eigen::Vector3d d = Rotate(ps.posed[i].body_from_world_r, d_world);
+    const int id = static_cast<int>(i);
+    switch (ob.shape) {
+      case ShapeKind::kPlane: IntersectPlane(o, d, id, &hit); break;
+      case ShapeKind::kRect: IntersectRect(o, d, ob.size, id, &hit); break;
+      case ShapeKind::kBox: IntersectBox(o, d, ob.size, id, &hit); break;
+      case ShapeKind::kSphere: IntersectSphere(o, d, ob.size.x(), id, &hit); break;
+    }
+  }
+  return hit;
+}
+
+void RowCast::resize(size_t n) {
+  for (auto* v : {&rx, &ry, &rz, &wx, &wy, &wz, &t}) v->resize(n);
+  object.resize(n);
+  scratch.resize(n);
+}
+
+namespace {
+
+// The loops below restate the intersections above for many rays at once: every
+// value each ray depends on is computed by the same operations in the same order,
+// and every test is the same comparison, so the nearest object and its distance
+// are Cast's to the bit; only the branches became selects.
+inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const PosedScene& ps, size_t n,
+                                                       RowCast* row) {
+  const double* __restrict rx = row->rx.data();
+  const double* __restrict ry = row->ry.data();
+  const double* __restrict rz = row->rz.data();
+  const double* __restrict wx = row->wx.data();
+  const double* __restrict wy = row->wy.data();
+  const double* __restrict wz = row->wz.data();
+  double* __restrict best = row->t.data();
+  int64_t* __restrict object = row->object.data();
+  int64_t* __restrict live = row->scratch.data();
+  for (size_t k = 0; k < n; ++k) {
+    best[k] = std::numeric_limits<double>::infinity();
+    object[k] = -1;
+  }
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const Object& ob = scene.objects[i];
+    const int64_t id = static_cast<int64_t>(i);
+    // Rays the bounding sphere does not rule out; the first and last of them bound the loops.
+    size_t k0 = 0, k1 = n;
+    const bool bounded = ps.bound_r2[i] > 0;
+    if (bounded) {
+      const double cx = ps.bound_c[i].x(), cy = ps.bound_c[i].y(), cz = ps.bound_c[i].z();
+      const double c2 = ps.bound_c2[i], r2 = ps.bound_r2[i];
+      for (size_t k = 0; k < n; ++k) {
+        const double along = (rx[k] * cx + ry[k] * cy) + rz[k] * cz;
+        const double off2 = c2 - along * along;
+        live[k] = !((off2 > r2) | ((along < 0) & (c2 > r2)));
+      }
+      while (k0 < n && !live[k0]) ++k0;
+      while (k1 > k0 && !live[k1 - 1]) --k1;
+      if (k0 == k1) continue;
+    } else {
+      for (size_t k = 0; k < n; ++k) live[k] = 1;
+    }
+    const Eigen::Matrix3d& m = ps.posed[i].body_from_world_r;
+    const double m00 = m(0, 0), m01 = m(0, 1), m02 = m(0, 2), m10 = m(1, 0), m11 = m(1, 1), m12 = m(1, 2);
+    const double m20 = m(2, 0), m21 = m(2, 1), m22 = m(2, 2);
+    const Eigen::Vector3d& o = ps.posed[i].camera_in_body;
+    const double ox = o.x(), oy = o.y(), oz = o.z();
+    switch (ob.shape) {
+      case ShapeKind::kPlane:
+      case ShapeKind::kRect: {
+        const bool rect = ob.shape == ShapeKind::kRect;
+        const double sx = ob.size.x(), sy = ob.size.y();
+        for (size_t k = k0; k < k1; ++k) {
+          const double dx = (m00 * wx[k] + m01 * wy[k]) + m02 * wz[k];
+          const double dy = (m10 * wx[k] + m11 * wy[k]) + m12 * wz[k];
+          const double dz = m20 * wx[k] + (m21 * wy[k] + m22 * wz[k]);
+          const double t = -oz / dz;
+          const double x = ox + t * dx, y = oy + t * dy;
+          const bool inside = !rect | !((x < 0) | (y < 0) | (x > sx) | (y > sy));
+          const bool take = (live[k] != 0) & !(std::abs(dz) < 1e-12) & !((t <= 1e-6) | (t >= best[k])) & inside;
+          best[k] = take ? t : best[k];
+          object[k] = take ? id : object[k];
+        }
+        break;
+      }
+      case ShapeKind::kBox: {
+        const double hx = ob.size.x(), hy = ob.size.y(), hz = ob.size.z();
+        const bool out_x = ox < -hx || ox > hx, out_y = oy < -hy || oy > hy, out_z = oz < -hz || oz > hz;
+        const double lx = -hx - ox, ly = -hy - oy, lz = -hz - oz, ux = hx - ox, uy = hy - oy, uz = hz - oz;
+        for (size_t k = k0; k < k1; ++k) {
+          const double dx = (m00 * wx[k] + m01 * wy[k]) + m02 * wz[k];
+          const double dy = (m10 * wx[k] + m11 * wy[k]) + m12 * wz[k];
+          const double dz = m20 * wx[k] + (m21 * wy[k] + m22 * wz[k]);
+          double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+          bool miss = false;
+          const auto slab = [&](double d, double lo_n, double hi_n, bool out) {
+            const bool small = std::abs(d) < 1e-15;
+            miss = miss | (small & out);
+            const double a = lo_n / d, b = hi_n / d;
+            const bool swap = a > b;
+            const double lo = swap ? b : a, hi = swap ? a : b;
+            t0 = (!small & (lo > t0)) ? lo : t0;
+            t1 = (!small & (hi < t1)) ? hi : t1;
+          };
+          slab(dx, lx, ux, out_x);
+          slab(dy, ly, uy, out_y);
+          slab(dz, lz, uz, out_z);
+          const bool take = (live[k] != 0) & !miss & !((t0 > t1) | (t0 <= 1e-6) | (t0 >= best[k]));
+          best[k] = take ? t0 : best[k];
+          object[k] = take ? id : object[k];
+        }
+        break;
+      }
+      case ShapeKind::kSphere: {
+        const double r = ob.size.x();
+        const double c = Dot(o, o) - r * r;
+        for (size_t k = k0; k < k1; ++k) {
+          const double dx = (m00 * wx[k] + m01 * wy[k]) + m02 * wz[k];
+          const double dy = (m10 * wx[k] + m11 * wy[k]) + m12 * wz[k];
+          const double dz = m20 * wx[k] + (m21 * wy[k] + m22 * wz[k]);
+          const double b = (ox * dx + oy * dy) + oz * dz;
+          const double disc = b * b - c;
+          const double t = -b - std::sqrt(std::max(disc, 0.0));
+          const bool take = (live[k] != 0) & !(disc < 0) & !((t <= 1e-6) | (t >= best[k]));
+          best[k] = take ? t : best[k];
+          object[k] = take ? id : object[k];
+        }
+        break;
+      }
+    }
+  }
+}
+
+using CastRowFn = void (*)(const Scene&, const PosedScene&, size_t, RowCast*);
+
+void CastRowBaseline(const Scene& scene, const PosedScene& ps, size_t n, RowCast* row) {
+  CastRowBody(scene, ps, n, row);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// AVX2 without FMA: a fused multiply-add would round differently from Cast.
+__attribute__((target("avx2"))) void CastRowAvx2(const Scene& scene, const PosedScene& ps, size_t n, RowCast* row) {
+  CastRowBody(scene, ps, n, row);
+}
+#endif
+
+CastRowFn ChooseCastRow() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (__builtin_cpu_supports("avx2")) return CastRowAvx2;
+#endif
+  return CastRowBaseline;
+}
+
+}  // namespace
+
+void CastRow(const Scene& scene, const PosedScene& ps, const Eigen::Vector3f* rays, size_t n, RowCast* row) {
+  static const CastRowFn body = ChooseCastRow();
+  row->resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d ray = rays[k].cast<double>();
+    const Eigen::Vector3d w = Rotate(ps.R, ray);
+    row->rx[k] = ray.x(), row->ry[k] = ray.y(), row->rz[k] = ray.z();
+    row->wx[k] = w.x(), row->wy[k] = w.y(), row->wz[k] = w.z();
+  }
+  body(scene, ps, n, row);
+}
+
+}  // namespace saccade::sim

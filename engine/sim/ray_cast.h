@@ -1,0 +1,80 @@
+// Exact ray casting of a Scene's shapes, for the renderer: the nearest hit of
+// one ray (Cast), and the nearest object of a row of rays at a time (CastRow),
+// which finds the same objects at the same distances with branch-free loops
+// over the rays, vectorised (AVX2 when the CPU has it).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "engine/sim/scene.h"
+
+namespace saccade::sim {
+
+struct Hit {
+  double t = std::numeric_limits<double>::infinity();
+  int object = -1;
+  int face = 0;
+  double u = 0, v = 0;
+  Eigen::Vector3d normal_body = Eigen::Vector3d::Zero();
+};
+
+// One object posed for a render: body-from-world transform and its rotation.
+struct Posed {
+  Eigen::Matrix3d body_from_world_r;
+  Eigen::Vector3d body_from_world_t;
+  Eigen::Matrix3d world_from_body_r;
+  Eigen::Vector3d camera_in_body;  // every ray's origin, in the body frame
+};
+
+// The scene posed for one time and camera: each object's transforms, and a
+// bounding sphere per bounded object in the camera frame (to skip most rays cheaply).
+struct PosedScene {
+  std::vector<Posed> posed;
+  std::vector<Eigen::Vector3d> bound_c;
+  std::vector<double> bound_c2;  // bound_c's squared norm
+  std::vector<double> bound_r2;  // squared radius, < 0 for unbounded objects
+  Eigen::Matrix3d R;             // world_from_camera rotation
+};
+
+PosedScene PoseScene(const Scene& scene, double t, const RigidTransform& world_from_camera);
+
+// m * v. The sums are written out in the order in which Eigen's fixed-size
+// product rounds them under GCC (rows 0 and 1 left to right, row 2 right to
+// left), so that the scalar and the vectorised casters agree to the bit on every
+// compiler and the sequences generated before they existed are unchanged.
+inline Eigen::Vector3d Rotate(const Eigen::Matrix3d& m, const Eigen::Vector3d& v) {
+  return Eigen::Vector3d((m(0, 0) * v.x() + m(0, 1) * v.y()) + m(0, 2) * v.z(),
+                         (m(1, 0) * v.x() + m(1, 1) * v.y()) + m(1, 2) * v.z(),
+                         m(2, 0) * v.x() + (m(2, 1) * v.y() + m(2, 2) * v.z()));
+}
+
+// a . b, summed left to right (as Eigen does).
+inline double Dot(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return (a.x() * b.x() + a.y() * b.y()) + a.z() * b.z();
+}
+
+// The nearest hit of the camera-frame ray (world direction d_world = R ray_c)
+// among all objects, or on object `only` alone.
+Hit Cast(const Scene& scene, const PosedScene& ps, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world,
+         int only = -1);
+
+// The rays of one image row and, after CastRow, the nearest object each meets
+// (-1: none) and its distance along the ray. Structure of arrays, so the loops
+// over the rays vectorise.
+struct RowCast {
+  std::vector<double> rx, ry, rz;  // camera-frame ray
+  std::vector<double> wx, wy, wz;  // world-frame direction, Rotate(R, ray)
+  std::vector<double> t;
+  std::vector<int64_t> object;
+  std::vector<int64_t> scratch;
+  void resize(size_t n);
+};
+
+// Fills `row` for the n camera-frame rays: each one's nearest object and distance
+// are exactly Cast's (the same arithmetic, the same order, the same ties).
+void CastRow(const Scene& scene, const PosedScene& ps, const Eigen::Vector3f* rays, size_t n, RowCast* row);
+
+}  // namespace saccade::sim
