@@ -7,13 +7,35 @@ namespace saccade::sim {
 
 namespace {
 
+// The rest of a hit at distance t on the plane z = 0 of the body frame.
+void PlaneHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t, int id, Hit* hit) {
+  hit->t = t, hit->object = id, hit->face = 0;
+  hit->u = o.x() + t * d.x(), hit->v = o.y() + t * d.y();
+  hit->normal_body = Eigen::Vector3d(0, 0, d.z() > 0 ? -1 : 1);
+}
+
+// The rest of a hit at distance t0 on a box of half extents h, entered through a face normal to axis0.
+void BoxHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h, double t0, int axis0, int id,
+            Hit* hit) {
+  const Eigen::Vector3d p = o + t0 * d;
+  const int sign = d[axis0] > 0 ? 0 : 1;  // entering through the -axis face when moving +
+  hit->t = t0, hit->object = id, hit->face = 2 * axis0 + sign;
+  hit->normal_body = Eigen::Vector3d::Zero();
+  hit->normal_body[axis0] = sign ? 1.0 : -1.0;
+  // Face coordinates from the face's corner, metres; v points up (world y is down).
+  if (axis0 == 1) {
+    hit->u = p.x() + h.x(), hit->v = p.z() + h.z();
+  } else {
+    const int uax = axis0 == 0 ? 2 : 0;
+    hit->u = p[uax] + h[uax], hit->v = h.y() - p.y();
+  }
+}
+
 void IntersectPlane(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int id, Hit* hit) {
   if (std::abs(d.z()) < 1e-12) return;
   const double t = -o.z() / d.z();
   if (t <= 1e-6 || t >= hit->t) return;
-  hit->t = t, hit->object = id, hit->face = 0;
-  hit->u = o.x() + t * d.x(), hit->v = o.y() + t * d.y();
-  hit->normal_body = Eigen::Vector3d(0, 0, d.z() > 0 ? -1 : 1);
+  PlaneHit(o, d, t, id, hit);
 }
 
 void IntersectRect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& size, int id, Hit* hit) {
@@ -22,8 +44,7 @@ void IntersectRect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eig
   if (t <= 1e-6 || t >= hit->t) return;
   const double x = o.x() + t * d.x(), y = o.y() + t * d.y();
   if (x < 0 || y < 0 || x > size.x() || y > size.y()) return;
-  hit->t = t, hit->object = id, hit->face = 0, hit->u = x, hit->v = y;
-  hit->normal_body = Eigen::Vector3d(0, 0, d.z() > 0 ? -1 : 1);
+  PlaneHit(o, d, t, id, hit);
 }
 
 void IntersectBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h, int id, Hit* hit) {
@@ -40,18 +61,7 @@ void IntersectBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eige
     t1 = std::min(t1, b);
   }
   if (t0 > t1 || t0 <= 1e-6 || t0 >= hit->t) return;
-  const Eigen::Vector3d p = o + t0 * d;
-  const int sign = d[axis0] > 0 ? 0 : 1;  // entering through the -axis face when moving +
-  hit->t = t0, hit->object = id, hit->face = 2 * axis0 + sign;
-  hit->normal_body = Eigen::Vector3d::Zero();
-  hit->normal_body[axis0] = sign ? 1.0 : -1.0;
-  // Face coordinates from the face's corner, metres; v points up (world y is down).
-  if (axis0 == 1) {
-    hit->u = p.x() + h.x(), hit->v = p.z() + h.z();
-  } else {
-    const int uax = axis0 == 0 ? 2 : 0;
-    hit->u = p[uax] + h[uax], hit->v = h.y() - p.y();
-  }
+  BoxHit(o, d, h, t0, axis0, id, hit);
 }
 
 void IntersectSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double r, int id, Hit* hit) {
@@ -129,9 +139,25 @@ Hit Cast(const Scene& scene, const PosedScene& ps, const Eigen::Vector3d& ray_c,
 }
 
 void RowCast::resize(size_t n) {
-  for (auto* v : {&rx, &ry, &rz, &wx, &wy, &wz, &t}) v->resize(n);
-  object.resize(n);
-  scratch.resize(n);
+  for (auto* a : {&rx, &ry, &rz, &wx, &wy, &wz, &t}) a->resize(n);
+  for (auto* a : {&object, &axis, &scratch}) a->resize(n);
+}
+
+Hit RowCast::hit(const Scene& scene, const PosedScene& ps, size_t k) const {
+  Hit h;
+  const int id = static_cast<int>(object[k]);
+  if (id < 0) return h;
+  const Object& ob = scene.objects[id];
+  const Eigen::Vector3d& o = ps.posed[id].camera_in_body;
+  const Eigen::Vector3d w(wx[k], wy[k], wz[k]);
+  const Eigen::Vector3d d = Rotate(ps.posed[id].body_from_world_r, w);
+  switch (ob.shape) {
+    case ShapeKind::kPlane:
+    case ShapeKind::kRect: PlaneHit(o, d, t[k], id, &h); break;
+    case ShapeKind::kBox: BoxHit(o, d, ob.size, t[k], static_cast<int>(axis[k]), id, &h); break;
+    case ShapeKind::kSphere: return Cast(scene, ps, Eigen::Vector3d(rx[k], ry[k], rz[k]), w, id);
+  }
+  return h;
 }
 
 namespace {
@@ -150,6 +176,7 @@ inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const
   const double* __restrict wz = row->wz.data();
   double* __restrict best = row->t.data();
   int64_t* __restrict object = row->object.data();
+  int64_t* __restrict entered = row->axis.data();
   int64_t* __restrict live = row->scratch.data();
   for (size_t k = 0; k < n; ++k) {
     best[k] = std::numeric_limits<double>::infinity();
@@ -207,22 +234,26 @@ inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const
           const double dy = (m10 * wx[k] + m11 * wy[k]) + m12 * wz[k];
           const double dz = m20 * wx[k] + (m21 * wy[k] + m22 * wz[k]);
           double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+          int64_t axis = 0;
           bool miss = false;
-          const auto slab = [&](double d, double lo_n, double hi_n, bool out) {
+          const auto slab = [&](double d, double lo_n, double hi_n, bool out, int64_t a_k) {
             const bool small = std::abs(d) < 1e-15;
             miss = miss | (small & out);
             const double a = lo_n / d, b = hi_n / d;
             const bool swap = a > b;
             const double lo = swap ? b : a, hi = swap ? a : b;
-            t0 = (!small & (lo > t0)) ? lo : t0;
+            const bool enter = !small & (lo > t0);
+            t0 = enter ? lo : t0;
+            axis = enter ? a_k : axis;
             t1 = (!small & (hi < t1)) ? hi : t1;
           };
-          slab(dx, lx, ux, out_x);
-          slab(dy, ly, uy, out_y);
-          slab(dz, lz, uz, out_z);
+          slab(dx, lx, ux, out_x, 0);
+          slab(dy, ly, uy, out_y, 1);
+          slab(dz, lz, uz, out_z, 2);
           const bool take = (live[k] != 0) & !miss & !((t0 > t1) | (t0 <= 1e-6) | (t0 >= best[k]));
           best[k] = take ? t0 : best[k];
           object[k] = take ? id : object[k];
+          entered[k] = take ? axis : entered[k];
         }
         break;
       }

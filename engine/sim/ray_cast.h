@@ -62,15 +62,18 @@ Hit Cast(const Scene& scene, const PosedScene& ps, const Eigen::Vector3d& ray_c,
          int only = -1);
 
 // The rays of one image row and, after CastRow, the nearest object each meets
-// (-1: none) and its distance along the ray. Structure of arrays, so the loops
-// over the rays vectorise.
+// (-1: none), its distance along the ray and, for boxes, the axis of the face it
+// enters. Structure of arrays, so the loops over the rays vectorise.
 struct RowCast {
   std::vector<double> rx, ry, rz;  // camera-frame ray
   std::vector<double> wx, wy, wz;  // world-frame direction, Rotate(R, ray)
   std::vector<double> t;
   std::vector<int64_t> object;
+  std::vector<int64_t> axis;
   std::vector<int64_t> scratch;
   void resize(size_t n);
+  // Ray k's whole Hit, as Cast gives it.
+  Hit hit(const Scene& scene, const PosedScene& ps, size_t k) const;
 };
 
 // Fills `row` for the n camera-frame rays: each one's nearest object and distance

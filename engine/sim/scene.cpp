@@ -70,7 +70,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   };
 
   // Pass 1: one ray per pixel centre, a row at a time. CastRow finds each ray's
-  // object, Cast on that object alone its surface point, and each run of pixels
+  // nearest object and RowCast::hit its surface point, and each run of pixels
   // showing one texture is coloured by one call (the textures' at_many). Rows
   // cost unevenly (sky against textured road), so threads take small runs of rows in turn.
   constexpr size_t kRows = 8;
@@ -92,7 +92,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
           continue;
         }
         const Eigen::Vector3d ray_c(row.rx[u], row.ry[u], row.rz[u]), d_world(row.wx[u], row.wy[u], row.wz[u]);
-        const Surface s = surface(Cast(scene, ps, ray_c, d_world, object), ray_c, d_world);
+        const Surface s = surface(row.hit(scene, ps, static_cast<size_t>(u)), ray_c, d_world);
         texture[u] = s.texture;
         tu[u] = s.u, tv[u] = s.v, footprint[u] = s.footprint, shading[u] = s.shading;
         line[u].id = static_cast<int16_t>(object);

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <random>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 namespace saccade::sim {
 
 void Texture::at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const {
@@ -97,11 +101,79 @@ void NoiseManyBaseline(const float* lattice, double scale, const double* u, cons
 }
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-// AVX2 without FMA: a fused multiply-add would round differently from at().
+// Four points at a time with AVX2 (the compiler does not vectorise the loop
+// above): the same operations in the same order, without FMA, which would round
+// differently from at(). Selects replace the branches; the lattice is gathered.
+#define SACCADE_AVX2 __attribute__((target("avx2"), always_inline)) inline
+
+SACCADE_AVX2 __m256d Select(__m256d mask, __m256d yes, __m256d no) { return _mm256_blendv_pd(no, yes, mask); }
+
+// CellMod1024 of four cell indices, as 64-bit integers: r + 2^52 holds r (an
+// integer in [0, 1024)) in its low mantissa bits.
+SACCADE_AVX2 __m256i Cell4(__m256d f) {
+  const __m256d k1024 = _mm256_set1_pd(1024.0);
+  __m256d r = _mm256_sub_pd(f, _mm256_mul_pd(k1024, _mm256_floor_pd(_mm256_div_pd(f, k1024))));
+  const __m256d ok = _mm256_and_pd(_mm256_cmp_pd(r, _mm256_setzero_pd(), _CMP_GE_OQ), _mm256_cmp_pd(r, k1024, _CMP_LT_OQ));
+  r = _mm256_and_pd(r, ok);
+  return _mm256_and_si256(_mm256_castpd_si256(_mm256_add_pd(r, _mm256_set1_pd(4503599627370496.0))),
+                          _mm256_set1_epi64x(1023));
+}
+
+// t * t * (3 - 2 * t).
+SACCADE_AVX2 __m256d Smooth4(__m256d t) {
+  return _mm256_mul_pd(_mm256_mul_pd(t, t), _mm256_sub_pd(_mm256_set1_pd(3.0), _mm256_mul_pd(_mm256_set1_pd(2.0), t)));
+}
+
+// ValueNoise for four points.
+SACCADE_AVX2 __m256d ValueNoise4(const float* lattice, __m256d x, __m256d y) {
+  const __m256d fx = _mm256_floor_pd(x), fy = _mm256_floor_pd(y);
+  const __m256i i = Cell4(fx), j = Cell4(fy), one = _mm256_set1_epi64x(1), mask = _mm256_set1_epi64x(1023);
+  const __m256i ka = _mm256_set1_epi64x(73856093 & 1023), kb = _mm256_set1_epi64x(19349663 & 1023);
+  const __m256i a0 = _mm256_and_si256(_mm256_mul_epu32(i, ka), mask);
+  const __m256i a1 = _mm256_and_si256(_mm256_mul_epu32(_mm256_add_epi64(i, one), ka), mask);
+  const __m256i b0 = _mm256_and_si256(_mm256_mul_epu32(j, kb), mask);
+  const __m256i b1 = _mm256_and_si256(_mm256_mul_epu32(_mm256_add_epi64(j, one), kb), mask);
+  const __m128 l00 = _mm256_i64gather_ps(lattice, _mm256_xor_si256(a0, b0), 4);
+  const __m128 l10 = _mm256_i64gather_ps(lattice, _mm256_xor_si256(a1, b0), 4);
+  const __m128 l01 = _mm256_i64gather_ps(lattice, _mm256_xor_si256(a0, b1), 4);
+  const __m128 l11 = _mm256_i64gather_ps(lattice, _mm256_xor_si256(a1, b1), 4);
+  const __m256d tx = Smooth4(_mm256_sub_pd(x, fx)), ty = Smooth4(_mm256_sub_pd(y, fy));
+  const __m256d a = _mm256_add_pd(_mm256_cvtps_pd(l00), _mm256_mul_pd(_mm256_cvtps_pd(_mm_sub_ps(l10, l00)), tx));
+  const __m256d b = _mm256_add_pd(_mm256_cvtps_pd(l01), _mm256_mul_pd(_mm256_cvtps_pd(_mm_sub_ps(l11, l01)), tx));
+  return _mm256_add_pd(a, _mm256_mul_pd(_mm256_sub_pd(b, a), ty));
+}
+
 __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double scale, const double* u,
                                                    const double* v, const double* fp, size_t n, double* out) {
-  NoiseManyBody(lattice, scale, u, v, fp, n, out);
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256d u4 = _mm256_loadu_pd(u + k), v4 = _mm256_loadu_pd(v + k);
+    const __m256d fp2 = _mm256_mul_pd(_mm256_set1_pd(2.0), _mm256_loadu_pd(fp + k));
+    __m256d sum = zero, norm = zero, on = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    double amp = 1, s = scale;
+    for (int o = 0; o < 3; ++o) {
+      const __m256d s4 = _mm256_set1_pd(s);
+      const __m256d f = _mm256_div_pd(_mm256_sub_pd(s4, fp2), _mm256_add_pd(fp2, _mm256_set1_pd(1e-12)));
+      // Clamp01: f < 0 ? 0 : (1 < f ? 1 : f).
+      const __m256d fade = Select(_mm256_cmp_pd(f, zero, _CMP_LT_OQ), zero,
+                                  Select(_mm256_cmp_pd(one, f, _CMP_LT_OQ), one, f));
+      on = _mm256_and_pd(on, _mm256_cmp_pd(fade, zero, _CMP_NLE_UQ));  // !(fade <= 0)
+      const __m256d x = _mm256_add_pd(_mm256_div_pd(u4, s4), _mm256_set1_pd(17.3 * o));
+      const __m256d y = _mm256_sub_pd(_mm256_div_pd(v4, s4), _mm256_set1_pd(9.1 * o));
+      const __m256d val = ValueNoise4(lattice, x, y);
+      sum = Select(on, _mm256_add_pd(sum, _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(amp), fade), val)), sum);
+      norm = Select(on, _mm256_add_pd(norm, _mm256_set1_pd(amp)), norm);
+      amp *= 0.55;
+      s *= 0.5;
+    }
+    const __m256d positive = _mm256_cmp_pd(norm, zero, _CMP_GT_OQ);
+    const __m256d mean = _mm256_div_pd(sum, Select(positive, norm, one));
+    _mm256_storeu_pd(out + k, Select(positive, mean, zero));
+  }
+  NoiseManyBody(lattice, scale, u + k, v + k, fp + k, n - k, out + k);
 }
+#undef SACCADE_AVX2
 #endif
 
 NoiseManyFn ChooseNoiseMany() {

@@ -31,6 +31,11 @@ int ExpectRowsMatchCast(const Scene& scene, const PosedScene& ps, const std::vec
     EXPECT_EQ(row.object[k], hit.object) << "ray " << k;
     if (hit.object >= 0) {
       EXPECT_EQ(Bits(row.t[k]), Bits(hit.t)) << "ray " << k << ": " << row.t[k] << " against " << hit.t;
+      const Hit h = row.hit(scene, ps, k);
+      EXPECT_EQ(h.face, hit.face) << "ray " << k;
+      EXPECT_EQ(Bits(h.u), Bits(hit.u)) << "ray " << k;
+      EXPECT_EQ(Bits(h.v), Bits(hit.v)) << "ray " << k;
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(Bits(h.normal_body[c]), Bits(hit.normal_body[c])) << "ray " << k;
       ++hits;
     }
   }
