@@ -299,13 +299,17 @@ CastRowFn ChooseCastRow() {
 
 }  // namespace
 
-void CastRow(const Scene& scene, const PosedScene& ps, const Eigen::Vector3f* rays, size_t n, RowCast* row) {
+void RowCast::set_rays(const Eigen::Vector3f* rays, size_t n) {
+  resize(n);
+  for (size_t k = 0; k < n; ++k) set_ray(k, rays[k].cast<double>());
+}
+
+void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row) {
   static const CastRowFn body = ChooseCastRow();
+  const size_t n = row->size();
   row->resize(n);
   for (size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3d ray = rays[k].cast<double>();
-    const Eigen::Vector3d w = Rotate(ps.R, ray);
-    row->rx[k] = ray.x(), row->ry[k] = ray.y(), row->rz[k] = ray.z();
+    const Eigen::Vector3d w = Rotate(ps.R, Eigen::Vector3d(row->rx[k], row->ry[k], row->rz[k]));
     row->wx[k] = w.x(), row->wy[k] = w.y(), row->wz[k] = w.z();
   }
   body(scene, ps, n, row);

@@ -71,13 +71,17 @@ struct RowCast {
   std::vector<int64_t> object;
   std::vector<int64_t> axis;
   std::vector<int64_t> scratch;
+  size_t size() const { return rx.size(); }
   void resize(size_t n);
+  // Sets the rays to rays[0 .. n).
+  void set_rays(const Eigen::Vector3f* rays, size_t n);
+  void set_ray(size_t k, const Eigen::Vector3d& ray) { rx[k] = ray.x(), ry[k] = ray.y(), rz[k] = ray.z(); }
   // Ray k's whole Hit, as Cast gives it.
   Hit hit(const Scene& scene, const PosedScene& ps, size_t k) const;
 };
 
-// Fills `row` for the n camera-frame rays: each one's nearest object and distance
-// are exactly Cast's (the same arithmetic, the same order, the same ties).
-void CastRow(const Scene& scene, const PosedScene& ps, const Eigen::Vector3f* rays, size_t n, RowCast* row);
+// Fills `row` for its camera-frame rays (rx, ry, rz): each one's nearest object
+// and distance are exactly Cast's (the same arithmetic, the same order, the same ties).
+void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row);
 
 }  // namespace saccade::sim

@@ -34,6 +34,20 @@ struct Surface {
   float depth = 0;
 };
 
+// A row's surfaces, structure of arrays, for the textures' at_many.
+struct ShadeBuffers {
+  std::vector<const Texture*> texture;
+  std::vector<double> u, v, footprint;
+  std::vector<float> shading;
+  std::vector<Rgb> colour;
+  void resize(size_t n) {
+    texture.resize(n);
+    for (auto* a : {&u, &v, &footprint}) a->resize(n);
+    shading.resize(n);
+    colour.resize(n);
+  }
+};
+
 }  // namespace
 
 void Renderer::render(const Scene& scene, double t, const RigidTransform& world_from_camera, RenderTargets out) const {
@@ -44,7 +58,6 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   if (out.depth) out.depth->create(H, W, CV_32FC1);
 
   const PosedScene ps = PoseScene(scene, t, world_from_camera);
-  const Eigen::Matrix3d R = world_from_camera.rotation;
   const Eigen::Vector3d light = scene.light_dir.normalized();
 
   // What a ray's hit (`hit` is Cast's for it) shows: texture, point, footprint, shading, depth.
@@ -61,79 +74,91 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     s.depth = out.depth ? static_cast<float>(hit.t * ray_c.z() / ray_c.norm()) : 0.0f;
     return s;
   };
-  const auto shade = [&](const Eigen::Vector3d& ray_c) -> Sample {
-    const Eigen::Vector3d d_world = Rotate(R, ray_c);
-    const Hit hit = Cast(scene, ps, ray_c, d_world);
-    if (hit.object < 0) return Sample{scene.sky, -1, 0.0f};
-    const Surface s = surface(hit, ray_c, d_world);
-    return Sample{s.texture->at(s.u, s.v, s.footprint, t) * s.shading, static_cast<int16_t>(hit.object), s.depth};
+  // The samples of the rays in `row` (set by the caller): CastRow finds each ray's
+  // nearest object and RowCast::hit its surface point, and each run of rays
+  // showing one texture is coloured by one call (the textures' at_many).
+  const auto shade_row = [&](RowCast& row, ShadeBuffers& b, Sample* samples) {
+    const size_t n = row.size();
+    CastRow(scene, ps, &row);
+    b.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      b.texture[k] = nullptr;
+      if (row.object[k] < 0) {
+        samples[k] = Sample{scene.sky, -1, 0.0f};
+        continue;
+      }
+      const Eigen::Vector3d ray_c(row.rx[k], row.ry[k], row.rz[k]), d_world(row.wx[k], row.wy[k], row.wz[k]);
+      const Surface s = surface(row.hit(scene, ps, k), ray_c, d_world);
+      b.texture[k] = s.texture;
+      b.u[k] = s.u, b.v[k] = s.v, b.footprint[k] = s.footprint, b.shading[k] = s.shading;
+      samples[k].id = static_cast<int16_t>(row.object[k]);
+      samples[k].depth = s.depth;
+    }
+    for (size_t k = 0; k < n;) {
+      if (!b.texture[k]) {
+        ++k;
+        continue;
+      }
+      size_t e = k + 1;
+      while (e < n && b.texture[e] == b.texture[k]) ++e;
+      b.texture[k]->at_many(&b.u[k], &b.v[k], &b.footprint[k], e - k, t, &b.colour[k]);
+      for (; k < e; ++k) samples[k].color = b.colour[k] * b.shading[k];
+    }
   };
 
-  // Pass 1: one ray per pixel centre, a row at a time. CastRow finds each ray's
-  // nearest object and RowCast::hit its surface point, and each run of pixels
-  // showing one texture is coloured by one call (the textures' at_many). Rows
-  // cost unevenly (sky against textured road), so threads take small runs of rows in turn.
+  // Pass 1: one ray per pixel centre, a row at a time. Rows cost unevenly (sky
+  // against textured road), so threads take small runs of rows in turn.
   constexpr size_t kRows = 8;
   std::vector<Sample> px(static_cast<size_t>(W) * H);
   ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
     RowCast row;
-    std::vector<const Texture*> texture(W);
-    std::vector<double> tu(W), tv(W), footprint(W);
-    std::vector<float> shading(W);
-    std::vector<Rgb> colour(W);
+    ShadeBuffers buffers;
     for (size_t v = r0; v < r1; ++v) {
-      Sample* line = &px[v * W];
-      CastRow(scene, ps, &rays_[v * W], static_cast<size_t>(W), &row);
-      for (int u = 0; u < W; ++u) {
-        const int object = static_cast<int>(row.object[u]);
-        texture[u] = nullptr;
-        if (object < 0) {
-          line[u] = Sample{scene.sky, -1, 0.0f};
-          continue;
-        }
-        const Eigen::Vector3d ray_c(row.rx[u], row.ry[u], row.rz[u]), d_world(row.wx[u], row.wy[u], row.wz[u]);
-        const Surface s = surface(row.hit(scene, ps, static_cast<size_t>(u)), ray_c, d_world);
-        texture[u] = s.texture;
-        tu[u] = s.u, tv[u] = s.v, footprint[u] = s.footprint, shading[u] = s.shading;
-        line[u].id = static_cast<int16_t>(object);
-        line[u].depth = s.depth;
-      }
-      for (int u = 0; u < W;) {
-        if (!texture[u]) {
-          ++u;
-          continue;
-        }
-        int e = u + 1;
-        while (e < W && texture[e] == texture[u]) ++e;
-        texture[u]->at_many(&tu[u], &tv[u], &footprint[u], static_cast<size_t>(e - u), t, &colour[u]);
-        for (; u < e; ++u) line[u].color = colour[u] * shading[u];
-      }
+      row.set_rays(&rays_[v * W], static_cast<size_t>(W));
+      shade_row(row, buffers, &px[v * W]);
     }
   });
 
   // Pass 2: pixels on a silhouette (a neighbour sees another object) average 4
   // sub-pixel rays, as a real pixel integrates light over its area; this keeps
-  // moving outlines from jumping by a whole contrast step.
+  // moving outlines from jumping by a whole contrast step. A row's sub-pixel
+  // rays are shaded together.
   ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
+    RowCast row;
+    ShadeBuffers buffers;
+    std::vector<int> edges;
+    std::vector<Sample> sub_samples;
     for (size_t v = r0; v < r1; ++v) {
+      const Sample* line = &px[v * W];
+      edges.clear();
       for (int u = 0; u < W; ++u) {
-        const int16_t id = px[v * W + u].id;
-        const bool edge = (u > 0 && px[v * W + u - 1].id != id) || (u + 1 < W && px[v * W + u + 1].id != id) ||
-                          (v > 0 && px[(v - 1) * W + u].id != id) || (v + 1 < static_cast<size_t>(H) && px[(v + 1) * W + u].id != id);
-        Rgb color = px[v * W + u].color;
-        if (edge) {
-          color = Rgb(0, 0, 0);
-          for (int k = 0; k < 4; ++k) {
-            const Eigen::Vector2d sub(u + ((k & 1) ? 0.25 : -0.25), static_cast<double>(v) + ((k & 2) ? 0.25 : -0.25));
-            color += shade(camera_.unproject(sub)).color * 0.25f;
-          }
+        const int16_t id = line[u].id;
+        if ((u > 0 && line[u - 1].id != id) || (u + 1 < W && line[u + 1].id != id) ||
+            (v > 0 && px[(v - 1) * W + u].id != id) || (v + 1 < static_cast<size_t>(H) && px[(v + 1) * W + u].id != id))
+          edges.push_back(u);
+      }
+      row.resize(4 * edges.size());
+      for (size_t e = 0; e < edges.size(); ++e)
+        for (int k = 0; k < 4; ++k) {
+          const Eigen::Vector2d sub(edges[e] + ((k & 1) ? 0.25 : -0.25), static_cast<double>(v) + ((k & 2) ? 0.25 : -0.25));
+          row.set_ray(4 * e + k, camera_.unproject(sub));
         }
-        const int iv = static_cast<int>(v);
+      sub_samples.resize(row.size());
+      shade_row(row, buffers, sub_samples.data());
+      const int iv = static_cast<int>(v);
+      size_t next_edge = 0;
+      for (int u = 0; u < W; ++u) {
+        Rgb color = line[u].color;
+        if (next_edge < edges.size() && edges[next_edge] == u) {
+          color = Rgb(0, 0, 0);
+          for (int k = 0; k < 4; ++k) color += sub_samples[4 * next_edge + k].color * 0.25f;
+          ++next_edge;
+        }
         if (out.rgb) out.rgb->at<cv::Vec3f>(iv, u) = color;
         if (out.luminance)
           out.luminance->at<float>(iv, u) = 0.2126f * color[0] + 0.7152f * color[1] + 0.0722f * color[2];
-        if (out.object_id) out.object_id->at<int16_t>(iv, u) = id;
-        if (out.depth) out.depth->at<float>(iv, u) = px[v * W + u].depth;
+        if (out.object_id) out.object_id->at<int16_t>(iv, u) = line[u].id;
+        if (out.depth) out.depth->at<float>(iv, u) = line[u].depth;
       }
     }
   });

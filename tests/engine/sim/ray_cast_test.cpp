@@ -22,7 +22,8 @@ uint64_t Bits(double x) {
 // Casts every ray both ways; returns how many rays met an object.
 int ExpectRowsMatchCast(const Scene& scene, const PosedScene& ps, const std::vector<Eigen::Vector3f>& rays) {
   RowCast row;
-  CastRow(scene, ps, rays.data(), rays.size(), &row);
+  row.set_rays(rays.data(), rays.size());
+  CastRow(scene, ps, &row);
   int hits = 0;
   for (size_t k = 0; k < rays.size(); ++k) {
     const Eigen::Vector3d ray = rays[k].cast<double>();
