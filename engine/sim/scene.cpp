@@ -11,7 +11,18 @@ namespace saccade::sim {
 
 double Luminance(const Rgb& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
 
-Renderer::Renderer(const CameraModel& camera) : camera_(camera) {
+// One ray's colour, object (-1: sky) and depth.
+struct RenderSample {
+  Rgb color;
+  int16_t id;
+  float depth;
+};
+
+struct RenderScratch {
+  std::vector<RenderSample> samples;
+};
+
+Renderer::Renderer(const CameraModel& camera) : camera_(camera), scratch_(std::make_unique<RenderScratch>()) {
   rays_.resize(static_cast<size_t>(camera.width()) * camera.height());
   for (int v = 0; v < camera.height(); ++v)
     for (int u = 0; u < camera.width(); ++u)
@@ -19,13 +30,9 @@ Renderer::Renderer(const CameraModel& camera) : camera_(camera) {
   pixel_angle_ = static_cast<float>(1.0 / std::max(camera.fx(), camera.fy()));
 }
 
-namespace {
+Renderer::~Renderer() = default;
 
-struct Sample {
-  Rgb color;
-  int16_t id;
-  float depth;
-};
+namespace {
 
 struct Surface {
   const Texture* texture = nullptr;
@@ -77,14 +84,14 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   // The samples of the rays in `row` (set by the caller): CastRow finds each ray's
   // nearest object and RowCast::hit its surface point, and each run of rays
   // showing one texture is coloured by one call (the textures' at_many).
-  const auto shade_row = [&](RowCast& row, ShadeBuffers& b, Sample* samples) {
+  const auto shade_row = [&](RowCast& row, ShadeBuffers& b, RenderSample* samples) {
     const size_t n = row.size();
     CastRow(scene, ps, &row);
     b.resize(n);
     for (size_t k = 0; k < n; ++k) {
       b.texture[k] = nullptr;
       if (row.object[k] < 0) {
-        samples[k] = Sample{scene.sky, -1, 0.0f};
+        samples[k] = RenderSample{scene.sky, -1, 0.0f};
         continue;
       }
       const Eigen::Vector3d ray_c(row.rx[k], row.ry[k], row.rz[k]), d_world(row.wx[k], row.wy[k], row.wz[k]);
@@ -109,7 +116,10 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   // Pass 1: one ray per pixel centre, a row at a time. Rows cost unevenly (sky
   // against textured road), so threads take small runs of rows in turn.
   constexpr size_t kRows = 8;
-  std::vector<Sample> px(static_cast<size_t>(W) * H);
+  std::unique_lock<std::mutex> own(scratch_mutex_, std::try_to_lock);
+  RenderScratch spare;
+  std::vector<RenderSample>& px = (own.owns_lock() ? *scratch_ : spare).samples;
+  px.resize(static_cast<size_t>(W) * H);  // every sample is written below
   ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
     RowCast row;
     ShadeBuffers buffers;
@@ -127,9 +137,9 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     RowCast row;
     ShadeBuffers buffers;
     std::vector<int> edges;
-    std::vector<Sample> sub_samples;
+    std::vector<RenderSample> sub_samples;
     for (size_t v = r0; v < r1; ++v) {
-      const Sample* line = &px[v * W];
+      const RenderSample* line = &px[v * W];
       edges.clear();
       for (int u = 0; u < W; ++u) {
         const int16_t id = line[u].id;

@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -47,9 +49,12 @@ struct RenderTargets {
 };
 
 // Casts one ray per pixel centre. Rays are computed once from the camera model.
+struct RenderScratch;
+
 class Renderer {
  public:
   explicit Renderer(const CameraModel& camera);
+  ~Renderer();
   const CameraModel& camera() const { return camera_; }
 
   // Renders `scene` at time t seen from the camera at `world_from_camera`. Uses
@@ -60,6 +65,10 @@ class Renderer {
   CameraModel camera_;
   std::vector<Eigen::Vector3f> rays_;  // unit directions in the camera frame, row-major
   float pixel_angle_ = 0;              // radians per pixel near the centre
+  // The per-pixel buffer of one render, kept for the next (a fresh one costs page
+  // faults each time); a render that finds it taken uses its own.
+  mutable std::mutex scratch_mutex_;
+  std::unique_ptr<RenderScratch> scratch_;
 };
 
 // Pixel-space box of an object (amodal: occlusion ignored), from its silhouette
