@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "engine/core/parallel.h"
@@ -41,6 +42,14 @@ struct Surface {
   float depth = 0;
 };
 
+// The last face shaded: object, body-frame normal, world normal, shading.
+struct FaceCache {
+  int object = -1;
+  Eigen::Vector3d normal_body = Eigen::Vector3d::Zero();
+  Eigen::Vector3d n_world = Eigen::Vector3d::Zero();
+  float shading = 0;
+};
+
 // A row's surfaces, structure of arrays, for the textures' at_many.
 struct ShadeBuffers {
   std::vector<const Texture*> texture;
@@ -68,16 +77,24 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   const Eigen::Vector3d light = scene.light_dir.normalized();
 
   // What a ray's hit (`hit` is Cast's for it) shows: texture, point, footprint, shading, depth.
-  const auto surface = [&](const Hit& hit, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world) -> Surface {
+  // The world normal and shading depend on the object and its body-frame normal
+  // only, so they are kept from the last hit, which is most often on the same face.
+  const auto surface = [&](const Hit& hit, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world,
+                           FaceCache* face) -> Surface {
     const Object& ob = scene.objects[hit.object];
-    const Eigen::Vector3d n_world = Rotate(ps.posed[hit.object].world_from_body_r, hit.normal_body);
-    const double cos_view = std::max(0.05, std::abs(Dot(n_world, d_world)));
+    if (face->object != hit.object || std::memcmp(face->normal_body.data(), hit.normal_body.data(), sizeof(double) * 3)) {
+      face->object = hit.object;
+      face->normal_body = hit.normal_body;
+      face->n_world = Rotate(ps.posed[hit.object].world_from_body_r, hit.normal_body);
+      face->shading = static_cast<float>(scene.ambient + (1 - scene.ambient) * std::max(0.0, Dot(face->n_world, light)));
+    }
+    const double cos_view = std::max(0.05, std::abs(Dot(face->n_world, d_world)));
     const size_t ti = std::min(static_cast<size_t>(hit.face), ob.textures.size() - 1);
     Surface s;
     s.texture = ob.textures[ti].get();
     s.u = hit.u, s.v = hit.v;
     s.footprint = hit.t * pixel_angle_ / cos_view;
-    s.shading = static_cast<float>(scene.ambient + (1 - scene.ambient) * std::max(0.0, Dot(n_world, light)));
+    s.shading = face->shading;
     s.depth = out.depth ? static_cast<float>(hit.t * ray_c.z() / ray_c.norm()) : 0.0f;
     return s;
   };
@@ -88,6 +105,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     const size_t n = row.size();
     CastRow(scene, ps, &row);
     b.resize(n);
+    FaceCache face;
     for (size_t k = 0; k < n; ++k) {
       b.texture[k] = nullptr;
       if (row.object[k] < 0) {
@@ -95,7 +113,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
         continue;
       }
       const Eigen::Vector3d ray_c(row.rx[k], row.ry[k], row.rz[k]), d_world(row.wx[k], row.wy[k], row.wz[k]);
-      const Surface s = surface(row.hit(scene, ps, k), ray_c, d_world);
+      const Surface s = surface(row.hit(scene, ps, k), ray_c, d_world, &face);
       b.texture[k] = s.texture;
       b.u[k] = s.u, b.v[k] = s.v, b.footprint[k] = s.footprint, b.shading[k] = s.shading;
       samples[k].id = static_cast<int16_t>(row.object[k]);

@@ -372,21 +372,32 @@ class PatchTex final : public Texture {
     if (m >= 1) return inner_->at(u, v, fp, t);
     return Mix(outer_->at(u, v, fp, t), inner_->at(u, v, fp, t), m);
   }
-  // Runs of points wholly outside or wholly inside go to that texture's at_many.
+  // Blocks of points: the points that need the outer texture (outside, or mixed)
+  // go to its at_many together, likewise the inner, then each point takes at()'s case.
   void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
-    size_t k = 0;
-    while (k < n) {
-      const double m = Inside(u[k], v[k], fp[k]);
-      const int side = Side(m);
-      if (side == 2) {
-        out[k] = Mix(outer_->at(u[k], v[k], fp[k], t), inner_->at(u[k], v[k], fp[k], t), m);
-        ++k;
-        continue;
+    constexpr size_t kBlock = 256;
+    double m[kBlock], gu[kBlock], gv[kBlock], gfp[kBlock];
+    Rgb outer[kBlock], inner[kBlock];
+    for (size_t k0 = 0; k0 < n; k0 += kBlock) {
+      const size_t nb = std::min(kBlock, n - k0);
+      for (size_t k = 0; k < nb; ++k) m[k] = Inside(u[k0 + k], v[k0 + k], fp[k0 + k]);
+      // Each texture's points, in order: gather, evaluate, and place back.
+      const auto evaluate = [&](const Texture& tex, bool wanted_side, Rgb* result) {
+        size_t g = 0;
+        for (size_t k = 0; k < nb; ++k)
+          if ((Side(m[k]) == 2) || ((Side(m[k]) == 1) == wanted_side))
+            gu[g] = u[k0 + k], gv[g] = v[k0 + k], gfp[g] = fp[k0 + k], ++g;
+        tex.at_many(gu, gv, gfp, g, t, result);
+      };
+      evaluate(*outer_, false, outer);
+      evaluate(*inner_, true, inner);
+      size_t io = 0, ii = 0;
+      for (size_t k = 0; k < nb; ++k) {
+        const int side = Side(m[k]);
+        if (side == 0) out[k0 + k] = outer[io++];
+        else if (side == 1) out[k0 + k] = inner[ii++];
+        else out[k0 + k] = Mix(outer[io++], inner[ii++], m[k]);
       }
-      size_t e = k + 1;
-      while (e < n && Side(Inside(u[e], v[e], fp[e])) == side) ++e;
-      (side == 0 ? outer_ : inner_)->at_many(u + k, v + k, fp + k, e - k, t, out + k);
-      k = e;
     }
   }
 
