@@ -30,6 +30,13 @@ double FilteredSquare(double x, double w) {
   return (SquareIntegral(x + w / 2) - SquareIntegral(x - w / 2)) / w * 2.0 - 1.0;
 }
 
+// std::round (halves away from zero), inline: x - trunc(x) is exact, so this is
+// the same value for every x, NaN and infinities included.
+double RoundHalfAway(double x) {
+  const double r = std::trunc(x);
+  return std::abs(x - r) >= 0.5 ? r + std::copysign(1.0, x) : r;
+}
+
 // Box-filtered indicator of [a, b] at x with footprint w, in [0, 1].
 double FilteredStep(double x, double a, double b, double w) {
   const double lo = std::max(a, x - w / 2), hi = std::min(b, x + w / 2);
@@ -159,6 +166,7 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
       const __m256d fade = Select(_mm256_cmp_pd(f, zero, _CMP_LT_OQ), zero,
                                   Select(_mm256_cmp_pd(one, f, _CMP_LT_OQ), one, f));
       on = _mm256_and_pd(on, _mm256_cmp_pd(fade, zero, _CMP_NLE_UQ));  // !(fade <= 0)
+      if (_mm256_testz_pd(on, on)) break;  // no point uses this octave or a finer one
       const __m256d x = _mm256_add_pd(_mm256_div_pd(u4, s4), _mm256_set1_pd(17.3 * o));
       const __m256d y = _mm256_sub_pd(_mm256_div_pd(v4, s4), _mm256_set1_pd(9.1 * o));
       const __m256d val = ValueNoise4(lattice, x, y);
@@ -280,7 +288,7 @@ class RoadTex final : public Texture {
  private:
   // Lane markings: 0.15 m wide lines at every multiple of lane_, dashed 3 m on / 6 m off along v.
   Rgb Markings(double u, double v, double fp, const Rgb& base) const {
-    const double k = std::round(u / lane_);
+    const double k = RoundHalfAway(u / lane_);
     const double across = FilteredStep(u, k * lane_ - 0.075, k * lane_ + 0.075, fp);
     const double vv = v - 9.0 * std::floor(v / 9.0);
     const double along = FilteredStep(vv, 0.0, 3.0, fp);
