@@ -107,6 +107,15 @@ void NoiseManyBaseline(const float* lattice, double scale, const double* u, cons
   NoiseManyBody(lattice, scale, u, v, fp, n, out);
 }
 
+// FilteredStep(u, u0, u1, fp) * FilteredStep(v, v0, v1, fp) at n points, rect = {u0, v0, u1, v1}.
+using RectMaskManyFn = void (*)(const double*, const double*, const double*, size_t, const double*, double*);
+
+void RectMaskManyBaseline(const double* u, const double* v, const double* fp, size_t n, const double* rect,
+                          double* out) {
+  for (size_t k = 0; k < n; ++k)
+    out[k] = FilteredStep(u[k], rect[0], rect[2], fp[k]) * FilteredStep(v[k], rect[1], rect[3], fp[k]);
+}
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 // Four points at a time with AVX2 (the compiler does not vectorise the loop
 // above): the same operations in the same order, without FMA, which would round
@@ -181,6 +190,31 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
   }
   NoiseManyBody(lattice, scale, u + k, v + k, fp + k, n - k, out + k);
 }
+
+// FilteredStep(x, a, b, w) for four points, with its comparisons as selects.
+SACCADE_AVX2 __m256d FilteredStep4(__m256d x, double a, double b, __m256d w) {
+  const __m256d va = _mm256_set1_pd(a), vb = _mm256_set1_pd(b), half = _mm256_div_pd(w, _mm256_set1_pd(2.0));
+  const __m256d xm = _mm256_sub_pd(x, half), xp = _mm256_add_pd(x, half);
+  const __m256d lo = Select(_mm256_cmp_pd(va, xm, _CMP_LT_OQ), xm, va);  // std::max(a, xm)
+  const __m256d hi = Select(_mm256_cmp_pd(xp, vb, _CMP_LT_OQ), xp, vb);  // std::min(b, xp)
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256d q = _mm256_div_pd(_mm256_sub_pd(hi, lo), w);
+  const __m256d clamped = Select(_mm256_cmp_pd(q, zero, _CMP_LT_OQ), zero, Select(_mm256_cmp_pd(one, q, _CMP_LT_OQ), one, q));
+  const __m256d in = _mm256_and_pd(_mm256_cmp_pd(x, va, _CMP_GE_OQ), _mm256_cmp_pd(x, vb, _CMP_LE_OQ));
+  const __m256d sharp = _mm256_and_pd(in, one);
+  return Select(_mm256_cmp_pd(w, _mm256_set1_pd(1e-9), _CMP_LT_OQ), sharp, clamped);
+}
+
+__attribute__((target("avx2"))) void RectMaskManyAvx2(const double* u, const double* v, const double* fp, size_t n,
+                                                      const double* rect, double* out) {
+  size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256d w = _mm256_loadu_pd(fp + k);
+    _mm256_storeu_pd(out + k, _mm256_mul_pd(FilteredStep4(_mm256_loadu_pd(u + k), rect[0], rect[2], w),
+                                            FilteredStep4(_mm256_loadu_pd(v + k), rect[1], rect[3], w)));
+  }
+  RectMaskManyBaseline(u + k, v + k, fp + k, n - k, rect, out + k);
+}
 #undef SACCADE_AVX2
 #endif
 
@@ -189,6 +223,13 @@ NoiseManyFn ChooseNoiseMany() {
   if (__builtin_cpu_supports("avx2")) return NoiseManyAvx2;
 #endif
   return NoiseManyBaseline;
+}
+
+RectMaskManyFn ChooseRectMaskMany() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (__builtin_cpu_supports("avx2")) return RectMaskManyAvx2;
+#endif
+  return RectMaskManyBaseline;
 }
 
 class UniformTex final : public Texture {
@@ -383,12 +424,14 @@ class PatchTex final : public Texture {
   // Blocks of points: the points that need the outer texture (outside, or mixed)
   // go to its at_many together, likewise the inner, then each point takes at()'s case.
   void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
+    static const RectMaskManyFn rect_mask = ChooseRectMaskMany();
+    const double rect[4] = {u0_, v0_, u1_, v1_};
     constexpr size_t kBlock = 256;
     double m[kBlock], gu[kBlock], gv[kBlock], gfp[kBlock];
     Rgb outer[kBlock], inner[kBlock];
     for (size_t k0 = 0; k0 < n; k0 += kBlock) {
       const size_t nb = std::min(kBlock, n - k0);
-      for (size_t k = 0; k < nb; ++k) m[k] = Inside(u[k0 + k], v[k0 + k], fp[k0 + k]);
+      rect_mask(u + k0, v + k0, fp + k0, nb, rect, m);
       // Each texture's points, in order: gather, evaluate, and place back.
       const auto evaluate = [&](const Texture& tex, bool wanted_side, Rgb* result) {
         size_t g = 0;
