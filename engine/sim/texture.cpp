@@ -341,25 +341,43 @@ class RoadTex final : public Texture {
 
 class CarRearTex final : public Texture {
  public:
-  CarRearTex(double w, double h, Rgb body) : w_(w), h_(h), body_(body) {}
+  CarRearTex(double w, double h, Rgb body)
+      : body_(body),
+        parts_{{{0.15 * w, 0.58 * h, 0.85 * w, 0.92 * h}, Rgb(0.05f, 0.06f, 0.08f)},  // rear window
+               {{0.03 * w, 0.42 * h, 0.2 * w, 0.52 * h}, Rgb(0.75f, 0.08f, 0.06f)},   // left light
+               {{0.8 * w, 0.42 * h, 0.97 * w, 0.52 * h}, Rgb(0.75f, 0.08f, 0.06f)},   // right light
+               {{0.4 * w, 0.25 * h, 0.6 * w, 0.33 * h}, Rgb(0.92f, 0.92f, 0.9f)},     // plate
+               {{0.0, 0.1 * h, w, 0.2 * h}, Rgb(0.08f, 0.08f, 0.08f)},                // bumper
+               {{0.05 * w, 0.0, 0.25 * w, 0.1 * h}, Rgb(0.02f, 0.02f, 0.02f)},        // tyres
+               {{0.75 * w, 0.0, 0.95 * w, 0.1 * h}, Rgb(0.02f, 0.02f, 0.02f)}} {}
   Rgb at(double u, double v, double fp, double) const override {
     Rgb c = body_;
-    const auto rect = [&](double u0, double v0, double u1, double v1) {
-      return FilteredStep(u, u0, u1, fp) * FilteredStep(v, v0, v1, fp);
-    };
-    c = Mix(c, Rgb(0.05f, 0.06f, 0.08f), rect(0.15 * w_, 0.58 * h_, 0.85 * w_, 0.92 * h_));  // rear window
-    c = Mix(c, Rgb(0.75f, 0.08f, 0.06f), rect(0.03 * w_, 0.42 * h_, 0.2 * w_, 0.52 * h_));   // left light
-    c = Mix(c, Rgb(0.75f, 0.08f, 0.06f), rect(0.8 * w_, 0.42 * h_, 0.97 * w_, 0.52 * h_));   // right light
-    c = Mix(c, Rgb(0.92f, 0.92f, 0.9f), rect(0.4 * w_, 0.25 * h_, 0.6 * w_, 0.33 * h_));     // plate
-    c = Mix(c, Rgb(0.08f, 0.08f, 0.08f), rect(0.0, 0.1 * h_, w_, 0.2 * h_));                 // bumper
-    c = Mix(c, Rgb(0.02f, 0.02f, 0.02f), rect(0.05 * w_, 0.0, 0.25 * w_, 0.1 * h_));         // tyres
-    c = Mix(c, Rgb(0.02f, 0.02f, 0.02f), rect(0.75 * w_, 0.0, 0.95 * w_, 0.1 * h_));
+    for (const Part& p : parts_)
+      c = Mix(c, p.colour, FilteredStep(u, p.rect[0], p.rect[2], fp) * FilteredStep(v, p.rect[1], p.rect[3], fp));
     return c;
+  }
+  // Part by part over a block of points, each part's mask four points at a time.
+  void at_many(const double* u, const double* v, const double* fp, size_t n, double, Rgb* out) const override {
+    static const RectMaskManyFn rect_mask = ChooseRectMaskMany();
+    constexpr size_t kBlock = 256;
+    double m[kBlock];
+    for (size_t k0 = 0; k0 < n; k0 += kBlock) {
+      const size_t nb = std::min(kBlock, n - k0);
+      for (size_t k = 0; k < nb; ++k) out[k0 + k] = body_;
+      for (const Part& p : parts_) {
+        rect_mask(u + k0, v + k0, fp + k0, nb, p.rect, m);
+        for (size_t k = 0; k < nb; ++k) out[k0 + k] = Mix(out[k0 + k], p.colour, m[k]);
+      }
+    }
   }
 
  private:
-  double w_, h_;
+  struct Part {
+    double rect[4];  // u0, v0, u1, v1
+    Rgb colour;
+  };
   Rgb body_;
+  Part parts_[7];
 };
 
 class ClothingTex final : public Texture {
