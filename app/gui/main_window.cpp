@@ -92,8 +92,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   job_ = new SequenceJob(this);
   connect(cancel_, &QToolButton::clicked, this, [this] { job_->cancel(); });
   connect(job_, &SequenceJob::progress, this, [this](double f, const QString& stage) {
-    progress_->setValue(static_cast<int>(f * 1000));
-    statusBar()->showMessage(stage);
+    // Each repaint composites the whole window (its views are OpenGL widgets), which
+    // costs a core in software GL: repaint only what changed.
+    const int value = static_cast<int>(f * 1000);
+    if (value != progress_->value()) progress_->setValue(value);
+    if (stage != statusBar()->currentMessage()) statusBar()->showMessage(stage);
   });
   connect(job_, &SequenceJob::loaded, this, &MainWindow::on_loaded);
   watcher_ = new SourceWatcher(this);
