@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 namespace saccade::sim {
 
 namespace {
@@ -313,6 +317,89 @@ void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row) {
     row->wx[k] = w.x(), row->wy[k] = w.y(), row->wz[k] = w.z();
   }
   body(scene, ps, n, row);
+}
+
+namespace {
+
+// The two sides' world normals of a plane object: Rotate(world_from_body, (0, 0, -1)) and (0, 0, +1).
+struct PlaneSides {
+  Eigen::Vector3d down, up;
+  explicit PlaneSides(const Posed& p)
+      : down(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, -1))),
+        up(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, 1))) {}
+};
+
+void PlaneRunBaseline(const PosedScene& ps, int object, const RowCast& row, size_t k0, size_t k1, double pixel_angle,
+                      double* u, double* v, double* footprint, uint8_t* down) {
+  const Posed& p = ps.posed[object];
+  const PlaneSides sides(p);
+  const Eigen::Vector3d& o = p.camera_in_body;
+  for (size_t k = k0; k < k1; ++k) {
+    const Eigen::Vector3d w(row.wx[k], row.wy[k], row.wz[k]);
+    const Eigen::Vector3d d = Rotate(p.body_from_world_r, w);
+    const double t = row.t[k];
+    u[k] = o.x() + t * d.x(), v[k] = o.y() + t * d.y();
+    down[k] = d.z() > 0;
+    const double cos_view = std::max(0.05, std::abs(Dot(down[k] ? sides.down : sides.up, w)));
+    footprint[k] = t * pixel_angle / cos_view;
+  }
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("avx2"))) void PlaneRunAvx2(const PosedScene& ps, int object, const RowCast& row, size_t k0,
+                                                  size_t k1, double pixel_angle, double* u, double* v,
+                                                  double* footprint, uint8_t* down) {
+  const Posed& p = ps.posed[object];
+  const PlaneSides sides(p);
+  const Eigen::Matrix3d& m = p.body_from_world_r;
+  const __m256d m00 = _mm256_set1_pd(m(0, 0)), m01 = _mm256_set1_pd(m(0, 1)), m02 = _mm256_set1_pd(m(0, 2));
+  const __m256d m10 = _mm256_set1_pd(m(1, 0)), m11 = _mm256_set1_pd(m(1, 1)), m12 = _mm256_set1_pd(m(1, 2));
+  const __m256d m20 = _mm256_set1_pd(m(2, 0)), m21 = _mm256_set1_pd(m(2, 1)), m22 = _mm256_set1_pd(m(2, 2));
+  const __m256d ox = _mm256_set1_pd(p.camera_in_body.x()), oy = _mm256_set1_pd(p.camera_in_body.y());
+  const __m256d angle = _mm256_set1_pd(pixel_angle), floor_cos = _mm256_set1_pd(0.05), zero = _mm256_setzero_pd();
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  size_t k = k0;
+  for (; k + 4 <= k1; k += 4) {
+    const __m256d wx = _mm256_loadu_pd(&row.wx[k]), wy = _mm256_loadu_pd(&row.wy[k]), wz = _mm256_loadu_pd(&row.wz[k]);
+    // Rotate's order: rows 0 and 1 left to right, row 2 right to left; no FMA.
+    const __m256d dx = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m00, wx), _mm256_mul_pd(m01, wy)), _mm256_mul_pd(m02, wz));
+    const __m256d dy = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m10, wx), _mm256_mul_pd(m11, wy)), _mm256_mul_pd(m12, wz));
+    const __m256d dz = _mm256_add_pd(_mm256_mul_pd(m20, wx), _mm256_add_pd(_mm256_mul_pd(m21, wy), _mm256_mul_pd(m22, wz)));
+    const __m256d t = _mm256_loadu_pd(&row.t[k]);
+    _mm256_storeu_pd(u + k, _mm256_add_pd(ox, _mm256_mul_pd(t, dx)));
+    _mm256_storeu_pd(v + k, _mm256_add_pd(oy, _mm256_mul_pd(t, dy)));
+    const __m256d is_down = _mm256_cmp_pd(dz, zero, _CMP_GT_OQ);
+    // The normal of the side seen: down ? sides.down : sides.up, per lane.
+    const __m256d nx = _mm256_blendv_pd(_mm256_set1_pd(sides.up.x()), _mm256_set1_pd(sides.down.x()), is_down);
+    const __m256d ny = _mm256_blendv_pd(_mm256_set1_pd(sides.up.y()), _mm256_set1_pd(sides.down.y()), is_down);
+    const __m256d nz = _mm256_blendv_pd(_mm256_set1_pd(sides.up.z()), _mm256_set1_pd(sides.down.z()), is_down);
+    const __m256d dot = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, wx), _mm256_mul_pd(ny, wy)), _mm256_mul_pd(nz, wz));
+    const __m256d a = _mm256_andnot_pd(sign, dot);
+    const __m256d cos_view = _mm256_blendv_pd(floor_cos, a, _mm256_cmp_pd(floor_cos, a, _CMP_LT_OQ));  // std::max(0.05, a)
+    _mm256_storeu_pd(footprint + k, _mm256_div_pd(_mm256_mul_pd(t, angle), cos_view));
+    const int mask = _mm256_movemask_pd(is_down);
+    for (int j = 0; j < 4; ++j) down[k + j] = (mask >> j) & 1;
+  }
+  PlaneRunBaseline(ps, object, row, k, k1, pixel_angle, u, v, footprint, down);
+}
+#endif
+
+using PlaneRunFn = void (*)(const PosedScene&, int, const RowCast&, size_t, size_t, double, double*, double*, double*,
+                            uint8_t*);
+
+PlaneRunFn ChoosePlaneRun() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (__builtin_cpu_supports("avx2")) return PlaneRunAvx2;
+#endif
+  return PlaneRunBaseline;
+}
+
+}  // namespace
+
+void PlaneRun(const PosedScene& ps, int object, const RowCast& row, size_t k0, size_t k1, double pixel_angle,
+              double* u, double* v, double* footprint, uint8_t* down) {
+  static const PlaneRunFn run = ChoosePlaneRun();
+  run(ps, object, row, k0, k1, pixel_angle, u, v, footprint, down);
 }
 
 }  // namespace saccade::sim

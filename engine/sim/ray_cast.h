@@ -84,4 +84,12 @@ struct RowCast {
 // and distance are exactly Cast's (the same arithmetic, the same order, the same ties).
 void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row);
 
+// For rays [k0, k1) of `row`, which all met the plane or rectangle `object`:
+// each one's face coordinates u, v, its footprint t * pixel_angle / max(0.05,
+// |n . d|) (n the world normal of the side it sees, d its world direction) and
+// which side that is (down[k]: the side whose body-frame normal is -z). The values
+// of RowCast::hit and the renderer's, four rays at a time with AVX2.
+void PlaneRun(const PosedScene& ps, int object, const RowCast& row, size_t k0, size_t k1, double pixel_angle,
+              double* u, double* v, double* footprint, uint8_t* down);
+
 }  // namespace saccade::sim

@@ -56,8 +56,10 @@ struct ShadeBuffers {
   std::vector<double> u, v, footprint;
   std::vector<float> shading;
   std::vector<Rgb> colour;
+  std::vector<uint8_t> down;  // PlaneRun's side
   void resize(size_t n) {
     texture.resize(n);
+    down.resize(n);
     for (auto* a : {&u, &v, &footprint}) a->resize(n);
     shading.resize(n);
     colour.resize(n);
@@ -77,6 +79,9 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   const Eigen::Vector3d light = scene.light_dir.normalized();
 
   // What a ray's hit (`hit` is Cast's for it) shows: texture, point, footprint, shading, depth.
+  const auto shading_of = [&](const Eigen::Vector3d& n_world) {
+    return static_cast<float>(scene.ambient + (1 - scene.ambient) * std::max(0.0, Dot(n_world, light)));
+  };
   // The world normal and shading depend on the object and its body-frame normal
   // only, so they are kept from the last hit, which is most often on the same face.
   const auto surface = [&](const Hit& hit, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world,
@@ -86,7 +91,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       face->object = hit.object;
       face->normal_body = hit.normal_body;
       face->n_world = Rotate(ps.posed[hit.object].world_from_body_r, hit.normal_body);
-      face->shading = static_cast<float>(scene.ambient + (1 - scene.ambient) * std::max(0.0, Dot(face->n_world, light)));
+      face->shading = shading_of(face->n_world);
     }
     const double cos_view = std::max(0.05, std::abs(Dot(face->n_world, d_world)));
     const size_t ti = std::min(static_cast<size_t>(hit.face), ob.textures.size() - 1);
@@ -110,6 +115,28 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       b.texture[k] = nullptr;
       if (row.object[k] < 0) {
         samples[k] = RenderSample{scene.sky, -1, 0.0f};
+        continue;
+      }
+      const int object = static_cast<int>(row.object[k]);
+      const Object& ob = scene.objects[object];
+      if (ob.shape == ShapeKind::kPlane || ob.shape == ShapeKind::kRect) {
+        // A run of rays on one plane: finished together (PlaneRun), the side each sees picks the shading.
+        size_t e = k + 1;
+        while (e < n && row.object[e] == object) ++e;
+        PlaneRun(ps, object, row, k, e, pixel_angle_, b.u.data(), b.v.data(), b.footprint.data(), b.down.data());
+        const Posed& posed = ps.posed[object];
+        const float down = shading_of(Rotate(posed.world_from_body_r, Eigen::Vector3d(0, 0, -1)));
+        const float up = shading_of(Rotate(posed.world_from_body_r, Eigen::Vector3d(0, 0, 1)));
+        const Texture* texture = ob.textures.front().get();
+        for (size_t j = k; j < e; ++j) {
+          b.texture[j] = texture;
+          b.shading[j] = b.down[j] ? down : up;
+          samples[j].id = static_cast<int16_t>(object);
+          samples[j].depth = out.depth ? static_cast<float>(row.t[j] * row.rz[j] /
+                                                            Eigen::Vector3d(row.rx[j], row.ry[j], row.rz[j]).norm())
+                                       : 0.0f;
+        }
+        k = e - 1;
         continue;
       }
       const Eigen::Vector3d ray_c(row.rx[k], row.ry[k], row.rz[k]), d_world(row.wx[k], row.wy[k], row.wz[k]);

@@ -127,8 +127,9 @@ SACCADE_AVX2 __m256d Select(__m256d mask, __m256d yes, __m256d no) { return _mm2
 // CellMod1024 of four cell indices, as 64-bit integers: r + 2^52 holds r (an
 // integer in [0, 1024)) in its low mantissa bits.
 SACCADE_AVX2 __m256i Cell4(__m256d f) {
+  // f / 1024 as f * 2^-10: both are exact (f is a whole number), so they are the same value.
   const __m256d k1024 = _mm256_set1_pd(1024.0);
-  __m256d r = _mm256_sub_pd(f, _mm256_mul_pd(k1024, _mm256_floor_pd(_mm256_div_pd(f, k1024))));
+  __m256d r = _mm256_sub_pd(f, _mm256_mul_pd(k1024, _mm256_floor_pd(_mm256_mul_pd(f, _mm256_set1_pd(1.0 / 1024.0)))));
   const __m256d ok = _mm256_and_pd(_mm256_cmp_pd(r, _mm256_setzero_pd(), _CMP_GE_OQ), _mm256_cmp_pd(r, k1024, _CMP_LT_OQ));
   r = _mm256_and_pd(r, ok);
   return _mm256_and_si256(_mm256_castpd_si256(_mm256_add_pd(r, _mm256_set1_pd(4503599627370496.0))),
@@ -193,7 +194,8 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
 
 // FilteredStep(x, a, b, w) for four points, with its comparisons as selects.
 SACCADE_AVX2 __m256d FilteredStep4(__m256d x, double a, double b, __m256d w) {
-  const __m256d va = _mm256_set1_pd(a), vb = _mm256_set1_pd(b), half = _mm256_div_pd(w, _mm256_set1_pd(2.0));
+  // w / 2 as w * 0.5: halving rounds the same either way.
+  const __m256d va = _mm256_set1_pd(a), vb = _mm256_set1_pd(b), half = _mm256_mul_pd(w, _mm256_set1_pd(0.5));
   const __m256d xm = _mm256_sub_pd(x, half), xp = _mm256_add_pd(x, half);
   const __m256d lo = Select(_mm256_cmp_pd(va, xm, _CMP_LT_OQ), xm, va);  // std::max(a, xm)
   const __m256d hi = Select(_mm256_cmp_pd(xp, vb, _CMP_LT_OQ), xp, vb);  // std::min(b, xp)

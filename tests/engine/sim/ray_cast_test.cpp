@@ -40,6 +40,28 @@ int ExpectRowsMatchCast(const Scene& scene, const PosedScene& ps, const std::vec
       ++hits;
     }
   }
+  // Runs of rays on one plane or rectangle, finished four at a time, against the one-ray path.
+  std::vector<double> u(rays.size()), v(rays.size()), fp(rays.size());
+  std::vector<uint8_t> down(rays.size());
+  const double angle = 1.0 / 900;
+  for (size_t k = 0; k < rays.size();) {
+    const int64_t id = row.object[k];
+    size_t e = k + 1;
+    while (e < rays.size() && row.object[e] == id) ++e;
+    if (id >= 0 && (scene.objects[id].shape == ShapeKind::kPlane || scene.objects[id].shape == ShapeKind::kRect)) {
+      PlaneRun(ps, static_cast<int>(id), row, k, e, angle, u.data(), v.data(), fp.data(), down.data());
+      for (size_t j = k; j < e; ++j) {
+        const Hit h = row.hit(scene, ps, j);
+        const Eigen::Vector3d w(row.wx[j], row.wy[j], row.wz[j]);
+        const Eigen::Vector3d n = Rotate(ps.posed[id].world_from_body_r, h.normal_body);
+        EXPECT_EQ(Bits(u[j]), Bits(h.u)) << "ray " << j;
+        EXPECT_EQ(Bits(v[j]), Bits(h.v)) << "ray " << j;
+        EXPECT_EQ(down[j] != 0, h.normal_body.z() < 0) << "ray " << j;
+        EXPECT_EQ(Bits(fp[j]), Bits(h.t * angle / std::max(0.05, std::abs(Dot(n, w))))) << "ray " << j;
+      }
+    }
+    k = e;
+  }
   return hits;
 }
 
