@@ -116,6 +116,29 @@ void RectMaskManyBaseline(const double* u, const double* v, const double* fp, si
     out[k] = FilteredStep(u[k], rect[0], rect[2], fp[k]) * FilteredStep(v[k], rect[1], rect[3], fp[k]);
 }
 
+// Road markings' mask: across * along of RoadTex::Markings, at n points.
+using MarkingMaskManyFn = void (*)(const double*, const double*, const double*, size_t, double, double*);
+
+void MarkingMaskManyBaseline(const double* u, const double* v, const double* fp, size_t n, double lane,
+                             double* out) {
+  for (size_t k = 0; k < n; ++k) {
+    const double line = RoundHalfAway(u[k] / lane) * lane;
+    const double across = FilteredStep(u[k], line - 0.075, line + 0.075, fp[k]);
+    const double vv = v[k] - 9.0 * std::floor(v[k] / 9.0);
+    out[k] = across * FilteredStep(vv, 0.0, 3.0, fp[k]);
+  }
+}
+
+// The checker's product of filtered square waves (+1 on `a` cells), at n points.
+using CheckerManyFn = void (*)(const double*, const double*, const double*, size_t, double, double*);
+
+void CheckerManyBaseline(const double* u, const double* v, const double* fp, size_t n, double cell, double* out) {
+  for (size_t k = 0; k < n; ++k) {
+    const double w = fp[k] / cell;
+    out[k] = FilteredSquare(u[k] / cell, w) * FilteredSquare(v[k] / cell, w);
+  }
+}
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 // Four points at a time with AVX2 (the compiler does not vectorise the loop
 // above): the same operations in the same order, without FMA, which would round
@@ -193,9 +216,9 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
 }
 
 // FilteredStep(x, a, b, w) for four points, with its comparisons as selects.
-SACCADE_AVX2 __m256d FilteredStep4(__m256d x, double a, double b, __m256d w) {
+SACCADE_AVX2 __m256d FilteredStep4(__m256d x, __m256d va, __m256d vb, __m256d w) {
   // w / 2 as w * 0.5: halving rounds the same either way.
-  const __m256d va = _mm256_set1_pd(a), vb = _mm256_set1_pd(b), half = _mm256_mul_pd(w, _mm256_set1_pd(0.5));
+  const __m256d half = _mm256_mul_pd(w, _mm256_set1_pd(0.5));
   const __m256d xm = _mm256_sub_pd(x, half), xp = _mm256_add_pd(x, half);
   const __m256d lo = Select(_mm256_cmp_pd(va, xm, _CMP_LT_OQ), xm, va);  // std::max(a, xm)
   const __m256d hi = Select(_mm256_cmp_pd(xp, vb, _CMP_LT_OQ), xp, vb);  // std::min(b, xp)
@@ -212,10 +235,65 @@ __attribute__((target("avx2"))) void RectMaskManyAvx2(const double* u, const dou
   size_t k = 0;
   for (; k + 4 <= n; k += 4) {
     const __m256d w = _mm256_loadu_pd(fp + k);
-    _mm256_storeu_pd(out + k, _mm256_mul_pd(FilteredStep4(_mm256_loadu_pd(u + k), rect[0], rect[2], w),
-                                            FilteredStep4(_mm256_loadu_pd(v + k), rect[1], rect[3], w)));
+    _mm256_storeu_pd(out + k, _mm256_mul_pd(FilteredStep4(_mm256_loadu_pd(u + k), _mm256_set1_pd(rect[0]), _mm256_set1_pd(rect[2]), w),
+                                            FilteredStep4(_mm256_loadu_pd(v + k), _mm256_set1_pd(rect[1]), _mm256_set1_pd(rect[3]), w)));
   }
   RectMaskManyBaseline(u + k, v + k, fp + k, n - k, rect, out + k);
+}
+
+// RoundHalfAway for four values.
+SACCADE_AVX2 __m256d RoundHalfAway4(__m256d x) {
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256d r = _mm256_round_pd(x, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+  const __m256d away = _mm256_cmp_pd(_mm256_andnot_pd(sign, _mm256_sub_pd(x, r)), _mm256_set1_pd(0.5), _CMP_GE_OQ);
+  const __m256d step = _mm256_or_pd(_mm256_set1_pd(1.0), _mm256_and_pd(sign, x));  // copysign(1, x)
+  return Select(away, _mm256_add_pd(r, step), r);
+}
+
+__attribute__((target("avx2"))) void MarkingMaskManyAvx2(const double* u, const double* v, const double* fp, size_t n,
+                                                         double lane, double* out) {
+  const __m256d vlane = _mm256_set1_pd(lane), half_width = _mm256_set1_pd(0.075), nine = _mm256_set1_pd(9.0);
+  size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256d x = _mm256_loadu_pd(u + k), y = _mm256_loadu_pd(v + k), w = _mm256_loadu_pd(fp + k);
+    const __m256d line = _mm256_mul_pd(RoundHalfAway4(_mm256_div_pd(x, vlane)), vlane);
+    const __m256d across = FilteredStep4(x, _mm256_sub_pd(line, half_width), _mm256_add_pd(line, half_width), w);
+    const __m256d yy = _mm256_sub_pd(y, _mm256_mul_pd(nine, _mm256_floor_pd(_mm256_div_pd(y, nine))));
+    const __m256d along = FilteredStep4(yy, _mm256_setzero_pd(), _mm256_set1_pd(3.0), w);
+    _mm256_storeu_pd(out + k, _mm256_mul_pd(across, along));
+  }
+  MarkingMaskManyBaseline(u + k, v + k, fp + k, n - k, lane, out + k);
+}
+
+// SquareIntegral and FilteredSquare for four values.
+SACCADE_AVX2 __m256d SquareIntegral4(__m256d x) {
+  const __m256d periods = _mm256_floor_pd(_mm256_mul_pd(x, _mm256_set1_pd(0.5)));
+  const __m256d part = _mm256_sub_pd(x, _mm256_mul_pd(_mm256_set1_pd(2.0), periods));
+  const __m256d one = _mm256_set1_pd(1.0);
+  return _mm256_add_pd(periods, Select(_mm256_cmp_pd(part, one, _CMP_LT_OQ), part, one));  // std::min(1.0, part)
+}
+
+SACCADE_AVX2 __m256d FilteredSquare4(__m256d x, __m256d w) {
+  const __m256d one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0);
+  const __m256d y = _mm256_sub_pd(x, _mm256_mul_pd(two, _mm256_floor_pd(_mm256_mul_pd(x, _mm256_set1_pd(0.5)))));
+  const __m256d sharp = Select(_mm256_cmp_pd(y, one, _CMP_LT_OQ), one, _mm256_set1_pd(-1.0));
+  const __m256d half = _mm256_mul_pd(w, _mm256_set1_pd(0.5));
+  const __m256d band = _mm256_div_pd(_mm256_sub_pd(SquareIntegral4(_mm256_add_pd(x, half)), SquareIntegral4(_mm256_sub_pd(x, half))), w);
+  const __m256d smooth = _mm256_sub_pd(_mm256_mul_pd(band, two), one);
+  const __m256d wide = Select(_mm256_cmp_pd(w, two, _CMP_GE_OQ), _mm256_setzero_pd(), smooth);
+  return Select(_mm256_cmp_pd(w, _mm256_set1_pd(1e-6), _CMP_LT_OQ), sharp, wide);
+}
+
+__attribute__((target("avx2"))) void CheckerManyAvx2(const double* u, const double* v, const double* fp, size_t n,
+                                                     double cell, double* out) {
+  const __m256d vcell = _mm256_set1_pd(cell);
+  size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256d w = _mm256_div_pd(_mm256_loadu_pd(fp + k), vcell);
+    _mm256_storeu_pd(out + k, _mm256_mul_pd(FilteredSquare4(_mm256_div_pd(_mm256_loadu_pd(u + k), vcell), w),
+                                            FilteredSquare4(_mm256_div_pd(_mm256_loadu_pd(v + k), vcell), w)));
+  }
+  CheckerManyBaseline(u + k, v + k, fp + k, n - k, cell, out + k);
 }
 #undef SACCADE_AVX2
 #endif
@@ -225,6 +303,20 @@ NoiseManyFn ChooseNoiseMany() {
   if (__builtin_cpu_supports("avx2")) return NoiseManyAvx2;
 #endif
   return NoiseManyBaseline;
+}
+
+MarkingMaskManyFn ChooseMarkingMaskMany() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (__builtin_cpu_supports("avx2")) return MarkingMaskManyAvx2;
+#endif
+  return MarkingMaskManyBaseline;
+}
+
+CheckerManyFn ChooseCheckerMany() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (__builtin_cpu_supports("avx2")) return CheckerManyAvx2;
+#endif
+  return CheckerManyBaseline;
 }
 
 RectMaskManyFn ChooseRectMaskMany() {
@@ -247,10 +339,19 @@ class CheckerTex final : public Texture {
  public:
   CheckerTex(double cell, Rgb a, Rgb b) : cell_(cell), a_(a), b_(b) {}
   Rgb at(double u, double v, double fp, double) const override {
-    const double w = fp / cell_;
-    // Product of filtered square waves: +1 on `a` cells.
-    const double s = FilteredSquare(u / cell_, w) * FilteredSquare(v / cell_, w);
+    double s;  // product of filtered square waves: +1 on `a` cells
+    CheckerManyBaseline(&u, &v, &fp, 1, cell_, &s);
     return Mix(b_, a_, 0.5 + 0.5 * s);
+  }
+  void at_many(const double* u, const double* v, const double* fp, size_t n, double, Rgb* out) const override {
+    static const CheckerManyFn many = ChooseCheckerMany();
+    constexpr size_t kBlock = 256;
+    double s[kBlock];
+    for (size_t k0 = 0; k0 < n; k0 += kBlock) {
+      const size_t nb = std::min(kBlock, n - k0);
+      many(u + k0, v + k0, fp + k0, nb, cell_, s);
+      for (size_t k = 0; k < nb; ++k) out[k0 + k] = Mix(b_, a_, 0.5 + 0.5 * s[k]);
+    }
   }
 
  private:
@@ -322,21 +423,26 @@ class NoiseTex final : public Texture {
 class RoadTex final : public Texture {
  public:
   RoadTex(double lane, unsigned seed) : lane_(lane), asphalt_(0.8, Rgb(0.22f, 0.22f, 0.23f), 0.35, seed) {}
-  Rgb at(double u, double v, double fp, double t) const override { return Markings(u, v, fp, asphalt_.at(u, v, fp, t)); }
+  // Lane markings: 0.15 m wide lines at every multiple of lane_, dashed 3 m on / 6 m off along v.
+  Rgb at(double u, double v, double fp, double t) const override {
+    double m;
+    MarkingMaskManyBaseline(&u, &v, &fp, 1, lane_, &m);
+    return Mix(asphalt_.at(u, v, fp, t), kPaint, m);
+  }
   void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
+    static const MarkingMaskManyFn marking = ChooseMarkingMaskMany();
     asphalt_.at_many(u, v, fp, n, t, out);
-    for (size_t k = 0; k < n; ++k) out[k] = Markings(u[k], v[k], fp[k], out[k]);
+    constexpr size_t kBlock = 256;
+    double m[kBlock];
+    for (size_t k0 = 0; k0 < n; k0 += kBlock) {
+      const size_t nb = std::min(kBlock, n - k0);
+      marking(u + k0, v + k0, fp + k0, nb, lane_, m);
+      for (size_t k = 0; k < nb; ++k) out[k0 + k] = Mix(out[k0 + k], kPaint, m[k]);
+    }
   }
 
  private:
-  // Lane markings: 0.15 m wide lines at every multiple of lane_, dashed 3 m on / 6 m off along v.
-  Rgb Markings(double u, double v, double fp, const Rgb& base) const {
-    const double k = RoundHalfAway(u / lane_);
-    const double across = FilteredStep(u, k * lane_ - 0.075, k * lane_ + 0.075, fp);
-    const double vv = v - 9.0 * std::floor(v / 9.0);
-    const double along = FilteredStep(vv, 0.0, 3.0, fp);
-    return Mix(base, Rgb(0.85f, 0.85f, 0.8f), across * along);
-  }
+  static inline const Rgb kPaint{0.85f, 0.85f, 0.8f};
   double lane_;
   NoiseTex asphalt_;
 };
