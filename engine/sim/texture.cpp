@@ -183,6 +183,14 @@ SACCADE_AVX2 __m256d ValueNoise4(const float* lattice, __m256d x, __m256d y) {
   return _mm256_add_pd(a, _mm256_mul_pd(_mm256_sub_pd(b, a), ty));
 }
 
+// Lanes where q * 2^k (k = 1, 2) is exact: q is 0 or neither subnormal-near nor near overflow.
+SACCADE_AVX2 __m256d Scalable4(__m256d q) {
+  const __m256d a = _mm256_andnot_pd(_mm256_set1_pd(-0.0), q);
+  return _mm256_and_pd(_mm256_or_pd(_mm256_cmp_pd(a, _mm256_set1_pd(0x1p-1000), _CMP_GE_OQ),
+                                    _mm256_cmp_pd(a, _mm256_setzero_pd(), _CMP_EQ_OQ)),
+                       _mm256_cmp_pd(a, _mm256_set1_pd(0x1p1000), _CMP_LE_OQ));
+}
+
 __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double scale, const double* u,
                                                    const double* v, const double* fp, size_t n, double* out) {
   const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
@@ -191,7 +199,11 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
     const __m256d u4 = _mm256_loadu_pd(u + k), v4 = _mm256_loadu_pd(v + k);
     const __m256d fp2 = _mm256_mul_pd(_mm256_set1_pd(2.0), _mm256_loadu_pd(fp + k));
     __m256d sum = zero, norm = zero, on = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-    double amp = 1, s = scale;
+    // u / s for s = scale / 2^o is (u / scale) * 2^o, to the bit, unless u / scale is
+    // subnormal or near overflow: then every octave divides.
+    const __m256d su = _mm256_div_pd(u4, _mm256_set1_pd(scale)), sv = _mm256_div_pd(v4, _mm256_set1_pd(scale));
+    const bool scaled = _mm256_movemask_pd(_mm256_and_pd(Scalable4(su), Scalable4(sv))) == 0xF;
+    double amp = 1, s = scale, pow2 = 1;
     for (int o = 0; o < 3; ++o) {
       const __m256d s4 = _mm256_set1_pd(s);
       const __m256d f = _mm256_div_pd(_mm256_sub_pd(s4, fp2), _mm256_add_pd(fp2, _mm256_set1_pd(1e-12)));
@@ -200,13 +212,15 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
                                   Select(_mm256_cmp_pd(one, f, _CMP_LT_OQ), one, f));
       on = _mm256_and_pd(on, _mm256_cmp_pd(fade, zero, _CMP_NLE_UQ));  // !(fade <= 0)
       if (_mm256_testz_pd(on, on)) break;  // no point uses this octave or a finer one
-      const __m256d x = _mm256_add_pd(_mm256_div_pd(u4, s4), _mm256_set1_pd(17.3 * o));
-      const __m256d y = _mm256_sub_pd(_mm256_div_pd(v4, s4), _mm256_set1_pd(9.1 * o));
+      const __m256d p4 = _mm256_set1_pd(pow2);
+      const __m256d x = _mm256_add_pd(scaled ? _mm256_mul_pd(su, p4) : _mm256_div_pd(u4, s4), _mm256_set1_pd(17.3 * o));
+      const __m256d y = _mm256_sub_pd(scaled ? _mm256_mul_pd(sv, p4) : _mm256_div_pd(v4, s4), _mm256_set1_pd(9.1 * o));
       const __m256d val = ValueNoise4(lattice, x, y);
       sum = Select(on, _mm256_add_pd(sum, _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(amp), fade), val)), sum);
       norm = Select(on, _mm256_add_pd(norm, _mm256_set1_pd(amp)), norm);
       amp *= 0.55;
       s *= 0.5;
+      pow2 *= 2;
     }
     const __m256d positive = _mm256_cmp_pd(norm, zero, _CMP_GT_OQ);
     const __m256d mean = _mm256_div_pd(sum, Select(positive, norm, one));
