@@ -78,12 +78,13 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   const PosedScene ps = PoseScene(scene, t, world_from_camera);
   const Eigen::Vector3d light = scene.light_dir.normalized();
 
-  // What a ray's hit (`hit` is Cast's for it) shows: texture, point, footprint, shading, depth.
+  // The shading of a face whose world normal is n_world.
   const auto shading_of = [&](const Eigen::Vector3d& n_world) {
     return static_cast<float>(scene.ambient + (1 - scene.ambient) * std::max(0.0, Dot(n_world, light)));
   };
-  // The world normal and shading depend on the object and its body-frame normal
-  // only, so they are kept from the last hit, which is most often on the same face.
+  // What a ray's hit (`hit` is Cast's for it) shows: texture, point, footprint,
+  // shading, depth. The world normal and shading depend on the object and its
+  // body-frame normal only, so they are kept from the last hit, most often on the same face.
   const auto surface = [&](const Hit& hit, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world,
                            FaceCache* face) -> Surface {
     const Object& ob = scene.objects[hit.object];

@@ -47,10 +47,11 @@ double FilteredStep(double x, double a, double b, double w) {
 Rgb Mix(const Rgb& a, const Rgb& b, double t) { return a * static_cast<float>(1 - t) + b * static_cast<float>(t); }
 
 // Value noise at many points, NoiseTex::at's arithmetic restated without
-// branches so that it vectorises: the octave loop's break becomes a mask (an
-// octave is used while every coarser one was), and the lattice index, of which
-// only the low 10 bits count, comes from the cell's coordinates modulo 1024
-// (exact for |x| < 2^53; the octaves it is wrong for are masked out).
+// branches, the form the AVX2 version below computes four points at a time: the
+// octave loop's break becomes a mask (an octave is used while every coarser one
+// was), and the lattice index, of which only the low 10 bits count, comes from the
+// cell's coordinates modulo 1024 (exact for |x| < 2^53; the octaves it is wrong
+// for are masked out).
 constexpr size_t kLattice = 1024;
 constexpr size_t kNoiseBlock = 256;
 
@@ -77,7 +78,8 @@ inline __attribute__((always_inline)) double ValueNoise(const float* lattice, do
   return a + (b - a) * ty;
 }
 
-// The normalised octave sum of NoiseTex::at at n points.
+// The normalised octave sum of NoiseTex::at at n points (without AVX2, and for the
+// last points of a run).
 inline __attribute__((always_inline)) void NoiseManyBody(const float* lattice, double scale, const double* u,
                                                          const double* v, const double* fp, size_t n, double* out) {
   for (size_t k = 0; k < n; ++k) {
@@ -88,7 +90,7 @@ inline __attribute__((always_inline)) void NoiseManyBody(const float* lattice, d
       const double fade = Clamp01((s - 2 * fp[k]) / (2 * fp[k] + 1e-12));
       on = on & !(fade <= 0);
       const double val = ValueNoise(lattice, u[k] / s + 17.3 * o, v[k] / s - 9.1 * o);
-      // Computed unconditionally, then selected (a conditional add would not vectorise).
+      // Computed unconditionally, then selected.
       const double sum_on = sum + amp * fade * val, norm_on = norm + amp;
       sum = on ? sum_on : sum;
       norm = on ? norm_on : norm;
