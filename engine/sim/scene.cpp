@@ -186,12 +186,14 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     std::vector<RenderSample> sub_samples;
     for (size_t v = r0; v < r1; ++v) {
       const RenderSample* line = &px[v * W];
+      // A row's neighbours above and below (the row itself at the image's edges, which never differs).
+      const RenderSample* above = v > 0 ? line - W : line;
+      const RenderSample* below = v + 1 < static_cast<size_t>(H) ? line + W : line;
       edges.clear();
       for (int u = 0; u < W; ++u) {
         const int16_t id = line[u].id;
-        if ((u > 0 && line[u - 1].id != id) || (u + 1 < W && line[u + 1].id != id) ||
-            (v > 0 && px[(v - 1) * W + u].id != id) || (v + 1 < static_cast<size_t>(H) && px[(v + 1) * W + u].id != id))
-          edges.push_back(u);
+        const int16_t left = u > 0 ? line[u - 1].id : id, right = u + 1 < W ? line[u + 1].id : id;
+        if ((left != id) | (right != id) | (above[u].id != id) | (below[u].id != id)) edges.push_back(u);
       }
       row.resize(4 * edges.size());
       for (size_t e = 0; e < edges.size(); ++e)
@@ -202,6 +204,10 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       sub_samples.resize(row.size());
       shade_row(row, buffers, sub_samples.data());
       const int iv = static_cast<int>(v);
+      cv::Vec3f* rgb = out.rgb ? out.rgb->ptr<cv::Vec3f>(iv) : nullptr;
+      float* luminance = out.luminance ? out.luminance->ptr<float>(iv) : nullptr;
+      int16_t* object_id = out.object_id ? out.object_id->ptr<int16_t>(iv) : nullptr;
+      float* depth = out.depth ? out.depth->ptr<float>(iv) : nullptr;
       size_t next_edge = 0;
       for (int u = 0; u < W; ++u) {
         Rgb color = line[u].color;
@@ -210,11 +216,10 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
           for (int k = 0; k < 4; ++k) color += sub_samples[4 * next_edge + k].color * 0.25f;
           ++next_edge;
         }
-        if (out.rgb) out.rgb->at<cv::Vec3f>(iv, u) = color;
-        if (out.luminance)
-          out.luminance->at<float>(iv, u) = 0.2126f * color[0] + 0.7152f * color[1] + 0.0722f * color[2];
-        if (out.object_id) out.object_id->at<int16_t>(iv, u) = line[u].id;
-        if (out.depth) out.depth->at<float>(iv, u) = line[u].depth;
+        if (rgb) rgb[u] = color;
+        if (luminance) luminance[u] = 0.2126f * color[0] + 0.7152f * color[1] + 0.0722f * color[2];
+        if (object_id) object_id[u] = line[u].id;
+        if (depth) depth[u] = line[u].depth;
       }
     }
   });
