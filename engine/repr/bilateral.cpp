@@ -7,9 +7,11 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "engine/core/cpu_dispatch.h"
+
 // The AVX2 instantiation passes 32-byte vectors only between always-inlined
 // functions of one AVX2 function, so no call crosses the ABI that GCC warns about.
-#if defined(__GNUC__) && !defined(__clang__)
+#if defined(__GNUC__)  // GCC and Clang
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 
@@ -88,7 +90,7 @@ void PairPass4(const float* a, const float* b, float* sa, float* wa, float* sb, 
   PairPass<F4, I4>(a, b, sa, wa, sb, wb, x0, x1, rc, sw);
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if SACCADE_X86_DISPATCH
 typedef float F8 __attribute__((vector_size(32)));
 typedef int32_t I8 __attribute__((vector_size(32)));
 __attribute__((target("avx2,fma"))) void PairPass8(const float* a, const float* b, float* sa, float* wa, float* sb,
@@ -96,13 +98,6 @@ __attribute__((target("avx2,fma"))) void PairPass8(const float* a, const float* 
   PairPass<F8, I8>(a, b, sa, wa, sb, wb, x0, x1, rc, sw);
 }
 #endif
-
-PairPassFn ChoosePairPass() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return PairPass8;
-#endif
-  return PairPass4;
-}
 
 }  // namespace
 
@@ -145,7 +140,7 @@ void BilateralFilter(const cv::Mat& src, cv::Mat& dst, int diameter, double sigm
   };
   for (int y = 0; y < std::min(ring, hp); ++y) start_row(y);
   dst.create(src.size(), CV_32FC1);
-  static const PairPassFn pair_pass = ChoosePairPass();
+  static const PairPassFn pair_pass = SACCADE_AVX2_FMA_OR(PairPass8, PairPass4);
   for (int y = 0; y < hp; ++y) {
     const float* a = padded.ptr<float>(y);
     for (const Offset& o : half) {

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#if defined(__x86_64__)
+#include "engine/core/cpu_dispatch.h"
+
+#if SACCADE_X86_DISPATCH
 #include <immintrin.h>
 #endif
 
@@ -287,21 +289,18 @@ void CastRowBaseline(const Scene& scene, const PosedScene& ps, size_t n, RowCast
   CastRowBody(scene, ps, n, row);
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if SACCADE_X86_DISPATCH
 // AVX2 without FMA: a fused multiply-add would round differently from Cast.
 __attribute__((target("avx2"))) void CastRowAvx2(const Scene& scene, const PosedScene& ps, size_t n, RowCast* row) {
   CastRowBody(scene, ps, n, row);
 }
 #endif
 
-CastRowFn ChooseCastRow() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (__builtin_cpu_supports("avx2")) return CastRowAvx2;
-#endif
-  return CastRowBaseline;
-}
-
 }  // namespace
+
+PlaneNormals::PlaneNormals(const Posed& p)
+    : down(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, -1))),
+      up(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, 1))) {}
 
 void RowCast::set_rays(const Eigen::Vector3f* rays, size_t n) {
   resize(n);
@@ -309,7 +308,7 @@ void RowCast::set_rays(const Eigen::Vector3f* rays, size_t n) {
 }
 
 void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row) {
-  static const CastRowFn body = ChooseCastRow();
+  static const CastRowFn body = SACCADE_AVX2_OR(CastRowAvx2, CastRowBaseline);
   const size_t n = row->size();
   row->resize(n);
   for (size_t k = 0; k < n; ++k) {
@@ -321,18 +320,10 @@ void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row) {
 
 namespace {
 
-// The two sides' world normals of a plane object: Rotate(world_from_body, (0, 0, -1)) and (0, 0, +1).
-struct PlaneSides {
-  Eigen::Vector3d down, up;
-  explicit PlaneSides(const Posed& p)
-      : down(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, -1))),
-        up(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, 1))) {}
-};
-
 void PlaneRunBaseline(const PosedScene& ps, int object, const RowCast& row, size_t k0, size_t k1, double pixel_angle,
                       double* u, double* v, double* footprint, uint8_t* down) {
   const Posed& p = ps.posed[object];
-  const PlaneSides sides(p);
+  const PlaneNormals sides(p);
   const Eigen::Vector3d& o = p.camera_in_body;
   for (size_t k = k0; k < k1; ++k) {
     const Eigen::Vector3d w(row.wx[k], row.wy[k], row.wz[k]);
@@ -345,12 +336,12 @@ void PlaneRunBaseline(const PosedScene& ps, int object, const RowCast& row, size
   }
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if SACCADE_X86_DISPATCH
 __attribute__((target("avx2"))) void PlaneRunAvx2(const PosedScene& ps, int object, const RowCast& row, size_t k0,
                                                   size_t k1, double pixel_angle, double* u, double* v,
                                                   double* footprint, uint8_t* down) {
   const Posed& p = ps.posed[object];
-  const PlaneSides sides(p);
+  const PlaneNormals sides(p);
   const Eigen::Matrix3d& m = p.body_from_world_r;
   const __m256d m00 = _mm256_set1_pd(m(0, 0)), m01 = _mm256_set1_pd(m(0, 1)), m02 = _mm256_set1_pd(m(0, 2));
   const __m256d m10 = _mm256_set1_pd(m(1, 0)), m11 = _mm256_set1_pd(m(1, 1)), m12 = _mm256_set1_pd(m(1, 2));
@@ -387,18 +378,11 @@ __attribute__((target("avx2"))) void PlaneRunAvx2(const PosedScene& ps, int obje
 using PlaneRunFn = void (*)(const PosedScene&, int, const RowCast&, size_t, size_t, double, double*, double*, double*,
                             uint8_t*);
 
-PlaneRunFn ChoosePlaneRun() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (__builtin_cpu_supports("avx2")) return PlaneRunAvx2;
-#endif
-  return PlaneRunBaseline;
-}
-
 }  // namespace
 
 void PlaneRun(const PosedScene& ps, int object, const RowCast& row, size_t k0, size_t k1, double pixel_angle,
               double* u, double* v, double* footprint, uint8_t* down) {
-  static const PlaneRunFn run = ChoosePlaneRun();
+  static const PlaneRunFn run = SACCADE_AVX2_OR(PlaneRunAvx2, PlaneRunBaseline);
   run(ps, object, row, k0, k1, pixel_angle, u, v, footprint, down);
 }
 

@@ -84,6 +84,13 @@ struct RowCast {
 // and distance are exactly Cast's (the same arithmetic, the same order, the same ties).
 void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row);
 
+// The world normals of a plane or rectangle's two sides, whose body-frame normals
+// are (0, 0, -1) (down) and (0, 0, 1) (up): Rotate's values, as a hit's normal gets them.
+struct PlaneNormals {
+  Eigen::Vector3d down, up;
+  explicit PlaneNormals(const Posed& posed);
+};
+
 // For rays [k0, k1) of `row`, which all met the plane or rectangle `object`:
 // each one's face coordinates u, v, its footprint t * pixel_angle / max(0.05,
 // |n . d|) (n the world normal of the side it sees, d its world direction) and

@@ -78,6 +78,10 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   const PosedScene ps = PoseScene(scene, t, world_from_camera);
   const Eigen::Vector3d light = scene.light_dir.normalized();
 
+  // Depth along the optical axis of a hit at distance t on the ray (0 when no depth is asked for).
+  const auto depth_of = [&](double t_hit, const Eigen::Vector3d& ray_c) {
+    return out.depth ? static_cast<float>(t_hit * ray_c.z() / ray_c.norm()) : 0.0f;
+  };
   // The shading of a face whose world normal is n_world.
   const auto shading_of = [&](const Eigen::Vector3d& n_world) {
     return static_cast<float>(scene.ambient + (1 - scene.ambient) * std::max(0.0, Dot(n_world, light)));
@@ -101,7 +105,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     s.u = hit.u, s.v = hit.v;
     s.footprint = hit.t * pixel_angle_ / cos_view;
     s.shading = face->shading;
-    s.depth = out.depth ? static_cast<float>(hit.t * ray_c.z() / ray_c.norm()) : 0.0f;
+    s.depth = depth_of(hit.t, ray_c);
     return s;
   };
   // The samples of the rays in `row` (set by the caller): CastRow finds each ray's
@@ -112,10 +116,10 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     CastRow(scene, ps, &row);
     b.resize(n);
     FaceCache face;
-    for (size_t k = 0; k < n; ++k) {
+    for (size_t k = 0; k < n;) {
       b.texture[k] = nullptr;
       if (row.object[k] < 0) {
-        samples[k] = RenderSample{scene.sky, -1, 0.0f};
+        samples[k++] = RenderSample{scene.sky, -1, 0.0f};
         continue;
       }
       const int object = static_cast<int>(row.object[k]);
@@ -125,27 +129,25 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
         size_t e = k + 1;
         while (e < n && row.object[e] == object) ++e;
         PlaneRun(ps, object, row, k, e, pixel_angle_, b.u.data(), b.v.data(), b.footprint.data(), b.down.data());
-        const Posed& posed = ps.posed[object];
-        const float down = shading_of(Rotate(posed.world_from_body_r, Eigen::Vector3d(0, 0, -1)));
-        const float up = shading_of(Rotate(posed.world_from_body_r, Eigen::Vector3d(0, 0, 1)));
+        const PlaneNormals normals(ps.posed[object]);
+        const float down = shading_of(normals.down), up = shading_of(normals.up);
         const Texture* texture = ob.textures.front().get();
         for (size_t j = k; j < e; ++j) {
           b.texture[j] = texture;
           b.shading[j] = b.down[j] ? down : up;
           samples[j].id = static_cast<int16_t>(object);
-          samples[j].depth = out.depth ? static_cast<float>(row.t[j] * row.rz[j] /
-                                                            Eigen::Vector3d(row.rx[j], row.ry[j], row.rz[j]).norm())
-                                       : 0.0f;
+          samples[j].depth = depth_of(row.t[j], Eigen::Vector3d(row.rx[j], row.ry[j], row.rz[j]));
         }
-        k = e - 1;
+        k = e;
         continue;
       }
       const Eigen::Vector3d ray_c(row.rx[k], row.ry[k], row.rz[k]), d_world(row.wx[k], row.wy[k], row.wz[k]);
       const Surface s = surface(row.hit(scene, ps, k), ray_c, d_world, &face);
       b.texture[k] = s.texture;
       b.u[k] = s.u, b.v[k] = s.v, b.footprint[k] = s.footprint, b.shading[k] = s.shading;
-      samples[k].id = static_cast<int16_t>(row.object[k]);
+      samples[k].id = static_cast<int16_t>(object);
       samples[k].depth = s.depth;
+      ++k;
     }
     for (size_t k = 0; k < n;) {
       if (!b.texture[k]) {

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <random>
 
-#if defined(__x86_64__)
+#include "engine/core/cpu_dispatch.h"
+
+#if SACCADE_X86_DISPATCH
 #include <immintrin.h>
 #endif
 
@@ -46,14 +48,21 @@ double FilteredStep(double x, double a, double b, double w) {
 
 Rgb Mix(const Rgb& a, const Rgb& b, double t) { return a * static_cast<float>(1 - t) + b * static_cast<float>(t); }
 
-// Value noise at many points, NoiseTex::at's arithmetic restated without
-// branches, the form the AVX2 version below computes four points at a time: the
-// octave loop's break becomes a mask (an octave is used while every coarser one
-// was), and the lattice index, of which only the low 10 bits count, comes from the
-// cell's coordinates modulo 1024 (exact for |x| < 2^53; the octaves it is wrong
-// for are masked out).
+// Band-limited value noise, written without branches, the form the AVX2 version
+// below computes four points at a time. Octaves finer than two pixel footprints
+// are left out: an octave is used while every coarser one was (the masks stand
+// for a loop's break). Of the lattice hash ((i * 73856093) ^ (j * 19349663)) &
+// 1023 only the low 10 bits count, so it is computed from the cell's coordinates
+// modulo 1024 (exact for |x| < 2^53; the octaves it is wrong for are masked out).
 constexpr size_t kLattice = 1024;
-constexpr size_t kNoiseBlock = 256;
+
+// The textures' at_many work through blocks of this many points (stack buffers).
+constexpr size_t kBlock = 256;
+
+template <typename F>
+void ForBlocks(size_t n, F&& f) {
+  for (size_t k0 = 0; k0 < n; k0 += kBlock) f(k0, std::min(kBlock, n - k0));
+}
 
 inline __attribute__((always_inline)) double Clamp01(double x) { return x < 0.0 ? 0.0 : (1.0 < x ? 1.0 : x); }
 
@@ -78,8 +87,8 @@ inline __attribute__((always_inline)) double ValueNoise(const float* lattice, do
   return a + (b - a) * ty;
 }
 
-// The normalised octave sum of NoiseTex::at at n points (without AVX2, and for the
-// last points of a run).
+// The normalised octave sum at n points (NoiseTex::at, the build without AVX2,
+// and the last points of a run).
 inline __attribute__((always_inline)) void NoiseManyBody(const float* lattice, double scale, const double* u,
                                                          const double* v, const double* fp, size_t n, double* out) {
   for (size_t k = 0; k < n; ++k) {
@@ -112,10 +121,13 @@ void NoiseManyBaseline(const float* lattice, double scale, const double* u, cons
 // FilteredStep(u, u0, u1, fp) * FilteredStep(v, v0, v1, fp) at n points, rect = {u0, v0, u1, v1}.
 using RectMaskManyFn = void (*)(const double*, const double*, const double*, size_t, const double*, double*);
 
+double RectMask(double u, double v, double fp, const double* rect) {
+  return FilteredStep(u, rect[0], rect[2], fp) * FilteredStep(v, rect[1], rect[3], fp);
+}
+
 void RectMaskManyBaseline(const double* u, const double* v, const double* fp, size_t n, const double* rect,
                           double* out) {
-  for (size_t k = 0; k < n; ++k)
-    out[k] = FilteredStep(u[k], rect[0], rect[2], fp[k]) * FilteredStep(v[k], rect[1], rect[3], fp[k]);
+  for (size_t k = 0; k < n; ++k) out[k] = RectMask(u[k], v[k], fp[k], rect);
 }
 
 // Road markings' mask: across * along of RoadTex::Markings, at n points.
@@ -141,7 +153,7 @@ void CheckerManyBaseline(const double* u, const double* v, const double* fp, siz
   }
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if SACCADE_X86_DISPATCH
 // Four points at a time with AVX2 (the compiler does not vectorise the loop
 // above): the same operations in the same order, without FMA, which would round
 // differently from at(). Selects replace the branches; the lattice is gathered.
@@ -314,34 +326,6 @@ __attribute__((target("avx2"))) void CheckerManyAvx2(const double* u, const doub
 #undef SACCADE_AVX2
 #endif
 
-NoiseManyFn ChooseNoiseMany() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (__builtin_cpu_supports("avx2")) return NoiseManyAvx2;
-#endif
-  return NoiseManyBaseline;
-}
-
-MarkingMaskManyFn ChooseMarkingMaskMany() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (__builtin_cpu_supports("avx2")) return MarkingMaskManyAvx2;
-#endif
-  return MarkingMaskManyBaseline;
-}
-
-CheckerManyFn ChooseCheckerMany() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (__builtin_cpu_supports("avx2")) return CheckerManyAvx2;
-#endif
-  return CheckerManyBaseline;
-}
-
-RectMaskManyFn ChooseRectMaskMany() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (__builtin_cpu_supports("avx2")) return RectMaskManyAvx2;
-#endif
-  return RectMaskManyBaseline;
-}
-
 class UniformTex final : public Texture {
  public:
   explicit UniformTex(Rgb c) : c_(c) {}
@@ -360,14 +344,12 @@ class CheckerTex final : public Texture {
     return Mix(b_, a_, 0.5 + 0.5 * s);
   }
   void at_many(const double* u, const double* v, const double* fp, size_t n, double, Rgb* out) const override {
-    static const CheckerManyFn many = ChooseCheckerMany();
-    constexpr size_t kBlock = 256;
+    static const CheckerManyFn many = SACCADE_AVX2_OR(CheckerManyAvx2, CheckerManyBaseline);
     double s[kBlock];
-    for (size_t k0 = 0; k0 < n; k0 += kBlock) {
-      const size_t nb = std::min(kBlock, n - k0);
+    ForBlocks(n, [&](size_t k0, size_t nb) {
       many(u + k0, v + k0, fp + k0, nb, cell_, s);
       for (size_t k = 0; k < nb; ++k) out[k0 + k] = Mix(b_, a_, 0.5 + 0.5 * s[k]);
-    }
+    });
   }
 
  private:
@@ -395,41 +377,21 @@ class NoiseTex final : public Texture {
     for (auto& v : lattice_) v = d(rng);
   }
   Rgb at(double u, double v, double fp, double) const override {
-    double sum = 0, amp = 1, norm = 0, s = scale_;
-    for (int o = 0; o < 3; ++o) {
-      // Octaves finer than two pixel footprints are left out (band limit).
-      const double fade = std::clamp((s - 2 * fp) / (2 * fp + 1e-12), 0.0, 1.0);
-      if (fade <= 0) break;
-      sum += amp * fade * value(u / s + 17.3 * o, v / s - 9.1 * o);
-      norm += amp;
-      amp *= 0.55;
-      s *= 0.5;
-    }
-    return Shade(norm > 0 ? sum / norm : 0.0);
+    double n;
+    NoiseManyBody(lattice_, scale_, &u, &v, &fp, 1, &n);
+    return Shade(n);
   }
   void at_many(const double* u, const double* v, const double* fp, size_t n, double, Rgb* out) const override {
-    static const NoiseManyFn many = ChooseNoiseMany();
-    double noise[kNoiseBlock];
-    for (size_t k0 = 0; k0 < n; k0 += kNoiseBlock) {
-      const size_t m = std::min(kNoiseBlock, n - k0);
-      many(lattice_, scale_, u + k0, v + k0, fp + k0, m, noise);
-      for (size_t k = 0; k < m; ++k) out[k0 + k] = Shade(noise[k]);
-    }
+    static const NoiseManyFn many = SACCADE_AVX2_OR(NoiseManyAvx2, NoiseManyBaseline);
+    double noise[kBlock];
+    ForBlocks(n, [&](size_t k0, size_t nb) {
+      many(lattice_, scale_, u + k0, v + k0, fp + k0, nb, noise);
+      for (size_t k = 0; k < nb; ++k) out[k0 + k] = Shade(noise[k]);
+    });
   }
 
  private:
   Rgb Shade(double n) const { return base_ * static_cast<float>(std::clamp(1.0 + contrast_ * n, 0.02, 2.0)); }
-  float lat(long i, long j) const { return lattice_[static_cast<size_t>((i * 73856093L) ^ (j * 19349663L)) & 1023]; }
-  double value(double x, double y) const {
-    const double fx = std::floor(x), fy = std::floor(y);
-    const long i = static_cast<long>(fx), j = static_cast<long>(fy);
-    double tx = x - fx, ty = y - fy;
-    tx = tx * tx * (3 - 2 * tx);
-    ty = ty * ty * (3 - 2 * ty);
-    const double a = lat(i, j) + (lat(i + 1, j) - lat(i, j)) * tx;
-    const double b = lat(i, j + 1) + (lat(i + 1, j + 1) - lat(i, j + 1)) * tx;
-    return a + (b - a) * ty;
-  }
   double scale_;
   Rgb base_;
   double contrast_;
@@ -446,15 +408,13 @@ class RoadTex final : public Texture {
     return Mix(asphalt_.at(u, v, fp, t), kPaint, m);
   }
   void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
-    static const MarkingMaskManyFn marking = ChooseMarkingMaskMany();
+    static const MarkingMaskManyFn marking = SACCADE_AVX2_OR(MarkingMaskManyAvx2, MarkingMaskManyBaseline);
     asphalt_.at_many(u, v, fp, n, t, out);
-    constexpr size_t kBlock = 256;
     double m[kBlock];
-    for (size_t k0 = 0; k0 < n; k0 += kBlock) {
-      const size_t nb = std::min(kBlock, n - k0);
+    ForBlocks(n, [&](size_t k0, size_t nb) {
       marking(u + k0, v + k0, fp + k0, nb, lane_, m);
       for (size_t k = 0; k < nb; ++k) out[k0 + k] = Mix(out[k0 + k], kPaint, m[k]);
-    }
+    });
   }
 
  private:
@@ -476,23 +436,20 @@ class CarRearTex final : public Texture {
                {{0.75 * w, 0.0, 0.95 * w, 0.1 * h}, Rgb(0.02f, 0.02f, 0.02f)}} {}
   Rgb at(double u, double v, double fp, double) const override {
     Rgb c = body_;
-    for (const Part& p : parts_)
-      c = Mix(c, p.colour, FilteredStep(u, p.rect[0], p.rect[2], fp) * FilteredStep(v, p.rect[1], p.rect[3], fp));
+    for (const Part& p : parts_) c = Mix(c, p.colour, RectMask(u, v, fp, p.rect));
     return c;
   }
   // Part by part over a block of points, each part's mask four points at a time.
   void at_many(const double* u, const double* v, const double* fp, size_t n, double, Rgb* out) const override {
-    static const RectMaskManyFn rect_mask = ChooseRectMaskMany();
-    constexpr size_t kBlock = 256;
+    static const RectMaskManyFn rect_mask = SACCADE_AVX2_OR(RectMaskManyAvx2, RectMaskManyBaseline);
     double m[kBlock];
-    for (size_t k0 = 0; k0 < n; k0 += kBlock) {
-      const size_t nb = std::min(kBlock, n - k0);
+    ForBlocks(n, [&](size_t k0, size_t nb) {
       for (size_t k = 0; k < nb; ++k) out[k0 + k] = body_;
       for (const Part& p : parts_) {
         rect_mask(u + k0, v + k0, fp + k0, nb, p.rect, m);
         for (size_t k = 0; k < nb; ++k) out[k0 + k] = Mix(out[k0 + k], p.colour, m[k]);
       }
-    }
+    });
   }
 
  private:
@@ -556,52 +513,49 @@ class BlinkingBoardTex final : public Texture {
 class PatchTex final : public Texture {
  public:
   PatchTex(TexturePtr outer, TexturePtr inner, double u0, double v0, double u1, double v1)
-      : outer_(std::move(outer)), inner_(std::move(inner)), u0_(u0), v0_(v0), u1_(u1), v1_(v1) {}
+      : outer_(std::move(outer)), inner_(std::move(inner)), rect_{u0, v0, u1, v1} {}
   Rgb at(double u, double v, double fp, double t) const override {
-    const double m = Inside(u, v, fp);
-    if (m <= 0) return outer_->at(u, v, fp, t);
-    if (m >= 1) return inner_->at(u, v, fp, t);
-    return Mix(outer_->at(u, v, fp, t), inner_->at(u, v, fp, t), m);
+    const double m = RectMask(u, v, fp, rect_);
+    switch (Side(m)) {
+      case kOuter: return outer_->at(u, v, fp, t);
+      case kInner: return inner_->at(u, v, fp, t);
+      default: return Mix(outer_->at(u, v, fp, t), inner_->at(u, v, fp, t), m);
+    }
   }
   // Blocks of points: the points that need the outer texture (outside, or mixed)
   // go to its at_many together, likewise the inner, then each point takes at()'s case.
   void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
-    static const RectMaskManyFn rect_mask = ChooseRectMaskMany();
-    const double rect[4] = {u0_, v0_, u1_, v1_};
-    constexpr size_t kBlock = 256;
+    static const RectMaskManyFn rect_mask = SACCADE_AVX2_OR(RectMaskManyAvx2, RectMaskManyBaseline);
     double m[kBlock], gu[kBlock], gv[kBlock], gfp[kBlock];
+    int side[kBlock];
     Rgb outer[kBlock], inner[kBlock];
-    for (size_t k0 = 0; k0 < n; k0 += kBlock) {
-      const size_t nb = std::min(kBlock, n - k0);
-      rect_mask(u + k0, v + k0, fp + k0, nb, rect, m);
+    ForBlocks(n, [&](size_t k0, size_t nb) {
+      rect_mask(u + k0, v + k0, fp + k0, nb, rect_, m);
+      for (size_t k = 0; k < nb; ++k) side[k] = Side(m[k]);
       // Each texture's points, in order: gather, evaluate, and place back.
-      const auto evaluate = [&](const Texture& tex, bool wanted_side, Rgb* result) {
+      const auto evaluate = [&](const Texture& tex, int alone, Rgb* result) {
         size_t g = 0;
         for (size_t k = 0; k < nb; ++k)
-          if ((Side(m[k]) == 2) || ((Side(m[k]) == 1) == wanted_side))
-            gu[g] = u[k0 + k], gv[g] = v[k0 + k], gfp[g] = fp[k0 + k], ++g;
+          if (side[k] == alone || side[k] == kMixed) gu[g] = u[k0 + k], gv[g] = v[k0 + k], gfp[g] = fp[k0 + k], ++g;
         tex.at_many(gu, gv, gfp, g, t, result);
       };
-      evaluate(*outer_, false, outer);
-      evaluate(*inner_, true, inner);
+      evaluate(*outer_, kOuter, outer);
+      evaluate(*inner_, kInner, inner);
       size_t io = 0, ii = 0;
       for (size_t k = 0; k < nb; ++k) {
-        const int side = Side(m[k]);
-        if (side == 0) out[k0 + k] = outer[io++];
-        else if (side == 1) out[k0 + k] = inner[ii++];
+        if (side[k] == kOuter) out[k0 + k] = outer[io++];
+        else if (side[k] == kInner) out[k0 + k] = inner[ii++];
         else out[k0 + k] = Mix(outer[io++], inner[ii++], m[k]);
       }
-    }
+    });
   }
 
  private:
-  // 0: outer only, 1: inner only, 2: both mixed (at()'s three cases).
-  static int Side(double m) { return m <= 0 ? 0 : (m >= 1 ? 1 : 2); }
-  double Inside(double u, double v, double fp) const {
-    return FilteredStep(u, u0_, u1_, fp) * FilteredStep(v, v0_, v1_, fp);
-  }
+  // at()'s three cases of the mask m.
+  enum { kOuter, kInner, kMixed };
+  static int Side(double m) { return m <= 0 ? kOuter : (m >= 1 ? kInner : kMixed); }
   TexturePtr outer_, inner_;
-  double u0_, v0_, u1_, v1_;
+  double rect_[4];  // u0, v0, u1, v1
 };
 
 }  // namespace
