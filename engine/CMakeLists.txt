@@ -88,6 +88,7 @@ saccade_add_library(saccade_engine
     sim/scenario_forward_collision.cpp
     sim/scenario_helpers.cpp
     sim/scenario_slider.cpp
+    sim/sensor_noise.cpp
     sim/ray_cast.cpp
     sim/scene.cpp
     sim/texture.cpp
@@ -124,4 +125,9 @@ set_source_files_properties(motion/normal_flow.cpp PROPERTIES COMPILE_OPTIONS -f
 # The per-pixel selects of the obstacle images vectorise only without trapping
 # math (nothing here reads floating-point exception flags; results are unchanged).
 set_source_files_properties(detect/obstacle.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The RGB noise rounds as the standard library's generators do, one operation at a
+# time (no contraction); its loops vectorise only without errno and trapping math,
+# which change no value.
+set_source_files_properties(sim/sensor_noise.cpp PROPERTIES COMPILE_OPTIONS
+  "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
 target_include_directories(saccade_engine PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -7,7 +7,6 @@
 #include <mutex>
 #include <iomanip>
 #include <opencv2/imgcodecs.hpp>
-#include <random>
 #include <sstream>
 
 #include "engine/core/log.h"
@@ -15,6 +14,7 @@
 #include "engine/io/boxes.h"
 #include "engine/io/native_cache.h"
 #include "engine/sim/scenario.h"
+#include "engine/sim/sensor_noise.h"
 
 namespace saccade::sim {
 
@@ -101,30 +101,18 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
       acc += rgb;
     }
     acc /= static_cast<double>(spec.rgb_subframes);
-    // Display gamma, 8-bit BGR, sensor noise. Each row draws its noise from its own
-    // stream (seed, frame, row), so the result does not depend on the threads.
-    cv::Mat out8(acc.rows, acc.cols, CV_8UC3);
-    ParallelFor(static_cast<size_t>(acc.rows), [&](size_t r0, size_t r1) {
-      for (size_t y = r0; y < r1; ++y) {
-        std::seed_seq seq{seed ^ 0x9e3779b9u, static_cast<unsigned>(k), static_cast<unsigned>(y)};
-        std::mt19937 rng(seq);
-        std::normal_distribution<float> noise(0.0f, static_cast<float>(spec.rgb_noise));
-        const cv::Vec3f* a = acc.ptr<cv::Vec3f>(static_cast<int>(y));
-        cv::Vec3b* o = out8.ptr<cv::Vec3b>(static_cast<int>(y));
-        for (int x = 0; x < acc.cols; ++x)
-          for (int c = 0; c < 3; ++c) {
-            const float v = 255.0f * std::pow(std::clamp(a[x][c], 0.0f, 1.0f), 1.0f / 2.2f) + noise(rng);
-            o[x][2 - c] = cv::saturate_cast<uint8_t>(v);
-          }
-      }
-    });
+    const cv::Mat out8 = EncodeRgbFrame(acc, static_cast<float>(spec.rgb_noise), seed, static_cast<unsigned>(k));
     char name[32];
     std::snprintf(name, sizeof(name), "frame_%06d.png", k);
     SACCADE_RETURN_IF_ERROR(wait_pending());
     const std::string path = (frames / name).string();
     pending = std::async(std::launch::async, [path, out8]() {
-      return cv::imwrite(path, out8, {cv::IMWRITE_PNG_COMPRESSION, 1}) ? Status::Ok()
-                                                                       : Status::IoError("cannot write " + path);
+      // No level given, OpenCV encodes for speed (the "sub" filter, zlib level 1); on
+      // frames with sensor noise, string matching finds little, so the Huffman code alone
+      // is as small and half the time of level 1 with libpng's adaptive filters.
+      return cv::imwrite(path, out8, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY})
+                 ? Status::Ok()
+                 : Status::IoError("cannot write " + path);
     });
     list << std::fixed << std::setprecision(6) << t << " " << name << "\n";
     if (!progress.report(static_cast<double>(k + 1) / n, "rendering RGB frames")) {

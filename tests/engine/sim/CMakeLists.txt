@@ -4,5 +4,6 @@ saccade_add_test(engine_sim_test
     scenario_test.cpp
     ray_cast_test.cpp
     scene_test.cpp
+    sensor_noise_test.cpp
   LIBS saccade_engine
 )
