@@ -20,7 +20,7 @@ struct RenderSample {
 };
 
 struct RenderScratch {
-  std::vector<RenderSample> samples;
+  std::vector<int16_t> ids;  // each pixel's object, where the caller asks for none
 };
 
 Renderer::Renderer(const CameraModel& camera) : camera_(camera), scratch_(std::make_unique<RenderScratch>()) {
@@ -65,6 +65,33 @@ struct ShadeBuffers {
     colour.resize(n);
   }
 };
+
+// The pixels of a row of object ids whose neighbour left, right, above or below sees
+// another object (a neighbour past the image's edge is the pixel itself).
+void SilhouettePixels(const int16_t* __restrict line, const int16_t* __restrict above,
+                      const int16_t* __restrict below, int w, uint8_t* __restrict flags, std::vector<int>* edges) {
+  const auto edge_at = [&](int u) {
+    const int16_t id = line[u], left = u > 0 ? line[u - 1] : id, right = u + 1 < w ? line[u + 1] : id;
+    return static_cast<uint8_t>((left != id) | (right != id) | (above[u] != id) | (below[u] != id));
+  };
+  flags[0] = edge_at(0);
+  for (int u = 1; u + 1 < w; ++u) {  // the same test, in a loop the compiler vectorises
+    const int16_t id = line[u];
+    flags[u] = static_cast<uint8_t>((line[u - 1] != id) | (line[u + 1] != id) | (above[u] != id) | (below[u] != id));
+  }
+  flags[w - 1] = edge_at(w - 1);
+  edges->clear();
+  int u = 0;
+  for (; u + 8 <= w; u += 8) {  // most of a row is no edge: eight flags at a time
+    uint64_t eight;
+    std::memcpy(&eight, flags + u, sizeof eight);
+    if (!eight) continue;
+    for (int k = 0; k < 8; ++k)
+      if (flags[u + k]) edges->push_back(u + k);
+  }
+  for (; u < w; ++u)
+    if (flags[u]) edges->push_back(u);
+}
 
 }  // namespace
 
@@ -161,42 +188,64 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     }
   };
 
-  // Pass 1: one ray per pixel centre, a row at a time. Rows cost unevenly (sky
+  const auto row_targets = [&](int v) {
+    struct {
+      cv::Vec3f* rgb;
+      float* luminance;
+      float* depth;
+    } r{out.rgb ? out.rgb->ptr<cv::Vec3f>(v) : nullptr, out.luminance ? out.luminance->ptr<float>(v) : nullptr,
+        out.depth ? out.depth->ptr<float>(v) : nullptr};
+    return r;
+  };
+  const auto luminance_of = [](const Rgb& c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; };
+
+  // Pass 1: one ray per pixel centre, a row at a time, written to the targets;
+  // each pixel's object goes to an id image for pass 2. Rows cost unevenly (sky
   // against textured road), so threads take small runs of rows in turn.
   constexpr size_t kRows = 8;
   std::unique_lock<std::mutex> own(scratch_mutex_, std::try_to_lock);
   RenderScratch spare;
-  std::vector<RenderSample>& px = (own.owns_lock() ? *scratch_ : spare).samples;
-  px.resize(static_cast<size_t>(W) * H);  // every sample is written below
+  std::vector<int16_t>& id_scratch = (own.owns_lock() ? *scratch_ : spare).ids;
+  if (!out.object_id) id_scratch.resize(static_cast<size_t>(W) * H);  // every id is written below
+  const auto id_row = [&](size_t v) {
+    return out.object_id ? out.object_id->ptr<int16_t>(static_cast<int>(v)) : id_scratch.data() + v * W;
+  };
   ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
     RowCast row;
     ShadeBuffers buffers;
+    std::vector<RenderSample> line(static_cast<size_t>(W));
     for (size_t v = r0; v < r1; ++v) {
       row.set_rays(&rays_[v * W], static_cast<size_t>(W));
-      shade_row(row, buffers, &px[v * W]);
+      shade_row(row, buffers, line.data());
+      const auto target = row_targets(static_cast<int>(v));
+      int16_t* id = id_row(v);
+      for (int u = 0; u < W; ++u) {
+        const RenderSample& sample = line[static_cast<size_t>(u)];
+        if (target.rgb) target.rgb[u] = sample.color;
+        if (target.luminance) target.luminance[u] = luminance_of(sample.color);
+        if (target.depth) target.depth[u] = sample.depth;
+        id[u] = sample.id;
+      }
     }
   });
 
   // Pass 2: pixels on a silhouette (a neighbour sees another object) average 4
   // sub-pixel rays, as a real pixel integrates light over its area; this keeps
   // moving outlines from jumping by a whole contrast step. A row's sub-pixel
-  // rays are shaded together.
+  // rays are shaded together; the pixel keeps its centre's object and depth.
   ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
     RowCast row;
     ShadeBuffers buffers;
+    std::vector<uint8_t> on_edge(static_cast<size_t>(W));
     std::vector<int> edges;
     std::vector<RenderSample> sub_samples;
     for (size_t v = r0; v < r1; ++v) {
-      const RenderSample* line = &px[v * W];
-      // A row's neighbours above and below (the row itself at the image's edges, which never differs).
-      const RenderSample* above = v > 0 ? line - W : line;
-      const RenderSample* below = v + 1 < static_cast<size_t>(H) ? line + W : line;
-      edges.clear();
-      for (int u = 0; u < W; ++u) {
-        const int16_t id = line[u].id;
-        const int16_t left = u > 0 ? line[u - 1].id : id, right = u + 1 < W ? line[u + 1].id : id;
-        if ((left != id) | (right != id) | (above[u].id != id) | (below[u].id != id)) edges.push_back(u);
-      }
+      const int16_t* line = id_row(v);
+      // A row's neighbours (the pixel itself past the image's edges, which never differs).
+      const int16_t* above = v > 0 ? id_row(v - 1) : line;
+      const int16_t* below = v + 1 < static_cast<size_t>(H) ? id_row(v + 1) : line;
+      SilhouettePixels(line, above, below, W, on_edge.data(), &edges);
+      if (edges.empty()) continue;
       row.resize(4 * edges.size());
       for (size_t e = 0; e < edges.size(); ++e)
         for (int k = 0; k < 4; ++k) {
@@ -205,23 +254,12 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
         }
       sub_samples.resize(row.size());
       shade_row(row, buffers, sub_samples.data());
-      const int iv = static_cast<int>(v);
-      cv::Vec3f* rgb = out.rgb ? out.rgb->ptr<cv::Vec3f>(iv) : nullptr;
-      float* luminance = out.luminance ? out.luminance->ptr<float>(iv) : nullptr;
-      int16_t* object_id = out.object_id ? out.object_id->ptr<int16_t>(iv) : nullptr;
-      float* depth = out.depth ? out.depth->ptr<float>(iv) : nullptr;
-      size_t next_edge = 0;
-      for (int u = 0; u < W; ++u) {
-        Rgb color = line[u].color;
-        if (next_edge < edges.size() && edges[next_edge] == u) {
-          color = Rgb(0, 0, 0);
-          for (int k = 0; k < 4; ++k) color += sub_samples[4 * next_edge + k].color * 0.25f;
-          ++next_edge;
-        }
-        if (rgb) rgb[u] = color;
-        if (luminance) luminance[u] = 0.2126f * color[0] + 0.7152f * color[1] + 0.0722f * color[2];
-        if (object_id) object_id[u] = line[u].id;
-        if (depth) depth[u] = line[u].depth;
+      const auto target = row_targets(static_cast<int>(v));
+      for (size_t e = 0; e < edges.size(); ++e) {
+        Rgb color(0, 0, 0);
+        for (int k = 0; k < 4; ++k) color += sub_samples[4 * e + k].color * 0.25f;
+        if (target.rgb) target.rgb[edges[e]] = color;
+        if (target.luminance) target.luminance[edges[e]] = luminance_of(color);
       }
     }
   });
