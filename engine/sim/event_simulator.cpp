@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
+#include <limits>
 
 #include "engine/core/parallel.h"
 
@@ -39,14 +41,25 @@ EventSimulator::EventSimulator(const EventSimOptions& o, int w, int h, unsigned 
   for (int i = 0; i < o.hot_pixels; ++i) hot_.push_back(pix(rng_));
 }
 
-void EventSimulator::to_log(const cv::Mat& lum, cv::Mat* out) const {
+void EventSimulator::to_log(const cv::Mat& lum, cv::Mat* out, const cv::Mat* prev, float* row_max) const {
   out->create(lum.rows, lum.cols, CV_32F);
   const float eps = static_cast<float>(o_.log_eps);
   ParallelFor(static_cast<size_t>(lum.rows), [&](size_t r0, size_t r1) {
     for (size_t y = r0; y < r1; ++y) {
       const float* s = lum.ptr<float>(static_cast<int>(y));
       float* d = out->ptr<float>(static_cast<int>(y));
-      for (int x = 0; x < lum.cols; ++x) d[x] = std::log(eps + std::max(0.0f, s[x]));
+      // Runs of one value (the sky) take one log.
+      float arg = std::numeric_limits<float>::quiet_NaN(), log_arg = 0;
+      for (int x = 0; x < lum.cols; ++x) {
+        const float a = eps + std::max(0.0f, s[x]);
+        if (a != arg) arg = a, log_arg = std::log(a);
+        d[x] = log_arg;
+      }
+      if (!prev) continue;
+      const float* p = prev->ptr<float>(static_cast<int>(y));
+      float mx = 0;
+      for (int x = 0; x < lum.cols; ++x) mx = std::max(mx, std::abs(d[x] - p[x]));
+      row_max[y] = mx;
     }
   });
 }
@@ -84,6 +97,11 @@ Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, 
   std::vector<float> row_max(static_cast<size_t>(height_));
   std::vector<float> sample;
   std::vector<Event> step_events;
+  // The last step's events, sorted and written by `pending` while this step renders
+  // (declared after them, `pending` is destroyed first, waiting for the task).
+  std::vector<Event> writing;
+  std::future<Status> pending;
+  const auto wait_pending = [&]() -> Status { return pending.valid() ? pending.get() : Status::Ok(); };
   double t = t0_s;
   double dt = std::min(o_.max_step_us, 1000.0) * 1e-6;
   const double min_dt = o_.min_step_us * 1e-6, max_dt = o_.max_step_us * 1e-6;
@@ -94,17 +112,8 @@ Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, 
     const double t_next = std::min(t + dt, t1_s);
     render(t_next, &lum);
     ++renders_;
-    to_log(lum, &next_log);
-    // Largest change over the step, to check the step and to choose the next.
-    ParallelFor(static_cast<size_t>(height_), [&](size_t r0, size_t r1) {
-      for (size_t y = r0; y < r1; ++y) {
-        const float* a = prev_log.ptr<float>(static_cast<int>(y));
-        const float* b = next_log.ptr<float>(static_cast<int>(y));
-        float mx = 0;
-        for (int x = 0; x < width_; ++x) mx = std::max(mx, std::abs(b[x] - a[x]));
-        row_max[y] = mx;
-      }
-    });
+    // The log image, and the largest change over the step, to check the step and to choose the next.
+    to_log(lum, &next_log, &prev_log, row_max.data());
     const float max_change = *std::max_element(row_max.begin(), row_max.end());
     // Object silhouettes are hard edges: a pixel they cross jumps whatever the
     // step, so steps are chosen from a high percentile of the change, not its max.
@@ -172,24 +181,31 @@ Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, 
     step_events.clear();
     for (const auto& v : row_events) step_events.insert(step_events.end(), v.begin(), v.end());
     add_noise(t_us0, t_us1, &step_events);
-    // A total order, so the output does not depend on how rows were split.
-    std::sort(step_events.begin(), step_events.end(), [](const Event& l, const Event& m) {
-      if (l.t_us != m.t_us) return l.t_us < m.t_us;
-      if (l.y != m.y) return l.y < m.y;
-      if (l.x != m.x) return l.x < m.x;
-      return l.polarity < m.polarity;
-    });
-    if (!step_events.empty()) SACCADE_RETURN_IF_ERROR(sink->on_events(step_events.data(), step_events.size()));
     events_ += step_events.size();
+    SACCADE_RETURN_IF_ERROR(wait_pending());
+    std::swap(writing, step_events);
+    pending = std::async(std::launch::async, [&writing, sink]() -> Status {
+      // A total order, so the output does not depend on how rows were split.
+      std::sort(writing.begin(), writing.end(), [](const Event& l, const Event& m) {
+        if (l.t_us != m.t_us) return l.t_us < m.t_us;
+        if (l.y != m.y) return l.y < m.y;
+        if (l.x != m.x) return l.x < m.x;
+        return l.polarity < m.polarity;
+      });
+      return writing.empty() ? Status::Ok() : sink->on_events(writing.data(), writing.size());
+    });
 
     std::swap(prev_log, next_log);
     t = t_next;
     // ESIM: the next step brings the largest change near lambda x threshold.
     const double rate = high_change / step;
     dt = rate > 1e-9 ? std::clamp(o_.adaptive_lambda * c_min / rate, min_dt, max_dt) : max_dt;
-    if (!progress.report((t - t0_s) / (t1_s - t0_s), "simulating events")) return Status::Cancelled();
+    if (!progress.report((t - t0_s) / (t1_s - t0_s), "simulating events")) {
+      (void)wait_pending();
+      return Status::Cancelled();
+    }
   }
-  return Status::Ok();
+  return wait_pending();
 }
 
 }  // namespace saccade::sim

@@ -47,7 +47,9 @@ class EventSimulator {
  public:
   EventSimulator(const EventSimOptions& options, int width, int height, unsigned seed);
 
-  // Simulates [t0_s, t1_s) and writes the events, time-sorted, to `sink`.
+  // Simulates [t0_s, t1_s) and writes the events, time-sorted, to `sink`. A step's
+  // events are sorted and passed to the sink on a second thread while the next step
+  // renders; the sink's calls never overlap and all have returned when run does.
   Status run(const LuminanceFn& render, double t0_s, double t1_s, io::DecodeSink* sink, const Progress& progress);
 
   uint64_t events() const { return events_; }
@@ -57,7 +59,8 @@ class EventSimulator {
   const cv::Mat& thresholds_neg() const { return c_neg_; }
 
  private:
-  void to_log(const cv::Mat& lum, cv::Mat* log_i) const;
+  // log(eps + max(0, lum)) per pixel; with `prev`, also each row's largest |change| from it.
+  void to_log(const cv::Mat& lum, cv::Mat* log_i, const cv::Mat* prev = nullptr, float* row_max = nullptr) const;
   void add_noise(int64_t t0_us, int64_t t1_us, std::vector<Event>* out);
 
   EventSimOptions o_;
