@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <future>
 #include <limits>
 
@@ -83,6 +84,18 @@ void EventSimulator::add_noise(int64_t t0, int64_t t1, std::vector<Event>* out) 
   }
 }
 
+namespace {
+
+// flags[x] = 1 where the log intensity l reaches the pixel's ON or OFF level around
+// its reference, the test of the event loop below.
+void CrossingPixels(const float* __restrict l, const float* __restrict ref, const float* __restrict c_pos,
+                    const float* __restrict c_neg, int w, uint8_t* __restrict flags) {
+  for (int x = 0; x < w; ++x)
+    flags[x] = static_cast<uint8_t>((l[x] >= ref[x] + c_pos[x]) | (l[x] <= ref[x] - c_neg[x]));
+}
+
+}  // namespace
+
 Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, io::DecodeSink* sink,
                            const Progress& progress) {
   SACCADE_RETURN_IF_ERROR(o_.Check());
@@ -137,6 +150,7 @@ Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, 
     const int64_t t_us0 = static_cast<int64_t>(std::llround(t * 1e6));
     const int64_t t_us1 = static_cast<int64_t>(std::llround(t_next * 1e6));
     ParallelForChunks(static_cast<size_t>(height_), 16, [&](size_t r0, size_t r1) {
+      std::vector<uint8_t> crossing(static_cast<size_t>(width_));
       for (size_t y = r0; y < r1; ++y) {
         std::vector<Event>& out = row_events[y];
         out.clear();
@@ -146,10 +160,20 @@ Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, 
         const float* cp = c_pos_.ptr<float>(static_cast<int>(y));
         const float* cn = c_neg_.ptr<float>(static_cast<int>(y));
         int64_t* last = &last_event_us_[y * static_cast<size_t>(width_)];
+        // The pixels that cross a threshold, found by a loop the compiler vectorises.
+        CrossingPixels(b, ref, cp, cn, width_, crossing.data());
         for (int x = 0; x < width_; ++x) {
+          if (x + 8 <= width_ && (x & 7) == 0) {  // most pixels cross nothing: eight flags at a time
+            uint64_t eight;
+            std::memcpy(&eight, &crossing[static_cast<size_t>(x)], sizeof eight);
+            if (!eight) {
+              x += 7;
+              continue;
+            }
+          }
           const float l0 = a[x], l1 = b[x];
           float r = ref[x];
-          if (l1 >= r + cp[x] || l1 <= r - cn[x]) {
+          if (crossing[static_cast<size_t>(x)]) {
             const float dl = l1 - l0;
             while (true) {
               float level;

@@ -168,12 +168,31 @@ Hit RowCast::hit(const Scene& scene, const PosedScene& ps, size_t k) const {
 
 namespace {
 
+// Each ray's world direction, Rotate(ps.R, ray) in its order.
+inline __attribute__((always_inline)) void WorldDirections(const PosedScene& ps, size_t n, RowCast* row) {
+  const double* __restrict cx = row->rx.data();
+  const double* __restrict cy = row->ry.data();
+  const double* __restrict cz = row->rz.data();
+  double* __restrict ox = row->wx.data();
+  double* __restrict oy = row->wy.data();
+  double* __restrict oz = row->wz.data();
+  const Eigen::Matrix3d& m = ps.R;
+  const double m00 = m(0, 0), m01 = m(0, 1), m02 = m(0, 2), m10 = m(1, 0), m11 = m(1, 1), m12 = m(1, 2);
+  const double m20 = m(2, 0), m21 = m(2, 1), m22 = m(2, 2);
+  for (size_t k = 0; k < n; ++k) {
+    ox[k] = (m00 * cx[k] + m01 * cy[k]) + m02 * cz[k];
+    oy[k] = (m10 * cx[k] + m11 * cy[k]) + m12 * cz[k];
+    oz[k] = m20 * cx[k] + (m21 * cy[k] + m22 * cz[k]);
+  }
+}
+
 // The loops below restate the intersections above for many rays at once: every
 // value each ray depends on is computed by the same operations in the same order,
 // and every test is the same comparison, so the nearest object and its distance
 // are Cast's to the bit; only the branches became selects.
 inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const PosedScene& ps, size_t n,
                                                        RowCast* row) {
+  WorldDirections(ps, n, row);
   const double* __restrict rx = row->rx.data();
   const double* __restrict ry = row->ry.data();
   const double* __restrict rz = row->rz.data();
@@ -304,17 +323,19 @@ PlaneNormals::PlaneNormals(const Posed& p)
 
 void RowCast::set_rays(const Eigen::Vector3f* rays, size_t n) {
   resize(n);
-  for (size_t k = 0; k < n; ++k) set_ray(k, rays[k].cast<double>());
+  const float* xyz = rays->data();  // Vector3f is three packed floats
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
+  for (size_t k = 0; k < n; ++k) {
+    rx[k] = static_cast<double>(xyz[3 * k]);
+    ry[k] = static_cast<double>(xyz[3 * k + 1]);
+    rz[k] = static_cast<double>(xyz[3 * k + 2]);
+  }
 }
 
 void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row) {
   static const CastRowFn body = SACCADE_AVX2_OR(CastRowAvx2, CastRowBaseline);
   const size_t n = row->size();
   row->resize(n);
-  for (size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3d w = Rotate(ps.R, Eigen::Vector3d(row->rx[k], row->ry[k], row->rz[k]));
-    row->wx[k] = w.x(), row->wy[k] = w.y(), row->wz[k] = w.z();
-  }
   body(scene, ps, n, row);
 }
 
