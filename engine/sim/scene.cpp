@@ -50,19 +50,32 @@ struct FaceCache {
   float shading = 0;
 };
 
+// A run of a row's rays that show one texture.
+struct TextureRun {
+  size_t begin, end;
+  const Texture* texture;
+};
+
 // A row's surfaces, structure of arrays, for the textures' at_many.
 struct ShadeBuffers {
-  std::vector<const Texture*> texture;
+  std::vector<TextureRun> runs;  // in order, each as long as it can be
   std::vector<double> u, v, footprint;
   std::vector<float> shading;
   std::vector<Rgb> colour;
   std::vector<uint8_t> down;  // PlaneRun's side
   void resize(size_t n) {
-    texture.resize(n);
+    runs.clear();
     down.resize(n);
     for (auto* a : {&u, &v, &footprint}) a->resize(n);
     shading.resize(n);
     colour.resize(n);
+  }
+  // Rays [begin, end) show `texture`.
+  void add_run(size_t begin, size_t end, const Texture* texture) {
+    if (!runs.empty() && runs.back().end == begin && runs.back().texture == texture)
+      runs.back().end = end;
+    else
+      runs.push_back(TextureRun{begin, end, texture});
   }
 };
 
@@ -144,7 +157,6 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     b.resize(n);
     FaceCache face;
     for (size_t k = 0; k < n;) {
-      b.texture[k] = nullptr;
       if (row.object[k] < 0) {
         samples[k++] = RenderSample{scene.sky, -1, 0.0f};
         continue;
@@ -158,9 +170,8 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
         PlaneRun(ps, object, row, k, e, pixel_angle_, b.u.data(), b.v.data(), b.footprint.data(), b.down.data());
         const PlaneNormals normals(ps.posed[object]);
         const float down = shading_of(normals.down), up = shading_of(normals.up);
-        const Texture* texture = ob.textures.front().get();
+        b.add_run(k, e, ob.textures.front().get());
         for (size_t j = k; j < e; ++j) {
-          b.texture[j] = texture;
           b.shading[j] = b.down[j] ? down : up;
           samples[j].id = static_cast<int16_t>(object);
           samples[j].depth = depth_of(row.t[j], Eigen::Vector3d(row.rx[j], row.ry[j], row.rz[j]));
@@ -170,21 +181,15 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       }
       const Eigen::Vector3d ray_c(row.rx[k], row.ry[k], row.rz[k]), d_world(row.wx[k], row.wy[k], row.wz[k]);
       const Surface s = surface(row.hit(scene, ps, k), ray_c, d_world, &face);
-      b.texture[k] = s.texture;
+      b.add_run(k, k + 1, s.texture);
       b.u[k] = s.u, b.v[k] = s.v, b.footprint[k] = s.footprint, b.shading[k] = s.shading;
       samples[k].id = static_cast<int16_t>(object);
       samples[k].depth = s.depth;
       ++k;
     }
-    for (size_t k = 0; k < n;) {
-      if (!b.texture[k]) {
-        ++k;
-        continue;
-      }
-      size_t e = k + 1;
-      while (e < n && b.texture[e] == b.texture[k]) ++e;
-      b.texture[k]->at_many(&b.u[k], &b.v[k], &b.footprint[k], e - k, t, &b.colour[k]);
-      for (; k < e; ++k) samples[k].color = b.colour[k] * b.shading[k];
+    for (const TextureRun& r : b.runs) {
+      r.texture->at_many(&b.u[r.begin], &b.v[r.begin], &b.footprint[r.begin], r.end - r.begin, t, &b.colour[r.begin]);
+      for (size_t k = r.begin; k < r.end; ++k) samples[k].color = b.colour[k] * b.shading[k];
     }
   };
 
