@@ -447,6 +447,11 @@ class CarRearTex final : public Texture {
       for (size_t k = 0; k < nb; ++k) out[k0 + k] = body_;
       for (const Part& p : parts_) {
         rect_mask(u + k0, v + k0, fp + k0, nb, p.rect, m);
+        // Mixing in a part of weight 0 leaves a colour as it is (c * 1 + p * 0 is c):
+        // a block the part does not touch skips it.
+        bool touched = false;
+        for (size_t k = 0; k < nb; ++k) touched |= m[k] != 0.0;
+        if (!touched) continue;
         for (size_t k = 0; k < nb; ++k) out[k0 + k] = Mix(out[k0 + k], p.colour, m[k]);
       }
     });
@@ -531,7 +536,17 @@ class PatchTex final : public Texture {
     Rgb outer[kBlock], inner[kBlock];
     ForBlocks(n, [&](size_t k0, size_t nb) {
       rect_mask(u + k0, v + k0, fp + k0, nb, rect_, m);
-      for (size_t k = 0; k < nb; ++k) side[k] = Side(m[k]);
+      size_t outside = 0, inside = 0;
+      for (size_t k = 0; k < nb; ++k) {
+        side[k] = Side(m[k]);
+        outside += side[k] == kOuter;
+        inside += side[k] == kInner;
+      }
+      // A block all on one side (the most common) is that texture's alone.
+      if (outside == nb || inside == nb) {
+        (outside == nb ? *outer_ : *inner_).at_many(u + k0, v + k0, fp + k0, nb, t, out + k0);
+        return;
+      }
       // Each texture's points, in order: gather, evaluate, and place back.
       const auto evaluate = [&](const Texture& tex, int alone, Rgb* result) {
         size_t g = 0;
