@@ -45,7 +45,9 @@ EventSimulator::EventSimulator(const EventSimOptions& o, int w, int h, unsigned 
 void EventSimulator::to_log(const cv::Mat& lum, cv::Mat* out, const cv::Mat* prev, float* row_max) const {
   out->create(lum.rows, lum.cols, CV_32F);
   const float eps = static_cast<float>(o_.log_eps);
-  ParallelFor(static_cast<size_t>(lum.rows), [&](size_t r0, size_t r1) {
+  // Runs of rows taken in turn: a thread that loses its core to the RGB frames'
+  // thread does not hold up the rest.
+  ParallelForChunks(static_cast<size_t>(lum.rows), 16, [&](size_t r0, size_t r1) {
     for (size_t y = r0; y < r1; ++y) {
       const float* s = lum.ptr<float>(static_cast<int>(y));
       float* d = out->ptr<float>(static_cast<int>(y));

@@ -1,5 +1,6 @@
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -89,18 +90,23 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
   std::future<Status> pending;
   const auto wait_pending = [&]() -> Status { return pending.valid() ? pending.get() : Status::Ok(); };
   cv::Mat acc, rgb;
+  const int subframes = std::max(1, spec.rgb_subframes);
   for (int k = 0; k < n; ++k) {
     const double t = k / spec.rgb_fps + spec.rgb_phase_s;
     if (t > spec.duration_s) break;
-    acc = cv::Mat::zeros(spec.rig.rgb_camera.height(), spec.rig.rgb_camera.width(), CV_32FC3);
-    for (int s = 0; s < spec.rgb_subframes; ++s) {
-      const double ts = t + spec.rgb_exposure_s * ((s + 0.5) / spec.rgb_subframes - 0.5);
+    for (int s = 0; s < subframes; ++s) {
+      const double ts = t + spec.rgb_exposure_s * ((s + 0.5) / subframes - 0.5);
       RenderTargets o;
       o.rgb = &rgb;
       renderer.render(spec.scene, ts, RgbCameraPose(spec, ts), o);
-      acc += rgb;
+      // The first render is the sum so far (0 + x, but for the sign of a zero, which
+      // the encoding's clamp does not see).
+      if (s == 0)
+        rgb.copyTo(acc);
+      else
+        acc += rgb;
     }
-    acc /= static_cast<double>(spec.rgb_subframes);
+    acc /= static_cast<double>(subframes);
     const cv::Mat out8 = EncodeRgbFrame(acc, static_cast<float>(spec.rgb_noise), seed, static_cast<unsigned>(k));
     char name[32];
     std::snprintf(name, sizeof(name), "frame_%06d.png", k);

@@ -212,7 +212,9 @@ inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const
     const int64_t id = static_cast<int64_t>(i);
     // Rays the bounding sphere does not rule out; the first and last of them bound the loops.
     size_t k0 = 0, k1 = n;
-    const bool bounded = ps.bound_r2[i] > 0;
+    // Seen from inside its bounding sphere (c2 <= r2), an object rules out no ray: then
+    // off2 = c2 - along^2 <= c2 <= r2, so the test below passes every ray.
+    const bool bounded = ps.bound_r2[i] > 0 && ps.bound_c2[i] > ps.bound_r2[i];
     if (bounded) {
       const double cx = ps.bound_c[i].x(), cy = ps.bound_c[i].y(), cz = ps.bound_c[i].z();
       const double c2 = ps.bound_c2[i], r2 = ps.bound_r2[i];

@@ -212,7 +212,7 @@ cv::Mat EncodeRgbFrame(const cv::Mat& linear_rgb, float sigma, unsigned seed, un
   static const EncodeFn encode = SACCADE_AVX2_FMA_OR(EncodeAvx2, EncodeBaseline);
   cv::Mat out(linear_rgb.rows, linear_rgb.cols, CV_8UC3);
   const size_t row_values = static_cast<size_t>(linear_rgb.cols) * 3;
-  ParallelFor(static_cast<size_t>(linear_rgb.rows), [&](size_t r0, size_t r1) {
+  ParallelForChunks(static_cast<size_t>(linear_rgb.rows), 16, [&](size_t r0, size_t r1) {
     std::vector<float> noise(row_values);
     std::vector<uint8_t> rgb(row_values);
     for (size_t y = r0; y < r1; ++y) {

@@ -157,5 +157,45 @@ TEST(EventSimulatorTest, SameSeedSameEvents) {
   EXPECT_NE(run(5), run(6));
 }
 
+// A sink that fails on its third batch and counts the calls it gets.
+class FailingSink final : public io::DecodeSink {
+ public:
+  Status on_events(const Event*, size_t) override {
+    ++calls;
+    return calls == 3 ? Status::IoError("disk full") : Status::Ok();
+  }
+  int calls = 0;
+};
+
+TEST(EventSimulatorTest, ASinkFailureStopsTheRunWithItsError) {
+  // The steps are written on a second thread: the failure of the third comes back
+  // from run, which calls the sink no more after it.
+  EventSimOptions o = Quiet();
+  EventSimulator sim(o, 64, 16, 3);
+  FailingSink sink;
+  const Status st = sim.run(Grating(0.6, 40, 64, 16), 0.0, 0.2, &sink, Progress());
+  EXPECT_EQ(st.code(), StatusCode::kIoError);
+  EXPECT_NE(st.message().find("disk full"), std::string::npos);
+  EXPECT_EQ(sink.calls, 3);
+}
+
+TEST(EventSimulatorTest, CancellingWaitsForTheLastWrite) {
+  EventSimOptions o = Quiet();
+  EventSimulator sim(o, 64, 16, 3);
+  io::MemorySink sink;
+  int reports = 0;
+  const Progress progress([&](double, const std::string&) { return ++reports < 5; });
+  EXPECT_EQ(sim.run(Grating(0.6, 40, 64, 16), 0.0, 0.2, &sink, progress).code(), StatusCode::kCancelled);
+  EXPECT_EQ(reports, 5);
+  // Every step simulated before the cancel was written, and in time order.
+  EXPECT_GT(sink.events.size(), 0u);
+  EXPECT_EQ(sink.events.size(), sim.events());
+  int64_t prev = INT64_MIN;
+  for (const Event& e : sink.events.span()) {
+    ASSERT_GE(e.t_us, prev);
+    prev = e.t_us;
+  }
+}
+
 }  // namespace
 }  // namespace saccade::sim
