@@ -168,15 +168,13 @@ Hit RowCast::hit(const Scene& scene, const PosedScene& ps, size_t k) const {
 
 namespace {
 
-// Each ray's world direction, Rotate(ps.R, ray) in its order.
-inline __attribute__((always_inline)) void WorldDirections(const PosedScene& ps, size_t n, RowCast* row) {
-  const double* __restrict cx = row->rx.data();
-  const double* __restrict cy = row->ry.data();
-  const double* __restrict cz = row->rz.data();
-  double* __restrict ox = row->wx.data();
-  double* __restrict oy = row->wy.data();
-  double* __restrict oz = row->wz.data();
-  const Eigen::Matrix3d& m = ps.R;
+// Each ray's world direction, Rotate(m, ray) in its order. The arrays as restrict
+// parameters: the compiler vectorises the loop only when told this way that the
+// outputs alias no input.
+inline __attribute__((always_inline)) void WorldDirections(const Eigen::Matrix3d& m, size_t n,
+                                                           const double* __restrict cx, const double* __restrict cy,
+                                                           const double* __restrict cz, double* __restrict ox,
+                                                           double* __restrict oy, double* __restrict oz) {
   const double m00 = m(0, 0), m01 = m(0, 1), m02 = m(0, 2), m10 = m(1, 0), m11 = m(1, 1), m12 = m(1, 2);
   const double m20 = m(2, 0), m21 = m(2, 1), m22 = m(2, 2);
   for (size_t k = 0; k < n; ++k) {
@@ -186,13 +184,25 @@ inline __attribute__((always_inline)) void WorldDirections(const PosedScene& ps,
   }
 }
 
+// The first and last rays [k0, k1) with a live flag set, within [k0, k1); most of a
+// row is often not live, so four flags are tested at a time.
+inline __attribute__((always_inline)) void LiveRange(const int64_t* __restrict live, size_t* k0, size_t* k1) {
+  size_t a = *k0, b = *k1;
+  while (a + 4 <= b && !(live[a] | live[a + 1] | live[a + 2] | live[a + 3])) a += 4;
+  while (a < b && !live[a]) ++a;
+  while (b >= a + 4 && !(live[b - 1] | live[b - 2] | live[b - 3] | live[b - 4])) b -= 4;
+  while (b > a && !live[b - 1]) --b;
+  *k0 = a, *k1 = b;
+}
+
 // The loops below restate the intersections above for many rays at once: every
 // value each ray depends on is computed by the same operations in the same order,
 // and every test is the same comparison, so the nearest object and its distance
 // are Cast's to the bit; only the branches became selects.
 inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const PosedScene& ps, size_t n,
                                                        RowCast* row) {
-  WorldDirections(ps, n, row);
+  WorldDirections(ps.R, n, row->rx.data(), row->ry.data(), row->rz.data(), row->wx.data(), row->wy.data(),
+                  row->wz.data());
   const double* __restrict rx = row->rx.data();
   const double* __restrict ry = row->ry.data();
   const double* __restrict rz = row->rz.data();
@@ -223,8 +233,7 @@ inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const
         const double off2 = c2 - along * along;
         live[k] = !((off2 > r2) | ((along < 0) & (c2 > r2)));
       }
-      while (k0 < n && !live[k0]) ++k0;
-      while (k1 > k0 && !live[k1 - 1]) --k1;
+      LiveRange(live, &k0, &k1);
       if (k0 == k1) continue;
     } else {
       for (size_t k = 0; k < n; ++k) live[k] = 1;
@@ -239,6 +248,16 @@ inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const
       case ShapeKind::kRect: {
         const bool rect = ob.shape == ShapeKind::kRect;
         const double sx = ob.size.x(), sy = ob.size.y();
+        // t = -oz / dz > 1e-6 needs oz and dz of opposite signs, neither zero; rays
+        // with both >= 0 or both <= 0 are ruled out first, without the division (the
+        // ground above the horizon, a wall the ray points away from). A NaN passes
+        // both tests, as it does the loop's.
+        for (size_t k = k0; k < k1; ++k) {
+          const double dz = m20 * wx[k] + (m21 * wy[k] + m22 * wz[k]);
+          const bool same_side = ((oz >= 0) & (dz >= 0)) | ((oz <= 0) & (dz <= 0));
+          live[k] = live[k] & static_cast<int64_t>(!same_side);
+        }
+        LiveRange(live, &k0, &k1);
         for (size_t k = k0; k < k1; ++k) {
           const double dx = (m00 * wx[k] + m01 * wy[k]) + m02 * wz[k];
           const double dy = (m10 * wx[k] + m11 * wy[k]) + m12 * wz[k];
