@@ -428,4 +428,37 @@ void PlaneRun(const PosedScene& ps, int object, const RowCast& row, size_t k0, s
   run(ps, object, row, k0, k1, pixel_angle, u, v, footprint, down);
 }
 
+void BoxNormals(const Posed& posed, Eigen::Vector3d normals[6]) {
+  for (int f = 0; f < 6; ++f) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    n[f / 2] = (f & 1) ? 1.0 : -1.0;  // BoxHit's normal of face f
+    normals[f] = Rotate(posed.world_from_body_r, n);
+  }
+}
+
+void BoxRun(const PosedScene& ps, int object, const Eigen::Vector3d& half, const Eigen::Vector3d normals[6],
+            const RowCast& row, size_t k0, size_t k1, double pixel_angle, double* u, double* v, double* footprint,
+            uint8_t* face) {
+  const Posed& p = ps.posed[object];
+  const Eigen::Vector3d& o = p.camera_in_body;
+  for (size_t k = k0; k < k1; ++k) {
+    // BoxHit's arithmetic, as RowCast::hit calls it.
+    const Eigen::Vector3d w(row.wx[k], row.wy[k], row.wz[k]);
+    const Eigen::Vector3d d = Rotate(p.body_from_world_r, w);
+    const double t = row.t[k];
+    const int axis = static_cast<int>(row.axis[k]);
+    const int sign = d[axis] > 0 ? 0 : 1;
+    const Eigen::Vector3d q = o + t * d;
+    if (axis == 1) {
+      u[k] = q.x() + half.x(), v[k] = q.z() + half.z();
+    } else {
+      const int uax = axis == 0 ? 2 : 0;
+      u[k] = q[uax] + half[uax], v[k] = half.y() - q.y();
+    }
+    face[k] = static_cast<uint8_t>(2 * axis + sign);
+    const double cos_view = std::max(0.05, std::abs(Dot(normals[face[k]], w)));
+    footprint[k] = t * pixel_angle / cos_view;
+  }
+}
+
 }  // namespace saccade::sim

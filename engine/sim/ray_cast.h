@@ -99,4 +99,17 @@ struct PlaneNormals {
 void PlaneRun(const PosedScene& ps, int object, const RowCast& row, size_t k0, size_t k1, double pixel_angle,
               double* u, double* v, double* footprint, uint8_t* down);
 
+// For rays [k0, k1) of `row`, which all met the box `object` of half extents
+// `half`: each one's face (Hit::face), face coordinates u, v and footprint t *
+// pixel_angle / max(0.05, |n . d|), n the world normal of its face (`normals`,
+// per face: Rotate(world_from_body, the face's body-frame normal)). The values of
+// RowCast::hit and the renderer's, without a Hit per ray.
+void BoxRun(const PosedScene& ps, int object, const Eigen::Vector3d& half, const Eigen::Vector3d normals[6],
+            const RowCast& row, size_t k0, size_t k1, double pixel_angle, double* u, double* v, double* footprint,
+            uint8_t* face);
+
+// The world normals of a box's faces in Hit::face order (2 * axis + 1: the face
+// whose body-frame normal is +axis).
+void BoxNormals(const Posed& posed, Eigen::Vector3d normals[6]);
+
 }  // namespace saccade::sim

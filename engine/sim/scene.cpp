@@ -62,7 +62,7 @@ struct ShadeBuffers {
   std::vector<double> u, v, footprint;
   std::vector<float> shading;
   std::vector<Rgb> colour;
-  std::vector<uint8_t> down;  // PlaneRun's side
+  std::vector<uint8_t> down;  // PlaneRun's side, BoxRun's face
   void resize(size_t n) {
     runs.clear();
     down.resize(n);
@@ -78,6 +78,17 @@ struct ShadeBuffers {
       runs.push_back(TextureRun{begin, end, texture});
   }
 };
+
+// The end of the run of rays from k on that met the object ray k met, four rays a
+// step (runs are often a row long).
+size_t RunEnd(const int64_t* object, size_t k, size_t n) {
+  const int64_t id = object[k];
+  size_t e = k + 1;
+  while (e + 4 <= n && ((object[e] ^ id) | (object[e + 1] ^ id) | (object[e + 2] ^ id) | (object[e + 3] ^ id)) == 0)
+    e += 4;
+  while (e < n && object[e] == id) ++e;
+  return e;
+}
 
 // The pixels of a row of object ids whose neighbour left, right, above or below sees
 // another object (a neighbour past the image's edge is the pixel itself).
@@ -165,14 +176,33 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       const Object& ob = scene.objects[object];
       if (ob.shape == ShapeKind::kPlane || ob.shape == ShapeKind::kRect) {
         // A run of rays on one plane: finished together (PlaneRun), the side each sees picks the shading.
-        size_t e = k + 1;
-        while (e < n && row.object[e] == object) ++e;
+        const size_t e = RunEnd(row.object.data(), k, n);
         PlaneRun(ps, object, row, k, e, pixel_angle_, b.u.data(), b.v.data(), b.footprint.data(), b.down.data());
         const PlaneNormals normals(ps.posed[object]);
         const float down = shading_of(normals.down), up = shading_of(normals.up);
         b.add_run(k, e, ob.textures.front().get());
         for (size_t j = k; j < e; ++j) {
           b.shading[j] = b.down[j] ? down : up;
+          samples[j].id = static_cast<int16_t>(object);
+          samples[j].depth = depth_of(row.t[j], Eigen::Vector3d(row.rx[j], row.ry[j], row.rz[j]));
+        }
+        k = e;
+        continue;
+      }
+      if (ob.shape == ShapeKind::kBox) {
+        // A run of rays on one box: finished together (BoxRun), each face's normal and shading computed once.
+        const size_t e = RunEnd(row.object.data(), k, n);
+        Eigen::Vector3d normals[6];
+        BoxNormals(ps.posed[object], normals);
+        BoxRun(ps, object, ob.size, normals, row, k, e, pixel_angle_, b.u.data(), b.v.data(), b.footprint.data(),
+               b.down.data());
+        float shading[6];
+        for (int f = 0; f < 6; ++f) shading[f] = shading_of(normals[f]);
+        const size_t last_texture = ob.textures.size() - 1;
+        for (size_t j = k; j < e; ++j) {
+          const uint8_t f = b.down[j];
+          b.add_run(j, j + 1, ob.textures[std::min(static_cast<size_t>(f), last_texture)].get());
+          b.shading[j] = shading[f];
           samples[j].id = static_cast<int16_t>(object);
           samples[j].depth = depth_of(row.t[j], Eigen::Vector3d(row.rx[j], row.ry[j], row.rz[j]));
         }

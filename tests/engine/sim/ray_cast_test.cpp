@@ -19,8 +19,10 @@ uint64_t Bits(double x) {
   return b;
 }
 
-// Casts every ray both ways; returns how many rays met an object.
-int ExpectRowsMatchCast(const Scene& scene, const PosedScene& ps, const std::vector<Eigen::Vector3f>& rays) {
+// Casts every ray both ways; returns how many rays met an object (and adds those
+// that met a box to *box_rays).
+int ExpectRowsMatchCast(const Scene& scene, const PosedScene& ps, const std::vector<Eigen::Vector3f>& rays,
+                        int* box_rays = nullptr) {
   RowCast row;
   row.set_rays(rays.data(), rays.size());
   CastRow(scene, ps, &row);
@@ -60,13 +62,30 @@ int ExpectRowsMatchCast(const Scene& scene, const PosedScene& ps, const std::vec
         EXPECT_EQ(Bits(fp[j]), Bits(h.t * angle / std::max(0.05, std::abs(Dot(n, w))))) << "ray " << j;
       }
     }
+    if (id >= 0 && scene.objects[id].shape == ShapeKind::kBox) {
+      Eigen::Vector3d normals[6];
+      BoxNormals(ps.posed[id], normals);
+      BoxRun(ps, static_cast<int>(id), scene.objects[id].size, normals, row, k, e, angle, u.data(), v.data(), fp.data(),
+             down.data());
+      if (box_rays) *box_rays += static_cast<int>(e - k);
+      for (size_t j = k; j < e; ++j) {
+        const Hit h = row.hit(scene, ps, j);
+        const Eigen::Vector3d w(row.wx[j], row.wy[j], row.wz[j]);
+        const Eigen::Vector3d n = Rotate(ps.posed[id].world_from_body_r, h.normal_body);
+        EXPECT_EQ(down[j], h.face) << "ray " << j;
+        EXPECT_EQ(Bits(u[j]), Bits(h.u)) << "ray " << j;
+        EXPECT_EQ(Bits(v[j]), Bits(h.v)) << "ray " << j;
+        EXPECT_EQ(Bits(fp[j]), Bits(h.t * angle / std::max(0.05, std::abs(Dot(n, w))))) << "ray " << j;
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(Bits(normals[h.face][c]), Bits(n[c])) << "ray " << j;
+      }
+    }
     k = e;
   }
   return hits;
 }
 
 TEST(RayCast, RowsMatchTheOneRayCasterOnEveryScenario) {
-  int scenes = 0;
+  int scenes = 0, box_rays = 0;
   for (const auto& scenario : Scenarios()) {
     ScenarioParams params;
     params.seed = 3;
@@ -82,13 +101,14 @@ TEST(RayCast, RowsMatchTheOneRayCasterOnEveryScenario) {
         const double t = f * spec->duration_s;
         const RigidTransform pose = spec->event_camera_motion(t).world_from_body;
         const PosedScene ps = PoseScene(spec->scene, t, pose);
-        const int hits = ExpectRowsMatchCast(spec->scene, ps, rays);
+        const int hits = ExpectRowsMatchCast(spec->scene, ps, rays, &box_rays);
         EXPECT_GT(hits, static_cast<int>(rays.size() / 10)) << scenario->name() << " t " << t;
         ++scenes;
       }
     }
   }
   EXPECT_EQ(scenes, 8 * static_cast<int>(Scenarios().size()));
+  EXPECT_GT(box_rays, 10000);  // cars, the car rear near the stop, parked cars
 }
 
 TEST(RayCast, RowsMatchOnGrazingAndAxisParallelRays) {
