@@ -79,6 +79,22 @@ struct ShadeBuffers {
   }
 };
 
+// A thread's row buffers for one pass, kept from one render to the next:
+// allocating and zero-filling them for every run of rows cost more than the
+// rows' sky. One per pass, so each keeps its length.
+struct RowScratch {
+  RowCast row;
+  ShadeBuffers buffers;
+  std::vector<RenderSample> samples;
+  std::vector<uint8_t> on_edge;
+  std::vector<int> edges;
+};
+
+RowScratch& ThreadRowScratch(int pass) {
+  static thread_local RowScratch scratch[2];
+  return scratch[pass];
+}
+
 // The end of the run of rays from k on that met the object ray k met, four rays a
 // step (runs are often a row long).
 size_t RunEnd(const int64_t* object, size_t k, size_t n) {
@@ -246,9 +262,11 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     return out.object_id ? out.object_id->ptr<int16_t>(static_cast<int>(v)) : id_scratch.data() + v * W;
   };
   ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
-    RowCast row;
-    ShadeBuffers buffers;
-    std::vector<RenderSample> line(static_cast<size_t>(W));
+    RowScratch& scratch = ThreadRowScratch(0);
+    RowCast& row = scratch.row;
+    ShadeBuffers& buffers = scratch.buffers;
+    std::vector<RenderSample>& line = scratch.samples;
+    line.resize(static_cast<size_t>(W));
     for (size_t v = r0; v < r1; ++v) {
       row.set_rays(&rays_[v * W], static_cast<size_t>(W));
       shade_row(row, buffers, line.data());
@@ -269,11 +287,13 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   // moving outlines from jumping by a whole contrast step. A row's sub-pixel
   // rays are shaded together; the pixel keeps its centre's object and depth.
   ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
-    RowCast row;
-    ShadeBuffers buffers;
-    std::vector<uint8_t> on_edge(static_cast<size_t>(W));
-    std::vector<int> edges;
-    std::vector<RenderSample> sub_samples;
+    RowScratch& scratch = ThreadRowScratch(1);
+    RowCast& row = scratch.row;
+    ShadeBuffers& buffers = scratch.buffers;
+    std::vector<uint8_t>& on_edge = scratch.on_edge;
+    on_edge.resize(static_cast<size_t>(W));
+    std::vector<int>& edges = scratch.edges;
+    std::vector<RenderSample>& sub_samples = scratch.samples;
     for (size_t v = r0; v < r1; ++v) {
       const int16_t* line = id_row(v);
       // A row's neighbours (the pixel itself past the image's edges, which never differs).
