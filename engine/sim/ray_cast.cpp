@@ -353,6 +353,18 @@ void RowCast::set_rays(const Eigen::Vector3f* rays, size_t n) {
   }
 }
 
+void RowCast::set_rays(const float* x, const float* y, const float* z, size_t n) {
+  resize(n);
+  double* __restrict ox = rx.data();
+  double* __restrict oy = ry.data();
+  double* __restrict oz = rz.data();
+  for (size_t k = 0; k < n; ++k) {
+    ox[k] = static_cast<double>(x[k]);
+    oy[k] = static_cast<double>(y[k]);
+    oz[k] = static_cast<double>(z[k]);
+  }
+}
+
 void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row) {
   static const CastRowFn body = SACCADE_AVX2_OR(CastRowAvx2, CastRowBaseline);
   const size_t n = row->size();

@@ -24,10 +24,14 @@ struct RenderScratch {
 };
 
 Renderer::Renderer(const CameraModel& camera) : camera_(camera), scratch_(std::make_unique<RenderScratch>()) {
-  rays_.resize(static_cast<size_t>(camera.width()) * camera.height());
+  const size_t pixels = static_cast<size_t>(camera.width()) * camera.height();
+  for (auto* a : {&ray_x_, &ray_y_, &ray_z_}) a->resize(pixels);
   for (int v = 0; v < camera.height(); ++v)
-    for (int u = 0; u < camera.width(); ++u)
-      rays_[static_cast<size_t>(v) * camera.width() + u] = camera.unproject(Eigen::Vector2d(u, v)).cast<float>();
+    for (int u = 0; u < camera.width(); ++u) {
+      const Eigen::Vector3f ray = camera.unproject(Eigen::Vector2d(u, v)).cast<float>();
+      const size_t k = static_cast<size_t>(v) * camera.width() + u;
+      ray_x_[k] = ray.x(), ray_y_[k] = ray.y(), ray_z_[k] = ray.z();
+    }
   pixel_angle_ = static_cast<float>(1.0 / std::max(camera.fx(), camera.fy()));
 }
 
@@ -268,7 +272,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     std::vector<RenderSample>& line = scratch.samples;
     line.resize(static_cast<size_t>(W));
     for (size_t v = r0; v < r1; ++v) {
-      row.set_rays(&rays_[v * W], static_cast<size_t>(W));
+      row.set_rays(&ray_x_[v * W], &ray_y_[v * W], &ray_z_[v * W], static_cast<size_t>(W));
       shade_row(row, buffers, line.data());
       const auto target = row_targets(static_cast<int>(v));
       int16_t* id = id_row(v);

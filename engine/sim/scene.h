@@ -63,7 +63,9 @@ class Renderer {
 
  private:
   CameraModel camera_;
-  std::vector<Eigen::Vector3f> rays_;  // unit directions in the camera frame, row-major
+  // Unit directions in the camera frame, row-major, one array per coordinate (so a
+  // row's conversion to double vectorises).
+  std::vector<float> ray_x_, ray_y_, ray_z_;
   float pixel_angle_ = 0;              // radians per pixel near the centre
   // The per-pixel buffer of one render, kept for the next (a fresh one costs page
   // faults each time); a render that finds it taken uses its own.
