@@ -1,5 +1,9 @@
 #include "engine/sim/event_simulator.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -61,7 +65,23 @@ void EventSimulator::to_log(const cv::Mat& lum, cv::Mat* out, const cv::Mat* pre
       if (!prev) continue;
       const float* p = prev->ptr<float>(static_cast<int>(y));
       float mx = 0;
-      for (int x = 0; x < lum.cols; ++x) mx = std::max(mx, std::abs(d[x] - p[x]));
+      int x = 0;
+#if defined(__SSE2__)
+      // Eight running maxima in two registers (one running maximum waits for the
+      // last comparison at every pixel). maxps(v, m) is v > m ? v : m, so like
+      // std::max(m, v) it passes over a NaN; the values are never -0, so the order of
+      // the comparisons does not change the result.
+      const __m128 sign = _mm_set1_ps(-0.0f);
+      __m128 m0 = _mm_setzero_ps(), m1 = _mm_setzero_ps();
+      for (; x + 8 <= lum.cols; x += 8) {
+        m0 = _mm_max_ps(_mm_andnot_ps(sign, _mm_sub_ps(_mm_loadu_ps(d + x), _mm_loadu_ps(p + x))), m0);
+        m1 = _mm_max_ps(_mm_andnot_ps(sign, _mm_sub_ps(_mm_loadu_ps(d + x + 4), _mm_loadu_ps(p + x + 4))), m1);
+      }
+      float m8[4];
+      _mm_storeu_ps(m8, _mm_max_ps(m0, m1));
+      for (float m : m8) mx = std::max(mx, m);
+#endif
+      for (; x < lum.cols; ++x) mx = std::max(mx, std::abs(d[x] - p[x]));
       row_max[y] = mx;
     }
   });
