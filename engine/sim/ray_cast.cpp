@@ -20,21 +20,29 @@ void PlaneHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t, int 
   hit->normal_body = Eigen::Vector3d(0, 0, d.z() > 0 ? -1 : 1);
 }
 
+// The face (Hit::face) and face coordinates of a hit at distance t0 on a box of
+// half extents h, entered through a face normal to axis0.
+inline int BoxFace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h, double t0, int axis0,
+                   double* u, double* v) {
+  const Eigen::Vector3d p = o + t0 * d;
+  const int sign = d[axis0] > 0 ? 0 : 1;  // entering through the -axis face when moving +
+  // Face coordinates from the face's corner, metres; v points up (world y is down).
+  if (axis0 == 1) {
+    *u = p.x() + h.x(), *v = p.z() + h.z();
+  } else {
+    const int uax = axis0 == 0 ? 2 : 0;
+    *u = p[uax] + h[uax], *v = h.y() - p.y();
+  }
+  return 2 * axis0 + sign;
+}
+
 // The rest of a hit at distance t0 on a box of half extents h, entered through a face normal to axis0.
 void BoxHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h, double t0, int axis0, int id,
             Hit* hit) {
-  const Eigen::Vector3d p = o + t0 * d;
-  const int sign = d[axis0] > 0 ? 0 : 1;  // entering through the -axis face when moving +
-  hit->t = t0, hit->object = id, hit->face = 2 * axis0 + sign;
+  hit->t = t0, hit->object = id;
+  hit->face = BoxFace(o, d, h, t0, axis0, &hit->u, &hit->v);
   hit->normal_body = Eigen::Vector3d::Zero();
-  hit->normal_body[axis0] = sign ? 1.0 : -1.0;
-  // Face coordinates from the face's corner, metres; v points up (world y is down).
-  if (axis0 == 1) {
-    hit->u = p.x() + h.x(), hit->v = p.z() + h.z();
-  } else {
-    const int uax = axis0 == 0 ? 2 : 0;
-    hit->u = p[uax] + h[uax], hit->v = h.y() - p.y();
-  }
+  hit->normal_body[axis0] = (hit->face & 1) ? 1.0 : -1.0;
 }
 
 void IntersectPlane(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int id, Hit* hit) {
@@ -342,17 +350,6 @@ PlaneNormals::PlaneNormals(const Posed& p)
     : down(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, -1))),
       up(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, 1))) {}
 
-void RowCast::set_rays(const Eigen::Vector3f* rays, size_t n) {
-  resize(n);
-  const float* xyz = rays->data();  // Vector3f is three packed floats
-  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
-  for (size_t k = 0; k < n; ++k) {
-    rx[k] = static_cast<double>(xyz[3 * k]);
-    ry[k] = static_cast<double>(xyz[3 * k + 1]);
-    rz[k] = static_cast<double>(xyz[3 * k + 2]);
-  }
-}
-
 void RowCast::set_rays(const float* x, const float* y, const float* z, size_t n) {
   resize(n);
   double* __restrict ox = rx.data();
@@ -456,18 +453,9 @@ void BoxRun(const PosedScene& ps, int object, const Eigen::Vector3d& half, const
   for (size_t k = k0; k < k1; ++k) {
     // BoxHit's arithmetic, as RowCast::hit calls it.
     const Eigen::Vector3d w(row.wx[k], row.wy[k], row.wz[k]);
-    const Eigen::Vector3d d = Rotate(p.body_from_world_r, w);
     const double t = row.t[k];
-    const int axis = static_cast<int>(row.axis[k]);
-    const int sign = d[axis] > 0 ? 0 : 1;
-    const Eigen::Vector3d q = o + t * d;
-    if (axis == 1) {
-      u[k] = q.x() + half.x(), v[k] = q.z() + half.z();
-    } else {
-      const int uax = axis == 0 ? 2 : 0;
-      u[k] = q[uax] + half[uax], v[k] = half.y() - q.y();
-    }
-    face[k] = static_cast<uint8_t>(2 * axis + sign);
+    face[k] = static_cast<uint8_t>(
+        BoxFace(o, Rotate(p.body_from_world_r, w), half, t, static_cast<int>(row.axis[k]), &u[k], &v[k]));
     const double cos_view = std::max(0.05, std::abs(Dot(normals[face[k]], w)));
     footprint[k] = t * pixel_angle / cos_view;
   }

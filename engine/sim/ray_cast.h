@@ -73,8 +73,6 @@ struct RowCast {
   std::vector<int64_t> scratch;
   size_t size() const { return rx.size(); }
   void resize(size_t n);
-  // Sets the rays to rays[0 .. n).
-  void set_rays(const Eigen::Vector3f* rays, size_t n);
   // Sets the rays to (x[k], y[k], z[k]), k < n.
   void set_rays(const float* x, const float* y, const float* z, size_t n);
   void set_ray(size_t k, const Eigen::Vector3d& ray) { rx[k] = ray.x(), ry[k] = ray.y(), rz[k] = ray.z(); }

@@ -46,14 +46,6 @@ struct Surface {
   float depth = 0;
 };
 
-// The last face shaded: object, body-frame normal, world normal, shading.
-struct FaceCache {
-  int object = -1;
-  Eigen::Vector3d normal_body = Eigen::Vector3d::Zero();
-  Eigen::Vector3d n_world = Eigen::Vector3d::Zero();
-  float shading = 0;
-};
-
 // A run of a row's rays that show one texture.
 struct TextureRun {
   size_t begin, end;
@@ -158,24 +150,18 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     return static_cast<float>(scene.ambient + (1 - scene.ambient) * std::max(0.0, Dot(n_world, light)));
   };
   // What a ray's hit (`hit` is Cast's for it) shows: texture, point, footprint,
-  // shading, depth. The world normal and shading depend on the object and its
-  // body-frame normal only, so they are kept from the last hit, most often on the same face.
-  const auto surface = [&](const Hit& hit, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world,
-                           FaceCache* face) -> Surface {
+  // shading, depth. Planes and boxes are finished a run at a time (PlaneRun,
+  // BoxRun); this is for the rest (spheres), whose normal differs from ray to ray.
+  const auto surface = [&](const Hit& hit, const Eigen::Vector3d& ray_c, const Eigen::Vector3d& d_world) -> Surface {
     const Object& ob = scene.objects[hit.object];
-    if (face->object != hit.object || std::memcmp(face->normal_body.data(), hit.normal_body.data(), sizeof(double) * 3)) {
-      face->object = hit.object;
-      face->normal_body = hit.normal_body;
-      face->n_world = Rotate(ps.posed[hit.object].world_from_body_r, hit.normal_body);
-      face->shading = shading_of(face->n_world);
-    }
-    const double cos_view = std::max(0.05, std::abs(Dot(face->n_world, d_world)));
+    const Eigen::Vector3d n_world = Rotate(ps.posed[hit.object].world_from_body_r, hit.normal_body);
+    const double cos_view = std::max(0.05, std::abs(Dot(n_world, d_world)));
     const size_t ti = std::min(static_cast<size_t>(hit.face), ob.textures.size() - 1);
     Surface s;
     s.texture = ob.textures[ti].get();
     s.u = hit.u, s.v = hit.v;
     s.footprint = hit.t * pixel_angle_ / cos_view;
-    s.shading = face->shading;
+    s.shading = shading_of(n_world);
     s.depth = depth_of(hit.t, ray_c);
     return s;
   };
@@ -186,7 +172,6 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     const size_t n = row.size();
     CastRow(scene, ps, &row);
     b.resize(n);
-    FaceCache face;
     for (size_t k = 0; k < n;) {
       if (row.object[k] < 0) {
         samples[k++] = RenderSample{scene.sky, -1, 0.0f};
@@ -230,7 +215,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
         continue;
       }
       const Eigen::Vector3d ray_c(row.rx[k], row.ry[k], row.rz[k]), d_world(row.wx[k], row.wy[k], row.wz[k]);
-      const Surface s = surface(row.hit(scene, ps, k), ray_c, d_world, &face);
+      const Surface s = surface(row.hit(scene, ps, k), ray_c, d_world);
       b.add_run(k, k + 1, s.texture);
       b.u[k] = s.u, b.v[k] = s.v, b.footprint[k] = s.footprint, b.shading[k] = s.shading;
       samples[k].id = static_cast<int16_t>(object);

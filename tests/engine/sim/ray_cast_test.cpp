@@ -24,7 +24,9 @@ uint64_t Bits(double x) {
 int ExpectRowsMatchCast(const Scene& scene, const PosedScene& ps, const std::vector<Eigen::Vector3f>& rays,
                         int* box_rays = nullptr) {
   RowCast row;
-  row.set_rays(rays.data(), rays.size());
+  std::vector<float> x, y, z;
+  for (const Eigen::Vector3f& r : rays) x.push_back(r.x()), y.push_back(r.y()), z.push_back(r.z());
+  row.set_rays(x.data(), y.data(), z.data(), rays.size());
   CastRow(scene, ps, &row);
   int hits = 0;
   for (size_t k = 0; k < rays.size(); ++k) {
