@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace saccade::motion {
 
@@ -69,15 +73,16 @@ PixelEventIndex::PixelEventIndex(const WindowEvents& ev, const PixelRoi& roi, co
   const size_t n = ev.size();
   // Time order inside each pixel comes for free from events in recording order, or
   // sorted by row and in recording order within a row (as MakeWindow leaves them).
-  // Order violations counted rather than branched on, so the loop vectorises.
-  size_t earlier = 0, row_back = 0, earlier_in_row = 0;
+  // Order violations flagged rather than branched on, so the loop vectorises; flags
+  // or-ed into bytes need no widening of the comparisons (counting them did).
+  uint8_t earlier = 0, row_back = 0, earlier_in_row = 0;
   const float* dt = ev.dt.data();
   const int16_t* row = ev.row.data();
   for (size_t i = 1; i < n; ++i) {
-    const bool e = dt[i] > dt[i - 1];  // dt = t_ref - t_k: an earlier event than the last
-    earlier += e;
-    row_back += row[i] < row[i - 1];
-    earlier_in_row += e & (row[i] == row[i - 1]);
+    const uint8_t e = dt[i] > dt[i - 1];  // dt = t_ref - t_k: an earlier event than the last
+    earlier |= e;
+    row_back |= static_cast<uint8_t>(row[i] < row[i - 1]);
+    earlier_in_row |= static_cast<uint8_t>(e & (row[i] == row[i - 1]));
   }
   const bool by_time = earlier == 0, by_row_then_time = row_back == 0 && earlier_in_row == 0;
   if (by_row_then_time && n > 0) {
@@ -114,23 +119,34 @@ void PixelEventIndex::FillEmptyRow(int v, uint32_t base, const NearestTimes* nea
 
 template <bool kNearest>
 void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* nearest) {
-  // Each image row's events are one run (found by a binary search, the rows being
-  // sorted): a counting sort by column per run, whose counters stay in L1 and whose
-  // output is one contiguous stretch. A run is cut into four segments, each with
-  // its own counters, placed in one interleaved loop: events of a pixel often come
-  // in a row, and one counter per pixel would make each wait for the last one's
-  // increment; the segments' outputs per pixel follow one another, so each pixel's
-  // events stay in time order. Events outside the ROI's columns go to a spare slot.
-  constexpr int kSeg = 4;
+  // Each image row's events are one run in time order (found by a binary search, the
+  // rows being sorted): a counting sort by column per run, whose counters stay in L1
+  // and whose output is one contiguous stretch. The run is cut at t_ref and each part
+  // into two segments, each with its own counters, placed in one interleaved loop:
+  // events of a pixel often come in a row, and one counter per pixel would make each
+  // wait for the last one's increment. The segments' outputs per pixel follow one
+  // another, so each pixel's events stay in time order. Events outside the ROI's
+  // columns go to a spare slot.
+  //
+  // The nearest time to t_ref of a pixel's selected events is the latest before t_ref
+  // or the earliest from it on (t_k - t_ref, nondecreasing in time, has a falling
+  // magnitude before t_ref and a rising one after). So the segments before t_ref are
+  // placed forwards and the ones after it backwards (filling each pixel's range from
+  // its end, which leaves the same order), and every selected event simply stores its
+  // time in its segment's cell: the last store of each is the one wanted, with no
+  // load or comparison per event. The counts of selected events come from the count
+  // pass, which counts them in slots of their own.
+  constexpr int kSeg = 4;  // two before t_ref (placed forwards), two after (backwards)
   const int w = roi_.width(), h = roi_.height();
   const size_t n = ev.size();
   const size_t slots = static_cast<size_t>(w) + 1;
+  // Count slots: 2u (events not selected) and 2u + 1 (selected), the spare at 2w.
+  const size_t count_slots = kNearest ? 2 * slots : slots;
   start_.resize(static_cast<size_t>(w) * static_cast<size_t>(h) + 1);
   times_.resize(n);
-  std::vector<uint32_t> pos(kSeg * slots);
-  // Per segment, the row's nearest times and counts (merged per pixel at the row's end).
+  std::vector<uint32_t> counts(kSeg * count_slots), pos(kSeg * slots);
+  // Per segment, the time last stored for each slot (NaN: none).
   std::vector<float> seg_t(kNearest ? kSeg * slots : 0);
-  std::vector<int32_t> seg_count(kNearest ? kSeg * slots : 0);
   const int16_t* col = ev.col.data();
   const int16_t* row = ev.row.data();
   const float* dt = ev.dt.data();
@@ -138,8 +154,9 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
   const int x0 = roi_.x0;
   const int want = kNearest ? nearest->polarity : 0;
   const float empty = kNearest ? nearest->empty : 0.0f;
+  const float none = std::numeric_limits<float>::quiet_NaN();
   float* seg_tp = seg_t.data();
-  int32_t* seg_cp = seg_count.data();
+  uint32_t* cntp = counts.data();
   uint32_t* posp = pos.data();
   float* times = times_.data();
   const auto slot = [&](size_t k) -> uint32_t {
@@ -147,6 +164,9 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
     return ((col[k] >= 0) & (static_cast<unsigned>(u) < static_cast<unsigned>(w)))
                ? static_cast<uint32_t>(u)
                : static_cast<uint32_t>(w);
+  };
+  const auto selected = [&](size_t k) -> uint32_t {
+    return static_cast<uint32_t>((want == 0) | (pol[k] == want));
   };
   uint32_t base = 0;
   for (int v = 0; v < h; ++v) {
@@ -157,56 +177,108 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
       FillEmptyRow(v, base, nearest);
       continue;
     }
-    const size_t len = j - i, seg = len / kSeg;
-    size_t first[kSeg];
-    for (int q = 0; q < kSeg; ++q) first[q] = i + static_cast<size_t>(q) * seg;
-    // Counts per segment and slot (the last segment takes the remainder).
-    std::fill(pos.begin(), pos.end(), 0u);
-    for (size_t k = 0; k < seg; ++k)
-      for (int q = 0; q < kSeg; ++q) ++pos[static_cast<size_t>(q) * slots + slot(first[q] + k)];
-    for (size_t k = first[kSeg - 1] + seg; k < j; ++k) ++pos[(kSeg - 1) * slots + slot(k)];
-    // Each segment's first position per slot; the spare slot's after the row's end.
+    // dt = t_ref - t_k falls along the run: the events before t_ref are those with dt > 0.
+    const size_t split = static_cast<size_t>(std::partition_point(dt + i, dt + j, [](float d) { return d > 0; }) - dt);
+    const size_t half_pre = (split - i) / 2, half_post = (j - split) / 2;
+    // Segment q's events: [first[q], first[q] + len[q]); 0 and 1 forwards, 2 and 3 backwards.
+    const size_t first[kSeg] = {i, i + half_pre, split, split + half_post};
+    const size_t len[kSeg] = {half_pre, split - i - half_pre, half_post, j - split - half_post};
+    const size_t common = std::min({len[0], len[1], len[2], len[3]});
+    const size_t longest = std::max({len[0], len[1], len[2], len[3]});
+    // The k-th event of segment q in its placing order.
+    const auto at = [&](int q, size_t k) { return q < 2 ? first[q] + k : first[q] + len[q] - 1 - k; };
+    const auto each = [&](auto&& f) {
+      for (size_t k = 0; k < common; ++k)
+        for (int q = 0; q < kSeg; ++q) f(q, at(q, k));
+      for (size_t k = common; k < longest; ++k)
+        for (int q = 0; q < kSeg; ++q)
+          if (k < len[q]) f(q, at(q, k));
+    };
+    std::fill(counts.begin(), counts.end(), 0u);
+    if constexpr (kNearest)
+      each([&](int q, size_t k) { ++cntp[static_cast<size_t>(q) * count_slots + 2 * slot(k) + selected(k)]; });
+    else
+      each([&](int q, size_t k) { ++cntp[static_cast<size_t>(q) * count_slots + slot(k)]; });
+    // Each segment's range per slot; the spare slot's after the row's end. Forward
+    // segments fill from their range's start, backward ones from its end. The running
+    // position takes one add per slot (the slot's total), so the chain is short.
     uint32_t* row_start = start_.data() + static_cast<size_t>(v) * static_cast<size_t>(w);
+    const size_t o = static_cast<size_t>(v) * static_cast<size_t>(w);
+    int32_t* chosen_out = kNearest ? nearest->count + o : nullptr;
     uint32_t p = base;
-    for (size_t u = 0; u < slots; ++u) {
-      if (u < static_cast<size_t>(w)) row_start[u] = p;
-      if (u == static_cast<size_t>(w)) base = p;
+    const auto range = [&](size_t u) {
+      uint32_t nq[kSeg];
+      uint32_t chosen = 0;
       for (int q = 0; q < kSeg; ++q) {
-        uint32_t& c = pos[static_cast<size_t>(q) * slots + u];
-        const uint32_t count = c;
-        c = p;
-        p += count;
+        if constexpr (kNearest) {
+          const uint32_t* c = cntp + static_cast<size_t>(q) * count_slots + 2 * u;
+          nq[q] = c[0] + c[1];
+          chosen += c[1];
+        } else {
+          nq[q] = cntp[static_cast<size_t>(q) * count_slots + u];
+        }
       }
+      posp[u] = p;
+      posp[slots + u] = p + nq[0];
+      posp[2 * slots + u] = p + nq[0] + nq[1] + nq[2];
+      posp[3 * slots + u] = p + nq[0] + nq[1] + nq[2] + nq[3];
+      const uint32_t from = p;
+      p += nq[0] + nq[1] + nq[2] + nq[3];
+      return std::pair{from, chosen};
+    };
+    for (size_t u = 0; u < static_cast<size_t>(w); ++u) {
+      const auto [from, chosen] = range(u);
+      row_start[u] = from;
+      if constexpr (kNearest) chosen_out[u] = static_cast<int32_t>(chosen);
     }
+    base = p;
+    range(static_cast<size_t>(w));
     // Events outside the columns are written past the row's end, where the next
     // row overwrites them (and the final resize drops them).
     if constexpr (kNearest) {
-      std::fill(seg_t.begin(), seg_t.end(), empty);
-      std::fill(seg_count.begin(), seg_count.end(), 0);
-    }
-    const auto place = [&](int q, size_t k) {
-      const size_t c = static_cast<size_t>(q) * slots + slot(k);
-      times[posp[c]++] = -dt[k];
-      if constexpr (kNearest) UpdateNearest(seg_tp + c, seg_cp + c, dt[k], pol[k], want);
-    };
-    for (size_t k = 0; k < seg; ++k)
-      for (int q = 0; q < kSeg; ++q) place(q, first[q] + k);
-    for (size_t k = first[kSeg - 1] + seg; k < j; ++k) place(kSeg - 1, k);
-    if constexpr (kNearest) {
-      // The earliest segment's nearest time wins a tie, as in one pass in time order.
-      const size_t o = static_cast<size_t>(v) * static_cast<size_t>(w);
-      for (size_t u = 0; u < static_cast<size_t>(w); ++u) {
-        float t = empty;
-        int32_t count = 0;
-        for (int q = 0; q < kSeg; ++q) {
-          const float tq = seg_tp[static_cast<size_t>(q) * slots + u];
-          const int32_t cq = seg_cp[static_cast<size_t>(q) * slots + u];
-          t = (cq > 0) & ((count == 0) | (std::fabs(tq) < std::fabs(t))) ? tq : t;
-          count += cq;
-        }
-        nearest->t[o + u] = t;
-        nearest->count[o + u] = count;
+      std::fill(seg_t.begin(), seg_t.end(), none);
+      each([&](int q, size_t k) {
+        const uint32_t u = slot(k);
+        const size_t c = static_cast<size_t>(q) * slots + u;
+        const uint32_t at_pos = q < 2 ? posp[c]++ : --posp[c];
+        const float t = -dt[k];  // t_k - t_ref
+        times[at_pos] = t;
+        // A selected event's time goes to its cell, any other to the segment's spare.
+        seg_tp[static_cast<size_t>(q) * slots + (selected(k) ? u : static_cast<uint32_t>(w))] =
+            (t == 0.0f) ? 1e-10f : t;
+      });
+      // Per pixel: the latest time before t_ref (segment 1's, else 0's) against the
+      // earliest after it (segment 2's, else 3's); the earlier one wins a tie, as in one
+      // pass in time order. An exact 0 was stored as 1e-10, after t_ref. Selects only.
+      const float *s0 = seg_tp, *s1 = seg_tp + slots, *s2 = seg_tp + 2 * slots, *s3 = seg_tp + 3 * slots;
+      float* t_out = nearest->t + o;
+      size_t u = 0;
+#if defined(__SSE2__)
+      const auto select = [](__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); };
+      const __m128 magnitude = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)), vempty = _mm_set1_ps(empty);
+      for (; u + 4 <= static_cast<size_t>(w); u += 4) {
+        const __m128 b1 = _mm_loadu_ps(s1 + u), a2 = _mm_loadu_ps(s2 + u);
+        const __m128 before = select(_mm_cmpord_ps(b1, b1), b1, _mm_loadu_ps(s0 + u));
+        const __m128 after = select(_mm_cmpord_ps(a2, a2), a2, _mm_loadu_ps(s3 + u));
+        const __m128 nearer = _mm_cmplt_ps(_mm_and_ps(after, magnitude), _mm_and_ps(before, magnitude));
+        const __m128 take_after =
+            _mm_and_ps(_mm_cmpord_ps(after, after), _mm_or_ps(_mm_cmpunord_ps(before, before), nearer));
+        const __m128 t = select(take_after, after, before);
+        _mm_storeu_ps(t_out + u, select(_mm_cmpord_ps(t, t), t, vempty));
       }
+#endif
+      for (; u < static_cast<size_t>(w); ++u) {
+        const float before = (s1[u] == s1[u]) ? s1[u] : s0[u];
+        const float after = (s2[u] == s2[u]) ? s2[u] : s3[u];
+        const bool take_after = (after == after) & (!(before == before) | (std::fabs(after) < std::fabs(before)));
+        const float t = take_after ? after : before;
+        t_out[u] = (t == t) ? t : empty;
+      }
+    } else {
+      each([&](int q, size_t k) {
+        const size_t c = static_cast<size_t>(q) * slots + slot(k);
+        times[q < 2 ? posp[c]++ : --posp[c]] = -dt[k];
+      });
     }
   }
   start_.back() = base;

@@ -89,6 +89,69 @@ TEST(LinearTimeSurface, TheIndexHoldsEachPixelsEventsInTimeOrderWhateverTheInput
   EXPECT_GT(events, 100000u);
 }
 
+// Times on a microsecond grid a few microseconds around t_ref: many events exactly at
+// t_ref, equal distances before and after it, pixels with events on one side only,
+// both polarities, and columns and rows outside the ROI.
+motion::WindowEvents Crowded(unsigned seed, int events) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> col(-2, 17), row(-1, 7), us(-6, 6), pol(0, 1);
+  motion::WindowEvents w;
+  w.frame = {1, 1, 0, 0};
+  w.span_s = 12e-6;
+  for (int k = 0; k < events; ++k) {
+    const int c = col(rng), r = row(rng);
+    w.push(Eigen::Vector2f(static_cast<float>(c), static_cast<float>(r)), static_cast<float>(us(rng) * 1e-6),
+           pol(rng) ? int8_t{1} : int8_t{-1});
+  }
+  // Recording order: by time; then by row as MakeWindow leaves them.
+  std::vector<size_t> order(w.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return w.dt[a] > w.dt[b]; });
+  motion::WindowEvents t = w;
+  for (size_t k = 0; k < order.size(); ++k) {
+    t.x[k] = w.x[order[k]]; t.y[k] = w.y[order[k]]; t.dt[k] = w.dt[order[k]];
+    t.polarity[k] = w.polarity[order[k]]; t.col[k] = w.col[order[k]]; t.row[k] = w.row[order[k]];
+  }
+  motion::SortByRow(&t);
+  return t;
+}
+
+TEST(LinearTimeSurface, TheIndexPassBreaksTiesAndHandlesTRefAsTheScatterDoes) {
+  const motion::PixelRoi roi{1, 1, 15, 6};
+  int at_t_ref = 0, before = 0, only_after = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    // Many events per pixel (ties, t_ref itself) and few (one side of t_ref only).
+    const motion::WindowEvents ev = Crowded(seed, seed % 2 ? 4000 : 200);
+    for (const PolaritySelect p : {PolaritySelect::kOff, PolaritySelect::kOn, PolaritySelect::kBoth}) {
+      LtsOptions o;
+      o.polarity = p;
+      o.smooth = false;
+      const LinearTimeSurface ref = BuildLinearTimeSurface(ev, roi, o);
+      std::optional<motion::PixelEventIndex> index;
+      const LinearTimeSurface s = BuildLinearTimeSurface(ev, roi, o, &index);
+      ASSERT_TRUE(Identical(s.raw, ref.raw)) << seed << " " << static_cast<int>(p);
+      ASSERT_TRUE(Identical(s.count, ref.count)) << seed << " " << static_cast<int>(p);
+      // Both sides of t_ref and t_ref itself (stored as 1e-10) occur.
+      at_t_ref += cv::countNonZero(ref.raw == 1e-10f);
+      before += cv::countNonZero(ref.raw < 0);
+      only_after += cv::countNonZero((ref.raw > 1e-9f) & (ref.count > 0));
+      // Every event of the ROI is in the index, in time order.
+      size_t events = 0;
+      for (int v = 0; v < roi.height(); ++v)
+        for (int u = 0; u < roi.width(); ++u) {
+          ASSERT_TRUE(std::is_sorted(index->begin(u, v), index->end(u, v)));
+          events += static_cast<size_t>(index->end(u, v) - index->begin(u, v));
+        }
+      size_t inside = 0;
+      for (size_t k = 0; k < ev.size(); ++k) inside += roi.contains(ev.col[k], ev.row[k]);
+      EXPECT_EQ(events, inside);
+    }
+  }
+  EXPECT_GT(at_t_ref, 10);
+  EXPECT_GT(before, 10);
+  EXPECT_GT(only_after, 10);
+}
+
 TEST(Bilateral, AgreesWithOpenCvToFloatRounding) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> U(-0.1f, 0.1f);
