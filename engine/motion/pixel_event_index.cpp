@@ -144,9 +144,11 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
   const size_t count_slots = kNearest ? 2 * slots : slots;
   start_.resize(static_cast<size_t>(w) * static_cast<size_t>(h) + 1);
   times_.resize(n);
-  std::vector<uint32_t> counts(kSeg * count_slots), pos(kSeg * slots);
+  // Counters and last times are reset as they are read, so each row finds them clear.
+  std::vector<uint32_t> counts(kSeg * count_slots, 0u), pos(kSeg * slots);
   // Per segment, the time last stored for each slot (NaN: none).
-  std::vector<float> seg_t(kNearest ? kSeg * slots : 0);
+  const float none = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> seg_t(kNearest ? kSeg * slots : 0, none);
   const int16_t* col = ev.col.data();
   const int16_t* row = ev.row.data();
   const float* dt = ev.dt.data();
@@ -154,7 +156,6 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
   const int x0 = roi_.x0;
   const int want = kNearest ? nearest->polarity : 0;
   const float empty = kNearest ? nearest->empty : 0.0f;
-  const float none = std::numeric_limits<float>::quiet_NaN();
   float* seg_tp = seg_t.data();
   uint32_t* cntp = counts.data();
   uint32_t* posp = pos.data();
@@ -194,7 +195,6 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
         for (int q = 0; q < kSeg; ++q)
           if (k < len[q]) f(q, at(q, k));
     };
-    std::fill(counts.begin(), counts.end(), 0u);
     if constexpr (kNearest)
       each([&](int q, size_t k) { ++cntp[static_cast<size_t>(q) * count_slots + 2 * slot(k) + selected(k)]; });
     else
@@ -211,11 +211,13 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
       uint32_t chosen = 0;
       for (int q = 0; q < kSeg; ++q) {
         if constexpr (kNearest) {
-          const uint32_t* c = cntp + static_cast<size_t>(q) * count_slots + 2 * u;
+          uint32_t* c = cntp + static_cast<size_t>(q) * count_slots + 2 * u;
           nq[q] = c[0] + c[1];
           chosen += c[1];
+          c[0] = c[1] = 0;
         } else {
           nq[q] = cntp[static_cast<size_t>(q) * count_slots + u];
+          cntp[static_cast<size_t>(q) * count_slots + u] = 0;
         }
       }
       posp[u] = p;
@@ -236,7 +238,6 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
     // Events outside the columns are written past the row's end, where the next
     // row overwrites them (and the final resize drops them).
     if constexpr (kNearest) {
-      std::fill(seg_t.begin(), seg_t.end(), none);
       each([&](int q, size_t k) {
         const uint32_t u = slot(k);
         const size_t c = static_cast<size_t>(q) * slots + u;
@@ -250,7 +251,7 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
       // Per pixel: the latest time before t_ref (segment 1's, else 0's) against the
       // earliest after it (segment 2's, else 3's); the earlier one wins a tie, as in one
       // pass in time order. An exact 0 was stored as 1e-10, after t_ref. Selects only.
-      const float *s0 = seg_tp, *s1 = seg_tp + slots, *s2 = seg_tp + 2 * slots, *s3 = seg_tp + 3 * slots;
+      float *s0 = seg_tp, *s1 = seg_tp + slots, *s2 = seg_tp + 2 * slots, *s3 = seg_tp + 3 * slots;
       float* t_out = nearest->t + o;
       size_t u = 0;
 #if defined(__SSE2__)
@@ -265,6 +266,11 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
             _mm_and_ps(_mm_cmpord_ps(after, after), _mm_or_ps(_mm_cmpunord_ps(before, before), nearer));
         const __m128 t = select(take_after, after, before);
         _mm_storeu_ps(t_out + u, select(_mm_cmpord_ps(t, t), t, vempty));
+        const __m128 vnone = _mm_set1_ps(none);
+        _mm_storeu_ps(s0 + u, vnone);
+        _mm_storeu_ps(s1 + u, vnone);
+        _mm_storeu_ps(s2 + u, vnone);
+        _mm_storeu_ps(s3 + u, vnone);
       }
 #endif
       for (; u < static_cast<size_t>(w); ++u) {
@@ -273,6 +279,7 @@ void PixelEventIndex::BuildByRows(const WindowEvents& ev, const NearestTimes* ne
         const bool take_after = (after == after) & (!(before == before) | (std::fabs(after) < std::fabs(before)));
         const float t = take_after ? after : before;
         t_out[u] = (t == t) ? t : empty;
+        s0[u] = s1[u] = s2[u] = s3[u] = none;
       }
     } else {
       each([&](int q, size_t k) {
