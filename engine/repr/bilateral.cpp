@@ -9,6 +9,10 @@
 
 #include "engine/core/cpu_dispatch.h"
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 // The AVX2 instantiation passes 32-byte vectors only between always-inlined
 // functions of one AVX2 function, so no call crosses the ABI that GCC warns about.
 #if defined(__GNUC__)  // GCC and Clang
@@ -97,11 +101,73 @@ __attribute__((target("avx2,fma"))) void PairPass8(const float* a, const float* 
                                                    float* wb, int x0, int x1, float rc, float sw) {
   PairPass<F8, I8>(a, b, sa, wa, sb, wb, x0, x1, rc, sw);
 }
+
+// PairPass8 for the pairs within a row (dy = 0) at 0 < dx < 8, with the same result
+// to the bit. There, each block of eight adds to sums [x, x + 8) and then to
+// [x + dx, x + dx + 8); the next block's load overlaps that last store only in part,
+// which the processor cannot forward, so each block waited for its stores to reach
+// the cache. Here the second add of each block is kept in registers and applied with
+// the next block's first, in the same order per pixel: for lanes j >= dx the block's
+// own pair comes first, then the pair from x + j - dx; for lanes j < dx the pair of
+// the previous block (from x + j - dx) comes first. The first block's missing pairs
+// add -0, which leaves every value as it is.
+__attribute__((target("avx2,fma"))) void RowPairPass8(const float* a, float* s, float* ws, int dx, int x1, float rc,
+                                                      float sw) {
+  const __m256i shift = _mm256_and_si256(_mm256_sub_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(dx)),
+                                         _mm256_set1_epi32(7));
+  // Lanes j >= dx: all bits set.
+  const __m256 own_first = _mm256_castsi256_ps(
+      _mm256_cmpgt_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(dx - 1)));
+  __m256 w_prev = _mm256_set1_ps(-0.0f), a_prev = _mm256_setzero_ps();
+  int x = 0;
+  for (; x + 8 <= x1; x += 8) {
+    const __m256 va = _mm256_loadu_ps(a + x), vb = _mm256_loadu_ps(a + x + dx);
+    const F8 d = F8(vb - va);
+    const __m256 wk = __m256(sw * ExpNonPositive<F8, I8>(rc * (d * d)));
+    // The pairs from x + j - dx: this block's lanes below, the previous block's above.
+    const __m256 w_sh = _mm256_blendv_ps(_mm256_permutevar8x32_ps(w_prev, shift), _mm256_permutevar8x32_ps(wk, shift),
+                                         own_first);
+    const __m256 a_sh = _mm256_blendv_ps(_mm256_permutevar8x32_ps(a_prev, shift), _mm256_permutevar8x32_ps(va, shift),
+                                         own_first);
+    const __m256 w1 = _mm256_blendv_ps(w_sh, wk, own_first), v1 = _mm256_blendv_ps(a_sh, vb, own_first);
+    const __m256 w2 = _mm256_blendv_ps(wk, w_sh, own_first), v2 = _mm256_blendv_ps(vb, a_sh, own_first);
+    _mm256_storeu_ps(s + x, _mm256_fmadd_ps(w2, v2, _mm256_fmadd_ps(w1, v1, _mm256_loadu_ps(s + x))));
+    _mm256_storeu_ps(ws + x, _mm256_add_ps(_mm256_add_ps(_mm256_loadu_ps(ws + x), w1), w2));
+    w_prev = wk;
+    a_prev = va;
+  }
+  // The last block's pairs into [x, x + dx), as its store would have left them, then
+  // the rest one pixel at a time as PairPass8 does.
+  if (x > 0) {
+    alignas(32) float wl[8], al[8];
+    _mm256_store_ps(wl, w_prev);
+    _mm256_store_ps(al, a_prev);
+    for (int j = 0; j < dx; ++j) {
+      s[x + j] = std::fma(wl[8 - dx + j], al[8 - dx + j], s[x + j]);
+      ws[x + j] += wl[8 - dx + j];
+    }
+  }
+  for (; x < x1; ++x) {
+    const float d = a[x + dx] - a[x];
+    const float wk = sw * std::exp(rc * d * d);
+    s[x] += wk * a[x + dx];
+    ws[x] += wk;
+    s[x + dx] += wk * a[x];
+    ws[x + dx] += wk;
+  }
+}
 #endif
 
 }  // namespace
 
 void BilateralFilter(const cv::Mat& src, cv::Mat& dst, int diameter, double sigma_range, double sigma_space) {
+  detail::BilateralFilter(src, dst, diameter, sigma_range, sigma_space, true);
+}
+
+namespace detail {
+
+void BilateralFilter(const cv::Mat& src, cv::Mat& dst, int diameter, double sigma_range, double sigma_space,
+                     bool row_pairs_in_registers) {
   CV_Assert(src.type() == CV_32FC1 && src.data != dst.data);
   if (src.empty() || sigma_range <= 1e-6 || sigma_space <= 1e-6) {
     src.copyTo(dst);
@@ -141,6 +207,10 @@ void BilateralFilter(const cv::Mat& src, cv::Mat& dst, int diameter, double sigm
   for (int y = 0; y < std::min(ring, hp); ++y) start_row(y);
   dst.create(src.size(), CV_32FC1);
   static const PairPassFn pair_pass = SACCADE_AVX2_FMA_OR(PairPass8, PairPass4);
+#if SACCADE_X86_DISPATCH
+  static const bool avx2 = SACCADE_AVX2_FMA_OR(true, false);
+  const bool row_pairs = row_pairs_in_registers && avx2;
+#endif
   for (int y = 0; y < hp; ++y) {
     const float* a = padded.ptr<float>(y);
     for (const Offset& o : half) {
@@ -152,6 +222,12 @@ void BilateralFilter(const cv::Mat& src, cv::Mat& dst, int diameter, double sigm
       float* wb = ring_row(wsum, y + o.dy) + o.dx;
       // Pixels x of row y whose partner x + dx is in the padded row.
       const int x0 = std::max(0, -o.dx), x1 = std::min(wp, wp - o.dx);
+#if SACCADE_X86_DISPATCH
+      if (row_pairs && o.dy == 0 && o.dx > 0 && o.dx < 8) {
+        RowPairPass8(a, sa, wa, o.dx, x1, range_coeff, o.space_weight);
+        continue;
+      }
+#endif
       pair_pass(a, b, sa, wa, sb, wb, x0, x1, range_coeff, o.space_weight);
     }
     // Row y is complete: an output row if inside the border; its ring slot goes to row y + ring.
@@ -164,5 +240,7 @@ void BilateralFilter(const cv::Mat& src, cv::Mat& dst, int diameter, double sigm
     if (y + ring < hp) start_row(y + ring);
   }
 }
+
+}  // namespace detail
 
 }  // namespace saccade::repr

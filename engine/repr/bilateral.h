@@ -14,4 +14,11 @@ namespace saccade::repr {
 // src: CV_32FC1 without NaNs. dst is (re)allocated; it must not share src's data.
 void BilateralFilter(const cv::Mat& src, cv::Mat& dst, int diameter, double sigma_range, double sigma_space);
 
+namespace detail {
+// The same filter; with row_pairs_in_registers false, the pairs within a row take the
+// general path (for tests: both give the same bits).
+void BilateralFilter(const cv::Mat& src, cv::Mat& dst, int diameter, double sigma_range, double sigma_space,
+                     bool row_pairs_in_registers);
+}  // namespace detail
+
 }  // namespace saccade::repr

@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
+#include <cstring>
 #include <optional>
 #include <random>
 #include <tuple>
@@ -150,6 +151,28 @@ TEST(LinearTimeSurface, TheIndexPassBreaksTiesAndHandlesTRefAsTheScatterDoes) {
   EXPECT_GT(at_t_ref, 10);
   EXPECT_GT(before, 10);
   EXPECT_GT(only_after, 10);
+}
+
+TEST(Bilateral, RowPairsInRegistersGiveTheSameBits) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> U(-0.1f, 0.1f);
+  int compared = 0;
+  for (const int width : {5, 8, 9, 15, 16, 17, 31, 64, 83, 281}) {
+    cv::Mat img(23, width, CV_32F);
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) img.at<float>(y, x) = ((x / 5 + y / 3) % 4 == 0) ? 0.1f : U(rng);
+    for (const auto& [d, sr, ss] : {std::tuple{3, 0.1, 1.0}, std::tuple{5, 0.1, 1.0}, std::tuple{7, 0.02, 2.0},
+                                    std::tuple{9, 0.05, 3.0}, std::tuple{0, 0.05, 1.5}}) {
+      cv::Mat general, registers;
+      detail::BilateralFilter(img, general, d, sr, ss, false);
+      detail::BilateralFilter(img, registers, d, sr, ss, true);
+      ASSERT_EQ(general.size(), registers.size());
+      ASSERT_EQ(0, std::memcmp(general.data, registers.data, general.total() * sizeof(float)))
+          << width << " " << d << " " << sr << " " << ss;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 50);
 }
 
 TEST(Bilateral, AgreesWithOpenCvToFloatRounding) {
