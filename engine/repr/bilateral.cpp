@@ -85,6 +85,15 @@ inline __attribute__((always_inline)) void PairPass(const float* a, const float*
   }
 }
 
+// The range weights of the pairs (a[k], b[k]) of one vector, into w: pointers only, so
+// that an AVX2 caller passes no vector to this baseline-compiled template.
+template <typename VF, typename VI>
+inline __attribute__((always_inline)) void PairWeights(const float* a, const float* b, float range_coeff,
+                                                       float space_weight, float* w) {
+  const VF d = Load<VF>(b) - Load<VF>(a);
+  Store(w, space_weight * ExpNonPositive<VF, VI>(range_coeff * (d * d)));
+}
+
 using PairPassFn = void (*)(const float*, const float*, float*, float*, float*, float*, int, int, float, float);
 
 typedef float F4 __attribute__((vector_size(16)));
@@ -122,8 +131,9 @@ __attribute__((target("avx2,fma"))) void RowPairPass8(const float* a, float* s, 
   int x = 0;
   for (; x + 8 <= x1; x += 8) {
     const __m256 va = _mm256_loadu_ps(a + x), vb = _mm256_loadu_ps(a + x + dx);
-    const F8 d = F8(vb - va);
-    const __m256 wk = __m256(sw * ExpNonPositive<F8, I8>(rc * (d * d)));
+    alignas(32) float weights[8];
+    PairWeights<F8, I8>(a + x, a + x + dx, rc, sw, weights);
+    const __m256 wk = _mm256_load_ps(weights);
     // The pairs from x + j - dx: this block's lanes below, the previous block's above.
     const __m256 w_sh = _mm256_blendv_ps(_mm256_permutevar8x32_ps(w_prev, shift), _mm256_permutevar8x32_ps(wk, shift),
                                          own_first);
