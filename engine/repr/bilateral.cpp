@@ -146,8 +146,8 @@ __attribute__((target("avx2,fma"))) void RowPairPass8(const float* a, float* s, 
     w_prev = wk;
     a_prev = va;
   }
-  // The last block's pairs into [x, x + dx), as its store would have left them, then
-  // the rest one pixel at a time as PairPass8 does.
+  // The last block's pairs into [x, x + dx), as its store would have left them; the
+  // rest (fewer than eight pixels) by PairPass8's own one-pixel loop.
   if (x > 0) {
     alignas(32) float wl[8], al[8];
     _mm256_store_ps(wl, w_prev);
@@ -157,14 +157,7 @@ __attribute__((target("avx2,fma"))) void RowPairPass8(const float* a, float* s, 
       ws[x + j] += wl[8 - dx + j];
     }
   }
-  for (; x < x1; ++x) {
-    const float d = a[x + dx] - a[x];
-    const float wk = sw * std::exp(rc * d * d);
-    s[x] += wk * a[x + dx];
-    ws[x] += wk;
-    s[x + dx] += wk * a[x];
-    ws[x + dx] += wk;
-  }
+  PairPass<F8, I8>(a, a + dx, s, ws, s + dx, ws + dx, x, x1, rc, sw);
 }
 #endif
 

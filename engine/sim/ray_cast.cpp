@@ -36,13 +36,19 @@ inline int BoxFace(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eig
   return 2 * axis0 + sign;
 }
 
+// The body-frame normal of box face f (Hit::face): -axis for even f, +axis for odd.
+inline Eigen::Vector3d BoxFaceNormal(int f) {
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  n[f / 2] = (f & 1) ? 1.0 : -1.0;
+  return n;
+}
+
 // The rest of a hit at distance t0 on a box of half extents h, entered through a face normal to axis0.
 void BoxHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h, double t0, int axis0, int id,
             Hit* hit) {
   hit->t = t0, hit->object = id;
   hit->face = BoxFace(o, d, h, t0, axis0, &hit->u, &hit->v);
-  hit->normal_body = Eigen::Vector3d::Zero();
-  hit->normal_body[axis0] = (hit->face & 1) ? 1.0 : -1.0;
+  hit->normal_body = BoxFaceNormal(hit->face);
 }
 
 void IntersectPlane(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int id, Hit* hit) {
@@ -438,11 +444,7 @@ void PlaneRun(const PosedScene& ps, int object, const RowCast& row, size_t k0, s
 }
 
 void BoxNormals(const Posed& posed, Eigen::Vector3d normals[6]) {
-  for (int f = 0; f < 6; ++f) {
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    n[f / 2] = (f & 1) ? 1.0 : -1.0;  // BoxHit's normal of face f
-    normals[f] = Rotate(posed.world_from_body_r, n);
-  }
+  for (int f = 0; f < 6; ++f) normals[f] = Rotate(posed.world_from_body_r, BoxFaceNormal(f));
 }
 
 void BoxRun(const PosedScene& ps, int object, const Eigen::Vector3d& half, const Eigen::Vector3d normals[6],

@@ -179,35 +179,32 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       }
       const int object = static_cast<int>(row.object[k]);
       const Object& ob = scene.objects[object];
-      if (ob.shape == ShapeKind::kPlane || ob.shape == ShapeKind::kRect) {
-        // A run of rays on one plane: finished together (PlaneRun), the side each sees picks the shading.
+      if (ob.shape == ShapeKind::kPlane || ob.shape == ShapeKind::kRect || ob.shape == ShapeKind::kBox) {
+        // A run of rays on one plane or box: finished together, each side's or face's
+        // normal and shading computed once.
         const size_t e = RunEnd(row.object.data(), k, n);
-        PlaneRun(ps, object, row, k, e, pixel_angle_, b.u.data(), b.v.data(), b.footprint.data(), b.down.data());
-        const PlaneNormals normals(ps.posed[object]);
-        const float down = shading_of(normals.down), up = shading_of(normals.up);
-        b.add_run(k, e, ob.textures.front().get());
-        for (size_t j = k; j < e; ++j) {
-          b.shading[j] = b.down[j] ? down : up;
-          samples[j].id = static_cast<int16_t>(object);
-          samples[j].depth = depth_of(row.t[j], Eigen::Vector3d(row.rx[j], row.ry[j], row.rz[j]));
+        if (ob.shape == ShapeKind::kBox) {
+          Eigen::Vector3d normals[6];
+          BoxNormals(ps.posed[object], normals);
+          BoxRun(ps, object, ob.size, normals, row, k, e, pixel_angle_, b.u.data(), b.v.data(), b.footprint.data(),
+                 b.down.data());
+          float shading[6];
+          for (int f = 0; f < 6; ++f) shading[f] = shading_of(normals[f]);
+          const size_t last_texture = ob.textures.size() - 1;
+          for (size_t j = k; j < e; ++j) {
+            const uint8_t f = b.down[j];
+            b.add_run(j, j + 1, ob.textures[std::min(static_cast<size_t>(f), last_texture)].get());
+            b.shading[j] = shading[f];
+          }
+        } else {
+          // The side each ray sees picks the shading.
+          PlaneRun(ps, object, row, k, e, pixel_angle_, b.u.data(), b.v.data(), b.footprint.data(), b.down.data());
+          const PlaneNormals normals(ps.posed[object]);
+          const float down = shading_of(normals.down), up = shading_of(normals.up);
+          b.add_run(k, e, ob.textures.front().get());
+          for (size_t j = k; j < e; ++j) b.shading[j] = b.down[j] ? down : up;
         }
-        k = e;
-        continue;
-      }
-      if (ob.shape == ShapeKind::kBox) {
-        // A run of rays on one box: finished together (BoxRun), each face's normal and shading computed once.
-        const size_t e = RunEnd(row.object.data(), k, n);
-        Eigen::Vector3d normals[6];
-        BoxNormals(ps.posed[object], normals);
-        BoxRun(ps, object, ob.size, normals, row, k, e, pixel_angle_, b.u.data(), b.v.data(), b.footprint.data(),
-               b.down.data());
-        float shading[6];
-        for (int f = 0; f < 6; ++f) shading[f] = shading_of(normals[f]);
-        const size_t last_texture = ob.textures.size() - 1;
         for (size_t j = k; j < e; ++j) {
-          const uint8_t f = b.down[j];
-          b.add_run(j, j + 1, ob.textures[std::min(static_cast<size_t>(f), last_texture)].get());
-          b.shading[j] = shading[f];
           samples[j].id = static_cast<int16_t>(object);
           samples[j].depth = depth_of(row.t[j], Eigen::Vector3d(row.rx[j], row.ry[j], row.rz[j]));
         }

@@ -22,6 +22,23 @@ struct Windows {
   motion::PixelRoi roi;
 };
 
+// The same events stably sorted by time (recording order).
+motion::WindowEvents InTimeOrder(const motion::WindowEvents& w) {
+  std::vector<size_t> order(w.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return w.dt[a] > w.dt[b]; });
+  motion::WindowEvents t = w;
+  for (size_t k = 0; k < order.size(); ++k) {
+    t.x[k] = w.x[order[k]];
+    t.y[k] = w.y[order[k]];
+    t.dt[k] = w.dt[order[k]];
+    t.polarity[k] = w.polarity[order[k]];
+    t.col[k] = w.col[order[k]];
+    t.row[k] = w.row[order[k]];
+  }
+  return t;
+}
+
 Windows Looming() {
   test::LoomingScene scene;
   scene.a_z = 1.0;
@@ -34,20 +51,7 @@ Windows Looming() {
   w.by_row = motion::MakeWindow(EventSpan(events.data(), events.size()), und, scene.t_ref_us);
   // The scene's events are all OFF: make every third ON, so that polarity selection matters.
   for (size_t k = 0; k < w.by_row.size(); k += 3) w.by_row.polarity[k] = 1;
-  // Time order: the same events, stably sorted by time.
-  std::vector<size_t> order(w.by_row.size());
-  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return w.by_row.dt[a] > w.by_row.dt[b]; });
-  w.by_time.frame = w.by_row.frame;
-  w.by_time.span_s = w.by_row.span_s;
-  for (const size_t k : order) {
-    w.by_time.x.push_back(w.by_row.x[k]);
-    w.by_time.y.push_back(w.by_row.y[k]);
-    w.by_time.dt.push_back(w.by_row.dt[k]);
-    w.by_time.polarity.push_back(w.by_row.polarity[k]);
-    w.by_time.col.push_back(w.by_row.col[k]);
-    w.by_time.row.push_back(w.by_row.row[k]);
-  }
+  w.by_time = InTimeOrder(w.by_row);
   return w;
 }
 
@@ -105,14 +109,7 @@ motion::WindowEvents Crowded(unsigned seed, int events) {
            pol(rng) ? int8_t{1} : int8_t{-1});
   }
   // Recording order: by time; then by row as MakeWindow leaves them.
-  std::vector<size_t> order(w.size());
-  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return w.dt[a] > w.dt[b]; });
-  motion::WindowEvents t = w;
-  for (size_t k = 0; k < order.size(); ++k) {
-    t.x[k] = w.x[order[k]]; t.y[k] = w.y[order[k]]; t.dt[k] = w.dt[order[k]];
-    t.polarity[k] = w.polarity[order[k]]; t.col[k] = w.col[order[k]]; t.row[k] = w.row[order[k]];
-  }
+  motion::WindowEvents t = InTimeOrder(w);
   motion::SortByRow(&t);
   return t;
 }
