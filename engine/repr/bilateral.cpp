@@ -58,6 +58,15 @@ inline __attribute__((always_inline)) void Store(float* p, VF v) {
   std::memcpy(p, &v, sizeof v);
 }
 
+// The range weights of the pairs (a[k], b[k]) of one vector, into w: pointers only, so
+// that an AVX2 caller passes no vector to this baseline-compiled template.
+template <typename VF, typename VI>
+inline __attribute__((always_inline)) void PairWeights(const float* a, const float* b, float range_coeff,
+                                                       float space_weight, float* w) {
+  const VF d = Load<VF>(b) - Load<VF>(a);
+  Store(w, space_weight * ExpNonPositive<VF, VI>(range_coeff * (d * d)));
+}
+
 // For x in [x0, x1): the weight of the pair (a[x], b[x]) added to both ends' sums.
 // Written once for GCC/Clang vector types of any width and compiled twice: for SSE2
 // (the baseline) and for AVX2 with FMA, chosen at run time.
@@ -68,8 +77,9 @@ inline __attribute__((always_inline)) void PairPass(const float* a, const float*
   int x = x0;
   for (; x + kN <= x1; x += kN) {
     const VF va = Load<VF>(a + x), vb = Load<VF>(b + x);
-    const VF d = vb - va;
-    const VF wk = space_weight * ExpNonPositive<VF, VI>(range_coeff * (d * d));
+    alignas(sizeof(VF)) float weights[kN];
+    PairWeights<VF, VI>(a + x, b + x, range_coeff, space_weight, weights);
+    const VF wk = Load<VF>(weights);
     Store(sa + x, Load<VF>(sa + x) + wk * vb);
     Store(wa + x, Load<VF>(wa + x) + wk);
     Store(sb + x, Load<VF>(sb + x) + wk * va);
@@ -83,15 +93,6 @@ inline __attribute__((always_inline)) void PairPass(const float* a, const float*
     sb[x] += wk * a[x];
     wb[x] += wk;
   }
-}
-
-// The range weights of the pairs (a[k], b[k]) of one vector, into w: pointers only, so
-// that an AVX2 caller passes no vector to this baseline-compiled template.
-template <typename VF, typename VI>
-inline __attribute__((always_inline)) void PairWeights(const float* a, const float* b, float range_coeff,
-                                                       float space_weight, float* w) {
-  const VF d = Load<VF>(b) - Load<VF>(a);
-  Store(w, space_weight * ExpNonPositive<VF, VI>(range_coeff * (d * d)));
 }
 
 using PairPassFn = void (*)(const float*, const float*, float*, float*, float*, float*, int, int, float, float);
