@@ -88,6 +88,7 @@ saccade_add_library(saccade_engine
     sim/scenario_forward_collision.cpp
     sim/scenario_helpers.cpp
     sim/scenario_slider.cpp
+    sim/scenario_ventral_landing.cpp
     sim/sensor_noise.cpp
     sim/ray_cast.cpp
     sim/scene.cpp

@@ -23,11 +23,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Counts the events going to the cache writer, for the file's header.
+// Counts the events going to the cache writer, for the file's header; drops those
+// of the warm-up (before t = 0; the simulator delivers them in time order).
 class CountingSink final : public io::DecodeSink {
  public:
   explicit CountingSink(io::DecodeSink* next) : next_(next) {}
   Status on_events(const Event* e, size_t n) override {
+    while (n > 0 && e->t_us < 0) ++e, --n;
     if (n && count == 0) t_first = e[0].t_us;
     for (size_t i = 0; i < n; ++i) on += e[i].polarity;
     if (n) t_last = e[n - 1].t_us;
@@ -58,7 +60,7 @@ Status WriteEvents(const ScenarioSpec& spec, unsigned seed, const std::string& d
     out.luminance = lum;
     renderer.render(spec.scene, t, EventCameraPose(spec, t), out);
   };
-  SACCADE_RETURN_IF_ERROR(sim.run(render, 0.0, spec.duration_s, &counter, progress));
+  SACCADE_RETURN_IF_ERROR(sim.run(render, -spec.warmup_s, spec.duration_s, &counter, progress));
   io::SourceInfo info;
   info.path = "events.sxc";
   info.format = "sim";

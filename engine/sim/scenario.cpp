@@ -14,6 +14,7 @@ const std::vector<std::unique_ptr<Scenario>>& Scenarios() {
     v.push_back(MakeCalibrationRig());
     v.push_back(MakeCarPark());
     v.push_back(MakeDroneObstacle());
+    v.push_back(MakeVentralLanding());
     return v;
   }();
   return all;

@@ -39,6 +39,9 @@ struct ScenarioSpec {
   Rig rig;
   Motion event_camera_motion;   // world_from_event_camera
   double duration_s = 1.0;
+  // Simulated before t = 0 with its events dropped: every pixel's reference level has
+  // settled when the recording starts, as for a camera that was already moving.
+  double warmup_s = 0;
   EventSimOptions events;
   bool rgb = true;              // write RGB frames
   double rgb_fps = 20;

@@ -12,6 +12,7 @@ std::unique_ptr<Scenario> MakeSlider();
 std::unique_ptr<Scenario> MakeCalibrationRig();
 std::unique_ptr<Scenario> MakeCarPark();
 std::unique_ptr<Scenario> MakeDroneObstacle();
+std::unique_ptr<Scenario> MakeVentralLanding();
 
 // Helpers shared by the scenarios.
 // A pinhole camera of the given horizontal field of view, principal point at the centre.

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "engine/core/cpu_dispatch.h"
+#include "engine/sim/scene.h"  // Luminance
 
 #if SACCADE_X86_DISPATCH
 #include <immintrin.h>
@@ -573,6 +574,41 @@ class PatchTex final : public Texture {
   double rect_[4];  // u0, v0, u1, v1
 };
 
+// Two textures mixed by a third's luminance: b where it is above threshold +
+// softness / 2, a below threshold - softness / 2, a smooth step between (natural
+// ground: patches of one material in another, with soft borders).
+class BlendTex final : public Texture {
+ public:
+  BlendTex(TexturePtr mask, TexturePtr a, TexturePtr b, double threshold, double softness)
+      : mask_(std::move(mask)), a_(std::move(a)), b_(std::move(b)), lo_(threshold - softness / 2),
+        width_(std::max(softness, 1e-6)) {}
+  Rgb at(double u, double v, double fp, double t) const override {
+    const double m = Weight(Luminance(mask_->at(u, v, fp, t)));
+    if (m <= 0) return a_->at(u, v, fp, t);
+    if (m >= 1) return b_->at(u, v, fp, t);
+    return Mix(a_->at(u, v, fp, t), b_->at(u, v, fp, t), m);
+  }
+  // Each texture's at_many over the whole block: the mask varies slowly, so a
+  // block is rarely on one side only, and the vectorised noise beats gathering.
+  void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
+    Rgb m[kBlock], a[kBlock], b[kBlock];
+    ForBlocks(n, [&](size_t k0, size_t nb) {
+      mask_->at_many(u + k0, v + k0, fp + k0, nb, t, m);
+      a_->at_many(u + k0, v + k0, fp + k0, nb, t, a);
+      b_->at_many(u + k0, v + k0, fp + k0, nb, t, b);
+      for (size_t k = 0; k < nb; ++k) out[k0 + k] = Mix(a[k], b[k], Weight(Luminance(m[k])));
+    });
+  }
+
+ private:
+  double Weight(double lum) const {
+    const double x = Clamp01((lum - lo_) / width_);
+    return x * x * (3 - 2 * x);
+  }
+  TexturePtr mask_, a_, b_;
+  double lo_, width_;
+};
+
 }  // namespace
 
 TexturePtr Uniform(Rgb c) { return std::make_shared<UniformTex>(c); }
@@ -591,6 +627,9 @@ TexturePtr BlinkingCheckerboard(int cols, int rows, double sq, double margin, do
 }
 TexturePtr Patch(TexturePtr outer, TexturePtr inner, double u0, double v0, double u1, double v1) {
   return std::make_shared<PatchTex>(std::move(outer), std::move(inner), u0, v0, u1, v1);
+}
+TexturePtr Blend(TexturePtr mask, TexturePtr a, TexturePtr b, double threshold, double softness) {
+  return std::make_shared<BlendTex>(std::move(mask), std::move(a), std::move(b), threshold, softness);
 }
 
 }  // namespace saccade::sim

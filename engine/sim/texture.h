@@ -45,5 +45,8 @@ TexturePtr BlinkingCheckerboard(int cols, int rows, double square_m, double marg
                                 double ramp_s = 0.001);
 // A texture that is `inner` inside [u0, u1] x [v0, v1] and `outer` elsewhere.
 TexturePtr Patch(TexturePtr outer, TexturePtr inner, double u0, double v0, double u1, double v1);
+// `a` where the luminance of `mask` is below threshold - softness / 2, `b` above
+// threshold + softness / 2, mixed by a smooth step between.
+TexturePtr Blend(TexturePtr mask, TexturePtr a, TexturePtr b, double threshold, double softness);
 
 }  // namespace saccade::sim

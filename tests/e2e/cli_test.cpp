@@ -219,7 +219,7 @@ TEST(CliDemoTest, ListNamesEveryScenarioAndItsOptions) {
   const auto r = test::RunProcess({SACCADE_CLI_PATH, "demo", "--list"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* s : {"forward-collision", "slider", "calibration-rig", "car-park", "drone-obstacle",
-                        "speed_mm_s=1000", "threshold_pos=0.15", "refractory_us=10"})
+                        "ventral-landing", "divergence_end=0.15", "speed_mm_s=1000", "threshold_pos=0.15", "refractory_us=10"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
 }
 
@@ -235,7 +235,8 @@ TEST(CliDemoTest, EveryScenarioGeneratesOpensAndRenders) {
                         {"slider", {"--duration-s", "0.5"}, "450000"},
                         {"calibration-rig", {"--option", "poses=3", "--option", "hold_s=0.05", "--option", "move_s=0.05"}, "40000"},
                         {"car-park", {"--duration-s", "0.3"}, "250000"},
-                        {"drone-obstacle", {"--duration-s", "0.4", "--option", "throw_at_s=0.05"}, "300000"}};
+                        {"drone-obstacle", {"--duration-s", "0.4", "--option", "throw_at_s=0.05"}, "300000"},
+                        {"ventral-landing", {"--duration-s", "0.5"}, "400000"}};
   for (const Case& c : cases) {
     const std::string dir = test::ScratchDir(c.name);
     std::vector<std::string> args = {SACCADE_CLI_PATH, "demo", c.name, "-o", dir, "--seed", "1", "--option", "scale=0.25"};

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -103,6 +104,48 @@ TEST(ScenarioTest, ForwardCollisionGroundTruthIsConsistent) {
   EXPECT_LT((*rec)->info.t_last_us, 400000);
 }
 
+TEST(ScenarioTest, VentralLandingFollowsItsDivergenceRamp) {
+  const std::string dir = test::ScratchDir("");
+  ScenarioParams p = Small(2, 1.0);
+  ASSERT_TRUE(Gen("ventral-landing", p, dir).ok());
+  // D(t) = 0.02 + 0.13 t / T with T = 1 s: TTC = 1 / D every ms, h = h0 exp(-(0.02 t + 0.065 t^2)).
+  std::ifstream f(dir + "/gt/ttc.csv");
+  std::string line;
+  std::getline(f, line);
+  int rows = 0;
+  while (std::getline(f, line)) {
+    double t, ttc, d, v;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &t, &ttc, &d, &v), 4) << line;
+    const double ts = t * 1e-6;
+    EXPECT_NEAR(1.0 / ttc, 0.02 + 0.13 * ts, 1e-9) << line;
+    EXPECT_NEAR(d, 8.0 * std::exp(-(0.02 * ts + 0.065 * ts * ts)), 1e-9) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 1001);
+  std::ifstream g(dir + "/gt/divergence.csv");
+  std::getline(g, line);
+  EXPECT_EQ(line, "t0_us,t1_us,divergence_per_s");
+  std::vector<double> per_batch;
+  while (std::getline(g, line)) {
+    long long t0, t1;
+    double dv;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lld,%lld,%lf", &t0, &t1, &dv), 3) << line;
+    EXPECT_EQ(t1 - t0, 500000);
+    EXPECT_NEAR(dv, 0.02 + 0.13 * (t0 + 250000) * 1e-6, 1e-9);
+    per_batch.push_back(dv);
+  }
+  EXPECT_EQ(per_batch.size(), 2u);
+  // The warm-up: the first batch is as dense as a camera already moving makes it, not empty.
+  io::OpenOptions o;
+  o.use_cache = false;
+  auto rec = io::OpenRecording(dir + "/session.saccade", o);
+  ASSERT_TRUE(rec.ok()) << rec.status().ToString();
+  const EventSpan all = (*rec)->events.span();
+  ASSERT_GT(all.size(), 1000u);
+  EXPECT_GE(all.front().t_us, 0);
+  EXPECT_GT(all.slice(0, 100000).size(), all.size() / 40);
+}
+
 TEST(ScenarioTest, CalibrationRigWritesEveryCornerOfEveryPose) {
   const std::string dir = test::ScratchDir("");
   ScenarioParams p;
@@ -161,7 +204,7 @@ TEST(ScenarioTest, OptionsAreValidated) {
   EXPECT_NE(st.message().find("must be a number"), std::string::npos) << st.message();
   p.options = {{"threshold_pos", "-1"}};
   EXPECT_FALSE(Gen("slider", p, test::ScratchDir("")).ok());
-  EXPECT_EQ(Scenarios().size(), 5u);
+  EXPECT_EQ(Scenarios().size(), 6u);
 }
 
 TEST(ScenarioTest, CancelStopsGeneration) {
