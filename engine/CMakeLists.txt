@@ -95,6 +95,7 @@ saccade_add_library(saccade_engine
     sim/texture.cpp
     ttc/ablation.cpp
     ttc/box_track.cpp
+    ttc/ttc_batches.cpp
     ttc/ttc_inputs.cpp
     ttc/ettc.cpp
     ttc/rgb_ttc.cpp

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
@@ -15,13 +16,33 @@
 #include "engine/session/rig.h"
 #include "engine/session/session_file.h"
 #include "engine/ttc/ablation.h"
+#include "engine/ttc/ttc_batches.h"
 #include "engine/ttc/ttc_runner.h"
 
 namespace saccade::cli {
 
 namespace {
 
-double JsonNumber(double v) { return std::isfinite(v) ? v : -1; }
+// A figure that could not be computed is null, never a stand-in number.
+nlohmann::json JsonNumber(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// The estimate's own fields: ttc_s, divergence and a are null unless it is valid
+// (ttc_s also for a valid estimate without expansion), with the reason otherwise.
+void PutEstimate(const ttc::TtcEstimate& e, nlohmann::json* j) {
+  const bool ttc = e.valid && e.a.z() > 0 && std::isfinite(e.ttc_s);
+  (*j)["valid"] = e.valid;
+  (*j)["ttc_s"] = ttc ? nlohmann::json(e.ttc_s) : nlohmann::json(nullptr);
+  (*j)["divergence"] = e.valid ? nlohmann::json(e.a.z()) : nlohmann::json(nullptr);
+  (*j)["a_z"] = (*j)["divergence"];
+  (*j)["a"] = e.valid ? nlohmann::json{e.a.x(), e.a.y(), e.a.z()} : nlohmann::json(nullptr);
+  if (!e.valid) (*j)["reason"] = e.reason;
+  else if (!ttc) (*j)["ttc_reason"] = "divergence <= 0: no expansion, so no collision ahead";
+  if (!e.init.empty()) (*j)["init"] = e.init;
+  (*j)["n_events"] = e.n_events;
+  (*j)["runtime_ms"] = e.runtime_ms;
+}
+
+nlohmann::json RectJson(const ttc::Rect& r) { return {r.x0, r.y0, r.x1, r.y1}; }
 
 Result<CameraModel> ReadCamera(const std::string& path) {
   auto rig = ReadRigJson(path);
@@ -60,7 +81,15 @@ class TtcCommand final : public Command {
     sub_->add_option("--max-events", opt_.max_events, "Thin windows to at most this many events (0: all)")->capture_default_str();
     sub_->add_option("--max-window-us", opt_.max_window_us, "Longest event-count window, us")->capture_default_str();
     sub_->add_option("--step-us", opt_.step_us, "Time between estimates, us")->capture_default_str();
-    sub_->add_flag("--single", single_, "One estimate over all events of the range");
+    auto* single = sub_->add_flag("--single", single_, "One estimate over all events of the range (without --box or --boxes: "
+                                                      "the whole sensor is the target)");
+    sub_->add_option("--batches-us", batch_us_, "One estimate per consecutive batch of this many us (divergence "
+                                                "benchmarks' protocol; without a box: the whole sensor), scored "
+                                                "against the ground-truth divergence")
+        ->excludes(single)
+        ->check(CLI::PositiveNumber);
+    sub_->add_option("--gt-divergence", gt_div_, "Ground-truth divergence CSV (t0_us,t1_us,divergence_per_s; default: "
+                                                  "the session's, else 1 / the ground-truth TTC)");
     sub_->add_option("--from", from_us_, "Start of the range, us (default: the first event)");
     sub_->add_option("--to", to_us_, "End of the range, us (default: the last event)");
     sub_->add_option("--gt", gt_, "Ground-truth TTC CSV (t_us,ttc_s; default: the session's)");
@@ -86,6 +115,11 @@ class TtcCommand final : public Command {
                      "ettc LTS smoothing: bilateral filter diameter, px (0: median and Gaussian only)")
         ->capture_default_str()
         ->check(CLI::Range(0, 15));
+    sub_->add_option("--flow-band-px", opt_.ettc.flow.band_px,
+                     "ettc plane fits: events within the time the edge needs to cross this many pixels")
+        ->capture_default_str();
+    sub_->add_option("--lts-sigma-time", opt_.ettc.lts.bilateral_sigma_time_s, "ettc LTS bilateral filter: range sigma, s")
+        ->capture_default_str();
     AddInputOptions(sub_, &input_);
   }
 
@@ -126,6 +160,7 @@ class TtcCommand final : public Command {
       if (!s.ok()) return Fail(s.status());
       if (boxes_path.empty() && !box_ && s->gt.count("boxes")) boxes_path = s->resolve(s->gt.at("boxes"));
       if (gt_path.empty() && s->gt.count("ttc")) gt_path = s->resolve(s->gt.at("ttc"));
+      if (gt_div_.empty() && s->gt.count("divergence")) gt_div_ = s->resolve(s->gt.at("divergence"));
       if (frames_path.empty()) frames_path = s->source("frames");
       if (!s->rig.empty()) rig_path = s->resolve(s->rig);
     }
@@ -143,12 +178,21 @@ class TtcCommand final : public Command {
       in.undistorter = motion::Undistorter(info.width, info.height, motion::PixelFrame::ImageCentre(info.width, info.height));
     }
     std::vector<io::Box> boxes;
+    const bool whole_sensor = !box_ && boxes_.empty() && (batch_us_ || (single_ && boxes_path.empty()));
+    std::optional<ttc::Rect> fixed_box;
     if (box_) {
       auto r = ttc::ParseRect(*box_);
       if (!r.ok()) return Fail(r.status());
-      in.track = ttc::BoxTrack::Fixed(*r);
+      fixed_box = *r;
+    } else if (whole_sensor) {
+      fixed_box = ttc::Rect{0, 0, static_cast<double>(info.width), static_cast<double>(info.height)};
+    }
+    if (fixed_box) {
+      in.track = ttc::BoxTrack::Fixed(*fixed_box);
     } else {
-      if (boxes_path.empty()) return Fail(Status::InvalidArgument("no target: give --box or --boxes (the input has no ground-truth boxes)"));
+      if (boxes_path.empty())
+        return Fail(Status::InvalidArgument("no target: give --box or --boxes (the input has no ground-truth boxes), "
+                                            "or --single / --batches-us for the whole sensor"));
       auto b = io::ReadBoxes(boxes_path);
       if (!b.ok()) return Fail(b.status());
       boxes = std::move(b).value();
@@ -176,11 +220,15 @@ class TtcCommand final : public Command {
       if (!g.ok()) return Fail(g.status());
       gt = std::move(g).value();
     }
-    const int64_t from = from_us_ ? *from_us_ : info.t_first_us;
+    // Batches start on a multiple of their length (a generated sequence's at 0), unless --from says otherwise.
+    const int64_t from = from_us_ ? *from_us_
+                                  : batch_us_ ? info.t_first_us - ((info.t_first_us % *batch_us_) + *batch_us_) % *batch_us_
+                                              : info.t_first_us;
     const int64_t to = to_us_ ? *to_us_ : info.t_last_us + 1;
     if (to <= from) return Fail(Status::InvalidArgument("--to must be after --from"));
 
     const int64_t track_id = in.track.track_id();
+    if (batch_us_) return RunBatches(methods, in, from, to, fixed_box, gt);
     std::vector<ttc::AblationRow> rows;
     nlohmann::json all = nlohmann::json::array();
     for (ttc::TtcMethod m : methods) {
@@ -192,6 +240,7 @@ class TtcCommand final : public Command {
         auto e = runner.Single(from, to);
         if (!e.ok()) return Fail(e.status());
         estimates.push_back(*e);
+        estimates_of_single_ = *e;
       } else {
         const TerminalProgress line(ctx_.err, std::string("ttc ") + ttc::TtcMethodName(m));
         auto r = runner.Run(from, to, line.progress());
@@ -211,6 +260,7 @@ class TtcCommand final : public Command {
       j["estimates"] = row.estimates;
       j["valid"] = row.valid;
       if (track_id >= 0) j["track"] = track_id;
+      if (fixed_box) j["box"] = RectJson(*fixed_box);
       j["median_runtime_ms"] = row.runtime.median_ms;
       j["runtime_ms"] = {{"min", row.runtime.min_ms}, {"mean", row.runtime.mean_ms}, {"max", row.runtime.max_ms},
                          {"total", row.runtime.total_ms}};
@@ -223,13 +273,11 @@ class TtcCommand final : public Command {
       }
       if (single_) {
         const auto& e = estimates.front();
-        j["ttc_s"] = JsonNumber(e.ttc_s);
-        j["a_z"] = e.a.z();
-        j["divergence"] = e.a.z();
-        j["a"] = {e.a.x(), e.a.y(), e.a.z()};
-        j["n_events"] = e.n_events;
+        PutEstimate(e, &j);
         j["t_us"] = e.t_us;
-        j["valid"] = e.valid;
+      } else if (!row.reasons.empty()) {
+        j["invalid_reasons"] = nlohmann::json::array();
+        for (const auto& [why, n] : row.reasons) j["invalid_reasons"].push_back({{"reason", why}, {"count", n}});
       }
       all.push_back(j);
     }
@@ -248,21 +296,104 @@ class TtcCommand final : public Command {
       ctx_.out << r.method << ": " << r.estimates << " estimates (" << r.valid << " valid), median runtime "
                << r.runtime.median_ms << " ms";
       if (!gt.t_us.empty()) ctx_.out << ", e_TTC " << r.error.mean_percent << " %";
-      if (single_) ctx_.out << ", TTC " << all[0]["ttc_s"].get<double>() << " s";
+      if (single_) {
+        const auto& e = estimates_of_single_;
+        if (!e.valid) ctx_.out << ", no estimate: " << e.reason;
+        else if (e.a.z() > 0) ctx_.out << ", TTC " << e.ttc_s << " s (divergence " << e.a.z() << " /s)";
+        else ctx_.out << ", divergence " << e.a.z() << " /s: no expansion, no TTC";
+      }
       ctx_.out << "\n";
     }
     return kExitOk;
   }
 
  private:
-  std::string in_, method_ = "ettc", boxes_, camera_, gt_, frames_, csv_, table_, objective_ = "variance", flow_ = "plane";
+  // Per consecutive batch: estimates, ground truth and the error; JSON, CSV or a table.
+  int RunBatches(const std::vector<ttc::TtcMethod>& methods, const ttc::TtcInputs& in, int64_t from, int64_t to,
+                 const std::optional<ttc::Rect>& box, const io::TtcSeries& gt_ttc);
+
+  std::string in_, method_ = "ettc", boxes_, camera_, gt_, gt_div_, frames_, csv_, table_, objective_ = "variance",
+      flow_ = "plane";
   std::optional<std::string> box_;
+  std::optional<int64_t> batch_us_;
+  ttc::TtcEstimate estimates_of_single_;
   int64_t track_ = -1;
   std::optional<int64_t> window_us_, from_us_, to_us_;
   bool single_ = false, json_ = false;
   ttc::TtcRunOptions opt_;
   InputArgs input_;
 };
+
+int TtcCommand::RunBatches(const std::vector<ttc::TtcMethod>& methods, const ttc::TtcInputs& in, int64_t from,
+                           int64_t to, const std::optional<ttc::Rect>& box, const io::TtcSeries& gt_ttc) {
+  ttc::DivergenceTruth truth;
+  if (!gt_div_.empty()) {
+    auto t = ttc::ReadDivergenceCsv(gt_div_);
+    if (!t.ok()) return Fail(t.status());
+    truth = std::move(t).value();
+  }
+  truth.ttc = gt_ttc;
+  std::ofstream csv;
+  if (!csv_.empty()) {
+    csv.open(csv_);
+    if (!csv) return Fail(Status::IoError("cannot write " + csv_));
+    csv << "method,t0_us,t1_us,n_events,divergence,ttc_s,valid,gt_divergence,error_percent,runtime_ms,reason\n"
+        << std::setprecision(9);
+  }
+  const auto cell = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string(); };
+  nlohmann::json all = nlohmann::json::array();
+  for (ttc::TtcMethod m : methods) {
+    ttc::TtcRunOptions o = opt_;
+    o.method = m;
+    ttc::TtcRunner runner(in, o);
+    const TerminalProgress line(ctx_.err, std::string("ttc ") + ttc::TtcMethodName(m) + " batches");
+    auto r = ttc::RunBatches(&runner, from, to, *batch_us_, truth, line.progress());
+    if (!r.ok()) return Fail(r.status());
+    nlohmann::json j;
+    j["method"] = ttc::TtcMethodName(m);
+    if (box) j["box"] = RectJson(*box);  // else the boxes' track
+    else j["track"] = in.track.track_id();
+    j["batch_us"] = *batch_us_;
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& b : r->batches) {
+      nlohmann::json row;
+      row["t0_us"] = b.t0_us;
+      row["t1_us"] = b.t1_us;
+      PutEstimate(b.estimate, &row);
+      if (!b.estimate.valid) row["reason"] = b.reason;
+      row["gt_divergence"] = JsonNumber(b.gt_divergence);
+      row["error_percent"] = JsonNumber(b.error_percent);
+      rows.push_back(row);
+      if (csv.is_open()) {
+        std::string reason = b.estimate.valid ? "" : b.reason;
+        std::replace(reason.begin(), reason.end(), ',', ';');
+        csv << j["method"].get<std::string>() << ',' << b.t0_us << ',' << b.t1_us << ',' << b.estimate.n_events << ','
+            << (b.estimate.valid ? cell(b.estimate.a.z()) : "") << ','
+            << (row["ttc_s"].is_null() ? "" : cell(b.estimate.ttc_s)) << ',' << (b.estimate.valid ? 1 : 0) << ','
+            << cell(b.gt_divergence) << ',' << cell(b.error_percent) << ',' << b.estimate.runtime_ms << ',' << reason
+            << '\n';
+      }
+    }
+    j["batches"] = rows;
+    j["valid_fraction"] = r->valid_fraction;
+    j["scored"] = r->scored;
+    j["divergence_error_percent"] = {{"median", JsonNumber(r->median_error_percent)},
+                                     {"max", JsonNumber(r->max_error_percent)}};
+    if (!json_) {
+      ctx_.out << j["method"].get<std::string>() << ": " << r->batches.size() << " batches of " << *batch_us_
+               << " us, " << std::lround(100 * r->valid_fraction) << " % valid";
+      if (r->scored) ctx_.out << ", divergence error median " << r->median_error_percent << " %, max "
+                              << r->max_error_percent << " % (" << r->scored << " scored)";
+      ctx_.out << "\n";
+      for (const auto& b : r->batches)
+        if (!b.estimate.valid) ctx_.out << "  " << b.t0_us << " .. " << b.t1_us << " us: " << b.reason << "\n";
+    }
+    all.push_back(std::move(j));
+  }
+  if (csv.is_open() && !csv) return Fail(Status::IoError("cannot write " + csv_));
+  if (json_) ctx_.out << (methods.size() == 1 ? all[0] : nlohmann::json{{"methods", all}}).dump(2) << "\n";
+  return kExitOk;
+}
 
 }  // namespace
 

@@ -52,6 +52,19 @@ const std::vector<ttc::TtcEstimate>& TtcJob::estimates(const QString& method) co
   return none;
 }
 
+QString PlayheadEstimateText(const ttc::TtcEstimate& e) {
+  const QString counts = QString("%1 events, %2 ms").arg(e.n_events).arg(e.runtime_ms, 0, 'f', 1);
+  if (!e.valid) return QString("No estimate: %1\n%2").arg(QString::fromStdString(e.reason), counts);
+  const QString init = e.init.empty() ? QString() : QString(", CMax from %1").arg(QString::fromStdString(e.init));
+  const QString motion = QString("a_z %1 /s, FoE %2, %3%4")
+                             .arg(e.a.z(), 0, 'f', 4)
+                             .arg(e.a.z() != 0 ? QString::number(e.a.x() / e.a.z(), 'f', 3) : QString("-"))
+                             .arg(e.a.z() != 0 ? QString::number(e.a.y() / e.a.z(), 'f', 3) : QString("-"))
+                             .arg(init);
+  if (e.a.z() <= 0) return QString("No TTC: no expansion (%1)\n%2").arg(motion, counts);
+  return QString("TTC %1 s  (%2)\n%3").arg(e.ttc_s, 0, 'f', 3).arg(motion, counts);
+}
+
 QImage IweImage(const cv::Mat& iwe) {
   if (iwe.empty()) return QImage();
   std::vector<double> v(iwe.begin<double>(), iwe.end<double>());
@@ -148,18 +161,12 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
       ttc::TtcRunner runner(std::move(in).value(), options);
       motion::WindowEvents w;
       motion::PixelRoi roi;
-      const auto e = runner.EstimateWindow(t_us, &w, &roi);
+      std::string why;
+      const auto e = runner.EstimateWindow(t_us, &w, &roi, &why);
       if (!e) {
-        text = "No estimate at this time: too few box events, or the window would start before the data.";
+        text = "No estimate at this time: " + QString::fromStdString(why) + ".";
       } else {
-        text = QString("TTC %1 s  (a_z %2 /s, FoE %3, %4)\n%5 events, %6 ms%7")
-                   .arg(std::isfinite(e->ttc_s) ? QString::number(e->ttc_s, 'f', 3) : QString("-"))
-                   .arg(e->a.z(), 0, 'f', 4)
-                   .arg(e->a.z() != 0 ? e->a.x() / e->a.z() : 0.0, 0, 'f', 3)
-                   .arg(e->a.z() != 0 ? e->a.y() / e->a.z() : 0.0, 0, 'f', 3)
-                   .arg(e->n_events)
-                   .arg(e->runtime_ms, 0, 'f', 1)
-                   .arg(e->valid ? QString() : QString("  (failed)"));
+        text = PlayheadEstimateText(*e);
         if (w.size() > 0 && !roi.empty()) {
           motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi);
           const double zero[3] = {0, 0, 0};
@@ -167,9 +174,9 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
           after = IweImage(fn.Iwe(e->a.data()));
           region = QRectF(roi.x0, roi.y0, roi.width(), roi.height());
         }
-        label = std::isfinite(e->ttc_s) ? QString("TTC %1 s").arg(e->ttc_s, 0, 'f', 2) : QString("no TTC");
+        label = e->valid && e->a.z() > 0 ? QString("TTC %1 s").arg(e->ttc_s, 0, 'f', 2) : QString("no TTC");
         if (e->valid && e->a.allFinite()) a = {e->a.x(), e->a.y(), e->a.z()};
-        if (std::fabs(e->a.z()) > 1e-9) {
+        if (e->valid && std::fabs(e->a.z()) > 1e-9) {
           const double fx = e->a.x() / e->a.z(), fy = e->a.y() / e->a.z();
           const motion::PixelFrame& f = w.frame;
           foe_ev = QPointF(f.fx * fx + f.cx, f.fy * fy + f.cy);

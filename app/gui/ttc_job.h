@@ -79,5 +79,8 @@ class TtcJob : public QObject {
 
 // The IWE as an 8-bit image (brightness scaled to its 99.5th percentile).
 QImage IweImage(const cv::Mat& iwe);
+// The TTC panel's text for one estimate at the playhead: TTC, motion, events and
+// runtime; for an estimate that could not be made, why, and no numbers.
+QString PlayheadEstimateText(const ttc::TtcEstimate& e);
 
 }  // namespace saccade::app

@@ -296,7 +296,12 @@ void TtcPanel::on_finished(bool ok, const QString& message) {
     const auto& r = rows[i];
     const int row = static_cast<int>(i);
     table_->setItem(row, 0, new QTableWidgetItem(QString::fromStdString(r.method)));
-    table_->setItem(row, 1, new QTableWidgetItem(QString("%1 (%2)").arg(r.estimates).arg(r.valid)));
+    auto* counts = new QTableWidgetItem(QString("%1 (%2)").arg(r.estimates).arg(r.valid));
+    if (!r.reasons.empty())
+      counts->setToolTip(QString("%1 invalid; most often: %2")
+                             .arg(r.estimates - r.valid)
+                             .arg(QString::fromStdString(r.reasons.front().first)));
+    table_->setItem(row, 1, counts);
     table_->setItem(row, 2, new QTableWidgetItem(num(r.error.mean_percent, 2)));
     table_->setItem(row, 3, new QTableWidgetItem(num(r.error.median_percent, 2)));
     table_->setItem(row, 4, new QTableWidgetItem(num(r.runtime.median_ms, 1)));
@@ -310,8 +315,16 @@ void TtcPanel::on_finished(bool ok, const QString& message) {
                .arg(rows[0].estimates)
                .arg(rows[0].error.mean_percent, 0, 'f', 2)
                .arg(rows[0].runtime.median_ms, 0, 'f', 1);
+  // An invalid estimate says why: the most frequent reason of each method that had some.
+  for (const auto& r : rows)
+    if (ok && !r.reasons.empty())
+      text += QString("\n%1: %2 of %3 invalid, most often: %4")
+                  .arg(QString::fromStdString(r.method))
+                  .arg(r.estimates - r.valid)
+                  .arg(r.estimates)
+                  .arg(QString::fromStdString(r.reasons.front().first));
   result_->setText(text);
-  emit status(text);
+  emit status(text.section('\n', 0, 0));
 }
 
 QString TtcPanel::table_csv() const { return QString::fromStdString(ttc::AblationCsv(job_->table())); }

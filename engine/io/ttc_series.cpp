@@ -20,7 +20,9 @@ Result<TtcSeries> ReadTtcCsv(const std::string& path) {
     if (!t.ok()) return t.status();
     const std::string& v = table->text(r, *vc);
     double ttc = std::numeric_limits<double>::infinity();
-    if (v != "inf") {
+    if (v.empty()) {
+      ttc = std::numeric_limits<double>::quiet_NaN();  // an estimate that could not be made
+    } else if (v != "inf") {
       auto n = table->number(r, *vc);
       if (!n.ok()) return n.status();
       ttc = *n;

@@ -1,5 +1,6 @@
 // A time-to-collision series: the simulator's gt/ttc.csv, or saccade-cli ttc's
-// output read back (columns t_us and ttc_s, found by name; "inf" allowed).
+// output read back (columns t_us and ttc_s, found by name; "inf" allowed, an
+// empty ttc_s, an estimate that could not be made, reads as NaN).
 #pragma once
 
 #include <cstdint>

@@ -122,6 +122,7 @@ CmaxResult MaximizeContrast(ContrastFunction& fn, const double* theta0, const Cm
     std::copy(theta, theta + P, r.theta.begin());
     r.contrast = best;
   }
+  r.moved = !std::equal(theta, theta + P, r.theta.begin());
   r.iterations = static_cast<int>(summary.iterations.size());
   r.converged = summary.termination_type == ceres::CONVERGENCE;
   r.evaluations = fn.evaluations() - evals0;

@@ -31,6 +31,7 @@ struct CmaxResult {
   int iterations = 0;
   size_t evaluations = 0;
   bool converged = false;
+  bool moved = false;           // theta differs from the start (after the grid)
 };
 
 // Maximises the contrast of `fn` from theta0 (num_params values).

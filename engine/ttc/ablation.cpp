@@ -1,5 +1,6 @@
 #include "engine/ttc/ablation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -17,7 +18,13 @@ AblationRow Summarize(const std::string& method, const std::vector<TtcEstimate>&
     v.push_back(e.ttc_s);
     rt.push_back(e.runtime_ms);
     r.valid += e.valid ? 1 : 0;
+    if (e.valid) continue;
+    const std::string why = e.reason.empty() ? "no reason given" : e.reason;
+    auto it = std::find_if(r.reasons.begin(), r.reasons.end(), [&](const auto& p) { return p.first == why; });
+    if (it == r.reasons.end()) r.reasons.emplace_back(why, 1);
+    else ++it->second;
   }
+  std::stable_sort(r.reasons.begin(), r.reasons.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
   r.error = eval::TtcErrorOf(t, v, gt.t_us, gt.ttc_s);
   r.runtime = eval::RuntimeStatsOf(rt);
   return r;

@@ -16,6 +16,8 @@ struct AblationRow {
   size_t estimates = 0, valid = 0;
   eval::TtcError error;          // NaN figures without ground truth
   eval::RuntimeStats runtime;
+  // Why the invalid estimates are invalid: each reason with its count, most frequent first.
+  std::vector<std::pair<std::string, size_t>> reasons;
 };
 
 AblationRow Summarize(const std::string& method, const std::vector<TtcEstimate>& estimates, const io::TtcSeries& gt);

@@ -148,7 +148,10 @@ Registration Register(const repr::LinearTimeSurface& lts, const motion::PixelFra
 
 EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi& roi, const EttcOptions& opt) {
   EttcEstimate out;
-  if (roi.empty() || ev.size() == 0) return out;
+  if (roi.empty() || ev.size() == 0) {
+    out.reason = "no events in the region";
+    return out;
+  }
   // Plane fits bucket the window's events by pixel, in the pass that builds the
   // LTS; the LTS-gradient variant needs no bucketing.
   std::optional<motion::PixelEventIndex> index;
@@ -196,7 +199,11 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
     picked.insert(picked.end(), q.begin(), q.begin() + static_cast<ptrdiff_t>(n));
   }
   out.points = static_cast<int>(picked.size());
-  if (out.points < opt.min_points) return out;
+  if (out.points < opt.min_points) {
+    out.reason = std::to_string(out.points) + " contour points on the time surface; at least " +
+                 std::to_string(opt.min_points) + " needed";
+    return out;
+  }
 
   const motion::PixelFrame& fr = ev.frame;
   std::vector<FlowRow> rows;
@@ -229,7 +236,19 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
   out.a_linear = out.linear.a;
   out.a = out.linear.a;
   out.ok = out.linear_ok;
-  if (!out.linear_ok || !opt.refine) return out;
+  if (!out.linear_ok) {
+    if (out.flows < std::max(3, opt.min_points))
+      out.reason = std::to_string(out.flows) + " of " + std::to_string(out.points) +
+                   " contour points had a normal flow; at least " + std::to_string(std::max(3, opt.min_points)) +
+                   " needed";
+    else if (out.linear.scale > 0)
+      out.reason = "linear solve: " + std::to_string(out.linear.inliers) + " of " + std::to_string(out.linear.rows) +
+                   " normal flows agree with the fit; at least 40 % needed";
+    else
+      out.reason = "linear solve: the normal flows do not determine the motion (singular system)";
+    return out;
+  }
+  if (!opt.refine) return out;
   RegistrationOptions ro = opt.registration;
   if (ro.scale_s <= 0) ro.scale_s = std::max(1e-3, ro.scale_fraction * ev.span_s);
   out.registration = Register(lts, fr, out.contour, out.a_linear, ro);

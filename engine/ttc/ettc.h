@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "engine/motion/normal_flow.h"
@@ -99,6 +100,7 @@ struct EttcEstimate {
   LinearSolve linear;
   Registration registration;
   std::vector<ContourPoint> contour;  // the sampled points (for display and for CMax)
+  std::string reason;  // why there is no estimate (empty when ok)
 };
 
 // The whole estimate for the events of one window; the LTS, flows and points live in roi.

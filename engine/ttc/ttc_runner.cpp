@@ -30,14 +30,28 @@ std::optional<TtcMethod> ParseTtcMethod(const std::string& name) {
   return std::nullopt;
 }
 
-std::string TtcCsvHeader() { return "t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid"; }
+std::string TtcCsvHeader() {
+  return "t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid,fallback_ttc_s,reason";
+}
 
 std::string TtcCsvRow(const TtcEstimate& e) {
   std::ostringstream s;
-  s << std::setprecision(9) << e.t_us << ',' << e.ttc_s << ',' << e.a.x() << ',' << e.a.y() << ',' << e.a.z() << ','
-    << e.iwe_contrast << ',' << e.n_events << ',' << std::setprecision(6) << e.runtime_ms << ',' << (e.valid ? 1 : 0);
+  s << std::setprecision(9) << e.t_us << ',';
+  if (e.valid) {
+    if (std::isfinite(e.ttc_s) && e.ttc_s > 0) s << e.ttc_s;
+    s << ',' << e.a.x() << ',' << e.a.y() << ',' << e.a.z() << ',';
+    if (std::isfinite(e.iwe_contrast)) s << e.iwe_contrast;
+  } else {
+    s << ",,,,";
+  }
+  s << ',' << e.n_events << ',' << std::setprecision(6) << e.runtime_ms << ',' << (e.valid ? 1 : 0) << ',';
+  if (e.fallback && std::isfinite(e.ttc_s)) s << std::setprecision(9) << e.ttc_s;
+  s << ',';
+  // The reason is free text; commas become semicolons so that the row stays one field a column.
+  for (char c : e.reason) s << (c == ',' ? ';' : c);
   return s.str();
 }
+
 
 TtcRunner::TtcRunner(TtcInputs inputs, TtcRunOptions options) : in_(std::move(inputs)), opt_(std::move(options)) {}
 
@@ -96,7 +110,15 @@ bool TtcRunner::GatherWindow(int64_t begin_us, int64_t end_us, size_t max_events
 
 namespace {
 
-std::vector<double> DivergenceGrid() { return {-0.5, 0, 0.25, 0.5, 1, 2, 4}; }
+// Divergence candidates (1/s) for the CMax methods' coarse start: slow looming
+// (landing, distant targets: TTC 10-100 s) up to imminent collisions.
+std::vector<double> DivergenceGrid() { return {-0.5, 0, 0.02, 0.05, 0.1, 0.25, 0.5, 1, 2, 4}; }
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
 
 }  // namespace
 
@@ -113,32 +135,50 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
     return motion::MaximizeContrast(fn, theta0, co);
   };
   const double zero[motion::kMaxWarpParams] = {0, 0, 0, 0, 0, 0};
+  // A CMax result that never left its start is no estimate: the start's zero
+  // motion would pass for a measured one.
+  const auto cmax_ok = [&](const motion::CmaxResult& r) {
+    if (!r.moved) e.reason = "CMax found no warp sharper than its start (contrast " + Fixed(r.start_contrast, 4) + ")";
+    return r.moved;
+  };
   switch (opt_.method) {
     case TtcMethod::kEttc: {
       const EttcEstimate est = EstimateEttc(w, roi, opt_.ettc);
       e.a = est.a;
       ok = est.ok;
+      e.reason = est.reason;
       break;
     }
     case TtcMethod::kEttcCmax: {
       const EttcEstimate est = EstimateEttc(w, roi, opt_.ettc);
-      Eigen::Vector3d a0 = est.ok ? est.a : (last_valid_ ? last_valid_->a : Eigen::Vector3d::Zero());
-      const auto r = cmax({motion::WarpKind::kTimeVariantAffine}, a0.data(), {});
+      // From ettc's estimate; where the linear step failed, from the best point of
+      // a coarse divergence grid (the result says which).
+      const bool linear = est.ok;
+      e.init = linear ? "linear" : "grid";
+      const auto r = linear ? cmax({motion::WarpKind::kTimeVariantAffine}, est.a.data(), {})
+                            : [&] {
+                                motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi,
+                                                            opt_.cmax.contrast);
+                                motion::CmaxOptions co = opt_.cmax;
+                                co.grid = {{}, {}, DivergenceGrid()};
+                                return motion::MaximizeContrast(fn, zero, co);
+                              }();
       e.a = Eigen::Vector3d(r.theta[0], r.theta[1], r.theta[2]);
-      ok = true;
+      // From ettc's estimate, CMax may rightly stay there; from the grid it must move.
+      ok = linear || cmax_ok(r);
       break;
     }
     case TtcMethod::kCmaxTvAffine: {
       const auto r = cmax({motion::WarpKind::kTimeVariantAffine}, zero, {{}, {}, DivergenceGrid()});
       e.a = Eigen::Vector3d(r.theta[0], r.theta[1], r.theta[2]);
-      ok = true;
+      ok = cmax_ok(r);
       break;
     }
     case TtcMethod::kCmaxAffine: {
       const auto r = cmax({motion::WarpKind::kAffine}, zero, {DivergenceGrid(), {}, {}, DivergenceGrid()});
       // Flow M p + b; in the time-variant affine terms a_xy = -b and a_z = trace / 2.
       e.a = Eigen::Vector3d(-r.theta[4], -r.theta[5], 0.5 * (r.theta[0] + r.theta[3]));
-      ok = true;
+      ok = cmax_ok(r);
       break;
     }
     case TtcMethod::kScaling: {
@@ -147,13 +187,14 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
       motion::WarpModel m{motion::WarpKind::kScaling, 0, 0};
       const auto r = cmax(m, zero, {DivergenceGrid()});
       e.a = Eigen::Vector3d(r.theta[0] * m.cx, r.theta[0] * m.cy, r.theta[0]);
-      ok = true;
+      ok = cmax_ok(r);
       break;
     }
     case TtcMethod::kRgb: return std::nullopt;
   }
   e.runtime_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   e.valid = ok && e.a.allFinite();
+  if (ok && !e.a.allFinite()) e.reason = "the estimate is not a finite number";
   if (e.valid) {
     motion::ContrastOptions co;
     co.normalized = true;
@@ -164,15 +205,19 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
   return e;
 }
 
-std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us) {
-  if (!in_.frames || in_.frames->size() < 2) return std::nullopt;
+std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us, std::string* why) {
+  const auto none = [why](const std::string& r) -> std::optional<TtcEstimate> {
+    if (why) *why = r;
+    return std::nullopt;
+  };
+  if (!in_.frames || in_.frames->size() < 2) return none("rgb-foe needs at least two RGB frames");
   // Frames and their boxes are on the RGB clock; estimates go on the event timeline.
   const int64_t shift = in_.frames_shift_us;
   const size_t k = in_.frames->at_or_before(t_end_us - shift);
-  if (k >= in_.frames->size() || k == 0) return std::nullopt;
+  if (k >= in_.frames->size() || k == 0) return none("no two RGB frames before this time");
   const auto& ts = in_.frames->timestamps();
   const auto b1 = in_.rgb_track.at(ts[k]);
-  if (!b1) return std::nullopt;
+  if (!b1) return none("the target has no RGB box at frame " + std::to_string(k));
   // The earlier frame: the latest one in which the box was smaller by min_growth
   // (a scale change of a few pixels is below what matched features resolve), at
   // most max_gap_us back, at least the previous frame.
@@ -186,10 +231,11 @@ std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us) {
     if (size1 >= (1 + opt_.rgb.min_growth) * 0.5 * (bc->width() + bc->height())) break;
   }
   const auto b0 = in_.rgb_track.at(ts[j]);
-  if (!b0) return std::nullopt;
+  if (!b0) return none("the target has no RGB box at frame " + std::to_string(j));
   auto f0 = in_.frames->read(j);
   auto f1 = in_.frames->read(k);
-  if (!f0.ok() || !f1.ok()) return std::nullopt;
+  if (!f0.ok()) return none(f0.status().message());
+  if (!f1.ok()) return none(f1.status().message());
   TtcEstimate e;
   e.t_us = ts[k] + shift;
   e.window_begin_us = ts[j] + shift;
@@ -199,14 +245,19 @@ std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us) {
   e.runtime_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   e.n_events = static_cast<size_t>(r.inliers);
   e.valid = r.ok;
+  if (!r.ok) e.reason = "too few consistent feature matches in the box (" + std::to_string(r.inliers) + ")";
   e.a = Eigen::Vector3d(0, 0, r.divergence);
   e.ttc_s = r.divergence > 0 ? 1.0 / r.divergence : std::numeric_limits<double>::infinity();
   return e;
 }
 
 std::optional<TtcEstimate> TtcRunner::EstimateWindow(int64_t t_end_us, motion::WindowEvents* window_out,
-                                                     motion::PixelRoi* roi_out) {
-  if (opt_.method == TtcMethod::kRgb) return EstimateRgb(t_end_us);
+                                                     motion::PixelRoi* roi_out, std::string* why) {
+  if (opt_.method == TtcMethod::kRgb) return EstimateRgb(t_end_us, why);
+  const auto none = [why](const std::string& r) -> std::optional<TtcEstimate> {
+    if (why) *why = r;
+    return std::nullopt;
+  };
   motion::WindowEvents local_w;
   motion::PixelRoi local_roi;
   motion::WindowEvents& w = window_out ? *window_out : local_w;
@@ -219,7 +270,7 @@ std::optional<TtcEstimate> TtcRunner::EstimateWindow(int64_t t_end_us, motion::W
     begin = earliest;
   } else if (opt_.growth > 0 || opt_.growth_px > 0) {
     const auto end_box = in_.track.at(t_end_us);
-    if (!end_box) return std::nullopt;
+    if (!end_box) return none("the target has no box at this time");
     const double end_size = 0.5 * (end_box->width() + end_box->height());
     const double target = opt_.growth > 0 ? end_size / (1 + opt_.growth) : end_size - opt_.growth_px;
     begin = INT64_MIN;
@@ -232,16 +283,19 @@ std::optional<TtcEstimate> TtcRunner::EstimateWindow(int64_t t_end_us, motion::W
       }
     }
     if (begin == INT64_MIN) {
-      if (t_end_us - opt_.max_window_us < range_begin_us_) return std::nullopt;
+      if (t_end_us - opt_.max_window_us < range_begin_us_)
+        return none("the box has not grown enough since the start of the range for a window");
       begin = t_end_us - opt_.max_window_us;  // a slow target: the longest window
     }
   }
-  if (begin < range_begin_us_) return std::nullopt;
-  if (!GatherWindow(begin, t_end_us, opt_.events_per_estimate, &w, &roi) || w.size() < opt_.min_events)
-    return std::nullopt;
+  if (begin < range_begin_us_) return none("the window would start before the range");
+  if (!GatherWindow(begin, t_end_us, opt_.events_per_estimate, &w, &roi)) return none("no events in the box in the window");
+  if (w.size() < opt_.min_events)
+    return none(std::to_string(w.size()) + " events in the box in the window; at least " + std::to_string(opt_.min_events) +
+                " needed");
   if (opt_.events_per_estimate > 0 && w.size() < std::min(opt_.events_per_estimate, opt_.max_events > 0 ? opt_.max_events : SIZE_MAX) &&
       t_end_us - opt_.max_window_us < range_begin_us_)
-    return std::nullopt;
+    return none("fewer than " + std::to_string(opt_.events_per_estimate) + " box events since the start of the range");
   auto e = Estimate(w, roi);
   if (e) {
     e->window_begin_us = e->t_us - static_cast<int64_t>(std::llround(w.span_s * 5e5));
@@ -252,11 +306,15 @@ std::optional<TtcEstimate> TtcRunner::EstimateWindow(int64_t t_end_us, motion::W
 
 void TtcRunner::Gate(TtcEstimate* e) {
   const bool in_range = std::isfinite(e->ttc_s) && e->ttc_s >= opt_.ttc_min_s && e->ttc_s <= opt_.ttc_max_s;
+  if (e->valid && !in_range)
+    e->reason = (std::isfinite(e->ttc_s) ? "TTC " + Fixed(e->ttc_s, 2) + " s" : "divergence " + Fixed(e->a.z(), 4) + " /s") +
+                " outside the gate " + Fixed(opt_.ttc_min_s, 2) + " .. " + Fixed(opt_.ttc_max_s, 2) + " s";
   e->valid = e->valid && in_range;
   if (e->valid) {
     last_valid_ = *e;
     return;
   }
+  if (last_valid_) e->reason += "; the previous estimate is kept";
   e->fallback = last_valid_.has_value();
   if (last_valid_) {
     e->ttc_s = last_valid_->ttc_s;
@@ -304,7 +362,6 @@ Result<TtcEstimate> TtcRunner::Single(int64_t from_us, int64_t to_us) {
   if (!e) return Status::InvalidArgument("no estimate");
   e->window_begin_us = from_us;
   e->window_end_us = to_us;
-  e->valid = e->valid && std::isfinite(e->ttc_s);
   return *e;
 }
 

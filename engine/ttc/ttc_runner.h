@@ -67,11 +67,16 @@ struct TtcEstimate {
   double iwe_contrast = std::numeric_limits<double>::quiet_NaN();  // normalised variance with a
   size_t n_events = 0;         // events in the window (matches for rgb-foe)
   double runtime_ms = 0;       // the estimator alone (not reading the events)
-  bool valid = false;          // false: gated out, the previous estimate is reported (fallback)
+  bool valid = false;          // false: no estimate, or gated out (then the previous one is reported: fallback)
   bool fallback = false;
+  std::string reason;          // why the estimate is not valid (empty when valid)
+  std::string init;            // ettc-cmax: where CMax started, "linear" (ettc's estimate) or "grid"
 };
 
-// CSV header and row: t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid
+// CSV header and row: t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid,fallback_ttc_s,reason.
+// An invalid estimate leaves ttc_s, a_* and iwe_contrast empty (a fallback's value
+// goes to fallback_ttc_s); ttc_s is also empty for a valid estimate without expansion
+// (a_z <= 0: no collision ahead). Commas in the reason are written as semicolons.
 std::string TtcCsvHeader();
 std::string TtcCsvRow(const TtcEstimate& e);
 
@@ -99,15 +104,16 @@ class TtcRunner {
   // The raw estimate of the window ending at t_end_us (no gating); nullopt when the
   // window has too few events or would start before the range of the last Run.
   // window / roi, when given, receive the window's events and region (for display).
+  // why, when given, receives the reason when there is no estimate.
   std::optional<TtcEstimate> EstimateWindow(int64_t t_end_us, motion::WindowEvents* window = nullptr,
-                                            motion::PixelRoi* roi = nullptr);
+                                            motion::PixelRoi* roi = nullptr, std::string* why = nullptr);
   // The window's events (as the estimator sees them) and the ROI, for display.
   bool GatherWindow(int64_t begin_us, int64_t end_us, size_t max_events, motion::WindowEvents* out,
                     motion::PixelRoi* roi) const;
 
  private:
   std::optional<TtcEstimate> Estimate(const motion::WindowEvents& w, const motion::PixelRoi& roi);
-  std::optional<TtcEstimate> EstimateRgb(int64_t t_end_us);
+  std::optional<TtcEstimate> EstimateRgb(int64_t t_end_us, std::string* why = nullptr);
   void Gate(TtcEstimate* e);
 
   TtcInputs in_;

@@ -37,7 +37,9 @@ std::vector<std::vector<double>> ReadCsv(const std::string& path) {
     std::vector<double> r;
     std::stringstream ss(line);
     std::string cell;
-    while (std::getline(ss, cell, ',')) r.push_back(cell == "inf" ? INFINITY : std::stod(cell));
+    // The numeric columns (the last one, the reason, is text); an empty cell is no value.
+    for (int col = 0; col < 10 && std::getline(ss, cell, ','); ++col)
+      r.push_back(cell.empty() ? NAN : cell == "inf" ? INFINITY : std::stod(cell));
     rows.push_back(r);
   }
   return rows;
@@ -49,6 +51,29 @@ bool OpenDemo(MainWindow& w) {
   QSignalSpy ready(&w, &MainWindow::ready);
   w.open_demo("forward-collision");
   return ready.wait(120000) && ready[0][0].toBool();
+}
+
+TEST(TtcPanelTest, PlayheadTextSaysWhyAndShowsNoNumbersForAnInvalidEstimate) {
+  ttc::TtcEstimate e;
+  e.valid = false;
+  e.reason = "31 contour points on the time surface; at least 40 needed";
+  e.n_events = 5000;
+  e.a = Eigen::Vector3d(0.1, 0.2, 0.5);  // left over from a failed solve: never shown
+  const QString bad = PlayheadEstimateText(e);
+  EXPECT_TRUE(bad.startsWith("No estimate: 31 contour points")) << bad.toStdString();
+  EXPECT_FALSE(bad.contains("TTC")) << bad.toStdString();
+  EXPECT_FALSE(bad.contains("0.5")) << bad.toStdString();
+  EXPECT_FALSE(bad.contains("-1")) << bad.toStdString();
+  e.valid = true;
+  e.reason.clear();
+  e.init = "grid";
+  e.ttc_s = 2.0;
+  const QString good = PlayheadEstimateText(e);
+  EXPECT_TRUE(good.startsWith("TTC 2.000 s")) << good.toStdString();
+  EXPECT_TRUE(good.contains("a_z 0.5000 /s")) << good.toStdString();
+  EXPECT_TRUE(good.contains("CMax from grid")) << good.toStdString();
+  e.a.z() = -0.01;
+  EXPECT_TRUE(PlayheadEstimateText(e).startsWith("No TTC: no expansion")) << PlayheadEstimateText(e).toStdString();
 }
 
 TEST(TtcPanelTest, RunOverRangeFillsThePlotProgressivelyAndMatchesTheCli) {
@@ -91,7 +116,8 @@ TEST(TtcPanelTest, RunOverRangeFillsThePlotProgressivelyAndMatchesTheCli) {
   ASSERT_EQ(curve->t_us.size(), rows.size());
   for (size_t i = 0; i < rows.size(); ++i) {
     EXPECT_EQ(curve->t_us[i], static_cast<qint64>(rows[i][0]));
-    const double cli = std::min(rows[i][1], 10.0);
+    // An estimate gated out is plotted at the value it falls back to (the CLI's fallback_ttc_s).
+    const double cli = std::min(rows[i][8] != 0 ? rows[i][1] : rows[i][9], 10.0);
     if (std::isfinite(cli)) {
       EXPECT_NEAR(curve->value[i], cli, 1e-6 * cli) << i;
     }

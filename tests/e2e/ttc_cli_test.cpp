@@ -2,7 +2,9 @@
 // known TTC and a fixed box, every method's summary, the CSV, and bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -100,7 +102,7 @@ TEST(TtcCli, SteppedWindowsWriteTheCsvAndScoreAgainstGroundTruth) {
   std::ifstream f(csv);
   std::string header, line;
   std::getline(f, header);
-  EXPECT_EQ(header, "t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid");
+  EXPECT_EQ(header, "t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid,fallback_ttc_s,reason");
   int rows = 0;
   while (std::getline(f, line)) ++rows;
   EXPECT_EQ(rows, 5);
@@ -119,6 +121,98 @@ TEST(TtcCli, MethodTableListsEveryEventMethod) {
   ss << f.rdbuf();
   for (const char* m : {"| ettc |", "| ettc-cmax |", "| cmax-affine |", "| cmax-tv-affine |", "| scaling |"})
     EXPECT_NE(ss.str().find(m), std::string::npos) << m;
+}
+
+// 60 events scattered over a 320x240 sensor: too few for any contour.
+std::string SparseRecording(const std::string& dir) {
+  std::vector<Event> events;
+  for (int k = 0; k < 60; ++k)
+    events.emplace_back(int64_t{1000} * k, static_cast<uint16_t>((k * 53) % 320), static_cast<uint16_t>((k * 31) % 240),
+                        static_cast<int8_t>(k % 2));
+  io::WriteInput in;
+  in.events = EventSpan(events.data(), events.size());
+  in.width = 320;
+  in.height = 240;
+  const std::string p = dir + "/sparse.csv";
+  EXPECT_TRUE(io::WriteCsv(p, in).ok());
+  return p;
+}
+
+TEST(TtcCli, AnEstimateThatCannotBeMadeSaysWhyAndGivesNoNumbers) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  const std::string rec = SparseRecording(dir);
+  const auto j = RunJson({"ttc", rec, "--single", "--method", "ettc", "--json", "--size", "320x240", "--cache-dir",
+                          dir + "/cache"});
+  ASSERT_FALSE(j.contains("error")) << j.dump();
+  EXPECT_FALSE(j["valid"].get<bool>());
+  EXPECT_TRUE(j["ttc_s"].is_null());
+  EXPECT_TRUE(j["divergence"].is_null());
+  EXPECT_TRUE(j["a"].is_null());
+  const std::string reason = j["reason"].get<std::string>();
+  EXPECT_NE(reason.find("contour points"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("at least 40 needed"), std::string::npos) << reason;
+  // The same in the batches' JSON and CSV: empty cells, the reason in the last column.
+  const std::string csv = dir + "/sparse_batches.csv";
+  const auto b = RunJson({"ttc", rec, "--batches-us", "30000", "--method", "ettc", "--json", "--csv", csv, "--size",
+                          "320x240", "--cache-dir", dir + "/cache"});
+  ASSERT_FALSE(b.contains("error")) << b.dump();
+  ASSERT_EQ(b["batches"].size(), 1u);  // [0, 30) ms; the events end at 59 ms
+  EXPECT_DOUBLE_EQ(b["valid_fraction"].get<double>(), 0.0);
+  EXPECT_TRUE(b["batches"][0]["divergence"].is_null());
+  EXPECT_TRUE(b["divergence_error_percent"]["median"].is_null());
+  EXPECT_FALSE(b["batches"][0]["reason"].get<std::string>().empty());
+  std::ifstream f(csv);
+  std::string header, row;
+  std::getline(f, header);
+  std::getline(f, row);
+  EXPECT_EQ(header, "method,t0_us,t1_us,n_events,divergence,ttc_s,valid,gt_divergence,error_percent,runtime_ms,reason");
+  EXPECT_EQ(row.rfind("ettc,0,30000,30,,,0,,,", 0), 0u) << row;
+  EXPECT_NE(row.find("contour points"), std::string::npos) << row;
+  EXPECT_EQ(row.find("-1"), std::string::npos) << row;
+}
+
+TEST(TtcCli, SingleWithoutABoxTakesTheWholeSensor) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  const std::string rec = LoomingRecording(dir);
+  const auto j = RunJson({"ttc", rec, "--single", "--json", "--size", "320x240", "--cache-dir", dir + "/cache"});
+  ASSERT_FALSE(j.contains("error")) << j.dump();
+  EXPECT_EQ(j["box"], nlohmann::json({0, 0, 320, 240}));
+  EXPECT_TRUE(j["valid"].get<bool>());
+  EXPECT_NEAR(j["divergence"].get<double>(), 0.8, 0.04);
+}
+
+TEST(TtcCli, BatchesAreScoredAgainstTheGroundTruthDivergence) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  const std::string rec = LoomingRecording(dir);
+  // Constant velocity: a_z(t) = 1 / (1.25 - (t - t_ref)); per 100 ms batch, its value at the batch's midpoint.
+  const std::string gt = dir + "/divergence.csv";
+  {
+    std::ofstream f(gt);
+    f << "t0_us,t1_us,divergence_per_s\n" << std::setprecision(12);
+    for (int t0 = 350000; t0 < 650000; t0 += 100000)
+      f << t0 << "," << t0 + 100000 << "," << 1.0 / (1.25 - (t0 + 50000 - 500000) * 1e-6) << "\n";
+  }
+  const auto j = RunJson({"ttc", rec, "--batches-us", "100000", "--from", "350000", "--to", "650000", "--method",
+                          "cmax-tv-affine", "--gt-divergence", gt, "--json", "--size", "320x240", "--cache-dir",
+                          dir + "/cache"});
+  ASSERT_FALSE(j.contains("error")) << j.dump();
+  ASSERT_EQ(j["batches"].size(), 3u);
+  EXPECT_EQ(j["batch_us"], 100000);
+  EXPECT_EQ(j["box"], nlohmann::json({0, 0, 320, 240}));
+  EXPECT_DOUBLE_EQ(j["valid_fraction"].get<double>(), 1.0);
+  for (const auto& b : j["batches"]) {
+    const double gt_d = b["gt_divergence"].get<double>();
+    EXPECT_NEAR(gt_d, 1.0 / (1.25 - (b["t0_us"].get<double>() + 50000 - 500000) * 1e-6), 1e-9);
+    EXPECT_NEAR(b["error_percent"].get<double>(),
+                100 * std::fabs(b["divergence"].get<double>() - gt_d) / gt_d, 1e-9);
+    EXPECT_EQ(b["t1_us"].get<int64_t>() - b["t0_us"].get<int64_t>(), 100000);
+    EXPECT_GT(b["n_events"].get<int64_t>(), 1000);
+  }
+  EXPECT_LT(j["divergence_error_percent"]["max"].get<double>(), 8.0);
+  EXPECT_LE(j["divergence_error_percent"]["median"].get<double>(), j["divergence_error_percent"]["max"].get<double>());
+  int code = 0;
+  const auto e = RunJson({"ttc", rec, "--batches-us", "100000", "--single", "--size", "320x240"}, &code);
+  EXPECT_NE(code, 0);
 }
 
 TEST(TtcCli, BadInputIsAClearError) {
