@@ -21,6 +21,7 @@
 #include "engine/io/sensors.h"
 #include "engine/io/ttc_series.h"
 #include "engine/session/session_file.h"
+#include "engine/ttc/ttc_batches.h"
 #include "tests/fuzz/fuzz_input.h"
 
 using namespace saccade;
@@ -101,9 +102,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     (void)det->Classify(image, cv::Rect2d(3, 4, 20 + variant % 30, 25));
   } else if (kind == "series") {
     const std::string path = fuzz::WriteInput(data, size, "series.csv");
-    switch (variant % 3) {
+    switch (variant % 4) {
       case 0: (void)io::ReadImuCsv(path); break;
       case 1: (void)io::ReadOdometryCsv(path); break;
+      case 2: {
+        auto d = ttc::ReadDivergenceCsv(path);
+        if (d.ok()) (void)d->at(0, 500000);
+        break;
+      }
       default: (void)io::ReadTtcCsv(path); break;
     }
   }
