@@ -6,6 +6,7 @@
 #include <QSize>
 
 #include "engine/core/version.h"
+#include "engine/ttc/ttc_runner.h"
 
 namespace saccade::app {
 
@@ -45,13 +46,17 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
                                       "With --detect dbscan: detect over the range, the proposals labelled on the RGB "
                                       "frames by this HOG-SVM model (saccade-cli train-detector).",
                                       "MODEL");
+  const QCommandLineOption ttc("ttc",
+                               "Estimate the time to collision at the playhead with this method: ettc, ettc-cmax, "
+                               "cmax-affine, cmax-tv-affine, scaling or rgb-foe.",
+                               "METHOD");
   const QCommandLineOption rep("representation", "Event view: polarity, count, time-surface, mreq, linear-time-surface or iwe.", "NAME");
   const QCommandLineOption save_session("save-session",
                                         "Once loaded, save the workspace as this session file (with the view the "
                                         "other options set up).",
                                         "SESSION");
   const QCommandLineOption no_autosave("no-autosave", "Do not autosave the session file of the workspace.");
-  p.addOptions({demo, mode, at, shot, quit, size, outside, detect, classifier, rep, save_session, no_autosave});
+  p.addOptions({demo, mode, at, shot, quit, size, outside, detect, classifier, ttc, rep, save_session, no_autosave});
   *help_shown = false;
   if (!p.parse(arguments)) {
     *error = p.errorText();
@@ -102,6 +107,14 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
       return false;
     }
     o->detect = d;
+  }
+  if (p.isSet(ttc)) {
+    const QString m = p.value(ttc);
+    if (!ttc::ParseTtcMethod(m.toStdString())) {
+      *error = "--ttc '" + m + "' is not one of ettc, ettc-cmax, cmax-affine, cmax-tv-affine, scaling, rgb-foe";
+      return false;
+    }
+    o->ttc = m;
   }
   if (p.isSet(classifier)) {
     if (o->detect != "dbscan") {

@@ -1,7 +1,7 @@
 // Command line of the saccade GUI (also what GUI tests and scripts/demo use):
 //   saccade [SESSION|FILE] [--demo SCENARIO] [--mode inspect|calibrate|annotate|demo]
 //           [--at T_US] [--screenshot PNG] [--quit] [--allow-outside-paths]
-//           [--detect dbscan|mreq|fast|falanga [--classifier MODEL.json]]
+//           [--detect dbscan|mreq|fast|falanga [--classifier MODEL.json]] [--ttc METHOD]
 //           [--representation polarity|count|time-surface|mreq]
 #pragma once
 
@@ -28,6 +28,7 @@ struct AppOptions {
   bool allow_outside_paths = false;  // open sessions naming files outside their folder without asking
   QString detect;           // detection method to run at the playhead once loaded ("" = none)
   QString classifier;       // with --detect dbscan: run over the range, proposals labelled by this HOG-SVM model
+  QString ttc;              // TTC method to estimate at the playhead once loaded ("" = none)
   QString representation;   // event view representation ("" = polarity)
   QString save_session;     // once loaded, save the workspace as this session file
   bool autosave = true;     // autosave the workspace's session file (off with --quit or --no-autosave)

@@ -11,6 +11,8 @@
 #include "app/gui/main_window.h"
 #include "app/gui/screenshot.h"
 #include "app/gui/session_controller.h"
+#include "app/gui/ttc_job.h"
+#include "app/gui/ttc_panel.h"
 
 int main(int argc, char** argv) {
   Q_INIT_RESOURCE(saccade);  // resources live in a static library
@@ -95,9 +97,28 @@ int main(int argc, char** argv) {
       }
     });
   }
+  // --ttc: once loaded, estimate at the playhead with this method; a screenshot waits for it.
+  saccade::app::TtcPanel* ttc = window.ttc_panel();
+  if (!options.ttc.isEmpty()) {
+    QObject::connect(&window, &saccade::app::MainWindow::ready, &window, [&, ttc](bool ok) {
+      if (!ok) return;
+      ttc->set_method(*saccade::ttc::ParseTtcMethod(options.ttc.toStdString()));
+      ttc->set_at_playhead(true);
+    });
+  }
   if (!options.screenshot_path.isEmpty() || options.quit) {
-    QObject::connect(&window, &saccade::app::MainWindow::ready, &window, [&, detection](bool ok) {
+    QObject::connect(&window, &saccade::app::MainWindow::ready, &window, [&, detection, ttc](bool ok) {
       if (!ok && options.quit) exit_code = 1;
+      if (ok && !options.ttc.isEmpty()) {
+        auto* once = new QObject(&window);
+        QObject::connect(ttc->job(), &saccade::app::TtcJob::playhead_result, once,
+                         [&, once](qint64, const QString& summary) {
+                           once->deleteLater();
+                           std::printf("saccade: ttc: %s\n", qPrintable(QString(summary).replace('\n', "; ")));
+                           finish();
+                         });
+        return;
+      }
       if (ok && !options.detect.isEmpty()) {
         auto* once = new QObject(&window);
         if (options.classifier.isEmpty()) {

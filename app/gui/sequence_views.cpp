@@ -111,15 +111,25 @@ std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
   }
   for (auto& plot : SensorPlots(seq, offsets)) plots.push_back(std::move(plot));
   if (!seq.gt_ttc_t_us.empty()) {
-    // Shown up to 10 s: beyond that a TTC says little and would flatten the curve.
+    const double ceiling = TtcPlotCeiling(seq);
     widgets::TimeSeries ttc{"TTC ground truth", "s", QColor(120, 220, 108), {}, {}};
     for (size_t i = 0; i < seq.gt_ttc_t_us.size(); ++i) {
       ttc.t_us.push_back(seq.gt_ttc_t_us[i]);
-      ttc.value.push_back(std::isfinite(seq.gt_ttc_s[i]) ? std::min(seq.gt_ttc_s[i], 10.0) : std::nan(""));
+      ttc.value.push_back(std::isfinite(seq.gt_ttc_s[i]) ? std::min(seq.gt_ttc_s[i], ceiling) : std::nan(""));
     }
     plots.push_back({"Time to collision", {std::move(ttc)}});
   }
   return plots;
+}
+
+double TtcPlotCeiling(const Sequence& seq) {
+  std::vector<double> finite;
+  for (double v : seq.gt_ttc_s)
+    if (std::isfinite(v) && v > 0) finite.push_back(v);
+  if (finite.empty()) return 10.0;
+  const size_t k = finite.size() * 9 / 10;
+  std::nth_element(finite.begin(), finite.begin() + static_cast<ptrdiff_t>(k), finite.end());
+  return std::max(10.0, std::ceil(finite[k] / 10.0) * 10.0);
 }
 
 SequenceViews::SequenceViews(widgets::ImageView* e, widgets::ImageView* f, widgets::SpaceTimeView* s)
@@ -269,7 +279,8 @@ void SequenceViews::show(int64_t t) {
     boxes.push_back({ttc_->region, "TTC region", -1, QColor(255, 200, 60)});
     if (std::isfinite(ttc_->foe_event.x())) markers.push_back({ttc_->foe_event, "FoE  " + ttc_->label, QColor(255, 200, 60)});
     if (std::isfinite(ttc_->foe_rgb.x())) rgb_markers.push_back({ttc_->foe_rgb, "FoE", QColor(255, 200, 60)});
-    insets = {{"IWE, unwarped", ttc_->before}, {"IWE, warped by the estimate", ttc_->after}};
+    insets = {{"IWE, unwarped", ttc_->before}};
+    if (!ttc_->after.isNull()) insets.push_back({"IWE, warped by the estimate", ttc_->after});
   }
   std::vector<widgets::OverlayPath> paths;
   if (ttc_ && ttc_->a && pipelines) paths = FlowArrows(*ttc_);

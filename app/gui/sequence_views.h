@@ -54,6 +54,11 @@ std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SequencePlots(
 std::vector<std::pair<QString, std::vector<widgets::TimeSeries>>> SensorPlots(
     const Sequence& seq, const std::map<std::string, int64_t>& offsets = {});
 
+// The largest TTC the plots show (longer ones are drawn at it): 10 s, where a TTC
+// beyond says little and would flatten the curve, unless the ground truth stays
+// longer (a landing, a distant target): then its 90th percentile, rounded up to 10 s.
+double TtcPlotCeiling(const Sequence& seq);
+
 // What the TTC pipeline shows over the views for the playhead estimate.
 struct TtcOverlay {
   QPointF foe_event;              // focus of expansion, event-camera pixels (NaN: none)

@@ -171,7 +171,7 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
           motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi);
           const double zero[3] = {0, 0, 0};
           before = IweImage(fn.Iwe(zero));
-          after = IweImage(fn.Iwe(e->a.data()));
+          if (e->valid) after = IweImage(fn.Iwe(e->a.data()));  // no warp without an estimate
           region = QRectF(roi.x0, roi.y0, roi.width(), roi.height());
         }
         label = e->valid && e->a.z() > 0 ? QString("TTC %1 s").arg(e->ttc_s, 0, 'f', 2) : QString("no TTC");

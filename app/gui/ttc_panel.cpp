@@ -18,6 +18,7 @@
 #include <QVBoxLayout>
 #include <cmath>
 
+#include "app/gui/sequence_views.h"
 #include "app/gui/ttc_job.h"
 #include "widgets/plot_panel.h"
 
@@ -72,7 +73,8 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
   target_kind_ = new QComboBox(this);
   target_kind_->addItems({"ground-truth track", "fixed box"});
   fixed_box_ = new QLineEdit(this);
-  fixed_box_->setPlaceholderText("x0,y0,x1,y1");
+  fixed_box_->setPlaceholderText("x0,y0,x1,y1 (empty: whole sensor)");
+  fixed_box_->setToolTip("Target box in event-camera pixels; left empty, the whole sensor is the target");
   fixed_box_->setEnabled(false);
   connect(target_kind_, qOverload<int>(&QComboBox::currentIndexChanged), this,
           [this](int k) { fixed_box_->setEnabled(k == 1); });
@@ -156,7 +158,7 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
           [this](qint64, const QString& text, const QImage& before, const QImage& after, const QPointF& foe_ev,
                  const QPointF& foe_rgb, const QRectF& region, const QString& label, const QVector<double>& a) {
             result_->setText(text);
-            if (at_playhead_->isChecked() && !after.isNull()) {
+            if (at_playhead_->isChecked() && !before.isNull()) {
               TtcOverlay o{foe_ev, foe_rgb, region, before, after, label};
               if (a.size() == 3) o.a = std::array<double, 3>{a[0], a[1], a[2]};
               emit overlay_changed(o);
@@ -180,6 +182,7 @@ TtcPanel::~TtcPanel() = default;
 void TtcPanel::set_sequence(std::shared_ptr<Sequence> seq) {
   job_->cancel();
   seq_ = std::move(seq);
+  ttc_ceiling_ = seq_ ? TtcPlotCeiling(*seq_) : 10.0;
   live_.clear();
   table_->setRowCount(0);
   export_csv_->setEnabled(false);
@@ -233,7 +236,13 @@ ttc::TtcRunOptions TtcPanel::options() const {
 ttc::TargetChoice TtcPanel::target(QString* error) const {
   ttc::TargetChoice t;
   if (target_kind_->currentIndex() == 1) {
-    auto r = ttc::ParseRect(fixed_box_->text().toStdString());
+    const std::string text = fixed_box_->text().trimmed().toStdString();
+    if (text.empty() && seq_ && seq_->events) {  // the whole sensor, as saccade-cli ttc --single without a box
+      const auto& info = seq_->events->info;
+      t.fixed_box = ttc::Rect{0, 0, static_cast<double>(info.width), static_cast<double>(info.height)};
+      return t;
+    }
+    auto r = ttc::ParseRect(text);
     if (r.ok()) t.fixed_box = *r;
     else if (error) *error = QString::fromStdString(r.status().message());
   }
@@ -273,8 +282,8 @@ void TtcPanel::start(std::vector<ttc::TtcMethod> methods) {
 void TtcPanel::on_estimate(const QString& method, qint64 t_us, double ttc_s, double contrast, bool valid) {
   Live& l = live_[method];
   l.t.push_back(t_us);
-  // Plots show estimates up to 10 s (as the ground truth); fallbacks are kept as the previous value.
-  l.ttc.push_back(std::isfinite(ttc_s) ? std::min(ttc_s, 10.0) : std::nan(""));
+  // Plots show estimates up to the ground truth's ceiling; fallbacks are kept as the previous value.
+  l.ttc.push_back(std::isfinite(ttc_s) ? std::min(ttc_s, ttc_ceiling_) : std::nan(""));
   l.contrast.push_back(valid ? contrast : std::nan(""));
   int p = plots_->find_plot(kTtcPlot);
   if (p < 0) p = plots_->add_plot(kTtcPlot, {});

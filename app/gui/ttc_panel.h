@@ -83,6 +83,7 @@ class TtcPanel : public QWidget {
 
   widgets::PlotPanel* plots_;
   std::shared_ptr<Sequence> seq_;
+  double ttc_ceiling_ = 10;  // TtcPlotCeiling of the sequence
   std::optional<qint64> frames_shift_us_;
   TtcJob* job_;
   QComboBox* method_;

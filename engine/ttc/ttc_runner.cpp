@@ -52,7 +52,6 @@ std::string TtcCsvRow(const TtcEstimate& e) {
   return s.str();
 }
 
-
 TtcRunner::TtcRunner(TtcInputs inputs, TtcRunOptions options) : in_(std::move(inputs)), opt_(std::move(options)) {}
 
 bool TtcRunner::GatherWindow(int64_t begin_us, int64_t end_us, size_t max_events, motion::WindowEvents* out,
@@ -114,6 +113,12 @@ namespace {
 // (landing, distant targets: TTC 10-100 s) up to imminent collisions.
 std::vector<double> DivergenceGrid() { return {-0.5, 0, 0.02, 0.05, 0.1, 0.25, 0.5, 1, 2, 4}; }
 
+// No estimate, with the reason in *why when asked for.
+std::optional<TtcEstimate> NoEstimate(std::string* why, const std::string& reason) {
+  if (why) *why = reason;
+  return std::nullopt;
+}
+
 std::string Fixed(double v, int digits) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << v;
@@ -128,10 +133,12 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
   e.n_events = w.size();
   const auto start = std::chrono::steady_clock::now();
   bool ok = false;
-  const auto cmax = [&](motion::WarpModel model, const double* theta0, std::vector<std::vector<double>> grid) {
+  // The grid is used with --grid, or always when `use_grid` says so.
+  const auto cmax = [&](motion::WarpModel model, const double* theta0, std::vector<std::vector<double>> grid,
+                        bool use_grid = false) {
     motion::ContrastFunction fn(w, model, roi, opt_.cmax.contrast);
     motion::CmaxOptions co = opt_.cmax;
-    if (opt_.cmax_grid) co.grid = std::move(grid);
+    if (opt_.cmax_grid || use_grid) co.grid = std::move(grid);
     return motion::MaximizeContrast(fn, theta0, co);
   };
   const double zero[motion::kMaxWarpParams] = {0, 0, 0, 0, 0, 0};
@@ -156,13 +163,7 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
       const bool linear = est.ok;
       e.init = linear ? "linear" : "grid";
       const auto r = linear ? cmax({motion::WarpKind::kTimeVariantAffine}, est.a.data(), {})
-                            : [&] {
-                                motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi,
-                                                            opt_.cmax.contrast);
-                                motion::CmaxOptions co = opt_.cmax;
-                                co.grid = {{}, {}, DivergenceGrid()};
-                                return motion::MaximizeContrast(fn, zero, co);
-                              }();
+                            : cmax({motion::WarpKind::kTimeVariantAffine}, zero, {{}, {}, DivergenceGrid()}, true);
       e.a = Eigen::Vector3d(r.theta[0], r.theta[1], r.theta[2]);
       // From ettc's estimate, CMax may rightly stay there; from the grid it must move.
       ok = linear || cmax_ok(r);
@@ -206,10 +207,7 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
 }
 
 std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us, std::string* why) {
-  const auto none = [why](const std::string& r) -> std::optional<TtcEstimate> {
-    if (why) *why = r;
-    return std::nullopt;
-  };
+  const auto none = [why](const std::string& r) { return NoEstimate(why, r); };
   if (!in_.frames || in_.frames->size() < 2) return none("rgb-foe needs at least two RGB frames");
   // Frames and their boxes are on the RGB clock; estimates go on the event timeline.
   const int64_t shift = in_.frames_shift_us;
@@ -254,10 +252,7 @@ std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us, std::string*
 std::optional<TtcEstimate> TtcRunner::EstimateWindow(int64_t t_end_us, motion::WindowEvents* window_out,
                                                      motion::PixelRoi* roi_out, std::string* why) {
   if (opt_.method == TtcMethod::kRgb) return EstimateRgb(t_end_us, why);
-  const auto none = [why](const std::string& r) -> std::optional<TtcEstimate> {
-    if (why) *why = r;
-    return std::nullopt;
-  };
+  const auto none = [why](const std::string& r) { return NoEstimate(why, r); };
   motion::WindowEvents local_w;
   motion::PixelRoi local_roi;
   motion::WindowEvents& w = window_out ? *window_out : local_w;

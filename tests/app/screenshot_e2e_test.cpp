@@ -62,6 +62,22 @@ TEST(ScreenshotE2ETest, BadFlagsAreUsageErrors) {
   EXPECT_NE(rep.err.find("'sepia' is not one of polarity, count, time-surface, mreq"), std::string::npos) << rep.err;
 }
 
+// --ttc estimates at the playhead before the screenshot; on 2009 events the
+// estimate cannot be made, and the text says why instead of giving numbers.
+TEST(ScreenshotE2ETest, TtcAtThePlayheadSaysWhyThereIsNoEstimate) {
+  const std::string png = test::ScratchDir("") + "/ttc.png";
+  const auto r = test::RunProcess({SACCADE_GUI_PATH, test::RealData("sample_ncars.dat"), "--at", "90000", "--ttc",
+                                   "ettc", "--screenshot", png, "--quit", "--size", "1280x800"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("saccade: ttc: No estimate"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("needed"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("TTC -"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("screenshot written to"), std::string::npos) << r.out;
+  const auto bad = test::RunProcess({SACCADE_GUI_PATH, "--ttc", "magic", "--quit"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("'magic'"), std::string::npos) << bad.err;
+}
+
 TEST(ScreenshotE2ETest, UnwritableScreenshotPathFails) {
   const auto r = test::RunProcess({SACCADE_GUI_PATH, "--screenshot", "/proc/no/such/dir/x.png", "--quit"});
   EXPECT_EQ(r.exit_code, 1);

@@ -16,6 +16,16 @@
 namespace saccade {
 namespace {
 
+// Writes events as a 320x240 CSV recording.
+std::string WriteRecording(const std::vector<Event>& events, const std::string& path) {
+  io::WriteInput in;
+  in.events = EventSpan(events.data(), events.size());
+  in.width = 320;
+  in.height = 240;
+  EXPECT_TRUE(io::WriteCsv(path, in).ok());
+  return path;
+}
+
 // A 320x240 recording of rings on a plane approaching with TTC 1.25 s at t_ref.
 // No camera is given, so the CLI uses pixels about the image centre: the scene's
 // principal point is put there and a_z (1/s) is the same.
@@ -27,14 +37,7 @@ std::string LoomingRecording(const std::string& dir) {
     sc.rings = 16;
     sc.span_s = 0.3;
     sc.t_ref_us = 500000;
-    const auto events = test::LoomingEvents(sc);
-    io::WriteInput in;
-    in.events = EventSpan(events.data(), events.size());
-    in.width = 320;
-    in.height = 240;
-    const std::string p = dir + "/looming.csv";
-    EXPECT_TRUE(io::WriteCsv(p, in).ok());
-    return p;
+    return WriteRecording(test::LoomingEvents(sc), dir + "/looming.csv");
   }();
   return path;
 }
@@ -129,13 +132,7 @@ std::string SparseRecording(const std::string& dir) {
   for (int k = 0; k < 60; ++k)
     events.emplace_back(int64_t{1000} * k, static_cast<uint16_t>((k * 53) % 320), static_cast<uint16_t>((k * 31) % 240),
                         static_cast<int8_t>(k % 2));
-  io::WriteInput in;
-  in.events = EventSpan(events.data(), events.size());
-  in.width = 320;
-  in.height = 240;
-  const std::string p = dir + "/sparse.csv";
-  EXPECT_TRUE(io::WriteCsv(p, in).ok());
-  return p;
+  return WriteRecording(events, dir + "/sparse.csv");
 }
 
 TEST(TtcCli, AnEstimateThatCannotBeMadeSaysWhyAndGivesNoNumbers) {
