@@ -38,6 +38,7 @@ void PutEstimate(const ttc::TtcEstimate& e, nlohmann::json* j) {
   if (!e.valid) (*j)["reason"] = e.reason;
   else if (!ttc) (*j)["ttc_reason"] = "divergence <= 0: no expansion, so no collision ahead";
   if (!e.init.empty()) (*j)["init"] = e.init;
+  if (!e.normal_flow.empty()) (*j)["normal_flow"] = e.normal_flow;
   (*j)["n_events"] = e.n_events;
   (*j)["runtime_ms"] = e.runtime_ms;
 }
@@ -105,7 +106,7 @@ class TtcCommand final : public Command {
     sub_->add_option("--objective", objective_, "CMax objective: variance, mean-square or gradient-magnitude")
         ->capture_default_str();
     sub_->add_flag("--normalized", opt_.cmax.contrast.normalized, "CMax: the normalised objective");
-    sub_->add_option("--flow", flow_, "ettc normal flow: plane (fits to the events) or lts (the smoothed LTS gradient, faster)")
+    sub_->add_option("--flow", flow_, "ettc normal flow: plane (plane fits to the events: in a time band, or by consensus where several edges cross the same pixels), band or consensus (always that fit), or lts (the smoothed LTS gradient, faster)")
         ->capture_default_str();
     sub_->add_option("--flow-radius", opt_.ettc.flow.radius_px,
                      "ettc plane fits: window radius, px (the window is 2r+1 square; paper 000's code: 4)")
@@ -118,6 +119,15 @@ class TtcCommand final : public Command {
     sub_->add_option("--flow-band-px", opt_.ettc.flow.band_px,
                      "ettc plane fits: events within the time the edge needs to cross this many pixels")
         ->capture_default_str();
+    sub_->add_flag("--no-registration", no_registration_, "ettc: the linear estimate alone, without the LTS registration");
+    sub_->add_option("--consensus-px", opt_.ettc.consensus.inlier_px,
+                     "ettc --flow consensus: an event lies on a plane within this many pixels of its edge")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    sub_->add_option("--consensus-min", opt_.ettc.consensus.min_inliers,
+                     "ettc --flow consensus: fewest events on the plane")
+        ->capture_default_str()
+        ->check(CLI::Range(3, 1000));
     sub_->add_option("--lts-sigma-time", opt_.ettc.lts.bilateral_sigma_time_s, "ettc LTS bilateral filter: range sigma, s")
         ->capture_default_str();
     AddInputOptions(sub_, &input_);
@@ -138,8 +148,12 @@ class TtcCommand final : public Command {
     const auto objective = motion::ParseObjective(objective_);
     if (!objective) return Fail(Status::InvalidArgument("--objective '" + objective_ + "' is not variance, mean-square or gradient-magnitude"));
     opt_.cmax.contrast.objective = *objective;
-    if (flow_ != "plane" && flow_ != "lts") return Fail(Status::InvalidArgument("--flow '" + flow_ + "' is not plane or lts"));
-    opt_.ettc.flow_source = flow_ == "lts" ? ttc::FlowSource::kLtsGradient : ttc::FlowSource::kPlaneFit;
+    if (flow_ != "plane" && flow_ != "band" && flow_ != "lts" && flow_ != "consensus")
+      return Fail(Status::InvalidArgument("--flow '" + flow_ + "' is not plane, band, consensus or lts"));
+    opt_.ettc.flow_source = flow_ == "lts"         ? ttc::FlowSource::kLtsGradient
+                            : flow_ == "consensus" ? ttc::FlowSource::kConsensus
+                            : flow_ == "band"      ? ttc::FlowSource::kBand
+                                                   : ttc::FlowSource::kPlaneFit;
     if (window_us_) {
       opt_.window_us = *window_us_;
     } else if (opt_.events_per_estimate == 0 && opt_.growth <= 0 && opt_.growth_px <= 0) {
@@ -149,6 +163,7 @@ class TtcCommand final : public Command {
       return Fail(Status::InvalidArgument("--window-us, --step-us and --max-window-us must be positive"));
     if (opt_.box_shrink < 0 || opt_.box_shrink >= 0.5 || opt_.inner_fraction < 0 || opt_.inner_fraction >= 0.5)
       return Fail(Status::InvalidArgument("--shrink and --inner must be in [0, 0.5)"));
+    if (no_registration_) opt_.ettc.refine = false;
     cv::setNumThreads(1);  // per-estimate runtimes are single-core figures
 
     auto rec = OpenInput(in_, input_, ctx_.err);
@@ -319,7 +334,7 @@ class TtcCommand final : public Command {
   ttc::TtcEstimate estimates_of_single_;
   int64_t track_ = -1;
   std::optional<int64_t> window_us_, from_us_, to_us_;
-  bool single_ = false, json_ = false;
+  bool single_ = false, json_ = false, no_registration_ = false;
   ttc::TtcRunOptions opt_;
   InputArgs input_;
 };

@@ -36,6 +36,24 @@ void Filter(const cv::Mat& src, cv::Mat* dst, const cv::Mat& kx, const cv::Mat& 
 
 }  // namespace
 
+std::vector<std::unique_ptr<ContrastFunction::Buffers>>& ContrastFunction::Pool() {
+  thread_local std::vector<std::unique_ptr<Buffers>> pool;  // the buffers of destroyed functions
+  return pool;
+}
+
+std::unique_ptr<ContrastFunction::Buffers> ContrastFunction::TakeBuffers() {
+  auto& pool = Pool();
+  if (pool.empty()) return std::make_unique<Buffers>();
+  auto b = std::move(pool.back());
+  pool.pop_back();
+  return b;
+}
+
+ContrastFunction::~ContrastFunction() {
+  auto& pool = Pool();
+  if (pool.size() < 4) pool.push_back(std::move(buf_));
+}
+
 ContrastFunction::ContrastFunction(const WindowEvents& events, const WarpModel& model, const PixelRoi& roi,
                                    const ContrastOptions& options)
     : ev_(events), model_(model), roi_(roi), opt_(options) {
@@ -47,9 +65,11 @@ ContrastFunction::ContrastFunction(const WindowEvents& events, const WarpModel& 
   // Votes go to an image with a one-pixel zero border, so that the four bilinear
   // neighbours of any event inside (-1, w) x (-1, h) exist without checks; the
   // border is not part of the ROI (its votes are dropped, its adjoint is zero).
-  padded_ = cv::Mat::zeros(roi_.height() + 2, roi_.width() + 2, CV_64F);
+  padded_.create(roi_.height() + 2, roi_.width() + 2, CV_64F);
+  padded_.setTo(0);
   votes_ = padded_(cv::Rect(1, 1, roi_.width(), roi_.height()));
-  adj_padded_ = cv::Mat::zeros(roi_.height() + 2, roi_.width() + 2, CV_64F);
+  adj_padded_.create(roi_.height() + 2, roi_.width() + 2, CV_64F);
+  adj_padded_.setTo(0);
   // Events in the order of their unwarped image row (a counting sort), so that the
   // votes of consecutive events land in nearby memory.
   const size_t n = ev_.size();

@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <memory>
 #include <vector>
 
 #include "engine/motion/warp.h"
@@ -41,6 +42,9 @@ class ContrastFunction {
   // `events` must outlive the function. The ROI is in undistorted pixels.
   ContrastFunction(const WindowEvents& events, const WarpModel& model, const PixelRoi& roi,
                    const ContrastOptions& options = {});
+  ~ContrastFunction();
+  ContrastFunction(const ContrastFunction&) = delete;
+  ContrastFunction& operator=(const ContrastFunction&) = delete;
 
   int num_params() const { return model_.num_params(); }
   const WarpModel& model() const { return model_; }
@@ -64,20 +68,34 @@ class ContrastFunction {
   double Phi(cv::Mat* dphi, double* dphi_scale);
   void Blur(const cv::Mat& src, cv::Mat* dst) const;
 
-  const WindowEvents& ev_;
-  WarpModel model_;
-  PixelRoi roi_;
-  ContrastOptions opt_;
-  cv::Mat kernel_;                 // 1-D Gaussian
-  std::vector<float> u_, v_, dt_;  // the events in padded ROI pixels, by image row (float: half the bytes to stream)
-  cv::Mat padded_, votes_;         // votes_: the ROI inside padded_
-  cv::Mat blurred_, work_, work2_, gx_, gy_, adj_, adj_padded_;
   // Per padded pixel, the bilinear slopes of the adjoint: (right - here, below - here,
   // the cross term, unused), so an event's slopes are one aligned load.
   struct alignas(32) Slope {
     double top, left, cross, pad;
   };
-  mutable std::vector<Slope> slopes_;
+  // The images and arrays: taken from a per-thread pool and given back by the
+  // destructor, so that a function made per window (one per estimate, as the TTC
+  // runner does) reuses the last one's memory instead of faulting in fresh pages.
+  struct Buffers {
+    std::vector<float> u, v, dt;
+    cv::Mat padded, blurred, work, work2, gx, gy, adj, adj_padded;
+    std::vector<Slope> slopes;
+  };
+  static std::unique_ptr<Buffers> TakeBuffers();
+  static std::vector<std::unique_ptr<Buffers>>& Pool();  // this thread's
+
+  const WindowEvents& ev_;
+  WarpModel model_;
+  PixelRoi roi_;
+  ContrastOptions opt_;
+  cv::Mat kernel_;                 // 1-D Gaussian
+  std::unique_ptr<Buffers> buf_ = TakeBuffers();
+  std::vector<float>&u_ = buf_->u, &v_ = buf_->v, &dt_ = buf_->dt;  // the events in padded ROI pixels, by image row (float: half the bytes to stream)
+  cv::Mat& padded_ = buf_->padded;
+  cv::Mat votes_;                  // the ROI inside padded_
+  cv::Mat &blurred_ = buf_->blurred, &work_ = buf_->work, &work2_ = buf_->work2, &gx_ = buf_->gx, &gy_ = buf_->gy,
+          &adj_ = buf_->adj, &adj_padded_ = buf_->adj_padded;
+  std::vector<Slope>& slopes_ = buf_->slopes;
   double identity_ = 1;
   size_t evaluations_ = 0;
 };

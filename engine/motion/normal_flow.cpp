@@ -194,4 +194,150 @@ std::optional<NormalFlow> FitNormalFlow(const PixelEventIndex& index, int u, int
   return FitPlane(smp, static_cast<double>(tc), band, opt);  // T is relative to tc
 }
 
+namespace {
+
+// The least-squares plane t = a dx + b dy + c through the samples flagged in `use`;
+// false when they do not determine it.
+bool FitPlaneLs(const float* X, const float* Y, const float* T, const uint8_t* use, int n, double p[3]) {
+  double sxx = 0, sxy = 0, sx = 0, syy = 0, sy = 0, s1 = 0, sxt = 0, syt = 0, st = 0;
+  for (int k = 0; k < n; ++k) {
+    if (!use[k]) continue;
+    const double x = X[k], y = Y[k], t = T[k];
+    sxx += x * x, sxy += x * y, sx += x, syy += y * y, sy += y, s1 += 1, sxt += x * t, syt += y * t, st += t;
+  }
+  const double c00 = syy * s1 - sy * sy, c01 = sx * sy - sxy * s1, c02 = sxy * sy - syy * sx;
+  const double det = sxx * c00 + sxy * c01 + sx * c02;
+  if (!(std::fabs(det) > 1e-6 * std::max(1.0, s1 * s1 * s1))) return false;
+  const double c11 = sxx * s1 - sx * sx, c12 = sxy * sx - sxx * sy, c22 = sxx * syy - sxy * sxy;
+  p[0] = (c00 * sxt + c01 * syt + c02 * st) / det;
+  p[1] = (c01 * sxt + c11 * syt + c12 * st) / det;
+  p[2] = (c02 * sxt + c12 * syt + c22 * st) / det;
+  return true;
+}
+
+// Flags the samples within inlier_px of the plane's edge (time residual <= inlier_px |g|) and counts them.
+int MarkInliers(const float* X, const float* Y, const float* T, int n, double a, double b, double c, double tol,
+                uint8_t* use) {
+  const float fa = static_cast<float>(a), fb = static_cast<float>(b), fc = static_cast<float>(c);
+  const float ftol = static_cast<float>(tol);
+  int count = 0;
+  for (int k = 0; k < n; ++k) {
+    const float r = T[k] - (fa * X[k] + fb * Y[k] + fc);
+    use[k] = static_cast<uint8_t>(std::fabs(r) <= ftol);
+    count += use[k];
+  }
+  return count;
+}
+
+}  // namespace
+
+std::optional<NormalFlow> FitNormalFlowConsensus(const PixelEventIndex& index, int u, int v, double t_centre_s,
+                                                 double span_s, const NormalFlowOptions& opt,
+                                                 const ConsensusOptions& co) {
+  const PixelRoi& roi = index.roi();
+  const int r = std::min(opt.radius_px, 16);
+  if (u - r < 0 || v - r < 0 || u + r >= roi.width() || v + r >= roi.height()) return std::nullopt;
+  // The anchor: the centre pixel's event nearest in time to the expected time.
+  const float* c0 = index.begin(u, v);
+  const float* c1 = index.end(u, v);
+  if (c0 == c1) return std::nullopt;
+  float anchor = *c0;
+  for (const float* t = c0; t != c1; ++t)
+    if (std::fabs(*t - t_centre_s) < std::fabs(anchor - t_centre_s)) anchor = *t;
+  // Every event of the window; times relative to the anchor. Windows holding more
+  // than max_samples events are subsampled evenly (dense data: every edge is well sampled).
+  int total = 0;
+  for (int dy = -r; dy <= r; ++dy) {
+    const uint32_t* st = index.starts(u - r, v + dy);
+    total += static_cast<int>(st[2 * r + 1] - st[0]);
+  }
+  const int cap = std::min(co.max_samples, 1024);
+  const int stride = std::max(1, (total + cap - 1) / cap);
+  alignas(16) float X[1024], Y[1024], T[1024];
+  uint8_t use[1024], best_use[1024];
+  int n = 0, seen = 0;
+  const float* times = index.times();
+  for (int dy = -r; dy <= r; ++dy) {
+    const uint32_t* st = index.starts(u - r, v + dy);
+    for (int j = 0; j <= 2 * r; ++j)
+      for (uint32_t k = st[j]; k < st[j + 1]; ++k)
+        if (seen++ % stride == 0 && n < cap) {
+          X[n] = static_cast<float>(j - r);
+          Y[n] = static_cast<float>(dy);
+          T[n] = times[k] - anchor;
+          ++n;
+        }
+  }
+  if (n < co.min_inliers) return std::nullopt;
+  // |grad t| bounds: no edge slower than min_speed_px_per_window over the window, none faster than max_speed.
+  const double g_max = span_s / std::max(1e-6, co.min_speed_px_per_window);
+  const double g_min = 1.0 / opt.max_speed_px_s;
+  const long pairs = static_cast<long>(n) * (n - 1) / 2;
+  const bool all = pairs <= co.max_hypotheses;
+  const int hypotheses = all ? static_cast<int>(pairs) : co.max_hypotheses;
+  uint32_t rng = 0x9e3779b9u ^ (static_cast<uint32_t>(u) * 73856093u) ^ (static_cast<uint32_t>(v) * 19349663u);
+  const auto next = [&rng]() {  // xorshift32: deterministic, per point
+    rng ^= rng << 13, rng ^= rng >> 17, rng ^= rng << 5;
+    return rng;
+  };
+  // A hypothesis scores count x log(span / (2 tol)), the log-likelihood ratio of its
+  // events against events spread evenly over the window's time (MSAC-like): a steep
+  // plane's wide time tolerance takes in other edges' events too and would win on
+  // the count alone, while the count less the events expected within the tolerance
+  // by chance over-penalised it (slow flows came out too fast).
+  double best_score = 0;
+  int best = 0;
+  int i = 0, j = 1;
+  for (int h = 0; h < hypotheses; ++h) {
+    if (all) {
+      if (h > 0 && ++j >= n) ++i, j = i + 1;
+    } else {
+      i = static_cast<int>(next() % static_cast<uint32_t>(n));
+      j = static_cast<int>(next() % static_cast<uint32_t>(n - 1));
+      j += j >= i;
+    }
+    // The plane through the anchor (0, 0, 0) and samples i and j.
+    const double det = static_cast<double>(X[i]) * Y[j] - static_cast<double>(X[j]) * Y[i];
+    if (std::fabs(det) < 0.5) continue;  // collinear with the centre (or at it)
+    const double a = (static_cast<double>(T[i]) * Y[j] - static_cast<double>(T[j]) * Y[i]) / det;
+    const double b = (static_cast<double>(X[i]) * T[j] - static_cast<double>(X[j]) * T[i]) / det;
+    const double g = std::sqrt(a * a + b * b);  // hypot's care for overflow is not needed here
+    if (!(g >= g_min && g <= g_max)) continue;
+    const double tol = co.inlier_px * g;
+    const int count = MarkInliers(X, Y, T, n, a, b, 0.0, tol, use);
+    const double score = count * std::log(std::max(span_s, 1e-9) / (2 * tol));
+    if (score > best_score) best_score = score, best = count, std::copy(use, use + n, best_use);
+  }
+  if (best < co.min_inliers) return std::nullopt;
+  // Least squares on the consensus, its inliers taken again from the refined plane once.
+  double p[3];
+  if (!FitPlaneLs(X, Y, T, best_use, n, p)) return std::nullopt;
+  double g = std::hypot(p[0], p[1]);
+  if (!(g >= g_min && g <= g_max)) return std::nullopt;
+  const int again = MarkInliers(X, Y, T, n, p[0], p[1], p[2], co.inlier_px * g, use);
+  if (again >= co.min_inliers && FitPlaneLs(X, Y, T, use, n, p)) {
+    g = std::hypot(p[0], p[1]);
+    if (!(g >= g_min && g <= g_max)) return std::nullopt;
+  } else {
+    std::copy(best_use, best_use + n, use);
+  }
+  double r2 = 0;
+  int m = 0;
+  for (int k = 0; k < n; ++k)
+    if (use[k]) {
+      const double res = T[k] - (p[0] * X[k] + p[1] * Y[k] + p[2]);
+      r2 += res * res, ++m;
+    }
+  const double g2 = p[0] * p[0] + p[1] * p[1];
+  NormalFlow f;
+  f.a = p[0];
+  f.b = p[1];
+  f.t = anchor + p[2];
+  f.nx = p[0] / g2;
+  f.ny = p[1] / g2;
+  f.rms_s = std::sqrt(r2 / std::max(1, m));
+  f.events = m;
+  return f;
+}
+
 }  // namespace saccade::motion

@@ -33,6 +33,25 @@ struct NormalFlow {
   int events = 0;          // events used
 };
 
+// Consensus plane fit, for windows in which several edges cross the same pixels
+// (texture moving a few pixels per window): every event of the (2r+1)^2 window is a
+// sample, planes through the centre pixel's event nearest to t_centre_s and two
+// other events are hypothesised (all pairs, or max_hypotheses random ones), and the
+// plane with the most events on it, for its tolerance, wins; an event lies on a
+// plane when it is within inlier_px pixels of the edge the plane places at its
+// time. Least squares on the winner's events gives the result. No event is selected by its time, so the
+// fitted slope is not flattened towards the centre's time, as a time band does.
+struct ConsensusOptions {
+  double inlier_px = 0.75;
+  int min_inliers = 6;
+  int max_hypotheses = 128;
+  int max_samples = 192;
+  double min_speed_px_per_window = 0.5;  // slower "edges" (|grad t| > span / this) are rejected
+};
+std::optional<NormalFlow> FitNormalFlowConsensus(const PixelEventIndex& index, int u, int v, double t_centre_s,
+                                                 double window_span_s, const NormalFlowOptions& options = {},
+                                                 const ConsensusOptions& consensus = {});
+
 // Fits the plane around ROI-relative pixel (u, v) to the events of the window
 // inside the time band (per pixel: their mean time, weighted by their count).
 // t_centre_s and gradient_hint (s/px) are the expected time at the centre and the

@@ -43,6 +43,18 @@ inline uint32_t CellOf(int16_t col, int16_t row, const PixelRoi& roi, int w, int
 
 }  // namespace
 
+double PixelEventIndex::RecrossedShare(double span_s, double fraction_of_span) const {
+  const float limit = static_cast<float>(span_s * fraction_of_span);
+  size_t multi = 0, spread = 0;
+  for (size_t c = 0; c + 1 < start_.size(); ++c) {
+    const uint32_t b = start_[c], e = start_[c + 1];
+    if (e - b < 2) continue;
+    ++multi;
+    spread += times_[e - 1] - times_[b] > limit;  // times are in order within a pixel
+  }
+  return multi ? static_cast<double>(spread) / static_cast<double>(multi) : 0.0;
+}
+
 void GatherNearestTimes(const WindowEvents& ev, const PixelRoi& roi, const NearestTimes& out) {
   const int w = std::max(0, roi.width()), h = std::max(0, roi.height());
   const size_t cells = static_cast<size_t>(w) * static_cast<size_t>(h);
@@ -66,8 +78,12 @@ void GatherNearestTimes(const WindowEvents& ev, const PixelRoi& roi, const Neare
   }
 }
 
-PixelEventIndex::PixelEventIndex(const WindowEvents& ev, const PixelRoi& roi, const NearestTimes* nearest)
-    : roi_(roi) {
+PixelEventIndex::PixelEventIndex(const WindowEvents& ev, const PixelRoi& roi, const NearestTimes* nearest) {
+  Rebuild(ev, roi, nearest);
+}
+
+void PixelEventIndex::Rebuild(const WindowEvents& ev, const PixelRoi& roi, const NearestTimes* nearest) {
+  roi_ = roi;
   const int w = std::max(0, roi.width()), h = std::max(0, roi.height());
   const uint32_t cells = static_cast<uint32_t>(w) * static_cast<uint32_t>(h);
   const size_t n = ev.size();

@@ -30,6 +30,9 @@ class PixelEventIndex {
   // With `nearest`, the pass that places the events also gathers each pixel's
   // nearest-in-time event of one polarity into it.
   PixelEventIndex(const WindowEvents& events, const PixelRoi& roi, const NearestTimes* nearest = nullptr);
+  // The same for another window, reusing this index's memory (an estimator called per
+  // window would otherwise have the kernel map and zero fresh pages every time).
+  void Rebuild(const WindowEvents& events, const PixelRoi& roi, const NearestTimes* nearest = nullptr);
   const PixelRoi& roi() const { return roi_; }
   // Times t_k - t_ref (s) of the events at ROI-relative pixel (u, v), in time order.
   const float* begin(int u, int v) const { return times_.data() + start_[cell(u, v)]; }
@@ -38,6 +41,10 @@ class PixelEventIndex {
   // Index positions of the first events of pixels (u, v), (u + 1, v), ...: the pixels
   // of a row are one run, pixel u + j's events in [starts[j], starts[j + 1]).
   const uint32_t* starts(int u, int v) const { return start_.data() + cell(u, v); }
+  // Of the pixels with two events or more, the share whose events span more than
+  // `fraction_of_span` of `span_s`: high when several edges cross the same pixels in
+  // the window (texture moving a few pixels), low for outlines that pass once.
+  double RecrossedShare(double span_s, double fraction_of_span = 0.25) const;
 
  private:
   template <bool kNearest>

@@ -35,14 +35,15 @@ motion::NearestTimes RawSurface(LinearTimeSurface* s, const motion::WindowEvents
 
 void SmoothLinearTimeSurface(LinearTimeSurface* s, const LtsOptions& opt) {
   if (!opt.smooth) return;
-  cv::Mat m, b;
+  // The intermediates are kept per thread: fresh full-sensor images cost page faults.
+  thread_local cv::Mat m, b;
   cv::medianBlur(s->raw, m, 3);
   if (opt.bilateral_diameter > 0)
     BilateralFilter(m, b, opt.bilateral_diameter, opt.bilateral_sigma_time_s, opt.bilateral_sigma_space_px);
   else
     b = m;
   if (opt.gaussian_sigma_px > 0) cv::GaussianBlur(b, s->smoothed, cv::Size(0, 0), opt.gaussian_sigma_px);
-  else s->smoothed = b;
+  else b.copyTo(s->smoothed);
 }
 
 LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const motion::PixelRoi& roi,
@@ -57,10 +58,17 @@ LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const m
 LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& ev, const motion::PixelRoi& roi,
                                          const LtsOptions& opt, std::optional<motion::PixelEventIndex>* index) {
   LinearTimeSurface s;
-  const motion::NearestTimes nt = RawSurface(&s, ev, roi, opt);
-  index->emplace(ev, roi, roi.empty() ? nullptr : &nt);
-  SmoothLinearTimeSurface(&s, opt);
+  BuildLinearTimeSurfaceInto(ev, roi, opt, &s, index);
   return s;
+}
+
+void BuildLinearTimeSurfaceInto(const motion::WindowEvents& ev, const motion::PixelRoi& roi, const LtsOptions& opt,
+                                LinearTimeSurface* s, std::optional<motion::PixelEventIndex>* index) {
+  const motion::NearestTimes nt = RawSurface(s, ev, roi, opt);
+  if (index->has_value()) (*index)->Rebuild(ev, roi, roi.empty() ? nullptr : &nt);
+  else index->emplace(ev, roi, roi.empty() ? nullptr : &nt);
+  if (opt.smooth) SmoothLinearTimeSurface(s, opt);
+  else s->smoothed.release();
 }
 
 cv::Mat LinearTimeSurfaceImage(const EventSpan& window, int width, int height) {

@@ -37,6 +37,11 @@ struct LinearTimeSurface {
 // Events are placed at their nearest undistorted pixel; those outside the ROI are ignored.
 LinearTimeSurface BuildLinearTimeSurface(const motion::WindowEvents& events, const motion::PixelRoi& roi,
                                          const LtsOptions& options = {});
+// BuildLinearTimeSurface with the pixel index, into *s and *index, reusing their
+// memory when the region's size is unchanged (per-window estimators).
+void BuildLinearTimeSurfaceInto(const motion::WindowEvents& events, const motion::PixelRoi& roi,
+                                const LtsOptions& options, LinearTimeSurface* s,
+                                std::optional<motion::PixelEventIndex>* index);
 // The smoothing chain on s->raw into s->smoothed (nothing unless options.smooth).
 void SmoothLinearTimeSurface(LinearTimeSurface* s, const LtsOptions& options);
 // The same surface, and the events bucketed by pixel (for plane fits) in *index,

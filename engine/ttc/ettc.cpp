@@ -153,13 +153,26 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
     return out;
   }
   // Plane fits bucket the window's events by pixel, in the pass that builds the
-  // LTS; the LTS-gradient variant needs no bucketing.
-  std::optional<motion::PixelEventIndex> index;
-  const repr::LinearTimeSurface lts = opt.flow_source == FlowSource::kPlaneFit
-                                          ? repr::BuildLinearTimeSurface(ev, roi, opt.lts, &index)
-                                          : repr::BuildLinearTimeSurface(ev, roi, opt.lts);
+  // LTS; the LTS-gradient variant needs no bucketing. The surface, the index and the
+  // gradient images cover the whole region and are kept per thread from one window to
+  // the next: fresh ones cost more in page faults than the estimate (whole-sensor
+  // windows: 124 against 21 ms).
+  thread_local repr::LinearTimeSurface lts;
+  thread_local std::optional<motion::PixelEventIndex> bucketed;
+  const bool fits = opt.flow_source != FlowSource::kLtsGradient;
+  if (fits) repr::BuildLinearTimeSurfaceInto(ev, roi, opt.lts, &lts, &bucketed);
+  else lts = repr::BuildLinearTimeSurface(ev, roi, opt.lts);
+  const motion::PixelEventIndex* index = fits ? &*bucketed : nullptr;
   const cv::Mat& S = lts.surface();
-  cv::Mat gx, gy, gxx, gyy, gxy;
+  bool consensus = opt.flow_source == FlowSource::kConsensus;
+  if (index) {
+    out.recrossed = index->RecrossedShare(ev.span_s);
+    consensus = consensus || (opt.flow_source == FlowSource::kPlaneFit && out.recrossed > opt.recrossed_share);
+  }
+  out.normal_flow = !index ? "lts" : consensus ? "consensus" : "band";
+  motion::NormalFlowOptions wide = opt.flow;
+  wide.radius_px = std::min(16, opt.flow.radius_px + 1);  // the consensus tolerates other edges in a wider window
+  thread_local cv::Mat gx, gy, gxx, gyy, gxy;
   cv::Sobel(S, gx, CV_32F, 1, 0, 3, 1.0 / 8);
   cv::Sobel(S, gy, CV_32F, 0, 1, 3, 1.0 / 8);
   cv::Sobel(gx, gxx, CV_32F, 1, 0, 3, 1.0 / 8);
@@ -168,7 +181,7 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
 
   // Contour band: steep enough, smooth enough, an event there, away from the sentinel.
   std::vector<std::pair<int, int>> quadrant[4];
-  const int margin = opt.flow.radius_px + 1;
+  const int margin = (consensus ? wide : opt.flow).radius_px + 1;
   const double sentinel = lts.empty_value;
   for (int v = margin; v < S.rows - margin; ++v) {
     const float* s = S.ptr<float>(v);
@@ -215,7 +228,9 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
     // The local plane t = a dx + b dy + t_point (s, px).
     double a = gx.at<float>(v, u), b = gy.at<float>(v, u), t_point = t_s;
     if (index) {
-      const auto f = motion::FitNormalFlow(*index, u, v, t_s, std::hypot(a, b), opt.flow);
+      const auto f = consensus
+                         ? motion::FitNormalFlowConsensus(*index, u, v, t_s, ev.span_s, wide, opt.consensus)
+                         : motion::FitNormalFlow(*index, u, v, t_s, std::hypot(a, b), opt.flow);
       if (!f) continue;
       // The plane's time at the point, not the LTS value: the nearest-in-time rule
       // pulls LTS values towards t_ref by a fraction of a pixel's crossing time,

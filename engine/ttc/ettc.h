@@ -72,7 +72,12 @@ Registration Register(const repr::LinearTimeSurface& lts, const motion::PixelFra
 
 // Where the normal flow of a contour point comes from.
 enum class FlowSource {
-  kPlaneFit,    // a robust plane fit to the window's events around the point (default)
+  // Plane fits to the window's events around the point (default): in a time band
+  // (kBand), or, in windows where several edges cross the same pixels (the
+  // PixelEventIndex's RecrossedShare above EttcOptions::recrossed_share), by consensus.
+  kPlaneFit,
+  kBand,        // always the time-band fit (motion::FitNormalFlow)
+  kConsensus,   // always the consensus fit (motion::FitNormalFlowConsensus), one pixel wider
   kLtsGradient, // the smoothed LTS's Sobel gradient at the point (fast; no pass over the events)
 };
 
@@ -80,6 +85,11 @@ struct EttcOptions {
   FlowSource flow_source = FlowSource::kPlaneFit;
   repr::LtsOptions lts;
   motion::NormalFlowOptions flow;
+  motion::ConsensusOptions consensus;
+  // kPlaneFit: the share of re-crossed pixels above which the consensus fit is used.
+  // Outlines passing once (the simulated cars and sliders) stay below 0.6; slowly
+  // moving texture (ventral-landing) is above 0.65.
+  double recrossed_share = 0.65;
   double min_gradient_sq = 1e-7;        // (s/px)^2: flatter LTS pixels are not contour
   double max_second_derivative = 1e-3;  // (s/px^2)^2: curvature energy bound of the contour band
   int points_per_quadrant = 150;        // of gradient direction (the paper: 4 x 500)
@@ -97,6 +107,8 @@ struct EttcEstimate {
   bool ok = false;
   int points = 0;   // contour points sampled
   int flows = 0;    // normal flows fitted
+  const char* normal_flow = "";  // which fit gave them: "band", "consensus" or "lts"
+  double recrossed = 0;          // the window's share of re-crossed pixels (plane fits)
   LinearSolve linear;
   Registration registration;
   std::vector<ContourPoint> contour;  // the sampled points (for display and for CMax)

@@ -154,6 +154,7 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
       e.a = est.a;
       ok = est.ok;
       e.reason = est.reason;
+      e.normal_flow = est.normal_flow;
       break;
     }
     case TtcMethod::kEttcCmax: {
@@ -162,6 +163,7 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
       // a coarse divergence grid (the result says which).
       const bool linear = est.ok;
       e.init = linear ? "linear" : "grid";
+      e.normal_flow = est.normal_flow;
       const auto r = linear ? cmax({motion::WarpKind::kTimeVariantAffine}, est.a.data(), {})
                             : cmax({motion::WarpKind::kTimeVariantAffine}, zero, {{}, {}, DivergenceGrid()}, true);
       e.a = Eigen::Vector3d(r.theta[0], r.theta[1], r.theta[2]);

@@ -9,7 +9,12 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
+#include "engine/io/open.h"
 #include "engine/motion/cmax.h"
+#include "engine/session/rig.h"
+#include "engine/sim/scenario.h"
+#include "engine/ttc/ttc_runner.h"
+#include "tests/bench/bench_files.h"
 #include "engine/motion/normal_flow.h"
 #include "engine/repr/bilateral.h"
 #include "engine/repr/linear_time_surface.h"
@@ -130,6 +135,80 @@ void BM_EttcCmaxRefinement(benchmark::State& state) {
   Label(state, win);
 }
 BENCHMARK(BM_EttcCmaxRefinement)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
+
+// A divergence benchmark's batch: 0.5 s of the ventral-landing scenario (1280x720,
+// divergence 0.055 /s held constant) over the whole sensor, about 75 k events, as
+// saccade-cli ttc --batches-us 500000 estimates it: gathering the batch's events
+// from the recording and the estimate (TtcRunner::Single), beside a memcpy of them.
+struct Batch {
+  std::unique_ptr<io::Recording> rec;
+  std::optional<ttc::TtcInputs> inputs;
+  int64_t t0_us = 500000, t1_us = 1000000;
+  size_t events = 0;
+};
+
+const Batch& TheBatch() {
+  static const Batch batch = [] {
+    cv::setNumThreads(1);
+    Batch b;
+    const std::string dir = bench::TempDir() + "/ventral";
+    sim::ScenarioParams p;
+    p.seed = 1;
+    p.duration_s = 1.0;
+    p.options = {{"divergence_start", "0.055"}, {"divergence_end", "0.055"}};
+    if (!sim::GenerateOnce(*sim::FindScenario("ventral-landing"), p, dir, Progress()).ok()) std::abort();
+    io::OpenOptions o;
+    o.use_cache = false;
+    auto rec = io::OpenRecording(dir + "/session.saccade", o);
+    auto rig = ReadRigJson(dir + "/rig.json");
+    if (!rec.ok() || !rig.ok()) std::abort();
+    b.rec = std::move(rec).value();
+    ttc::TtcInputs in;
+    in.events = b.rec->events.span();
+    in.undistorter = motion::Undistorter(rig->event_camera);
+    in.track = ttc::BoxTrack::Fixed({0, 0, 1280, 720});
+    b.inputs = std::move(in);
+    b.events = b.rec->events.span().slice(b.t0_us, b.t1_us).size();
+    return b;
+  }();
+  return batch;
+}
+
+void BatchLabel(benchmark::State& state, const Batch& b) {
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * b.events));
+  state.counters["events"] = static_cast<double>(b.events);
+}
+
+void BM_BatchMemcpyReference(benchmark::State& state) {
+  const Batch& b = TheBatch();
+  const EventSpan span = b.rec->events.span().slice(b.t0_us, b.t1_us);
+  std::vector<Event> dst(span.size());
+  for (auto _ : state) {
+    std::memcpy(dst.data(), span.data(), span.size() * sizeof(Event));
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * span.size() * sizeof(Event)));
+  BatchLabel(state, b);
+}
+BENCHMARK(BM_BatchMemcpyReference)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
+
+void BatchEstimate(benchmark::State& state, ttc::TtcMethod method) {
+  const Batch& b = TheBatch();
+  ttc::TtcRunOptions o;
+  o.method = method;
+  ttc::TtcRunner runner(*b.inputs, o);
+  double az = 0;
+  for (auto _ : state) {
+    auto e = runner.Single(b.t0_us, b.t1_us);
+    az = e.ok() && e->valid ? e->a.z() : std::nan("");
+  }
+  state.counters["a_z"] = az;  // the truth: 0.055
+  BatchLabel(state, b);
+}
+void BM_BatchEttc(benchmark::State& state) { BatchEstimate(state, ttc::TtcMethod::kEttc); }
+BENCHMARK(BM_BatchEttc)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
+void BM_BatchEttcCmax(benchmark::State& state) { BatchEstimate(state, ttc::TtcMethod::kEttcCmax); }
+BENCHMARK(BM_BatchEttcCmax)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", Fastest);
 
 // Stages of one linear-only estimate, each alone on the benchmark window.
 cv::Mat RawLts(const Window& win) {

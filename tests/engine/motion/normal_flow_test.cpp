@@ -68,6 +68,68 @@ TEST(NormalFlow, RobustToOutliers) {
   EXPECT_NEAR(std::atan2(f->ny, f->nx), 0.4, 0.02);
 }
 
+// Parallel edges `period` px apart moving at `speed` px/s over a window of span_s:
+// a slowly moving texture, each pixel crossed by several edges.
+WindowEvents MovingStripes(double angle, double speed, double period, double span_s) {
+  WindowEvents w;
+  w.frame = {1, 1, 0, 0};
+  const double c = std::cos(angle), s = std::sin(angle);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 40; ++x)
+      for (int k = -40; k <= 40; ++k) {
+        const double t = ((x - 20) * c + (y - 20) * s - k * period) / speed;  // t - t_ref
+        if (std::fabs(t) <= span_s / 2)
+          w.push(Eigen::Vector2f(static_cast<float>(x), static_cast<float>(y)), static_cast<float>(-t), -1);
+      }
+  w.span_s = span_s;
+  SortByRow(&w);
+  return w;
+}
+
+TEST(NormalFlow, ConsensusFitRecoversAnEdgeExactly) {
+  for (const int radius : {3, 4})
+    for (double angle : {0.0, 0.7, 2.0, -2.5}) {
+      const WindowEvents w = MovingEdge(angle, 250, 0, 1);
+      const PixelEventIndex index(w, {0, 0, 40, 40});
+      NormalFlowOptions o;
+      o.radius_px = radius;
+      const auto f = FitNormalFlowConsensus(index, 20, 20, 0.0, w.span_s, o);
+      ASSERT_TRUE(f.has_value()) << angle;
+      EXPECT_NEAR(f->nx, 250 * std::cos(angle), 1e-2) << angle << " r " << radius;
+      EXPECT_NEAR(f->ny, 250 * std::sin(angle), 1e-2) << angle << " r " << radius;
+      EXPECT_NEAR(f->t, 0.0, 1e-6);
+      EXPECT_EQ(f->events, (2 * radius + 1) * (2 * radius + 1));
+    }
+}
+
+// Edges 4 px apart moving 12 px over the window: every pixel is crossed three times.
+// The consensus fit finds the one edge through the centre; the time-band fit's band
+// (6 px of crossing time) takes in the neighbouring edges' events as well.
+TEST(NormalFlow, ConsensusFitFollowsOneOfSeveralEdgesCrossingEachPixel) {
+  for (double angle : {0.3, 1.9}) {
+    const WindowEvents w = MovingStripes(angle, 24, 4, 0.5);
+    const PixelEventIndex index(w, {0, 0, 40, 40});
+    NormalFlowOptions o;
+    o.radius_px = 4;
+    const auto f = FitNormalFlowConsensus(index, 20, 20, 0.0, w.span_s, o);
+    ASSERT_TRUE(f.has_value()) << angle;
+    EXPECT_NEAR(std::hypot(f->nx, f->ny), 24, 0.05) << angle;
+    EXPECT_NEAR(std::atan2(f->ny, f->nx), angle, 1e-3) << angle;
+    EXPECT_NEAR(f->t, 0.0, 1e-4) << angle;
+    // 243 events in the window, more than the 192 samples taken: every second one is used.
+    EXPECT_GE(f->events, 36) << angle;
+    const auto band = FitNormalFlow(index, 20, 20, 0.0, 1.0 / 24, o);
+    if (band) EXPECT_GT(std::fabs(std::hypot(band->nx, band->ny) - 24), 1.0) << angle;
+  }
+}
+
+TEST(NormalFlow, RecrossedShareTellsOutlinesFromSlowTexture) {
+  const WindowEvents edge = MovingEdge(0.7, 250, 0, 1);  // one event per pixel
+  EXPECT_DOUBLE_EQ(PixelEventIndex(edge, {0, 0, 40, 40}).RecrossedShare(edge.span_s), 0.0);
+  const WindowEvents stripes = MovingStripes(0.7, 24, 4, 0.5);  // three crossings 1/6 s apart
+  EXPECT_DOUBLE_EQ(PixelEventIndex(stripes, {0, 0, 40, 40}).RecrossedShare(stripes.span_s), 1.0);
+}
+
 TEST(NormalFlow, RejectsTooFewEventsBordersAndFlatFits) {
   const WindowEvents w = MovingEdge(0.0, 250, 0, 3);
   const PixelEventIndex index(w, {0, 0, 40, 40});
