@@ -155,8 +155,8 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
   // Plane fits bucket the window's events by pixel, in the pass that builds the
   // LTS; the LTS-gradient variant needs no bucketing. The surface, the index and the
   // gradient images cover the whole region and are kept per thread from one window to
-  // the next: fresh ones cost more in page faults than the estimate (whole-sensor
-  // windows: 124 against 21 ms).
+  // the next: fresh ones cost more in page faults than the estimate itself (a
+  // whole-sensor batch, with ContrastFunction's buffer pool: 124 against 22 ms).
   thread_local repr::LinearTimeSurface lts;
   thread_local std::optional<motion::PixelEventIndex> bucketed;
   const bool fits = opt.flow_source != FlowSource::kLtsGradient;
