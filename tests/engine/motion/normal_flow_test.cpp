@@ -119,7 +119,9 @@ TEST(NormalFlow, ConsensusFitFollowsOneOfSeveralEdgesCrossingEachPixel) {
     // 243 events in the window, more than the 192 samples taken: every second one is used.
     EXPECT_GE(f->events, 36) << angle;
     const auto band = FitNormalFlow(index, 20, 20, 0.0, 1.0 / 24, o);
-    if (band) EXPECT_GT(std::fabs(std::hypot(band->nx, band->ny) - 24), 1.0) << angle;
+    if (band) {
+      EXPECT_GT(std::fabs(std::hypot(band->nx, band->ny) - 24), 1.0) << angle;
+    }
   }
 }
 
