@@ -357,6 +357,7 @@ int TtcCommand::RunBatches(const std::vector<ttc::TtcMethod>& methods, const ttc
   }
   const auto cell = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string(); };
   nlohmann::json all = nlohmann::json::array();
+  std::vector<std::pair<std::string, ttc::DivergenceBatches>> runs;
   for (ttc::TtcMethod m : methods) {
     ttc::TtcRunOptions o = opt_;
     o.method = m;
@@ -404,8 +405,15 @@ int TtcCommand::RunBatches(const std::vector<ttc::TtcMethod>& methods, const ttc
         if (!b.estimate.valid) ctx_.out << "  " << b.t0_us << " .. " << b.t1_us << " us: " << b.reason << "\n";
     }
     all.push_back(std::move(j));
+    runs.emplace_back(ttc::TtcMethodName(m), std::move(r).value());
   }
   if (csv.is_open() && !csv) return Fail(Status::IoError("cannot write " + csv_));
+  if (!table_.empty()) {
+    std::ofstream f(table_);
+    const bool md = table_.size() > 3 && table_.substr(table_.size() - 3) == ".md";
+    f << (md ? ttc::BatchesMarkdown(runs) : ttc::BatchesCsv(runs));
+    if (!f) return Fail(Status::IoError("cannot write " + table_));
+  }
   if (json_) ctx_.out << (methods.size() == 1 ? all[0] : nlohmann::json{{"methods", all}}).dump(2) << "\n";
   return kExitOk;
 }

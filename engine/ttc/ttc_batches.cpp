@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "engine/eval/ttc_metrics.h"
 #include "engine/io/csv_table.h"
@@ -40,6 +41,51 @@ Result<DivergenceTruth> ReadDivergenceCsv(const std::string& path) {
     t.divergence.push_back(*d);
   }
   return t;
+}
+
+namespace {
+
+struct BatchesRow {
+  std::string method, valid, median, worst, runtime;
+  size_t batches = 0;
+};
+
+std::string Fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.*f", digits, v);
+  return b;
+}
+
+std::vector<BatchesRow> Rows(const std::vector<std::pair<std::string, DivergenceBatches>>& runs) {
+  std::vector<BatchesRow> rows;
+  for (const auto& [method, r] : runs) {
+    std::vector<double> rt;
+    for (const auto& b : r.batches) rt.push_back(b.estimate.runtime_ms);
+    rows.push_back({method, Fixed(100 * r.valid_fraction, 0) + " %", Fixed(r.median_error_percent, 2),
+                    Fixed(r.max_error_percent, 2), Fixed(eval::Percentile(rt, 0.5), 0), r.batches.size()});
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::string BatchesMarkdown(const std::vector<std::pair<std::string, DivergenceBatches>>& runs) {
+  std::string s = "| method | batches | valid | median % | worst % | runtime median, ms |\n|---|---|---|---|---|---|\n";
+  for (const auto& r : Rows(runs))
+    s += "| " + r.method + " | " + std::to_string(r.batches) + " | " + r.valid + " | " + r.median + " | " + r.worst +
+         " | " + r.runtime + " |\n";
+  return s;
+}
+
+std::string BatchesCsv(const std::vector<std::pair<std::string, DivergenceBatches>>& runs) {
+  std::string s = "method,batches,valid_percent,median_error_percent,max_error_percent,median_runtime_ms\n";
+  for (auto r : Rows(runs)) {
+    r.valid.resize(r.valid.size() - 2);  // the number without " %"
+    s += r.method + "," + std::to_string(r.batches) + "," + r.valid + "," + r.median + "," + r.worst + "," + r.runtime +
+         "\n";
+  }
+  return s;
 }
 
 Result<DivergenceBatches> RunBatches(TtcRunner* runner, int64_t from_us, int64_t to_us, int64_t batch_us,

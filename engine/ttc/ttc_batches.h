@@ -46,6 +46,11 @@ struct DivergenceBatches {
   double max_error_percent = std::numeric_limits<double>::quiet_NaN();
 };
 
+// The method comparison of a batch run: per method, batches, valid share, median and
+// worst divergence error (%), median runtime (ms); Markdown or CSV.
+std::string BatchesMarkdown(const std::vector<std::pair<std::string, DivergenceBatches>>& runs);
+std::string BatchesCsv(const std::vector<std::pair<std::string, DivergenceBatches>>& runs);
+
 // One runner.Single() per batch [t, t + batch_us) for t = from_us, from_us + batch_us,
 // ... while the batch ends by to_us.
 Result<DivergenceBatches> RunBatches(TtcRunner* runner, int64_t from_us, int64_t to_us, int64_t batch_us,

@@ -190,8 +190,8 @@ TEST(TtcCli, BatchesAreScoredAgainstTheGroundTruthDivergence) {
       f << t0 << "," << t0 + 100000 << "," << 1.0 / (1.25 - (t0 + 50000 - 500000) * 1e-6) << "\n";
   }
   const auto j = RunJson({"ttc", rec, "--batches-us", "100000", "--from", "350000", "--to", "650000", "--method",
-                          "cmax-tv-affine", "--gt-divergence", gt, "--json", "--size", "320x240", "--cache-dir",
-                          dir + "/cache"});
+                          "cmax-tv-affine", "--gt-divergence", gt, "--json", "--table", dir + "/batches.md", "--size",
+                          "320x240", "--cache-dir", dir + "/cache"});
   ASSERT_FALSE(j.contains("error")) << j.dump();
   ASSERT_EQ(j["batches"].size(), 3u);
   EXPECT_EQ(j["batch_us"], 100000);
@@ -207,6 +207,16 @@ TEST(TtcCli, BatchesAreScoredAgainstTheGroundTruthDivergence) {
   }
   EXPECT_LT(j["divergence_error_percent"]["max"].get<double>(), 8.0);
   EXPECT_LE(j["divergence_error_percent"]["median"].get<double>(), j["divergence_error_percent"]["max"].get<double>());
+  // The method table, as scripts/accuracy rewrites it into docs/ACCURACY.md.
+  std::ifstream table(dir + "/batches.md");
+  std::string header, rule, row;
+  std::getline(table, header);
+  std::getline(table, rule);
+  std::getline(table, row);
+  EXPECT_EQ(header, "| method | batches | valid | median % | worst % | runtime median, ms |");
+  char median[16];
+  std::snprintf(median, sizeof(median), "%.2f", j["divergence_error_percent"]["median"].get<double>());
+  EXPECT_EQ(row.rfind(std::string("| cmax-tv-affine | 3 | 100 % | ") + median + " | ", 0), 0u) << row;
   int code = 0;
   const auto e = RunJson({"ttc", rec, "--batches-us", "100000", "--single", "--size", "320x240"}, &code);
   EXPECT_NE(code, 0);
