@@ -52,6 +52,19 @@ const std::vector<ttc::TtcEstimate>& TtcJob::estimates(const QString& method) co
   return none;
 }
 
+QString RunEstimateAt(const QString& method, const std::vector<ttc::TtcEstimate>& estimates, qint64 t_us,
+                      qint64 max_age_us) {
+  const auto it = std::upper_bound(estimates.begin(), estimates.end(), t_us,
+                                   [](qint64 t, const ttc::TtcEstimate& e) { return t < e.t_us; });
+  if (it == estimates.begin()) return QString();
+  const ttc::TtcEstimate& e = *std::prev(it);
+  if (t_us - e.t_us > max_age_us) return QString();
+  const QString head = QString("%1 at %2 s: ").arg(method).arg(e.t_us * 1e-6, 0, 'f', 3);
+  if (!e.valid) return head + "no estimate: " + QString::fromStdString(e.reason);
+  if (e.a.z() <= 0) return head + QString("divergence %1 /s, no TTC").arg(e.a.z(), 0, 'f', 4);
+  return head + QString("TTC %1 s").arg(e.ttc_s, 0, 'f', 2);
+}
+
 QString PlayheadEstimateText(const ttc::TtcEstimate& e) {
   const QString counts = QString("%1 events, %2 ms").arg(e.n_events).arg(e.runtime_ms, 0, 'f', 1);
   if (!e.valid) return QString("No estimate: %1\n%2").arg(QString::fromStdString(e.reason), counts);

@@ -79,6 +79,11 @@ class TtcJob : public QObject {
 
 // The IWE as an 8-bit image (brightness scaled to its 99.5th percentile).
 QImage IweImage(const cv::Mat& iwe);
+// The run's estimate of `method` shown at t_us, as the plot holds it: the latest one at
+// or before t_us, if it is at most max_age_us old; "" when there is none. An invalid
+// one reads "METHOD at T s: no estimate: REASON".
+QString RunEstimateAt(const QString& method, const std::vector<ttc::TtcEstimate>& estimates, qint64 t_us,
+                      qint64 max_age_us);
 // The TTC panel's text for one estimate at the playhead: TTC, motion, events and
 // runtime; for an estimate that could not be made, why, and no numbers.
 QString PlayheadEstimateText(const ttc::TtcEstimate& e);

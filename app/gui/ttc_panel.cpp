@@ -105,6 +105,12 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
   result_->setWordWrap(true);
   result_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   layout->addWidget(result_);
+  run_at_time_ = new QLabel("", this);
+  run_at_time_->setObjectName("ttc-run-at-time");
+  run_at_time_->setWordWrap(true);
+  run_at_time_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  run_at_time_->setToolTip("The range run's estimate that the TTC plot shows at the playhead; why, where there is none");
+  layout->addWidget(run_at_time_);
   auto* iwe = new QHBoxLayout();
   iwe_before_ = new QLabel(this);
   iwe_after_ = new QLabel(this);
@@ -184,6 +190,8 @@ void TtcPanel::set_sequence(std::shared_ptr<Sequence> seq) {
   seq_ = std::move(seq);
   ttc_ceiling_ = seq_ ? TtcPlotCeiling(*seq_) : 10.0;
   live_.clear();
+  run_at_time_->clear();
+  run_at_time_->hide();
   table_->setRowCount(0);
   export_csv_->setEnabled(false);
   export_md_->setEnabled(false);
@@ -201,6 +209,22 @@ void TtcPanel::set_sequence(std::shared_ptr<Sequence> seq) {
 void TtcPanel::set_time(qint64 t_us) {
   time_us_ = t_us;
   if (at_playhead_->isChecked()) playhead_timer_->start();
+  show_run_at_time();
+}
+
+void TtcPanel::show_run_at_time() {
+  QStringList lines;
+  if (!job_->running()) {
+    // An estimate stands until the next one, two steps at most (as the plot draws it).
+    const qint64 age = 2 * static_cast<qint64>(step_ms_->value()) * 1000;
+    for (const auto& row : job_->table()) {
+      const QString m = QString::fromStdString(row.method);
+      const QString line = RunEstimateAt(m, job_->estimates(m), time_us_, age);
+      if (!line.isEmpty()) lines << line;
+    }
+  }
+  run_at_time_->setText(lines.join("\n"));
+  run_at_time_->setVisible(!lines.isEmpty());
 }
 
 void TtcPanel::set_range(qint64 from_us, qint64 to_us) {
@@ -294,6 +318,7 @@ void TtcPanel::on_estimate(const QString& method, qint64 t_us, double ttc_s, dou
 }
 
 void TtcPanel::on_finished(bool ok, const QString& message) {
+  show_run_at_time();  // the job stored each method's results before it finished
   run_->setEnabled(true);
   compare_->setEnabled(true);
   cancel_->setEnabled(false);

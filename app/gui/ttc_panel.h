@@ -98,6 +98,8 @@ class TtcPanel : public QWidget {
   QPushButton* cancel_;
   QProgressBar* progress_;
   QLabel* result_;
+  QLabel* run_at_time_;  // the range run's estimates at the playhead, with the reason of an invalid one
+  void show_run_at_time();
   QLabel* iwe_before_;
   QLabel* iwe_after_;
   QTableWidget* table_;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <QAction>
+#include <QLabel>
 #include <QApplication>
 #include <QSignalSpy>
 #include <QTableWidget>
@@ -51,6 +52,20 @@ bool OpenDemo(MainWindow& w) {
   QSignalSpy ready(&w, &MainWindow::ready);
   w.open_demo("forward-collision");
   return ready.wait(120000) && ready[0][0].toBool();
+}
+
+TEST(TtcPanelTest, TheRunsEstimateAtThePlayheadSaysWhyWhereThereIsNone) {
+  std::vector<ttc::TtcEstimate> run(3);
+  run[0].t_us = 1000000, run[0].valid = true, run[0].a = Eigen::Vector3d(0, 0, 0.5), run[0].ttc_s = 2.0;
+  run[1].t_us = 1050000, run[1].valid = false, run[1].reason = "TTC 42.00 s outside the gate 0.10 .. 30.00 s";
+  run[1].fallback = true, run[1].ttc_s = 2.0;  // the held value the plot shows
+  run[2].t_us = 1100000, run[2].valid = true, run[2].a = Eigen::Vector3d(0, 0, -0.01);
+  EXPECT_EQ(RunEstimateAt("ettc", run, 999999, 100000), "");
+  EXPECT_EQ(RunEstimateAt("ettc", run, 1020000, 100000), "ettc at 1.000 s: TTC 2.00 s");
+  EXPECT_EQ(RunEstimateAt("ettc", run, 1050000, 100000),
+            "ettc at 1.050 s: no estimate: TTC 42.00 s outside the gate 0.10 .. 30.00 s");
+  EXPECT_EQ(RunEstimateAt("ettc", run, 1150000, 100000), "ettc at 1.100 s: divergence -0.0100 /s, no TTC");
+  EXPECT_EQ(RunEstimateAt("ettc", run, 1300000, 100000), "");  // too old
 }
 
 TEST(TtcPanelTest, PlayheadTextSaysWhyAndShowsNoNumbersForAnInvalidEstimate) {
@@ -131,6 +146,13 @@ TEST(TtcPanelTest, RunOverRangeFillsThePlotProgressivelyAndMatchesTheCli) {
   EXPECT_TRUE(std::isfinite(panel->job()->table()[0].error.mean_percent));
   EXPECT_NE(panel->table_markdown().indexOf("| ettc |"), -1);
   EXPECT_TRUE(panel->table_csv().startsWith("method,estimates,valid,e_ttc_percent"));
+  // Scrubbed to an estimate, the panel says what the run found there.
+  panel->set_time(static_cast<qint64>(rows[4][0]) + 10000);
+  auto* at = panel->findChild<QLabel*>("ttc-run-at-time");
+  ASSERT_NE(at, nullptr);
+  const std::string text = at->text().toStdString();
+  EXPECT_EQ(text.rfind("ettc at " + QString::number(rows[4][0] * 1e-6, 'f', 3).toStdString() + " s: ", 0), 0u) << text;
+  w.grab().save(QString::fromStdString(dir + "/ttc-run.png"));  // for a person to look at
 }
 
 TEST(TtcPanelTest, PlayheadEstimateShowsTheWarpedImage) {
