@@ -2,6 +2,7 @@
 add_library(saccade_cli_commands STATIC
   cli/annot_command.cpp
   cli/calibrate_command.cpp
+  cli/calibrate_event.cpp
   cli/cli_app.cpp
   cli/commands.cpp
   cli/convert_command.cpp

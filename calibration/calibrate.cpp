@@ -33,9 +33,13 @@ CameraModel ToCamera(const cv::Mat& K, const cv::Mat& D, cv::Size size, Distorti
                      K.at<double>(1, 2), model, coeffs);
 }
 
-// RMS of one view's reprojection.
-double ViewRms(const std::vector<cv::Point3f>& obj, const std::vector<cv::Point2f>& img, const cv::Vec3d& rvec,
-               const cv::Vec3d& tvec, const cv::Mat& K, const cv::Mat& D, DistortionModel model) {
+struct ViewError {
+  double rms = 0, mean = 0, sum_sq = 0, sum = 0;
+};
+
+// RMS and mean of one view's reprojection errors (|e| per corner).
+ViewError ViewErrors(const std::vector<cv::Point3f>& obj, const std::vector<cv::Point2f>& img, const cv::Vec3d& rvec,
+                     const cv::Vec3d& tvec, const cv::Mat& K, const cv::Mat& D, DistortionModel model) {
   std::vector<cv::Point2f> proj;
   if (model == DistortionModel::kEquidistant) {
     std::vector<cv::Point3d> o(obj.begin(), obj.end());
@@ -45,12 +49,17 @@ double ViewRms(const std::vector<cv::Point3f>& obj, const std::vector<cv::Point2
   } else {
     cv::projectPoints(obj, rvec, tvec, K, D, proj);
   }
-  double s = 0;
+  ViewError e;
   for (size_t i = 0; i < img.size(); ++i) {
     const cv::Point2f d = proj[i] - img[i];
-    s += d.x * d.x + d.y * d.y;
+    const double sq = static_cast<double>(d.x) * d.x + static_cast<double>(d.y) * d.y;
+    e.sum_sq += sq;
+    e.sum += std::sqrt(sq);
   }
-  return std::sqrt(s / static_cast<double>(img.size()));
+  const double n = static_cast<double>(std::max<size_t>(img.size(), 1));
+  e.rms = std::sqrt(e.sum_sq / n);
+  e.mean = e.sum / n;
+  return e;
 }
 
 Status CheckViews(const std::vector<CornerView>& views, const CheckerboardOptions& board, size_t used,
@@ -139,11 +148,18 @@ Result<MonoResult> CalibrateMono(const std::vector<CornerView>& views, const Che
   if (!std::isfinite(r.rms_px) || K.empty() || !cv::checkRange(K) || !cv::checkRange(D))
     return Status::InvalidArgument("the calibration did not converge (degenerate views: tilt the board in some of them)");
   r.camera = ToCamera(K, D, size, opt.model);
+  double sum = 0;
+  size_t corners = 0;
   for (size_t i = 0; i < objects.size(); ++i) {
     r.rvecs.emplace_back(rv[i]);
     r.tvecs.emplace_back(tv[i]);
-    r.per_view_rms_px.push_back(ViewRms(objects[i], images[i], r.rvecs.back(), r.tvecs.back(), K, D, opt.model));
+    const ViewError e = ViewErrors(objects[i], images[i], r.rvecs.back(), r.tvecs.back(), K, D, opt.model);
+    r.per_view_rms_px.push_back(e.rms);
+    r.per_view_mean_px.push_back(e.mean);
+    sum += e.sum;
+    corners += images[i].size();
   }
+  r.mean_px = corners ? sum / static_cast<double>(corners) : 0.0;
   r.outlier_views = OutlierViews(r.views, r.per_view_rms_px);
   return r;
 }
@@ -255,9 +271,9 @@ Result<StereoResult> CalibrateStereo(const std::vector<CornerView>& first, const
     const cv::Mat R2 = R * R1, t2 = R * cv::Mat(tv1[i]) + T;
     cv::Vec3d rv2;
     cv::Rodrigues(R2, rv2);
-    const double e1 = ViewRms(objects[i], p1[i], rv1[i], tv1[i], K1, D1, opt.model);
-    const double e2 = ViewRms(objects[i], p2[i], rv2, cv::Vec3d(t2.at<double>(0), t2.at<double>(1), t2.at<double>(2)),
-                              K2, D2, opt.model);
+    const double e1 = ViewErrors(objects[i], p1[i], rv1[i], tv1[i], K1, D1, opt.model).rms;
+    const double e2 = ViewErrors(objects[i], p2[i], rv2, cv::Vec3d(t2.at<double>(0), t2.at<double>(1), t2.at<double>(2)),
+                                 K2, D2, opt.model).rms;
     s.per_view_rms_px.push_back(std::sqrt(0.5 * (e1 * e1 + e2 * e2)));
     if (opt.model != DistortionModel::kEquidistant && !F.empty()) {
       std::vector<cv::Point2f> u1, u2;

@@ -2,7 +2,7 @@
 // the figures users judge a calibration by: RMS and per-view errors (OpenCV's
 // definitions, see below), standard deviations, outlier views, epipolar error.
 //
-// Errors: mono RMS = sqrt(sum |e|^2 / N_points); stereo RMS pools both cameras,
+// Errors: mono RMS = sqrt(sum |e|^2 / N_points), mean = sum |e| / N_points; stereo RMS pools both cameras,
 // sqrt(sum(|e1|^2 + |e2|^2) / (2 N_points)); a view's error is the RMS of its
 // corners. Outlier views: error above median + k * 1.4826 * MAD (k = 3) and above
 // both 0.5 px and twice the median; they are proposed, not removed. A stereo
@@ -42,6 +42,9 @@ struct MonoResult {
   double rms_px = 0;
   std::vector<std::string> views;      // names of the views used
   std::vector<double> per_view_rms_px;
+  // Mean reprojection error, sum |e| / N_points (MATLAB's and paper 001's figure), and per view.
+  double mean_px = 0;
+  std::vector<double> per_view_mean_px;
   std::vector<double> intrinsics_std;  // OpenCV's order: fx fy cx cy k1 k2 p1 p2 k3 ...
   std::vector<cv::Vec3d> rvecs, tvecs; // board_to_camera per view
   std::vector<std::string> outlier_views;

@@ -134,6 +134,11 @@ YAML::Node KalibrCamera(const CameraModel& c) {
 Status WriteKalibr(const std::string& path, const Rig& rig) {
   YAML::Node root;
   root["cam0"] = KalibrCamera(rig.event_camera);
+  if (!rig.has_rgb()) {  // one camera: cam0 alone
+    std::ostringstream f;
+    f << root << "\n";
+    return WriteFileAtomically(path, f.str());
+  }
   YAML::Node cam1 = KalibrCamera(rig.rgb_camera);
   const Eigen::Matrix4d T = rig.rgb_from_event.matrix();
   YAML::Node rows;
@@ -178,6 +183,11 @@ Result<Rig> ReadKalibr(const std::string& path) {
     const YAML::Node root = YAML::LoadFile(path);
     auto c0 = KalibrCameraFrom(root["cam0"], path, "cam0");
     if (!c0.ok()) return c0.status();
+    if (!root["cam1"]) {
+      Rig alone;
+      alone.event_camera = *c0;
+      return alone;
+    }
     auto c1 = KalibrCameraFrom(root["cam1"], path, "cam1");
     if (!c1.ok()) return c1.status();
     const YAML::Node T = root["cam1"]["T_cn_cnm1"];
@@ -210,6 +220,9 @@ Result<RigFormat> RigFormatOf(const std::string& path) {
 Status WriteRigFile(const std::string& path, const Rig& rig) {
   auto f = RigFormatOf(path);
   if (!f.ok()) return f.status();
+  if (!rig.has_rgb() && *f == RigFormat::kOpenCvYaml)
+    return Status::InvalidArgument(path + ": an OpenCV stereo file holds two cameras; write an event camera alone to a "
+                                          ".json (Saccade) or a *camchain.yaml (Kalibr) file");
   switch (*f) {
     case RigFormat::kSaccadeJson: return WriteRigJson(path, rig);
     case RigFormat::kOpenCvYaml: return WriteOpenCv(path, rig);

@@ -40,7 +40,10 @@ saccade_add_library(saccade_engine
     core/ms_index.cpp
     core/parallel.cpp
     core/status.cpp
+    io/aedat2_reader.cpp
+    io/aedat3_reader.cpp
     io/aedat4_format.cpp
+    io/aedat_legacy.cpp
     io/aedat4_reader.cpp
     io/boxes.cpp
     io/csv_table.cpp

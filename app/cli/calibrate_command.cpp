@@ -1,6 +1,8 @@
 // saccade-cli calibrate stereo --left PATHS --right PATHS --board COLSxROWS --square M
 // [--detector sb|classic|auto] [--model radtan|equidistant] [--json] -o RIG:
-// stereo calibration of two cameras from checkerboard image pairs.
+// stereo calibration of two cameras from checkerboard image pairs; calibrate
+// event-rgb: an event + RGB rig from a blinking board; calibrate event: an event
+// camera alone (calibrate_event.cpp); calibrate convert: rig files.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 #include <optional>
 
 #include "engine/core/json_file.h"
+#include "app/cli/calibrate_event.h"
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
 #include "calibration/calibrate.h"
@@ -111,6 +114,10 @@ class CalibrateCommand final : public Command {
     er_->add_option("-o,--output", out_, "Rig file: .json (Saccade), .yml (OpenCV), *camchain.yaml (Kalibr)");
     AddInputOptions(er_, &input_);
 
+    ev_ = sub_->add_subcommand("event", "An event camera alone from blinking-checkerboard recordings (each still pose "
+                                        "is one view; the flash period is measured)");
+    AddCalibrateEventOptions(ev_, &event_args_);
+
     convert_ = sub_->add_subcommand("convert", "Convert a rig file between formats (Saccade JSON, OpenCV YAML, Kalibr "
                                                "camchain; a MATLAB stereoParameters JSON export is read too)");
     convert_->add_option("input", convert_in_, "Rig file to read")->required();
@@ -134,6 +141,7 @@ class CalibrateCommand final : public Command {
 
   int Run() override {
     if (convert_->parsed()) return RunConvert();
+    if (ev_->parsed()) return RunCalibrateEvent(event_args_, *ev_, ctx_);
     return er_->parsed() ? RunEventRgb() : RunStereo();
   }
 
@@ -232,6 +240,8 @@ class CalibrateCommand final : public Command {
   CLI::App* stereo_ = nullptr;
   CLI::App* er_ = nullptr;
   CLI::App* convert_ = nullptr;
+  CLI::App* ev_ = nullptr;
+  CalibrateEventArgs event_args_;
   std::string convert_in_, convert_out_;
   std::string session_, events_, frames_;
   calib::BlinkOptions blink_;

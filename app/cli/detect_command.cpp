@@ -142,6 +142,7 @@ class DetectCommand final : public Command {
       if (*rgb_depth_m_ < 0) return Fail(Status::InvalidArgument("--rgb-depth-m must not be negative"));
       auto rig = ReadRigJson(session_->resolve(session_->rig));
       if (!rig.ok()) return Fail(rig.status());
+      if (!rig->has_rgb()) return Fail(Status::InvalidArgument(session_->rig + ": the rig has no RGB camera to transfer boxes to"));
       detect::BoxTransfer t;
       t.at_infinity = *rgb_depth_m_ == 0;
       t.depth_m = *rgb_depth_m_;
@@ -248,6 +249,7 @@ Status DetectCommand::Compare(const std::vector<detect::WindowProposals>& window
   if (gt.empty()) return Status::InvalidArgument("--classifier needs GT boxes to score the comparison");
   auto rig = ReadRigJson(session_->resolve(session_->rig));
   if (!rig.ok()) return rig.status();
+  if (!rig->has_rgb()) return Status::InvalidArgument(session_->rig + ": the rig has no RGB camera");
   auto frames = io::OpenFrames(session_->source("frames"));
   if (!frames.ok()) return frames.status();
   std::unique_ptr<detect::ImageDetector> det;

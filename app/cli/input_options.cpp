@@ -8,7 +8,7 @@ namespace saccade::cli {
 
 void AddInputOptions(CLI::App* app, InputArgs* a) {
   io::ReadOptions& r = a->open.read;
-  app->add_option("--format", r.format, "Reader: auto, raw, evt2, evt21, evt3, dat, aedat4, hdf5, csv, npy, sxc")
+  app->add_option("--format", r.format, "Reader: auto, raw, evt2, evt21, evt3, dat, aedat4, aedat3, aedat2, hdf5, csv, npy, sxc")
       ->capture_default_str()->group("Input");
   app->add_option("--columns", r.columns, "Text/npy column order, a permutation of t,x,y,p (e.g. x,y,p,t)")
       ->group("Input");

@@ -69,7 +69,8 @@ std::string LowerExtension(const std::string& path) {
 
 const std::vector<ReaderFormat>& ReaderFormats() {
   // Order matters only for ties in sniffing: binary formats with magic bytes first.
-  static const std::vector<ReaderFormat> formats = {CacheReaderFormat(), Aedat4ReaderFormat(), Hdf5ReaderFormat(),
+  static const std::vector<ReaderFormat> formats = {CacheReaderFormat(), Aedat4ReaderFormat(), Aedat3ReaderFormat(),
+                                                    Aedat2ReaderFormat(), Hdf5ReaderFormat(),
                                                     NpyReaderFormat(),   RawReaderFormat(),    DatReaderFormat(),
                                                     TextReaderFormat()};
   return formats;

@@ -8,6 +8,8 @@ namespace saccade::io {
 ReaderFormat RawReaderFormat();
 ReaderFormat DatReaderFormat();
 ReaderFormat Aedat4ReaderFormat();
+ReaderFormat Aedat3ReaderFormat();
+ReaderFormat Aedat2ReaderFormat();
 ReaderFormat Hdf5ReaderFormat();
 ReaderFormat NpyReaderFormat();
 ReaderFormat TextReaderFormat();

@@ -14,6 +14,7 @@ nlohmann::json RigToJson(const Rig& rig) {
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) r.push_back(rig.rgb_from_event.rotation(i, k));
   for (int i = 0; i < 3; ++i) t.push_back(rig.rgb_from_event.translation[i]);
+  if (!rig.has_rgb()) return nlohmann::json{{"event_camera", rig.event_camera}};
   return nlohmann::json{{"event_camera", rig.event_camera},
                         {"rgb_camera", rig.rgb_camera},
                         {"rgb_from_event", {{"R", r}, {"t", t}}},
@@ -24,10 +25,15 @@ nlohmann::json RigToJson(const Rig& rig) {
 Result<Rig> RigFromJson(const nlohmann::json& j) {
   try {
     Rig rig;
-    for (const char* k : {"event_camera", "rgb_camera", "rgb_from_event"})
-      if (!j.contains(k)) return Status::BadInput(std::string("rig: missing '") + k + "'");
+    if (!j.contains("event_camera")) return Status::BadInput("rig: missing 'event_camera'");
     auto ev = CameraModelFromJson(j.at("event_camera"));
     if (!ev.ok()) return ev.status().WithContext("rig event_camera");
+    if (!j.contains("rgb_camera") && !j.contains("rgb_from_event")) {  // an event camera alone
+      rig.event_camera = *ev;
+      return rig;
+    }
+    for (const char* k : {"rgb_camera", "rgb_from_event"})
+      if (!j.contains(k)) return Status::BadInput(std::string("rig: missing '") + k + "'");
     auto rgb = CameraModelFromJson(j.at("rgb_camera"));
     if (!rgb.ok()) return rgb.status().WithContext("rig rgb_camera");
     rig.event_camera = *ev;

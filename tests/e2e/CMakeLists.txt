@@ -2,7 +2,7 @@ saccade_add_test(e2e_cli_test SOURCES cli_test.cpp LIBS saccade_cli_commands)
 target_compile_definitions(e2e_cli_test PRIVATE SACCADE_CLI_PATH="$<TARGET_FILE:saccade-cli>")
 add_dependencies(e2e_cli_test saccade-cli)
 saccade_add_test(e2e_ttc_cli_test SOURCES ttc_cli_test.cpp LIBS saccade_cli_commands)
-saccade_add_test(e2e_calibrate_cli_test SOURCES calibrate_cli_test.cpp LIBS saccade_cli_commands)
+saccade_add_test(e2e_calibrate_cli_test SOURCES calibrate_cli_test.cpp calibrate_event_cli_test.cpp LIBS saccade_cli_commands)
 saccade_add_test(e2e_event_rgb_calibration_test SOURCES event_rgb_calibration_test.cpp LIBS saccade_cli_commands)
 # A simulator run end to end: left out of the sanitizer pass (scripts/test), where it would take minutes.
 if(SACCADE_TESTS)

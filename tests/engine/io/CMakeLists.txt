@@ -1,5 +1,6 @@
 saccade_add_test(engine_io_test
   SOURCES
+    aedat_legacy_test.cpp
     cache_test.cpp
     faults_test.cpp
     hdf5_test.cpp
