@@ -10,7 +10,9 @@ saccade_add_library(saccade_calibration
     event_rgb.cpp
     joint_refine.cpp
     matlab_rig.cpp
+    paper001_transfer.cpp
     rig_files.cpp
+    time_offset.cpp
   PUBLIC_LIBS
     saccade_engine Ceres::ceres
   PRIVATE_LIBS

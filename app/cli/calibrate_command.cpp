@@ -17,6 +17,7 @@
 #include "calibration/calibrate.h"
 #include "calibration/corner_truth.h"
 #include "calibration/event_rgb.h"
+#include "calibration/time_offset.h"
 #include "engine/io/frames.h"
 #include "engine/session/session_file.h"
 #include "calibration/rig_files.h"
@@ -51,6 +52,8 @@ std::vector<std::string> ExpandImages(const std::vector<std::string>& in) {
 nlohmann::json MonoJson(const calib::MonoResult& m) {
   const CameraModel& c = m.camera;
   return {{"rms_px", m.rms_px},
+          {"mean_px", m.mean_px},
+          {"per_view_mean_px", m.per_view_mean_px},
           {"per_view_rms_px", m.per_view_rms_px},
           {"K", {{c.fx(), 0.0, c.cx()}, {0.0, c.fy(), c.cy()}, {0.0, 0.0, 1.0}}},
           {"dist", c.distortion_coeffs()},
@@ -106,7 +109,10 @@ class CalibrateCommand final : public Command {
     er_->add_option("--board", board_, "Inner corners, COLSxROWS (default: the session's board)");
     er_->add_option("--square", square_, "Side of a square, metres (default: the session's board)");
     er_->add_option("--blink-period-us", blink_.period_us, "The screen's flash period, us")->capture_default_str();
-    er_->add_option("--time-offset-us", blink_.rgb_time_offset_us, "Added to RGB timestamps (their offset to the events)");
+    er_->add_option("--time-offset-us", blink_.rgb_time_offset_us,
+                    "Added to RGB timestamps to pair the frames with the poses (the offset is then also measured)");
+    er_->add_option("--rgb-exposure-us", rgb_exposure_us_,
+                    "The RGB exposure, us: with it the clocks' offset is measured from the blink (default: the session's)");
     er_->add_option("--detector", detector_, "sb, classic or auto")->capture_default_str();
     er_->add_option("--model", model_, "radtan or equidistant")->capture_default_str();
     er_->add_flag("--json", json_, "Print the results as JSON");
@@ -245,6 +251,7 @@ class CalibrateCommand final : public Command {
   std::string convert_in_, convert_out_;
   std::string session_, events_, frames_;
   calib::BlinkOptions blink_;
+  int64_t rgb_exposure_us_ = 0;
   InputArgs input_;
   std::vector<std::string> left_, right_;
   std::string board_, detector_ = "auto", model_ = "radtan", out_;
@@ -274,6 +281,8 @@ int CalibrateCommand::RunEventRgb() {
       if (!square_given && s->board.contains("square_m")) square = s->board["square_m"].get<double>(), square_given = true;
       if (er_->count("--blink-period-us") == 0 && s->board.contains("blink_period_us"))
         blink_.period_us = s->board["blink_period_us"].get<int64_t>();
+      if (er_->count("--rgb-exposure-us") == 0 && s->board.contains("rgb_exposure_us"))
+        rgb_exposure_us_ = s->board["rgb_exposure_us"].get<int64_t>();
     }
   }
   if (events.empty() || frames.empty()) return Fail(Status::InvalidArgument("give --session, or --events and --frames"));
@@ -303,7 +312,37 @@ int CalibrateCommand::RunEventRgb() {
   if (!pairs.ok()) return Fail(pairs.status());
   auto r = calib::CalibrateEventRgb(std::move(pairs).value(), *board, mo);
   if (!r.ok()) return Fail(r.status());
-  const Rig rig = r->rig();
+  // The clocks' offset from the blink, when the exposure is known; a pairing offset
+  // far from it is redone with it.
+  std::optional<calib::TimeOffsetEstimate> offset;
+  std::string offset_why;
+  if (rgb_exposure_us_ > 0) {
+    const TerminalProgress line(ctx_.err);
+    const auto blink = calib::BlinkFrames((*rec)->events.span(), (*rec)->info.width, (*rec)->info.height, blink_,
+                                          line.progress().sub(0, 0.3));
+    calib::TimeOffsetOptions to;
+    to.exposure_us = rgb_exposure_us_;
+    auto est = calib::EstimateRgbTimeOffset((*rec)->events.span(), blink, r->poses, fr->get(), *board, blink_.period_us,
+                                            to, line.progress().sub(0.3, 1.0));
+    if (est.ok()) {
+      offset = *est;
+      if (std::llabs(est->offset_us - blink_.rgb_time_offset_us) > blink_.edge_margin_us / 2) {
+        blink_.rgb_time_offset_us = est->offset_us;
+        auto again = calib::ExtractPosePairs((*rec)->events.span(), (*rec)->info.width, (*rec)->info.height, fr->get(),
+                                             *board, blink_, *detector, line.progress());
+        if (!again.ok()) return Fail(again.status());
+        auto r2 = calib::CalibrateEventRgb(std::move(again).value(), *board, mo);
+        if (!r2.ok()) return Fail(r2.status());
+        r = std::move(r2);
+      }
+    } else {
+      offset_why = est.status().message();
+    }
+  } else {
+    offset_why = "not measured: give --rgb-exposure-us (the RGB camera's exposure)";
+  }
+  Rig rig = r->rig();
+  if (offset) rig.rgb_time_offset_us = offset->offset_us;
   if (!out_.empty())
     if (Status st = calib::WriteRigFile(out_, rig); !st.ok()) return Fail(st);
   std::optional<calib::RigDifference> diff;
@@ -331,11 +370,39 @@ int CalibrateCommand::RunEventRgb() {
                    {"joint_refinement", JointJson(st)}};
     j["transfer_error_px"] = r->transfer_error_px;
     j["infinite_homography_error_px"] = r->infinite_homography_error_px;
+    const auto& tf = r->transfer;
+    const auto err = [](const calib::TransferError& e) { return nlohmann::json{{"mean", e.mean_px}, {"rms", e.rms_px}}; };
+    const auto mat = [](const Eigen::Matrix3d& m) {
+      return nlohmann::json{{m(0, 0), m(0, 1), m(0, 2)}, {m(1, 0), m(1, 1), m(1, 2)}, {m(2, 0), m(2, 1), m(2, 2)}};
+    };
+    // paper001: Eqs. 3-6 as written; plane: through each view's board plane; infinite: K_rgb R K_ev^-1.
+    j["transfer"] = {{"paper001_px", err(tf.paper001)},
+                     {"plane_px", err(tf.plane)},
+                     {"infinite_homography_px", err(tf.infinite_homography)},
+                     {"paper001_normalised_px", err(tf.paper001_normalised)},
+                     {"paper001_matrix", mat(tf.matrix.mean)},
+                     {"paper001_matrix_std", mat(tf.matrix.std)},
+                     {"corners", tf.corners}};
+
     nlohmann::json poses = nlohmann::json::array();
     for (const auto& p : r->poses)
       poses.push_back({{"name", p.event.name}, {"t0_us", p.still.t0_us}, {"t1_us", p.still.t1_us},
                        {"event_found", p.event.found}, {"rgb_found", p.rgb.found}, {"rgb_t_us", p.rgb_t_us}});
     j["poses"] = poses;
+    if (offset) {
+      j["time_offset_us"] = offset->offset_us;
+      j["time_offset_std_us"] = offset->std_us;
+      j["time_offset"] = {{"fine_us", offset->fine_us}, {"coarse_us", offset->coarse_us},
+                          {"coarse_correlation", offset->coarse_correlation}, {"period_us", offset->period_us},
+                          {"board_on_phase_us", offset->board_on_phase_us}, {"board_off_phase_us", offset->board_off_phase_us},
+                          {"screen_switch_us", offset->ramp_us},
+                          {"frames", offset->frames}, {"residual_rms", offset->residual_rms}};
+      if (!offset->note.empty()) j["time_offset"]["note"] = offset->note;
+    } else {
+      j["time_offset_us"] = nullptr;
+      j["time_offset_std_us"] = nullptr;
+      j["time_offset"] = {{"reason", offset_why}};
+    }
     j["unused_poses"] = r->unused;
     if (corner_error) {
       const auto& c = *corner_error;
@@ -345,16 +412,27 @@ int CalibrateCommand::RunEventRgb() {
           {"rgb", {{"rms", c.rgb_rms_px}, {"max", c.rgb_max_px}, {"views", c.rgb_views},
                    {"bias", {c.rgb_bias_px.x, c.rgb_bias_px.y}}}}};
     }
-    if (diff)
+    if (diff) {
       j["vs_session_rig"] = {{"rotation_deg", diff->rotation_deg}, {"translation_mm", diff->translation_mm},
                              {"event_fx_percent", diff->event_fx_percent}, {"event_fy_percent", diff->event_fy_percent},
                              {"rgb_fx_percent", diff->rgb_fx_percent}, {"rgb_fy_percent", diff->rgb_fy_percent}};
+      if (offset) j["vs_session_rig"]["time_offset_us"] = static_cast<double>(offset->offset_us - diff->reference_offset_us);
+    }
     ctx_.out << DumpJson(j, 2) << "\n";
   } else {
     ctx_.out << r->poses.size() << " still poses, " << st.pairs.size() << " used\nevent camera: RMS " << st.first.rms_px
-             << " px; RGB camera: RMS " << st.second.rms_px << " px; stereo RMS " << st.rms_px << " px\n"
-             << "event -> RGB transfer at the pattern's depth: " << r->transfer_error_px
-             << " px (infinite homography: " << r->infinite_homography_error_px << " px)\n";
+             << " px, mean " << st.first.mean_px << " px; RGB camera: RMS " << st.second.rms_px << " px, mean "
+             << st.second.mean_px << " px; stereo RMS " << st.rms_px << " px\n"
+             << "event -> RGB transfer, mean / RMS over " << r->transfer.corners << " corners: at the pattern's depth "
+             << r->transfer.plane.mean_px << " / " << r->transfer.plane.rms_px << " px, infinite homography "
+             << r->transfer.infinite_homography.mean_px << " / " << r->transfer.infinite_homography.rms_px
+             << " px, paper 001's Eqs. 3-6 " << r->transfer.paper001.mean_px << " / " << r->transfer.paper001.rms_px
+             << " px\n";
+    if (offset)
+      ctx_.out << "RGB clock offset: " << offset->offset_us << " +- " << offset->std_us << " us (t_event = t_rgb + offset; "
+               << offset->frames << " frames)" << (offset->note.empty() ? std::string() : "; " + offset->note) << "\n";
+    else
+      ctx_.out << "RGB clock offset " << offset_why << "\n";
     if (corner_error)
       ctx_.out << "corners against the truth: event " << corner_error->event_rms_px << " px RMS, RGB "
                << corner_error->rgb_rms_px << " px RMS\n";

@@ -122,7 +122,7 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
                  ? Status::Ok()
                  : Status::IoError("cannot write " + path);
     });
-    list << std::fixed << std::setprecision(6) << t << " " << name << "\n";
+    list << std::fixed << std::setprecision(6) << t - spec.rgb_clock_offset_s << " " << name << "\n";
     if (!progress.report(static_cast<double>(k + 1) / n, "rendering RGB frames")) {
       (void)wait_pending();
       return Status::Cancelled();

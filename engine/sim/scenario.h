@@ -49,6 +49,9 @@ struct ScenarioSpec {
   int rgb_subframes = 2;        // renders averaged over the exposure (motion blur)
   double rgb_noise = 2.0;       // Gaussian noise, 8-bit levels
   double rgb_phase_s = 0;       // frame k is exposed around k / rgb_fps + rgb_phase_s
+  // The RGB camera's clock runs this far behind the event camera's: frame timestamps
+  // are written as (true time - offset), and rig.rgb_time_offset_us = offset.
+  double rgb_clock_offset_s = 0;
   double gt_period_s = 0.001;   // boxes and TTC every ms
   int ttc_object = -1;          // object whose time to collision goes into gt/ttc.csv
   double ttc_surface_z = 0;     // offset of the object's facing surface from its origin along -z of the body

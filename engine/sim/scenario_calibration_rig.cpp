@@ -46,7 +46,13 @@ class CalibrationRig final : public Scenario {
             {"hold_s", "1.0", "time the rig stays still at each pose, s"},
             {"move_s", "0.5", "time to move between poses, s"},
             {"blink_period_ms", "10", "blink period of the screen, ms (board half, white half)"},
-            {"square_m", "0.04", "side of a board square, m"}};
+            {"square_m", "0.04", "side of a board square, m"},
+            {"rgb_fps", "20", "RGB frame rate; 20 exposes every frame at the same blink phase, another rate sweeps "
+                              "the phases (needed to measure the clock offset)"},
+            {"rgb_subframes", "2", "renders averaged over each RGB exposure (more integrate the screen's switch "
+                                   "more faithfully)"},
+            {"rgb_offset_us", "0", "the RGB clock's offset: frame timestamps are written this much early (the rig's "
+                                   "rgb_time_offset_us)"}};
   }
 
   Result<ScenarioSpec> build(const ScenarioParams& p) const override {
@@ -80,8 +86,15 @@ class CalibrationRig final : public Scenario {
     // same phase of every switch and stop seeing the screen change (aliasing).
     s.events.max_step_us = 1000;
     s.rgb_exposure_s = 0.002;
-    s.rgb_phase_s = period * 0.3;  // frames are exposed while the board is shown
-    s.rgb_subframes = 2;
+    s.rgb_phase_s = period * 0.3;  // at 20 fps every frame is exposed while the board is shown
+    s.rgb_fps = OptionNumber(p, "rgb_fps", 20);
+    const double offset_us = OptionNumber(p, "rgb_offset_us", 0);
+    if (s.rgb_fps < 1 || s.rgb_fps > 240 || std::fabs(offset_us) > 1e6)
+      return Status::InvalidArgument("calibration-rig needs 1 <= rgb_fps <= 240 and |rgb_offset_us| <= 1000000");
+    s.rgb_clock_offset_s = offset_us * 1e-6;
+    s.rig.rgb_time_offset_us = std::llround(offset_us);
+    s.rgb_subframes = static_cast<int>(OptionNumber(p, "rgb_subframes", 2));
+    if (s.rgb_subframes < 1 || s.rgb_subframes > 64) return Status::InvalidArgument("calibration-rig needs 1 <= rgb_subframes <= 64");
 
     // The screen: its top-left corner at the world origin, facing -z.
     Scene& sc = s.scene;
@@ -122,7 +135,8 @@ class CalibrationRig final : public Scenario {
     }
     s.event_camera_motion = HoldAndMove(poses, hold, move);
     s.board = {{"inner_cols", board.cols - 1}, {"inner_rows", board.rows - 1}, {"square_m", board.square},
-               {"blink_period_us", std::llround(period * 1e6)}};
+               {"blink_period_us", std::llround(period * 1e6)},
+               {"rgb_exposure_us", std::llround(s.rgb_exposure_s * 1e6)}};
 
     s.extras.push_back([board, poses, hold, move](const ScenarioSpec& spec, const std::string& dir, SessionFile* session,
                                                    const Progress&) -> Status {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -44,6 +45,66 @@ TEST(EventRgbCalibration, SmallRigRecoversTheSimulatedRig) {
   EXPECT_LT(j["corner_error_px"]["event"]["rms"].get<double>(), 0.3);
   EXPECT_GT(j["corner_error_px"]["event"]["rms"].get<double>(), 0.01);
   EXPECT_LT(j["corner_error_px"]["rgb"]["rms"].get<double>(), 0.2);
+  // The three transfers on the same corners, mean and RMS each.
+  const auto& tf = j["transfer"];
+  for (const char* k : {"paper001_px", "plane_px", "infinite_homography_px"}) {
+    EXPECT_GT(tf[k]["mean"].get<double>(), 0.0) << k;
+    EXPECT_LE(tf[k]["mean"].get<double>(), tf[k]["rms"].get<double>()) << k;
+  }
+  EXPECT_DOUBLE_EQ(tf["plane_px"]["rms"].get<double>(), j["transfer_error_px"].get<double>());
+  EXPECT_LT(tf["plane_px"]["rms"].get<double>(), tf["paper001_px"]["rms"].get<double>());
+  EXPECT_LT(tf["paper001_px"]["rms"].get<double>(), tf["infinite_homography_px"]["rms"].get<double>());
+  EXPECT_LE(j["event"]["mean_px"].get<double>(), j["event"]["rms_px"].get<double>());
+  // At 20 fps every frame is exposed at the same phase of the 10 ms blink: no offset, and why.
+  EXPECT_TRUE(j["time_offset_us"].is_null());
+  EXPECT_NE(j["time_offset"]["reason"].get<std::string>().find("locked"), std::string::npos) << j["time_offset"];
+
+  // The event camera alone, from the same recording (6 views: k1, k2 only, against the truth's
+  // five coefficients).
+  std::ostringstream out2, err2;
+  ASSERT_EQ(cli::RunCli({"saccade-cli", "calibrate", "event", "--session", dir + "/session.saccade", "--json",
+                         "--cache-dir", dir + "/cache"},
+                        out2, err2),
+            0)
+      << err2.str();
+  const auto e = nlohmann::json::parse(out2.str());
+  EXPECT_GE(e["views_used"].get<int>(), 5);
+  EXPECT_LT(std::abs(e["vs_truth"]["fx_percent"].get<double>()), 1.0);
+  EXPECT_LT(std::abs(e["vs_truth"]["cx_px"].get<double>()), 3 * e["camera"]["std"]["cx"].get<double>());
+}
+
+// The clocks' offset from the blink: RGB frames at 23 fps sweep the phases of a 50 ms
+// blink; the RGB clock runs 3.7 ms behind. Measured: -4.0 ms (the simulator renders
+// the screen's switches at 1 ms steps and the exposure as two instants; see
+// docs/CALIBRATION.md).
+TEST(EventRgbCalibration, TheRgbClockOffsetComesFromTheBlink) {
+  const std::string dir = test::ScratchDir("") + "/offset";
+  const sim::Scenario* s = sim::FindScenario("calibration-rig");
+  ASSERT_NE(s, nullptr);
+  sim::ScenarioParams p;
+  p.seed = 3;
+  p.options = {{"poses", "6"},        {"hold_s", "0.6"},         {"move_s", "0.3"},
+               {"scale", "0.5"},      {"rgb_fps", "23"},         {"rgb_offset_us", "-3700"},
+               {"blink_period_ms", "50"}};
+  ASSERT_TRUE(sim::Generate(*s, p, dir, Progress()).ok());
+  std::ostringstream out, err;
+  const std::string rig = dir + "/calibrated.json";
+  ASSERT_EQ(cli::RunCli({"saccade-cli", "calibrate", "event-rgb", "--session", dir + "/session.saccade", "--json", "-o",
+                         rig, "--cache-dir", dir + "/cache"},
+                        out, err),
+            0)
+      << err.str();
+  const auto j = nlohmann::json::parse(out.str());
+  ASSERT_FALSE(j["time_offset_us"].is_null()) << j["time_offset"];
+  EXPECT_NEAR(j["time_offset_us"].get<double>(), -3700, 500);
+  EXPECT_GT(j["time_offset_std_us"].get<double>(), 0.0);
+  EXPECT_LT(j["time_offset_std_us"].get<double>(), 100.0);
+  EXPECT_EQ(j["time_offset"]["period_us"].get<int>(), 50000);
+  EXPECT_NEAR(j["vs_session_rig"]["time_offset_us"].get<double>(), j["time_offset_us"].get<double>() + 3700, 1e-9);
+  // The exported rig carries it.
+  std::ifstream f(rig);
+  const auto r = nlohmann::json::parse(f);
+  EXPECT_EQ(r["rgb_time_offset_us"].get<int64_t>(), j["time_offset_us"].get<int64_t>());
 }
 
 }  // namespace
