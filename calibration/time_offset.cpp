@@ -74,6 +74,33 @@ double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
 }
 
+// The span around `centre` where a departure signal stays below a fifth of the way
+// from its still level (its lowest tenth) to its largest, the crossings
+// interpolated linearly; false if the signal does not leave and return within the samples.
+bool StillSpan(const std::vector<double>& t, const std::vector<double>& d, double centre, double* t0, double* t1) {
+  if (t.size() < 5) return false;
+  std::vector<double> s = d;
+  std::sort(s.begin(), s.end());
+  const double floor = s[s.size() / 10], top = s.back();
+  if (top <= floor) return false;
+  const double th = floor + 0.2 * (top - floor);
+  size_t c = 0;
+  for (size_t i = 1; i < t.size(); ++i)
+    if (std::fabs(t[i] - centre) < std::fabs(t[c] - centre)) c = i;
+  if (d[c] >= th) return false;
+  size_t a = c, b = c;
+  while (a > 0 && d[a - 1] < th) --a;
+  while (b + 1 < t.size() && d[b + 1] < th) ++b;
+  if (a == 0 || b + 1 == t.size()) return false;
+  const auto cross = [&](size_t lo, size_t hi) {
+    const double w = (th - d[lo]) / (d[hi] - d[lo]);
+    return t[lo] + w * (t[hi] - t[lo]);
+  };
+  *t0 = cross(a, a - 1);
+  *t1 = cross(b, b + 1);
+  return true;
+}
+
 }  // namespace
 
 double BoardShare(double phase, double on, double off, double period, double exposure, double ramp) {
@@ -129,62 +156,93 @@ Result<TimeOffsetEstimate> EstimateRgbTimeOffset(const EventSpan& events, const 
   TimeOffsetEstimate est;
   est.period_us = period;
 
-  // Coarse: the change outside the board between consecutive frames against the
-  // events' one-polarity pixels per flash period.
-  std::vector<double> bt, bv;
-  for (const auto& b : blink) bt.push_back(0.5 * (b.t0_us + b.t1_us)), bv.push_back(b.one_polarity);
-  const auto event_motion = [&](double t) {
-    if (bt.empty()) return 0.0;
-    if (t <= bt.front()) return bv.front();
-    if (t >= bt.back()) return bv.back();
-    const size_t i = static_cast<size_t>(std::upper_bound(bt.begin(), bt.end(), t) - bt.begin());
-    const double w = (t - bt[i - 1]) / (bt[i] - bt[i - 1]);
-    return bv[i - 1] * (1 - w) + bv[i] * w;
-  };
-  std::vector<double> mid, change;
-  for (size_t j = 0; j + 1 < ts.size(); ++j) {
-    const double tm = 0.5 * (ts[j] + ts[j + 1]);
-    // Mask the boards of the two poses nearest in time (enlarged by half about their centre).
-    std::vector<std::pair<double, size_t>> near;
-    for (size_t k = 0; k < poses.size(); ++k)
-      near.emplace_back(std::fabs(0.5 * (poses[k].still.t0_us + poses[k].still.t1_us) - tm), k);
-    std::sort(near.begin(), near.end());
-    cv::Mat mask(small[j].size(), CV_8U, cv::Scalar(255));
-    for (size_t q = 0; q < std::min<size_t>(2, near.size()); ++q) {
+  // Coarse: each pose's still interval seen by both cameras. The events' masks
+  // and the RGB frames' background (outside the board) depart from the pose's own
+  // as the rig eases out of it and return as it eases in; each camera's interval
+  // is where its departure stays below a fifth of the way from its still level to
+  // its largest, crossing times interpolated between samples. The easing is
+  // symmetric, so the intervals' centres agree whatever the two measures' scales.
+  std::vector<double> centre_shifts;
+  for (const auto& p : poses) {
+    const double centre = 0.5 * (p.still.t0_us + p.still.t1_us);
+    const double reach = static_cast<double>(opt.search_us) + 0.5 * (p.still.t1_us - p.still.t0_us) + 400000;
+    // Events: 1 - IoU of each flash period's mask with the pose's majority mask.
+    cv::Mat votes;
+    int n_still = 0;
+    for (const auto& b : blink)
+      if (b.t0_us >= p.still.t0_us && b.t1_us <= p.still.t1_us && b.usable) {
+        if (votes.empty()) votes = cv::Mat::zeros(b.mask.size(), CV_32F);
+        cv::accumulate(b.mask, votes);
+        ++n_still;
+      }
+    if (n_still < 2) continue;
+    const cv::Mat majority = votes > 127.5 * n_still;
+    std::vector<double> et, ed;
+    for (const auto& b : blink) {
+      if (std::fabs(0.5 * (b.t0_us + b.t1_us) - centre) > reach) continue;
+      // The mask shows the board at its two switches inside the period, which need not
+      // straddle the period's middle: its time is its events' mean.
+      double sum = 0;
+      size_t n = 0;
+      for (const Event& e : events.slice(b.t0_us, b.t1_us)) sum += static_cast<double>(e.t_us - b.t0_us), ++n;
+      const double t = static_cast<double>(b.t0_us) + (n ? sum / static_cast<double>(n) : 0.5 * (b.t1_us - b.t0_us));
+      cv::Mat i, u;
+      cv::bitwise_and(majority, b.mask, i);
+      cv::bitwise_or(majority, b.mask, u);
+      const int nu = cv::countNonZero(u);
+      et.push_back(t);
+      ed.push_back(nu > 0 ? 1.0 - static_cast<double>(cv::countNonZero(i)) / nu : 1.0);
+    }
+    // RGB: mean change from the pose's sharp frame outside its board.
+    const cv::Mat& ref = small[static_cast<size_t>(p.rgb_frame)];
+    cv::Mat mask(ref.size(), CV_8U, cv::Scalar(255));
+    {
       std::vector<cv::Point2f> hull;
-      cv::convexHull(poses[near[q].second].rgb.corners, hull);
+      cv::convexHull(p.rgb.corners, hull);
       cv::Point2f c(0, 0);
-      for (const auto& p : hull) c += p;
+      for (const auto& q : hull) c += q;
       c *= 1.f / static_cast<float>(hull.size());
       std::vector<cv::Point> poly;
-      for (const auto& p : hull) poly.emplace_back(cv::Point2f((c + (p - c) * 1.5f) * static_cast<float>(scale)));
+      for (const auto& q : hull) poly.emplace_back(cv::Point2f((c + (q - c) * 1.6f) * static_cast<float>(scale)));
       cv::fillConvexPoly(mask, poly, cv::Scalar(0));
     }
-    cv::Mat d;
-    cv::absdiff(small[j], small[j + 1], d);
-    mid.push_back(tm);
-    change.push_back(cv::mean(d, mask)[0]);
+    std::vector<double> rt, rd;
+    for (size_t j = 0; j < ts.size(); ++j) {
+      if (std::fabs(static_cast<double>(ts[j]) - centre) > reach) continue;
+      cv::Mat d;
+      cv::absdiff(small[j], ref, d);
+      rt.push_back(static_cast<double>(ts[j]));
+      rd.push_back(cv::mean(d, mask)[0]);
+    }
+    double e0, e1, r0, r1;
+    if (!StillSpan(et, ed, centre, &e0, &e1)) continue;
+    if (!StillSpan(rt, rd, static_cast<double>(ts[static_cast<size_t>(p.rgb_frame)]), &r0, &r1)) continue;
+    centre_shifts.push_back(0.5 * (e0 + e1) - 0.5 * (r0 + r1));
   }
-  double best_r = -2, best_c = 0;
-  for (int64_t c = -opt.search_us; c <= opt.search_us; c += 500) {
-    std::vector<double> e;
-    for (double t : mid) e.push_back(event_motion(t + static_cast<double>(c)));
-    const double r = Correlation(change, e);
-    if (r > best_r) best_r = r, best_c = static_cast<double>(c);
-  }
+  if (centre_shifts.empty())
+    return Status::InvalidArgument("no pose shows the rig's moves in both cameras (the coarse offset needs them)");
+  std::vector<double> sorted = centre_shifts;
+  std::sort(sorted.begin(), sorted.end());
+  const double best_c = sorted[sorted.size() / 2];
+  double spread = 0;
+  for (double x : centre_shifts) spread += (x - best_c) * (x - best_c);
+  spread = std::sqrt(spread / std::max<size_t>(1, centre_shifts.size() - 1));
   est.coarse_us = best_c;
-  est.coarse_correlation = best_r;
+  est.coarse_spread_us = spread;
+  est.coarse_poses = static_cast<int>(centre_shifts.size());
 
   // Fine: each still frame's board contrast against the share of its exposure on the board.
   const double on = BurstPhase(events, poses, 0, period), off = BurstPhase(events, poses, 1, period);
   est.board_on_phase_us = on;
   est.board_off_phase_us = off;
-  std::vector<double> t_frame, v_frame;
+  std::vector<double> t_frame, v_frame, ratios;
   for (const auto& p : poses) {
     const SquareSamples sq = Squares(p.rgb.corners, board, scale);
     // The sharp view's darker parity is the board's dark squares.
     const auto ref = ParityMeans(small[static_cast<size_t>(p.rgb_frame)], sq);
     const int dark = ref.first < ref.second ? 0 : 1;
+    const double lo = std::min(ref.first, ref.second), hi = std::max(ref.first, ref.second);
+    if (lo > 0) ratios.push_back(hi / lo);
     std::vector<std::pair<double, double>> tc;
     for (size_t j = 0; j < ts.size(); ++j) {
       const double te = static_cast<double>(ts[j]) + best_c;
@@ -207,10 +265,22 @@ Result<TimeOffsetEstimate> EstimateRgbTimeOffset(const EventSpan& events, const 
   // The events mark the start of each switch (a pixel fires at its first threshold
   // crossing, early in the screen's transition); the screen's own switching time,
   // the ramp, is fitted from the frames with the offset.
+  // A pixel fires when its log luminance has moved by its threshold C: on a linear
+  // switch between the white and dark squares' luminances (ratio k, from the RGB
+  // views), that is a fraction (1 - e^-C) k / (k - 1) into a darkening and
+  // (e^C - 1) / (k - 1) into a brightening.
+  std::sort(ratios.begin(), ratios.end());
+  const double k = ratios.empty() ? 10.0 : std::max(1.5, ratios[ratios.size() / 2]);
+  const double C = opt.event_threshold;
+  const double kappa_on = (1 - std::exp(-C)) * k / (k - 1), kappa_off = (std::exp(C) - 1) / (k - 1);
+  est.contrast_ratio = k;
+  const auto share = [&](double t, double d, double ramp) {
+    return BoardShare(Wrap(t + d, P), on - kappa_on * ramp, off - kappa_off * ramp, P, E, ramp);
+  };
   const auto cost = [&](double d, double ramp) {
     double s = 0;
     for (size_t j = 0; j < t_frame.size(); ++j) {
-      const double r = v_frame[j] - BoardShare(Wrap(t_frame[j] + d, P), on, off, P, E, ramp);
+      const double r = v_frame[j] - share(t_frame[j], d, ramp);
       s += r * r;
     }
     return s;
@@ -231,8 +301,7 @@ Result<TimeOffsetEstimate> EstimateRgbTimeOffset(const EventSpan& events, const 
   // Frames that all saw the board fully on or fully off leave the phase free within a range.
   double fisher = 0;
   for (double t : t_frame) {
-    const double g = (BoardShare(Wrap(t + d_best + 1, P), on, off, P, E, ramp_best) -
-                      BoardShare(Wrap(t + d_best - 1, P), on, off, P, E, ramp_best)) / 2;
+    const double g = (share(t, d_best + 1, ramp_best) - share(t, d_best - 1, ramp_best)) / 2;
     fisher += g * g;
   }
   est.residual_rms = std::sqrt(c_best / static_cast<double>(t_frame.size()));
@@ -246,9 +315,10 @@ Result<TimeOffsetEstimate> EstimateRgbTimeOffset(const EventSpan& events, const 
   const double offset = d_best + n * P;
   est.offset_us = static_cast<int64_t>(std::llround(offset));
   est.fine_us = Wrap(d_best + P / 2, P) - P / 2;
-  if (best_r < 0.5)
-    est.note = "the rig's moves correlate weakly between the cameras (" + std::to_string(best_r).substr(0, 4) +
-               "): the offset is certain only modulo the flash period of " + std::to_string(period) + " us";
+  if (spread > 0.25 * P)
+    est.note = "the poses' still intervals disagree by " + std::to_string(std::llround(spread)) +
+               " us between the cameras: the offset is certain only modulo the flash period of " +
+               std::to_string(period) + " us";
   else if (std::fabs(best_c - offset) > 0.35 * P)
     est.note = "the moves' alignment (" + std::to_string(std::llround(best_c)) +
                " us) lies between two whole periods: the offset may be one flash period off";

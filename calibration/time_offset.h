@@ -10,10 +10,10 @@
 //    early in the screen's transition, so the bursts mark each switch's start; the
 //    screen's switching time (a linear ramp) is fitted together with d. Its standard deviation is that of a
 //    least-squares fit, s / sqrt(sum_j m'(t_j + d)^2), s the residual RMS.
-//  - coarse, for the whole number of periods: the rig's moves. The RGB frames'
-//    change outside the board and the events' one-polarity pixels per flash
-//    period both rise while the rig moves; the shift that best correlates them
-//    picks the period.
+//  - coarse, for the whole number of periods: the rig's moves. Each pose's still
+//    interval is found in both cameras (the events' masks and the RGB frames'
+//    background departing from the pose's own); the median shift of the
+//    intervals' centres picks the period.
 // Convention as the rig's rgb_time_offset_us: t_event = t_rgb + offset.
 #pragma once
 
@@ -31,9 +31,8 @@ struct TimeOffsetOptions {
   int64_t exposure_us = 0;        // the RGB camera's exposure (required)
   int64_t search_us = 150000;     // the coarse search spans +- this
   int64_t edge_margin_us = 80000; // frames this close to a still interval's ends are not used for the fine fit
-  // The frames' encoding, luminance = value^gamma. 1 (values taken as linear) measured best on the
-  // simulator, whose frames are encoded with 1 / 2.2: 2.2 moved the offset by 0.5 ms the wrong way.
-  double gamma = 1.0;
+  double gamma = 2.2;             // the frames' encoding: luminance = value^gamma (sRGB-like; 1 for linear data)
+  double event_threshold = 0.2;   // the event camera's contrast threshold (log luminance), for its delay into a switch
 };
 
 struct TimeOffsetEstimate {
@@ -41,11 +40,13 @@ struct TimeOffsetEstimate {
   double std_us = 0;              // of the fine fit
   double fine_us = 0;             // the fine offset, in [-P/2, P/2)
   double coarse_us = 0;           // the moves' alignment
-  double coarse_correlation = 0;  // its normalised correlation (1 = the moves agree perfectly)
+  double coarse_spread_us = 0;    // standard deviation of the poses' alignments
+  int coarse_poses = 0;           // poses in the coarse alignment
   int64_t period_us = 0;
   double board_on_phase_us = 0;   // event clock: when, in each period, the board appears (OFF burst)
   double board_off_phase_us = 0;  // and leaves (ON burst)
   double ramp_us = 0;             // the screen's switching time, fitted
+  double contrast_ratio = 0;      // white over dark squares' luminance in the RGB views
   int frames = 0;                 // frames in the fine fit
   double residual_rms = 0;        // of the normalised contrasts
   std::string note;               // e.g. the whole number of periods is uncertain

@@ -393,9 +393,9 @@ int CalibrateCommand::RunEventRgb() {
       j["time_offset_us"] = offset->offset_us;
       j["time_offset_std_us"] = offset->std_us;
       j["time_offset"] = {{"fine_us", offset->fine_us}, {"coarse_us", offset->coarse_us},
-                          {"coarse_correlation", offset->coarse_correlation}, {"period_us", offset->period_us},
+                          {"coarse_spread_us", offset->coarse_spread_us}, {"coarse_poses", offset->coarse_poses}, {"period_us", offset->period_us},
                           {"board_on_phase_us", offset->board_on_phase_us}, {"board_off_phase_us", offset->board_off_phase_us},
-                          {"screen_switch_us", offset->ramp_us},
+                          {"screen_switch_us", offset->ramp_us}, {"contrast_ratio", offset->contrast_ratio},
                           {"frames", offset->frames}, {"residual_rms", offset->residual_rms}};
       if (!offset->note.empty()) j["time_offset"]["note"] = offset->note;
     } else {

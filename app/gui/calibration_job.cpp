@@ -116,6 +116,17 @@ void CalibrationJob::extract(ExtractRequest req) {
                                          progress.sub(own ? 0.3 : 0.0, 0.95));
     if (!pairs.ok()) return fail(pairs.status().message());
     out->poses = std::move(pairs).value();
+    if (req.rgb_exposure_us > 0) {
+      const auto blink = calib::BlinkFrames(rec->events.span(), rec->info.width, rec->info.height, req.blink);
+      calib::TimeOffsetOptions to;
+      to.exposure_us = req.rgb_exposure_us;
+      auto est = calib::EstimateRgbTimeOffset(rec->events.span(), blink, out->poses, frames->get(), req.board,
+                                              req.blink.period_us, to);
+      if (est.ok()) out->time_offset = *est;
+      else out->time_offset_why = est.status().message();
+    } else {
+      out->time_offset_why = "the RGB exposure is not known (the session's board has no rgb_exposure_us)";
+    }
     if (!req.true_poses.empty()) {
       auto truth = calib::ReadCornerTruth(req.true_poses, req.true_corners);
       if (!truth.ok()) return fail("ground truth: " + truth.status().message());

@@ -21,6 +21,7 @@
 #include "calibration/corner_truth.h"
 #include "calibration/diagnostics.h"
 #include "calibration/event_rgb.h"
+#include "calibration/time_offset.h"
 #include "engine/io/open.h"
 
 namespace saccade {
@@ -39,6 +40,8 @@ struct ExtractRequest {
   std::string true_poses, true_corners;
   // The open sequence: its events are used instead of opening `events` again when it is that file.
   std::shared_ptr<Sequence> sequence;
+  // The RGB exposure: with it the clocks' offset is measured from the blink (0: not measured).
+  int64_t rgb_exposure_us = 0;
 };
 
 struct ExtractedPoses {
@@ -48,6 +51,9 @@ struct ExtractedPoses {
   std::vector<cv::Mat> event_views, rgb_views;
   cv::Size event_size, rgb_size;
   std::vector<calib::TruePose> truth;  // empty without ground truth
+  // The RGB clock's offset measured from the blink, or why it was not.
+  std::optional<calib::TimeOffsetEstimate> time_offset;
+  std::string time_offset_why;
 };
 
 struct CalibrationOutcome {

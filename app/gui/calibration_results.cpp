@@ -29,12 +29,13 @@ QString Pm(double v, double sd, int prec) {
 }
 
 QString CameraRow(const QString& name, const CameraModel& c, const std::array<double, 9>& sd,
-                  double rms) {
+                  double rms, double mean) {
   return QString(
-             "<tr><td><b>%1</b></td><td>%2</td><td>%3</td><td>%4</td><td>%5</td><td>%6</td></tr>")
+             "<tr><td><b>%1</b></td><td>%2</td><td>%3</td><td>%4</td><td>%5</td><td>%6</td><td>%7</td></tr>")
       .arg(name, Pm(c.fx(), sd[0], 2), Pm(c.fy(), sd[1], 2), Pm(c.cx(), sd[2], 2),
            Pm(c.cy(), sd[3], 2))
-      .arg(rms, 0, 'f', 3);
+      .arg(rms, 0, 'f', 3)
+      .arg(mean, 0, 'f', 3);
 }
 
 }  // namespace
@@ -166,7 +167,7 @@ QString CalibrationResults::summary_text() const {
   const Eigen::AngleAxisd aa(s.second_from_first.rotation);
   QString t =
       "<table cellspacing=6><tr><th></th><th>fx</th><th>fy</th><th>cx</th><th>cy</th><th>RMS "
-      "px</th></tr>";
+      "px</th><th>mean px</th></tr>";
   // Standard deviations: the joint refinement's, else each camera's own (OpenCV's).
   const auto sd = [&](const calib::MonoResult& m, const std::array<double, 9>& joint) {
     if (s.joint_refined) return joint;
@@ -174,8 +175,8 @@ QString CalibrationResults::summary_text() const {
     for (size_t k = 0; k < a.size() && k < m.intrinsics_std.size(); ++k) a[k] = m.intrinsics_std[k];
     return a;
   };
-  t += CameraRow("Event", s.first_camera, sd(s.first, s.first_std), s.first.rms_px);
-  t += CameraRow("RGB", s.second_camera, sd(s.second, s.second_std), s.second.rms_px);
+  t += CameraRow("Event", s.first_camera, sd(s.first, s.first_std), s.first.rms_px, s.first.mean_px);
+  t += CameraRow("RGB", s.second_camera, sd(s.second, s.second_std), s.second.rms_px, s.second.mean_px);
   t += "</table>";
   t += QString("Stereo RMS <b>%1 px</b> over %2 pairs%3; epipolar %4 px; rectified rows %5 px<br>")
            .arg(s.rms_px, 0, 'f', 3)
@@ -198,12 +199,17 @@ QString CalibrationResults::summary_text() const {
              .arg(s.rotation_std_deg[1], 0, 'f', 3)
              .arg(s.rotation_std_deg[2], 0, 'f', 3);
   t += "<br>";
+  const auto& tf = o.result.transfer;
   t += QString(
-           "Event &rarr; RGB transfer at the pattern's depth (%1 m): <b>%2 px</b> (infinite "
-           "homography %3 px)")
+           "Event &rarr; RGB transfer, mean / RMS: at the pattern's depth (%1 m) <b>%2 / %3 px</b>; "
+           "paper 001's Eqs. 3-6 %4 / %5 px; infinite homography %6 / %7 px")
            .arg(o.pattern_depth_m, 0, 'f', 2)
-           .arg(o.result.transfer_error_px, 0, 'f', 3)
-           .arg(o.result.infinite_homography_error_px, 0, 'f', 2);
+           .arg(tf.plane.mean_px, 0, 'f', 3)
+           .arg(tf.plane.rms_px, 0, 'f', 3)
+           .arg(tf.paper001.mean_px, 0, 'f', 2)
+           .arg(tf.paper001.rms_px, 0, 'f', 2)
+           .arg(tf.infinite_homography.mean_px, 0, 'f', 2)
+           .arg(tf.infinite_homography.rms_px, 0, 'f', 2);
   if (o.corner_error)
     t += QString(
              "<br>Corners against the simulator's truth: event camera %1 px RMS (bias %2, %3), RGB "

@@ -66,12 +66,17 @@ void CalibrationVerify::set_sequence(std::shared_ptr<Sequence> seq) {
 }
 
 void CalibrationVerify::set_outcome(const Rig& rig, const CalibrationOutcome& o) {
+  const auto& t = o.result.transfer;
   set_rig(rig, o.pattern_depth_m,
-          QString("Transfer error on the pattern's corners: <b>%1 px</b> through the board's "
-                  "plane, %2 px through "
-                  "the infinite homography.")
-              .arg(o.result.transfer_error_px, 0, 'f', 3)
-              .arg(o.result.infinite_homography_error_px, 0, 'f', 2));
+          QString("Transfer of the pattern's corners, mean / RMS: <b>%1 / %2 px</b> through each "
+                  "view's board plane; %3 / %4 px by paper 001's Eqs. 3-6 (depth-free, averaged "
+                  "extrinsic ratios); %5 / %6 px through the infinite homography.")
+              .arg(t.plane.mean_px, 0, 'f', 3)
+              .arg(t.plane.rms_px, 0, 'f', 3)
+              .arg(t.paper001.mean_px, 0, 'f', 2)
+              .arg(t.paper001.rms_px, 0, 'f', 2)
+              .arg(t.infinite_homography.mean_px, 0, 'f', 2)
+              .arg(t.infinite_homography.rms_px, 0, 'f', 2));
 }
 
 void CalibrationVerify::set_rig(const Rig& rig, double plane_depth_m, const QString& measured) {

@@ -282,6 +282,21 @@ QWidget* CalibrationWizard::build_poses_page() {
   row->addWidget(new QLabel("RGB time offset", w));
   row->addWidget(offset_us_);
   row->addWidget(again);
+  // The offset the blink gives, once the poses are found; "Use" pairs the frames with it.
+  measured_offset_ = new QLabel(w);
+  measured_offset_->setObjectName("CalibrationMeasuredOffset");
+  measured_offset_->hide();
+  use_offset_ = new QPushButton("Use", w);
+  use_offset_->setObjectName("CalibrationUseOffset");
+  use_offset_->setToolTip("Pair the RGB frames with the measured offset and find the poses again");
+  use_offset_->hide();
+  connect(use_offset_, &QPushButton::clicked, this, [this] {
+    if (!job_->has_poses() || !job_->poses().time_offset) return;
+    offset_us_->setValue(static_cast<int>(job_->poses().time_offset->offset_us));
+    extract();
+  });
+  row->addWidget(measured_offset_);
+  row->addWidget(use_offset_);
   row->addStretch();
   poses_summary_ = new QLabel("No poses yet: find them in step 2.", w);
   poses_summary_->setObjectName("PosesSummary");
@@ -456,6 +471,9 @@ void CalibrationWizard::set_sequence(std::shared_ptr<Sequence> seq) {
         square_m_->setValue(b["square_m"].get<double>());
       if (b.contains("blink_period_us") && b["blink_period_us"].is_number_integer())
         blink_us_->setValue(static_cast<int>(b["blink_period_us"].get<int64_t>()));
+      rgb_exposure_us_ = b.contains("rgb_exposure_us") && b["rgb_exposure_us"].is_number_integer()
+                             ? b["rgb_exposure_us"].get<int64_t>()
+                             : 0;
       squares_x_->setValue(inner_cols_->value() + 1);
       squares_y_->setValue(inner_rows_->value() + 1);
       period_ms_->setValue(std::max(4, blink_us_->value() / 1000));
@@ -547,6 +565,7 @@ void CalibrationWizard::extract() {
                : detector_->currentIndex() == 2 ? calib::Detector::kClassic
                                                 : calib::Detector::kAuto;
   r.sequence = seq_;
+  r.rgb_exposure_us = rgb_exposure_us_;
   if (seq_ && seq_->session && seq_->session->gt.count("poses") &&
       seq_->session->gt.count("corners")) {
     r.true_poses = seq_->session->resolve(seq_->session->gt.at("poses"));
@@ -591,6 +610,23 @@ void CalibrationWizard::on_extracted(bool ok, const QString& m) {
   if (!ok) return say("Finding the poses failed: " + m, true);
   fill_gallery();
   const auto n = gallery_->included_poses().size();
+  const auto& found = job_->poses();
+  if (found.time_offset) {
+    const auto& t = *found.time_offset;
+    measured_offset_->setText(QString("measured from the blink: <b>%1 &plusmn; %2 &micro;s</b>")
+                                  .arg(t.offset_us)
+                                  .arg(t.std_us, 0, 'f', 0));
+    measured_offset_->setToolTip(QString::fromStdString(
+        "t_event = t_rgb + offset, from " + std::to_string(t.frames) + " RGB frames against the " +
+        std::to_string(t.period_us) + " us blink; written into the exported rig" +
+        (t.note.empty() ? std::string() : ". " + t.note)));
+    use_offset_->setVisible(std::llabs(t.offset_us - offset_us_->value()) > 1000);
+  } else {
+    measured_offset_->setText("offset not measured");
+    measured_offset_->setToolTip(QString::fromStdString(found.time_offset_why));
+    use_offset_->hide();
+  }
+  measured_offset_->show();
   say(QString("%1; %2 with the board in both cameras. Check them, then calibrate.").arg(m).arg(n),
       n < 3);
 }
@@ -628,6 +664,7 @@ void CalibrationWizard::on_calibrated(bool ok, const QString& m) {
   }
   const CalibrationOutcome& o = job_->outcome();
   rig_ = o.result.rig();
+  if (job_->has_poses() && job_->poses().time_offset) rig_->rgb_time_offset_us = job_->poses().time_offset->offset_us;
   results_->set_outcome(o, job_->poses(), *board());
   verify_->set_outcome(*rig(), o);
   const auto& s = o.result.stereo;

@@ -134,6 +134,9 @@ class CalibrationWizard : public QWidget {
   QComboBox* detector_ = nullptr;
   // 3
   QSpinBox* offset_us_ = nullptr;
+  QLabel* measured_offset_ = nullptr;
+  QPushButton* use_offset_ = nullptr;
+  int64_t rgb_exposure_us_ = 0;  // from the session's board (rgb_exposure_us)
   widgets::CornerGallery* gallery_ = nullptr;
   widgets::ImageView* preview_ = nullptr;
   QLabel* poses_summary_ = nullptr;

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <QLabel>
+
 #include <QApplication>
 #include <QCheckBox>
 #include <QDir>
@@ -178,6 +180,13 @@ TEST(CalibrationWizardTest, CalibratesTheSimulatedRigEndToEnd) {
     EXPECT_LE(t1, k * 0.5 + 0.3 + 0.011) << p.event.name;
   }
   g->setCurrentRow(usable[0]);
+  // The session's frames run at 20 fps, locked to the 10 ms blink: the offset cannot be measured, and
+  // the label says so (with why in its tooltip).
+  auto* measured = wiz->findChild<QLabel*>("CalibrationMeasuredOffset");
+  ASSERT_NE(measured, nullptr);
+  EXPECT_TRUE(measured->isVisible());
+  EXPECT_TRUE(measured->text().contains("not measured")) << measured->text().toStdString();
+  EXPECT_TRUE(measured->toolTip().contains("locked")) << measured->toolTip().toStdString();
   Shot(&w, "3-poses");
 
   // 4-5: calibrate; the chart shows every pair.
@@ -197,6 +206,8 @@ TEST(CalibrationWizardTest, CalibratesTheSimulatedRigEndToEnd) {
   EXPECT_LT(diff.rotation_deg, 0.3);
   EXPECT_LT(diff.translation_mm, 3.0);
   EXPECT_TRUE(wiz->results()->summary_text().contains("Stereo RMS"));
+  EXPECT_TRUE(wiz->results()->summary_text().contains("paper 001's Eqs. 3-6"));
+  EXPECT_TRUE(wiz->results()->summary_text().contains("mean px"));
   // The session has the true corners: the corner error is reported, per camera.
   ASSERT_TRUE(o.corner_error.has_value());
   EXPECT_EQ(o.corner_error->event_views, usable.size());
@@ -275,7 +286,7 @@ TEST(CalibrationWizardTest, CalibratesTheSimulatedRigEndToEnd) {
     }
   ASSERT_GT(all, 500);
   EXPECT_GT(static_cast<double>(inside) / all, 0.9);
-  EXPECT_TRUE(v->figures_text().contains("Transfer error"));
+  EXPECT_TRUE(v->figures_text().contains("paper 001"));
   Shot(&w, "6-verify");
 
   // 7: export in each format; each reads back as the rig found.

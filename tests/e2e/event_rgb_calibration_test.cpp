@@ -74,9 +74,7 @@ TEST(EventRgbCalibration, SmallRigRecoversTheSimulatedRig) {
 }
 
 // The clocks' offset from the blink: RGB frames at 23 fps sweep the phases of a 50 ms
-// blink; the RGB clock runs 3.7 ms behind. Measured: -4.0 ms (the simulator renders
-// the screen's switches at 1 ms steps and the exposure as two instants; see
-// docs/CALIBRATION.md).
+// blink; the RGB clock runs 3.7 ms behind. Measured: -3.637 ms.
 TEST(EventRgbCalibration, TheRgbClockOffsetComesFromTheBlink) {
   const std::string dir = test::ScratchDir("") + "/offset";
   const sim::Scenario* s = sim::FindScenario("calibration-rig");
@@ -96,7 +94,7 @@ TEST(EventRgbCalibration, TheRgbClockOffsetComesFromTheBlink) {
       << err.str();
   const auto j = nlohmann::json::parse(out.str());
   ASSERT_FALSE(j["time_offset_us"].is_null()) << j["time_offset"];
-  EXPECT_NEAR(j["time_offset_us"].get<double>(), -3700, 500);
+  EXPECT_NEAR(j["time_offset_us"].get<double>(), -3700, 200);
   EXPECT_GT(j["time_offset_std_us"].get<double>(), 0.0);
   EXPECT_LT(j["time_offset_std_us"].get<double>(), 100.0);
   EXPECT_EQ(j["time_offset"]["period_us"].get<int>(), 50000);
