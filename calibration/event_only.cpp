@@ -300,7 +300,7 @@ cv::Mat DrawEventView(const EventCalibrationView& view, const EventCalibration& 
   if (!view.corners.found) return bgr;
   const auto& c = view.corners.corners;
   for (size_t i = 0; i < c.size(); ++i)
-    cv::circle(bgr, ToCanvas(c[i], scale), scale, i == 0 ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 200, 0), 1, cv::LINE_AA);
+    cv::circle(bgr, ToCanvas(c[i], scale), scale + 1, i == 0 ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 200, 0), 2, cv::LINE_AA);
   const auto it = std::find(cal.mono.views.begin(), cal.mono.views.end(), view.name);
   if (it != cal.mono.views.end()) {
     const size_t i = static_cast<size_t>(it - cal.mono.views.begin());
@@ -313,7 +313,7 @@ cv::Mat DrawEventView(const EventCalibrationView& view, const EventCalibration& 
     } else {
       cv::projectPoints(BoardPoints(board), cal.mono.rvecs[i], cal.mono.tvecs[i], K, cam.distortion_coeffs(), proj);
     }
-    for (const auto& p : proj) cv::drawMarker(bgr, ToCanvas(p, scale), cv::Scalar(255, 0, 255), cv::MARKER_CROSS, scale * 2, 1);
+    for (const auto& p : proj) cv::drawMarker(bgr, ToCanvas(p, scale), cv::Scalar(255, 0, 255), cv::MARKER_CROSS, scale * 2, 2);
   }
   return bgr;
 }

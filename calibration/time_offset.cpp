@@ -315,10 +315,12 @@ Result<TimeOffsetEstimate> EstimateRgbTimeOffset(const EventSpan& events, const 
   const double offset = d_best + n * P;
   est.offset_us = static_cast<int64_t>(std::llround(offset));
   est.fine_us = Wrap(d_best + P / 2, P) - P / 2;
-  if (spread > 0.25 * P)
-    est.note = "the poses' still intervals disagree by " + std::to_string(std::llround(spread)) +
-               " us between the cameras: the offset is certain only modulo the flash period of " +
-               std::to_string(period) + " us";
+  // The median's standard error, about 1.25 sigma / sqrt(n), against a quarter period.
+  const double median_error = 1.25 * spread / std::sqrt(static_cast<double>(centre_shifts.size()));
+  if (median_error > 0.25 * P)
+    est.note = "the poses' still intervals agree between the cameras only to " + std::to_string(std::llround(median_error)) +
+               " us: the offset is certain only modulo the flash period of " + std::to_string(period) +
+               " us (more poses narrow it)";
   else if (std::fabs(best_c - offset) > 0.35 * P)
     est.note = "the moves' alignment (" + std::to_string(std::llround(best_c)) +
                " us) lies between two whole periods: the offset may be one flash period off";

@@ -16,7 +16,7 @@ ReprojectionChart::ReprojectionChart(QWidget* parent) : QWidget(parent) {
   setMinimumHeight(160);
   setMouseTracking(false);
   setToolTip(
-      "Mean reprojection error per pose. Click a bar to select its pose (Ctrl adds), double-click "
+      "Reprojection error (RMS) per pose. Click a bar to select its pose (Ctrl adds), double-click "
       "to show it.");
 }
 
@@ -24,6 +24,7 @@ void ReprojectionChart::set_data(std::vector<QString> names, std::vector<double>
                                  std::vector<double> second_px, double threshold_px,
                                  const QString& first_label, const QString& second_label) {
   names_ = std::move(names);
+  two_ = !second_px.empty();
   first_ = std::move(first_px);
   second_ = std::move(second_px);
   first_.resize(names_.size(), 0.0);
@@ -33,7 +34,7 @@ void ReprojectionChart::set_data(std::vector<QString> names, std::vector<double>
   threshold_ = threshold_px;
   double sum = 0;
   for (size_t i = 0; i < names_.size(); ++i) sum += first_[i] + second_[i];
-  mean_ = names_.empty() ? 0.0 : sum / (2.0 * static_cast<double>(names_.size()));
+  mean_ = names_.empty() ? 0.0 : sum / ((two_ ? 2.0 : 1.0) * static_cast<double>(names_.size()));
   selected_.clear();
   update();
   emit selection_changed();
@@ -68,10 +69,10 @@ double ReprojectionChart::y_max() const {
 }
 
 QRectF ReprojectionChart::bar_rect(int i, int camera) const {
-  if (i < 0 || i >= static_cast<int>(names_.size())) return {};
+  if (i < 0 || i >= static_cast<int>(names_.size()) || (camera == 1 && !two_)) return {};
   const QRectF r = plot_rect();
   const double slot = r.width() / static_cast<double>(names_.size());
-  const double bw = std::max(1.0, slot * 0.36);
+  const double bw = std::max(1.0, slot * (two_ ? 0.36 : 0.72));
   const double v = camera == 0 ? first_[i] : second_[i];
   const double h = r.height() * std::clamp(v / y_max(), 0.0, 1.0);
   const double x = r.left() + slot * i + slot * 0.14 + camera * bw;
@@ -93,7 +94,7 @@ void ReprojectionChart::paintEvent(QPaintEvent*) {
   const QRectF r = plot_rect();
   p.setPen(palette().text().color());
   p.drawText(QRectF(0, 2, width(), fontMetrics().height()), Qt::AlignHCenter,
-             "Mean reprojection error per pose (px)");
+             "Reprojection error per pose (RMS, px)");
   if (names_.empty()) {
     p.drawText(r, Qt::AlignCenter, "No calibration yet");
     return;
@@ -109,7 +110,7 @@ void ReprojectionChart::paintEvent(QPaintEvent*) {
   }
   for (int i = 0; i < static_cast<int>(names_.size()); ++i) {
     const bool sel = selected_.count(i) > 0;
-    for (int c = 0; c < 2; ++c) {
+    for (int c = 0; c < (two_ ? 2 : 1); ++c) {
       const QRectF b = bar_rect(i, c);
       p.fillRect(b, c == 0 ? kFirst : kSecond);
       if (sel) {
@@ -142,9 +143,11 @@ void ReprojectionChart::paintEvent(QPaintEvent*) {
   p.fillRect(QRectF(r.left(), ly + 3, 12, 10), kFirst);
   p.setPen(palette().text().color());
   p.drawText(QPointF(r.left() + 16, ly + 12), first_label_);
-  const double x2 = r.left() + 24 + fontMetrics().horizontalAdvance(first_label_);
-  p.fillRect(QRectF(x2, ly + 3, 12, 10), kSecond);
-  p.drawText(QPointF(x2 + 16, ly + 12), second_label_);
+  if (two_) {
+    const double x2 = r.left() + 24 + fontMetrics().horizontalAdvance(first_label_);
+    p.fillRect(QRectF(x2, ly + 3, 12, 10), kSecond);
+    p.drawText(QPointF(x2 + 16, ly + 12), second_label_);
+  }
   p.drawText(QRectF(r.left(), ly, r.width(), fontMetrics().height()), Qt::AlignRight, "pose");
 }
 

@@ -19,6 +19,7 @@ class ReprojectionChart : public QWidget {
  public:
   explicit ReprojectionChart(QWidget* parent = nullptr);
   // Per pose: its name and each camera's error (px). threshold_px <= 0: no threshold line.
+  // An empty second_px draws one series (a camera calibrated alone).
   void set_data(std::vector<QString> names, std::vector<double> first_px,
                 std::vector<double> second_px, double threshold_px,
                 const QString& first_label = "event", const QString& second_label = "RGB");
@@ -52,6 +53,7 @@ class ReprojectionChart : public QWidget {
   std::vector<double> first_, second_;
   QString first_label_, second_label_;
   double threshold_ = 0, mean_ = 0;
+  bool two_ = true;  // an empty second series draws the first alone
   std::set<int> selected_;
   int drag_from_ = -1;
 };

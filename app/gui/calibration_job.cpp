@@ -106,17 +106,23 @@ void CalibrationJob::extract(ExtractRequest req) {
       own = std::move(r).value();
       rec = own.get();
     }
-    auto frames = io::OpenFrames(req.frames);
-    if (!frames.ok()) return fail(req.frames + ": " + frames.status().message());
+    Result<std::unique_ptr<io::FrameSource>> frames = std::unique_ptr<io::FrameSource>();
+    if (!req.frames.empty()) {
+      frames = io::OpenFrames(req.frames);
+      if (!frames.ok()) return fail(req.frames + ": " + frames.status().message());
+    }
     auto out = std::make_shared<ExtractedPoses>();
+    out->event_only = req.frames.empty();
     out->event_size = cv::Size(rec->info.width, rec->info.height);
-    out->rgb_size = cv::Size((*frames)->width(), (*frames)->height());
+    if (*frames) out->rgb_size = cv::Size((*frames)->width(), (*frames)->height());
     auto pairs = calib::ExtractPosePairs(rec->events.span(), rec->info.width, rec->info.height,
                                          frames->get(), req.board, req.blink, req.detector,
                                          progress.sub(own ? 0.3 : 0.0, 0.95));
     if (!pairs.ok()) return fail(pairs.status().message());
     out->poses = std::move(pairs).value();
-    if (req.rgb_exposure_us > 0) {
+    if (out->event_only) {
+      out->time_offset_why = "an event camera alone";
+    } else if (req.rgb_exposure_us > 0) {
       const auto blink = calib::BlinkFrames(rec->events.span(), rec->info.width, rec->info.height, req.blink);
       calib::TimeOffsetOptions to;
       to.exposure_us = req.rgb_exposure_us;
@@ -137,7 +143,7 @@ void CalibrationJob::extract(ExtractRequest req) {
       if (cancel_) return fail("cancelled");
       out->event_views.push_back(CornersView(p.event_image, p.event, pattern, 0));
       cv::Mat rgb;
-      if (p.rgb_frame >= 0)
+      if (p.rgb_frame >= 0 && *frames)
         if (auto m = (*frames)->read(static_cast<size_t>(p.rgb_frame)); m.ok()) rgb = *m;
       out->rgb_views.push_back(CornersView(rgb, p.rgb, pattern, 480));
     }
@@ -160,6 +166,30 @@ void CalibrationJob::calibrate(std::vector<int> indices, calib::CheckerboardOpti
         for (int i : indices)
           if (i >= 0 && i < static_cast<int>(poses->poses.size()))
             chosen.push_back(poses->poses[static_cast<size_t>(i)]);
+        if (poses->event_only) {
+          std::vector<calib::CornerView> ev;
+          for (size_t k = 0; k < chosen.size(); ++k)
+            if (chosen[k].event.found) ev.push_back(chosen[k].event), out->pose_indices.push_back(indices[k]);
+          auto m = calib::CalibrateMono(ev, board, options);
+          if (!m.ok()) {
+            post([msg = QString::fromStdString(m.status().message()), this](CalibrationJob* j) {
+              running_ = false;
+              emit j->calibrated(false, msg);
+            });
+            return;
+          }
+          out->event_only = *m;
+          out->event_residuals = calib::Residuals(*m, ev, board);
+          out->event_coverage = calib::CoverageMap(ev, poses->event_size, 16, 12);
+          for (size_t k = 0; k < m->rvecs.size(); ++k) out->event_from_board.push_back(FromCv(m->rvecs[k], m->tvecs[k]));
+          progress.report(1.0, "done");
+          post([out, this](CalibrationJob* j) {
+            outcome_ = out;
+            running_ = false;
+            emit j->calibrated(true, QString("calibrated the event camera from %1 poses").arg(out->event_only->views.size()));
+          });
+          return;
+        }
         if (!poses->truth.empty()) out->corner_error = calib::CornerErrors(chosen, poses->truth);
         auto r = calib::CalibrateEventRgb(std::move(chosen), board, options, progress.sub(0, 0.85));
         if (!r.ok()) {

@@ -31,7 +31,7 @@ struct Sequence;
 namespace saccade::app {
 
 struct ExtractRequest {
-  std::string events, frames;  // paths of the two recordings
+  std::string events, frames;  // paths of the two recordings; no frames: an event camera alone
   calib::CheckerboardOptions board;
   calib::BlinkOptions blink;
   calib::Detector detector = calib::Detector::kAuto;
@@ -51,6 +51,7 @@ struct ExtractedPoses {
   std::vector<cv::Mat> event_views, rgb_views;
   cv::Size event_size, rgb_size;
   std::vector<calib::TruePose> truth;  // empty without ground truth
+  bool event_only = false;             // no RGB frames were given: an event camera alone
   // The RGB clock's offset measured from the blink, or why it was not.
   std::optional<calib::TimeOffsetEstimate> time_offset;
   std::string time_offset_why;
@@ -58,6 +59,8 @@ struct ExtractedPoses {
 
 struct CalibrationOutcome {
   calib::EventRgbResult result;
+  // An event camera alone (ExtractedPoses::event_only): its calibration; `result` stays empty.
+  std::optional<calib::MonoResult> event_only;
   std::vector<int> pose_indices;  // into ExtractedPoses::poses, per calibrated pair
   std::vector<calib::ViewResiduals> event_residuals, rgb_residuals;  // per pair (by name)
   cv::Mat event_coverage, rgb_coverage;  // corners per cell (calib::CoverageMap)

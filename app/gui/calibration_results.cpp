@@ -9,6 +9,7 @@
 #include <QSpinBox>
 #include <QSplitter>
 #include <QTabWidget>
+#include <array>
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
@@ -127,6 +128,25 @@ void CalibrationResults::set_outcome(const CalibrationOutcome& o, const Extracte
   outcome_ = &o;
   poses_ = &poses;
   rectified_pose_ = -1;
+  // An event camera alone: its own errors and coverage; no RGB camera, pairs or rig.
+  const bool alone = o.event_only.has_value();
+  residual_camera_->setCurrentIndex(0);
+  residual_camera_->setEnabled(!alone);
+  for (int t = 2; t < tabs_->count(); ++t) tabs_->setTabEnabled(t, !alone);
+  if (alone) {
+    tabs_->setCurrentIndex(0);
+    numbers_->setText(summary_text());
+    std::vector<QString> names;
+    std::vector<double> e1;
+    for (const auto& r : o.event_residuals) names.push_back(QString::fromStdString(r.name)), e1.push_back(r.rms_px);
+    const double thr = calib::OutlierThreshold(o.event_only->per_view_rms_px);
+    chart_->set_data(names, e1, {}, std::isfinite(thr) ? thr : 0.0);
+    coverage_view_->set_image(CoverageImage(o.event_coverage, poses.event_size, "Event camera"));
+    coverage_view_->set_caption(QString("Corners per cell: %1 % of the event camera's cells covered")
+                                    .arg(100 * calib::CoverageFraction(o.event_coverage), 0, 'f', 0));
+    show_pose(names.empty() ? -1 : 0);
+    return;
+  }
   const calib::StereoResult& s = o.result.stereo;
   numbers_->setText(summary_text());
   std::vector<QString> names;
@@ -162,6 +182,26 @@ void CalibrationResults::set_outcome(const CalibrationOutcome& o, const Extracte
 QString CalibrationResults::summary_text() const {
   if (!outcome_) return "No calibration yet.";
   const CalibrationOutcome& o = *outcome_;
+  if (o.event_only) {
+    const calib::MonoResult& m = *o.event_only;
+    std::array<double, 9> sd{};
+    for (size_t i = 0; i < sd.size() && i < m.intrinsics_std.size(); ++i) sd[i] = m.intrinsics_std[i];
+    QString t =
+        "<table cellspacing=6><tr><th></th><th>fx</th><th>fy</th><th>cx</th><th>cy</th><th>RMS "
+        "px</th><th>mean px</th></tr>";
+    t += CameraRow("Event", m.camera, sd, m.rms_px, m.mean_px);
+    t += "</table>";
+    t += QString("The event camera alone, from %1 poses; corners cover %2 % of the sensor")
+             .arg(m.views.size())
+             .arg(100 * calib::CoverageFraction(o.event_coverage), 0, 'f', 0);
+    if (!m.outlier_views.empty())
+      t += QString("<br>Proposed outliers: %1").arg(QString::fromStdString([&] {
+             std::string l;
+             for (const auto& v : m.outlier_views) l += (l.empty() ? "" : ", ") + v;
+             return l;
+           }()));
+    return t;
+  }
   const calib::StereoResult& s = o.result.stereo;
   const Eigen::Vector3d T = s.second_from_first.translation;
   const Eigen::AngleAxisd aa(s.second_from_first.rotation);
@@ -252,7 +292,7 @@ void CalibrationResults::show_pose(int i) {
     residual_view_->set_caption("Select a pose in the chart");
     return;
   }
-  const bool rgb = residual_camera_->currentIndex() == 1;
+  const bool rgb = residual_camera_->currentIndex() == 1 && !outcome_->rgb_residuals.empty();
   const auto& res =
       (rgb ? outcome_->rgb_residuals : outcome_->event_residuals)[static_cast<size_t>(i)];
   const size_t pi = static_cast<size_t>(outcome_->pose_indices[static_cast<size_t>(i)]);
@@ -279,7 +319,7 @@ void CalibrationResults::show_pose(int i) {
   p.end();
   // The pair rectified (a corner on the same row in both): only when the pose changes,
   // not for another camera or magnification of the same one.
-  if (static_cast<int>(pi) != rectified_pose_) {
+  if (static_cast<int>(pi) != rectified_pose_ && !outcome_->event_only) {
     rectified_pose_ = static_cast<int>(pi);
     const cv::Mat pair = calib::RectifiedPair(outcome_->result.stereo, poses_->event_views[pi],
                                               poses_->rgb_views[pi]);

@@ -227,16 +227,18 @@ QWidget* CalibrationWizard::build_recordings_page() {
                  "The event recording and the RGB frames (a video or an image folder "
                  "with timestamps) of the blinking pattern, and the board as it was shown. A "
                  "session written by "
-                 "the <i>calibration-rig</i> scenario fills all of this in.");
+                 "the <i>calibration-rig</i> scenario fills all of this in. Leave the RGB frames "
+                 "empty to calibrate the event camera alone.");
   auto* form = new QFormLayout;
   events_path_ = new QLineEdit(w);
   events_path_->setObjectName("CalibrationEvents");
   frames_path_ = new QLineEdit(w);
   frames_path_->setObjectName("CalibrationFrames");
+  frames_path_->setPlaceholderText("none: the event camera alone");
   form->addRow(
       "Events",
       PathRow(events_path_, false,
-              "Event recordings (*.raw *.dat *.aedat4 *.h5 *.hdf5 *.sxc *.txt *.csv *.npy)", w));
+              "Event recordings (*.raw *.dat *.aedat *.aedat4 *.h5 *.hdf5 *.sxc *.txt *.csv *.npy)", w));
   form->addRow("RGB frames", PathRow(frames_path_, true, QString(), w));
   inner_cols_ = Spin(2, 40, 9, w, " inner corners across");
   inner_rows_ = Spin(2, 40, 6, w, " inner corners down");
@@ -489,6 +491,8 @@ void CalibrationWizard::set_time(qint64 t_us) { verify_->set_time(t_us); }
 void CalibrationWizard::set_frames_offset_us(qint64 us) { verify_->set_frames_offset_us(us); }
 
 void CalibrationWizard::go_to(Step s) {
+  // An event camera alone has no RGB frame to verify on: Verify is passed over.
+  if (s == kVerify && rig_ && !rig_->has_rgb()) s = pages_->currentIndex() == kExport ? kResults : kExport;
   steps_->setCurrentRow(static_cast<int>(s));
   pages_->setCurrentIndex(static_cast<int>(s));
   update_nav();
@@ -551,10 +555,10 @@ Status CalibrationWizard::load_rig(const QString& path) {
 void CalibrationWizard::extract() {
   auto b = board();
   if (!b.ok()) return say("Board: " + QString::fromStdString(b.status().message()), true);
-  if (events_path_->text().isEmpty() || frames_path_->text().isEmpty())
+  if (events_path_->text().isEmpty())
     return say(
-        "Give the event recording and the RGB frames in step 2 (or open a calibration session "
-        "first)",
+        "Give the event recording in step 2, and the RGB frames for an event + RGB rig (or open a "
+        "calibration session first)",
         true);
   ExtractRequest r;
   r.events = events_path_->text().toStdString();
@@ -590,6 +594,13 @@ void CalibrationWizard::fill_gallery() {
     e.name = QString::fromStdString(p.event.name);
     e.event = ToQImage(x.event_views[i]).copy();
     e.rgb = ToQImage(x.rgb_views[i]).copy();
+    if (x.event_only) {
+      e.usable = p.event.found;
+      e.status = e.usable ? QString("event camera (%1)").arg(QString::fromStdString(p.event.detector))
+                          : QString("event camera: no board");
+      entries.push_back(e);
+      continue;
+    }
     e.usable = p.event.found && p.rgb.found;
     e.status = e.usable ? QString("both cameras (%1 / %2)")
                               .arg(QString::fromStdString(p.event.detector),
@@ -627,7 +638,10 @@ void CalibrationWizard::on_extracted(bool ok, const QString& m) {
     use_offset_->hide();
   }
   measured_offset_->show();
-  say(QString("%1; %2 with the board in both cameras. Check them, then calibrate.").arg(m).arg(n),
+  say(QString("%1; %2 with the board in %3. Check them, then calibrate.")
+          .arg(m)
+          .arg(n)
+          .arg(found.event_only ? "the event camera (no RGB frames: the event camera alone)" : "both cameras"),
       n < 3);
 }
 
@@ -663,6 +677,21 @@ void CalibrationWizard::on_calibrated(bool ok, const QString& m) {
     return say("The calibration failed: " + m, true);
   }
   const CalibrationOutcome& o = job_->outcome();
+  if (o.event_only) {  // an event camera alone: no RGB camera to verify on
+    Rig alone;
+    alone.event_camera = o.event_only->camera;
+    rig_ = alone;
+    results_->set_outcome(o, job_->poses(), *board());
+    log_->appendPlainText(QString("%1: RMS %2 px, mean %3 px")
+                              .arg(m)
+                              .arg(o.event_only->rms_px, 0, 'f', 3)
+                              .arg(o.event_only->mean_px, 0, 'f', 3));
+    say(QString("%1: RMS %2 px. Export the camera in step 7 (no RGB camera to verify on).")
+            .arg(m)
+            .arg(o.event_only->rms_px, 0, 'f', 3));
+    go_to(kResults);
+    return;
+  }
   rig_ = o.result.rig();
   if (job_->has_poses() && job_->poses().time_offset) rig_->rgb_time_offset_us = job_->poses().time_offset->offset_us;
   results_->set_outcome(o, job_->poses(), *board());

@@ -19,6 +19,7 @@
 namespace saccade::app {
 
 QImage ToQImage(const cv::Mat& bgr) {
+  if (bgr.empty()) return QImage();
   cv::Mat m = bgr;
   if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
   if (m.depth() != CV_8U) m.convertTo(m, CV_8U, m.depth() == CV_16U ? 255.0 / 65535.0 : 255.0);

@@ -17,6 +17,7 @@
 #include <QLineEdit>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QSpinBox>
 #include <QTabWidget>
 #include <QTest>
 #include <cmath>
@@ -329,6 +330,45 @@ TEST(CalibrationWizardTest, CalibratesTheSimulatedRigEndToEnd) {
   w.set_mode(Mode::kInspect);
   EXPECT_TRUE(w.dock("PipelinesDock")->isVisible());
   EXPECT_TRUE(w.dock("SpaceTimeDock")->isVisible());
+}
+
+// Without RGB frames the wizard calibrates the event camera alone through the same steps,
+// passes over Verify and exports a rig holding the event camera only.
+TEST(CalibrationWizardTest, AnEventCameraAloneWithoutRgbFrames) {
+  const SmallRig& rig = TheRig();
+  CalibrationWizard wiz;
+  wiz.set_interactive(false);
+  wiz.resize(1280, 800);
+  wiz.findChild<QLineEdit*>("CalibrationEvents")->setText(QString::fromStdString(rig.dir + "/events.sxc"));
+  wiz.findChild<QLineEdit*>("CalibrationFrames")->setText("");
+  const auto board = wiz.board();
+  ASSERT_TRUE(board.ok());
+  QSignalSpy extracted(wiz.job(), &CalibrationJob::extracted);
+  wiz.extract();
+  ASSERT_TRUE(extracted.wait(120000));
+  ASSERT_TRUE(extracted[0][0].toBool()) << extracted[0][1].toString().toStdString();
+  EXPECT_TRUE(wiz.job()->poses().event_only);
+  EXPECT_GE(wiz.gallery()->included_poses().size(), 5u);
+  QSignalSpy calibrated(wiz.job(), &CalibrationJob::calibrated);
+  wiz.calibrate();
+  ASSERT_TRUE(calibrated.wait(120000));
+  ASSERT_TRUE(calibrated[0][0].toBool()) << calibrated[0][1].toString().toStdString();
+  ASSERT_TRUE(wiz.job()->outcome().event_only.has_value());
+  EXPECT_EQ(wiz.step(), CalibrationWizard::kResults);
+  EXPECT_TRUE(wiz.results()->summary_text().contains("The event camera alone"));
+  EXPECT_EQ(wiz.results()->chart()->pose_count(), wiz.job()->outcome().event_only->views.size());
+  ASSERT_TRUE(wiz.rig().has_value());
+  EXPECT_FALSE(wiz.rig()->has_rgb());
+  EXPECT_LT(std::abs(wiz.rig()->event_camera.fx() / rig.truth.event_camera.fx() - 1), 0.01);
+  Shot(&wiz, "event-only-results");
+  wiz.go_to(CalibrationWizard::kVerify);
+  EXPECT_EQ(wiz.step(), CalibrationWizard::kExport);  // nothing to verify on
+  const std::string out = rig.dir + "/event_only.json";
+  ASSERT_TRUE(wiz.export_rig(QString::fromStdString(out)).ok());
+  auto back = calib::ReadRigFile(out);
+  ASSERT_TRUE(back.ok());
+  EXPECT_FALSE(back->has_rgb());
+  EXPECT_FALSE(wiz.export_rig(QString::fromStdString(rig.dir + "/event_only.yml")).ok());  // OpenCV: two cameras
 }
 
 TEST(CalibrationWizardTest, BadInputIsRefusedWithTheNextStepToTake) {
