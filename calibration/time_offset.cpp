@@ -261,6 +261,15 @@ Result<TimeOffsetEstimate> EstimateRgbTimeOffset(const EventSpan& events, const 
   est.frames = static_cast<int>(t_frame.size());
   if (est.frames < 8)
     return Status::InvalidArgument("only " + std::to_string(est.frames) + " RGB frames fall inside the still poses");
+  // Only frames exposed during a switch (or off the board) tell the phase.
+  int partial = 0, dim = 0;
+  for (double v : v_frame) partial += v > 0.05 && v < 0.95, dim += v < 0.5;
+  if (partial < 2 || dim < 1)
+    return Status::InvalidArgument("no RGB frame was exposed during a switch of the screen (" + std::to_string(partial) +
+                                   " of " + std::to_string(est.frames) +
+                                   " saw it partly): the frames are locked to the blink's phase, so the offset is not "
+                                   "observable to better than the flash period; a frame rate that is not a divisor "
+                                   "of the blink's frequency sweeps the phases");
   const double P = static_cast<double>(period), E = static_cast<double>(opt.exposure_us);
   // The events mark the start of each switch (a pixel fires at its first threshold
   // crossing, early in the screen's transition); the screen's own switching time,
