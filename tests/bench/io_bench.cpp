@@ -15,6 +15,7 @@
 #include "engine/io/writers.h"
 #include "tests/bench/bench_files.h"
 #include "tests/support/aedat4_writer.h"
+#include "tests/support/aedat_legacy_writer.h"
 #include "tests/support/event_encoders.h"
 #include "tests/support/generators.h"
 
@@ -176,6 +177,37 @@ void BM_ReadAedat4Lz4(benchmark::State& state) {
   DecodeFile(state, path, kEvents);
 }
 BENCHMARK(BM_ReadAedat4Lz4)->Unit(benchmark::kMillisecond);
+
+// jAER AEDAT 2.0, DAVIS346 layout (big-endian 8-byte records), the events folded onto 346x260.
+void BM_ReadAedat2Davis(benchmark::State& state) {
+  static const std::string path = [] {
+    test::Aedat2DavisContent c;
+    c.chip = "eu.seebetter.ini.chips.davis.DAVIS346B";
+    c.height = 260;
+    for (const Event& e : Events()) c.events.emplace_back(e.t_us, e.x % 346, e.y % 260, e.polarity);
+    const std::string p = TempDir() + "/bench.aedat";
+    test::WriteFile(p, test::BuildAedat2Davis(c));
+    return p;
+  }();
+  DecodeFile(state, path, kEvents);
+}
+BENCHMARK(BM_ReadAedat2Davis)->Unit(benchmark::kMillisecond);
+
+// cAER AEDAT 3.1, polarity packets of 20 k events.
+void BM_ReadAedat31(benchmark::State& state) {
+  static const std::string path = [] {
+    test::Aedat3Content c;
+    c.source = "bench";
+    const auto& ev = Events();
+    for (size_t i = 0; i < ev.size(); i += 20000)
+      c.polarity_packets.emplace_back(ev.begin() + i, ev.begin() + std::min(ev.size(), i + 20000));
+    const std::string p = TempDir() + "/bench3.aedat";
+    test::WriteFile(p, test::BuildAedat31(c));
+    return p;
+  }();
+  DecodeFile(state, path, kEvents);
+}
+BENCHMARK(BM_ReadAedat31)->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------- 100 M events
 
