@@ -128,8 +128,9 @@ cv::Mat EventViewImage(const std::vector<BlinkFrame>& frames, const StillInterva
 
 Result<std::vector<PosePair>> ExtractPosePairs(const EventSpan& events, int width, int height, io::FrameSource* frames,
                                                const CheckerboardOptions& board, const BlinkOptions& opt,
-                                               Detector detector, const Progress& progress) {
-  const auto blink = BlinkFrames(events, width, height, opt, progress.sub(0, 0.5));
+                                               Detector detector, const Progress& progress,
+                                               std::vector<BlinkFrame>* blink_out) {
+  auto blink = BlinkFrames(events, width, height, opt, progress.sub(0, 0.5));
   if (progress.cancelled()) return Status::Cancelled("calibration cancelled");
   const auto stills = StillIntervals(blink, opt);
   if (stills.empty())
@@ -176,6 +177,7 @@ Result<std::vector<PosePair>> ExtractPosePairs(const EventSpan& events, int widt
     }
     out.push_back(std::move(p));
   }
+  if (blink_out) *blink_out = std::move(blink);
   return out;
 }
 

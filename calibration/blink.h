@@ -65,8 +65,10 @@ struct PosePair {
 };
 
 // Views of every still interval: the event view and the sharpest RGB frame with the board.
+// `blink_out`, if given, receives the flash periods' frames (for EstimateRgbTimeOffset).
 Result<std::vector<PosePair>> ExtractPosePairs(const EventSpan& events, int width, int height, io::FrameSource* frames,
                                                const CheckerboardOptions& board, const BlinkOptions& options,
-                                               Detector detector, const Progress& progress = Progress());
+                                               Detector detector, const Progress& progress = Progress(),
+                                               std::vector<BlinkFrame>* blink_out = nullptr);
 
 }  // namespace saccade::calib

@@ -162,6 +162,15 @@ Result<TimeOffsetEstimate> EstimateRgbTimeOffset(const EventSpan& events, const 
   // is where its departure stays below a fifth of the way from its still level to
   // its largest, crossing times interpolated between samples. The easing is
   // symmetric, so the intervals' centres agree whatever the two measures' scales.
+  // A flash period's mask shows the board at its two switches inside the period,
+  // which need not straddle the period's middle: its time is its events' mean.
+  std::vector<double> blink_t(blink.size());
+  for (size_t k = 0; k < blink.size(); ++k) {
+    double sum = 0;
+    size_t n = 0;
+    for (const Event& e : events.slice(blink[k].t0_us, blink[k].t1_us)) sum += static_cast<double>(e.t_us - blink[k].t0_us), ++n;
+    blink_t[k] = static_cast<double>(blink[k].t0_us) + (n ? sum / static_cast<double>(n) : 0.5 * (blink[k].t1_us - blink[k].t0_us));
+  }
   std::vector<double> centre_shifts;
   for (const auto& p : poses) {
     const double centre = 0.5 * (p.still.t0_us + p.still.t1_us);
@@ -178,14 +187,10 @@ Result<TimeOffsetEstimate> EstimateRgbTimeOffset(const EventSpan& events, const 
     if (n_still < 2) continue;
     const cv::Mat majority = votes > 127.5 * n_still;
     std::vector<double> et, ed;
-    for (const auto& b : blink) {
-      if (std::fabs(0.5 * (b.t0_us + b.t1_us) - centre) > reach) continue;
-      // The mask shows the board at its two switches inside the period, which need not
-      // straddle the period's middle: its time is its events' mean.
-      double sum = 0;
-      size_t n = 0;
-      for (const Event& e : events.slice(b.t0_us, b.t1_us)) sum += static_cast<double>(e.t_us - b.t0_us), ++n;
-      const double t = static_cast<double>(b.t0_us) + (n ? sum / static_cast<double>(n) : 0.5 * (b.t1_us - b.t0_us));
+    for (size_t k = 0; k < blink.size(); ++k) {
+      const BlinkFrame& b = blink[k];
+      const double t = blink_t[k];
+      if (std::fabs(t - centre) > reach) continue;
       cv::Mat i, u;
       cv::bitwise_and(majority, b.mask, i);
       cv::bitwise_or(majority, b.mask, u);

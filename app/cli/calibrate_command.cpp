@@ -304,10 +304,11 @@ int CalibrateCommand::RunEventRgb() {
   auto fr = io::OpenFrames(frames);
   if (!fr.ok()) return Fail(fr.status());
   Result<std::vector<calib::PosePair>> pairs = Status::Failure("not run");
+  std::vector<calib::BlinkFrame> blink;  // the flash periods, for the clocks' offset
   {
     const TerminalProgress line(ctx_.err);
     pairs = calib::ExtractPosePairs((*rec)->events.span(), (*rec)->info.width, (*rec)->info.height, fr->get(), *board,
-                                    blink_, *detector, line.progress());
+                                    blink_, *detector, line.progress(), &blink);
   }
   if (!pairs.ok()) return Fail(pairs.status());
   auto r = calib::CalibrateEventRgb(std::move(pairs).value(), *board, mo);
@@ -318,12 +319,10 @@ int CalibrateCommand::RunEventRgb() {
   std::string offset_why;
   if (rgb_exposure_us_ > 0) {
     const TerminalProgress line(ctx_.err);
-    const auto blink = calib::BlinkFrames((*rec)->events.span(), (*rec)->info.width, (*rec)->info.height, blink_,
-                                          line.progress().sub(0, 0.3));
     calib::TimeOffsetOptions to;
     to.exposure_us = rgb_exposure_us_;
     auto est = calib::EstimateRgbTimeOffset((*rec)->events.span(), blink, r->poses, fr->get(), *board, blink_.period_us,
-                                            to, line.progress().sub(0.3, 1.0));
+                                            to, line.progress());
     if (est.ok()) {
       offset = *est;
       if (std::llabs(est->offset_us - blink_.rgb_time_offset_us) > blink_.edge_margin_us / 2) {

@@ -115,15 +115,15 @@ void CalibrationJob::extract(ExtractRequest req) {
     out->event_only = req.frames.empty();
     out->event_size = cv::Size(rec->info.width, rec->info.height);
     if (*frames) out->rgb_size = cv::Size((*frames)->width(), (*frames)->height());
+    std::vector<calib::BlinkFrame> blink;  // the flash periods, for the clocks' offset
     auto pairs = calib::ExtractPosePairs(rec->events.span(), rec->info.width, rec->info.height,
                                          frames->get(), req.board, req.blink, req.detector,
-                                         progress.sub(own ? 0.3 : 0.0, 0.95));
+                                         progress.sub(own ? 0.3 : 0.0, 0.95), &blink);
     if (!pairs.ok()) return fail(pairs.status().message());
     out->poses = std::move(pairs).value();
     if (out->event_only) {
       out->time_offset_why = "an event camera alone";
     } else if (req.rgb_exposure_us > 0) {
-      const auto blink = calib::BlinkFrames(rec->events.span(), rec->info.width, rec->info.height, req.blink);
       calib::TimeOffsetOptions to;
       to.exposure_us = req.rgb_exposure_us;
       auto est = calib::EstimateRgbTimeOffset(rec->events.span(), blink, out->poses, frames->get(), req.board,

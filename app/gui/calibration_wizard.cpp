@@ -234,7 +234,7 @@ QWidget* CalibrationWizard::build_recordings_page() {
   events_path_->setObjectName("CalibrationEvents");
   frames_path_ = new QLineEdit(w);
   frames_path_->setObjectName("CalibrationFrames");
-  frames_path_->setPlaceholderText("none: the event camera alone");
+  frames_path_->setPlaceholderText("empty to calibrate the event camera alone");
   form->addRow(
       "Events",
       PathRow(events_path_, false,

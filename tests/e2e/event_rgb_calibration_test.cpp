@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -14,22 +15,31 @@
 namespace saccade {
 namespace {
 
-TEST(EventRgbCalibration, SmallRigRecoversTheSimulatedRig) {
-  const std::string dir = test::ScratchDir("") + "/rig";
+// Generates a calibration-rig sequence (seed 3) into `dir` and runs `calibrate event-rgb --json -o
+// dir/calibrated.json` on it; the JSON, or null with a test failure.
+nlohmann::json GenerateAndCalibrate(const std::string& dir, const std::map<std::string, std::string>& options) {
   const sim::Scenario* s = sim::FindScenario("calibration-rig");
-  ASSERT_NE(s, nullptr);
+  EXPECT_NE(s, nullptr);
+  if (!s) return nullptr;
   sim::ScenarioParams p;
   p.seed = 3;
-  p.options = {{"poses", "6"}, {"hold_s", "0.3"}, {"move_s", "0.2"}, {"scale", "0.5"}};
-  ASSERT_TRUE(sim::Generate(*s, p, dir, Progress()).ok());
+  p.options = options;
+  const Status gen = sim::Generate(*s, p, dir, Progress());
+  EXPECT_TRUE(gen.ok()) << gen.ToString();
+  if (!gen.ok()) return nullptr;
   std::ostringstream out, err;
+  const int rc = cli::RunCli({"saccade-cli", "calibrate", "event-rgb", "--session", dir + "/session.saccade", "--json",
+                              "-o", dir + "/calibrated.json", "--cache-dir", dir + "/cache"},
+                             out, err);
+  EXPECT_EQ(rc, 0) << err.str();
+  return rc == 0 ? nlohmann::json::parse(out.str()) : nlohmann::json();
+}
+
+TEST(EventRgbCalibration, SmallRigRecoversTheSimulatedRig) {
+  const std::string dir = test::ScratchDir("") + "/rig";
   const std::string rig = dir + "/calibrated.json";
-  ASSERT_EQ(cli::RunCli({"saccade-cli", "calibrate", "event-rgb", "--session", dir + "/session.saccade", "--json", "-o",
-                         rig, "--cache-dir", dir + "/cache"},
-                        out, err),
-            0)
-      << err.str();
-  const auto j = nlohmann::json::parse(out.str());
+  const auto j = GenerateAndCalibrate(dir, {{"poses", "6"}, {"hold_s", "0.3"}, {"move_s", "0.2"}, {"scale", "0.5"}});
+  ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j["poses"].size(), 6u);  // one still interval per pose, none from the moves
   EXPECT_GE(j["stereo"]["pairs"].size(), 5u);
   EXPECT_FALSE(j["stereo"]["joint_refinement"]["done"].get<bool>());  // 6 pairs: too few for the joint fit
@@ -77,22 +87,15 @@ TEST(EventRgbCalibration, SmallRigRecoversTheSimulatedRig) {
 // blink; the RGB clock runs 3.7 ms behind. Measured: -3.637 ms.
 TEST(EventRgbCalibration, TheRgbClockOffsetComesFromTheBlink) {
   const std::string dir = test::ScratchDir("") + "/offset";
-  const sim::Scenario* s = sim::FindScenario("calibration-rig");
-  ASSERT_NE(s, nullptr);
-  sim::ScenarioParams p;
-  p.seed = 3;
-  p.options = {{"poses", "6"},        {"hold_s", "0.6"},         {"move_s", "0.3"},
-               {"scale", "0.5"},      {"rgb_fps", "23"},         {"rgb_offset_us", "-3700"},
-               {"blink_period_ms", "50"}};
-  ASSERT_TRUE(sim::Generate(*s, p, dir, Progress()).ok());
-  std::ostringstream out, err;
   const std::string rig = dir + "/calibrated.json";
-  ASSERT_EQ(cli::RunCli({"saccade-cli", "calibrate", "event-rgb", "--session", dir + "/session.saccade", "--json", "-o",
-                         rig, "--cache-dir", dir + "/cache"},
-                        out, err),
-            0)
-      << err.str();
-  const auto j = nlohmann::json::parse(out.str());
+  const auto j = GenerateAndCalibrate(dir, {{"poses", "6"},
+                                            {"hold_s", "0.6"},
+                                            {"move_s", "0.3"},
+                                            {"scale", "0.5"},
+                                            {"rgb_fps", "23"},
+                                            {"rgb_offset_us", "-3700"},
+                                            {"blink_period_ms", "50"}});
+  ASSERT_TRUE(j.is_object());
   ASSERT_FALSE(j["time_offset_us"].is_null()) << j["time_offset"];
   EXPECT_NEAR(j["time_offset_us"].get<double>(), -3700, 200);
   EXPECT_GT(j["time_offset_std_us"].get<double>(), 0.0);
