@@ -6,6 +6,8 @@
 
 #include "app/cli/commands.h"
 #include "engine/annot/formats.h"
+#include "engine/annot/frame_sampling.h"
+#include "engine/session/sequence.h"
 
 namespace saccade::cli {
 
@@ -35,14 +37,39 @@ class AnnotCommand final : public Command {
     convert_->add_option("output", out_, "Output file (a folder for yolo and mot)")->required();
     convert_->add_option("--to", to_, std::string("Output format: ") + kFormats + " (default: from the extension)");
     convert_->add_option("--from", from_, "Input format, when detection from the content is not wanted");
-    convert_->add_option("--camera", camera_, "Frame formats hold one camera: the one to write, or to put imports on");
+    convert_->add_option("--camera", camera_,
+                         "The camera to write (frame formats hold one); with a file that names cameras, its rows of "
+                         "that camera only; else the camera imports go on");
+    convert_->add_option("--session", session_,
+                         "Session whose rig (else recording or frames) gives the image size COCO, CVAT and YOLO store");
+    convert_->add_flag("--allow-outside-paths", allow_outside_,
+                       "Let --session reach files outside its folder");
     stats_ = sub_->add_subcommand("stats", "Objects, tracks, shapes, keyframes and boxes per label");
     stats_->add_option("file", stats_in_, "Annotations in any format Saccade reads")->required();
     for (CLI::App* c : {convert_, stats_}) {
       c->add_option("--frame-period-us", period_us_, "Frame spacing for files that carry no times")->capture_default_str();
-      c->add_option("--width", width_, "Image width, for YOLO files without frames.json");
-      c->add_option("--height", height_, "Image height, for YOLO files without frames.json");
+      c->add_option("--width", width_, "Image width: of YOLO files without frames.json, and of the images written");
+      c->add_option("--height", height_, "Image height: of YOLO files without frames.json, and of the images written");
     }
+  }
+
+  // The image size of `camera` in the session: its rig's camera, else the events'
+  // sensor (event) or the frames' size (rgb).
+  Result<std::pair<int, int>> SessionImageSize(const std::string& camera) {
+    io::OpenOptions oo;
+    oo.allow_outside_paths = allow_outside_;
+    auto seq = LoadSequence(session_, oo);
+    if (!seq.ok()) return seq.status();
+    const Sequence& q = **seq;
+    if (q.rig) {
+      const CameraModel& c = camera == "rgb" ? q.rig->rgb_camera : q.rig->event_camera;
+      if (c.width() > 0) return std::make_pair(c.width(), c.height());
+    }
+    if (camera == "rgb" && q.frames && q.frames->width() > 0) return std::make_pair(q.frames->width(), q.frames->height());
+    if (camera != "rgb" && q.events && q.events->info.width > 0)
+      return std::make_pair(q.events->info.width, q.events->info.height);
+    return Status::InvalidArgument(session_ + ": the session gives no image size for camera '" + camera +
+                                   "': give --width and --height");
   }
 
   int Run() override {
@@ -76,6 +103,17 @@ class AnnotCommand final : public Command {
     for (const auto& n : r->notes) ctx_.err << "note: reading: " << n << "\n";
     annot::ExportOptions eo;
     eo.camera = camera_;
+    eo.width = width_;
+    eo.height = height_;
+    if ((width_ > 0) != (height_ > 0) || width_ < 0 || height_ < 0)
+      return Fail(Status::InvalidArgument("--width and --height go together and must be positive"));
+    if (!session_.empty() && width_ == 0) {
+      auto cam = annot::ExportCamera(r->annotations, camera_);
+      auto size = SessionImageSize(cam.ok() ? *cam : std::string("event"));
+      if (!size.ok()) return Fail(size.status());
+      eo.width = size->first;
+      eo.height = size->second;
+    }
     auto notes = annot::ExportAnnotations(r->annotations, out_, *to, eo);
     if (!notes.ok()) return Fail(notes.status());
     for (const auto& n : *notes) ctx_.err << "note: writing: " << n << "\n";
@@ -86,7 +124,8 @@ class AnnotCommand final : public Command {
 
  private:
   CLI::App *convert_ = nullptr, *stats_ = nullptr;
-  std::string in_, out_, to_, from_, camera_, stats_in_;
+  std::string in_, out_, to_, from_, camera_, stats_in_, session_;
+  bool allow_outside_ = false;
   int64_t period_us_ = 33333;
   int width_ = 0, height_ = 0;
 };

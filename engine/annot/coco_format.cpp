@@ -18,11 +18,12 @@ using nlohmann::json;
 Result<std::vector<std::string>> ExportCoco(const Annotations& a, const std::string& path, const ExportOptions& opt) {
   auto cam = ExportCamera(a, opt.camera);
   if (!cam.ok()) return cam.status();
+  SACCADE_RETURN_IF_ERROR(CheckImageSize(a, *cam, "COCO"));
   const std::vector<int64_t> frames = FrameTimes(a, *cam);
   const CameraInfo* info = a.camera(*cam);
   json images = json::array(), categories = json::array(), anns = json::array();
   for (size_t i = 0; i < frames.size(); ++i)
-    images.push_back({{"id", i + 1}, {"width", info ? info->width : 0}, {"height", info ? info->height : 0},
+    images.push_back({{"id", i + 1}, {"width", info->width}, {"height", info->height},
                       {"file_name", fmt::format("frame_{:06d}.png", i)}, {"license", 0}, {"flickr_url", ""},
                       {"coco_url", ""}, {"date_captured", 0}, {"t_us", frames[i]}});
   for (size_t i = 0; i < a.labels.size(); ++i)

@@ -40,6 +40,7 @@ Result<std::vector<std::string>> ExportCvatVideo(const Annotations& a, const std
                                                  const ExportOptions& opt) {
   auto cam = ExportCamera(a, opt.camera);
   if (!cam.ok()) return cam.status();
+  SACCADE_RETURN_IF_ERROR(CheckImageSize(a, *cam, "CVAT's XML"));
   const std::vector<int64_t> frames = FrameTimes(a, *cam);
   const CameraInfo* info = a.camera(*cam);
   const size_t n = frames.size();
@@ -87,8 +88,8 @@ Result<std::vector<std::string>> ExportCvatVideo(const Annotations& a, const std
   p.CloseElement();
   p.CloseElement();
   p.OpenElement("original_size");
-  Leaf(p, "width", std::to_string(info ? info->width : 0));
-  Leaf(p, "height", std::to_string(info ? info->height : 0));
+  Leaf(p, "width", std::to_string(info->width));
+  Leaf(p, "height", std::to_string(info->height));
   p.CloseElement();
   p.CloseElement();  // task
   p.OpenElement("saccade");

@@ -128,12 +128,28 @@ Result<ImportResult> ImportEventBoxes(const std::string& path, const ImportOptio
       if (!r.annotations.label(name)) r.annotations.labels.push_back({name, DefaultLabelColor(r.annotations.labels.size()), {}});
     if (names.empty()) r.notes.push_back("no label map beside the .npy: labels are the class ids");
   }
-  // One timeline per camera: its distinct box times are its frames.
+  // One timeline per camera: its distinct box times are its frames. A file that
+  // names its cameras keeps them: --camera then selects that camera's rows, and
+  // never relabels one camera's boxes as another's. Rows without a camera take
+  // --camera (else "event").
   std::map<std::string, std::vector<const io::Box*>> per_camera;
+  std::set<std::string> named;
   for (const auto& b : *boxes) {
-    std::string cam = opt.camera.empty() ? (b.camera.empty() ? "event" : b.camera) : opt.camera;
+    if (!b.camera.empty()) named.insert(b.camera);
+    if (!opt.camera.empty() && !b.camera.empty() && b.camera != opt.camera) continue;
+    std::string cam = b.camera.empty() ? (opt.camera.empty() ? "event" : opt.camera) : b.camera;
     per_camera[cam].push_back(&b);
   }
+  if (!opt.camera.empty() && !named.empty() && per_camera.empty()) {
+    std::string list;
+    for (const auto& n : named) list += (list.empty() ? "" : ", ") + n;
+    return Status::BadInput(fmt::format("{}: no boxes on camera '{}': the file's rows are on {} (its camera column "
+                                        "names them; boxes are not moved to another camera)",
+                                        path, opt.camera, list));
+  }
+  if (!opt.camera.empty() && named.size() > 1)
+    r.notes.push_back(fmt::format("kept the rows of camera '{}' only; the file also has boxes on other cameras",
+                                  opt.camera));
   for (const auto& [cam, list] : per_camera) {
     std::set<int64_t> times;
     for (const io::Box* b : list) times.insert(b->t_us);

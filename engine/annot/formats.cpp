@@ -102,6 +102,25 @@ Result<ImportResult> ImportAnnotations(const std::string& path, Format f, const 
 Result<std::vector<std::string>> ExportAnnotations(const Annotations& a, const std::string& path, Format f,
                                                    const ExportOptions& opt) {
   SACCADE_RETURN_IF_ERROR(CheckValid(a, "annotations to export"));
+  if ((opt.width > 0) != (opt.height > 0) || opt.width < 0 || opt.height < 0)
+    return Status::InvalidArgument("an image size needs a positive width and height");
+  if (opt.width > 0) {
+    // The size given applies to the camera written (every camera for the formats that hold several).
+    Annotations sized = a;
+    auto cam = ExportCamera(a, opt.camera);
+    std::vector<std::string> names;
+    if (cam.ok()) names.push_back(*cam);
+    for (const auto& o : a.objects)
+      if (!cam.ok() && std::find(names.begin(), names.end(), o.camera) == names.end()) names.push_back(o.camera);
+    for (const auto& n : names) {
+      if (!sized.camera(n)) sized.cameras.push_back({n, 0, 0, FrameTimes(a, n)});
+      sized.camera(n)->width = opt.width;
+      sized.camera(n)->height = opt.height;
+    }
+    ExportOptions rest = opt;
+    rest.width = rest.height = 0;
+    return ExportAnnotations(sized, path, f, rest);
+  }
   switch (f) {
     case Format::kSaccade: {
       SACCADE_RETURN_IF_ERROR(WriteFileAtomically(path, FormatSaccadeJson(a)));
@@ -118,8 +137,12 @@ Result<std::vector<std::string>> ExportAnnotations(const Annotations& a, const s
 }
 
 Status WriteFramesSidecar(const std::string& dir, const CameraInfo& cam) {
-  nlohmann::json j = {{"camera", cam.name}, {"width", cam.width}, {"height", cam.height},
-                      {"frame_times_us", cam.frame_times_us}};
+  // An unknown size is left out rather than written as 0.
+  nlohmann::json j = {{"camera", cam.name}, {"frame_times_us", cam.frame_times_us}};
+  if (cam.width > 0 && cam.height > 0) {
+    j["width"] = cam.width;
+    j["height"] = cam.height;
+  }
   return WriteFileAtomically((fs::path(dir) / "frames.json").string(), DumpJson(j, 1) + "\n");
 }
 

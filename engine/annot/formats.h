@@ -38,6 +38,10 @@ struct ImportResult {
 
 struct ExportOptions {
   std::string camera;  // the camera to write (frame formats hold one; "" = the only one)
+  // The written camera's image size (--width/--height, or from a session or
+  // recording); 0 = the annotations'. COCO, CVAT and YOLO store the size and
+  // refuse to write without one.
+  int width = 0, height = 0;
 };
 
 Result<ImportResult> ImportAnnotations(const std::string& path, const ImportOptions& opt = {});

@@ -50,6 +50,15 @@ Result<std::string> ExportCamera(const Annotations& a, const std::string& wanted
   return *cams.begin();
 }
 
+Status CheckImageSize(const Annotations& a, const std::string& camera, const char* format) {
+  const CameraInfo* c = a.camera(camera);
+  if (c && c->width > 0 && c->height > 0) return Status::Ok();
+  return Status::InvalidArgument(fmt::format(
+      "{} stores each image's size, and camera '{}' has none in the annotations: give --width and --height, or "
+      "--session SESSION to take it from the session's rig or recording",
+      format, camera));
+}
+
 std::vector<Object> BuildObjects(const std::vector<FrameBox>& boxes, const std::vector<int64_t>& frames,
                                  const std::string& camera, std::vector<Label>* labels,
                                  std::vector<std::string>* notes) {

@@ -21,6 +21,9 @@ int NearestFrame(const std::vector<int64_t>& frames, int64_t t_us);
 std::vector<std::optional<BoxState>> SampleAtFrames(const Object& obj, const std::vector<int64_t>& frames);
 // The camera every object is on; with objects on several cameras, `wanted` must name one.
 Result<std::string> ExportCamera(const Annotations& a, const std::string& wanted);
+// The camera's image size for a format that stores it (`format` names it in the
+// message), or InvalidArgument saying where a size can come from.
+Status CheckImageSize(const Annotations& a, const std::string& camera, const char* format);
 
 // One box read from a frame-numbered file.
 struct FrameBox {

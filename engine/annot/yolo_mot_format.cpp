@@ -104,9 +104,7 @@ Result<ExportSetup> Setup(const Annotations& a, const ExportOptions& opt) {
 Result<std::vector<std::string>> ExportYolo(const Annotations& a, const std::string& dir, const ExportOptions& opt) {
   auto s = Setup(a, opt);
   if (!s.ok()) return s.status();
-  if (s->info.width <= 0 || s->info.height <= 0)
-    return Status::InvalidArgument(fmt::format(
-        "YOLO boxes are normalised to the image, and camera '{}' has no image size in the annotations", s->camera));
+  SACCADE_RETURN_IF_ERROR(CheckImageSize(a, s->camera, "YOLO (boxes normalised to the image)"));
   const fs::path root(dir);
   SACCADE_RETURN_IF_ERROR(MakeDir(root / "obj_train_data"));
   std::string names, train;

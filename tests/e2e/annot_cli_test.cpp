@@ -11,6 +11,8 @@
 #include "tests/e2e/cli_runner.h"
 #include "engine/annot/formats.h"
 #include "engine/annot/saccade_json.h"
+#include "engine/session/rig.h"
+#include "engine/session/session_file.h"
 #include "tests/support/annotation_sets.h"
 #include "tests/support/test_data.h"
 
@@ -73,6 +75,74 @@ TEST_F(AnnotCli, StatsAreIdenticalForIdenticalAnnotations) {
             "person                      2        1        1          5       27\n"
             "total                       4        2        2         11       53\n"
             "camera event: 30 frames\n");
+}
+
+// The simulator's boxes CSV names each row's camera; one track is on both.
+void WriteTwoCameraBoxes(const std::string& path) {
+  std::ofstream(path) << "t_us,track_id,class,x,y,w,h,score,camera\n"
+                         "0,7,cyclist,100,50,20,40,1,event\n"
+                         "50000,7,cyclist,104,50,20,40,1,event\n"
+                         "0,7,cyclist,1279,120,45,90,1,rgb\n"
+                         "50000,7,cyclist,1270,120,45,90,1,rgb\n";
+}
+
+TEST_F(AnnotCli, CameraSelectsTheRowsOfThatCameraOnly) {
+  std::string out, err;
+  const std::string csv = dir_ + "/boxes2.csv";
+  WriteTwoCameraBoxes(csv);
+  ASSERT_EQ(Cli({"annot", "convert", csv, dir_ + "/ev.json", "--camera", "event"}, &out, &err), 0) << err;
+  auto a = annot::ImportAnnotations(dir_ + "/ev.json");
+  ASSERT_TRUE(a.ok());
+  ASSERT_EQ(a->annotations.objects.size(), 1u);
+  for (const auto& k : a->annotations.objects[0].keyframes) EXPECT_LT(k.box.x, 640) << "an RGB row came in";
+  EXPECT_EQ(Cli({"annot", "convert", csv, dir_ + "/x.json", "--camera", "left"}, &out, &err), 3);
+  EXPECT_NE(err.find("no boxes on camera 'left'"), std::string::npos) << err;
+}
+
+TEST_F(AnnotCli, ImageSizesComeFromTheOptionsOrTheSessionAndZeroIsNeverWritten) {
+  std::string out, err;
+  const std::string csv = dir_ + "/boxes3.csv";
+  WriteTwoCameraBoxes(csv);
+  // Without a size, the formats that store one refuse and say where it can come from.
+  for (const std::string to : {"yolo", "coco", "cvat-video"}) {
+    EXPECT_EQ(Cli({"annot", "convert", csv, dir_ + "/nosize_" + to, "--to", to, "--camera", "rgb"}, &out, &err), 2) << to;
+    EXPECT_NE(err.find("give --width and --height, or --session"), std::string::npos) << err;
+    EXPECT_FALSE(std::filesystem::exists(dir_ + "/nosize_" + to)) << to;
+  }
+  ASSERT_EQ(Cli({"annot", "convert", csv, dir_ + "/sized.json", "--to", "coco", "--camera", "rgb", "--width", "1440",
+                 "--height", "1080"},
+                &out, &err),
+            0)
+      << err;
+  auto j = nlohmann::json::parse(ReadText(dir_ + "/sized.json"));
+  ASSERT_EQ(j["images"].size(), 2u);
+  for (const auto& im : j["images"]) {
+    EXPECT_EQ(im["width"], 1440);
+    EXPECT_EQ(im["height"], 1080);
+  }
+  EXPECT_EQ(Cli({"annot", "convert", csv, dir_ + "/half.json", "--to", "coco", "--width", "1440"}, &out, &err), 2);
+
+  // A session: its rig's camera of the boxes written.
+  Rig rig;
+  rig.event_camera = CameraModel(640, 480, 500, 500, 320, 240);
+  rig.rgb_camera = CameraModel(1440, 1080, 1200, 1200, 720, 540);
+  ASSERT_TRUE(WriteRigJson(dir_ + "/rig.json", rig).ok());
+  std::ofstream(dir_ + "/events.csv") << "x,y,p,t\n1,2,1,0\n3,4,0,100\n";
+  SessionFile s;
+  s.sources["events"] = "events.csv";
+  s.rig = "rig.json";
+  ASSERT_TRUE(WriteSessionFile(dir_ + "/session.saccade", s).ok());
+  ASSERT_EQ(Cli({"annot", "convert", csv, dir_ + "/yolo", "--to", "yolo", "--camera", "event", "--session",
+                 dir_ + "/session.saccade"},
+                &out, &err),
+            0)
+      << err;
+  auto frames = nlohmann::json::parse(ReadText(dir_ + "/yolo/frames.json"));
+  EXPECT_EQ(frames["width"], 640);
+  EXPECT_EQ(frames["height"], 480);
+  // (100 + 20 / 2) / 640, (50 + 40 / 2) / 480, 20 / 640, 40 / 480
+  const std::string first = ReadText(dir_ + "/yolo/obj_train_data/frame_000000.txt");
+  EXPECT_EQ(first, "0 0.171875 0.14583333333333334 0.03125 0.08333333333333333\n") << first;
 }
 
 TEST_F(AnnotCli, BadInputIsReportedAndTheOutputLeftAlone) {

@@ -213,6 +213,47 @@ TEST(AnnotFormatsTest, DetectorBoxesCsvBecomesTracksWithScores) {
   EXPECT_EQ(a.cameras.size(), 2u);
 }
 
+TEST(AnnotFormatsTest, ACameraColumnIsKeptAndCameraSelectsItsRows) {
+  const std::string csv = Scratch("two_cameras.csv");
+  // Track 7 is on both cameras, as the simulator writes it; its RGB rows are far
+  // outside a 640-wide event sensor.
+  WriteText(csv,
+            "t_us,track_id,class,x,y,w,h,score,camera\n"
+            "0,7,cyclist,100,50,20,40,1,event\n"
+            "100,7,cyclist,104,50,20,40,1,event\n"
+            "0,7,cyclist,1279,120,45,90,1,rgb\n"
+            "100,7,cyclist,1270,120,45,90,1,rgb\n"
+            "100,8,car,900,300,80,60,1,rgb\n");
+  ImportOptions opt;
+  opt.camera = "event";
+  auto r = ImportAnnotations(csv, opt);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->annotations.objects.size(), 1u);
+  const Object& o = r->annotations.objects[0];
+  EXPECT_EQ(o.camera, "event");
+  EXPECT_DOUBLE_EQ(StateAt(o, 0)->box.x, 100);
+  EXPECT_DOUBLE_EQ(StateAt(o, 100)->box.x, 104);
+  ASSERT_EQ(r->annotations.cameras.size(), 1u);
+  EXPECT_EQ(r->annotations.cameras[0].name, "event");
+  opt.camera = "rgb";
+  r = ImportAnnotations(csv, opt);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->annotations.objects.size(), 2u);
+  for (const auto& x : r->annotations.objects) EXPECT_EQ(x.camera, "rgb");
+  // A camera the file does not have is refused, not filled with the others' rows.
+  opt.camera = "left";
+  r = ImportAnnotations(csv, opt);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("no boxes on camera 'left'"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("event, rgb"), std::string::npos);
+  // Rows without a camera go where --camera says.
+  const std::string plain = Scratch("no_camera.csv");
+  WriteText(plain, "t_us,track_id,class,x,y,w,h,score\n0,1,car,1,2,3,4,1\n");
+  r = ImportAnnotations(plain, opt);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->annotations.objects.at(0).camera, "left");
+}
+
 TEST(AnnotFormatsTest, ObjectsOnTwoCamerasNeedAChoiceForFrameFormats) {
   Annotations a = kSet;
   a.cameras.push_back({"rgb", 640, 480, {0, 50000}});
