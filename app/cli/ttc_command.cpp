@@ -34,7 +34,9 @@ void PutEstimate(const ttc::TtcEstimate& e, nlohmann::json* j) {
   (*j)["ttc_s"] = ttc ? nlohmann::json(e.ttc_s) : nlohmann::json(nullptr);
   (*j)["divergence"] = e.valid ? nlohmann::json(e.a.z()) : nlohmann::json(nullptr);
   (*j)["a_z"] = (*j)["divergence"];
-  (*j)["a"] = e.valid ? nlohmann::json{e.a.x(), e.a.y(), e.a.z()} : nlohmann::json(nullptr);
+  if (!e.valid) (*j)["a"] = nullptr;
+  else if (e.has_foe) (*j)["a"] = {e.a.x(), e.a.y(), e.a.z()};
+  else (*j)["a"] = {nullptr, nullptr, e.a.z()};  // the divergence alone: no focus of expansion estimated
   if (!e.valid) (*j)["reason"] = e.reason;
   else if (!ttc) (*j)["ttc_reason"] = "divergence <= 0: no expansion, so no collision ahead";
   if (!e.init.empty()) (*j)["init"] = e.init;

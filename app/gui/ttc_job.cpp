@@ -69,11 +69,11 @@ QString PlayheadEstimateText(const ttc::TtcEstimate& e) {
   const QString counts = QString("%1 events, %2 ms").arg(e.n_events).arg(e.runtime_ms, 0, 'f', 1);
   if (!e.valid) return QString("No estimate: %1\n%2").arg(QString::fromStdString(e.reason), counts);
   const QString init = e.init.empty() ? QString() : QString(", CMax from %1").arg(QString::fromStdString(e.init));
-  const QString motion = QString("a_z %1 /s, FoE %2, %3%4")
-                             .arg(e.a.z(), 0, 'f', 4)
-                             .arg(e.a.z() != 0 ? QString::number(e.a.x() / e.a.z(), 'f', 3) : QString("-"))
-                             .arg(e.a.z() != 0 ? QString::number(e.a.y() / e.a.z(), 'f', 3) : QString("-"))
-                             .arg(init);
+  const QString foe = !e.has_foe ? QString("no FoE: the method estimates the scale change only")
+                      : e.a.z() != 0
+                          ? QString("FoE %1, %2").arg(e.a.x() / e.a.z(), 0, 'f', 3).arg(e.a.y() / e.a.z(), 0, 'f', 3)
+                          : QString("FoE -, -");
+  const QString motion = QString("a_z %1 /s, %2%3").arg(e.a.z(), 0, 'f', 4).arg(foe, init);
   if (e.a.z() <= 0) return QString("No TTC: no expansion (%1)\n%2").arg(motion, counts);
   return QString("TTC %1 s  (%2)\n%3").arg(e.ttc_s, 0, 'f', 3).arg(motion, counts);
 }
@@ -188,8 +188,8 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
           region = QRectF(roi.x0, roi.y0, roi.width(), roi.height());
         }
         label = e->valid && e->a.z() > 0 ? QString("TTC %1 s").arg(e->ttc_s, 0, 'f', 2) : QString("no TTC");
-        if (e->valid && e->a.allFinite()) a = {e->a.x(), e->a.y(), e->a.z()};
-        if (e->valid && std::fabs(e->a.z()) > 1e-9) {
+        if (e->valid && e->has_foe && e->a.allFinite()) a = {e->a.x(), e->a.y(), e->a.z()};
+        if (e->valid && e->has_foe && std::fabs(e->a.z()) > 1e-9) {
           const double fx = e->a.x() / e->a.z(), fy = e->a.y() / e->a.z();
           const motion::PixelFrame& f = w.frame;
           foe_ev = QPointF(f.fx * fx + f.cx, f.fy * fy + f.cy);

@@ -39,7 +39,10 @@ std::string TtcCsvRow(const TtcEstimate& e) {
   s << std::setprecision(9) << e.t_us << ',';
   if (e.valid) {
     if (std::isfinite(e.ttc_s) && e.ttc_s > 0) s << e.ttc_s;
-    s << ',' << e.a.x() << ',' << e.a.y() << ',' << e.a.z() << ',';
+    s << ',';
+    if (e.has_foe) s << e.a.x() << ',' << e.a.y();
+    else s << ',';
+    s << ',' << e.a.z() << ',';
     if (std::isfinite(e.iwe_contrast)) s << e.iwe_contrast;
   } else {
     s << ",,,,";
@@ -247,6 +250,7 @@ std::optional<TtcEstimate> TtcRunner::EstimateRgb(int64_t t_end_us, std::string*
   e.valid = r.ok;
   if (!r.ok) e.reason = "too few consistent feature matches in the box (" + std::to_string(r.inliers) + ")";
   e.a = Eigen::Vector3d(0, 0, r.divergence);
+  e.has_foe = false;  // the scale change of the box gives the divergence only
   e.ttc_s = r.divergence > 0 ? 1.0 / r.divergence : std::numeric_limits<double>::infinity();
   return e;
 }

@@ -64,6 +64,9 @@ struct TtcEstimate {
   int64_t window_begin_us = 0, window_end_us = 0;
   double ttc_s = std::numeric_limits<double>::infinity();
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  // (a_x, a_y, a_z); a_z = divergence for every method
+  // False when the method estimates the divergence alone (rgb-foe: the box's
+  // scale change), so a_x, a_y and the focus of expansion are not estimates.
+  bool has_foe = true;
   double iwe_contrast = std::numeric_limits<double>::quiet_NaN();  // normalised variance with a
   size_t n_events = 0;         // events in the window (matches for rgb-foe)
   double runtime_ms = 0;       // the estimator alone (not reading the events)
@@ -77,7 +80,8 @@ struct TtcEstimate {
 // CSV header and row: t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid,fallback_ttc_s,reason.
 // An invalid estimate leaves ttc_s, a_* and iwe_contrast empty (a fallback's value
 // goes to fallback_ttc_s); ttc_s is also empty for a valid estimate without expansion
-// (a_z <= 0: no collision ahead). Commas in the reason are written as semicolons.
+// (a_z <= 0: no collision ahead), a_x and a_y for a method that estimates no focus
+// of expansion. Commas in the reason are written as semicolons.
 std::string TtcCsvHeader();
 std::string TtcCsvRow(const TtcEstimate& e);
 

@@ -87,7 +87,15 @@ TEST(TtcPanelTest, PlayheadTextSaysWhyAndShowsNoNumbersForAnInvalidEstimate) {
   EXPECT_TRUE(good.startsWith("TTC 2.000 s")) << good.toStdString();
   EXPECT_TRUE(good.contains("a_z 0.5000 /s")) << good.toStdString();
   EXPECT_TRUE(good.contains("CMax from grid")) << good.toStdString();
-  e.a.z() = -0.01;
+  EXPECT_TRUE(good.contains("FoE 0.200, 0.400")) << good.toStdString();
+  // A method that estimates the scale change only shows no FoE.
+  e.has_foe = false;
+  e.a = Eigen::Vector3d(0, 0, 0.5);
+  const QString scale_only = PlayheadEstimateText(e);
+  EXPECT_FALSE(scale_only.contains("FoE 0.000")) << scale_only.toStdString();
+  EXPECT_TRUE(scale_only.contains("no FoE")) << scale_only.toStdString();
+  e.has_foe = true;
+  e.a = Eigen::Vector3d(0.1, 0.2, -0.01);
   EXPECT_TRUE(PlayheadEstimateText(e).startsWith("No TTC: no expansion")) << PlayheadEstimateText(e).toStdString();
 }
 

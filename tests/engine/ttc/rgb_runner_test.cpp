@@ -71,6 +71,11 @@ TEST(RgbTtcRunner, EstimatesGoOnTheEventClockAtTheFramesShift) {
   EXPECT_EQ(e->window_end_us, 520000);
   EXPECT_LT(e->window_begin_us, e->window_end_us);
   EXPECT_TRUE(e->valid);
+  // The scale change gives the divergence only: no focus of expansion to report or draw.
+  EXPECT_FALSE(e->has_foe);
+  const std::string row = TtcCsvRow(*e);
+  EXPECT_NE(row.find(",,,"), std::string::npos) << row;  // a_x and a_y empty, a_z given
+  EXPECT_EQ(row.find(",0,0,"), std::string::npos) << row;
   // (s - 1) / dt between two frames of this zoom is exactly 1 / TTC at the later one.
   EXPECT_NEAR(e->ttc_s, kTtcAtZero - 0.4, 0.03 * (kTtcAtZero - 0.4));
   // Without the shift, the latest frame at 540 ms is the one stamped 500 ms.
