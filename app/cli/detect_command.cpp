@@ -105,7 +105,51 @@ class DetectCommand final : public Command {
     AddInputOptions(sub_, &input_);
   }
 
+  // An option the chosen method does not use is an error naming the method, not
+  // silently ignored.
+  Status CheckOptionsApply() const {
+    struct Use {
+      const char* option;
+      std::vector<std::string> methods;
+    };
+    const std::vector<std::string> obstacles{"mreq", "fast", "falanga"};
+    const std::vector<Use> uses = {
+        {"--step-us", {"dbscan"}},        {"--eps", {"dbscan"}},
+        {"--min-pts", {"dbscan"}},        {"--min-events", {"dbscan"}},
+        {"--min-pixels", {"dbscan"}},     {"--split-gap-px", {"dbscan"}},
+        {"--split-keep-whole", {"dbscan"}}, {"--split-fraction", {"dbscan"}},
+        {"--rgb-depth-m", {"dbscan"}},    {"--rgb-pad-px", {"dbscan"}},
+        {"--classifier", {"dbscan"}},     {"--proposal-classifier", {"dbscan"}},
+        {"--onnx-size", {"dbscan"}},      {"--labels", {"dbscan"}},
+        {"--compare", {"dbscan"}},        {"--iou", {"dbscan"}},
+        {"--gt-tol-us", {"dbscan"}},      {"--min-visibility", {"dbscan"}},
+        {"--moving-px-s", {"dbscan"}},    {"--queue-k", {"mreq"}},
+        {"--n", {"mreq"}},                {"--dt-min-us", {"mreq"}},
+        {"--dt-max-us", {"mreq"}},        {"--dt-s-us", {"mreq"}},
+        {"--fixed", {"mreq"}},            {"--mean-filter", {"mreq", "fast"}},
+        {"--opening", {"mreq", "fast"}},  {"--min-contrast", {"mreq", "fast"}},
+        {"--no-depth", {"mreq", "fast"}}, {"--min-roi-px", obstacles},
+    };
+    for (const auto& u : uses) {
+      if (sub_->get_option(u.option)->count() == 0) continue;
+      if (std::find(u.methods.begin(), u.methods.end(), method_) != u.methods.end()) continue;
+      std::string list;
+      for (const auto& m : u.methods) list += (list.empty() ? "" : ", ") + m;
+      return Status::InvalidArgument(std::string(u.option) + " is not an option of --method " + method_ +
+                                     " (it applies to " + list + ")");
+    }
+    // mreq's adaptive windows: the fixed window and the adaptive parameters exclude each other.
+    if (method_ == "mreq" && fixed_)
+      for (const char* o : {"--n", "--dt-min-us", "--dt-max-us", "--dt-s-us"})
+        if (sub_->get_option(o)->count() > 0)
+          return Status::InvalidArgument(std::string(o) + " sets mreq's adaptive windows, which --fixed turns off");
+    if (method_ == "mreq" && !fixed_ && window_opt_->count() > 0)
+      return Status::InvalidArgument("--window-us applies to mreq with --fixed only (its windows adapt otherwise)");
+    return Status::Ok();
+  }
+
   int Run() override {
+    if (Status st = CheckOptionsApply(); !st.ok()) return Fail(st);
     auto thresholds = eval::ParseIouThresholds(iou_);
     if (!thresholds.ok()) return Fail(thresholds.status());
     auto rec = OpenInput(in_, input_, ctx_.err);

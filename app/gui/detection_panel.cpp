@@ -52,15 +52,18 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
                          "window of the baselines and of the playhead detection (MREQ over a range adapts its own)");
   form->addRow("Window", window_ms_);
   eps_ = new QDoubleSpinBox(this);
+  eps_->setObjectName("DetectionEps");
   eps_->setRange(0.5, 200);
   eps_->setValue(20);
   eps_->setSuffix(" px");
   form->addRow("DBSCAN eps", eps_);
   min_pts_ = new QSpinBox(this);
+  min_pts_->setObjectName("DetectionMinPts");
   min_pts_->setRange(1, 1000);
   min_pts_->setValue(10);
   form->addRow("DBSCAN minPts", min_pts_);
   split_gap_ = new QSpinBox(this);
+  split_gap_->setObjectName("DetectionSplitGap");
   split_gap_->setRange(0, 100);
   split_gap_->setValue(0);
   split_gap_->setSuffix(" px");
@@ -85,11 +88,13 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
   classifier_row->addWidget(browse);
   form->addRow("Classifier", classifier_row);
   queue_k_ = new QSpinBox(this);
+  queue_k_->setObjectName("DetectionQueueK");
   queue_k_->setRange(1, 255);
   queue_k_->setValue(detect::ObstacleParams().queue_k);
   queue_k_->setToolTip("Timestamps kept per pixel (K)");
   form->addRow("MREQ K", queue_k_);
   n_ = new QDoubleSpinBox(this);
+  n_->setObjectName("DetectionN");
   n_->setRange(1, 1e6);
   n_->setDecimals(0);
   n_->setValue(detect::ObstacleParams().window.n);
@@ -102,8 +107,10 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
     min_pts_->setEnabled(dbscan);
     split_gap_->setEnabled(dbscan);
     classifier_->setEnabled(dbscan);
-    queue_k_->setEnabled(!dbscan);
-    n_->setEnabled(!dbscan);
+    // K and N are MREQ's own: the FAST and Falanga baselines use neither.
+    const bool mreq = method_->currentData().toInt() == static_cast<int>(DetectionMethod::kMreq);
+    queue_k_->setEnabled(mreq);
+    n_->setEnabled(mreq);
   };
   connect(method_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this, enable_fields](int) {
     enable_fields();

@@ -111,6 +111,31 @@ double Metric(const DetectionPanel* panel, const QString& name) {
   return std::nan("");
 }
 
+TEST(DetectionPanelTest, FieldsAMethodDoesNotUseAreDisabled) {
+  MainWindow w;
+  ASSERT_TRUE(Open(w, SquareSession()));
+  DetectionPanel* panel = w.detection_panel();
+  const auto enabled = [&](const char* name) {
+    QWidget* f = panel->findChild<QWidget*>(name);
+    EXPECT_NE(f, nullptr) << name;
+    return f && f->isEnabled();
+  };
+  struct Row {
+    DetectionMethod method;
+    bool dbscan, mreq;
+  };
+  for (const Row& r : {Row{DetectionMethod::kDbscan, true, false}, Row{DetectionMethod::kMreq, false, true},
+                       Row{DetectionMethod::kFast, false, false}, Row{DetectionMethod::kFalanga, false, false}}) {
+    panel->set_method(r.method);
+    const std::string m = DetectionMethodName(r.method);
+    EXPECT_EQ(enabled("DetectionEps"), r.dbscan) << m;
+    EXPECT_EQ(enabled("DetectionMinPts"), r.dbscan) << m;
+    EXPECT_EQ(enabled("DetectionSplitGap"), r.dbscan) << m;
+    EXPECT_EQ(enabled("DetectionQueueK"), r.mreq) << m;
+    EXPECT_EQ(enabled("DetectionN"), r.mreq) << m;
+  }
+}
+
 TEST(DetectionPanelTest, RangeRunsFillTheTableAndDrawTheirBoxesAtThePlayhead) {
   MainWindow w;
   ASSERT_TRUE(Open(w, SquareSession()));

@@ -133,11 +133,13 @@ TEST(DetectCli, ObstacleMethodsFindTheCrossingSquare) {
   ASSERT_TRUE(io::WriteBoxesCsv(dir + "/gt.csv", gt).ok());
   for (const std::string method : {"mreq", "fast", "falanga"}) {
     std::string out, err;
-    ASSERT_EQ(Cli({"detect", dir + "/square.csv", "--size", "346x260", "--no-cache", "--method", method, "--gt", dir + "/gt.csv",
-                   "--csv", dir + "/" + method + ".csv", "--n", "30", "--window-us", "5000", "--json"},
-                  &out, &err),
-              0)
-        << err;
+    std::vector<std::string> args{"detect", dir + "/square.csv", "--size", "346x260", "--no-cache", "--method", method,
+                                  "--gt", dir + "/gt.csv", "--csv", dir + "/" + method + ".csv", "--json"};
+    // mreq's adaptive windows take N; the baselines run on fixed windows.
+    for (const std::string a : method == "mreq" ? std::vector<std::string>{"--n", "30"}
+                                                : std::vector<std::string>{"--window-us", "5000"})
+      args.push_back(a);
+    ASSERT_EQ(Cli(args, &out, &err), 0) << err;
     const auto j = nlohmann::json::parse(out);
     const auto& e = j["eval"];
     EXPECT_GE(e["NOR"].get<int>(), 5) << method;
@@ -153,6 +155,29 @@ TEST(DetectCli, ObstacleMethodsFindTheCrossingSquare) {
   EXPECT_EQ(Cli({"detect", dir + "/square.csv", "--size", "346x260", "--no-cache", "--method", "mreq", "--mean-filter", "4"}, &out, &err), 2);
   EXPECT_NE(err.find("odd"), std::string::npos) << err;
   EXPECT_NE(Cli({"detect", dir + "/square.csv", "--method", "sift"}, &out, &err), 0);
+  // Options a method does not use are refused, naming the method.
+  struct Case {
+    std::vector<std::string> extra;
+    std::string message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"--method", "falanga", "--eps", "3"}, "--eps is not an option of --method falanga (it applies to dbscan)"},
+           {{"--method", "falanga", "--min-pts", "5"}, "--min-pts is not an option of --method falanga"},
+           {{"--method", "mreq", "--step-us", "1000"}, "--step-us is not an option of --method mreq"},
+           {{"--method", "fast", "--iou", "0.5"}, "--iou is not an option of --method fast"},
+           {{"--method", "mreq", "--min-visibility", "0.2"}, "--min-visibility is not an option of --method mreq"},
+           {{"--method", "falanga", "--gt-tol-us", "10"}, "--gt-tol-us is not an option of --method falanga"},
+           {{"--method", "fast", "--queue-k", "3"}, "--queue-k is not an option of --method fast (it applies to mreq)"},
+           {{"--method", "falanga", "--mean-filter", "3"}, "it applies to mreq, fast"},
+           {{"--method", "dbscan", "--n", "30"}, "--n is not an option of --method dbscan"},
+           {{"--method", "mreq", "--window-us", "5000"}, "--window-us applies to mreq with --fixed only"},
+           {{"--method", "mreq", "--fixed", "--n", "30"}, "--n sets mreq's adaptive windows, which --fixed turns off"},
+       }) {
+    std::vector<std::string> args{"detect", dir + "/square.csv", "--size", "346x260", "--no-cache"};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    EXPECT_EQ(Cli(args, &out, &err), 2) << c.message;
+    EXPECT_NE(err.find(c.message), std::string::npos) << err;
+  }
 }
 
 }  // namespace
