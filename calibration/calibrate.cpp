@@ -33,6 +33,44 @@ CameraModel ToCamera(const cv::Mat& K, const cv::Mat& D, cv::Size size, Distorti
                      K.at<double>(1, 2), model, coeffs);
 }
 
+// Standard deviations of the fisheye model's fx, fy, cx, cy, k1..k4 (OpenCV's
+// fisheye calibration gives none): the Gauss-Newton covariance sigma^2 (J^T J)^-1
+// over the intrinsics and every view's pose, J from fisheye::projectPoints, sigma^2
+// the residual variance (as OpenCV's calibrateCamera computes its own).
+std::vector<double> FisheyeIntrinsicsStd(const std::vector<std::vector<cv::Point3f>>& objects,
+                                         const std::vector<std::vector<cv::Point2f>>& images,
+                                         const std::vector<cv::Mat>& rv, const std::vector<cv::Mat>& tv,
+                                         const cv::Mat& K, const cv::Mat& D) {
+  constexpr int kIntr = 8;
+  const int views = static_cast<int>(objects.size());
+  const int params = kIntr + 6 * views;
+  cv::Mat JtJ = cv::Mat::zeros(params, params, CV_64F);
+  double sse = 0;
+  int rows = 0;
+  for (int v = 0; v < views; ++v) {
+    std::vector<cv::Point3d> o(objects[v].begin(), objects[v].end());
+    std::vector<cv::Point2d> proj;
+    cv::Mat jac;  // 2N x 15: f(2), c(2), k(4), r(3), t(3), skew
+    cv::fisheye::projectPoints(o, proj, rv[v], tv[v], K, D, 0, jac);
+    cv::Mat J = cv::Mat::zeros(jac.rows, params, CV_64F);
+    jac.colRange(0, kIntr).copyTo(J.colRange(0, kIntr));
+    jac.colRange(kIntr, kIntr + 6).copyTo(J.colRange(kIntr + 6 * v, kIntr + 6 * v + 6));
+    JtJ += J.t() * J;
+    for (size_t i = 0; i < proj.size(); ++i) {
+      const double dx = proj[i].x - images[v][i].x, dy = proj[i].y - images[v][i].y;
+      sse += dx * dx + dy * dy;
+    }
+    rows += jac.rows;
+  }
+  if (rows <= params) return {};
+  cv::Mat cov;
+  if (cv::invert(JtJ, cov, cv::DECOMP_SVD) == 0) return {};
+  const double sigma2 = sse / static_cast<double>(rows - params);
+  std::vector<double> sd;
+  for (int i = 0; i < kIntr; ++i) sd.push_back(std::sqrt(std::max(0.0, sigma2 * cov.at<double>(i, i))));
+  return sd;
+}
+
 struct ViewError {
   double rms = 0, mean = 0, sum_sq = 0, sum = 0;
 };
@@ -94,9 +132,23 @@ std::vector<std::string> OutlierViews(const std::vector<std::string>& names, con
   return out;
 }
 
+Status CheckModelOptions(const MonoOptions& opt) {
+  if (opt.model != DistortionModel::kEquidistant) return Status::Ok();
+  // OpenCV's fisheye model: fx, fy, cx, cy and k1..k4 of the angle; it has no
+  // aspect-ratio constraint, no k3 of the radius and no tangential terms.
+  std::string flags;
+  if (opt.fix_k3) flags += " --fix-k3";
+  if (opt.fix_aspect) flags += " --fix-aspect";
+  if (opt.zero_tangential) flags += " --zero-tangential";
+  if (flags.empty()) return Status::Ok();
+  return Status::InvalidArgument("the equidistant model (k1..k4 of the angle) has no radial k3, aspect-ratio constraint "
+                                 "or tangential terms to hold: leave out" + flags + ", or use --model radtan");
+}
+
 Result<MonoResult> CalibrateMono(const std::vector<CornerView>& views, const CheckerboardOptions& board,
                                  const MonoOptions& opt, std::vector<std::string>* skipped_out) {
   SACCADE_RETURN_IF_ERROR(board.Check());
+  SACCADE_RETURN_IF_ERROR(CheckModelOptions(opt));
   const std::vector<cv::Point3f> obj = ObjectPoints(board);
   std::vector<std::vector<cv::Point3f>> objects;
   std::vector<std::vector<cv::Point2f>> images;
@@ -132,6 +184,8 @@ Result<MonoResult> CalibrateMono(const std::vector<CornerView>& views, const Che
       int flags = cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW;
       r.rms_px = cv::fisheye::calibrate(od, id, size, K, D, rv, tv, flags,
                                         cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-10));
+      if (!K.empty() && cv::checkRange(K) && cv::checkRange(D))
+        r.intrinsics_std = FisheyeIntrinsicsStd(objects, images, rv, tv, K, D);
     } else {
       int flags = 0;
       if (opt.fix_aspect) flags |= cv::CALIB_FIX_ASPECT_RATIO;

@@ -37,6 +37,10 @@ struct MonoOptions {
   bool weight_views = true;
 };
 
+// InvalidArgument when an option does not apply to the model (the equidistant
+// model has no k3 of the radius, aspect-ratio constraint or tangential terms).
+Status CheckModelOptions(const MonoOptions& opt);
+
 struct MonoResult {
   CameraModel camera;
   double rms_px = 0;
@@ -45,7 +49,7 @@ struct MonoResult {
   // Mean reprojection error, sum |e| / N_points (MATLAB's and paper 001's figure), and per view.
   double mean_px = 0;
   std::vector<double> per_view_mean_px;
-  std::vector<double> intrinsics_std;  // OpenCV's order: fx fy cx cy k1 k2 p1 p2 k3 ...
+  std::vector<double> intrinsics_std;  // OpenCV's order: fx fy cx cy k1 k2 p1 p2 k3 ... (equidistant: fx fy cx cy k1..k4)
   std::vector<cv::Vec3d> rvecs, tvecs; // board_to_camera per view
   std::vector<std::string> outlier_views;
 };

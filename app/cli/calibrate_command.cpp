@@ -172,6 +172,7 @@ class CalibrateCommand final : public Command {
     if (model_ == "radtan") mo.model = DistortionModel::kRadTan;
     else if (model_ == "equidistant") mo.model = DistortionModel::kEquidistant;
     else return Fail(Status::InvalidArgument("--model '" + model_ + "' is not radtan or equidistant"));
+    if (Status st = calib::CheckModelOptions(mo); !st.ok()) return Fail(st);
     if (!out_.empty()) {
       auto f = calib::RigFormatOf(out_);
       if (!f.ok()) return Fail(f.status());
@@ -295,6 +296,7 @@ int CalibrateCommand::RunEventRgb() {
   ApplyModelFlags(&mo);
   if (model_ == "equidistant") mo.model = DistortionModel::kEquidistant;
   else if (model_ != "radtan") return Fail(Status::InvalidArgument("--model '" + model_ + "' is not radtan or equidistant"));
+  if (Status st = calib::CheckModelOptions(mo); !st.ok()) return Fail(st);
   if (!out_.empty()) {
     auto f = calib::RigFormatOf(out_);
     if (!f.ok()) return Fail(f.status());

@@ -89,6 +89,7 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
   opt.mono.fix_k3 = a.fix_k3;
   opt.mono.fix_aspect = a.fix_aspect;
   opt.mono.zero_tangential = a.zero_tangential;
+  if (Status st = calib::CheckModelOptions(opt.mono); !st.ok()) return Fail(ctx, st);
   opt.full_distortion = a.full_distortion;
   if (a.period_us < 0) return Fail(ctx, Status::InvalidArgument("--blink-period-us must be positive"));
   opt.estimate_period = a.period_us == 0;

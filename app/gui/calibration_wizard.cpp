@@ -384,6 +384,16 @@ QWidget* CalibrationWizard::build_calibrate_page() {
   weight_views_->setChecked(true);
   weight_views_->setToolTip("Each pose's corners count by the inverse of their RMS in a first fit: noisy views "
                             "(a distant board) pull the result less. Off: every view counts alike.");
+  // The fisheye model has no k3, aspect constraint or tangential terms to hold.
+  const auto model_changed = [this](int index) {
+    for (QCheckBox* b : {fix_k3_, fix_aspect_, zero_tangential_}) {
+      b->setEnabled(index == 0);
+      if (index != 0) b->setChecked(false);
+    }
+  };
+  connect(model_, qOverload<int>(&QComboBox::currentIndexChanged), this, model_changed);
+  model_->setObjectName("CalibrationModel");
+  fix_k3_->setObjectName("CalibrationFixK3");
   form->addRow("Model", model_);
   form->addRow(fix_k3_);
   form->addRow(fix_aspect_);

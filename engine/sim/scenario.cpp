@@ -1,5 +1,6 @@
 #include "engine/sim/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/sim/scenarios.h"
@@ -62,7 +63,13 @@ Status ValidateOptions(const Scenario& s, const ScenarioParams& p) {
       return Status::InvalidArgument("scenario " + s.name() + " has no option '" + k + "'; options: " + names);
     }
     const bool boolean = found->default_value == "true" || found->default_value == "false";
-    if (boolean) {
+    if (!found->choices.empty()) {
+      if (std::find(found->choices.begin(), found->choices.end(), v) == found->choices.end()) {
+        std::string list;
+        for (const auto& c : found->choices) list += (list.empty() ? "" : ", ") + c;
+        return Status::InvalidArgument("option " + k + "=" + v + " must be one of " + list);
+      }
+    } else if (boolean) {
       if (v != "true" && v != "false" && v != "1" && v != "0" && v != "yes" && v != "no" && v != "on" && v != "off")
         return Status::InvalidArgument("option " + k + "=" + v + " must be true or false");
     } else {

@@ -25,6 +25,7 @@ struct ScenarioParams {
 
 struct ScenarioOption {
   std::string key, default_value, help;
+  std::vector<std::string> choices = {};  // a word option: its values (else a number or a bool)
 };
 
 struct ScenarioSpec;

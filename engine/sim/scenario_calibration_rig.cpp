@@ -52,7 +52,9 @@ class CalibrationRig final : public Scenario {
             {"rgb_subframes", "2", "renders averaged over each RGB exposure (more integrate the screen's switch "
                                    "more faithfully)"},
             {"rgb_offset_us", "0", "the RGB clock's offset: frame timestamps are written this much early (the rig's "
-                                   "rgb_time_offset_us)"}};
+                                   "rgb_time_offset_us)"},
+            {"lens", "radtan", "both cameras' lens model: radtan, or equidistant (fisheye, Kannala-Brandt k1..k4)",
+             {"radtan", "equidistant"}}};
   }
 
   Result<ScenarioSpec> build(const ScenarioParams& p) const override {
@@ -69,10 +71,22 @@ class CalibrationRig final : public Scenario {
                                      "blink_period_ms > 2, square_m > 0.001");
     s.duration_s = p.duration_s > 0 ? p.duration_s : n * (hold + move) - move;
 
-    s.rig.event_camera = CameraModel(640, 480, 562.0, 561.2, 318.6, 241.3, DistortionModel::kRadTan,
-                                     {-0.12, 0.05, 0.0005, -0.0003, 0.0});
-    s.rig.rgb_camera = CameraModel(1440, 1080, 1253.0, 1251.5, 721.2, 538.4, DistortionModel::kRadTan,
-                                   {-0.08, 0.02, 0.0002, 0.0004, 0.0});
+    const auto lens = p.options.find("lens");
+    const std::string lens_model = lens == p.options.end() ? "radtan" : lens->second;
+    if (lens_model == "radtan") {
+      s.rig.event_camera = CameraModel(640, 480, 562.0, 561.2, 318.6, 241.3, DistortionModel::kRadTan,
+                                       {-0.12, 0.05, 0.0005, -0.0003, 0.0});
+      s.rig.rgb_camera = CameraModel(1440, 1080, 1253.0, 1251.5, 721.2, 538.4, DistortionModel::kRadTan,
+                                     {-0.08, 0.02, 0.0002, 0.0004, 0.0});
+    } else if (lens_model == "equidistant") {
+      // Wide lenses: theta_d = theta (1 + k1 theta^2 + k2 theta^4 + ...), shorter focal lengths.
+      s.rig.event_camera = CameraModel(640, 480, 402.0, 401.3, 321.4, 238.7, DistortionModel::kEquidistant,
+                                       {0.06, -0.02, 0.004, -0.001});
+      s.rig.rgb_camera = CameraModel(1440, 1080, 905.0, 904.2, 718.6, 541.9, DistortionModel::kEquidistant,
+                                     {0.04, -0.01, 0.002, 0.0});
+    } else {
+      return Status::InvalidArgument("calibration-rig: lens must be radtan or equidistant, not '" + lens_model + "'");
+    }
     s.rig.rgb_from_event.rotation =
         (Eigen::AngleAxisd(0.8 * M_PI / 180, Eigen::Vector3d::UnitY()) *
          Eigen::AngleAxisd(-0.4 * M_PI / 180, Eigen::Vector3d::UnitX()))

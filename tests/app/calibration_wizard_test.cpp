@@ -12,6 +12,7 @@
 
 #include <QApplication>
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDir>
 #include <QDockWidget>
 #include <QLineEdit>
@@ -392,6 +393,20 @@ TEST(CalibrationWizardTest, BadInputIsRefusedWithTheNextStepToTake) {
   EXPECT_FALSE(extracted[0][0].toBool());
   EXPECT_TRUE(wiz.last_message().contains("/nonexistent/events.raw"))
       << wiz.last_message().toStdString();
+}
+
+TEST(CalibrationWizardTest, TheFisheyeModelDisablesTheTermsItDoesNotHave) {
+  CalibrationWizard wiz;
+  auto* model = wiz.findChild<QComboBox*>("CalibrationModel");
+  auto* k3 = wiz.findChild<QCheckBox*>("CalibrationFixK3");
+  ASSERT_NE(model, nullptr);
+  ASSERT_NE(k3, nullptr);
+  k3->setChecked(true);
+  model->setCurrentIndex(1);  // equidistant
+  EXPECT_FALSE(k3->isEnabled());
+  EXPECT_FALSE(k3->isChecked());
+  model->setCurrentIndex(0);
+  EXPECT_TRUE(k3->isEnabled());
 }
 
 }  // namespace

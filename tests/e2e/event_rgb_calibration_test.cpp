@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "app/cli/cli_app.h"
+#include "engine/session/rig.h"
 #include "engine/sim/scenario.h"
 #include "tests/support/test_data.h"
 
@@ -17,7 +18,8 @@ namespace {
 
 // Generates a calibration-rig sequence (seed 3) into `dir` and runs `calibrate event-rgb --json -o
 // dir/calibrated.json` on it; the JSON, or null with a test failure.
-nlohmann::json GenerateAndCalibrate(const std::string& dir, const std::map<std::string, std::string>& options) {
+nlohmann::json GenerateAndCalibrate(const std::string& dir, const std::map<std::string, std::string>& options,
+                                    const std::vector<std::string>& extra = {}) {
   const sim::Scenario* s = sim::FindScenario("calibration-rig");
   EXPECT_NE(s, nullptr);
   if (!s) return nullptr;
@@ -28,9 +30,10 @@ nlohmann::json GenerateAndCalibrate(const std::string& dir, const std::map<std::
   EXPECT_TRUE(gen.ok()) << gen.ToString();
   if (!gen.ok()) return nullptr;
   std::ostringstream out, err;
-  const int rc = cli::RunCli({"saccade-cli", "calibrate", "event-rgb", "--session", dir + "/session.saccade", "--json",
-                              "-o", dir + "/calibrated.json", "--cache-dir", dir + "/cache"},
-                             out, err);
+  std::vector<std::string> args{"saccade-cli", "calibrate", "event-rgb", "--session", dir + "/session.saccade", "--json",
+                                "-o", dir + "/calibrated.json", "--cache-dir", dir + "/cache"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const int rc = cli::RunCli(args, out, err);
   EXPECT_EQ(rc, 0) << err.str();
   return rc == 0 ? nlohmann::json::parse(out.str()) : nlohmann::json();
 }
@@ -106,6 +109,55 @@ TEST(EventRgbCalibration, TheRgbClockOffsetComesFromTheBlink) {
   std::ifstream f(rig);
   const auto r = nlohmann::json::parse(f);
   EXPECT_EQ(r["rgb_time_offset_us"].get<int64_t>(), j["time_offset_us"].get<int64_t>());
+}
+
+// Fisheye lenses (the simulator's equidistant cameras) calibrated with --model equidistant;
+// the flags that hold terms the model does not have are refused. Measured: RGB fx +0.007 %,
+// event fx +0.71 % (event-rgb, 6 pairs), event alone +0.06 %.
+TEST(EventRgbCalibration, EquidistantLensesAreCalibratedWithTheirOwnModel) {
+  const std::string dir = test::ScratchDir("") + "/fisheye";
+  const auto j = GenerateAndCalibrate(
+      dir, {{"poses", "6"}, {"hold_s", "0.3"}, {"move_s", "0.2"}, {"scale", "0.5"}, {"lens", "equidistant"}},
+      {"--model", "equidistant"});
+  ASSERT_TRUE(j.is_object());
+  EXPECT_LT(j["event"]["rms_px"].get<double>(), 0.3);
+  EXPECT_LT(j["rgb"]["rms_px"].get<double>(), 0.15);
+  EXPECT_LT(std::abs(j["vs_session_rig"]["rgb_fx_percent"].get<double>()), 0.2);
+  EXPECT_LT(std::abs(j["vs_session_rig"]["event_fx_percent"].get<double>()), 2.0);
+  EXPECT_LT(j["vs_session_rig"]["translation_mm"].get<double>(), 12.0);
+  auto rig = ReadRigJson(dir + "/calibrated.json");
+  ASSERT_TRUE(rig.ok()) << rig.status().message();
+  EXPECT_EQ(rig->event_camera.distortion_model(), DistortionModel::kEquidistant);
+  EXPECT_EQ(rig->rgb_camera.distortion_coeffs().size(), 4u);
+
+  std::ostringstream out, err;
+  ASSERT_EQ(cli::RunCli({"saccade-cli", "calibrate", "event", "--session", dir + "/session.saccade", "--model",
+                         "equidistant", "--json", "--cache-dir", dir + "/cache"},
+                        out, err),
+            0)
+      << err.str();
+  const auto e = nlohmann::json::parse(out.str());
+  EXPECT_EQ(e["camera"]["distortion_model"], "equidistant");
+  EXPECT_LT(std::abs(e["vs_truth"]["fx_percent"].get<double>()), 1.0);
+  EXPECT_LT(std::abs(e["vs_truth"]["cx_px"].get<double>()), 4.0);
+  // Standard deviations for every parameter, from the fit's own covariance.
+  for (const char* k : {"fx", "fy", "cx", "cy"}) {
+    ASSERT_TRUE(e["camera"]["std"][k].is_number()) << k;
+    EXPECT_GT(e["camera"]["std"][k].get<double>(), 0.0) << k;
+  }
+  EXPECT_EQ(e["camera"]["std"]["dist"].size(), 4u);
+  EXPECT_LT(std::abs(e["vs_truth"]["cx_px"].get<double>()), 4 * e["camera"]["std"]["cx"].get<double>());
+
+  for (const char* flag : {"--fix-k3", "--fix-aspect", "--zero-tangential"})
+    for (const char* cmd : {"event", "event-rgb"}) {
+      std::ostringstream o, r;
+      EXPECT_EQ(cli::RunCli({"saccade-cli", "calibrate", cmd, "--session", dir + "/session.saccade", "--model",
+                             "equidistant", flag, "--cache-dir", dir + "/cache"},
+                            o, r),
+                2)
+          << cmd << " " << flag;
+      EXPECT_NE(r.str().find(std::string("leave out ") + flag), std::string::npos) << r.str();
+    }
 }
 
 }  // namespace
