@@ -108,6 +108,10 @@ class TtcCommand final : public Command {
     sub_->add_option("--objective", objective_, "CMax objective: variance, mean-square or gradient-magnitude")
         ->capture_default_str();
     sub_->add_flag("--normalized", opt_.cmax.contrast.normalized, "CMax: the normalised objective");
+    sub_->add_option("--cmax-iterations", opt_.cmax.max_iterations,
+                     "CMax: solver iterations; a solve that has not converged by then is no estimate")
+        ->check(CLI::Range(1, 10000))
+        ->capture_default_str();
     sub_->add_option("--flow", flow_, "ettc normal flow: plane (plane fits to the events: in a time band, or by consensus where several edges cross the same pixels), band or consensus (always that fit), or lts (the smoothed LTS gradient, faster)")
         ->capture_default_str();
     sub_->add_option("--flow-radius", opt_.ettc.flow.radius_px,
@@ -286,7 +290,8 @@ class TtcCommand final : public Command {
         j["median_error_percent"] = JsonNumber(row.error.median_percent);
         j["p90_error_percent"] = JsonNumber(row.error.p90_percent);
         j["compared"] = row.error.compared;
-        j["unestimated"] = row.error.unestimated;
+        j["unestimated"] = row.error.unestimated;  // left out: no finite TTC estimate
+        j["no_ground_truth"] = row.error.no_ground_truth;  // left out: no finite ground truth at its time
       }
       if (single_) {
         const auto& e = estimates.front();

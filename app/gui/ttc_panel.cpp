@@ -124,8 +124,10 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
   iwe->addWidget(iwe_before_);
   iwe->addWidget(iwe_after_);
   layout->addLayout(iwe);
-  table_ = new QTableWidget(0, 5, this);
-  table_->setHorizontalHeaderLabels({"method", "estimates", "e_TTC %", "median %", "runtime ms"});
+  table_ = new QTableWidget(0, 6, this);
+  table_->setHorizontalHeaderLabels({"method", "estimates", "compared", "e_TTC %", "median %", "runtime ms"});
+  table_->horizontalHeaderItem(2)->setToolTip(
+      "Estimates in e_TTC; in brackets those left out: no finite TTC estimate / no finite ground truth");
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
   table_->verticalHeader()->hide();
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
@@ -336,9 +338,17 @@ void TtcPanel::on_finished(bool ok, const QString& message) {
                              .arg(r.estimates - r.valid)
                              .arg(QString::fromStdString(r.reasons.front().first)));
     table_->setItem(row, 1, counts);
-    table_->setItem(row, 2, new QTableWidgetItem(num(r.error.mean_percent, 2)));
-    table_->setItem(row, 3, new QTableWidgetItem(num(r.error.median_percent, 2)));
-    table_->setItem(row, 4, new QTableWidgetItem(num(r.runtime.median_ms, 1)));
+    auto* compared = new QTableWidgetItem(
+        QString("%1 (%2 / %3)").arg(r.error.compared).arg(r.error.unestimated).arg(r.error.no_ground_truth));
+    compared->setToolTip(QString("%1 left out of e_TTC: %2 without a finite TTC estimate, %3 without a finite "
+                                 "ground truth")
+                             .arg(r.error.unestimated + r.error.no_ground_truth)
+                             .arg(r.error.unestimated)
+                             .arg(r.error.no_ground_truth));
+    table_->setItem(row, 2, compared);
+    table_->setItem(row, 3, new QTableWidgetItem(num(r.error.mean_percent, 2)));
+    table_->setItem(row, 4, new QTableWidgetItem(num(r.error.median_percent, 2)));
+    table_->setItem(row, 5, new QTableWidgetItem(num(r.runtime.median_ms, 1)));
   }
   export_csv_->setEnabled(!rows.empty());
   export_md_->setEnabled(!rows.empty());

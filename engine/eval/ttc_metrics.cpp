@@ -35,7 +35,10 @@ TtcError TtcErrorOf(const std::vector<int64_t>& est_t, const std::vector<double>
   std::vector<double> err;
   for (size_t i = 0; i < est_t.size(); ++i) {
     const double gt = Interpolate(gt_t, gt_ttc, est_t[i]);
-    if (!std::isfinite(gt) || gt <= 0) continue;
+    if (!std::isfinite(gt) || gt <= 0) {
+      ++e.no_ground_truth;
+      continue;
+    }
     if (!std::isfinite(est_ttc[i])) {
       ++e.unestimated;
       continue;

@@ -15,7 +15,8 @@ double Interpolate(const std::vector<int64_t>& t_us, const std::vector<double>& 
 struct TtcError {
   size_t estimates = 0;   // estimates given
   size_t compared = 0;    // those with a finite estimate and a finite, positive ground truth
-  size_t unestimated = 0; // finite ground truth but no finite estimate
+  size_t unestimated = 0; // finite ground truth but no finite estimate (left out of the figures)
+  size_t no_ground_truth = 0;  // at a time without a finite, positive ground truth (left out too)
   double mean_percent = 0, median_percent = 0, p90_percent = 0;  // of 100 |tau_hat - tau| / tau
 };
 

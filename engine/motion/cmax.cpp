@@ -123,8 +123,10 @@ CmaxResult MaximizeContrast(ContrastFunction& fn, const double* theta0, const Cm
     r.contrast = best;
   }
   r.moved = !std::equal(theta, theta + P, r.theta.begin());
-  r.iterations = static_cast<int>(summary.iterations.size());
+  // Ceres lists the start as iteration 0.
+  r.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
   r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.termination = summary.message;
   r.evaluations = fn.evaluations() - evals0;
   return r;
 }

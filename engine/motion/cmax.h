@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "engine/motion/contrast.h"
@@ -30,8 +31,9 @@ struct CmaxResult {
   double start_contrast = 0;    // objective at the start (after the grid)
   int iterations = 0;
   size_t evaluations = 0;
-  bool converged = false;
+  bool converged = false;       // the solver met its tolerances (not its iteration limit or a failed line search)
   bool moved = false;           // theta differs from the start (after the grid)
+  std::string termination;      // the solver's own account of why it stopped
 };
 
 // Maximises the contrast of `fn` from theta0 (num_params values).

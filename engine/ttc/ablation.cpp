@@ -43,10 +43,11 @@ std::string Num(double v, int digits) {
 
 std::string AblationCsv(const std::vector<AblationRow>& rows) {
   std::ostringstream s;
-  s << "method,estimates,valid,e_ttc_percent,median_error_percent,p90_error_percent,median_runtime_ms,mean_runtime_ms,"
-       "max_runtime_ms\n";
+  s << "method,estimates,valid,compared,left_out_no_ttc,left_out_no_gt,e_ttc_percent,median_error_percent,"
+       "p90_error_percent,median_runtime_ms,mean_runtime_ms,max_runtime_ms\n";
   for (const auto& r : rows)
-    s << r.method << ',' << r.estimates << ',' << r.valid << ',' << Num(r.error.mean_percent, 3) << ','
+    s << r.method << ',' << r.estimates << ',' << r.valid << ',' << r.error.compared << ',' << r.error.unestimated << ','
+      << r.error.no_ground_truth << ',' << Num(r.error.mean_percent, 3) << ','
       << Num(r.error.median_percent, 3) << ',' << Num(r.error.p90_percent, 3) << ',' << Num(r.runtime.median_ms, 3)
       << ',' << Num(r.runtime.mean_ms, 3) << ',' << Num(r.runtime.max_ms, 3) << '\n';
   return s.str();
@@ -54,10 +55,14 @@ std::string AblationCsv(const std::vector<AblationRow>& rows) {
 
 std::string AblationMarkdown(const std::vector<AblationRow>& rows) {
   std::ostringstream s;
-  s << "| method | estimates (valid) | e_TTC % | median % | p90 % | runtime median / mean / max, ms |\n";
-  s << "|---|---|---|---|---|---|\n";
+  // The errors are over the compared estimates; the ones left out are counted beside them
+  // (no finite TTC estimate, or no finite ground truth at their time).
+  s << "| method | estimates (valid) | compared (left out: no TTC / no GT) | e_TTC % | median % | p90 % | runtime "
+       "median / mean / max, ms |\n";
+  s << "|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows)
-    s << "| " << r.method << " | " << r.estimates << " (" << r.valid << ") | " << Num(r.error.mean_percent, 2) << " | "
+    s << "| " << r.method << " | " << r.estimates << " (" << r.valid << ") | " << r.error.compared << " ("
+      << r.error.unestimated << " / " << r.error.no_ground_truth << ") | " << Num(r.error.mean_percent, 2) << " | "
       << Num(r.error.median_percent, 2) << " | " << Num(r.error.p90_percent, 2) << " | "
       << Num(r.runtime.median_ms, 1) << " / " << Num(r.runtime.mean_ms, 1) << " / " << Num(r.runtime.max_ms, 1) << " |\n";
   return s.str();

@@ -1,5 +1,6 @@
 #include "engine/ttc/ttc_runner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -128,6 +129,14 @@ std::string Fixed(double v, int digits) {
   return s.str();
 }
 
+// The reason of a CMax solve that stopped before meeting its tolerances.
+std::string CmaxNotConverged(const motion::CmaxResult& r) {
+  std::string why = r.termination;
+  std::replace(why.begin(), why.end(), '\n', ' ');
+  return "CMax did not converge after " + std::to_string(r.iterations) + " iterations" +
+         (why.empty() ? std::string() : " (" + why + ")");
+}
+
 }  // namespace
 
 std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, const motion::PixelRoi& roi) {
@@ -149,7 +158,8 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
   // motion would pass for a measured one.
   const auto cmax_ok = [&](const motion::CmaxResult& r) {
     if (!r.moved) e.reason = "CMax found no warp sharper than its start (contrast " + Fixed(r.start_contrast, 4) + ")";
-    return r.moved;
+    else if (!r.converged) e.reason = CmaxNotConverged(r);
+    return r.moved && r.converged;
   };
   switch (opt_.method) {
     case TtcMethod::kEttc: {
@@ -171,7 +181,9 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
                             : cmax({motion::WarpKind::kTimeVariantAffine}, zero, {{}, {}, DivergenceGrid()}, true);
       e.a = Eigen::Vector3d(r.theta[0], r.theta[1], r.theta[2]);
       // From ettc's estimate, CMax may rightly stay there; from the grid it must move.
-      ok = linear || cmax_ok(r);
+      // Either way its solve must have converged.
+      ok = linear ? r.converged : cmax_ok(r);
+      if (linear && !r.converged) e.reason = CmaxNotConverged(r);
       break;
     }
     case TtcMethod::kCmaxTvAffine: {

@@ -153,7 +153,7 @@ TEST(TtcPanelTest, RunOverRangeFillsThePlotProgressivelyAndMatchesTheCli) {
   ASSERT_EQ(panel->job()->table().size(), 1u);
   EXPECT_TRUE(std::isfinite(panel->job()->table()[0].error.mean_percent));
   EXPECT_NE(panel->table_markdown().indexOf("| ettc |"), -1);
-  EXPECT_TRUE(panel->table_csv().startsWith("method,estimates,valid,e_ttc_percent"));
+  EXPECT_TRUE(panel->table_csv().startsWith("method,estimates,valid,compared,left_out_no_ttc,left_out_no_gt,e_ttc_percent"));
   // Scrubbed to an estimate, the panel says what the run found there.
   panel->set_time(static_cast<qint64>(rows[4][0]) + 10000);
   auto* at = panel->findChild<QLabel*>("ttc-run-at-time");

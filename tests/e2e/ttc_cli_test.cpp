@@ -69,6 +69,20 @@ TEST(TtcCli, SingleEstimateRecoversTheDivergence) {
   }
 }
 
+TEST(TtcCli, ACmaxSolveThatDidNotConvergeIsNoEstimate) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  const std::string rec = LoomingRecording(dir);
+  for (const std::string method : {"ettc-cmax", "cmax-tv-affine", "cmax-affine", "scaling"}) {
+    const auto j = RunJson({"ttc", rec, "--box", "20,10,300,230", "--single", "--method", method, "--json", "--size",
+                            "320x240", "--cache-dir", dir + "/cache", "--cmax-iterations", "1"});
+    ASSERT_FALSE(j.contains("error")) << j.dump();
+    EXPECT_FALSE(j["valid"].get<bool>()) << method;
+    EXPECT_TRUE(j["ttc_s"].is_null()) << method;
+    EXPECT_NE(j["reason"].get<std::string>().find("CMax did not converge after 1 iterations"), std::string::npos)
+        << method << ": " << j["reason"];
+  }
+}
+
 TEST(TtcCli, ThePlaneFitWindowIsAnOption) {
   const std::string dir = test::ScratchDir("ttc_cli");
   const std::string rec = LoomingRecording(dir);
