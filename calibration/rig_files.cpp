@@ -2,7 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Dense>
+#include <algorithm>
 #include <cctype>
+#include <iomanip>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -123,7 +126,8 @@ YAML::Node KalibrCamera(const CameraModel& c) {
   n["camera_model"] = "pinhole";
   n["intrinsics"] = std::vector<double>{c.fx(), c.fy(), c.cx(), c.cy()};
   std::vector<double> d = c.distortion_coeffs();
-  if (c.distortion_model() == DistortionModel::kRadTan) d.resize(4);  // Kalibr's radtan has no k3
+  // Kalibr's radtan has no k3: WriteRigFile refits a camera with one first (FitRigToFormat).
+  if (c.distortion_model() == DistortionModel::kRadTan) d.resize(4);
   n["distortion_model"] = c.distortion_model() == DistortionModel::kEquidistant ? "equidistant" : "radtan";
   n["distortion_coeffs"] = d.empty() ? std::vector<double>{0, 0, 0, 0} : d;
   n["resolution"] = std::vector<int>{c.width(), c.height()};
@@ -217,16 +221,107 @@ Result<RigFormat> RigFormatOf(const std::string& path) {
   return Status::InvalidArgument("rig file " + path + ": use .json (Saccade), .yml / .yaml (OpenCV) or *camchain*.yaml (Kalibr)");
 }
 
-Status WriteRigFile(const std::string& path, const Rig& rig) {
+namespace {
+
+// k1 k2 p1 p2 that best reproduce `c`'s pixels with k3 = 0: for each grid pixel
+// u, its ray's normalised point (x, y) and the distorted normalised target
+// ((u - c) / f); radtan is linear in its coefficients given (x, y).
+FormatFit RefitWithoutK3(const CameraModel& c, const std::string& name) {
+  FormatFit fit;
+  fit.camera = name;
+  fit.fitted = c;
+  const auto& d = c.distortion_coeffs();
+  if (c.distortion_model() != DistortionModel::kRadTan || d.size() < 5 || d[4] == 0.0) return fit;
+  fit.refitted = true;
+  std::vector<Eigen::Vector2d> xy, target;
+  constexpr int kStep = 16;
+  for (int v = 0; v <= c.height() - 1 + kStep - 1; v += kStep)
+    for (int u = 0; u <= c.width() - 1 + kStep - 1; u += kStep) {
+      const Eigen::Vector2d px(std::min(u, c.width() - 1), std::min(v, c.height() - 1));
+      const Eigen::Vector3d ray = c.unproject(px);
+      if (!(ray.z() > 0) || !ray.allFinite()) continue;
+      xy.emplace_back(ray.x() / ray.z(), ray.y() / ray.z());
+      target.emplace_back((px.x() - c.cx()) / c.fx(), (px.y() - c.cy()) / c.fy());
+    }
+  Eigen::MatrixXd A(2 * xy.size(), 4);
+  Eigen::VectorXd b(2 * xy.size());
+  for (size_t i = 0; i < xy.size(); ++i) {
+    const double x = xy[i].x(), y = xy[i].y(), r2 = x * x + y * y;
+    A.row(2 * i) << x * r2, x * r2 * r2, 2 * x * y, r2 + 2 * x * x;
+    A.row(2 * i + 1) << y * r2, y * r2 * r2, r2 + 2 * y * y, 2 * x * y;
+    b(2 * i) = target[i].x() - x;
+    b(2 * i + 1) = target[i].y() - y;
+  }
+  const Eigen::Vector4d k = A.colPivHouseholderQr().solve(b);
+  fit.fitted = CameraModel(c.width(), c.height(), c.fx(), c.fy(), c.cx(), c.cy(), DistortionModel::kRadTan,
+                           {k[0], k[1], k[2], k[3], 0.0});
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < xy.size(); ++i) {
+    const auto p = fit.fitted.project(Eigen::Vector3d(xy[i].x(), xy[i].y(), 1.0));
+    if (!p) continue;
+    const Eigen::Vector2d truth(target[i].x() * c.fx() + c.cx(), target[i].y() * c.fy() + c.cy());
+    const double e = (*p - truth).norm();
+    sum += e * e;
+    fit.max_px = std::max(fit.max_px, e);
+    ++n;
+  }
+  fit.rms_px = n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+  return fit;
+}
+
+std::string Px(double v) {
+  std::ostringstream s;
+  s << std::setprecision(3) << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::vector<FormatFit> FitRigToFormat(const Rig& rig, RigFormat format) {
+  std::vector<FormatFit> out;
+  const auto as_is = [](const CameraModel& c, const std::string& name) {
+    FormatFit f;
+    f.camera = name;
+    f.fitted = c;
+    return f;
+  };
+  for (int i = 0; i < (rig.has_rgb() ? 2 : 1); ++i) {
+    const CameraModel& c = i == 0 ? rig.event_camera : rig.rgb_camera;
+    const std::string name = i == 0 ? "cam0 (event or left)" : "cam1 (RGB or right)";
+    out.push_back(format == RigFormat::kKalibrCamchain ? RefitWithoutK3(c, name) : as_is(c, name));
+  }
+  return out;
+}
+
+Status WriteRigFile(const std::string& path, const Rig& rig, std::vector<std::string>* notes) {
   auto f = RigFormatOf(path);
   if (!f.ok()) return f.status();
   if (!rig.has_rgb() && *f == RigFormat::kOpenCvYaml)
     return Status::InvalidArgument(path + ": an OpenCV stereo file holds two cameras; write an event camera alone to a "
                                           ".json (Saccade) or a *camchain.yaml (Kalibr) file");
+  Rig written = rig;
+  const std::vector<FormatFit> fits = FitRigToFormat(rig, *f);
+  for (const FormatFit& fit : fits) {
+    if (!fit.refitted) continue;
+    const bool first = &fit == &fits.front();
+    const double k3 = (first ? rig.event_camera : rig.rgb_camera).distortion_coeffs()[4];
+    if (fit.max_px > kMaxFormatRefitPx)
+      return Status::InvalidArgument(
+          path + ": Kalibr's radtan model has no k3, and " + fit.camera + " has k3 = " + Px(k3) + ", which" +
+          " cannot be dropped: the best four-coefficient model is " + Px(fit.rms_px) + " px RMS and up to " +
+          Px(fit.max_px) + " px from the calibrated one. Calibrate with --fix-k3 (the wizard: Fix k3) for Kalibr, or "
+          "write a .json or OpenCV .yaml file, which keep k3");
+    (first ? written.event_camera : written.rgb_camera) = fit.fitted;
+    if (notes)
+      notes->push_back("Kalibr's radtan has no k3: " + fit.camera + " (k3 = " + Px(k3) +
+                       ") was refitted to k1 k2 p1 p2 over its sensor, " + Px(fit.rms_px) + " px RMS and at most " +
+                       Px(fit.max_px) + " px from the calibrated model");
+  }
   switch (*f) {
-    case RigFormat::kSaccadeJson: return WriteRigJson(path, rig);
-    case RigFormat::kOpenCvYaml: return WriteOpenCv(path, rig);
-    case RigFormat::kKalibrCamchain: return WriteKalibr(path, rig);
+    case RigFormat::kSaccadeJson: return WriteRigJson(path, written);
+    case RigFormat::kOpenCvYaml: return WriteOpenCv(path, written);
+    case RigFormat::kKalibrCamchain: return WriteKalibr(path, written);
   }
   return Status::Ok();
 }

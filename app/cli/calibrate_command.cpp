@@ -151,10 +151,18 @@ class CalibrateCommand final : public Command {
     return er_->parsed() ? RunEventRgb() : RunStereo();
   }
 
+  // Writes a rig file, with a note on stderr for what the format changed.
+  Status WriteRig(const std::string& path, const Rig& rig) {
+    std::vector<std::string> notes;
+    SACCADE_RETURN_IF_ERROR(calib::WriteRigFile(path, rig, &notes));
+    for (const auto& n : notes) ctx_.err << "saccade-cli calibrate: note: " << n << "\n";
+    return Status::Ok();
+  }
+
   int RunConvert() {
     auto rig = calib::ReadRigFile(convert_in_);
     if (!rig.ok()) return Fail(rig.status());
-    if (Status st = calib::WriteRigFile(convert_out_, *rig); !st.ok()) return Fail(st);
+    if (Status st = WriteRig(convert_out_, *rig); !st.ok()) return Fail(st);
     const auto& t = rig->rgb_from_event.translation;
     ctx_.out << "wrote " << convert_out_ << ": " << rig->event_camera.width() << "x" << rig->event_camera.height()
              << " and " << rig->rgb_camera.width() << "x" << rig->rgb_camera.height() << " cameras, baseline "
@@ -193,13 +201,7 @@ class CalibrateCommand final : public Command {
       rig.event_camera = s->first_camera;
       rig.rgb_camera = s->second_camera;
       rig.rgb_from_event = s->second_from_first;
-      if (Status st = calib::WriteRigFile(out_, rig); !st.ok()) return Fail(st);
-      auto fmt = calib::RigFormatOf(out_);
-      for (const CameraModel* c : {&rig.event_camera, &rig.rgb_camera})
-        if (fmt.ok() && *fmt == calib::RigFormat::kKalibrCamchain && c->distortion_model() == DistortionModel::kRadTan &&
-            std::fabs(c->distortion_coeffs()[4]) > 1e-12)
-          ctx_.err << "saccade-cli calibrate: note: Kalibr's radtan has no k3; k3 = " << c->distortion_coeffs()[4]
-                   << " was left out of " << out_ << "\n";
+      if (Status st = WriteRig(out_, rig); !st.ok()) return Fail(st);
     }
     const auto& R = s->second_from_first.rotation;
     const auto& T = s->second_from_first.translation;
@@ -345,7 +347,7 @@ int CalibrateCommand::RunEventRgb() {
   Rig rig = r->rig();
   if (offset) rig.rgb_time_offset_us = offset->offset_us;
   if (!out_.empty())
-    if (Status st = calib::WriteRigFile(out_, rig); !st.ok()) return Fail(st);
+    if (Status st = WriteRig(out_, rig); !st.ok()) return Fail(st);
   std::optional<calib::RigDifference> diff;
   if (!rig_path.empty()) {
     auto ref = ReadRigJson(rig_path);

@@ -132,7 +132,9 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
   if (!a.out.empty()) {
     Rig rig;
     rig.event_camera = cam;
-    if (Status st = calib::WriteRigFile(a.out, rig); !st.ok()) return Fail(ctx, st);
+    std::vector<std::string> notes;
+    if (Status st = calib::WriteRigFile(a.out, rig, &notes); !st.ok()) return Fail(ctx, st);
+    for (const auto& n : notes) ctx.err << "saccade-cli calibrate: note: " << n << "\n";
   }
   if (!a.views_dir.empty()) {
     std::error_code ec;

@@ -419,6 +419,7 @@ QWidget* CalibrationWizard::build_export_page() {
                  "x_rgb = R x_event + T. Attach it to the session to use it in every view.");
   auto* form = new QFormLayout;
   format_ = new QComboBox(w);
+  format_->setObjectName("ExportFormat");
   format_->addItems(
       {"Saccade rig (.json)", "OpenCV stereo (.yml)", "Kalibr camchain (-camchain.yaml)"});
   export_path_ = new QLineEdit(w);
@@ -426,6 +427,10 @@ QWidget* CalibrationWizard::build_export_page() {
   form->addRow("Format", format_);
   form->addRow("File", PathRow(export_path_, false, "Rig files (*.json *.yml *.yaml)", w));
   l->addLayout(form);
+  export_note_ = new QLabel(w);
+  export_note_->setObjectName("ExportFormatNote");
+  export_note_->setWordWrap(true);
+  l->addWidget(export_note_);
   auto* row = new QHBoxLayout;
   auto* save = new QPushButton("Export", w);
   auto* attach = new QPushButton("Attach to the session", w);
@@ -451,6 +456,7 @@ QWidget* CalibrationWizard::build_export_page() {
   export_preview_->setObjectName("ExportPreview");
   l->addWidget(export_preview_, 1);
   connect(format_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
+    update_export_note();
     QString p = export_path_->text();
     if (p.isEmpty()) return;
     const QString base =
@@ -505,7 +511,33 @@ void CalibrationWizard::go_to(Step s) {
   if (s == kVerify && rig_ && !rig_->has_rgb()) s = pages_->currentIndex() == kExport ? kResults : kExport;
   steps_->setCurrentRow(static_cast<int>(s));
   pages_->setCurrentIndex(static_cast<int>(s));
+  if (s == kExport) update_export_note();
   update_nav();
+}
+
+void CalibrationWizard::update_export_note() {
+  const auto r = rig();
+  QString note;
+  if (r && format_->currentIndex() == 2) {
+    for (const calib::FormatFit& fit : calib::FitRigToFormat(*r, calib::RigFormat::kKalibrCamchain)) {
+      if (!fit.refitted) continue;
+      const QString cam = QString::fromStdString(fit.camera);
+      note += (note.isEmpty() ? "" : "\n") +
+              (fit.max_px > calib::kMaxFormatRefitPx
+                   ? QString("Kalibr's radtan has no k3: %1's k3 cannot be dropped (the best four-coefficient "
+                             "model is up to %2 px off). Recalibrate with \"Fix k3\" for Kalibr, or export JSON or "
+                             "OpenCV YAML.")
+                         .arg(cam)
+                         .arg(fit.max_px, 0, 'f', 2)
+                   : QString("Kalibr's radtan has no k3: %1 will be refitted to k1 k2 p1 p2 (%2 px RMS, at most %3 "
+                             "px from the calibrated model).")
+                         .arg(cam)
+                         .arg(fit.rms_px, 0, 'f', 3)
+                         .arg(fit.max_px, 0, 'f', 3));
+    }
+  }
+  export_note_->setText(note);
+  export_note_->setVisible(!note.isEmpty());
 }
 
 CalibrationWizard::Step CalibrationWizard::step() const {
@@ -726,7 +758,8 @@ Status CalibrationWizard::export_rig(const QString& path) {
   const auto r = rig();
   if (!r) return Status::InvalidArgument("no rig yet: calibrate first");
   if (path.isEmpty()) return Status::InvalidArgument("choose a file to export the rig to");
-  SACCADE_RETURN_IF_ERROR(calib::WriteRigFile(path.toStdString(), *r));
+  std::vector<std::string> notes;
+  SACCADE_RETURN_IF_ERROR(calib::WriteRigFile(path.toStdString(), *r, &notes));
   exported_ = path;
   {  // The form shows what was written.
     const QSignalBlocker block(format_);
@@ -738,7 +771,10 @@ Status CalibrationWizard::export_rig(const QString& path) {
   }
   QFile f(path);
   if (f.open(QIODevice::ReadOnly)) export_preview_->setPlainText(QString::fromUtf8(f.readAll()));
-  say("Wrote " + path);
+  QString wrote = "Wrote " + path;
+  for (const auto& n : notes) wrote += "; " + QString::fromStdString(n);
+  say(wrote);
+  update_export_note();
   return Status::Ok();
 }
 

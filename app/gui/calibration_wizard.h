@@ -65,6 +65,8 @@ class CalibrationWizard : public QWidget {
   void calibrate();
   void exclude_and_recalibrate(const std::vector<int>& poses);
   Status export_rig(const QString& path);
+  // The Export step's note on what the chosen format would change (Kalibr: k3).
+  void update_export_note();
   // Names the exported rig (a Saccade JSON copy when exported in another format) in the session.
   void attach_to_session();
 
@@ -154,6 +156,7 @@ class CalibrationWizard : public QWidget {
   QComboBox* format_ = nullptr;
   QLineEdit* export_path_ = nullptr;
   QPlainTextEdit* export_preview_ = nullptr;
+  QLabel* export_note_ = nullptr;  // what the chosen format changes of the rig, before writing
 };
 
 }  // namespace saccade::app

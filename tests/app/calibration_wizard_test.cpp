@@ -14,6 +14,7 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDir>
+#include <QFileInfo>
 #include <QDockWidget>
 #include <QLineEdit>
 #include <QPushButton>
@@ -29,6 +30,7 @@
 #include "app/gui/calibration_verify.h"
 #include "app/gui/main_window.h"
 #include "app/gui/sequence_views.h"
+#include "engine/session/rig.h"
 #include "app/gui/timeline_controller.h"
 #include "calibration/event_rgb.h"
 #include "calibration/rig_files.h"
@@ -407,6 +409,34 @@ TEST(CalibrationWizardTest, TheFisheyeModelDisablesTheTermsItDoesNotHave) {
   EXPECT_FALSE(k3->isChecked());
   model->setCurrentIndex(0);
   EXPECT_TRUE(k3->isEnabled());
+}
+
+TEST(CalibrationWizardTest, TheExportStepSaysWhatKalibrCannotHoldBeforeWriting) {
+  CalibrationWizard wiz;
+  const std::string dir = test::ScratchDir("");
+  // A rig whose first camera has OpenCV's stereo samples' k3 (0.0718).
+  Rig rig;
+  rig.event_camera = CameraModel(640, 480, 533.0, 533.0, 341.6, 234.3, DistortionModel::kRadTan,
+                                 {-0.285, 0.0, 0.001, -0.0003, 0.0718});
+  rig.rgb_camera = CameraModel(640, 480, 536.0, 536.0, 326.5, 250.2, DistortionModel::kRadTan,
+                               {-0.28, 0.1, 0.0, 0.0, 0.0});
+  rig.rgb_from_event.translation = Eigen::Vector3d(-3.3, 0.04, 0.0);
+  ASSERT_TRUE(WriteRigJson(dir + "/k3.json", rig).ok());
+  ASSERT_TRUE(wiz.load_rig(QString::fromStdString(dir + "/k3.json")).ok());
+  wiz.go_to(CalibrationWizard::kExport);
+  auto* format = wiz.findChild<QComboBox*>("ExportFormat");
+  auto* note = wiz.findChild<QLabel*>("ExportFormatNote");
+  ASSERT_NE(format, nullptr);
+  ASSERT_NE(note, nullptr);
+  format->setCurrentIndex(0);
+  EXPECT_TRUE(note->text().isEmpty());
+  format->setCurrentIndex(2);  // Kalibr
+  EXPECT_TRUE(note->text().contains("cannot be dropped")) << "[" << note->text().toStdString() << "]";
+  EXPECT_TRUE(note->text().contains("Fix k3")) << note->text().toStdString();
+  const QString camchain = QString::fromStdString(dir + "/rig-camchain.yaml");
+  const Status st = wiz.export_rig(camchain);
+  EXPECT_FALSE(st.ok());
+  EXPECT_FALSE(QFileInfo::exists(camchain));
 }
 
 }  // namespace

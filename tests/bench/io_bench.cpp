@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <random>
 
+#include "engine/io/native_cache.h"
 #include "engine/io/open.h"
 #include "engine/io/raw_decoders.h"
 #include "engine/io/reader.h"
@@ -254,6 +255,29 @@ void BM_ReOpenCached100M(benchmark::State& state) {
   state.counters["from_cache"] = static_cast<double>(sliced) / state.iterations();
 }
 BENCHMARK(BM_ReOpenCached100M)->Unit(benchmark::kMillisecond);
+
+// The contents check of the 1.6 GB cache (its body checksum, as the background
+// check of every re-open computes it), beside a memcpy of the decoded events.
+void BM_CacheContentsCheck100M(benchmark::State& state) {
+  const std::string src = BigRaw();
+  OpenOptions o;
+  o.cache_dir = TempDir() + "/cache-reopen";
+  std::string cache;
+  {
+    auto r = OpenRecording(src, o);
+    if (!r.ok() || (*r)->cache_path.empty()) {
+      state.SkipWithError("no cache");
+      return;
+    }
+    cache = (*r)->cache_path;
+  }
+  for (auto _ : state) {
+    auto r = MapCache(cache, nullptr, BodyCheck::kNow);
+    if (!r.ok()) state.SkipWithError(r.status().message().c_str());
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * fs::file_size(cache)));
+}
+BENCHMARK(BM_CacheContentsCheck100M)->Unit(benchmark::kMillisecond);
 
 // A 33 ms window anywhere in the mapped 100 M event recording.
 void BM_SliceMapped100M(benchmark::State& state) {

@@ -8,6 +8,8 @@
 #include "engine/sim/sensor_noise.h"
 
 #include <cstring>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 #include <vector>
 
 namespace saccade::sim {
@@ -94,6 +96,52 @@ void BM_EncodeRgbFrameMemcpy(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes));
 }
 BENCHMARK(BM_EncodeRgbFrameMemcpy)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The simulator's PNG encoding of an RGB frame (Huffman only, as Generate writes
+// them), on the 8-bit frame EncodeRgbFrame makes.
+void BM_EncodePngRgbFrame1920x1200(benchmark::State& state) {
+  const cv::Mat frame = EncodeRgbFrame(LinearRgbFrame(), 2.0f, 1u, 0);
+  std::vector<unsigned char> png;
+  for (auto _ : state) {
+    cv::imencode(".png", frame, png, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
+    benchmark::DoNotOptimize(png.data());
+  }
+  state.counters["png_MB"] = static_cast<double>(png.size()) / 1e6;
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * frame.total() * frame.elemSize()));
+}
+BENCHMARK(BM_EncodePngRgbFrame1920x1200)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The workstation's built-in demo from nothing to its folder (forward-collision,
+// 3 s at scale 0.35, seed 1: what the GUI's first start waits for), every core.
+void BM_GenerateBuiltInDemo(benchmark::State& state) {
+  const Scenario* sc = FindScenario("forward-collision");
+  ScenarioParams p;
+  p.seed = 1;
+  p.duration_s = 3.0;
+  p.options["scale"] = "0.35";
+  const std::string dir = (std::filesystem::temp_directory_path() / "saccade-bench-demo").string();
+  for (auto _ : state) {
+    std::filesystem::remove_all(dir);
+    if (!sc || !Generate(*sc, p, dir, Progress()).ok()) state.SkipWithError("generation failed");
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_GenerateBuiltInDemo)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// The whole forward-collision sequence at full resolution (10 s, seed 1, defaults:
+// `saccade-cli demo forward-collision`), every core; about a minute and a half.
+void BM_GenerateForwardCollision10s(benchmark::State& state) {
+  const Scenario* sc = FindScenario("forward-collision");
+  ScenarioParams p;
+  p.seed = 1;
+  const std::string dir = (std::filesystem::temp_directory_path() / "saccade-bench-fc").string();
+  for (auto _ : state) {
+    std::filesystem::remove_all(dir);
+    if (!sc || !Generate(*sc, p, dir, Progress()).ok()) state.SkipWithError("generation failed");
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_GenerateForwardCollision10s)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 class Discard final : public io::DecodeSink {
  public:

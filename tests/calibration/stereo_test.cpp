@@ -2,6 +2,8 @@
 // against the figures OpenCV 4.6's samples give on them (see the reference notes).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "calibration/calibrate.h"
@@ -118,7 +120,51 @@ TEST(StereoCalibration, RigFilesRoundTripInEveryFormat) {
   rig.rgb_camera = s->second.camera;
   rig.rgb_from_event = s->second_from_first;
   const std::string dir = test::ScratchDir("");
-  for (const std::string name : {"rig.json", "rig.yml", "rig_camchain.yaml"}) {
+  // The left camera's k3 (0.07 here) is more than Kalibr's four-coefficient radtan can
+  // stand in for: the export is refused, saying by how much and what to do.
+  ASSERT_GT(std::abs(rig.event_camera.distortion_coeffs()[4]), 0.01);
+  std::vector<std::string> notes;
+  const Status kalibr = WriteRigFile(dir + "/k3_camchain.yaml", rig, &notes);
+  ASSERT_FALSE(kalibr.ok());
+  EXPECT_NE(kalibr.message().find("has no k3"), std::string::npos) << kalibr.message();
+  EXPECT_NE(kalibr.message().find("--fix-k3"), std::string::npos) << kalibr.message();
+  EXPECT_FALSE(std::filesystem::exists(dir + "/k3_camchain.yaml"));
+  const auto fits = FitRigToFormat(rig, RigFormat::kKalibrCamchain);
+  ASSERT_EQ(fits.size(), 2u);
+  EXPECT_TRUE(fits[0].refitted);
+  EXPECT_GT(fits[0].max_px, kMaxFormatRefitPx);
+  // Calibrated for the format (k3 held at zero), the rig is written as it is.
+  MonoOptions fix;
+  fix.fix_k3 = true;
+  const auto s4 = CalibrateStereo(v.left, v.right, Board(), fix);
+  ASSERT_TRUE(s4.ok());
+  Rig rig4 = rig;
+  rig4.event_camera = s4->first_camera;
+  rig4.rgb_camera = s4->second_camera;
+  rig4.rgb_from_event = s4->second_from_first;
+  ASSERT_TRUE(WriteRigFile(dir + "/k4_camchain.yaml", rig4, &notes).ok());
+  EXPECT_TRUE(notes.empty());
+  const auto back4 = ReadRigFile(dir + "/k4_camchain.yaml");
+  ASSERT_TRUE(back4.ok());
+  for (size_t i = 0; i < 5; ++i)
+    EXPECT_NEAR(back4->event_camera.distortion_coeffs()[i], rig4.event_camera.distortion_coeffs()[i], 1e-12) << i;
+  // A small k3 is refitted, and the note says how far the fitted model is.
+  Rig small = rig4;
+  auto d = small.event_camera.distortion_coeffs();
+  d[4] = 0.002;
+  small.event_camera = CameraModel(small.event_camera.width(), small.event_camera.height(), small.event_camera.fx(),
+                                   small.event_camera.fy(), small.event_camera.cx(), small.event_camera.cy(),
+                                   DistortionModel::kRadTan, d);
+  ASSERT_TRUE(WriteRigFile(dir + "/small_camchain.yaml", small, &notes).ok());
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("refitted to k1 k2 p1 p2"), std::string::npos) << notes[0];
+  const auto fit_small = FitRigToFormat(small, RigFormat::kKalibrCamchain);
+  EXPECT_LT(fit_small[0].max_px, kMaxFormatRefitPx);
+  EXPECT_GT(fit_small[0].max_px, 0.0);
+  const auto back_small = ReadRigFile(dir + "/small_camchain.yaml");
+  ASSERT_TRUE(back_small.ok());
+  EXPECT_NEAR(back_small->event_camera.distortion_coeffs()[0], fit_small[0].fitted.distortion_coeffs()[0], 1e-12);
+  for (const std::string name : {"rig.json", "rig.yml"}) {
     const std::string path = dir + "/" + name;
     ASSERT_TRUE(WriteRigFile(path, rig).ok()) << name;
     const auto back = ReadRigFile(path);

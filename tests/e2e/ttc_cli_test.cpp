@@ -56,7 +56,7 @@ nlohmann::json RunJson(const std::vector<std::string>& args, int* code = nullptr
 TEST(TtcCli, SingleEstimateRecoversTheDivergence) {
   const std::string dir = test::ScratchDir("ttc_cli");
   const std::string rec = LoomingRecording(dir);
-  for (const std::string method : {"ettc", "ettc-cmax", "cmax-tv-affine", "cmax-affine"}) {
+  for (const std::string method : {"ettc", "ettc-cmax", "cmax-tv-affine", "cmax-affine", "scaling"}) {
     const auto j = RunJson({"ttc", rec, "--box", "20,10,300,230", "--single", "--method", method, "--json",
                             "--size", "320x240", "--cache-dir", dir + "/cache"});
     ASSERT_FALSE(j.contains("error")) << j.dump();

@@ -107,11 +107,11 @@ TEST_P(EttcLooming, FullEstimateRecoversTtc) {
   const EttcEstimate est = EstimateEttc(w, sc.roi);
   ASSERT_TRUE(est.linear_ok) << "points " << est.points << " flows " << est.flows;
   EXPECT_GT(est.flows, 400);
-  EXPECT_NEAR(est.a_linear.z(), c.a_z, 0.05 * c.a_z);
+  EXPECT_NEAR(est.a_linear.z(), c.a_z, 0.02 * c.a_z);  // measured: at most 1.66 %
   // Registration converges from the linear start and does not lose accuracy.
   EXPECT_TRUE(est.registration.ok);
   EXPECT_LE(est.registration.cost, est.registration.start_cost);
-  EXPECT_NEAR(est.a.z(), c.a_z, 0.04 * c.a_z);  // 1000 random contour points; a_z T = 0.1 at worst
+  EXPECT_NEAR(est.a.z(), c.a_z, 0.015 * c.a_z);  // measured: at most 1.46 %; 1000 random contour points
   EXPECT_NEAR(est.a.x(), c.a_x, 0.05 * c.a_z + 0.01);
   EXPECT_NEAR(est.a.y(), c.a_y, 0.05 * c.a_z + 0.01);
 }
