@@ -5,12 +5,14 @@
 // <saccade> element to <meta> with the camera and its frame times.
 #include <algorithm>
 #include <fmt/format.h>
+#include <map>
 #include <sstream>
 #include <tinyxml2.h>
 
 #include "engine/annot/formats.h"
 #include "engine/annot/frame_sampling.h"
 #include "engine/core/atomic_file.h"
+#include "engine/core/time_range.h"
 
 namespace saccade::annot {
 
@@ -237,6 +239,24 @@ Result<ImportResult> ImportCvatVideo(const std::string& path, const ImportOption
   }
   if (camera.empty()) camera = "event";
 
+  // CVAT numbers a task's frames 0..size-1; its source frames are start_frame +
+  // k * step (frame_filter "step=N"). Without Saccade's times, frame k goes at its
+  // source frame's time.
+  int64_t start_frame = 0, step = 1;
+  if (task) {
+    const std::string sf = Text(task, "start_frame"), ff = Text(task, "frame_filter");
+    if (!sf.empty()) start_frame = std::max<int64_t>(0, std::atoll(sf.c_str()));
+    const size_t at = ff.find("step=");
+    if (at != std::string::npos) step = std::max<int64_t>(1, std::atoll(ff.c_str() + at + 5));
+  }
+
+  // Saccade annotates boxes: tracks of other shapes (points, polylines, polygons,
+  // skeletons, ellipses, cuboids, masks) and tags are skipped and counted.
+  std::map<std::string, size_t> skipped;
+  for (const XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string n = e->Name();
+    if (n != "track" && n != "version" && n != "meta") ++skipped["<" + n + ">"];
+  }
   std::vector<FrameBox> boxes;
   size_t max_frame = 0;
   for (const XMLElement* t = root->FirstChildElement("track"); t; t = t->NextSiblingElement("track")) {
@@ -246,9 +266,14 @@ Result<ImportResult> ImportCvatVideo(const std::string& path, const ImportOption
     const char* label = t->Attribute("label");
     if (!label) return AttrError(path, t, fmt::format("track {} has no label", id));
     const std::string source = SaccadeSource(t->Attribute("source") ? t->Attribute("source") : "manual");
+    const XMLElement* first = t->FirstChildElement();
+    if (first && std::string(first->Name()) != "box") {
+      ++skipped[std::string(first->Name()) + " track"];
+      continue;
+    }
     for (const XMLElement* b = t->FirstChildElement(); b; b = b->NextSiblingElement()) {
       if (std::string(b->Name()) != "box")
-        return AttrError(path, b, fmt::format("track {}: only boxes are supported, not <{}>", id, b->Name()));
+        return AttrError(path, b, fmt::format("track {}: a box track with a <{}> in it", id, b->Name()));
       FrameBox fb;
       fb.track_id = id;
       fb.label = label;
@@ -278,14 +303,26 @@ Result<ImportResult> ImportCvatVideo(const std::string& path, const ImportOption
   if (frames.empty()) {
     size_t n = static_cast<size_t>(std::atoll(Text(task, "size").c_str()));
     n = std::max(n, boxes.empty() ? 0 : max_frame + 1);
-    for (size_t i = 0; i < n; ++i) frames.push_back(static_cast<int64_t>(i) * opt.frame_period_us);
-    r.notes.push_back(fmt::format("the file carries no frame times: frame k placed at k x {} us", opt.frame_period_us));
+    for (size_t i = 0; i < n; ++i)
+      frames.push_back(SaturatingMul(SaturatingAdd(start_frame, SaturatingMul(static_cast<int64_t>(i), step)),
+                                     opt.frame_period_us));
+    if (start_frame == 0 && step == 1)
+      r.notes.push_back(fmt::format("the file carries no frame times: frame k placed at k x {} us", opt.frame_period_us));
+    else
+      r.notes.push_back(fmt::format("the file carries no frame times: task frame k is source frame {} + {} k, placed "
+                                    "at {} us per source frame",
+                                    start_frame, step, opt.frame_period_us));
   } else if (!boxes.empty() && max_frame >= frames.size()) {
     return Status::BadInput(fmt::format("{}: a box is on frame {}, but the file lists {} frame times", path, max_frame,
                                         frames.size()));
   }
   // Immutable attributes are repeated on every box; split them off by the specs.
   r.annotations.objects = BuildObjects(boxes, frames, camera, &r.annotations.labels, &r.notes);
+  if (!skipped.empty()) {
+    std::string list;
+    for (const auto& [kind, n] : skipped) list += fmt::format("{}{} {}", list.empty() ? "" : ", ", n, kind);
+    r.notes.push_back("skipped what is not a box (" + list + "): Saccade annotates bounding boxes");
+  }
   r.annotations.cameras.push_back({camera, width, height, frames});
   return r;
 }

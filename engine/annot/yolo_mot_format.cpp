@@ -9,8 +9,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "engine/annot/formats.h"
@@ -163,14 +165,42 @@ Result<ImportResult> ImportYolo(const std::string& dir, const ImportOptions& opt
   Status side_error;
   CameraInfo cam = FolderCamera(dir, files.empty() ? 0 : files.rbegin()->first + 1, opt, &r.notes, &side_error);
   SACCADE_RETURN_IF_ERROR(side_error);
-  if (cam.width <= 0 || cam.height <= 0)
-    return Status::InvalidArgument(dir + ": YOLO boxes are normalised; without frames.json pass the image size "
-                                         "(--width, --height)");
+  // The layout CVAT and darknet write keeps each frame's image beside its labels
+  // (obj_train_data/1.txt and 1.jpg): its size normalises that frame's boxes.
+  std::map<size_t, cv::Size> image_sizes;
+  std::set<std::pair<int, int>> distinct;
+  for (const auto& [frame, file] : files) {
+    for (const char* ext : {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp", ".JPG", ".PNG"}) {
+      fs::path img = file;
+      img.replace_extension(ext);
+      if (!fs::exists(img)) continue;
+      const cv::Mat m = cv::imread(img.string(), cv::IMREAD_UNCHANGED);
+      if (m.empty()) return Status::BadInput(img.string() + ": an image beside the labels that cannot be read");
+      image_sizes[frame] = m.size();
+      distinct.insert({m.cols, m.rows});
+      break;
+    }
+  }
+  if (cam.width <= 0 && !distinct.empty()) {
+    cam.width = distinct.begin()->first;
+    cam.height = distinct.begin()->second;
+    r.notes.push_back(fmt::format("image size {}x{} from the images beside the labels", cam.width, cam.height));
+    if (distinct.size() > 1)
+      r.notes.push_back(fmt::format("the images have {} sizes: each frame's boxes use its own image's, the camera "
+                                    "records the first",
+                                    distinct.size()));
+  }
   std::vector<FrameBox> boxes;
   std::vector<double> v;
   for (const auto& [frame, file] : files) {
     auto lines = ReadLines(file);
     if (!lines.ok()) return lines.status();
+    const auto own = image_sizes.find(frame);
+    const double W = own != image_sizes.end() ? own->second.width : cam.width;
+    const double H = own != image_sizes.end() ? own->second.height : cam.height;
+    if ((W <= 0 || H <= 0) && !lines->empty())
+      return Status::InvalidArgument(file.string() + ": YOLO boxes are normalised, and there is no image beside it, "
+                                                     "no frames.json and no --width / --height to give its size");
     if (frame >= cam.frame_times_us.size() && !lines->empty())
       return Status::BadInput(fmt::format("{}: frame {} is beyond the {} frames of frames.json", file.string(), frame,
                                           cam.frame_times_us.size()));
@@ -185,7 +215,7 @@ Result<ImportResult> ImportYolo(const std::string& dir, const ImportOptions& opt
       FrameBox b;
       b.label = r.annotations.labels[static_cast<size_t>(v[0])].name;
       b.frame = frame;
-      b.box = {(v[1] - v[3] / 2) * cam.width, (v[2] - v[4] / 2) * cam.height, v[3] * cam.width, v[4] * cam.height};
+      b.box = {(v[1] - v[3] / 2) * W, (v[2] - v[4] / 2) * H, v[3] * W, v[4] * H};
       boxes.push_back(b);
     }
   }

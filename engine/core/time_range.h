@@ -47,4 +47,11 @@ inline int64_t SaturatingAdd(int64_t t, int64_t d) {
   return d > 0 ? INT64_MAX : INT64_MIN;
 }
 
+// a * b, clamped to the int64 range instead of overflowing.
+inline int64_t SaturatingMul(int64_t a, int64_t b) {
+  int64_t r = 0;
+  if (!__builtin_mul_overflow(a, b, &r)) return r;
+  return (a < 0) != (b < 0) ? INT64_MIN : INT64_MAX;
+}
+
 }  // namespace saccade

@@ -5,6 +5,9 @@
 #include <fstream>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
 #include "engine/annot/frame_sampling.h"
 #include "engine/annot/saccade_json.h"
 #include "engine/eval/coco.h"
@@ -252,6 +255,93 @@ TEST(AnnotFormatsTest, ACameraColumnIsKeptAndCameraSelectsItsRows) {
   r = ImportAnnotations(plain, opt);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->annotations.objects.at(0).camera, "left");
+}
+
+TEST(AnnotFormatsTest, CvatVideoWithMixedShapesImportsItsBoxTracksThroughTheFrameFilter) {
+  // A CVAT 1.1 video task over source frames 10, 13, 16, ... (start_frame 10, step 3) that
+  // mixes a box track with points, polyline and skeleton tracks and a tag.
+  const std::string xml = Scratch("mixed.xml");
+  WriteText(xml, R"(<?xml version="1.0" encoding="utf-8"?>
+<annotations>
+  <version>1.1</version>
+  <meta><task><size>5</size><mode>interpolation</mode><start_frame>10</start_frame><stop_frame>22</stop_frame>
+    <frame_filter>step=3</frame_filter>
+    <labels><label><name>car</name><type>rectangle</type><attributes/></label>
+            <label><name>hand</name><type>points</type><attributes/></label></labels>
+    <original_size><width>1280</width><height>720</height></original_size></task></meta>
+  <track id="0" label="car" source="manual">
+    <box frame="0" keyframe="1" outside="0" occluded="0" xtl="10" ytl="20" xbr="50" ybr="60" z_order="0"/>
+    <box frame="2" keyframe="1" outside="0" occluded="1" xtl="30" ytl="20" xbr="70" ybr="60" z_order="0"/>
+    <box frame="3" keyframe="1" outside="1" occluded="0" xtl="30" ytl="20" xbr="70" ybr="60" z_order="0"/>
+  </track>
+  <track id="1" label="hand" source="manual">
+    <points frame="0" keyframe="1" outside="0" occluded="0" points="1,2;3,4" z_order="0"/>
+  </track>
+  <track id="2" label="hand" source="manual">
+    <polyline frame="1" keyframe="1" outside="0" occluded="0" points="1,2;3,4" z_order="0"/>
+  </track>
+  <track id="3" label="hand" source="manual">
+    <skeleton frame="0" keyframe="1" outside="0" occluded="0" z_order="0">
+      <points label="1" outside="0" occluded="0" keyframe="1" points="5,6"/>
+    </skeleton>
+  </track>
+  <tag frame="1" label="car" source="manual"/>
+</annotations>
+)");
+  ImportOptions opt;
+  opt.frame_period_us = 1000;
+  auto r = ImportAnnotations(xml, opt);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->annotations.objects.size(), 1u);
+  const Object& car = r->annotations.objects[0];
+  EXPECT_EQ(car.id, 0);
+  // Task frames 0, 2, 3 are source frames 10, 16, 19: at 10, 16 and 19 ms.
+  ASSERT_EQ(car.keyframes.size(), 3u);
+  EXPECT_EQ(car.keyframes[0].t_us, 10000);
+  EXPECT_EQ(car.keyframes[1].t_us, 16000);
+  EXPECT_TRUE(car.keyframes[1].occluded);
+  EXPECT_EQ(car.keyframes[2].t_us, 19000);
+  EXPECT_TRUE(car.keyframes[2].outside);
+  ASSERT_EQ(r->annotations.cameras.size(), 1u);
+  EXPECT_EQ(r->annotations.cameras[0].frame_times_us, (std::vector<int64_t>{10000, 13000, 16000, 19000, 22000}));
+  std::string notes;
+  for (const auto& n : r->notes) notes += n + "\n";
+  EXPECT_NE(notes.find("1 <tag>, 1 points track, 1 polyline track, 1 skeleton track"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("source frame 10 + 3 k"), std::string::npos) << notes;
+}
+
+TEST(AnnotFormatsTest, YoloFolderTakesEachFramesSizeFromTheImageBesideIt) {
+  // CVAT's / darknet's layout: obj.names, obj.data, train.txt, obj_train_data/N.txt + N.jpg.
+  const std::string dir = test::ScratchDir("annot_formats") + "/yolo_images";
+  std::filesystem::create_directories(dir + "/obj_train_data");
+  WriteText(dir + "/obj.names", "car\nperson\n");
+  WriteText(dir + "/obj.data", "classes = 2\ntrain = data/train.txt\nnames = data/obj.names\nbackup = backup/\n");
+  WriteText(dir + "/train.txt", "data/obj_train_data/1.jpg\ndata/obj_train_data/2.jpg\n");
+  WriteText(dir + "/obj_train_data/1.txt", "0 0.5 0.5 0.25 0.5\n");
+  WriteText(dir + "/obj_train_data/2.txt", "1 0.25 0.75 0.1 0.2\n");
+  ASSERT_TRUE(cv::imwrite(dir + "/obj_train_data/1.jpg", cv::Mat(480, 640, CV_8UC3, cv::Scalar(40, 40, 40))));
+  ASSERT_TRUE(cv::imwrite(dir + "/obj_train_data/2.jpg", cv::Mat(480, 640, CV_8UC3, cv::Scalar(40, 40, 40))));
+  std::vector<std::string> notes;
+  const Annotations a = Import(dir, &notes);
+  ASSERT_EQ(a.cameras.size(), 1u);
+  EXPECT_EQ(a.cameras[0].width, 640);
+  EXPECT_EQ(a.cameras[0].height, 480);
+  ASSERT_EQ(a.objects.size(), 2u);
+  const auto car = StateAt(a.objects[0], a.objects[0].keyframes[0].t_us);
+  ASSERT_TRUE(car);
+  EXPECT_DOUBLE_EQ(car->box.x, 240);  // (0.5 - 0.125) * 640
+  EXPECT_DOUBLE_EQ(car->box.y, 120);  // (0.5 - 0.25) * 480
+  EXPECT_DOUBLE_EQ(car->box.w, 160);
+  EXPECT_DOUBLE_EQ(car->box.h, 240);
+  std::string all;
+  for (const auto& n : notes) all += n + "\n";
+  EXPECT_NE(all.find("image size 640x480 from the images beside the labels"), std::string::npos) << all;
+  // Without the images (and without frames.json or --width), the size is asked for, naming the file.
+  std::filesystem::remove(dir + "/obj_train_data/1.jpg");
+  std::filesystem::remove(dir + "/obj_train_data/2.jpg");
+  auto r = ImportAnnotations(dir);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("no image beside it"), std::string::npos) << r.status().message();
 }
 
 TEST(AnnotFormatsTest, ObjectsOnTwoCamerasNeedAChoiceForFrameFormats) {
