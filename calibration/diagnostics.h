@@ -11,7 +11,7 @@
 
 #include "calibration/calibrate.h"
 #include "engine/detect/box_transfer.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 namespace saccade::calib {
 

@@ -11,7 +11,7 @@
 #include "calibration/blink.h"
 #include "calibration/calibrate.h"
 #include "calibration/paper001_transfer.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 namespace saccade::calib {
 

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "engine/core/status.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 namespace saccade::calib {
 

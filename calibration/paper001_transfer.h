@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "engine/core/status.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 namespace saccade::calib {
 

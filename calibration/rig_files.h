@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "engine/core/status.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 namespace saccade::calib {
 

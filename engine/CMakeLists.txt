@@ -78,7 +78,8 @@ saccade_add_library(saccade_engine
     repr/event_frame.cpp
     repr/linear_time_surface.cpp
     repr/noise_filter.cpp
-    session/rig.cpp
+    core/rig.cpp
+    session/open_input.cpp
     session/sequence.cpp
     session/session_file.cpp
     sim/event_simulator.cpp

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "app/cli/commands.h"
+#include "engine/session/open_input.h"
 #include "engine/io/open.h"
 #include "engine/sim/scenario.h"
 
@@ -61,7 +62,7 @@ class DemoCommand final : public Command {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     io::OpenOptions o;
     o.use_cache = false;
-    auto rec = io::OpenRecording(out_ + "/session.saccade", o);
+    auto rec = OpenEventInput(out_ + "/session.saccade", o);
     if (!rec.ok()) return Fail(rec.status());
     ctx_.out << "wrote " << out_ << "/session.saccade: " << (*rec)->info.event_count << " events ("
              << (*rec)->info.width << "x" << (*rec)->info.height << ", "

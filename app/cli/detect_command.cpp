@@ -27,7 +27,7 @@
 #include "engine/eval/coco_boxes.h"
 #include "engine/eval/coco_json.h"
 #include "engine/eval/ttc_metrics.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/session/sequence.h"
 #include "engine/session/session_file.h"
 

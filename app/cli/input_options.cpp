@@ -4,6 +4,8 @@
 
 #include <cstdio>
 
+#include "engine/session/open_input.h"
+
 namespace saccade::cli {
 
 void AddInputOptions(CLI::App* app, InputArgs* a) {
@@ -46,7 +48,7 @@ Result<std::unique_ptr<io::Recording>> OpenInput(const std::string& path, InputA
   if (!a.size.empty()) SACCADE_RETURN_IF_ERROR(a.open.read.set_size(a.size));
   a.open.use_cache = !a.no_cache;
   TerminalProgress line(err);
-  auto rec = io::OpenRecording(path, a.open, line.progress());
+  auto rec = OpenEventInput(path, a.open, line.progress());
   return rec;
 }
 

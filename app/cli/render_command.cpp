@@ -9,7 +9,7 @@
 #include "engine/io/boxes.h"
 #include "engine/io/frames.h"
 #include "engine/repr/event_frame.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/session/sequence.h"
 #include "engine/session/session_file.h"
 

@@ -13,7 +13,7 @@
 #include "engine/detect/hog_svm.h"
 #include "engine/io/boxes.h"
 #include "engine/io/frames.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/session/session_file.h"
 
 namespace saccade::cli {

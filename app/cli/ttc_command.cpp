@@ -13,7 +13,7 @@
 #include "app/cli/input_options.h"
 #include "engine/eval/ttc_metrics.h"
 #include "engine/io/ttc_series.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/session/session_file.h"
 #include "engine/ttc/ablation.h"
 #include "engine/ttc/ttc_batches.h"

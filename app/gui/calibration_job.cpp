@@ -8,6 +8,7 @@
 
 #include "app/gui/progress_throttle.h"
 #include "app/gui/sequence_views.h"
+#include "engine/session/open_input.h"
 #include "engine/session/sequence.h"
 
 namespace saccade::app {
@@ -101,7 +102,7 @@ void CalibrationJob::extract(ExtractRequest req) {
         req.sequence->session->source("events") == req.events) {
       rec = req.sequence->events.get();
     } else {
-      auto r = io::OpenRecording(req.events, req.open, progress.sub(0, 0.3));
+      auto r = OpenEventInput(req.events, req.open, progress.sub(0, 0.3));
       if (!r.ok()) return fail(req.events + ": " + r.status().message());
       own = std::move(r).value();
       rec = own.get();

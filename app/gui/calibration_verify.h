@@ -14,7 +14,7 @@
 #include <optional>
 
 #include "engine/detect/box_transfer.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 class QComboBox;
 class QDoubleSpinBox;

@@ -17,7 +17,7 @@
 #include "engine/core/log.h"
 #include "engine/io/frames.h"
 #include "engine/repr/event_frame.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/session/sequence.h"
 
 namespace saccade::app {

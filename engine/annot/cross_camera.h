@@ -7,7 +7,7 @@
 #include <string>
 
 #include "engine/annot/annotation.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 namespace saccade::annot {
 

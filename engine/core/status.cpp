@@ -50,6 +50,11 @@ std::string Status::ToString() const {
 
 Status Status::WithContext(const std::string& context) const {
   if (ok()) return *this;
+  // A message that already starts with this context (a reader named its file, and
+  // the caller names it again) keeps one copy.
+  if (message_.size() > context.size() && message_.compare(0, context.size(), context) == 0 &&
+      message_.compare(context.size(), 2, ": ") == 0)
+    return *this;
   return Status(code_, context + ": " + message_);
 }
 

@@ -50,6 +50,7 @@ class [[nodiscard]] Status {
   // "bad input: <message>"
   std::string ToString() const;
   // Returns a copy whose message is "<context>: <message>".
+  // "context: message"; a message that already begins with "context: " is kept as it is.
   Status WithContext(const std::string& context) const;
 
  private:

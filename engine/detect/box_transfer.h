@@ -8,7 +8,7 @@
 #include <optional>
 #include <opencv2/core.hpp>
 
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 namespace saccade::detect {
 

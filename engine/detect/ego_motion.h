@@ -14,7 +14,7 @@
 #include "engine/io/frames.h"
 #include "engine/io/recording.h"
 #include "engine/io/sensors.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 namespace saccade::detect {
 

@@ -14,7 +14,7 @@
 #include "engine/detect/proposals.h"
 #include "engine/io/boxes.h"
 #include "engine/io/frames.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 namespace saccade::detect {
 

@@ -13,7 +13,7 @@
 #include "engine/detect/obstacle.h"
 #include "engine/io/recording.h"
 #include "engine/io/sensors.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/session/session_file.h"
 
 namespace saccade::detect {

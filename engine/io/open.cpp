@@ -7,7 +7,6 @@
 #include "engine/core/log.h"
 #include "engine/io/native_cache.h"
 #include "engine/io/reader.h"
-#include "engine/session/session_file.h"
 
 namespace saccade::io {
 
@@ -121,14 +120,6 @@ Result<std::unique_ptr<Recording>> DecodeToMemory(EventReader& reader, const Pro
 Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const OpenOptions& options,
                                                  const Progress& progress) {
   SACCADE_RETURN_IF_ERROR(options.read.Check());
-  if (IsSessionFile(path)) {
-    // A session names its event stream; open that.
-    auto session = ReadSessionFile(path, options.allow_outside_paths);
-    if (!session.ok()) return session.status();
-    auto events = session->events_source();
-    if (!events.ok()) return events.status();
-    return OpenRecording(*events, options, progress);
-  }
   if (IsCacheFile(path)) return MapCache(path, nullptr);
 
   auto id = IdentifySource(path, options.read.decode_key());

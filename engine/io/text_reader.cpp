@@ -11,9 +11,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <set>
 #include <string_view>
+#include <vector>
 
 #include "engine/io/reader.h"
+#include "engine/io/text_columns.h"
 #include "engine/io/reader_util.h"
 #include "engine/io/readers.h"
 
@@ -97,6 +100,74 @@ bool ParseInt(std::string_view s, int64_t* v) {
 
 bool LooksFractional(std::string_view s) {
   return s.find_first_of(".eE") != std::string_view::npos;
+}
+
+// What the first data lines say about each of the first four fields.
+struct FieldStats {
+  bool numeric = true, nondecreasing = true, integral = true, nonnegative = true;
+  double min = INFINITY, max = -INFINITY, first = NAN, last = NAN;
+  std::vector<double> distinct;  // up to three values
+};
+
+// The column order of a headerless file, from its values: the time is the
+// non-decreasing column, the polarity the one with two values of {-1, 0, 1},
+// x and y the rest in file order (swapped only when a given sensor size says
+// so). The documented default t,x,y,p is kept whenever the values allow it.
+ColumnGuess GuessColumnsFromStats(const std::array<FieldStats, 4>& st, int width, int height) {
+  ColumnGuess g;
+  const auto polarity_like = [&](int i) {
+    if (!st[i].numeric || st[i].distinct.size() > 2) return false;
+    for (double v : st[i].distinct)
+      if (v != -1 && v != 0 && v != 1) return false;
+    return true;
+  };
+  const auto pixel_like = [&](int i, int limit) {
+    return st[i].numeric && st[i].nonnegative && st[i].max <= 65535 && (limit <= 0 || st[i].max < limit + 0.5);
+  };
+  struct Candidate {
+    std::array<int, 4> col;  // field of t, x, y, p
+    double span;
+  };
+  std::vector<Candidate> valid;
+  std::array<int, 4> perm = {0, 1, 2, 3};
+  do {
+    // perm[k] = the field holding meaning k (t, x, y, p).
+    const int t = perm[0], x = perm[1], y = perm[2], p = perm[3];
+    if (!st[t].numeric || !st[t].nondecreasing || !polarity_like(p) || !pixel_like(x, width) || !pixel_like(y, height))
+      continue;
+    if (x > y && !(width > 0 && height > 0)) continue;  // x before y unless a size tells them apart
+    valid.push_back({perm, st[t].last - st[t].first});
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  const std::array<int, 4> def = {0, 1, 2, 3};
+  for (const auto& c : valid)
+    if (c.col == def) {
+      g.col = def;
+      g.certain = true;
+      g.why = "t,x,y,p (the default order) fits the values";
+      return g;
+    }
+  if (valid.empty()) {
+    g.col = def;
+    g.certain = false;
+    g.why = "no column order fits the values (a time column that never decreases, a polarity of two values)";
+    return g;
+  }
+  // Several fits: the widest time span, then x before y.
+  std::stable_sort(valid.begin(), valid.end(), [](const Candidate& a, const Candidate& b) { return a.span > b.span; });
+  g.col = valid.front().col;
+  std::set<std::pair<int, int>> time_and_polarity;
+  for (const auto& c : valid) time_and_polarity.insert({c.col[0], c.col[3]});
+  g.certain = time_and_polarity.size() == 1;
+  // Not certain: the documented default stands (reading says where it fails, and
+  // the workstation asks), the fits are only reported.
+  if (!g.certain) g.col = def;
+  static const char* kNames = "txyp";
+  std::string order(4, '?');
+  for (int c = 0; c < 4; ++c) order[g.col[c]] = kNames[c];
+  g.columns = std::string{order[0], ',', order[1], ',', order[2], ',', order[3]};
+  g.why = g.certain ? "the only non-decreasing column is the time, the two-valued one the polarity"
+                    : std::to_string(time_and_polarity.size()) + " column orders fit the values; read as t,x,y,p";
+  return g;
 }
 
 int ColumnOfName(std::string name, std::string* unit) {
@@ -271,7 +342,10 @@ class TextReader final : public EventReader {
       }
       if (t < last_t) {
         damage = bad("t=" + std::to_string(t) + " us is older than the previous line's t=" + std::to_string(last_t) +
-                     " us (events must be time-sorted)");
+                     " us (events must be time-sorted)" +
+                     (guessed_ ? "; the column order " + info_.metadata["columns"] +
+                                     " was a guess: pass --columns (e.g. --columns x,y,p,t)"
+                               : std::string()));
         break;
       }
       last_t = t;
@@ -360,6 +434,13 @@ class TextReader final : public EventReader {
       if (n < 4)
         return Status::BadInput(path + ": line " + std::to_string(line_no) + ": expected 4 fields (t, x, y, p), found " +
                                 std::to_string(n));
+      if (opts_.columns.empty()) {
+        // No header and no --columns: the order from the values.
+        const ColumnGuess g = GuessTextColumns(base + data_offset_, end, sep_, opts_.width, opts_.height);
+        col_ = g.col;
+        guessed_ = true;
+        info_.metadata["columns_guess"] = std::string(g.certain ? "certain" : "uncertain") + ": " + g.why;
+      }
     }
     if (!opts_.columns.empty()) {
       // --columns names the meaning of the first four fields, in order.
@@ -372,18 +453,25 @@ class TextReader final : public EventReader {
 
     std::string unit = opts_.time_unit != "auto" ? opts_.time_unit : header_unit;
     if (unit.empty()) {
-      // Look at t in the first 1000 data lines.
+      // Look at t in the first 1000 data lines: written with a fraction, seconds,
+      // unless every value is a whole number (microseconds written as floats,
+      // "134811951.0" or "1.34811951e+08").
       const char* q = base + data_offset_;
       unit = "us";
+      bool fractional = false, whole = true;
       for (int k = 0; k < 1000 && NextLine(q, end, &l);) {
         if (IsBlankOrComment(l)) continue;
         ++k;
         const size_t m = SplitFields(l, sep_, &f);
-        if (static_cast<size_t>(col_[kT]) < m && LooksFractional(f[col_[kT]])) {
-          unit = "s";
+        if (static_cast<size_t>(col_[kT]) >= m || !LooksFractional(f[col_[kT]])) continue;
+        fractional = true;
+        double v = 0;
+        if (!ParseDouble(f[col_[kT]], &v) || v != std::floor(v)) {
+          whole = false;
           break;
         }
       }
+      if (fractional && !whole) unit = "s";
     }
     time_scale_ = unit == "s" ? 1e6 : unit == "ms" ? 1e3 : 1.0;
     info_.metadata["time_unit"] = unit;
@@ -400,6 +488,7 @@ class TextReader final : public EventReader {
   ReadOptions opts_;
   char sep_ = ',';
   std::array<int, 4> col_ = {0, 1, 2, 3};  // field index of t, x, y, p
+  bool guessed_ = false;                   // col_ came from the values (no header, no --columns)
   double time_scale_ = 1.0;                // t field -> microseconds
   size_t data_offset_ = 0;
   uint64_t first_data_line_ = 1;
@@ -415,6 +504,74 @@ bool LooksLikeEventText(const std::string& head) {
 }
 
 }  // namespace
+
+Result<TextPreview> PreviewTextFile(const std::string& path, const ReadOptions& options, size_t max_lines) {
+  auto reader = TextReader::Create(path, options);
+  if (!reader.ok()) return reader.status();
+  const SourceInfo& info = (*reader)->info();
+  TextPreview out;
+  const auto meta = [&](const char* key) {
+    const auto it = info.metadata.find(key);
+    return it == info.metadata.end() ? std::string() : it->second;
+  };
+  const std::string sep = meta("separator");
+  out.separator = sep == "tab" ? '\t' : sep == "space" ? ' ' : ',';
+  out.header = !meta("header").empty();
+  out.time_unit = meta("time_unit");
+  const std::string cols = meta("columns");
+  out.guess.columns = cols;
+  for (int i = 0; i < 4 && 2 * i < static_cast<int>(cols.size()); ++i) {
+    const char c = cols[2 * i];
+    out.guess.col[c == 't' ? kT : c == 'x' ? kX : c == 'y' ? kY : kP] = i;
+  }
+  const std::string g = meta("columns_guess");
+  out.guess.certain = g.empty() || g.rfind("certain", 0) == 0;
+  out.guess.why = g.empty() ? (out.header ? "from the header" : "from --columns") : g.substr(g.find(": ") + 2);
+  auto file = MapInput(path);
+  if (!file.ok()) return file.status();
+  const char* p = reinterpret_cast<const char*>((*file)->data());
+  const char* end = p + (*file)->size();
+  Line l;
+  std::array<std::string_view, 16> f;
+  while (out.lines.size() < max_lines && NextLine(p, end, &l)) {
+    out.lines.emplace_back(l.begin, l.end);
+    const size_t n = SplitFields(l, out.separator, &f);
+    out.fields.emplace_back();
+    for (size_t i = 0; i < n; ++i) out.fields.back().emplace_back(f[i]);
+  }
+  return out;
+}
+
+ColumnGuess GuessTextColumns(const char* begin, const char* end, char sep, int width, int height) {
+  std::array<FieldStats, 4> st;
+  std::array<std::string_view, 16> f;
+  Line l;
+  const char* q = begin;
+  for (int k = 0; k < 2000 && NextLine(q, end, &l);) {
+    if (l.begin == l.end || IsBlankOrComment(l)) continue;
+    ++k;
+    const size_t n = SplitFields(l, sep, &f);
+    for (size_t i = 0; i < 4; ++i) {
+      FieldStats& s = st[i];
+      double v = 0;
+      if (i >= n || !ParseDouble(f[i], &v) || !std::isfinite(v)) {
+        s.numeric = false;
+        continue;
+      }
+      if (!std::isnan(s.last) && v < s.last) s.nondecreasing = false;
+      if (std::isnan(s.first)) s.first = v;
+      s.last = v;
+      s.min = std::min(s.min, v);
+      s.max = std::max(s.max, v);
+      s.integral = s.integral && v == std::floor(v);
+      s.nonnegative = s.nonnegative && v >= 0;
+      if (s.distinct.size() <= 2 && std::find(s.distinct.begin(), s.distinct.end(), v) == s.distinct.end())
+        s.distinct.push_back(v);
+    }
+  }
+  return GuessColumnsFromStats(st, width, height);
+}
+
 
 ReaderFormat TextReaderFormat() {
   ReaderFormat f;

@@ -1,6 +1,7 @@
 #include "engine/session/sequence.h"
 
 #include "engine/io/ttc_series.h"
+#include "engine/session/open_input.h"
 
 namespace saccade {
 
@@ -36,7 +37,14 @@ Result<std::unique_ptr<Sequence>> LoadSequence(const std::string& path, const io
     if (!e.ok()) return e.status();
     events = *e;
   }
-  auto rec = io::OpenRecording(events, options, progress.sub(0, 0.9));
+  io::OpenOptions open = options;
+  if (seq->session) {
+    auto o = WithSessionReadOptions(*seq->session, "events", options);
+    if (!o.ok()) return o.status();
+    open = *o;
+  }
+  seq->events_read_options = ChangedReadOptions(open.read);
+  auto rec = io::OpenRecording(events, open, progress.sub(0, 0.9));
   if (!rec.ok()) return rec.status();
   seq->events = std::move(rec).value();
   seq->imu = seq->events->imu;

@@ -7,12 +7,14 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "engine/core/progress.h"
+#include "engine/core/rig.h"
 #include "engine/io/boxes.h"
 #include "engine/io/frames.h"
 #include "engine/io/open.h"
 #include "engine/io/sensors.h"
-#include "engine/session/rig.h"
 #include "engine/session/session_file.h"
 
 namespace saccade {
@@ -32,6 +34,9 @@ struct Sequence {
   std::vector<int64_t> gt_ttc_t_us;
   std::vector<double> gt_ttc_s;
   std::optional<Rig> rig;
+  // How the events were read: the read options that differ from the defaults
+  // (a session keeps them as its read_options.events).
+  nlohmann::json events_read_options;
 };
 
 // Reads a stream file of a session role once ("frames", "depth": a video or an

@@ -104,6 +104,13 @@ Result<SessionFile> ReadSessionFile(const std::string& path, bool allow_outside_
     s.board = j.value("board", nlohmann::json());
     s.scenario = j.value("scenario", nlohmann::json());
     s.view = j.value("view", nlohmann::json());
+    if (const auto ro = j.find("read_options"); ro != j.end()) {
+      if (!ro->is_object()) return Status::BadInput(path + ": read_options: expected an object of stream: options");
+      for (const auto& [role, v] : ro->items()) {
+        if (!v.is_object()) return Status::BadInput(path + ": read_options." + role + ": expected an object");
+        s.read_options[role] = v;
+      }
+    }
   } catch (const nlohmann::json::exception& e) {
     return Status::BadInput(path + ": " + e.what());
   }
@@ -138,6 +145,7 @@ Status WriteSessionFile(const std::string& path, const SessionFile& s) {
   if (!s.board.is_null()) j["board"] = s.board;
   if (!s.scenario.is_null()) j["scenario"] = s.scenario;
   if (!s.view.is_null()) j["view"] = s.view;
+  if (!s.read_options.empty()) j["read_options"] = s.read_options;
   // The previous session stays intact if anything fails (a full disk, a read-only folder).
   return WriteFileAtomically(path, DumpJson(j, 2) + "\n");
 }

@@ -28,6 +28,10 @@ struct SessionFile {
   nlohmann::json board;                        // checkerboard description, if any
   nlohmann::json scenario;                     // {"name", "seed", "duration_s", "options"} when generated
   nlohmann::json view;                         // GUI state (playhead, layout), kept as is
+  // Per stream role, how to read it: the io::ReadOptions fields that differ from
+  // the defaults ({"events": {"columns": "x,y,p,t", "time_unit": "us"}}), e.g. a
+  // headerless text file's column order chosen in the import dialog.
+  std::map<std::string, nlohmann::json> read_options;
 
   // Absolute path of a relative entry ("" stays "").
   std::string resolve(const std::string& relative) const;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "engine/core/progress.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/session/session_file.h"
 #include "engine/sim/event_simulator.h"
 #include "engine/sim/scene.h"

@@ -30,7 +30,7 @@
 #include "app/gui/calibration_verify.h"
 #include "app/gui/main_window.h"
 #include "app/gui/sequence_views.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "app/gui/timeline_controller.h"
 #include "calibration/event_rgb.h"
 #include "calibration/rig_files.h"

@@ -21,7 +21,7 @@
 
 #include "engine/detect/hog_svm.h"
 #include "engine/io/boxes.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "tests/support/detection_scenes.h"
 #include "tests/support/test_data.h"
 #include "widgets/plot_panel.h"

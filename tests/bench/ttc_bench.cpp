@@ -9,9 +9,10 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
+#include "engine/session/open_input.h"
 #include "engine/io/open.h"
 #include "engine/motion/cmax.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/sim/scenario.h"
 #include "engine/ttc/ttc_runner.h"
 #include "tests/bench/bench_files.h"
@@ -159,7 +160,7 @@ const Batch& TheBatch() {
     if (!sim::GenerateOnce(*sim::FindScenario("ventral-landing"), p, dir, Progress()).ok()) std::abort();
     io::OpenOptions o;
     o.use_cache = false;
-    auto rec = io::OpenRecording(dir + "/session.saccade", o);
+    auto rec = OpenEventInput(dir + "/session.saccade", o);
     auto rig = ReadRigJson(dir + "/rig.json");
     if (!rec.ok() || !rig.ok()) std::abort();
     b.rec = std::move(rec).value();

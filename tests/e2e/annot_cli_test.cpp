@@ -11,7 +11,7 @@
 #include "tests/e2e/cli_runner.h"
 #include "engine/annot/formats.h"
 #include "engine/annot/saccade_json.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/session/session_file.h"
 #include "tests/support/annotation_sets.h"
 #include "tests/support/test_data.h"

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "app/cli/cli_app.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 #include "engine/sim/scenario.h"
 #include "tests/support/test_data.h"
 

@@ -43,6 +43,9 @@ TEST(StatusTest, WithContextPrefixesTheMessage) {
   const Status st = Status::BadInput("byte 12: bad magic").WithContext("rec.raw");
   EXPECT_EQ(st.message(), "rec.raw: byte 12: bad magic");
   EXPECT_TRUE(Status::Ok().WithContext("x").ok());
+  // A reader that named its file, named again by the caller: once.
+  EXPECT_EQ(st.WithContext("rec.raw").message(), "rec.raw: byte 12: bad magic");
+  EXPECT_EQ(st.WithContext("rec").message(), "rec: rec.raw: byte 12: bad magic");
 }
 
 TEST(StatusTest, CheckThrowsWithFileLineAndValues) {

@@ -12,6 +12,7 @@ saccade_add_test(engine_io_test
     real_samples_test.cpp
     registry_test.cpp
     session_file_test.cpp
+    layering_test.cpp
     text_test.cpp
     writers_test.cpp
   LIBS saccade_engine saccade_calibration saccade_hdf5

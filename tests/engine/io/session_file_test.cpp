@@ -1,5 +1,10 @@
 #include "engine/session/session_file.h"
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "engine/session/open_input.h"
+
 #include <filesystem>
 #include <gtest/gtest.h>
 
@@ -119,6 +124,49 @@ TEST(SessionFileTest, StreamOffsetsAreWholeMicrosecondsWithinAYear) {
   EXPECT_EQ(s->offset_us("imu"), 0);
   ASSERT_TRUE(WriteSessionFile(path, *s).ok());
   EXPECT_EQ(ReadSessionFile(path)->offsets_us, s->offsets_us);
+}
+
+}  // namespace
+}  // namespace saccade
+
+namespace saccade {
+namespace {
+
+// A session remembers how to read its events (the import dialog's choice for a
+// headerless text file), and every opener applies it; a CLI flag still wins.
+TEST(SessionFileTest, ReadOptionsAreKeptAndAppliedWhenTheEventsOpen) {
+  const std::string dir = test::ScratchDir("session_read_options");
+  // y, x, p, t in milliseconds: nothing in the values says that x and y are swapped.
+  {
+    std::ofstream f(dir + "/ev.csv");
+    f << "5,7,1,1\n6,8,0,2\n9,3,1,3\n";
+  }
+  SessionFile s;
+  s.sources["events"] = "ev.csv";
+  s.read_options["events"] = {{"columns", "y,x,p,t"}, {"time_unit", "ms"}};
+  ASSERT_TRUE(WriteSessionFile(dir + "/s.saccade", s).ok());
+  auto back = ReadSessionFile(dir + "/s.saccade");
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  ASSERT_EQ(back->read_options.count("events"), 1u);
+  EXPECT_EQ(back->read_options.at("events").at("columns"), "y,x,p,t");
+  io::OpenOptions o;
+  o.use_cache = false;
+  auto rec = OpenEventInput(dir + "/s.saccade", o);
+  ASSERT_TRUE(rec.ok()) << rec.status().message();
+  ASSERT_EQ((*rec)->events.size(), 3u);
+  EXPECT_EQ((*rec)->events.span()[0], Event(1000, 7, 5, 1));
+  // A flag given by the caller replaces the session's choice for that field only.
+  o.read.time_unit = "us";
+  rec = OpenEventInput(dir + "/s.saccade", o);
+  ASSERT_TRUE(rec.ok());
+  EXPECT_EQ((*rec)->events.span()[0], Event(1, 7, 5, 1));
+  EXPECT_EQ(ChangedReadOptions(o.read), (nlohmann::json{{"time_unit", "us"}}));
+  // A damaged entry names itself.
+  std::ofstream(dir + "/bad.saccade") << R"({"saccade_session": 1, "sources": {"events": "ev.csv"},
+    "read_options": {"events": {"columns": "a,b,c,d"}}})";
+  auto bad = OpenEventInput(dir + "/bad.saccade", o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("read_options.events"), std::string::npos) << bad.status().message();
 }
 
 }  // namespace

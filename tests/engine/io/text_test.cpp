@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
+
+#include "engine/io/text_columns.h"
 #include "tests/engine/io/io_test_util.h"
 #include "tests/support/event_encoders.h"
 #include "tests/support/test_data.h"
@@ -18,6 +21,72 @@ TEST(TextTest, EventCameraDatasetSecondsAndSpaces) {
   EXPECT_TRUE(r->info.geometry_from_data);
   EXPECT_EQ(r->info.width, 240);
   EXPECT_EQ(r->info.height, 180);
+}
+
+// A common export with no header: x, y as sub-pixel floats, polarity as 1.0 / 0.0,
+// time in microseconds as a float. The order comes from the values.
+TEST(TextTest, HeaderlessFloatColumnsAreGuessedFromTheValues) {
+  std::string text;
+  double t = 134811951.0;
+  for (int i = 0; i < 300; ++i) {
+    t += (i * 7) % 23;
+    char line[96];
+    std::snprintf(line, sizeof line, "%.3f,%.3f,%.1f,%.1f\n", 10.25 + (i * 37) % 300, 5.5 + (i * 11) % 200,
+                  i % 3 == 0 ? 1.0 : 0.0, t);
+    text += line;
+  }
+  const std::string p = test::WriteScratchFile("xypt_floats.csv", text);
+  auto r = test::OpenOrDie(p);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->info.metadata.at("columns"), "x,y,p,t");
+  EXPECT_EQ(r->info.metadata.at("time_unit"), "us");  // whole numbers written as floats
+  EXPECT_EQ(r->info.metadata.at("columns_guess").rfind("certain", 0), 0u) << r->info.metadata.at("columns_guess");
+  ASSERT_EQ(r->events.size(), 300u);
+  EXPECT_EQ(r->events.span()[0], Event(134811951, 10, 6, 1));  // 10.25 -> 10, 5.5 -> 6
+  EXPECT_EQ(r->events.span()[299].t_us, static_cast<int64_t>(t));
+
+  // Polarity as 1 / -1, time in scientific notation, y first: a sensor size tells x from y.
+  text.clear();
+  t = 965954590;
+  for (int i = 0; i < 300; ++i) {
+    t += (i * 5) % 17;
+    char line[96];
+    std::snprintf(line, sizeof line, "%.9e %d %d %d\n", t, 20 + (i * 13) % 600, i % 2 ? 1 : -1, 3 + (i * 7) % 300);
+    text += line;
+  }
+  const std::string q = test::WriteScratchFile("typx.txt", text);
+  ReadOptions o;
+  o.width = 320;  // x < 320 only in the last column
+  o.height = 640;
+  auto s = test::OpenOrDie(q, o);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->info.metadata.at("columns"), "t,y,p,x");
+  EXPECT_EQ(s->info.metadata.at("time_unit"), "us");
+  EXPECT_EQ(s->events.span()[0], Event(965954590, 3, 20, 0));
+
+  // The Event Camera Dataset's "t x y p" stays as it is.
+  const std::string e = test::WriteScratchFile("ecd.txt", "0.000000 10 20 1\n0.003811 11 19 0\n0.004 12 18 1\n");
+  auto u = test::OpenOrDie(e);
+  ASSERT_TRUE(u);
+  EXPECT_EQ(u->info.metadata.at("columns"), "t,x,y,p");
+  EXPECT_EQ(u->info.metadata.at("time_unit"), "s");
+}
+
+TEST(TextTest, GuessSaysWhenItIsNotCertainAndThePreviewShowsTheFile) {
+  // Two columns never decrease and two take two values: the order is a guess.
+  const std::string p = test::WriteScratchFile("ambiguous.csv", "1,0,5,100\n1,1,6,100\n0,1,7,100\n");
+  const char* text = "1,0,5,100\n1,1,6,100\n0,1,7,100\n";
+  const ColumnGuess g = GuessTextColumns(text, text + std::strlen(text), ',', 0, 0);
+  EXPECT_FALSE(g.certain) << g.why;
+  auto prev = PreviewTextFile(p, ReadOptions());
+  ASSERT_TRUE(prev.ok()) << prev.status().message();
+  EXPECT_EQ(prev->lines.size(), 3u);
+  ASSERT_EQ(prev->fields.size(), 3u);
+  EXPECT_EQ(prev->fields[0].size(), 4u);
+  EXPECT_EQ(prev->separator, ',');
+  EXPECT_FALSE(prev->header);
+  EXPECT_FALSE(prev->guess.certain);
+  EXPECT_EQ(prev->guess.columns, g.columns);
 }
 
 TEST(TextTest, Paper001EpochHeaderIsMicroseconds) {
@@ -85,6 +154,7 @@ TEST(TextTest, BadLinesNameTheLineNumber) {
   ASSERT_FALSE(unsorted.ok());
   EXPECT_NE(unsorted.message().find("line 2"), std::string::npos) << unsorted.message();
   EXPECT_NE(unsorted.message().find("time-sorted"), std::string::npos);
+  EXPECT_NE(unsorted.message().find("was a guess: pass --columns"), std::string::npos) << unsorted.message();
 
   const Status fields = test::OpenError(test::WriteScratchFile("few.csv", "1,2,3\n"));
   ASSERT_FALSE(fields.ok());

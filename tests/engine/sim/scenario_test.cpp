@@ -9,6 +9,8 @@
 #include <sstream>
 #include <thread>
 
+#include "engine/session/open_input.h"
+
 #include "engine/io/boxes.h"
 #include "engine/io/frames.h"
 #include "engine/io/native_cache.h"
@@ -97,7 +99,7 @@ TEST(ScenarioTest, ForwardCollisionGroundTruthIsConsistent) {
   EXPECT_EQ(lead_rgb, 401);
   io::OpenOptions o;
   o.use_cache = false;
-  auto rec = io::OpenRecording(dir + "/session.saccade", o);
+  auto rec = OpenEventInput(dir + "/session.saccade", o);
   ASSERT_TRUE(rec.ok()) << rec.status().ToString();
   EXPECT_EQ((*rec)->info.width, 320);
   EXPECT_GT((*rec)->events.size(), 1000u);
@@ -138,7 +140,7 @@ TEST(ScenarioTest, VentralLandingFollowsItsDivergenceRamp) {
   // The warm-up: the first batch is as dense as a camera already moving makes it, not empty.
   io::OpenOptions o;
   o.use_cache = false;
-  auto rec = io::OpenRecording(dir + "/session.saccade", o);
+  auto rec = OpenEventInput(dir + "/session.saccade", o);
   ASSERT_TRUE(rec.ok()) << rec.status().ToString();
   const EventSpan all = (*rec)->events.span();
   ASSERT_GT(all.size(), 1000u);

@@ -1,5 +1,5 @@
 #include "engine/core/json_file.h"
-#include "engine/session/rig.h"
+#include "engine/core/rig.h"
 
 #include <fstream>
 #include <sstream>
