@@ -40,6 +40,7 @@ if(SACCADE_GUI)
     gui/detection_panel.cpp
     gui/main_window.cpp
     gui/sequence_job.cpp
+    gui/text_import_dialog.cpp
     gui/sequence_views.cpp
     gui/source_watcher.cpp
     gui/timeline_controller.cpp

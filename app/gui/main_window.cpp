@@ -30,6 +30,7 @@
 #include "app/gui/detection_panel.h"
 #include "app/gui/recent_files.h"
 #include "app/gui/sequence_job.h"
+#include "app/gui/text_import_dialog.h"
 #include "app/gui/sequence_views.h"
 #include "app/gui/form_state.h"
 #include "app/gui/roi_tool.h"
@@ -497,6 +498,13 @@ void MainWindow::open_path(const QString& path) {
       allow_outside = true;
     }
   }
+  // A text file whose columns its values do not settle: the import dialog.
+  const std::optional<io::ReadOptions> read = ReadOptionsToOpen(path, interactive_, this);
+  if (!read) {
+    statusBar()->showMessage("Not opened: " + path);
+    emit ready(false);
+    return;
+  }
   progress_->setValue(0);
   progress_->show();
   cancel_->show();
@@ -504,7 +512,8 @@ void MainWindow::open_path(const QString& path) {
   recent_->add(path);
   LogInfo("opening {}", path.toStdString());
   current_allowed_outside_ = allow_outside;
-  job_->start(path, QString(), allow_outside);
+  job_->start(path, QString(), allow_outside, *read);
+  RememberReadOptions(path, *read);
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* e) {

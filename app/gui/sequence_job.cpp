@@ -40,7 +40,7 @@ QString SequenceJob::DemoFolder(const QString& scenario) {
 
 void SequenceJob::cancel() { cancel_ = true; }
 
-void SequenceJob::start(const QString& path, const QString& demo, bool allow_outside_paths) {
+void SequenceJob::start(const QString& path, const QString& demo, bool allow_outside_paths, const io::ReadOptions& read) {
   if (worker_.joinable()) {
     cancel_ = true;
     worker_.join();
@@ -50,7 +50,7 @@ void SequenceJob::start(const QString& path, const QString& demo, bool allow_out
   const std::string p = path.toStdString(), scenario = demo.toStdString();
   const std::string folder = DemoFolder(demo).toStdString();
   QPointer<SequenceJob> self(this);
-  worker_ = std::thread([this, self, p, scenario, folder, allow_outside_paths] {
+  worker_ = std::thread([this, self, p, scenario, folder, allow_outside_paths, read] {
     const auto post = [self](auto fn) {
       QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
     };
@@ -75,6 +75,7 @@ void SequenceJob::start(const QString& path, const QString& demo, bool allow_out
     if (st.ok()) {
       io::OpenOptions o;
       o.allow_outside_paths = allow_outside_paths;
+      o.read = read;
       auto r = LoadSequence(target, o, Progress(report).sub(0.9, 1.0));
       if (r.ok()) seq = std::shared_ptr<Sequence>(std::move(r).value());
       else st = r.status();

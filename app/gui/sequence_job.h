@@ -22,7 +22,9 @@ class SequenceJob : public QObject {
   // Opens `path` (a session or recording). With an empty path, generates the
   // scenario `demo` into the cache (once) and opens that. `allow_outside_paths`:
   // the user agreed to a session naming files outside its folder.
-  void start(const QString& path, const QString& demo, bool allow_outside_paths = false);
+  // `read`: how to read the events (a text file's column order from the import dialog).
+  void start(const QString& path, const QString& demo, bool allow_outside_paths = false,
+             const io::ReadOptions& read = io::ReadOptions());
   void cancel();
   bool running() const { return running_; }
 

@@ -134,6 +134,9 @@ SessionFile SessionController::session_for(const QString& path) const {
   } else {
     s = RelocateSession(SessionFile{}, p);
     s.sources["events"] = s.entry_for(seq_->path);
+    // How the file was read (a text file's columns from the import dialog).
+    if (seq_->events_read_options.is_object() && !seq_->events_read_options.empty())
+      s.read_options["events"] = seq_->events_read_options;
   }
   // The annotation file the workstation works on, once it exists.
   const QString annotations = w_->annotations()->path();
