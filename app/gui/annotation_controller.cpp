@@ -1,10 +1,12 @@
 #include "app/gui/annotation_controller.h"
 
 #include <QColor>
+#include <QFileInfo>
 #include <QMessageBox>
 #include <QTimer>
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <set>
 
 #include "engine/annot/cross_camera.h"
@@ -72,11 +74,31 @@ void AnnotationController::set_sequence(std::shared_ptr<Sequence> seq) {
     path = Q(seq_->session->resolve(seq_->session->annotations));
   else
     path = Q(seq_->path) + ".annotations.json";
+  write_root_ = seq_->session ? Q(seq_->session->folder) : QFileInfo(Q(seq_->path)).absolutePath();
   open_file(path);
 }
 
+namespace {
+
+// True if `path` is inside `folder` (both made absolute, links resolved as far as they exist).
+bool Inside(const QString& path, const QString& folder) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path.toStdString()), ec);
+  const fs::path f = fs::weakly_canonical(fs::absolute(folder.toStdString()), ec);
+  if (ec) return false;
+  const fs::path rel = p.lexically_relative(f);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+}  // namespace
+
 void AnnotationController::open_file(const QString& path) {
   path_ = path;
+  may_write_ = !write_root_.isEmpty() && Inside(path, write_root_);
+  if (!may_write_)
+    LogWarn("{}: outside {}: read, but not written until Save as chooses where", path.toStdString(),
+            write_root_.toStdString());
   recovered_ = 0;
   const std::string p = path.toStdString();
   annot::Annotations a;
@@ -132,9 +154,9 @@ void AnnotationController::open_file(const QString& path) {
         emit status(QString("Recovered %1 unsaved edit(s) of %2").arg(r->commands).arg(path_));
         LogInfo("recovered {} unsaved edit(s) of {}", r->commands, p);
       } else {
-        // Kept aside, not lost: the user can look at it.
+        // Kept aside, not lost: the user can look at it (where the workstation may write).
         const std::string aside = annot::JournalPathFor(p) + ".unrecovered";
-        std::rename(annot::JournalPathFor(p).c_str(), aside.c_str());
+        if (may_write_) std::rename(annot::JournalPathFor(p).c_str(), aside.c_str());
         LogError("{} (the journal was kept as {})", r.status().message(), aside);
         emit status("Could not recover: " + Q(r.status().message()));
       }
@@ -146,6 +168,10 @@ void AnnotationController::open_file(const QString& path) {
 
 void AnnotationController::start_journal() {
   if (path_.isEmpty()) return;
+  if (!may_write_) {
+    emit status("Autosave is off: " + path_ + " is outside " + write_root_ + "; use Save as to choose where edits go");
+    return;
+  }
   const Status st = journal_.start(annot::JournalPathFor(path_.toStdString()), stamp_);
   if (!st.ok()) {
     emit status("Autosave is off: " + Q(st.message()));
@@ -555,6 +581,13 @@ bool AnnotationController::redo() {
 
 Status AnnotationController::save(bool force) {
   if (path_.isEmpty()) return Status::InvalidArgument("no annotation file: use Save as");
+  if (!may_write_) {
+    const Status refused = Status::InvalidArgument(
+        path_.toStdString() + " is outside " + write_root_.toStdString() +
+        ", and the session chose it, not you: use Save as to choose where to write the annotations");
+    emit status("Not saved: " + Q(refused.message()));
+    return refused;
+  }
   Status st = annot::SaveAnnotations(path_.toStdString(), doc_.annotations(), stamp_, force, &stamp_);
   if (st.code() == StatusCode::kConflict && interactive_ &&
       ask("Annotations changed on disk", Q(st.message()) + "\n\nOverwrite the file on disk with yours?"))
@@ -572,6 +605,7 @@ Status AnnotationController::save(bool force) {
 
 Status AnnotationController::save_as(const QString& path) {
   path_ = path;
+  may_write_ = true;  // the user chose it
   auto st = annot::StampOf(path.toStdString());
   if (!st.ok()) return st.status();
   stamp_ = *st;

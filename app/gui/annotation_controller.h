@@ -38,10 +38,18 @@ class AnnotationController : public QObject {
   // crash: asked when interactive, done (nothing lost) when not.
   void set_sequence(std::shared_ptr<Sequence> seq);
   void set_interactive(bool on) { interactive_ = on; }
+  bool interactive() const { return interactive_; }
   bool has_sequence() const { return seq_ != nullptr; }
   const annot::Document& document() const { return doc_; }
   const annot::Annotations& annotations() const { return doc_.annotations(); }
   const QString& path() const { return path_; }
+  // Whether the workstation may write path() (save, journal): it is inside the
+  // session's folder (or the opened recording's), or the user chose it in a
+  // Save as dialog in this run. A session's entry elsewhere is read, never
+  // written, until the user chooses where edits go.
+  bool may_write() const { return may_write_; }
+  // The folder writes are allowed in without asking.
+  const QString& write_root() const { return write_root_; }
   // What the last open recovered from a journal (0: nothing).
   uint64_t recovered_commands() const { return recovered_; }
 
@@ -137,6 +145,8 @@ class AnnotationController : public QObject {
   annot::Journal journal_;
   annot::DiskStamp stamp_;
   QString path_;
+  QString write_root_;
+  bool may_write_ = false;
   QTimer* sync_timer_;
   int64_t t_us_ = 0;
   int64_t frame_shift_us_ = 0;

@@ -1,5 +1,7 @@
 #include "app/gui/annotation_panel.h"
 
+#include <QFileInfo>
+#include <QFileDialog>
 #include <QAction>
 #include <QCheckBox>
 #include <QComboBox>
@@ -24,6 +26,16 @@
 #include "app/gui/annotation_tool.h"
 
 namespace saccade::app {
+
+// Where Ctrl+S writes, said before it does.
+QString SaveTargetText(const AnnotationController& c) {
+  if (c.path().isEmpty()) return "No annotation file: Save as chooses one";
+  const QString unsaved = c.document().modified() ? " (unsaved)" : "";
+  if (!c.may_write())
+    return "Read from " + c.path() + unsaved + ". It is outside " + c.write_root() +
+           ", so Save asks where to write (Save as)";
+  return "Saves to " + c.path() + unsaved;
+}
 
 namespace {
 
@@ -73,7 +85,7 @@ AnnotationPanel::AnnotationPanel(AnnotationController* c, std::vector<Annotation
   });
   button("To other camera", "Copy the selected object to the other camera through the rig (10 m plane)", 1, 2,
          [this] { c_->derive_to_other_camera(); });
-  button("Save", "Save the annotations (Ctrl+S)", 2, 0, [this] { (void)c_->save(); });
+  button("Save", "Save the annotations (Ctrl+S; Ctrl+Shift+S: Save as)", 2, 0, [this] { save(); });
   button("Export...", "COCO, CVAT video XML, YOLO, MOT, event-box .npy, CSV", 2, 1, [this] { emit export_requested(); });
   button("Import...", "Replace the annotations with a file's (undoable)", 2, 2, [this] { emit import_requested(); });
   layout->addLayout(grid);
@@ -155,7 +167,8 @@ AnnotationPanel::AnnotationPanel(AnnotationController* c, std::vector<Annotation
   add("undo", "Undo", Qt::CTRL | Qt::Key_Z, [this] { c_->undo(); });
   add("redo", "Redo", Qt::CTRL | Qt::SHIFT | Qt::Key_Z, [this] { c_->redo(); });
   add("redo-y", "Redo", Qt::CTRL | Qt::Key_Y, [this] { c_->redo(); });
-  add("save", "Save", QKeySequence::Save, [this] { (void)c_->save(); });
+  add("save", "Save", QKeySequence::Save, [this] { save(); });
+  add("save-as", "Save as...", Qt::CTRL | Qt::SHIFT | Qt::Key_S, [this] { save_as(); });
   add("shortcuts", "Shortcuts", Qt::Key_F1, [this] { show_shortcuts(); });
   add("cancel", "Cancel drawing", Qt::Key_Escape, [this] {
     for (AnnotationTool* t : tools_) t->cancel();
@@ -284,7 +297,7 @@ void AnnotationPanel::refresh() {
                               : QString(", not visible here"))
                        .arg(s && s->keyframe ? " (keyframe)" : ""));
   } else {
-    info_->setText(c_->path().isEmpty() ? "No annotation file" : "File: " + c_->path() + (c_->document().modified() ? " (unsaved)" : ""));
+    info_->setText(SaveTargetText(*c_));
   }
   refreshing_ = false;
   // Later, not now: the change may come from one of the form's own editors.
@@ -341,6 +354,26 @@ void AnnotationPanel::rebuild_attributes() {
       }
     }
   }
+}
+
+void AnnotationPanel::save() {
+  if (!c_->path().isEmpty() && c_->may_write()) {
+    (void)c_->save();
+    return;
+  }
+  if (!c_->interactive()) {
+    (void)c_->save();  // says why it does not write
+    return;
+  }
+  save_as();
+}
+
+void AnnotationPanel::save_as() {
+  const QString start = c_->write_root() + "/" + (c_->path().isEmpty() ? QString("annotations.json")
+                                                                          : QFileInfo(c_->path()).fileName());
+  const QString path = QFileDialog::getSaveFileName(this, "Save the annotations as", start, "Saccade annotations (*.json)");
+  if (path.isEmpty()) return;
+  (void)c_->save_as(path);
 }
 
 }  // namespace saccade::app

@@ -21,6 +21,9 @@ namespace saccade::app {
 class AnnotationController;
 class AnnotationTool;
 
+// What the dock says about where Ctrl+S writes.
+QString SaveTargetText(const AnnotationController& c);
+
 class AnnotationPanel : public QWidget {
   Q_OBJECT
  public:
@@ -41,6 +44,10 @@ class AnnotationPanel : public QWidget {
   // The arrow keys: nudges the selected box in Annotate mode (true), else leaves them to the timeline.
   bool arrow(int dx, int dy, bool shift);
   void show_shortcuts();
+  // Ctrl+S: saves to the file, or asks where (Save as) when there is none or the
+  // workstation may not write it (a session's entry outside its folder).
+  void save();
+  void save_as();
 
  signals:
   void export_requested();

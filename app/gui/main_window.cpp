@@ -478,7 +478,9 @@ void MainWindow::open_path(const QString& path) {
   bool allow_outside = allow_outside_paths_;
   if (!allow_outside && IsSessionFile(path.toStdString())) {
     auto s = ReadSessionFile(path.toStdString(), /*allow_outside_paths=*/true);
-    if (s.ok() && !s->outside_entries().empty()) {
+    if (s.ok() && !s->outside_entries().empty() && OutsideEntriesTrusted(*s)) {
+      allow_outside = true;  // this workstation wrote them so
+    } else if (s.ok() && !s->outside_entries().empty()) {
       QStringList entries;
       for (const auto& e : s->outside_entries()) entries << QString::fromStdString(e);
       const auto answer =

@@ -2,6 +2,8 @@
 
 #include <QAction>
 #include <QDir>
+#include <QSettings>
+#include <QCryptographicHash>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QMessageBox>
@@ -152,6 +154,31 @@ Status SessionController::save() {
   return save_as(path_);
 }
 
+namespace {
+
+QString Sha1(const std::string& s) {
+  return QString::fromLatin1(QCryptographicHash::hash(QByteArray::fromStdString(s), QCryptographicHash::Sha1).toHex());
+}
+
+QString TrustKey(const SessionFile& s) { return "trustedSessions/" + Sha1(s.path); }
+
+QString EntriesDigest(const SessionFile& s) {
+  std::string all;
+  for (const auto& e : s.outside_entries()) all += e + "\n";
+  return Sha1(all);
+}
+
+}  // namespace
+
+void TrustOutsideEntries(const SessionFile& s) {
+  if (s.outside_entries().empty()) QSettings().remove(TrustKey(s));
+  else QSettings().setValue(TrustKey(s), EntriesDigest(s));
+}
+
+bool OutsideEntriesTrusted(const SessionFile& s) {
+  return !s.outside_entries().empty() && QSettings().value(TrustKey(s)).toString() == EntriesDigest(s);
+}
+
 Status SessionController::save_as(const QString& path) {
   if (!seq_) return Status::InvalidArgument("nothing is open: there is no workspace to save");
   const SessionFile s = session_for(path);
@@ -159,6 +186,7 @@ Status SessionController::save_as(const QString& path) {
     return Status::IoError("cannot create the folder " + s.folder + " for the session");
   const Status st = WriteSessionFile(s.path, s);
   if (!st.ok()) return st;
+  TrustOutsideEntries(s);
   autosave_timer_.stop();
   session_ = s;
   path_ = QString::fromStdString(s.path);

@@ -28,6 +28,12 @@ namespace saccade::app {
 
 class MainWindow;
 
+// A session this workstation wrote names its files outside its folder because
+// the user put them there: its outside entries, exactly as written, are trusted
+// when it is opened again (a session changed since, or from someone else, asks).
+void TrustOutsideEntries(const SessionFile& s);
+bool OutsideEntriesTrusted(const SessionFile& s);
+
 class SessionController : public QObject {
   Q_OBJECT
  public:

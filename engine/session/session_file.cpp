@@ -37,10 +37,11 @@ Result<std::string> SessionFile::events_source() const {
 std::vector<std::string> SessionFile::outside_entries() const {
   std::vector<std::string> out;
   const fs::path base = fs::path(folder).lexically_normal();
-  const auto check = [&](const std::string& key, const std::string& rel) {
-    if (rel.empty() || fs::path(rel).is_absolute()) return;
-    const fs::path inside = (base / rel).lexically_normal().lexically_relative(base);
-    if (inside.empty() || *inside.begin() == "..") out.push_back(key + " = " + rel);
+  const auto check = [&](const std::string& key, const std::string& entry) {
+    if (entry.empty()) return;
+    const fs::path p = fs::path(entry).is_absolute() ? fs::path(entry).lexically_normal() : (base / entry).lexically_normal();
+    const fs::path inside = p.lexically_relative(base);
+    if (inside.empty() || *inside.begin() == "..") out.push_back(key + " = " + entry);
   };
   for (const auto& [role, p] : sources) check("sources." + role, p);
   for (const auto& [kind, p] : gt) check("gt." + kind, p);
@@ -53,8 +54,8 @@ std::string SessionFile::entry_for(const std::string& absolute) const {
   if (absolute.empty()) return "";
   const fs::path p = fs::absolute(absolute).lexically_normal();
   const fs::path rel = p.lexically_relative(fs::path(folder).lexically_normal());
-  // Outside the folder the entry is absolute: the writer's explicit choice, which
-  // opens without the consent that a "../" entry from someone else needs.
+  // Outside the folder the entry is absolute (and, like any entry outside the
+  // folder, opens only with the user's consent).
   return rel.empty() || *rel.begin() == ".." ? p.string() : rel.string();
 }
 

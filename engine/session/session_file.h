@@ -40,17 +40,16 @@ struct SessionFile {
   // The resolved "events" source, or BadInput naming the session when it has none.
   Result<std::string> events_source() const;
 
-  // The entries whose relative path climbs out of the session's folder
-  // ("../../home/x/.ssh/id"), each as `sources.events = ../x.raw`. A session from
-  // someone else must not reach files its folder does not hold without the
-  // user's consent. Absolute entries are the author's explicit choice and are
-  // not listed; the check is lexical (a symbolic link inside the folder may
-  // still lead elsewhere).
+  // The entries that name files outside the session's folder, relative
+  // ("../../home/x/.ssh/id") or absolute ("/some/other/folder/evil.json"), each as
+  // `sources.events = ../x.raw`. A session from someone else must not reach (or,
+  // through its annotations entry, have the workstation write) files its folder
+  // does not hold without the user's consent. The check is lexical (a symbolic
+  // link inside the folder may still lead elsewhere).
   std::vector<std::string> outside_entries() const;
 
   // `absolute` as an entry of this session: relative to its folder for a file
-  // inside it, else absolute (so that the session needs no consent to open, see
-  // outside_entries).
+  // inside it, else absolute (an outside entry: see outside_entries).
   std::string entry_for(const std::string& absolute) const;
 };
 

@@ -214,5 +214,41 @@ TEST(AnnotateModeTest, UnsavedEditsAreRecoveredAtTheNextStart) {
   EXPECT_EQ(made[0].keyframes.size(), 2 + propagated);  // drawn, moved, and up to three frames 33.3 ms apart
 }
 
+// A session from someone else whose annotations entry is an absolute path in another
+// folder: opened with consent, its file is read, but nothing is written there (no
+// journal at the first edit, no file on Ctrl+S) until the user chooses a place with
+// Save as; the dock says so.
+TEST(AnnotateModeTest, ASessionEntryOutsideItsFolderIsReadButNeverWritten) {
+  const std::string elsewhere = test::ScratchDir("annotate_elsewhere");
+  const std::string evil = elsewhere + "/evil.json";
+  std::filesystem::remove(evil);
+  std::filesystem::remove(evil + ".journal");
+  test::CrossingSquare sq;
+  sq.speed_px_ms = 0.5, sq.t_begin_us = 20000, sq.t_end_us = 190000, sq.duration_us = 200000, sq.seed = 5;
+  const std::string session =
+      test::WriteCrossingSquareSession(test::ScratchDir("annotate_outside"), sq, "\"annotations\": \"" + evil + "\"");
+  MainWindow w;
+  w.set_allow_outside_paths(true);  // the user agreed to read it
+  ASSERT_TRUE(Open(w, session));
+  w.set_mode(Mode::kAnnotate);
+  AnnotationController* c = w.annotations();
+  ASSERT_EQ(c->path().toStdString(), evil);
+  EXPECT_FALSE(c->may_write());
+  EXPECT_TRUE(SaveTargetText(*c).contains("Save as")) << SaveTargetText(*c).toStdString();
+  ASSERT_TRUE(c->add_box("event", {10, 10, 20, 20}));
+  QTest::qWait(700);  // past the journal's sync
+  EXPECT_FALSE(std::filesystem::exists(evil + ".journal"));
+  w.annotation_panel()->save();  // Ctrl+S, not interactive: refused, nothing written
+  EXPECT_FALSE(std::filesystem::exists(evil));
+  EXPECT_FALSE(c->save().ok());
+  // Chosen by the user: written there, and the journal follows.
+  const std::string chosen = std::filesystem::path(session).parent_path().string() + "/mine.json";
+  ASSERT_TRUE(c->save_as(QString::fromStdString(chosen)).ok());
+  EXPECT_TRUE(std::filesystem::exists(chosen));
+  EXPECT_TRUE(c->may_write());
+  EXPECT_TRUE(SaveTargetText(*c).startsWith("Saves to " + QString::fromStdString(chosen)));
+  EXPECT_FALSE(std::filesystem::exists(evil));
+}
+
 }  // namespace
 }  // namespace saccade::app

@@ -35,8 +35,9 @@ TEST(SessionFileTest, DamagedJsonIsABadInputError) {
   EXPECT_EQ(types.status().code(), StatusCode::kBadInput);
 }
 
-// Relative entries that climb out of the session's folder need the user's consent;
-// entries that only pass through a subfolder, and absolute ones, do not.
+// Entries that name files outside the session's folder, relative ones that climb
+// out and absolute ones, need the user's consent; entries that only pass through a
+// subfolder, or are absolute paths inside the folder, do not.
 TEST(SessionFileTest, EntriesOutsideTheFolderNeedConsent) {
   const std::string dir = test::ScratchDir("");
   const std::string path = dir + "/trip.saccade";
@@ -49,13 +50,14 @@ TEST(SessionFileTest, EntriesOutsideTheFolderNeedConsent) {
   EXPECT_EQ(refused.status().code(), StatusCode::kBadInput);
   EXPECT_EQ(refused.status().message(),
             path + ": the session refers to files outside its folder " + dir +
-                " (sources.events = ../../elsewhere/x.raw; gt.boxes = sub/../../b.csv); open it only if you trust "
-                "where it came from (saccade-cli: --allow-outside-paths)");
+                " (sources.events = ../../elsewhere/x.raw; gt.boxes = sub/../../b.csv; annotations = /data/boxes.csv); "
+                "open it only if you trust where it came from (saccade-cli: --allow-outside-paths)");
 
   const auto allowed = ReadSessionFile(path, /*allow_outside_paths=*/true);
   ASSERT_TRUE(allowed.ok()) << allowed.status().ToString();
   EXPECT_EQ(allowed->outside_entries(),
-            (std::vector<std::string>{"sources.events = ../../elsewhere/x.raw", "gt.boxes = sub/../../b.csv"}));
+            (std::vector<std::string>{"sources.events = ../../elsewhere/x.raw", "gt.boxes = sub/../../b.csv",
+                                      "annotations = /data/boxes.csv"}));
   EXPECT_EQ(allowed->source("frames"), dir + "/frames");
 
   // The same folder's files, however written, are fine.
@@ -63,6 +65,10 @@ TEST(SessionFileTest, EntriesOutsideTheFolderNeedConsent) {
   const auto home = ReadSessionFile(dir + "/home.saccade");
   ASSERT_TRUE(home.ok()) << home.status().ToString();
   EXPECT_TRUE(home->outside_entries().empty());
+  test::WriteFile(dir + "/abs.saccade", R"({"saccade_session": 1, "sources": {"events": ")" + dir + R"(/x.raw"}})");
+  const auto abs = ReadSessionFile(dir + "/abs.saccade");
+  ASSERT_TRUE(abs.ok()) << abs.status().ToString();
+  EXPECT_TRUE(abs->outside_entries().empty());
 }
 
 // "Save session as" in another folder: entries still name the same files
@@ -84,7 +90,8 @@ TEST(SessionFileTest, RelocatedSessionsNameTheSameFiles) {
   EXPECT_EQ(moved.source("frames"), dir + "/a/rgb/frames");
   EXPECT_EQ(moved.gt.at("boxes"), dir + "/a/gt/boxes.csv");
   EXPECT_EQ(moved.rig, dir + "/a/rig.json");
-  EXPECT_TRUE(moved.outside_entries().empty());
+  // Outside the new folder: the entries ask for consent when the copy is opened.
+  EXPECT_EQ(moved.outside_entries().size(), 5u);  // events, frames, boxes, rig, annotations
   // Saved into a parent folder, the same files are inside it: relative.
   const SessionFile up = RelocateSession(s, dir + "/up.saccade");
   EXPECT_EQ(up.sources.at("events"), "a/events.raw");
@@ -94,7 +101,8 @@ TEST(SessionFileTest, RelocatedSessionsNameTheSameFiles) {
   // Written and read back from there, every entry resolves as before.
   std::filesystem::create_directories(moved.folder);
   ASSERT_TRUE(WriteSessionFile(moved.path, moved).ok());
-  const auto back = ReadSessionFile(moved.path);
+  EXPECT_FALSE(ReadSessionFile(moved.path).ok());
+  const auto back = ReadSessionFile(moved.path, /*allow_outside_paths=*/true);
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->source("events"), s.source("events"));
   EXPECT_EQ(back->resolve(back->rig), s.resolve(s.rig));
