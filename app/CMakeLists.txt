@@ -37,6 +37,7 @@ if(SACCADE_GUI)
     gui/roi_tool.cpp
     gui/app_options.cpp
     gui/detection_job.cpp
+    gui/dock_fit.cpp
     gui/detection_panel.cpp
     gui/main_window.cpp
     gui/sequence_job.cpp
@@ -49,6 +50,7 @@ if(SACCADE_GUI)
     gui/ttc_panel.cpp
     gui/recent_files.cpp
     gui/screenshot.cpp
+    gui/theme.cpp
     gui/form_state.cpp
     gui/view_menu.cpp
     gui/demo_controller.cpp

@@ -12,6 +12,9 @@ MessagePanel::MessagePanel(const QString& title, const QString& body, QWidget* p
   title_->setAlignment(Qt::AlignCenter);
   body_->setAlignment(Qt::AlignCenter);
   body_->setWordWrap(true);
+  title_->setWordWrap(true);
+  // A message wraps to the width it is given; it never sets the window's minimum width.
+  for (QLabel* l : {title_, body_}) l->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   auto* layout = new QVBoxLayout(this);
   layout->addStretch(1);
   layout->addWidget(title_);

@@ -32,6 +32,7 @@ struct PlotPanel::Plot {
   std::vector<QLineSeries*> lines;
   QLineSeries* cursor = nullptr;
   QString title;
+  double data_lo = std::numeric_limits<double>::infinity(), data_hi = -std::numeric_limits<double>::infinity();
 };
 
 PlotPanel::PlotPanel(QWidget* parent) : QWidget(parent), layout_(new QVBoxLayout(this)) {
@@ -91,11 +92,10 @@ int PlotPanel::add_plot(const QString& title, std::vector<TimeSeries> series) {
     p->lines.push_back(line);
     for (double v : s.value)
       if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-    if (!s.t_us.empty() && (plots_.empty() && p->data.empty())) origin_ = s.t_us.front();
+    if (!origin_set_ && !s.t_us.empty() && (plots_.empty() && p->data.empty())) origin_ = s.t_us.front();
   }
   if (lo > hi) lo = 0, hi = 1;
-  if (hi - lo < 1e-12) hi = lo + 1;
-  p->y->setRange(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo));
+  set_y_range(p, lo, hi);
   p->cursor = new QLineSeries();
   p->cursor->setPen(QPen(QColor(255, 255, 255, 200), 1));
   p->chart->addSeries(p->cursor);
@@ -165,10 +165,10 @@ int PlotPanel::set_series(int pi, TimeSeries series) {
     p.lines.push_back(line);
     p.data.push_back(TimeSeries());
   }
-  double lo = p.y->min(), hi = p.y->max();
+  double lo = p.data_lo, hi = p.data_hi;
   for (double v : series.value)
     if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-  p.y->setRange(lo, hi);
+  set_y_range(&p, lo, hi);
   p.data[k] = std::move(series);
   redraw(p);
   set_cursor(cursor_);
@@ -191,6 +191,31 @@ void PlotPanel::set_visible(qint64 t0, qint64 t1) {
   t0_ = t0;
   t1_ = std::max(t1, t0 + 1);
   for (Plot* p : plots_) redraw(*p);
+}
+
+void PlotPanel::set_y_range(Plot* p, double lo, double hi) {
+  p->data_lo = lo;
+  p->data_hi = hi;
+  if (hi - lo < 1e-12) hi = lo + 1;
+  // Data that is never negative (rates, counts, times to collision) starts at 0;
+  // round tick values, so that the three labels are short and never elided.
+  double a = lo >= 0 ? 0.0 : lo - 0.05 * (hi - lo), b = hi + 0.05 * (hi - lo);
+  p->y->setRange(a, b);
+  p->y->applyNiceNumbers();
+  if (lo >= 0 && p->y->min() < 0) p->y->setMin(0);
+  p->y->setTickCount(3);  // three labels fit the short stacked plots; more are elided
+}
+
+std::pair<double, double> PlotPanel::y_range(int pi) const {
+  const Plot& p = *plots_[static_cast<size_t>(pi)];
+  return {p.y->min(), p.y->max()};
+}
+
+void PlotPanel::set_time_origin(qint64 origin_us) {
+  origin_ = origin_us;
+  origin_set_ = true;
+  for (Plot* p : plots_) redraw(*p);
+  set_cursor(cursor_);
 }
 
 void PlotPanel::set_cursor(qint64 t) {

@@ -54,6 +54,12 @@ class PlotPanel : public QWidget {
   // Time range every plot shows (linked zoom), microseconds.
   void set_visible(qint64 t0_us, qint64 t1_us);
   void set_cursor(qint64 t_us);
+  // The x axes show seconds since this time (the application's one time base).
+  // Until it is set, the first plot's first sample.
+  void set_time_origin(qint64 origin_us);
+  qint64 time_origin() const { return origin_; }
+  // The y axis range of plot p (for tests).
+  std::pair<double, double> y_range(int p) const;
   // The value of series `s` of plot `p` at time t (linear interpolation; NaN outside).
   double value_at(int p, int s, qint64 t_us) const;
   // Points drawn for series s of plot p (after decimation).
@@ -75,10 +81,13 @@ class PlotPanel : public QWidget {
   struct Plot;
   void redraw(Plot& p);
   void apply_style(Plot& p);
+  // Sets plot p's y axis to show [lo, hi] (the data's extent).
+  void set_y_range(Plot* p, double lo, double hi);
   std::vector<Plot*> plots_;
   QVBoxLayout* layout_;
   qint64 t0_ = 0, t1_ = 1, cursor_ = 0;
   qint64 origin_ = 0;  // x axis shows seconds since this time
+  bool origin_set_ = false;
   double text_scale_ = 1.0;
 };
 

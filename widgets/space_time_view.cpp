@@ -11,7 +11,10 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkUnsignedCharArray.h>
+#include <QString>
 #include <vtkCubeAxesActor.h>
+#include <vtkStringArray.h>
+#include <string>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkProperty.h>
@@ -108,8 +111,19 @@ void SpaceTimeView::update_axes() {
   axes_->SetXAxisRange(0, width_);
   axes_->SetYAxisRange(0, height_);
   axes_->SetZAxisRange(t0_ms_, t1_ms_);
+  // The y axis runs nearly along the line of sight in the default view, where its
+  // tick labels print over each other: its extent goes into the title instead.
+  auto ends = vtkSmartPointer<vtkStringArray>::New();
+  ends->InsertNextValue("0");
+  ends->InsertNextValue(std::to_string(static_cast<int>(height_)));
+  axes_->SetAxisLabels(1, ends);
   update_playhead();
   window_->Render();
+}
+
+int SpaceTimeView::y_axis_label_count() const {
+  vtkStringArray* labels = axes_->GetAxisLabels(1);
+  return labels ? static_cast<int>(labels->GetNumberOfValues()) : -1;
 }
 
 double SpaceTimeView::depth() const { return std::max(width_, height_); }

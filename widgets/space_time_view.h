@@ -23,6 +23,9 @@ namespace saccade::widgets {
 class SpaceTimeView : public QWidget {
   Q_OBJECT
  public:
+  // The labels drawn on the y axis (its two ends: it runs nearly along the line of
+  // sight in the default view, where more print over each other). For tests.
+  int y_axis_label_count() const;
   explicit SpaceTimeView(QWidget* parent = nullptr);
   ~SpaceTimeView() override;
 

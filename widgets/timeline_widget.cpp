@@ -139,11 +139,16 @@ void TimelineWidget::paintEvent(QPaintEvent*) {
   QFont f = p.font();
   f.setPointSizeF(8);
   p.setFont(f);
-  const double first = std::ceil(v0_ * 1e-6 / stepsz) * stepsz;
-  for (double ts = first; ts <= v1_ * 1e-6; ts += stepsz) {
-    const int x = x_of(static_cast<qint64>(std::llround(ts * 1e6)));
+  // Ticks at round times since the origin.
+  const double first = std::ceil((v0_ - origin_) * 1e-6 / stepsz) * stepsz;
+  for (double ts = first; ts <= (v1_ - origin_) * 1e-6 + 1e-12; ts += stepsz) {
+    const int x = x_of(origin_ + static_cast<qint64>(std::llround(ts * 1e6)));
     p.drawLine(x, s.bottom() + 6, x, s.bottom() + 9);
-    p.drawText(QRect(x - 45, s.bottom() + 9, 90, 14), Qt::AlignHCenter, QString::number(ts, 'f', stepsz < 0.01 ? 4 : stepsz < 1 ? 3 : 1) + " s");
+    // Centred on its tick, but kept inside the widget (the first and last labels).
+    const QString label = QString::number(std::abs(ts) < 0.5 * stepsz ? 0.0 : ts, 'f', stepsz < 0.01 ? 4 : stepsz < 1 ? 3 : 1) + " s";
+    const int w = p.fontMetrics().horizontalAdvance(label) + 4;
+    const int left = std::clamp(x - w / 2, 0, std::max(0, width() - w));
+    p.drawText(QRect(left, s.bottom() + 9, w, 14), Qt::AlignHCenter, label);
   }
   // Playhead.
   const int xp = x_of(t_);
@@ -151,6 +156,11 @@ void TimelineWidget::paintEvent(QPaintEvent*) {
     p.setPen(QPen(QColor(255, 255, 255), 2));
     p.drawLine(xp, s.top(), xp, s.bottom());
   }
+}
+
+void TimelineWidget::set_time_origin(qint64 origin_us) {
+  origin_ = origin_us;
+  update();
 }
 
 void TimelineWidget::mousePressEvent(QMouseEvent* e) {

@@ -20,6 +20,9 @@ class TimelineWidget : public QWidget {
   // Events whose rate is drawn; not owned, must outlive the widget's use (null clears).
   void set_events(const EventBuffer* events);
   void set_time(qint64 t_us);
+  // The ticks are labelled in seconds since this time (the application's time base).
+  void set_time_origin(qint64 origin_us);
+  qint64 time_origin() const { return origin_; }
   void set_visible(qint64 t0_us, qint64 t1_us);
   void set_in_out(qint64 t0_us, qint64 t1_us);
   // Times to mark under the strip (RGB frames, ground truth, estimates).
@@ -54,6 +57,7 @@ class TimelineWidget : public QWidget {
 
   const EventBuffer* events_ = nullptr;
   qint64 t_ = 0, v0_ = 0, v1_ = 1, in_ = 0, out_ = 1;
+  qint64 origin_ = 0;  // tick labels: seconds since this
   std::vector<qint64> markers_, keyframes_;
   std::vector<std::pair<qint64, qint64>> coverage_;
   QString coverage_label_;

@@ -1,6 +1,7 @@
 // saccade-cli render INPUT [--at T_US] [--window-us W] [--palette P] -o PNG:
 // a picture of the sequence at one time: the event window ending there, the
 // RGB frame nearest to it, and the ground-truth (or given) boxes on both.
+#include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -36,7 +37,9 @@ class RenderCommand final : public Command {
     sub_ = app.add_subcommand("render", "Draw the events, the RGB frame and the boxes of a sequence at one time to a PNG");
     sub_->add_option("INPUT", in_, "Session or event recording")->required();
     sub_->add_option("-o,--output", out_, "PNG to write")->required();
-    sub_->add_option("--at", at_us_, "Time of the picture, us (default: the middle of the recording)");
+    sub_->add_option("--at", at_us_, "Time of the picture on the sensor's clock, us (default: the middle of the recording)");
+    sub_->add_flag("--absolute-time", absolute_time_,
+                   "Caption the sensor's clock (default: seconds since the recording's start, as the workstation)");
     sub_->add_option("--window-us", window_us_, "Length of the event window ending at --at, us")->capture_default_str();
     sub_->add_option("--palette", palette_, "dark, light, coolwarm or gray")->capture_default_str();
     sub_->add_option("--representation", rep_, "polarity, count, time-surface or linear-time-surface")->capture_default_str();
@@ -95,11 +98,19 @@ class RenderCommand final : public Command {
       DrawBoxes(&rgb, io::BoxesNear(boxes, (*frames)->timestamps()[k], "rgb"), scale);
       cv::hconcat(events, rgb, panel);
     }
-    const std::string caption = "t = " + std::to_string(t) + " us, window " + std::to_string(window_us_) + " us, " +
+    // The workstation's time base: seconds since the recording's start, the sensor's clock beside it.
+    char when[96];
+    if (absolute_time_)
+      std::snprintf(when, sizeof when, "t = %.6f s (sensor clock)", t * 1e-6);
+    else
+      std::snprintf(when, sizeof when, "t = %.3f s (sensor clock %lld us)", (t - info.t_first_us) * 1e-6,
+                    static_cast<long long>(t));
+    const std::string caption = std::string(when) + ", window " + std::to_string(window_us_) + " us, " +
                                 std::to_string(window.size()) + " events";
     cv::putText(panel, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
     if (!cv::imwrite(out_, panel)) return Fail(Status::IoError("cannot write " + out_));
-    ctx_.out << "wrote " << out_ << " (" << panel.cols << "x" << panel.rows << ", " << window.size() << " events)\n";
+    ctx_.out << "wrote " << out_ << " (" << panel.cols << "x" << panel.rows << ", " << window.size() << " events; "
+             << when << ")\n";
     return kExitOk;
   }
 
@@ -107,6 +118,7 @@ class RenderCommand final : public Command {
   std::string in_, out_, palette_ = "dark", rep_ = "polarity", boxes_, frames_;
   std::optional<int64_t> at_us_;
   int64_t window_us_ = 10000;
+  bool absolute_time_ = false;
   InputArgs input_;
 };
 

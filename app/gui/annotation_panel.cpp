@@ -68,7 +68,9 @@ AnnotationPanel::AnnotationPanel(AnnotationController* c, std::vector<Annotation
     auto* b = new QPushButton(text, this);
     b->setToolTip(tip);
     connect(b, &QPushButton::clicked, this, [fn] { fn(); });
-    grid->addWidget(b, r, col);
+    // Laid out in two columns (given as three): the dock stays narrow and no text is cut.
+    const int index = r * 3 + col;
+    grid->addWidget(b, index / 2, index % 2);
   };
   const auto arm = [this](bool shape) {
     for (AnnotationTool* t : tools_) t->arm_drawing(shape);

@@ -36,10 +36,10 @@ DetectionPanel::DetectionPanel(widgets::PlotPanel* plots, QWidget* parent)
   layout->addWidget(new QLabel("<b>Detection</b>", this));
   auto* form = new QFormLayout();
   method_ = new QComboBox(this);
-  method_->addItem("Region proposals: DBSCAN (paper 001)", static_cast<int>(DetectionMethod::kDbscan));
-  method_->addItem("Obstacles: MREQ (paper 002)", static_cast<int>(DetectionMethod::kMreq));
-  method_->addItem("Obstacles: FAST (time image)", static_cast<int>(DetectionMethod::kFast));
-  method_->addItem("Obstacles: Falanga (DBSCAN)", static_cast<int>(DetectionMethod::kFalanga));
+  method_->addItem("DBSCAN proposals (001)", static_cast<int>(DetectionMethod::kDbscan));
+  method_->addItem("MREQ obstacles (002)", static_cast<int>(DetectionMethod::kMreq));
+  method_->addItem("FAST time image", static_cast<int>(DetectionMethod::kFast));
+  method_->addItem("Falanga (DBSCAN)", static_cast<int>(DetectionMethod::kFalanga));
   method_->setToolTip("DBSCAN clusters each window's active pixels into boxes; MREQ compensates ego-motion (IMU, "
                       "odometry, depth) and finds the moving obstacle in the Most Recent Event Queue image");
   form->addRow("Method", method_);

@@ -9,6 +9,7 @@
 #include "app/gui/app_options.h"
 #include "app/gui/detection_panel.h"
 #include "app/gui/main_window.h"
+#include "app/gui/theme.h"
 #include "app/gui/screenshot.h"
 #include "app/gui/session_controller.h"
 #include "app/gui/ttc_job.h"
@@ -30,8 +31,7 @@ int main(int argc, char** argv) {
     return help_shown ? 0 : 2;
   }
 
-  QFile theme(":/saccade/themes/dark.qss");
-  if (theme.open(QIODevice::ReadOnly)) app.setStyleSheet(QString::fromUtf8(theme.readAll()));
+  saccade::app::ApplyAppTheme(&app);
   QApplication::setWindowIcon(QIcon(":/saccade/icons/saccade.svg"));
 
   saccade::app::MainWindow window;

@@ -4,6 +4,7 @@
 #include <QActionGroup>
 #include <QApplication>
 #include <QDockWidget>
+#include <QComboBox>
 #include <QScrollArea>
 #include <QLabel>
 #include <QMenuBar>
@@ -29,6 +30,7 @@
 #include "app/gui/demo_controller.h"
 #include "app/gui/detection_panel.h"
 #include "app/gui/recent_files.h"
+#include "app/gui/dock_fit.h"
 #include "app/gui/sequence_job.h"
 #include "app/gui/text_import_dialog.h"
 #include "app/gui/sequence_views.h"
@@ -76,6 +78,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   build_docks();
   views_ = std::make_unique<SequenceViews>(event_view_, frame_view_, space_time_);
   views_->set_depth_view(depth_view_);
+  // One time base for the captions, the timeline, the plots and the status line.
+  connect(timeline_, &TimelineController::time_origin_changed, this, [this](qint64 origin) {
+    views_->set_time_origin(origin);
+    plots_->set_time_origin(origin);
+    if (views_->sequence()) views_->show(timeline_->time());
+  });
   demo_ = new DemoController(this, event_view_, frame_view_);
   build_menus();
   mode_label_ = new QLabel(this);
@@ -244,7 +252,7 @@ void MainWindow::build_docks() {
   pipelines->setWidgetResizable(true);
   pipelines->setFrameShape(QFrame::NoFrame);
   pipelines->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-  pipelines->setMinimumWidth(270);
+  FitScrollToForm(pipelines);
   add_dock("PipelinesDock", "Pipelines", pipelines, Qt::LeftDockWidgetArea);
   log_view_ = new widgets::LogView(this);
   add_dock("LogDock", "Log", log_view_, Qt::BottomDockWidgetArea);
@@ -306,6 +314,12 @@ void MainWindow::build_menus() {
   });
   reset_zoom->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_0));
   Add3dViewMenu(view, views_.get(), [this] { space_time_->reset_camera(); }, [this] { session_->mark_modified(); });
+  view->addSeparator();
+  QAction* absolute = view->addAction("Sensor's absolute &clock");
+  absolute->setObjectName("time-absolute");
+  absolute->setCheckable(true);
+  absolute->setToolTip("Show times on the sensor's own clock instead of since the recording's start (every view)");
+  connect(absolute, &QAction::toggled, timeline_, &TimelineController::set_absolute_time);
 
   QMenu* modes = menuBar()->addMenu("&Mode");
   mode_actions_ = new QActionGroup(this);
@@ -383,7 +397,7 @@ void MainWindow::build_annotation() {
   scroll->setWidgetResizable(true);
   scroll->setFrameShape(QFrame::NoFrame);
   scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-  scroll->setMinimumWidth(300);
+  FitScrollToForm(scroll);
   add_dock("AnnotationsDock", "Annotations", scroll, Qt::RightDockWidgetArea);
   tabifyDockWidget(docks_["SpaceTimeDock"], docks_["AnnotationsDock"]);
   docks_["SpaceTimeDock"]->raise();
@@ -599,6 +613,8 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
   event_stack_->setCurrentWidget(event_view_);
   frame_stack_->setCurrentWidget(seq->frames ? static_cast<QWidget*>(frame_view_) : frame_panel_);
   if (!seq->frames) frame_panel_->set_message("RGB: no frames", "This sequence has no RGB stream.");
+  // Without RGB frames the event view takes the whole central area (back when frames are added).
+  frame_stack_->setVisible(seq->frames != nullptr);
   statusBar()->showMessage(views_->summary());
   setWindowTitle("Saccade - " + QString::fromStdString(seq->path));
   current_path_ = QString::fromStdString(seq->path);

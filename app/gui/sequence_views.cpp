@@ -220,7 +220,7 @@ QString SequenceViews::event_readout(QPointF pos) const {
   const Event* last = readout_last_[p] >= 0 ? &shown_[static_cast<size_t>(readout_last_[p])] : nullptr;
   QString s = QString("x %1, y %2: %3 event%4 in the window").arg(x).arg(y).arg(n).arg(n == 1 ? "" : "s");
   if (last)
-    s += QString(", last at t = %1 s (%2)").arg((last->t_us - info.t_first_us) * 1e-6, 0, 'f', 6).arg(last->polarity ? "ON" : "OFF");
+    s += QString(", last at t = %1 s (%2)").arg((last->t_us - origin_us_) * 1e-6, 0, 'f', 6).arg(last->polarity ? "ON" : "OFF");
   return s;
 }
 
@@ -313,7 +313,7 @@ void SequenceViews::show(int64_t t) {
                                                                   : "IWE, unwarped (no motion model: estimate TTC at the playhead)")
                                 : mreq_ ? QString("MREQ (K = %1)").arg(detect::ObstacleParams().queue_k)
                                         : QString(repr::RepresentationName(rep_)))
-                           .arg((t - info.t_first_us) * 1e-6, 0, 'f', 3)
+                           .arg((t - origin_us_) * 1e-6, 0, 'f', 3)
                            .arg(extent)
                            .arg(win.size())
                            .arg(noise_.any() || roi_ ? QString(" of %1%2%3")
@@ -361,7 +361,7 @@ void SequenceViews::show(int64_t t) {
       frames_->set_caption(
           QString("RGB frame %1  t = %2 s%3")
               .arg(k)
-              .arg((frame_t - info.t_first_us) * 1e-6, 0, 'f', 3)
+              .arg((frame_t - origin_us_) * 1e-6, 0, 'f', 3)
               .arg(shift != 0 ? QString("  (offset %1 ms)").arg(shift / 1000.0) : QString()));
     }
   }
@@ -371,7 +371,6 @@ void SequenceViews::show(int64_t t) {
 
 void SequenceViews::show_depth(int64_t t) {
   if (!depth_view_ || !seq_->depth || seq_->depth->size() == 0) return;
-  const auto& info = seq_->events->info;
   const int64_t shift = stream_offset_us("depth");
   const size_t k = seq_->depth->nearest(t - shift);
   if (shown_depth_ == static_cast<int64_t>(k)) return;  // reset when the offset changes
@@ -384,7 +383,7 @@ void SequenceViews::show_depth(int64_t t) {
   depth_view_->set_image(ToQImage(DepthColourImage(*img, &max_m)));
   depth_view_->set_caption(QString("Depth frame %1  t = %2 s  (to %3 m)")
                                .arg(k)
-                               .arg((seq_->depth->timestamps()[k] + shift - info.t_first_us) * 1e-6, 0, 'f', 3)
+                               .arg((seq_->depth->timestamps()[k] + shift - origin_us_) * 1e-6, 0, 'f', 3)
                                .arg(max_m, 0, 'f', 2));
   shown_depth_ = static_cast<int64_t>(k);
 }

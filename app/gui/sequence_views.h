@@ -93,6 +93,10 @@ class SequenceViews {
   SequenceViews(widgets::ImageView* events, widgets::ImageView* frames, widgets::SpaceTimeView* space_time);
 
   void set_sequence(std::shared_ptr<Sequence> seq);
+  // The captions and read-outs show seconds since this time (the timeline's
+  // time base: the recording's start, or the sensor's zero).
+  void set_time_origin(int64_t origin_us) { origin_us_ = origin_us; }
+  int64_t time_origin() const { return origin_us_; }
   // The view of the depth stream (the frame nearest to the playhead, coloured by
   // distance); null: none.
   void set_depth_view(widgets::ImageView* depth) { depth_view_ = depth; }
@@ -162,6 +166,7 @@ class SequenceViews {
   QString summary() const;
 
  private:
+  int64_t origin_us_ = 0;
   widgets::ImageView* events_;
   widgets::ImageView* frames_;
   widgets::SpaceTimeView* space_time_;

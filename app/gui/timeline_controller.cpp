@@ -20,7 +20,14 @@ void TimelineController::set_range(qint64 t0, qint64 t1) {
   emit visible_changed(visible_.begin_us, visible_.end_us);
   emit in_out_changed(in_out_.begin_us, in_out_.end_us);
   t_us_ = std::clamp<qint64>(t_us_, range_.begin_us, range_.end_us);
+  emit time_origin_changed(time_origin());
   emit time_changed(t_us_);
+}
+
+void TimelineController::set_absolute_time(bool absolute) {
+  if (absolute == absolute_) return;
+  absolute_ = absolute;
+  emit time_origin_changed(time_origin());
 }
 
 void TimelineController::seek(qint64 t) {

@@ -25,6 +25,11 @@ class TimelineController : public QObject {
   bool playing() const { return timer_.isActive(); }
   double speed() const { return speed_; }
   bool loop() const { return loop_; }
+  // The one time base every read-out uses: times are shown as seconds since this
+  // origin, the recording's first event by default, or the sensor's own zero with
+  // absolute_time (View > Sensor's absolute clock).
+  qint64 time_origin() const { return absolute_ ? 0 : range_.begin_us; }
+  bool absolute_time() const { return absolute_; }
 
  public slots:
   void seek(qint64 t_us);
@@ -38,6 +43,7 @@ class TimelineController : public QObject {
   void toggle_play();
   void set_speed(double speed);  // clamped to [0.001, 10]
   void set_loop(bool loop) { loop_ = loop; }
+  void set_absolute_time(bool absolute);
   // Advances playback by `wall_ms` of wall time (the timer calls it; tests too).
   void advance(double wall_ms);
 
@@ -46,6 +52,7 @@ class TimelineController : public QObject {
   void visible_changed(qint64 t0_us, qint64 t1_us);
   void in_out_changed(qint64 t0_us, qint64 t1_us);
   void play_state_changed(bool playing);
+  void time_origin_changed(qint64 origin_us);
 
  private:
   TimeRange range_{0, 1};
@@ -54,6 +61,7 @@ class TimelineController : public QObject {
   qint64 t_us_ = 0;
   double speed_ = 1.0;
   bool loop_ = true;
+  bool absolute_ = false;
   double carry_us_ = 0;  // sub-microsecond remainder of slow-motion playback
   QTimer timer_;
   QElapsedTimer clock_;

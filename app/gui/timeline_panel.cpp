@@ -16,6 +16,7 @@ namespace saccade::app {
 TimelinePanel::TimelinePanel(TimelineController* c, QWidget* window, QWidget* parent)
     : QWidget(parent), c_(c), timeline_(new widgets::TimelineWidget(this)), play_(new QToolButton(this)),
       speed_(new QComboBox(this)), label_(new QLabel(this)) {
+  label_->setObjectName("TimelineTime");
   play_->setText("Play");
   play_->setToolTip("Play / pause (Space)");
   for (double s : {0.001, 0.01, 0.1, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0})
@@ -39,6 +40,10 @@ TimelinePanel::TimelinePanel(TimelineController* c, QWidget* window, QWidget* pa
           [this](int i) { c_->set_speed(speed_->itemData(i).toDouble()); });
   connect(c_, &TimelineController::play_state_changed, this, [this](bool on) { play_->setText(on ? "Pause" : "Play"); });
   connect(c_, &TimelineController::time_changed, timeline_, &widgets::TimelineWidget::set_time);
+  connect(c_, &TimelineController::time_origin_changed, this, [this](qint64 o) {
+    timeline_->set_time_origin(o);
+    update_label();
+  });
   connect(c_, &TimelineController::time_changed, this, [this] { update_label(); });
   connect(c_, &TimelineController::visible_changed, timeline_, &widgets::TimelineWidget::set_visible);
   connect(c_, &TimelineController::in_out_changed, timeline_, &widgets::TimelineWidget::set_in_out);
@@ -70,7 +75,19 @@ TimelinePanel::TimelinePanel(TimelineController* c, QWidget* window, QWidget* pa
 
 void TimelinePanel::update_label() {
   const TimeRange r = c_->range();
-  label_->setText(QString("t = %1 s of %2 s").arg((c_->time() - r.begin_us) * 1e-6, 0, 'f', 4).arg(r.duration_us() * 1e-6, 0, 'f', 3));
+  const qint64 o = c_->time_origin();
+  // The time base every view uses, and the other clock beside it.
+  if (!c_->absolute_time())
+    label_->setText(QString("t = %1 s of %2 s  (sensor clock %3 s)")
+                        .arg((c_->time() - o) * 1e-6, 0, 'f', 4)
+                        .arg(r.duration_us() * 1e-6, 0, 'f', 3)
+                        .arg(c_->time() * 1e-6, 0, 'f', 6));
+  else
+    label_->setText(QString("t = %1 s (sensor clock; recording %2 .. %3 s, %4 s in)")
+                        .arg(c_->time() * 1e-6, 0, 'f', 4)
+                        .arg(r.begin_us * 1e-6, 0, 'f', 4)
+                        .arg(r.end_us * 1e-6, 0, 'f', 4)
+                        .arg((c_->time() - r.begin_us) * 1e-6, 0, 'f', 4));
 }
 
 }  // namespace saccade::app

@@ -6,6 +6,7 @@
 #include <QFile>
 #include <QFileDialog>
 #include <QFormLayout>
+#include <QGridLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
@@ -82,7 +83,8 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
   form->addRow("", fixed_box_);
   layout->addLayout(form);
 
-  auto* buttons = new QHBoxLayout();
+  // Two columns, so that the form fits a narrow dock without cutting a word.
+  auto* buttons = new QGridLayout();
   run_ = new QPushButton("Run over range", this);
   run_->setShortcut(QKeySequence("Ctrl+R"));
   run_->setToolTip("Estimate over the in/out range (or the whole sequence) in the background (Ctrl+R)");
@@ -90,9 +92,9 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
   compare_->setToolTip("Run every method over the range and fill the table");
   cancel_ = new QPushButton("Cancel", this);
   cancel_->setEnabled(false);
-  buttons->addWidget(run_);
-  buttons->addWidget(compare_);
-  buttons->addWidget(cancel_);
+  buttons->addWidget(run_, 0, 0);
+  buttons->addWidget(compare_, 0, 1);
+  buttons->addWidget(cancel_, 1, 0);
   layout->addLayout(buttons);
   progress_ = new QProgressBar(this);
   progress_->setRange(0, 1000);

@@ -29,3 +29,6 @@ vtk_module_autoinit(TARGETS app_calibration_wizard_test MODULES ${VTK_LIBRARIES}
 
 saccade_add_test(app_text_import_test GUI SOURCES text_import_test.cpp LIBS saccade_app)
 vtk_module_autoinit(TARGETS app_text_import_test MODULES ${VTK_LIBRARIES})
+
+saccade_add_test(app_layout_test GUI SOURCES layout_test.cpp LIBS saccade_app)
+vtk_module_autoinit(TARGETS app_layout_test MODULES ${VTK_LIBRARIES})

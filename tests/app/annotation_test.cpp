@@ -41,8 +41,10 @@ bool Open(MainWindow& w, const std::string& session) {
   QSignalSpy ready(&w, &MainWindow::ready);
   w.open_path(QString::fromStdString(session));
   const bool ok = ready.wait(30000) && ready[0][0].toBool();
-  // Shortcuts need the window to be the active one.
+  // Shortcuts need the window to be the active one; the views take their size
+  // (the RGB view goes when there are no frames) before a drag is placed on them.
   QApplication::setActiveWindow(&w);
+  QApplication::processEvents();
   return ok;
 }
 

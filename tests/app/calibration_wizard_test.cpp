@@ -14,6 +14,7 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDir>
+#include <algorithm>
 #include <QFileInfo>
 #include <QDockWidget>
 #include <QLineEdit>
@@ -298,7 +299,19 @@ TEST(CalibrationWizardTest, CalibratesTheSimulatedRigEndToEnd) {
   std::filesystem::create_directories(out);
   for (const char* name : {"rig.json", "rig.yml", "rig-camchain.yaml"}) {
     const std::string path = out + "/" + name;
-    ASSERT_TRUE(wiz->export_rig(QString::fromStdString(path)).ok()) << name;
+    // Kalibr holds no k3: a rig whose k3 a four-coefficient refit cannot replace is refused.
+    const bool kalibr = std::string(name).find("camchain") != std::string::npos;
+    const auto fits = calib::FitRigToFormat(*wiz->rig(), calib::RigFormat::kKalibrCamchain);
+    const bool refused = kalibr && std::any_of(fits.begin(), fits.end(), [](const calib::FormatFit& f) {
+                           return f.refitted && f.max_px > calib::kMaxFormatRefitPx;
+                         });
+    const Status st = wiz->export_rig(QString::fromStdString(path));
+    if (refused) {
+      EXPECT_FALSE(st.ok());
+      EXPECT_NE(st.message().find("--fix-k3"), std::string::npos) << st.message();
+      continue;
+    }
+    ASSERT_TRUE(st.ok()) << name << ": " << st.message();
     const auto back = calib::ReadRigFile(path);
     ASSERT_TRUE(back.ok()) << name << ": " << back.status().message();
     EXPECT_LT(calib::CompareRigs(*back, *wiz->rig()).rotation_deg, 1e-6) << name;
@@ -437,6 +450,21 @@ TEST(CalibrationWizardTest, TheExportStepSaysWhatKalibrCannotHoldBeforeWriting) 
   const Status st = wiz.export_rig(camchain);
   EXPECT_FALSE(st.ok());
   EXPECT_FALSE(QFileInfo::exists(camchain));
+}
+
+// The wizard is drawn in the workstation's dark theme (its documentation
+// screenshots come from this test binary, which applies the same theme).
+TEST(CalibrationWizardTest, TheWizardFollowsTheApplicationTheme) {
+  CalibrationWizard wiz;
+  wiz.resize(900, 600);
+  wiz.show();
+  QApplication::processEvents();
+  const QImage img = wiz.grab().toImage().convertToFormat(QImage::Format_RGB32);
+  double sum = 0;
+  for (int y = 0; y < img.height(); y += 4)
+    for (int x = 0; x < img.width(); x += 4) sum += qGray(img.pixel(x, y));
+  const double mean = sum / ((img.height() / 4 + 1) * (img.width() / 4 + 1));
+  EXPECT_LT(mean, 90) << "mean grey " << mean << ": not the dark theme";
 }
 
 }  // namespace

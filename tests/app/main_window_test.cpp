@@ -257,10 +257,22 @@ TEST(MainWindowTest, SessionsSaveAndRestoreTheWorkspaceAndAutosave) {
   const QString copy = QString::fromStdString(dir + "/elsewhere/copy.saccade");
   ASSERT_TRUE(w.session()->save_as(copy).ok());
   EXPECT_EQ(w.session()->path(), copy);
-  const auto moved = ReadSessionFile(copy.toStdString());
+  // Its entry outside the new folder needs consent like anyone's, except in this
+  // workstation, which wrote it so.
+  EXPECT_FALSE(ReadSessionFile(copy.toStdString()).ok());
+  const auto moved = ReadSessionFile(copy.toStdString(), /*allow_outside_paths=*/true);
   ASSERT_TRUE(moved.ok()) << moved.status().ToString();
   EXPECT_EQ(moved->source("events"), dir + "/ncars.dat");
   EXPECT_EQ(moved->view["playhead_us"], 55000);
+  EXPECT_TRUE(OutsideEntriesTrusted(*moved));
+  QSignalSpy reopened(&w, &MainWindow::ready);
+  w.reload();
+  ASSERT_TRUE(reopened.wait(20000));
+  EXPECT_TRUE(reopened[0][0].toBool());
+  // Changed by someone else, it is not trusted any more.
+  SessionFile edited = *moved;
+  edited.rig = "/elsewhere/rig.json";
+  EXPECT_FALSE(OutsideEntriesTrusted(edited));
 }
 
 // View > Event window by count shows the last N events whatever time they

@@ -254,6 +254,26 @@ TEST(CliDemoTest, EveryScenarioGeneratesOpensAndRenders) {
   }
 }
 
+// The render caption uses the workstation's time base: seconds since the recording's
+// start, with the sensor's clock beside it (the EVT3 sample's clock starts at 11.74 s).
+TEST(CliRenderTest, TheCaptionIsOnTheRecordingsTimeBase) {
+  const std::string dir = test::ScratchDir("render_time_base");
+  const std::string raw = test::RealData("evt3_sample.raw");
+  const auto info = test::RunProcess({SACCADE_CLI_PATH, "info", raw, "--json", "--cache-dir", dir + "/cache"});
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const int64_t first = nlohmann::json::parse(info.out)["t_first_us"].get<int64_t>();
+  ASSERT_GT(first, 11000000);
+  const std::string at = std::to_string(first + 21300);
+  auto r = test::RunProcess({SACCADE_CLI_PATH, "render", raw, "-o", dir + "/r.png", "--at", at, "--cache-dir", dir + "/cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("t = 0.021 s (sensor clock " + at + " us)"), std::string::npos) << r.out;
+  r = test::RunProcess(
+      {SACCADE_CLI_PATH, "render", raw, "-o", dir + "/a.png", "--at", at, "--absolute-time", "--cache-dir", dir + "/cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("t = 11.7"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(sensor clock)"), std::string::npos) << r.out;
+}
+
 TEST(CliDemoTest, BadScenarioOrOptionIsAUsageError) {
   auto r = test::RunProcess({SACCADE_CLI_PATH, "demo", "moon-landing", "-o", test::ScratchDir("")});
   EXPECT_EQ(r.exit_code, 2);

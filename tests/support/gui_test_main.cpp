@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "app/gui/theme.h"
 #include "engine/core/log.h"
 #include "tests/support/test_data.h"
 
@@ -15,6 +16,8 @@ int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication app(argc, argv);
+  // The workstation's theme: widgets, dialogs and screenshots look as users see them.
+  saccade::app::ApplyAppTheme(&app);
   std::srand(saccade::test::TestSeed());
   saccade::SetLogLevel(saccade::LogLevel::kWarn);
   std::printf("test seed: %u\n", saccade::test::TestSeed());
