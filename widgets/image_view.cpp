@@ -246,8 +246,13 @@ void ImageView::paintEvent(QPaintEvent*) {
     p.drawLine(c - QPointF(0, 14), c + QPointF(0, 14));
     p.drawText(c + QPointF(12, -10), m.label);
   }
-  // Insets stack in the top-right corner, below the caption's line.
-  double y = r.top() + (caption_.isEmpty() ? 6 : 12 + line);
+  // The caption wraps at word boundaries when the view is narrower than it, never
+  // cut mid-word; insets stack in the top-right corner below it.
+  const QRectF caption_box =
+      caption_.isEmpty() ? QRectF()
+                         : p.boundingRect(QRectF(r.left() + 8, r.top() + 6, std::max(40.0, r.width() - 16.0), 10 * line),
+                                          Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap, caption_);
+  double y = r.top() + (caption_.isEmpty() ? 6 : 6 + caption_box.height());
   for (const auto& [label, img] : insets_) {
     if (img.isNull()) continue;
     const double w = std::min(0.28 * r.width(), 2.0 * img.width());
@@ -280,7 +285,7 @@ void ImageView::paintEvent(QPaintEvent*) {
   }
   if (!caption_.isEmpty()) {
     p.setPen(QColor(230, 235, 245));
-    p.drawText(QRectF(r.left() + 8, r.top() + 6, r.width() - 16, line + 4), Qt::AlignLeft | Qt::AlignTop, caption_);
+    p.drawText(caption_box, Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap, caption_);
   }
 }
 

@@ -51,7 +51,7 @@ SpaceTimeView::SpaceTimeView(QWidget* parent)
 
   axes_->SetCamera(renderer_->GetActiveCamera());
   axes_->SetXTitle("x (px)");
-  axes_->SetYTitle("y (px)");
+  axes_->SetYTitle("y");  // short: the cube's vertical edge runs beside it
   axes_->SetZTitle("t (ms)");
   axes_->SetFlyModeToOuterEdges();
   axes_->SetGridLineLocation(vtkCubeAxesActor::VTK_GRID_LINES_FURTHEST);
@@ -117,6 +117,8 @@ void SpaceTimeView::update_axes() {
   ends->InsertNextValue("0");
   ends->InsertNextValue(std::to_string(static_cast<int>(height_)));
   axes_->SetAxisLabels(1, ends);
+  axes_->SetYAxisTickVisibility(false);  // its ticks would cross the title; the ends are labelled
+  axes_->SetYAxisMinorTickVisibility(false);
   update_playhead();
   window_->Render();
 }

@@ -259,7 +259,7 @@ void MainWindow::build_docks() {
   tabifyDockWidget(docks_["PlotsDock"], docks_["LogDock"]);
   docks_["PlotsDock"]->raise();
   docks_["SpaceTimeDock"]->raise();
-  resizeDocks({docks_["SpaceTimeDock"]}, {480}, Qt::Horizontal);
+  resizeDocks({docks_["SpaceTimeDock"]}, {380}, Qt::Horizontal);
   resizeDocks({docks_["PipelinesDock"]}, {260}, Qt::Horizontal);
   resizeDocks({docks_["TimelineDock"], docks_["PlotsDock"]}, {110, 220}, Qt::Vertical);
 }
@@ -401,7 +401,7 @@ void MainWindow::build_annotation() {
   add_dock("AnnotationsDock", "Annotations", scroll, Qt::RightDockWidgetArea);
   tabifyDockWidget(docks_["SpaceTimeDock"], docks_["AnnotationsDock"]);
   docks_["SpaceTimeDock"]->raise();
-  resizeDocks({docks_["SpaceTimeDock"]}, {460}, Qt::Horizontal);
+  resizeDocks({docks_["SpaceTimeDock"]}, {380}, Qt::Horizontal);
   QMenu* menu = menuBar()->addMenu("&Annotate");
   for (const char* name : {"draw", "draw-shape", "keyframe", "outside", "next-keyframe", "previous-keyframe", "occluded",
                            "lock", "hide", "delete", "copy", "paste", "propagate", "undo", "redo", "save", "shortcuts"})

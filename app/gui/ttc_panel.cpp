@@ -130,7 +130,10 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
   table_->setHorizontalHeaderLabels({"method", "estimates", "compared", "e_TTC %", "median %", "runtime ms"});
   table_->horizontalHeaderItem(2)->setToolTip(
       "Estimates in e_TTC; in brackets those left out: no finite TTC estimate / no finite ground truth");
-  table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+  // Columns as wide as their headers and values (the table scrolls sideways in a
+  // narrow dock), never squeezed until the headers are cut.
+  table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  table_->horizontalHeader()->setStretchLastSection(true);
   table_->verticalHeader()->hide();
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->setMinimumHeight(120);
