@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cctype>
-#include <iomanip>
+#include <fmt/format.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -234,10 +234,16 @@ FormatFit RefitWithoutK3(const CameraModel& c, const std::string& name) {
   if (c.distortion_model() != DistortionModel::kRadTan || d.size() < 5 || d[4] == 0.0) return fit;
   fit.refitted = true;
   std::vector<Eigen::Vector2d> xy, target;
-  constexpr int kStep = 16;
-  for (int v = 0; v <= c.height() - 1 + kStep - 1; v += kStep)
-    for (int u = 0; u <= c.width() - 1 + kStep - 1; u += kStep) {
-      const Eigen::Vector2d px(std::min(u, c.width() - 1), std::min(v, c.height() - 1));
+  // Every 16th pixel, and the last row and column (the corners, where k3 matters most).
+  const auto grid = [](int n) {
+    std::vector<int> g;
+    for (int i = 0; i < n - 1; i += 16) g.push_back(i);
+    g.push_back(n - 1);
+    return g;
+  };
+  for (int v : grid(c.height()))
+    for (int u : grid(c.width())) {
+      const Eigen::Vector2d px(u, v);
       const Eigen::Vector3d ray = c.unproject(px);
       if (!(ray.z() > 0) || !ray.allFinite()) continue;
       xy.emplace_back(ray.x() / ray.z(), ray.y() / ray.z());
@@ -270,11 +276,7 @@ FormatFit RefitWithoutK3(const CameraModel& c, const std::string& name) {
   return fit;
 }
 
-std::string Px(double v) {
-  std::ostringstream s;
-  s << std::setprecision(3) << v;
-  return s.str();
-}
+std::string Px(double v) { return fmt::format("{:.3g}", v); }
 
 }  // namespace
 
@@ -290,6 +292,7 @@ std::vector<FormatFit> FitRigToFormat(const Rig& rig, RigFormat format) {
     const CameraModel& c = i == 0 ? rig.event_camera : rig.rgb_camera;
     const std::string name = i == 0 ? "cam0 (event or left)" : "cam1 (RGB or right)";
     out.push_back(format == RigFormat::kKalibrCamchain ? RefitWithoutK3(c, name) : as_is(c, name));
+    out.back().index = i;
   }
   return out;
 }
@@ -304,7 +307,7 @@ Status WriteRigFile(const std::string& path, const Rig& rig, std::vector<std::st
   const std::vector<FormatFit> fits = FitRigToFormat(rig, *f);
   for (const FormatFit& fit : fits) {
     if (!fit.refitted) continue;
-    const bool first = &fit == &fits.front();
+    const bool first = fit.index == 0;
     const double k3 = (first ? rig.event_camera : rig.rgb_camera).distortion_coeffs()[4];
     if (fit.max_px > kMaxFormatRefitPx)
       return Status::InvalidArgument(

@@ -24,6 +24,7 @@ Result<RigFormat> RigFormatOf(const std::string& path);
 // linear least-squares fit on a 16 px grid of its pixels' rays), with how far the
 // fitted model's pixels are from the calibrated one's.
 struct FormatFit {
+  int index = 0;          // 0: the first camera (event or left), 1: the second (RGB or right)
   std::string camera;     // "cam0 (event or left)" or "cam1 (RGB or right)"
   CameraModel fitted;
   double rms_px = 0, max_px = 0;  // over the grid

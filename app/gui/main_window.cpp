@@ -79,10 +79,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   views_ = std::make_unique<SequenceViews>(event_view_, frame_view_, space_time_);
   views_->set_depth_view(depth_view_);
   // One time base for the captions, the timeline, the plots and the status line.
+  // (A load sets the origin before it shows the first window; the toggle redraws, below.)
   connect(timeline_, &TimelineController::time_origin_changed, this, [this](qint64 origin) {
     views_->set_time_origin(origin);
     plots_->set_time_origin(origin);
-    if (views_->sequence()) views_->show(timeline_->time());
   });
   demo_ = new DemoController(this, event_view_, frame_view_);
   build_menus();
@@ -319,7 +319,10 @@ void MainWindow::build_menus() {
   absolute->setObjectName("time-absolute");
   absolute->setCheckable(true);
   absolute->setToolTip("Show times on the sensor's own clock instead of since the recording's start (every view)");
-  connect(absolute, &QAction::toggled, timeline_, &TimelineController::set_absolute_time);
+  connect(absolute, &QAction::toggled, this, [this](bool on) {
+    timeline_->set_absolute_time(on);
+    if (views_->sequence()) views_->show(timeline_->time());  // the captions on the other clock
+  });
 
   QMenu* modes = menuBar()->addMenu("&Mode");
   mode_actions_ = new QActionGroup(this);

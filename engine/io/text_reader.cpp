@@ -102,6 +102,15 @@ bool LooksFractional(std::string_view s) {
   return s.find_first_of(".eE") != std::string_view::npos;
 }
 
+// The meaning of each of the first four fields, as --columns takes it ("x,y,p,t"),
+// from the field index of t, x, y, p.
+std::string ColumnsText(const std::array<int, 4>& col) {
+  static const char* kNames = "txyp";
+  std::string order(4, '?');
+  for (int c = 0; c < 4; ++c) order[static_cast<size_t>(col[static_cast<size_t>(c)])] = kNames[c];
+  return std::string{order[0], ',', order[1], ',', order[2], ',', order[3]};
+}
+
 // What the first data lines say about each of the first four fields.
 struct FieldStats {
   bool numeric = true, nondecreasing = true, integral = true, nonnegative = true;
@@ -161,10 +170,7 @@ ColumnGuess GuessColumnsFromStats(const std::array<FieldStats, 4>& st, int width
   // Not certain: the documented default stands (reading says where it fails, and
   // the workstation asks), the fits are only reported.
   if (!g.certain) g.col = def;
-  static const char* kNames = "txyp";
-  std::string order(4, '?');
-  for (int c = 0; c < 4; ++c) order[g.col[c]] = kNames[c];
-  g.columns = std::string{order[0], ',', order[1], ',', order[2], ',', order[3]};
+  g.columns = ColumnsText(g.col);
   g.why = g.certain ? "the only non-decreasing column is the time, the two-valued one the polarity"
                     : std::to_string(time_and_polarity.size()) + " column orders fit the values; read as t,x,y,p";
   return g;
@@ -477,10 +483,7 @@ class TextReader final : public EventReader {
     info_.metadata["time_unit"] = unit;
     const std::string ext = LowerExtension(path);
     info_.format = ext == ".txt" ? "txt" : "csv";
-    static const char* kNames = "txyp";
-    std::string order(4, '?');
-    for (int c = 0; c < 4; ++c) order[col_[c]] = kNames[c];
-    info_.metadata["columns"] = std::string{order[0], ',', order[1], ',', order[2], ',', order[3]};
+    info_.metadata["columns"] = ColumnsText(col_);
     return Status::Ok();
   }
 

@@ -19,6 +19,7 @@
 #include "app/gui/main_window.h"
 #include "app/gui/sequence_views.h"
 #include "app/gui/timeline_controller.h"
+#include "tests/app/open_window.h"
 #include "tests/support/test_data.h"
 #include "widgets/image_view.h"
 #include "widgets/plot_panel.h"
@@ -28,15 +29,6 @@
 namespace saccade::app {
 namespace {
 
-bool OpenShown(MainWindow& w, QSize size, const QString& path) {
-  w.set_interactive(false);
-  w.resize(size);
-  w.show();
-  QSignalSpy ready(&w, &MainWindow::ready);
-  if (path.isEmpty()) w.open_demo("forward-collision");
-  else w.open_path(path);
-  return ready.wait(60000) && ready[0][0].toBool();
-}
 
 QString Evt3Sample() { return QString::fromStdString(test::RealData("evt3_sample.raw")); }
 

@@ -39,6 +39,7 @@
 #include "widgets/image_view.h"
 #include "widgets/plot_panel.h"
 #include "widgets/timeline_widget.h"
+#include "tests/app/open_window.h"
 #include "tests/support/test_data.h"
 
 #include "app/gui/screenshot.h"
@@ -48,15 +49,6 @@
 namespace saccade::app {
 namespace {
 
-// Opens `path` in `w`, shown at `size`, and waits for it (false on failure).
-bool OpenShown(MainWindow& w, QSize size, const QString& path) {
-  w.set_interactive(false);
-  w.resize(size);
-  w.show();
-  QSignalSpy ready(&w, &MainWindow::ready);
-  w.open_path(path);
-  return ready.wait(20000) && ready[0][0].toBool();
-}
 
 TEST(MainWindowTest, HasTheDesignDocksAndModes) {
   MainWindow w;

@@ -162,15 +162,21 @@ void BM_ReadCsv(benchmark::State& state) {
 }
 BENCHMARK(BM_ReadCsv)->Unit(benchmark::kMillisecond);
 
+// The benchmark's events in packets of `n` (DV and cAER packets hold a few thousand).
+std::vector<std::vector<Event>> InPackets(size_t n) {
+  const auto& ev = Events();
+  std::vector<std::vector<Event>> out;
+  for (size_t i = 0; i < ev.size(); i += n) out.emplace_back(ev.begin() + i, ev.begin() + std::min(ev.size(), i + n));
+  return out;
+}
+
 void BM_ReadAedat4Lz4(benchmark::State& state) {
   static const std::string path = [] {
     test::Aedat4Content c;
     c.width = 1280;
     c.height = 720;
     c.compression = 1;
-    const auto& ev = Events();
-    for (size_t i = 0; i < ev.size(); i += 20000)  // DV's packets hold a few thousand events
-      c.event_packets.emplace_back(ev.begin() + i, ev.begin() + std::min(ev.size(), i + 20000));
+    c.event_packets = InPackets(20000);
     const std::string p = TempDir() + "/bench.aedat4";
     test::WriteFile(p, test::BuildAedat4(c));
     return p;
@@ -199,9 +205,7 @@ void BM_ReadAedat31(benchmark::State& state) {
   static const std::string path = [] {
     test::Aedat3Content c;
     c.source = "bench";
-    const auto& ev = Events();
-    for (size_t i = 0; i < ev.size(); i += 20000)
-      c.polarity_packets.emplace_back(ev.begin() + i, ev.begin() + std::min(ev.size(), i + 20000));
+    c.polarity_packets = InPackets(20000);
     const std::string p = TempDir() + "/bench3.aedat";
     test::WriteFile(p, test::BuildAedat31(c));
     return p;

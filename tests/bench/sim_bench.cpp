@@ -111,35 +111,34 @@ void BM_EncodePngRgbFrame1920x1200(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodePngRgbFrame1920x1200)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The workstation's built-in demo from nothing to its folder (forward-collision,
-// 3 s at scale 0.35, seed 1: what the GUI's first start waits for), every core.
-void BM_GenerateBuiltInDemo(benchmark::State& state) {
+// Generates forward-collision with `p` into a scratch folder, from nothing, each iteration.
+void GenerateForwardCollision(benchmark::State& state, const ScenarioParams& p, const char* folder) {
   const Scenario* sc = FindScenario("forward-collision");
-  ScenarioParams p;
-  p.seed = 1;
-  p.duration_s = 3.0;
-  p.options["scale"] = "0.35";
-  const std::string dir = (std::filesystem::temp_directory_path() / "saccade-bench-demo").string();
+  const std::string dir = (std::filesystem::temp_directory_path() / folder).string();
   for (auto _ : state) {
     std::filesystem::remove_all(dir);
     if (!sc || !Generate(*sc, p, dir, Progress()).ok()) state.SkipWithError("generation failed");
   }
   std::filesystem::remove_all(dir);
 }
+
+// The workstation's built-in demo from nothing to its folder (forward-collision,
+// 3 s at scale 0.35, seed 1: what the GUI's first start waits for), every core.
+void BM_GenerateBuiltInDemo(benchmark::State& state) {
+  ScenarioParams p;
+  p.seed = 1;
+  p.duration_s = 3.0;
+  p.options["scale"] = "0.35";
+  GenerateForwardCollision(state, p, "saccade-bench-demo");
+}
 BENCHMARK(BM_GenerateBuiltInDemo)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 // The whole forward-collision sequence at full resolution (10 s, seed 1, defaults:
 // `saccade-cli demo forward-collision`), every core; about a minute and a half.
 void BM_GenerateForwardCollision10s(benchmark::State& state) {
-  const Scenario* sc = FindScenario("forward-collision");
   ScenarioParams p;
   p.seed = 1;
-  const std::string dir = (std::filesystem::temp_directory_path() / "saccade-bench-fc").string();
-  for (auto _ : state) {
-    std::filesystem::remove_all(dir);
-    if (!sc || !Generate(*sc, p, dir, Progress()).ok()) state.SkipWithError("generation failed");
-  }
-  std::filesystem::remove_all(dir);
+  GenerateForwardCollision(state, p, "saccade-bench-fc");
 }
 BENCHMARK(BM_GenerateForwardCollision10s)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 

@@ -86,7 +86,9 @@ TEST(CalibrateEventCli, MorePosesTightenTheEstimateWithoutMovingItOutsideIt) {
       stds[k].push_back(s5);
       EXPECT_LT(std::abs(all["camera"][k].get<double>() - five["camera"][k].get<double>()), 2 * s5)
           << k << " without " << kPoses[drop];
-      if (k[0] == 'f') EXPECT_LT(all["camera"]["std"][k].get<double>(), s5) << k << " without " << kPoses[drop];
+      if (k[0] == 'f') {
+        EXPECT_LT(all["camera"]["std"][k].get<double>(), s5) << k << " without " << kPoses[drop];
+      }
     }
   }
   for (auto& [k, v] : stds) {
