@@ -25,6 +25,11 @@ if(SACCADE_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${SACCADE_CCACHE})
 endif()
 
+# The media module (libsaccade_media.so, opened on first use of an image or a
+# video) lives in lib/ of the build tree; every executable finds it there.
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_BUILD_RPATH ${CMAKE_BINARY_DIR}/lib)
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SaccadeHelpers)
 include(SaccadeDependencies)

@@ -5,6 +5,7 @@ add_library(saccade_cli_commands STATIC
   cli/calibrate_event.cpp
   cli/cli_app.cpp
   cli/commands.cpp
+  cli/cache_command.cpp
   cli/convert_command.cpp
   cli/demo_command.cpp
   cli/detect_command.cpp
@@ -41,6 +42,7 @@ if(SACCADE_GUI)
     gui/detection_panel.cpp
     gui/main_window.cpp
     gui/sequence_job.cpp
+    gui/cache_dialog.cpp
     gui/text_import_dialog.cpp
     gui/sequence_views.cpp
     gui/source_watcher.cpp

@@ -1,9 +1,9 @@
 #include "calibration/corners.h"
+#include "engine/core/media.h"
 
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/io/frames.h"
@@ -103,9 +103,9 @@ Result<std::vector<CornerView>> DetectCornersInFiles(const std::vector<std::stri
                                                      const CheckerboardOptions& board, Detector detector) {
   std::vector<CornerView> out;
   for (const auto& p : paths) {
-    const cv::Mat img = cv::imread(p, cv::IMREAD_GRAYSCALE);
-    if (img.empty()) return Status::InvalidArgument("cannot read the image " + p);
-    out.push_back(DetectCorners(img, board, detector, std::filesystem::path(p).filename().string()));
+    auto img = media::ReadImage(p, media::ImageMode::kGray);
+    if (!img.ok()) return Status::InvalidArgument("cannot read the image " + p + ": " + img.status().message());
+    out.push_back(DetectCorners(*img, board, detector, std::filesystem::path(p).filename().string()));
   }
   return out;
 }

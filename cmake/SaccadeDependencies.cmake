@@ -21,7 +21,13 @@ find_package(liblzf REQUIRED)
 if(NOT TARGET saccade_opencv)
   add_library(saccade_opencv INTERFACE)
   target_include_directories(saccade_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(saccade_opencv INTERFACE ${OpenCV_LIBS})
+  # imgcodecs and videoio only in the media module (engine/core/media.h) and in
+  # what uses them directly (tests, the GUI): they cost every process that links
+  # them about 0.17 s at start.
+  target_link_libraries(saccade_opencv INTERFACE opencv_core opencv_imgproc opencv_calib3d opencv_features2d
+    opencv_objdetect opencv_dnn opencv_ml)
+  add_library(saccade_opencv_media INTERFACE)
+  target_link_libraries(saccade_opencv_media INTERFACE saccade_opencv opencv_imgcodecs opencv_videoio)
   add_library(saccade_hdf5 INTERFACE)
   target_include_directories(saccade_hdf5 SYSTEM INTERFACE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
   target_link_libraries(saccade_hdf5 INTERFACE ${HDF5_C_LIBRARIES} ${HDF5_LIBRARIES})

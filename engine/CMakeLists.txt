@@ -33,9 +33,11 @@ saccade_add_library(saccade_engine
     core/camera_model.cpp
     core/event_buffer.cpp
     core/event_span.cpp
+    core/event_store.cpp
     core/json_file.cpp
     core/opencv_text.cpp
     core/log.cpp
+    core/media.cpp
     core/mapped_file.cpp
     core/ms_index.cpp
     core/parallel.cpp
@@ -47,17 +49,20 @@ saccade_add_library(saccade_engine
     io/aedat4_reader.cpp
     io/boxes.cpp
     io/csv_table.cpp
+    io/cache_dir.cpp
     io/cache_reader.cpp
     io/dat_reader.cpp
     io/frames.cpp
     io/hdf5_reader.cpp
     io/hdf5_util.cpp
+    io/hdf5_writer.cpp
     io/isolated_reader.cpp
     io/native_cache.cpp
     io/npy.cpp
     io/npy_reader.cpp
     io/open.cpp
     io/raw_decoders.cpp
+    io/raw_writers.cpp
     io/raw_header.cpp
     io/raw_reader.cpp
     io/read_options.cpp
@@ -125,7 +130,16 @@ saccade_add_library(saccade_engine
   PRIVATE_LIBS
     spdlog::spdlog saccade_hdf5 PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers tinyxml2::tinyxml2 liblzf::liblzf Ceres::ceres
 )
-add_dependencies(saccade_engine saccade_aedat4_schemas)
+add_dependencies(saccade_engine saccade_aedat4_schemas saccade_media)
+target_link_libraries(saccade_engine PRIVATE ${CMAKE_DL_LIBS})
+
+# OpenCV's image and video codecs, opened by engine/core/media.cpp on first use.
+add_library(saccade_media MODULE media/media_module.cpp)
+set_target_properties(saccade_media PROPERTIES PREFIX "lib" OUTPUT_NAME saccade_media
+  CXX_VISIBILITY_PRESET hidden)
+target_include_directories(saccade_media PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(saccade_media PRIVATE ${SACCADE_WARNINGS})
+target_link_libraries(saccade_media PRIVATE saccade_opencv_media)
 # `#pragma omp simd` reductions in the hot per-window loops (no OpenMP runtime).
 set_source_files_properties(motion/normal_flow.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 # The per-pixel selects of the obstacle images vectorise only without trapping

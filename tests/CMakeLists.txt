@@ -2,7 +2,7 @@
 if(SACCADE_TESTS)
   add_library(saccade_test_support STATIC support/test_data.cpp support/generators.cpp support/run_process.cpp support/event_encoders.cpp support/aedat4_writer.cpp support/aedat_legacy_writer.cpp support/motion_generators.cpp support/detection_scenes.cpp support/annotation_sets.cpp)
   target_include_directories(saccade_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(saccade_test_support PUBLIC saccade_engine GTest::gtest GTest::gmock
+  target_link_libraries(saccade_test_support PUBLIC saccade_engine saccade_opencv_media GTest::gtest GTest::gmock
     PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers)
 
   add_library(saccade_test_main STATIC support/gtest_main.cpp)
@@ -13,7 +13,7 @@ if(SACCADE_BENCH)
   add_executable(saccade-bench bench/bench_main.cpp)
   target_include_directories(saccade-bench PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(saccade-bench PRIVATE ${SACCADE_WARNINGS})
-  target_link_libraries(saccade-bench PRIVATE saccade_engine benchmark::benchmark)
+  target_link_libraries(saccade-bench PRIVATE saccade_engine saccade_opencv_media benchmark::benchmark)
 endif()
 
 add_subdirectory(engine)

@@ -1,10 +1,10 @@
 #include "app/cli/calibrate_event.h"
+#include "engine/core/media.h"
 
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 
 #include "app/cli/cli_app.h"
@@ -142,12 +142,11 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
     for (const auto& v : r->views) {
       if (v.image.empty()) continue;
       const std::string file = (fs::path(a.views_dir) / (SafeName(v.name) + ".png")).string();
-      if (!cv::imwrite(file, calib::DrawEventView(v, *r, *board)))
-        return Fail(ctx, Status::IoError("cannot write " + file));
+      if (Status st = media::WriteImage(file, calib::DrawEventView(v, *r, *board)); !st.ok()) return Fail(ctx, st);
     }
     const std::string file = (fs::path(a.views_dir) / "coverage.png").string();
-    if (!cv::imwrite(file, calib::DrawEventCoverage(*r, cam.width(), cam.height())))
-      return Fail(ctx, Status::IoError("cannot write " + file));
+    if (Status st = media::WriteImage(file, calib::DrawEventCoverage(*r, cam.width(), cam.height())); !st.ok())
+      return Fail(ctx, st);
   }
   const auto sd = [&](size_t i) { return i < m.intrinsics_std.size() ? nlohmann::json(m.intrinsics_std[i]) : nlohmann::json(); };
   size_t used = 0, found = 0;

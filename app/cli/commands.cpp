@@ -9,6 +9,7 @@ int Command::Fail(const Status& st) const {
 
 std::unique_ptr<Command> MakeInfoCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeConvertCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeCacheCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeDemoCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeRenderCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeTtcCommand(CommandContext ctx);
@@ -22,6 +23,7 @@ std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   std::vector<std::unique_ptr<Command>> c;
   c.push_back(MakeInfoCommand(ctx));
   c.push_back(MakeConvertCommand(ctx));
+  c.push_back(MakeCacheCommand(ctx));
   c.push_back(MakeDemoCommand(ctx));
   c.push_back(MakeRenderCommand(ctx));
   c.push_back(MakeTtcCommand(ctx));

@@ -1,9 +1,11 @@
-// saccade-cli convert IN OUT [--from T_US] [--to T_US]: rewrite a recording (or
-// a cut of it) in the format OUT's extension names.
+// saccade-cli convert IN OUT [--from T_US] [--to T_US] [--encoding evt2|evt3]
+// [--compression none|gzip|lz4|zstd] [--sync]: rewrite a recording (or a cut of
+// it) in the format OUT's extension names.
 #include <limits>
 
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
+#include "engine/io/reader.h"
 #include "engine/io/writers.h"
 
 namespace saccade::cli {
@@ -14,20 +16,32 @@ class ConvertCommand final : public Command {
  public:
   using Command::Command;
   void Register(CLI::App& app) override {
-    sub_ = app.add_subcommand("convert", "Convert a recording (or the cut --from..--to) to .csv, .txt, .h5 or .raw (EVT 2.0)");
+    sub_ = app.add_subcommand("convert", "Convert a recording (or the cut --from..--to) to .csv, .txt, .h5 or .raw (EVT 2.0 / 3.0)");
     sub_->add_option("IN", in_, "Input recording")->required();
     sub_->add_option("OUT", out_, "Output file; the writer is chosen by its extension")->required();
     sub_->add_option("--from", from_, "First microsecond to keep (default: start)");
     sub_->add_option("--to", to_, "First microsecond not to keep (default: end)");
+    sub_->add_option("--encoding", write_.encoding, "RAW output: evt2 (EVT 2.0) or evt3 (EVT 3.0)")
+        ->capture_default_str();
+    sub_->add_option("--compression", write_.compression,
+                     "HDF5 output: none, gzip (built into HDF5), lz4 or zstd (Blosc; both through the HDF5 filter plugins)")
+        ->capture_default_str();
+    sub_->add_flag("--sync", write_.sync, "Wait until the output is on disk before returning");
     AddInputOptions(sub_, &input_);
   }
 
   int Run() override {
     if (to_ <= from_) return Fail(Status::InvalidArgument("--to must be after --from"));
+    if (Status st = write_.Check(); !st.ok()) return Fail(st);
+    const std::string ext = io::LowerExtension(out_);
+    if (write_.encoding != "evt2" && ext != ".raw")
+      return Fail(Status::InvalidArgument("--encoding applies to .raw output only"));
+    if (write_.compression != "none" && ext != ".h5" && ext != ".hdf5")
+      return Fail(Status::InvalidArgument("--compression applies to .h5 / .hdf5 output only"));
     auto rec = OpenInput(in_, input_, ctx_.err);
     if (!rec.ok()) return Fail(rec.status());
     const io::WriteInput w = io::SliceForWriting(**rec, from_, to_);
-    const Status st = io::WriteByExtension(out_, w);
+    const Status st = io::WriteByExtension(out_, w, write_);
     if (!st.ok()) return Fail(st);
     ctx_.out << "wrote " << w.events.size() << " events";
     if (!w.triggers.empty()) ctx_.out << ", " << w.triggers.size() << " triggers";
@@ -41,6 +55,7 @@ class ConvertCommand final : public Command {
   int64_t from_ = std::numeric_limits<int64_t>::min();
   int64_t to_ = std::numeric_limits<int64_t>::max();
   InputArgs input_;
+  io::WriteOptions write_;
 };
 
 }  // namespace

@@ -2,10 +2,10 @@
 // a picture of the sequence at one time: the event window ending there, the
 // RGB frame nearest to it, and the ground-truth (or given) boxes on both.
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "app/cli/commands.h"
+#include "engine/core/media.h"
 #include "app/cli/input_options.h"
 #include "engine/io/boxes.h"
 #include "engine/io/frames.h"
@@ -108,7 +108,7 @@ class RenderCommand final : public Command {
     const std::string caption = std::string(when) + ", window " + std::to_string(window_us_) + " us, " +
                                 std::to_string(window.size()) + " events";
     cv::putText(panel, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
-    if (!cv::imwrite(out_, panel)) return Fail(Status::IoError("cannot write " + out_));
+    if (Status st = media::WriteImage(out_, panel); !st.ok()) return Fail(st);
     ctx_.out << "wrote " << out_ << " (" << panel.cols << "x" << panel.rows << ", " << window.size() << " events; "
              << when << ")\n";
     return kExitOk;

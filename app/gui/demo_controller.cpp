@@ -1,4 +1,5 @@
 #include "app/gui/demo_controller.h"
+#include "engine/core/media.h"
 
 #include <QApplication>
 #include <QDialog>
@@ -13,7 +14,6 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "app/gui/main_window.h"
 #include "app/gui/timeline_controller.h"
@@ -78,9 +78,9 @@ Status DemoController::export_video(const VideoExportOptions& o, const std::func
   // Even sizes: most H.264 / MPEG-4 encoders need them.
   const QSize size(w_->width() & ~1, w_->height() & ~1);
   const QString part = o.path + ".part." + (QFileInfo(o.path).suffix().isEmpty() ? "mp4" : QFileInfo(o.path).suffix());
-  cv::VideoWriter writer(part.toStdString(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), o.fps,
-                         cv::Size(size.width(), size.height()));
-  if (!writer.isOpened()) return Status::IoError(o.path.toStdString() + ": OpenCV cannot write this video");
+  auto video = media::CreateVideo(part.toStdString(), "mp4v", o.fps, cv::Size(size.width(), size.height()));
+  if (!video.ok()) return video.status();
+  media::VideoWriter& writer = **video;
   const int n = VideoFrameCount(o);
   const double step_us = 1e6 / o.fps / o.slow_motion;
   Status st;
@@ -92,13 +92,16 @@ Status DemoController::export_video(const VideoExportOptions& o, const std::func
                 static_cast<size_t>(shot.bytesPerLine()));
     cv::Mat bgr;
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    writer.write(bgr);
+    if (!writer.write(bgr)) {
+      st = Status::IoError(o.path.toStdString() + ": the encoder refused frame " + std::to_string(i));
+      break;
+    }
     if (progress && !progress(static_cast<double>(i + 1) / n)) {
       st = Status::Cancelled("video export cancelled");
       break;
     }
   }
-  writer.release();
+  video->reset();  // closes the file
   tl->seek(was);
   if (st.ok()) {
     QFile::remove(o.path);

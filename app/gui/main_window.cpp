@@ -26,6 +26,8 @@
 #include "app/gui/annotation_controller.h"
 #include "app/gui/annotation_panel.h"
 #include "app/gui/annotation_tool.h"
+#include "app/gui/cache_dialog.h"
+#include "engine/io/native_cache.h"
 #include "app/gui/calibration_wizard.h"
 #include "app/gui/demo_controller.h"
 #include "app/gui/detection_panel.h"
@@ -289,6 +291,11 @@ void MainWindow::build_menus() {
   save_as->setShortcut(QKeySequence::SaveAs);
   file->addAction("&Export plots (PNG, SVG, CSV)...", this, [this] { widgets::ExportPlotsDialog(*plots_); });
   file->addAction("Export &video (in / out range)...", this, [this] { demo_->export_video_dialog(); });
+  file->addSeparator();
+  file->addAction("&Cache settings...", this, [this] {
+    CacheDialog dialog(QString::fromStdString(io::DefaultCacheDir()), this);
+    dialog.exec();
+  })->setObjectName("cache-settings");
   file->addSeparator();
   QAction* quit = file->addAction("&Quit", this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);

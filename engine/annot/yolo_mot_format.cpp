@@ -9,13 +9,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "engine/annot/formats.h"
+#include "engine/core/media.h"
 #include "engine/annot/frame_sampling.h"
 #include "engine/core/atomic_file.h"
 
@@ -174,8 +174,9 @@ Result<ImportResult> ImportYolo(const std::string& dir, const ImportOptions& opt
       fs::path img = file;
       img.replace_extension(ext);
       if (!fs::exists(img)) continue;
-      const cv::Mat m = cv::imread(img.string(), cv::IMREAD_UNCHANGED);
-      if (m.empty()) return Status::BadInput(img.string() + ": an image beside the labels that cannot be read");
+      auto read = media::ReadImage(img.string());
+      if (!read.ok()) return Status(read.status().code(), read.status().message() + " (an image beside the labels)");
+      const cv::Mat& m = *read;
       image_sizes[frame] = m.size();
       distinct.insert({m.cols, m.rows});
       break;

@@ -11,7 +11,8 @@ Result<EventBuffer> EventBuffer::FromVector(std::vector<Event> events) {
     if (i > 0 && events[i].t_us < events[i - 1].t_us) return b.OutOfOrder(i, events[i].t_us, events[i - 1].t_us);
     if (!b.index_.add(events[i].t_us, i)) return MsIndexBuilder::SpanTooLong(i, events[i].t_us, events[0].t_us);
   }
-  b.events_ = std::move(events);
+  b.events_.reserve(events.size());
+  b.events_.append(events.data(), events.size());
   return b;
 }
 
@@ -58,7 +59,23 @@ Status EventBuffer::append(const Event& e) {
 }
 
 Status EventBuffer::append(const Event* events, size_t n) {
-  for (size_t i = 0; i < n; ++i) SACCADE_RETURN_IF_ERROR(append(events[i]));
+  SACCADE_CHECK_MSG(!mapped_, "a mapped EventBuffer is read-only");
+  // Check the whole run first, then copy it in one go; on a bad event, what came
+  // before it is kept (as one-by-one appending would).
+  const size_t base = events_.size();
+  int64_t prev = base ? events_.back().t_us : INT64_MIN;
+  for (size_t i = 0; i < n; ++i) {
+    const int64_t t = events[i].t_us;
+    Status bad;
+    if (t < prev) bad = OutOfOrder(base + i, t, prev);
+    else if (!index_.add(t, base + i)) bad = MsIndexBuilder::SpanTooLong(base + i, t, index_.first_t_us());
+    if (!bad.ok()) {
+      events_.append(events, i);
+      return bad;
+    }
+    prev = t;
+  }
+  events_.append(events, n);
   return Status::Ok();
 }
 

@@ -1,5 +1,5 @@
 // EventBuffer: owner of a time-sorted event array and its per-millisecond index,
-// held either on the heap (built by appending) or in a memory-mapped file (the
+// held either in memory (built by appending; see EventStore) or in a memory-mapped file (the
 // native cache). Spans made by span() view it without copying and must not
 // outlive it; appending may reallocate heap storage and invalidates earlier spans.
 #pragma once
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/core/event_span.h"
+#include "engine/core/event_store.h"
 #include "engine/core/mapped_file.h"
 #include "engine/core/ms_index.h"
 #include "engine/core/status.h"
@@ -64,7 +65,7 @@ class EventBuffer {
  private:
   static Status OutOfOrder(size_t i, int64_t t, int64_t t_prev);
 
-  std::vector<Event> events_;
+  EventStore events_;
   MsIndexBuilder index_;  // heap index, grown while appending
 
   std::shared_ptr<const MappedFile> mapped_;

@@ -56,6 +56,14 @@ void MappedFile::advise_sequential(size_t offset, size_t length) const {
   ::madvise(const_cast<uint8_t*>(data_) + start, end - start, MADV_SEQUENTIAL);
 }
 
+void MappedFile::release(size_t offset, size_t length) const {
+  if (!data_ || offset >= size_) return;
+  const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+  const size_t start = (offset + page - 1) / page * page;
+  const size_t end = std::min(size_, offset + length) / page * page;
+  if (end > start) ::madvise(const_cast<uint8_t*>(data_) + start, end - start, MADV_DONTNEED);
+}
+
 void MappedFile::advise_random() const {
   if (data_) ::madvise(const_cast<uint8_t*>(data_), size_, MADV_RANDOM);
 }

@@ -27,6 +27,11 @@ class MappedFile {
   // Hints the kernel about the access pattern of [offset, offset + length).
   void advise_sequential(size_t offset, size_t length) const;
   void advise_random() const;
+  // Drops the mapped pages wholly inside [offset, offset + length) from this
+  // process (a decoder done with them; the kernel's page cache keeps the data and
+  // a later access maps it again), so decoding a file does not add its size to
+  // the process's resident memory.
+  void release(size_t offset, size_t length) const;
 
  private:
   MappedFile() = default;

@@ -7,12 +7,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <sstream>
 
 #include "engine/core/mapped_file.h"
+#include "engine/core/media.h"
 #include "engine/io/aedat4/frame_generated.h"
 #include "engine/io/aedat4_format.h"
 #include "engine/io/hdf5_util.h"
@@ -105,18 +104,19 @@ class VideoSource final : public FrameSource {
     std::unique_ptr<VideoSource> s(new VideoSource());
     s->kind_ = "video";
     s->path_ = path;
-    if (!s->cap_.open(path, cv::CAP_FFMPEG) && !s->cap_.open(path))
-      return Status::BadInput(path + ": OpenCV cannot open this video");
-    s->width_ = static_cast<int>(s->cap_.get(cv::CAP_PROP_FRAME_WIDTH));
-    s->height_ = static_cast<int>(s->cap_.get(cv::CAP_PROP_FRAME_HEIGHT));
+    auto video = media::OpenVideo(path);
+    if (!video.ok()) return video.status();
+    s->cap_ = std::move(*video);
+    s->width_ = s->cap_->width();
+    s->height_ = s->cap_->height();
     if (!o.timestamps.empty()) {
       SACCADE_RETURN_IF_ERROR(ReadTimestampFile(o.timestamps, o.time_unit, &s->t_us_, nullptr));
     } else {
       // The container's presentation times: walk the stream once without decoding pixels.
-      while (s->cap_.grab()) s->t_us_.push_back(std::llround(s->cap_.get(cv::CAP_PROP_POS_MSEC) * 1000.0));
+      while (s->cap_->grab()) s->t_us_.push_back(std::llround(s->cap_->position_ms() * 1000.0));
       if (s->t_us_.empty()) return Status::BadInput(path + ": the video holds no frames");
       for (size_t i = 1; i < s->t_us_.size(); ++i) s->t_us_[i] = std::max(s->t_us_[i], s->t_us_[i - 1]);
-      s->cap_.set(cv::CAP_PROP_POS_FRAMES, 0);
+      s->cap_->seek(0);
       s->next_ = 0;
     }
     return std::unique_ptr<FrameSource>(std::move(s));
@@ -125,18 +125,18 @@ class VideoSource final : public FrameSource {
   Result<cv::Mat> read(size_t i) override {
     if (i >= t_us_.size()) return Status::InvalidArgument("frame " + std::to_string(i) + " is past the end");
     if (i != next_) {
-      cap_.set(cv::CAP_PROP_POS_FRAMES, static_cast<double>(i));
+      cap_->seek(i);
       next_ = i;
     }
     cv::Mat m;
-    if (!cap_.read(m) || m.empty()) return Status::BadInput(path_ + ": frame " + std::to_string(i) + " does not decode");
+    if (!cap_->read(&m)) return Status::BadInput(path_ + ": frame " + std::to_string(i) + " does not decode");
     ++next_;
     return m;
   }
 
  private:
   std::string path_;
-  cv::VideoCapture cap_;
+  std::unique_ptr<media::VideoReader> cap_;
   size_t next_ = 0;
 };
 
@@ -185,8 +185,9 @@ class ImageFolderSource final : public FrameSource {
 
   Result<cv::Mat> read(size_t i) override {
     if (i >= files_.size()) return Status::InvalidArgument("frame " + std::to_string(i) + " is past the end");
-    cv::Mat m = cv::imread(files_[i], cv::IMREAD_UNCHANGED);
-    if (m.empty()) return Status::BadInput(files_[i] + ": frame " + std::to_string(i) + " is missing or does not decode");
+    auto m = media::ReadImage(files_[i]);
+    if (!m.ok() && m.status().code() == StatusCode::kUnsupported) return m.status();
+    if (!m.ok()) return Status::BadInput(files_[i] + ": frame " + std::to_string(i) + " is missing or does not decode");
     return m;
   }
 

@@ -128,7 +128,19 @@ Result<std::unique_ptr<CacheWriter>> CacheWriter::Create(const std::string& fina
   if (!dir.empty()) fs::create_directories(dir, ec);
   if (ec) return Status::IoError("cannot create cache folder " + dir.string() + ": " + ec.message());
   std::unique_ptr<CacheWriter> w(new CacheWriter());
-  w->file_ = std::make_unique<AtomicFile>(final_path);
+  // Written on a thread of its own, hashed there on the way. No fsync: a cache
+  // torn by a crash fails its body checksum at the next open and is rebuilt.
+  AtomicFile::Options o;
+  o.background = true;
+  o.durable = false;
+  o.lock = true;
+  StreamHash64* hash = &w->body_hash_;
+  o.observer = [hash](uint64_t offset, const char* data, size_t n) {
+    if (offset + n <= kCacheHeaderBytes) return;
+    const size_t skip = offset < kCacheHeaderBytes ? static_cast<size_t>(kCacheHeaderBytes - offset) : 0;
+    hash->update(data + skip, n - skip);
+  };
+  w->file_ = std::make_unique<AtomicFile>(final_path, std::move(o));
   SACCADE_RETURN_IF_ERROR(w->file_->open());
   // Reserve the header block; it is written last.
   std::vector<uint8_t> zeros(kCacheHeaderBytes, 0);
@@ -148,7 +160,6 @@ Status CacheWriter::on_events(const Event* e, size_t n) {
       return MsIndexBuilder::SpanTooLong(events_ + i, e[i].t_us, index_.first_t_us());
   }
   events_ += n;
-  body_hash_.update(e, n * sizeof(Event));
   return file_->write(e, n * sizeof(Event));
 }
 
@@ -183,11 +194,8 @@ Status CacheWriter::finish(const SourceInfo& info, const SourceIdentity& id) {
   h.index_base_us = index_.base_us();
   h.index_bins = index_.bins().size();
   h.events_offset = kCacheHeaderBytes;
-  // Every section goes into the body checksum in file order.
-  const auto write = [this](const void* data, size_t n) {
-    body_hash_.update(data, n);
-    return file_->write(data, n);
-  };
+  // Every section goes into the body checksum in file order (on the writing thread).
+  const auto write = [this](const void* data, size_t n) { return file_->write(data, n); };
   h.index_offset = file_->size();
   SACCADE_RETURN_IF_ERROR(write(index_.bins().data(), index_.bins().size() * sizeof(uint64_t)));
   h.triggers_offset = file_->size();
@@ -204,6 +212,7 @@ Status CacheWriter::finish(const SourceInfo& info, const SourceIdentity& id) {
   h.meta_bytes = meta.size();
   SACCADE_RETURN_IF_ERROR(write(meta.data(), meta.size()));
   h.complete = 1;
+  SACCADE_RETURN_IF_ERROR(file_->drain());
   h.body_checksum = body_hash_.digest();
   h.header_checksum = Fnv1a64(&h, offsetof(CacheHeader, header_checksum));
   SACCADE_RETURN_IF_ERROR(file_->write_at(0, &h, sizeof(h)));

@@ -34,7 +34,7 @@ inline constexpr uint32_t kCacheHeaderBytes = 4096;
 inline constexpr const char* kCacheExtension = ".sxc";
 // Part of every cache key: bump it whenever a decoder's output changes, so that
 // caches written by the old decoder are rebuilt.
-inline constexpr int kDecoderRevision = 3;
+inline constexpr int kDecoderRevision = 4;  // 4: EVT 3.0 time-low restarts at each TIME_HIGH
 
 struct CacheHeader {
   char magic[8];
@@ -111,6 +111,7 @@ class CacheWriter final : public DecodeSink {
  private:
   CacheWriter() = default;
 
+  StreamHash64 body_hash_;  // fed by file_'s writing thread: declared first, destroyed last
   std::unique_ptr<AtomicFile> file_;  // temporary until finish() renames it into place
   uint64_t events_ = 0;
   int64_t last_t_ = INT64_MIN;
@@ -118,7 +119,6 @@ class CacheWriter final : public DecodeSink {
   std::vector<Trigger> triggers_;
   std::vector<ImuSample> imu_;
   std::vector<float> subpixel_;
-  StreamHash64 body_hash_;
 };
 
 // How MapCache checks the body (every byte after the header) against its checksum.

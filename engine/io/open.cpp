@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "engine/core/log.h"
+#include "engine/io/cache_dir.h"
 #include "engine/io/native_cache.h"
 #include "engine/io/reader.h"
 
@@ -129,7 +130,10 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
     cache_path = CachePathFor(*id, options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir);
     // The contents are checked beside the use, so that re-opening stays instant.
     auto cached = MapCache(cache_path, &id.value(), BodyCheck::kBackground);
-    if (cached.ok()) return cached;
+    if (cached.ok()) {
+      TouchCache(cache_path);  // the eviction order
+      return cached;
+    }
     if (cached.status().code() != StatusCode::kNotFound)
       LogInfo("rebuilding cache: {}", cached.status().message());
   }
@@ -138,6 +142,8 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
   if (!reader.ok()) return reader.status();
   if (!options.use_cache) return DecodeToMemory(**reader, progress);
 
+  const std::string cache_dir = options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir;
+  RemoveAbandonedTemporaries(cache_dir);
   auto writer = CacheWriter::Create(cache_path);
   if (!writer.ok()) {
     LogWarn("{}; decoding into memory instead", writer.status().message());
@@ -155,6 +161,7 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
     if (!again.ok()) return again.status();
     return InMemoryBecause(fin, DecodeToMemory(**again, progress));
   }
+  MaintainCache(cache_dir, cache_path);  // the folder's size limit, keeping this one
   auto mapped = MapCache(cache_path, &id.value(), BodyCheck::kNone);  // hashed while written
   if (!mapped.ok()) return mapped.status();
   (*mapped)->from_cache = false;  // freshly decoded

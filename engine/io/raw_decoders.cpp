@@ -175,7 +175,12 @@ class Evt21Decoder final : public RawDecoder {
 // ---------------------------------------------------------------- EVT 3.0
 class Evt3Decoder final : public RawDecoder {
  public:
-  Evt3Decoder(int w, int h) : bounds_(w, h), width_(w), height_(h) {}
+  // `time_high_restarts_low`: a changed TIME_HIGH starts its 4096 us at time-low 0,
+  // as OpenEB's decoders read it (files Saccade writes). Without it, time-low
+  // keeps its value across TIME_HIGH words and a smaller one carries a step: the
+  // reading that decodes the public EVT 3.0 sample as its reference does.
+  Evt3Decoder(int w, int h, bool time_high_restarts_low)
+      : bounds_(w, h), width_(w), height_(h), restart_low_(time_high_restarts_low) {}
   size_t word_bytes() const override { return 2; }
 
   Status decode(const uint8_t* data, size_t n, uint64_t off, EventBatch& batch) override {
@@ -231,6 +236,7 @@ class Evt3Decoder final : public RawDecoder {
         }
         case 0x8: {  // EVT_TIME_HIGH
           const uint32_t high = w & 0xFFF;
+          if (restart_low_ && (!have_time_ || high != t_high_)) t_low_ = 0;
           if (!have_time_) {
             time_base_ = static_cast<int64_t>(high) << 12;
           } else {
@@ -272,18 +278,19 @@ class Evt3Decoder final : public RawDecoder {
   bool have_time_ = false;
   uint32_t t_high_ = 0, t_low_ = 0, y_ = 0, base_x_ = 0;
   int8_t pol_ = 0;
+  bool restart_low_ = false;
   int64_t time_base_ = 0;  // time of the current TIME_HIGH, with every carry and wrap
   int64_t last_t_ = INT64_MIN;
 };
 
 }  // namespace
 
-std::unique_ptr<RawDecoder> MakeRawDecoder(RawEncoding encoding, int width, int height) {
+std::unique_ptr<RawDecoder> MakeRawDecoder(RawEncoding encoding, int width, int height, bool time_high_restarts_low) {
   switch (encoding) {
     case RawEncoding::kEvt2: return std::make_unique<Evt2Decoder>(width, height);
     case RawEncoding::kEvt21: return std::make_unique<Evt21Decoder>(width, height, false);
     case RawEncoding::kEvt21Legacy: return std::make_unique<Evt21Decoder>(width, height, true);
-    case RawEncoding::kEvt3: return std::make_unique<Evt3Decoder>(width, height);
+    case RawEncoding::kEvt3: return std::make_unique<Evt3Decoder>(width, height, time_high_restarts_low);
     case RawEncoding::kUnknown: break;
   }
   return nullptr;

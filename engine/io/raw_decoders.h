@@ -35,6 +35,9 @@ class RawDecoder {
 };
 
 // width/height bound the coordinates (0 disables the check).
-std::unique_ptr<RawDecoder> MakeRawDecoder(RawEncoding encoding, int width, int height);
+// `time_high_restarts_low` (EVT 3.0 only): see Evt3Decoder; true for files whose
+// header names Saccade as their generator.
+std::unique_ptr<RawDecoder> MakeRawDecoder(RawEncoding encoding, int width, int height,
+                                           bool time_high_restarts_low = false);
 
 }  // namespace saccade::io

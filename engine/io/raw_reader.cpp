@@ -58,7 +58,9 @@ class RawReader final : public EventReader {
   }
 
   Status decode(DecodeSink& sink, const Progress& progress) override {
-    auto dec = MakeRawDecoder(encoding_, info_.width, info_.height);
+    const auto gen = header_.keys.find("generator");
+    const bool ours = gen != header_.keys.end() && gen->second == "saccade";
+    auto dec = MakeRawDecoder(encoding_, info_.width, info_.height, ours);
     EventBatch batch(&sink);
     const uint8_t* data = file_->data();
     const size_t begin = header_.data_offset, end = file_->size();
@@ -71,6 +73,7 @@ class RawReader final : public EventReader {
       const size_t n = std::min(kChunk, (end - pos) / wb * wb);
       damage = dec->decode(data + pos, n, pos, batch);
       if (!damage.ok()) break;
+      file_->release(pos, n);
       pos += n;
       if (!progress.report(static_cast<double>(pos - begin) / std::max<size_t>(1, end - begin), "decoding"))
         return CancelledReading(info_.path);

@@ -1,14 +1,18 @@
 // Writers of event recordings: CSV (t,x,y,p in integer microseconds), Saccade
 // HDF5 (the DSEC-compatible /events/{t,x,y,p} layout plus geometry attributes,
-// triggers and IMU), and Prophesee RAW EVT 2.0 (for Prophesee tools). Every
-// writer writes to a temporary file and renames it into place, so a failed
-// write never leaves a half file under the requested name.
+// triggers and IMU), and Prophesee RAW EVT 2.0 and 3.0 (for Prophesee tools).
+// Every writer writes to a temporary file and renames it into place, so a
+// failed write never leaves a half file under the requested name. The bytes go
+// to the kernel on a thread of their own while the next buffer is formatted;
+// like cp, the writers leave the write-back to disk to the system unless asked
+// to wait for it (WriteOptions::sync).
 #pragma once
 
 #include <map>
 #include <string>
 #include <vector>
 
+#include "engine/core/atomic_file.h"
 #include "engine/core/event_span.h"
 #include "engine/core/progress.h"
 #include "engine/core/status.h"
@@ -25,12 +29,37 @@ struct WriteInput {
   std::map<std::string, std::string> metadata;  // carried into headers where the format allows
 };
 
-Status WriteCsv(const std::string& path, const WriteInput& in, const Progress& progress = Progress());
-Status WriteHdf5(const std::string& path, const WriteInput& in, const Progress& progress = Progress());
-Status WriteEvt2(const std::string& path, const WriteInput& in, const Progress& progress = Progress());
+struct WriteOptions {
+  // RAW files: "evt2" (EVT 2.0, the default) or "evt3" (EVT 3.0).
+  std::string encoding = "evt2";
+  // HDF5 datasets: "none" (contiguous, the fastest, readable everywhere), "gzip"
+  // (deflate level 1 with shuffle, built into every HDF5), "lz4" (filter 32004)
+  // or "zstd" (Blosc with zstd and byte shuffle, filter 32001, as DSEC's files);
+  // the last two through the system's HDF5 filter plugins.
+  std::string compression = "none";
+  // Wait until the file is on disk (fsync) before renaming it into place.
+  bool sync = false;
 
-// Picks the writer by the extension of `path`: .csv/.txt, .h5/.hdf5, .raw.
-Status WriteByExtension(const std::string& path, const WriteInput& in, const Progress& progress = Progress());
+  // InvalidArgument naming the bad value.
+  Status Check() const;
+};
+
+Status WriteCsv(const std::string& path, const WriteInput& in, const WriteOptions& options = {},
+                const Progress& progress = Progress());
+Status WriteHdf5(const std::string& path, const WriteInput& in, const WriteOptions& options = {},
+                 const Progress& progress = Progress());
+Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptions& options = {},
+                 const Progress& progress = Progress());
+Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptions& options = {},
+                 const Progress& progress = Progress());
+
+// Picks the writer by the extension of `path`: .csv/.txt, .h5/.hdf5, .raw (the
+// encoding from the options).
+Status WriteByExtension(const std::string& path, const WriteInput& in, const WriteOptions& options = {},
+                        const Progress& progress = Progress());
+
+// The file writer the options ask for (background writing, fsync if `sync`).
+AtomicFile::Options FileOptionsFor(const WriteOptions& options);
 
 // The slice [t0_us, t1_us) of a recording, with its triggers and IMU samples.
 WriteInput SliceForWriting(const Recording& rec, int64_t t0_us, int64_t t1_us);

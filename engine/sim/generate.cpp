@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "engine/core/log.h"
+#include "engine/core/media.h"
 #include "engine/core/parallel.h"
 #include "engine/io/boxes.h"
 #include "engine/io/native_cache.h"
@@ -118,9 +119,7 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
       // No level given, OpenCV encodes for speed (the "sub" filter, zlib level 1); on
       // frames with sensor noise, string matching finds little, so the Huffman code alone
       // is as small and half the time of level 1 with libpng's adaptive filters.
-      return cv::imwrite(path, out8, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY})
-                 ? Status::Ok()
-                 : Status::IoError("cannot write " + path);
+      return media::WriteImage(path, out8, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
     });
     list << std::fixed << std::setprecision(6) << t - spec.rgb_clock_offset_s << " " << name << "\n";
     if (!progress.report(static_cast<double>(k + 1) / n, "rendering RGB frames")) {

@@ -17,3 +17,6 @@ if(SACCADE_TESTS)
 endif()
 saccade_add_test(e2e_detect_cli_test SOURCES detect_cli_test.cpp LIBS saccade_cli_commands)
 saccade_add_test(e2e_annot_cli_test SOURCES annot_cli_test.cpp LIBS saccade_cli_commands)
+# OpenEB's standalone RAW decoders (../shared/peers/) read what Saccade writes;
+# the test compiles them into its scratch folder in the build tree.
+saccade_add_test(e2e_peer_decoder_test SOURCES peer_decoder_test.cpp LIBS saccade_engine)

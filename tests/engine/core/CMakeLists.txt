@@ -8,5 +8,6 @@ saccade_add_test(engine_core_test
     parallel_test.cpp
     progress_test.cpp
     status_test.cpp
+    storage_test.cpp
   LIBS saccade_engine
 )

@@ -1,6 +1,7 @@
 saccade_add_test(engine_io_test
   SOURCES
     aedat_legacy_test.cpp
+    cache_dir_test.cpp
     cache_test.cpp
     faults_test.cpp
     hdf5_test.cpp

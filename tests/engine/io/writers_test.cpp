@@ -3,8 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "engine/core/event_buffer.h"
 #include "tests/engine/io/io_test_util.h"
+#include "tests/support/event_encoders.h"
 #include "tests/support/generators.h"
 #include "tests/support/test_data.h"
 
@@ -102,6 +105,136 @@ TEST(WritersTest, FailedWritesLeaveNothingBehind) {
   std::vector<Event> early = {Event(-5, 1, 1, 1)};
   neg.events = EventSpan(early.data(), early.size());
   EXPECT_EQ(WriteEvt2(test::ScratchDir("n") + "/n.raw", neg).code(), StatusCode::kInvalidArgument);
+}
+
+TEST(WritersTest, CsvTextIsExact) {
+  // Times shared by several events, coordinates of every digit count, the
+  // largest coordinates a sensor has, negative times.
+  std::vector<Event> ev = {Event(-12, 0, 0, 0),      Event(0, 9, 10, 1),       Event(0, 99, 100, 0),
+                           Event(7, 999, 1000, 1),   Event(7, 9999, 8191, 1),  Event(123456789012, 65535, 1, 0)};
+  WriteInput in;
+  in.events = EventSpan(ev.data(), ev.size());
+  const std::string p = test::ScratchDir("") + "/exact.csv";
+  ASSERT_TRUE(WriteCsv(p, in).ok());
+  EXPECT_EQ(test::ReadFile(p),
+            "t,x,y,p\n-12,0,0,0\n0,9,10,1\n0,99,100,0\n7,999,1000,1\n7,9999,8191,1\n123456789012,65535,1,0\n");
+}
+
+TEST(WritersTest, LargeCsvSpansManyBuffersInOrder) {
+  // 700 k events: more than one 8 MiB buffer of text, handed to the writing thread.
+  EventBuffer b = std::move(EventBuffer::FromVector(test::RandomEvents(700000, 1280, 720, 0, 5'000'000, 3))).value();
+  WriteInput in;
+  in.events = b.span();
+  in.width = 1280;
+  in.height = 720;
+  const std::string p = test::ScratchDir("") + "/large.csv";
+  ASSERT_TRUE(WriteCsv(p, in, WriteOptions{"evt2", "none", /*sync=*/true}).ok());
+  ReadOptions o;
+  o.width = 1280;
+  o.height = 720;
+  auto r = test::OpenOrDie(p, o);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(test::ToVector(r->events.span()), test::ToVector(in.events));
+}
+
+TEST(WritersTest, Hdf5EveryCompressionReadsBack) {
+  Fixture f = Make();
+  for (const char* z : {"none", "gzip", "lz4", "zstd"}) {
+    SCOPED_TRACE(z);
+    WriteOptions o;
+    o.compression = z;
+    const std::string p = test::ScratchDir(z) + "/out.h5";
+    ASSERT_TRUE(WriteHdf5(p, f.in, o).ok());
+    auto r = test::OpenOrDie(p);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->info.width, 640);
+    EXPECT_EQ(test::ToVector(r->events.span()), test::ToVector(f.in.events));
+  }
+  // Compression makes the file smaller than the raw columns.
+  EXPECT_LT(std::filesystem::file_size(test::ScratchDir("zstd") + "/out.h5"),
+            std::filesystem::file_size(test::ScratchDir("none") + "/out.h5"));
+  WriteOptions bad;
+  bad.compression = "brotli";
+  const Status st = WriteHdf5(test::ScratchDir("bad") + "/x.h5", f.in, bad);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(st.message().find("none, gzip, lz4 or zstd"), std::string::npos);
+}
+
+TEST(WritersTest, Hdf5SlabsCoverMoreThanOneMillionEvents) {
+  EventBuffer b = std::move(EventBuffer::FromVector(test::RandomEvents(1'300'000, 640, 480, 0, 3'000'000, 5))).value();
+  WriteInput in;
+  in.events = b.span();
+  in.width = 640;
+  in.height = 480;
+  const std::string p = test::ScratchDir("") + "/slabs.h5";
+  ASSERT_TRUE(WriteHdf5(p, in).ok());
+  auto r = test::OpenOrDie(p);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(test::ToVector(r->events.span()), test::ToVector(in.events));
+}
+
+// Events that make EVT 3.0 use each of its words: runs along a row (vectors),
+// lone events, both polarities, several rows at one time, triggers, and gaps in
+// time longer than the 24-bit time base's 16.8 s wrap.
+std::vector<Event> Evt3Events() {
+  std::vector<Event> ev;
+  int64_t t = 11'750'970;  // a sensor clock that does not start at 0
+  for (int k = 0; k < 4000; ++k) {
+    const uint16_t y = static_cast<uint16_t>((k * 37) % 720);
+    const uint16_t x0 = static_cast<uint16_t>((k * 101) % 1260);
+    for (int i = 0; i < 1 + k % 14; ++i) ev.emplace_back(t, static_cast<uint16_t>(x0 + i + (i > 6)), y, k % 2);
+    if (k % 5 == 0) ev.emplace_back(t, 1279, static_cast<uint16_t>((y + 1) % 720), 1);  // another row, same time
+    t += (k % 3 == 0) ? 1 : (k % 7 == 0 ? 4096 : 37);
+    if (k == 2000) t += 40'000'000;  // 40 s without events: more than two wraps
+  }
+  return ev;
+}
+
+TEST(WritersTest, Evt3RoundTripEventForEvent) {
+  std::vector<Event> ev = Evt3Events();
+  WriteInput in;
+  in.events = EventSpan(ev.data(), ev.size());
+  in.width = 1280;
+  in.height = 720;
+  Trigger a;
+  a.t_us = ev.front().t_us + 5, a.id = 2, a.value = 1;
+  Trigger b;
+  b.t_us = ev.back().t_us, b.id = 2, b.value = 0;
+  in.triggers = {a, b};
+  in.metadata["serial_number"] = "S9";
+  const std::string p = test::ScratchDir("") + "/out3.raw";
+  WriteOptions o;
+  o.encoding = "evt3";
+  ASSERT_TRUE(WriteByExtension(p, in, o).ok());
+  auto r = test::OpenOrDie(p);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->info.format, "evt3");
+  EXPECT_EQ(r->info.width, 1280);
+  EXPECT_EQ(r->info.metadata.at("serial_number"), "S9");
+  EXPECT_EQ(test::ToVector(r->events.span()), ev);
+  ASSERT_EQ(r->triggers.size(), 2u);
+  EXPECT_EQ(r->triggers[0].t_us, a.t_us);
+  EXPECT_EQ(r->triggers[1].t_us, b.t_us);
+  EXPECT_EQ(r->triggers[1].value, 0);
+  // Vectors make the file smaller than one word per event.
+  const uint64_t bytes = std::filesystem::file_size(p);
+  EXPECT_LT(bytes, 2 * ev.size());
+}
+
+TEST(WritersTest, Evt3RefusesWhatItCannotHold) {
+  std::vector<Event> early = {Event(-5, 1, 1, 1)};
+  WriteInput in;
+  in.events = EventSpan(early.data(), early.size());
+  in.width = 640;
+  in.height = 480;
+  EXPECT_EQ(WriteEvt3(test::ScratchDir("n3") + "/n.raw", in).code(), StatusCode::kInvalidArgument);
+  in.width = 4096;
+  std::vector<Event> ok = {Event(5, 1, 1, 1)};
+  in.events = EventSpan(ok.data(), ok.size());
+  EXPECT_EQ(WriteEvt3(test::ScratchDir("n3") + "/w.raw", in).code(), StatusCode::kInvalidArgument);
+  WriteOptions o;
+  o.encoding = "evt4";
+  EXPECT_EQ(WriteByExtension(test::ScratchDir("n3") + "/e.raw", in, o).code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

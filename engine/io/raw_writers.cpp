@@ -1,0 +1,194 @@
+// Prophesee RAW writers: EVT 2.0 (32-bit words) and EVT 3.0 (16-bit words,
+// vectorised), each behind the text header Prophesee's tools read.
+#include <algorithm>
+#include <map>
+#include <vector>
+
+#include "engine/io/raw_header.h"
+#include "engine/io/writers.h"
+
+namespace saccade::io {
+
+namespace {
+
+bool Report(const Progress& p, size_t i, size_t n, const char* stage) {
+  return p.report(n ? static_cast<double>(i) / n : 1.0, stage);
+}
+
+// The RAW text header: the recording's identifying keys and its geometry.
+std::string HeaderFor(const WriteInput& in, const char* evt, const char* format) {
+  std::map<std::string, std::string> keys;
+  for (const char* k : {"serial_number", "plugin_name", "system_ID", "date", "Date", "integrator_name"})
+    if (auto it = in.metadata.find(k); it != in.metadata.end()) keys[k] = it->second;
+  keys["evt"] = evt;
+  keys["format"] = std::string(format) + ";height=" + std::to_string(in.height) + ";width=" + std::to_string(in.width);
+  keys["geometry"] = std::to_string(in.width) + "x" + std::to_string(in.height);
+  keys["generator"] = "saccade";
+  return FormatRawHeader(keys);
+}
+
+// Checks what RAW cannot hold, opens the file and writes its header.
+Status StartRaw(const WriteInput& in, const char* what, const char* evt, const char* format, AtomicFile* f) {
+  if (!in.events.empty() && in.events.front().t_us < 0)
+    return Status::InvalidArgument(std::string(what) + " cannot hold negative timestamps (first event at t=" +
+                                   std::to_string(in.events.front().t_us) + " us)");
+  if (in.width > 2048 || in.height > 2048)
+    return Status::InvalidArgument(std::string(what) + " holds coordinates up to 2047; the sensor is " +
+                                   std::to_string(in.width) + "x" + std::to_string(in.height));
+  SACCADE_RETURN_IF_ERROR(f->open());
+  return f->write(HeaderFor(in, evt, format));
+}
+
+}  // namespace
+
+Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptions& options, const Progress& progress) {
+  const EventSpan& ev = in.events;
+  AtomicFile f(path, FileOptionsFor(options));
+  SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 2.0", "2.0", "EVT2", &f));
+
+  std::vector<uint32_t> words;
+  words.reserve(1 << 16);
+  int64_t current_high = -1;
+  const auto time_high = [&](int64_t t) {
+    const int64_t high = t >> 6;
+    if (high != current_high) {
+      words.push_back((0x8u << 28) | static_cast<uint32_t>(high & 0x0FFFFFFF));
+      current_high = high;
+    }
+  };
+  size_t ti = 0;
+  for (size_t i = 0; i <= ev.size(); ++i) {
+    // Triggers go in time order between the events.
+    while (ti < in.triggers.size() && (i == ev.size() || in.triggers[ti].t_us <= ev[i].t_us)) {
+      const Trigger& tr = in.triggers[ti++];
+      if (tr.t_us < 0) continue;
+      time_high(tr.t_us);
+      words.push_back((0xAu << 28) | static_cast<uint32_t>(tr.t_us & 0x3F) << 22 |
+                      static_cast<uint32_t>(tr.id & 0x1F) << 8 | (tr.value & 1u));
+    }
+    if (i == ev.size()) break;
+    const Event& e = ev[i];
+    time_high(e.t_us);
+    words.push_back(static_cast<uint32_t>(e.polarity ? 1 : 0) << 28 | static_cast<uint32_t>(e.t_us & 0x3F) << 22 |
+                    static_cast<uint32_t>(e.x & 0x7FF) << 11 | static_cast<uint32_t>(e.y & 0x7FF));
+    if (words.size() >= (1 << 16) - 8) {
+      SACCADE_RETURN_IF_ERROR(f.write(words.data(), words.size() * 4));
+      words.clear();
+      if (!Report(progress, i, ev.size(), "writing EVT2")) return Status::Cancelled("writing cancelled");
+    }
+  }
+  SACCADE_RETURN_IF_ERROR(f.write(words.data(), words.size() * 4));
+  return f.commit();
+}
+
+
+namespace {
+
+// EVT 3.0 words (16 bits, type in bits 15..12); see FORMATS.md and the decoder.
+constexpr uint16_t kAddrY = 0x0, kAddrX = 0x2, kVectBaseX = 0x3, kVect12 = 0x4, kTimeLow = 0x6, kTimeHigh = 0x8,
+                   kExtTrigger = 0xA;
+inline uint16_t Word(uint16_t type, uint32_t payload) { return static_cast<uint16_t>(type << 12 | (payload & 0xFFF)); }
+
+// Emits the words of an EVT 3.0 stream. The 24-bit time base wraps every 2^24 us;
+// decoders count a wrap when TIME_HIGH drops by nearly its whole range (OpenEB's
+// standalone decoder: by at least 4085 of 4096 steps), so TIME_HIGH never moves
+// forward by more than 8 steps between two words: a gap in the data gets
+// intermediate TIME_HIGH words (one per 32.8 ms of gap).
+class Evt3Encoder {
+ public:
+  explicit Evt3Encoder(std::vector<uint16_t>* out) : out_(out) {}
+
+  void time(int64_t t) {
+    const int64_t high = t >> 12;
+    if (high != high_) {
+      if (high_ < 0) {
+        high_ = 0;
+        out_->push_back(Word(kTimeHigh, 0));
+      }
+      while (high - high_ > kMaxHighStep) {
+        high_ += kMaxHighStep;
+        out_->push_back(Word(kTimeHigh, static_cast<uint32_t>(high_)));
+      }
+      if (high != high_) {
+        high_ = high;
+        out_->push_back(Word(kTimeHigh, static_cast<uint32_t>(high_)));
+      }
+      low_ = -1;  // a TIME_HIGH sets the time to its base: say the low bits again
+    }
+    const int64_t low = t & 0xFFF;
+    if (low != low_) {
+      low_ = low;
+      out_->push_back(Word(kTimeLow, static_cast<uint32_t>(low)));
+    }
+  }
+  void row(uint16_t y) {
+    if (y != y_) {
+      y_ = y;
+      out_->push_back(Word(kAddrY, y));
+    }
+  }
+  void single(uint16_t x, bool on) { out_->push_back(Word(kAddrX, static_cast<uint32_t>(on) << 11 | (x & 0x7FF))); }
+  // Events at base_x + i for each bit i of `mask` (12 bits), one polarity.
+  void vector(uint16_t base_x, bool on, uint32_t mask) {
+    out_->push_back(Word(kVectBaseX, static_cast<uint32_t>(on) << 11 | (base_x & 0x7FF)));
+    out_->push_back(Word(kVect12, mask));
+  }
+  void trigger(uint8_t id, uint8_t value) { out_->push_back(Word(kExtTrigger, static_cast<uint32_t>(id & 0xF) << 8 | (value & 1))); }
+
+ private:
+  static constexpr int64_t kMaxHighStep = 8;
+  std::vector<uint16_t>* out_;
+  int64_t high_ = -1, low_ = -1;
+  int y_ = -1;
+};
+
+}  // namespace
+
+Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptions& options, const Progress& progress) {
+  const EventSpan& ev = in.events;
+  AtomicFile f(path, FileOptionsFor(options));
+  SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 3.0", "3.0", "EVT3", &f));
+
+  std::vector<uint16_t> words;
+  words.reserve(1 << 17);
+  Evt3Encoder enc(&words);
+  size_t ti = 0;
+  for (size_t i = 0; i <= ev.size();) {
+    while (ti < in.triggers.size() && (i == ev.size() || in.triggers[ti].t_us <= ev[i].t_us)) {
+      const Trigger& tr = in.triggers[ti++];
+      if (tr.t_us < 0) continue;
+      enc.time(tr.t_us);
+      enc.trigger(tr.id, tr.value);
+    }
+    if (i == ev.size()) break;
+    const Event& e = ev[i];
+    enc.time(e.t_us);
+    enc.row(e.y);
+    // A run of events at the same time, row and polarity with x rising inside
+    // 12 columns goes into one vector (two words for up to 12 events); the run
+    // keeps the events' order, so the file decodes to them one for one.
+    size_t j = i + 1;
+    uint32_t mask = 1;
+    while (j < ev.size() && ev[j].t_us == e.t_us && ev[j].y == e.y && ev[j].polarity == e.polarity &&
+           ev[j].x > ev[j - 1].x && ev[j].x < e.x + 12) {
+      mask |= 1u << (ev[j].x - e.x);
+      ++j;
+    }
+    if (j - i >= 3) {
+      enc.vector(e.x, e.polarity > 0, mask);
+    } else {
+      j = i + 1;
+      enc.single(e.x, e.polarity > 0);
+    }
+    i = j;
+    if (words.size() >= (1 << 17) - 64) {
+      SACCADE_RETURN_IF_ERROR(f.write(words.data(), words.size() * 2));
+      words.clear();
+      if (!Report(progress, i, ev.size(), "writing EVT3")) return Status::Cancelled("writing cancelled");
+    }
+  }
+  SACCADE_RETURN_IF_ERROR(f.write(words.data(), words.size() * 2));
+  return f.commit();
+}
+
+}  // namespace saccade::io
