@@ -43,10 +43,9 @@ class CacheCommand final : public Command {
         if (!v.ok()) return Fail(Status::InvalidArgument("--max-size: " + v.status().message()));
         max = *v;
       }
-      const uint64_t temporaries = io::RemoveAbandonedTemporaries(dir);
       auto r = io::PruneCache(dir, max);
       if (!r.ok()) return Fail(r.status());
-      ctx_.out << "removed " << r->removed << " cache(s), " << io::FormatByteSize(r->freed_bytes + temporaries)
+      ctx_.out << "removed " << r->removed << " cache(s), " << io::FormatByteSize(r->freed_bytes)
                << "; the folder holds " << io::FormatByteSize(r->kept_bytes) << " (limit "
                << io::FormatByteSize(max) << ")\n";
       return kExitOk;

@@ -108,34 +108,28 @@ class DetectCommand final : public Command {
   // An option the chosen method does not use is an error naming the method, not
   // silently ignored.
   Status CheckOptionsApply() const {
+    // The methods that use each group of options.
     struct Use {
-      const char* option;
       std::vector<std::string> methods;
+      std::vector<const char*> options;
     };
-    const std::vector<std::string> obstacles{"mreq", "fast", "falanga"};
     const std::vector<Use> uses = {
-        {"--step-us", {"dbscan"}},        {"--eps", {"dbscan"}},
-        {"--min-pts", {"dbscan"}},        {"--min-events", {"dbscan"}},
-        {"--min-pixels", {"dbscan"}},     {"--split-gap-px", {"dbscan"}},
-        {"--split-keep-whole", {"dbscan"}}, {"--split-fraction", {"dbscan"}},
-        {"--rgb-depth-m", {"dbscan"}},    {"--rgb-pad-px", {"dbscan"}},
-        {"--classifier", {"dbscan"}},     {"--proposal-classifier", {"dbscan"}},
-        {"--onnx-size", {"dbscan"}},      {"--labels", {"dbscan"}},
-        {"--compare", {"dbscan"}},        {"--iou", {"dbscan"}},
-        {"--gt-tol-us", {"dbscan"}},      {"--min-visibility", {"dbscan"}},
-        {"--moving-px-s", {"dbscan"}},    {"--queue-k", {"mreq"}},
-        {"--n", {"mreq"}},                {"--dt-min-us", {"mreq"}},
-        {"--dt-max-us", {"mreq"}},        {"--dt-s-us", {"mreq"}},
-        {"--fixed", {"mreq"}},            {"--mean-filter", {"mreq", "fast"}},
-        {"--opening", {"mreq", "fast"}},  {"--min-contrast", {"mreq", "fast"}},
-        {"--no-depth", {"mreq", "fast"}}, {"--min-roi-px", obstacles},
+        {{"dbscan"},
+         {"--step-us", "--eps", "--min-pts", "--min-events", "--min-pixels", "--split-gap-px", "--split-keep-whole",
+          "--split-fraction", "--rgb-depth-m", "--rgb-pad-px", "--classifier", "--proposal-classifier", "--onnx-size",
+          "--labels", "--compare", "--iou", "--gt-tol-us", "--min-visibility", "--moving-px-s"}},
+        {{"mreq"}, {"--queue-k", "--n", "--dt-min-us", "--dt-max-us", "--dt-s-us", "--fixed"}},
+        {{"mreq", "fast"}, {"--mean-filter", "--opening", "--min-contrast", "--no-depth"}},
+        {{"mreq", "fast", "falanga"}, {"--min-roi-px"}},
     };
     for (const auto& u : uses) {
-      if (sub_->get_option(u.option)->count() == 0) continue;
       if (std::find(u.methods.begin(), u.methods.end(), method_) != u.methods.end()) continue;
+      const auto given = std::find_if(u.options.begin(), u.options.end(),
+                                      [this](const char* o) { return sub_->get_option(o)->count() > 0; });
+      if (given == u.options.end()) continue;
       std::string list;
       for (const auto& m : u.methods) list += (list.empty() ? "" : ", ") + m;
-      return Status::InvalidArgument(std::string(u.option) + " is not an option of --method " + method_ +
+      return Status::InvalidArgument(std::string(*given) + " is not an option of --method " + method_ +
                                      " (it applies to " + list + ")");
     }
     // mreq's adaptive windows: the fixed window and the adaptive parameters exclude each other.

@@ -46,8 +46,13 @@ CacheDialog::CacheDialog(const QString& dir, QWidget* parent) : QDialog(parent),
   default_ = new QCheckBox("default (a tenth of the disk)");
   default_->setObjectName("CacheLimitDefault");
   connect(default_, &QCheckBox::toggled, limit_, [this](bool on) { limit_->setEnabled(!on); });
+  auto* apply = new QPushButton("&Apply");
+  apply->setObjectName("CacheApplyLimit");
+  apply->setToolTip("Store the limit (shared with saccade-cli cache limit)");
+  connect(apply, &QPushButton::clicked, this, &CacheDialog::apply_limit);
   limit_row->addWidget(limit_);
   limit_row->addWidget(default_);
+  limit_row->addWidget(apply);
   form->addRow("Size limit:", limit_row);
   layout->addLayout(form);
   result_ = new QLabel();
@@ -56,11 +61,9 @@ CacheDialog::CacheDialog(const QString& dir, QWidget* parent) : QDialog(parent),
   layout->addWidget(result_);
 
   auto* buttons = new QDialogButtonBox();
-  QPushButton* apply = buttons->addButton("&Apply limit", QDialogButtonBox::ApplyRole);
   QPushButton* prune_b = buttons->addButton("&Prune now", QDialogButtonBox::ActionRole);
   QPushButton* clear_b = buttons->addButton("C&lear cache...", QDialogButtonBox::DestructiveRole);
   buttons->addButton(QDialogButtonBox::Close);
-  connect(apply, &QPushButton::clicked, this, &CacheDialog::apply_limit);
   connect(prune_b, &QPushButton::clicked, this, &CacheDialog::prune);
   connect(clear_b, &QPushButton::clicked, this, [this] {
     if (QMessageBox::question(this, "Clear the cache",
@@ -102,15 +105,12 @@ void CacheDialog::apply_limit() {
 
 void CacheDialog::prune() {
   const std::string dir = dir_.toStdString();
-  const uint64_t temporaries = io::RemoveAbandonedTemporaries(dir);
-  auto r = io::PruneCache(dir, io::CacheSizeLimit(dir).bytes);
-  result_->setText(r.ok() ? QString("Removed %1 cache(s), %2.").arg(r->removed).arg(Size(r->freed_bytes + temporaries))
-                          : QString::fromStdString(r.status().message()));
-  refresh();
+  show_result(io::PruneCache(dir, io::CacheSizeLimit(dir).bytes));
 }
 
-void CacheDialog::clear() {
-  auto r = io::ClearCache(dir_.toStdString());
+void CacheDialog::clear() { show_result(io::ClearCache(dir_.toStdString())); }
+
+void CacheDialog::show_result(const Result<io::PruneResult>& r) {
   result_->setText(r.ok() ? QString("Removed %1 cache(s), %2.").arg(r->removed).arg(Size(r->freed_bytes))
                           : QString::fromStdString(r.status().message()));
   refresh();

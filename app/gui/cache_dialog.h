@@ -6,6 +6,8 @@
 #include <QDialog>
 #include <QString>
 
+#include "engine/io/cache_dir.h"
+
 class QCheckBox;
 class QDoubleSpinBox;
 class QLabel;
@@ -29,6 +31,8 @@ class CacheDialog : public QDialog {
   QCheckBox* default_limit() const { return default_; }
 
  private:
+  void show_result(const Result<io::PruneResult>& r);
+
   QString dir_;
   QLabel* summary_ = nullptr;
   QLabel* result_ = nullptr;

@@ -56,14 +56,15 @@ Status AtomicFile::write(const void* p, size_t n) {
   return buf_.size == kBuffer ? flush() : Status::Ok();
 }
 
-char* AtomicFile::space(size_t n) {
-  if (!buf_.data || n > kBuffer) return nullptr;
-  if (buf_.size + n > kBuffer && !flush().ok()) return nullptr;
+Result<char*> AtomicFile::space(size_t n) {
+  if (!buf_.data) return Status::IoError("writing " + path_ + ": the file was not opened");
+  if (n > kBuffer) return Status::InvalidArgument("writing " + path_ + ": more room asked than a buffer holds");
+  if (buf_.size + n > kBuffer) SACCADE_RETURN_IF_ERROR(flush());
   return buf_.data.get() + buf_.size;
 }
 
 Status AtomicFile::commit_space(size_t k) {
-  if (buf_.size + k > kBuffer) return error_.ok() ? Status::IoError("writing " + path_ + ": buffer overrun") : error_;
+  if (buf_.size + k > kBuffer) return Status::InvalidArgument("writing " + path_ + ": more bytes than space() gave");
   buf_.size += k;
   return buf_.size == kBuffer ? flush() : Status::Ok();
 }

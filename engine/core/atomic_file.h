@@ -50,8 +50,7 @@ class AtomicFile {
   Status write(const std::string& s) { return write(s.data(), s.size()); }
   // Room for at least `n` (at most kBufferBytes) bytes at the end of the buffer,
   // to format into directly; commit_space(k) then adds the k bytes written there.
-  // Null when handing over the full buffer failed (commit_space reports why).
-  char* space(size_t n);
+  Result<char*> space(size_t n);
   Status commit_space(size_t k);
   // Overwrites n bytes at `offset` of what was written so far (a header that is
   // known only at the end).

@@ -1,4 +1,5 @@
 #include "engine/core/media.h"
+#include "engine/media/module_api.h"
 
 #include <dlfcn.h>
 #include <unistd.h>

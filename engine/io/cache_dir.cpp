@@ -112,9 +112,10 @@ uint64_t RemoveAbandonedTemporaries(const std::string& dir) {
 }
 
 Result<PruneResult> PruneCache(const std::string& dir, uint64_t max_bytes, const std::string& keep) {
+  PruneResult r;
+  r.freed_bytes = RemoveAbandonedTemporaries(dir);
   auto listing = ListCache(dir);
   if (!listing.ok()) return listing.status();
-  PruneResult r;
   uint64_t total = listing->total_bytes;
   std::error_code ec;
   const fs::path keep_path = keep.empty() ? fs::path() : fs::weakly_canonical(keep, ec);
@@ -131,12 +132,7 @@ Result<PruneResult> PruneCache(const std::string& dir, uint64_t max_bytes, const
   return r;
 }
 
-Result<PruneResult> ClearCache(const std::string& dir) {
-  const uint64_t temporaries = RemoveAbandonedTemporaries(dir);
-  auto r = PruneCache(dir, 0);
-  if (r.ok()) r->freed_bytes += temporaries;
-  return r;
-}
+Result<PruneResult> ClearCache(const std::string& dir) { return PruneCache(dir, 0); }
 
 CacheLimit CacheSizeLimit(const std::string& dir) {
   if (const char* env = std::getenv("SACCADE_CACHE_MAX_SIZE"); env && *env) {
@@ -220,7 +216,6 @@ std::string FormatByteSize(uint64_t bytes) {
 }
 
 void MaintainCache(const std::string& dir, const std::string& keep) {
-  RemoveAbandonedTemporaries(dir);
   const CacheLimit limit = CacheSizeLimit(dir);
   auto r = PruneCache(dir, limit.bytes, keep);
   if (!r.ok()) {

@@ -43,10 +43,13 @@ Result<CacheListing> ListCache(const std::string& dir);
 uint64_t RemoveAbandonedTemporaries(const std::string& dir);
 
 struct PruneResult {
-  uint64_t removed = 0, freed_bytes = 0, kept_bytes = 0;
+  uint64_t removed = 0;      // caches evicted
+  uint64_t freed_bytes = 0;  // by them and by the abandoned temporaries removed
+  uint64_t kept_bytes = 0;   // the caches left
 };
-// Evicts least recently used caches until the folder holds at most `max_bytes`.
-// `keep` (a cache just written or in use) is never evicted.
+// Removes the abandoned temporaries, then evicts least recently used caches
+// until the folder holds at most `max_bytes`. `keep` (a cache just written or in
+// use) is never evicted.
 Result<PruneResult> PruneCache(const std::string& dir, uint64_t max_bytes, const std::string& keep = "");
 
 // Removes every cache and abandoned temporary in `dir`.
@@ -69,8 +72,8 @@ void TouchCache(const std::string& path);
 Result<uint64_t> ParseByteSize(const std::string& text);
 std::string FormatByteSize(uint64_t bytes);
 
-// Opening a recording calls this: temporaries removed, then the folder pruned to
-// its limit, keeping `keep`. Failures are logged, never fatal.
+// What opening a recording does after writing a new cache: PruneCache to the
+// folder's limit, keeping the new one. Failures are logged, never fatal.
 void MaintainCache(const std::string& dir, const std::string& keep);
 
 }  // namespace saccade::io

@@ -125,9 +125,10 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
 
   auto id = IdentifySource(path, options.read.decode_key());
   if (!id.ok()) return id.status();
+  const std::string cache_dir = options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir;
   std::string cache_path;
   if (options.use_cache) {
-    cache_path = CachePathFor(*id, options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir);
+    cache_path = CachePathFor(*id, cache_dir);
     // The contents are checked beside the use, so that re-opening stays instant.
     auto cached = MapCache(cache_path, &id.value(), BodyCheck::kBackground);
     if (cached.ok()) {
@@ -142,8 +143,6 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
   if (!reader.ok()) return reader.status();
   if (!options.use_cache) return DecodeToMemory(**reader, progress);
 
-  const std::string cache_dir = options.cache_dir.empty() ? DefaultCacheDir() : options.cache_dir;
-  RemoveAbandonedTemporaries(cache_dir);
   auto writer = CacheWriter::Create(cache_path);
   if (!writer.ok()) {
     LogWarn("{}; decoding into memory instead", writer.status().message());
@@ -161,7 +160,7 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
     if (!again.ok()) return again.status();
     return InMemoryBecause(fin, DecodeToMemory(**again, progress));
   }
-  MaintainCache(cache_dir, cache_path);  // the folder's size limit, keeping this one
+  MaintainCache(cache_dir, cache_path);  // abandoned temporaries, the size limit (keeping this one)
   auto mapped = MapCache(cache_path, &id.value(), BodyCheck::kNone);  // hashed while written
   if (!mapped.ok()) return mapped.status();
   (*mapped)->from_cache = false;  // freshly decoded

@@ -39,6 +39,34 @@ Status StartRaw(const WriteInput& in, const char* what, const char* evt, const c
   return f->write(HeaderFor(in, evt, format));
 }
 
+// Walks the events and the triggers in time order (a trigger before the events
+// at its time; triggers before 0 are dropped): put_trigger(trigger) for each
+// trigger, put_events(i) for the events from i on, returning the index after
+// the ones it encoded. The words go to the file whenever the buffer nearly fills.
+template <class WordT, class PutTrigger, class PutEvents>
+Status EncodeInTimeOrder(const WriteInput& in, std::vector<WordT>* words, const char* stage, const Progress& progress,
+                         AtomicFile* f, PutTrigger put_trigger, PutEvents put_events) {
+  constexpr size_t kFlushWords = size_t{1} << 16;
+  words->reserve(kFlushWords + 64);
+  const EventSpan& ev = in.events;
+  size_t ti = 0;
+  for (size_t i = 0;;) {
+    while (ti < in.triggers.size() && (i == ev.size() || in.triggers[ti].t_us <= ev[i].t_us)) {
+      const Trigger& tr = in.triggers[ti++];
+      if (tr.t_us >= 0) put_trigger(tr);
+    }
+    if (i == ev.size()) break;
+    i = put_events(i);
+    if (words->size() >= kFlushWords) {
+      SACCADE_RETURN_IF_ERROR(f->write(words->data(), words->size() * sizeof(WordT)));
+      words->clear();
+      if (!Report(progress, i, ev.size(), stage)) return Status::Cancelled("writing cancelled");
+    }
+  }
+  SACCADE_RETURN_IF_ERROR(f->write(words->data(), words->size() * sizeof(WordT)));
+  return f->commit();
+}
+
 }  // namespace
 
 Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptions& options, const Progress& progress) {
@@ -47,7 +75,6 @@ Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptio
   SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 2.0", "2.0", "EVT2", &f));
 
   std::vector<uint32_t> words;
-  words.reserve(1 << 16);
   int64_t current_high = -1;
   const auto time_high = [&](int64_t t) {
     const int64_t high = t >> 6;
@@ -56,31 +83,21 @@ Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptio
       current_high = high;
     }
   };
-  size_t ti = 0;
-  for (size_t i = 0; i <= ev.size(); ++i) {
-    // Triggers go in time order between the events.
-    while (ti < in.triggers.size() && (i == ev.size() || in.triggers[ti].t_us <= ev[i].t_us)) {
-      const Trigger& tr = in.triggers[ti++];
-      if (tr.t_us < 0) continue;
-      time_high(tr.t_us);
-      words.push_back((0xAu << 28) | static_cast<uint32_t>(tr.t_us & 0x3F) << 22 |
-                      static_cast<uint32_t>(tr.id & 0x1F) << 8 | (tr.value & 1u));
-    }
-    if (i == ev.size()) break;
-    const Event& e = ev[i];
-    time_high(e.t_us);
-    words.push_back(static_cast<uint32_t>(e.polarity ? 1 : 0) << 28 | static_cast<uint32_t>(e.t_us & 0x3F) << 22 |
-                    static_cast<uint32_t>(e.x & 0x7FF) << 11 | static_cast<uint32_t>(e.y & 0x7FF));
-    if (words.size() >= (1 << 16) - 8) {
-      SACCADE_RETURN_IF_ERROR(f.write(words.data(), words.size() * 4));
-      words.clear();
-      if (!Report(progress, i, ev.size(), "writing EVT2")) return Status::Cancelled("writing cancelled");
-    }
-  }
-  SACCADE_RETURN_IF_ERROR(f.write(words.data(), words.size() * 4));
-  return f.commit();
+  return EncodeInTimeOrder(
+      in, &words, "writing EVT2", progress, &f,
+      [&](const Trigger& tr) {
+        time_high(tr.t_us);
+        words.push_back((0xAu << 28) | static_cast<uint32_t>(tr.t_us & 0x3F) << 22 |
+                        static_cast<uint32_t>(tr.id & 0x1F) << 8 | (tr.value & 1u));
+      },
+      [&](size_t i) {
+        const Event& e = ev[i];
+        time_high(e.t_us);
+        words.push_back(static_cast<uint32_t>(e.polarity ? 1 : 0) << 28 | static_cast<uint32_t>(e.t_us & 0x3F) << 22 |
+                        static_cast<uint32_t>(e.x & 0x7FF) << 11 | static_cast<uint32_t>(e.y & 0x7FF));
+        return i + 1;
+      });
 }
-
 
 namespace {
 
@@ -150,45 +167,34 @@ Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptio
   SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 3.0", "3.0", "EVT3", &f));
 
   std::vector<uint16_t> words;
-  words.reserve(1 << 17);
   Evt3Encoder enc(&words);
-  size_t ti = 0;
-  for (size_t i = 0; i <= ev.size();) {
-    while (ti < in.triggers.size() && (i == ev.size() || in.triggers[ti].t_us <= ev[i].t_us)) {
-      const Trigger& tr = in.triggers[ti++];
-      if (tr.t_us < 0) continue;
-      enc.time(tr.t_us);
-      enc.trigger(tr.id, tr.value);
-    }
-    if (i == ev.size()) break;
-    const Event& e = ev[i];
-    enc.time(e.t_us);
-    enc.row(e.y);
-    // A run of events at the same time, row and polarity with x rising inside
-    // 12 columns goes into one vector (two words for up to 12 events); the run
-    // keeps the events' order, so the file decodes to them one for one.
-    size_t j = i + 1;
-    uint32_t mask = 1;
-    while (j < ev.size() && ev[j].t_us == e.t_us && ev[j].y == e.y && ev[j].polarity == e.polarity &&
-           ev[j].x > ev[j - 1].x && ev[j].x < e.x + 12) {
-      mask |= 1u << (ev[j].x - e.x);
-      ++j;
-    }
-    if (j - i >= 3) {
-      enc.vector(e.x, e.polarity > 0, mask);
-    } else {
-      j = i + 1;
-      enc.single(e.x, e.polarity > 0);
-    }
-    i = j;
-    if (words.size() >= (1 << 17) - 64) {
-      SACCADE_RETURN_IF_ERROR(f.write(words.data(), words.size() * 2));
-      words.clear();
-      if (!Report(progress, i, ev.size(), "writing EVT3")) return Status::Cancelled("writing cancelled");
-    }
-  }
-  SACCADE_RETURN_IF_ERROR(f.write(words.data(), words.size() * 2));
-  return f.commit();
+  return EncodeInTimeOrder(
+      in, &words, "writing EVT3", progress, &f,
+      [&](const Trigger& tr) {
+        enc.time(tr.t_us);
+        enc.trigger(tr.id, tr.value);
+      },
+      [&](size_t i) {
+        const Event& e = ev[i];
+        enc.time(e.t_us);
+        enc.row(e.y);
+        // A run of events at the same time, row and polarity with x rising inside
+        // 12 columns goes into one vector (two words for up to 12 events); the run
+        // keeps the events' order, so the file decodes to them one for one.
+        size_t j = i + 1;
+        uint32_t mask = 1;
+        while (j < ev.size() && ev[j].t_us == e.t_us && ev[j].y == e.y && ev[j].polarity == e.polarity &&
+               ev[j].x > ev[j - 1].x && ev[j].x < e.x + 12) {
+          mask |= 1u << (ev[j].x - e.x);
+          ++j;
+        }
+        if (j - i < 3) {
+          enc.single(e.x, e.polarity > 0);
+          return i + 1;
+        }
+        enc.vector(e.x, e.polarity > 0, mask);
+        return j;
+      });
 }
 
 }  // namespace saccade::io

@@ -94,11 +94,9 @@ Status WriteCsv(const std::string& path, const WriteInput& in, const WriteOption
   for (size_t i0 = 0; i0 < ev.size(); i0 += kBlock) {
     const size_t i1 = std::min(ev.size(), i0 + kBlock);
     // 4 spare bytes: the coordinate copies write four characters whatever the length.
-    char* const start = f.space(kBlock * kLineMax + 4);
-    if (!start) {
-      const Status st = f.drain();  // the writing thread's error
-      return st.ok() ? Status::IoError("writing " + path + ": no buffer") : st;
-    }
+    auto room = f.space(kBlock * kLineMax + 4);
+    if (!room.ok()) return room.status();
+    char* const start = *room;
     char* p = start;
     char* const end = start + kBlock * kLineMax + 4;
     for (size_t i = i0; i < i1; ++i) {

@@ -5,8 +5,10 @@
 #include <opencv2/videoio.hpp>
 
 #include <exception>
+#include <memory>
+#include <vector>
 
-#include "engine/core/media.h"
+#include "engine/media/module_api.h"
 
 namespace {
 

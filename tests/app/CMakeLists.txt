@@ -32,3 +32,6 @@ vtk_module_autoinit(TARGETS app_text_import_test MODULES ${VTK_LIBRARIES})
 
 saccade_add_test(app_layout_test GUI SOURCES layout_test.cpp LIBS saccade_app)
 vtk_module_autoinit(TARGETS app_layout_test MODULES ${VTK_LIBRARIES})
+
+saccade_add_test(app_cache_dialog_test GUI SOURCES cache_dialog_test.cpp LIBS saccade_app)
+vtk_module_autoinit(TARGETS app_cache_dialog_test MODULES ${VTK_LIBRARIES})

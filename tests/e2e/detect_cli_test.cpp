@@ -136,9 +136,9 @@ TEST(DetectCli, ObstacleMethodsFindTheCrossingSquare) {
     std::vector<std::string> args{"detect", dir + "/square.csv", "--size", "346x260", "--no-cache", "--method", method,
                                   "--gt", dir + "/gt.csv", "--csv", dir + "/" + method + ".csv", "--json"};
     // mreq's adaptive windows take N; the baselines run on fixed windows.
-    for (const std::string a : method == "mreq" ? std::vector<std::string>{"--n", "30"}
-                                                : std::vector<std::string>{"--window-us", "5000"})
-      args.push_back(a);
+    const std::vector<std::string> window = method == "mreq" ? std::vector<std::string>{"--n", "30"}
+                                                             : std::vector<std::string>{"--window-us", "5000"};
+    args.insert(args.end(), window.begin(), window.end());
     ASSERT_EQ(Cli(args, &out, &err), 0) << err;
     const auto j = nlohmann::json::parse(out);
     const auto& e = j["eval"];

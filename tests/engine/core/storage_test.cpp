@@ -72,8 +72,9 @@ TEST(AtomicFileTest, BackgroundWritingKeepsTheOrderAndTheObserverSeesEveryByte) 
       std::string piece(static_cast<size_t>((i * 7919) % 9000 + 1), static_cast<char>('a' + i % 26));
       ASSERT_TRUE(f.write(piece).ok());
       expect += piece;
-      char* at = f.space(100);
-      ASSERT_NE(at, nullptr);
+      auto room = f.space(100);
+      ASSERT_TRUE(room.ok());
+      char* at = *room;
       const int k = std::snprintf(at, 100, "<%u>", v++);
       ASSERT_TRUE(f.commit_space(static_cast<size_t>(k)).ok());
       expect.append(at, static_cast<size_t>(k));
