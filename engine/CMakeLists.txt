@@ -49,6 +49,7 @@ saccade_add_library(saccade_engine
     io/aedat4_reader.cpp
     io/boxes.cpp
     io/csv_table.cpp
+    io/csv_writer.cpp
     io/cache_dir.cpp
     io/cache_reader.cpp
     io/dat_reader.cpp

@@ -81,7 +81,7 @@ class CacheCommand final : public Command {
       j["entries"] = nlohmann::json::array();
       for (const auto& e : listing->entries)
         j["entries"].push_back({{"path", e.path}, {"source", e.source}, {"bytes", e.bytes},
-                                {"events", e.events}, {"last_used_s", e.last_used_s}});
+                                {"events", e.events}, {"last_used_s", e.last_used_ns / 1'000'000'000}});
       ctx_.out << j.dump(2) << "\n";
       return kExitOk;
     }
@@ -89,7 +89,7 @@ class CacheCommand final : public Command {
              << " of a " << io::FormatByteSize(limit.bytes) << " limit (" << limit.origin << ")\n";
     for (const auto& e : listing->entries) {
       char when[32] = "?";
-      const std::time_t t = static_cast<std::time_t>(e.last_used_s);
+      const std::time_t t = static_cast<std::time_t>(e.last_used_ns / 1'000'000'000);
       std::tm tm {};
       if (localtime_r(&t, &tm)) std::strftime(when, sizeof when, "%Y-%m-%d %H:%M", &tm);
       ctx_.out << "  " << when << "  " << io::FormatByteSize(e.bytes) << "  " << e.events << " events  "

@@ -6,6 +6,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
 #include "engine/io/reader.h"
+#include "engine/session/session_file.h"
 #include "engine/io/writers.h"
 
 namespace saccade::cli {
@@ -38,6 +39,16 @@ class ConvertCommand final : public Command {
       return Fail(Status::InvalidArgument("--encoding applies to .raw output only"));
     if (write_.compression != "none" && ext != ".h5" && ext != ".hdf5")
       return Fail(Status::InvalidArgument("--compression applies to .h5 / .hdf5 output only"));
+    // Without the cache, text goes out as the decoder gives the events: the
+    // recording is never held in memory.
+    if (input_.no_cache && (ext == ".csv" || ext == ".txt") && !IsSessionFile(in_) && !io::IsCacheFile(in_)) {
+      if (Status st = ApplyInputArgs(input_); !st.ok()) return Fail(st);
+      TerminalProgress line(ctx_.err);
+      auto n = io::DecodeToCsv(in_, input_.open.read, out_, from_, to_, write_, line.progress());
+      if (!n.ok()) return Fail(n.status());
+      ctx_.out << "wrote " << *n << " events to " << out_ << "\n";
+      return kExitOk;
+    }
     auto rec = OpenInput(in_, input_, ctx_.err);
     if (!rec.ok()) return Fail(rec.status());
     const io::WriteInput w = io::SliceForWriting(**rec, from_, to_);

@@ -44,9 +44,14 @@ TerminalProgress::~TerminalProgress() {
   if (tty_) err_ << "\r" << std::string(40, ' ') << "\r" << std::flush;
 }
 
-Result<std::unique_ptr<io::Recording>> OpenInput(const std::string& path, InputArgs& a, std::ostream& err) {
+Status ApplyInputArgs(InputArgs& a) {
   if (!a.size.empty()) SACCADE_RETURN_IF_ERROR(a.open.read.set_size(a.size));
   a.open.use_cache = !a.no_cache;
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<io::Recording>> OpenInput(const std::string& path, InputArgs& a, std::ostream& err) {
+  SACCADE_RETURN_IF_ERROR(ApplyInputArgs(a));
   TerminalProgress line(err);
   auto rec = OpenEventInput(path, a.open, line.progress());
   return rec;

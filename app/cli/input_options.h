@@ -22,6 +22,9 @@ struct InputArgs {
 // --no-cache --cache-dir --allow-outside-paths
 void AddInputOptions(CLI::App* app, InputArgs* args);
 
+// The open options the arguments give (--size parsed, --no-cache applied).
+Status ApplyInputArgs(InputArgs& a);
+
 // A progress line ("label stage  42.0%") on `err` when it is a terminal, cleared
 // when this goes out of scope; progress() reports nowhere otherwise.
 class TerminalProgress {

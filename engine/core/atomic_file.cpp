@@ -35,6 +35,7 @@ AtomicFile::~AtomicFile() {
 Status AtomicFile::open() {
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) return Status::IoError("cannot create " + tmp_ + ": " + std::strerror(errno));
+  if (options_.direct) direct_ = ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) | O_DIRECT) == 0;
   if (options_.lock && ::flock(fd_, LOCK_EX) != 0)
     return Status::IoError("cannot lock " + tmp_ + ": " + std::strerror(errno));
   buf_ = NewBuffer();
@@ -70,11 +71,26 @@ Status AtomicFile::commit_space(size_t k) {
 }
 
 Status AtomicFile::WriteAll(const char* data, size_t n) {
+  // O_DIRECT takes whole blocks only: a short tail (the file's end) goes through
+  // the page cache; a file system that refuses O_DIRECT writes turns it off.
+  if (direct_ && n % 4096 != 0) {
+    const size_t whole = n / 4096 * 4096;
+    SACCADE_RETURN_IF_ERROR(WriteAll(data, whole));
+    direct_ = false;
+    ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_DIRECT);
+    data += whole;
+    n -= whole;
+  }
   size_t off = 0;
   while (off < n) {
     const ssize_t k = ::write(fd_, data + off, n - off);
     if (k < 0) {
       if (errno == EINTR) continue;
+      if (errno == EINVAL && direct_) {
+        direct_ = false;
+        ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_DIRECT);
+        continue;
+      }
       return Status::IoError("writing " + path_ + ": " + std::strerror(errno));
     }
     off += static_cast<size_t>(k);

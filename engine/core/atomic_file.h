@@ -9,6 +9,7 @@
 #pragma once
 
 #include <condition_variable>
+#include <cstdlib>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -36,6 +37,10 @@ class AtomicFile {
     // Hold an exclusive flock on the temporary while writing, so that others can
     // tell a file being written from one abandoned (engine/io/cache_dir.h).
     bool lock = false;
+    // Bypass the page cache (O_DIRECT) where the file system allows it: for
+    // large exports nobody reads back at once, whose pages would otherwise be
+    // allocated and copied into first. Falls back to buffered writing.
+    bool direct = false;
   };
 
   explicit AtomicFile(std::string path);
@@ -70,15 +75,21 @@ class AtomicFile {
   Status WriteAll(const char* data, size_t n);
   void WriterLoop();
 
+  struct FreeAligned {
+    void operator()(char* p) const { std::free(p); }
+  };
   struct Buffer {
-    std::unique_ptr<char[]> data;
+    std::unique_ptr<char, FreeAligned> data;  // 4096-aligned (O_DIRECT)
     size_t size = 0;
   };
-  static Buffer NewBuffer() { return Buffer{std::unique_ptr<char[]>(new char[kBufferBytes]), 0}; }
+  static Buffer NewBuffer() {
+    return Buffer{std::unique_ptr<char, FreeAligned>(static_cast<char*>(std::aligned_alloc(4096, kBufferBytes))), 0};
+  }
 
   std::string path_, tmp_;
   Options options_;
   int fd_ = -1;
+  bool direct_ = false;  // fd_ has O_DIRECT
   Buffer buf_;
   uint64_t flushed_ = 0;
   bool committed_ = false;

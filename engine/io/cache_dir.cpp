@@ -82,14 +82,14 @@ Result<CacheListing> ListCache(const std::string& dir) {
     CacheEntry e;
     e.path = it->path().string();
     e.bytes = static_cast<uint64_t>(st.st_size);
-    e.last_used_s = static_cast<int64_t>(st.st_mtim.tv_sec);
+    e.last_used_ns = static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
     ReadCacheFacts(e.path, &e);
     out.total_bytes += e.bytes;
     out.entries.push_back(std::move(e));
   }
   if (ec) return Status::IoError("cannot list the cache folder " + dir + ": " + ec.message());
   std::sort(out.entries.begin(), out.entries.end(), [](const CacheEntry& a, const CacheEntry& b) {
-    return a.last_used_s != b.last_used_s ? a.last_used_s < b.last_used_s : a.path < b.path;
+    return a.last_used_ns != b.last_used_ns ? a.last_used_ns < b.last_used_ns : a.path < b.path;
   });
   return out;
 }

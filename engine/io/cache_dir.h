@@ -24,7 +24,7 @@ struct CacheEntry {
   std::string path;         // the .sxc file
   std::string source;       // the recording it was decoded from ("" when unreadable)
   uint64_t bytes = 0;
-  int64_t last_used_s = 0;  // seconds since the epoch
+  int64_t last_used_ns = 0;  // nanoseconds since the epoch (the file's modification time)
   uint64_t events = 0;
 };
 

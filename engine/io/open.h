@@ -23,6 +23,9 @@ struct OpenOptions {
 // info: counts, ON events, time range, geometry (inferred from the data with a
 // warning when the file does not carry it), stream list. Decoding reports to
 // `progress` and stops with kCancelled when it asks to.
+// Whether `path` is a native cache file (by its magic).
+bool IsCacheFile(const std::string& path);
+
 Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const OpenOptions& options,
                                                  const Progress& progress = Progress());
 

@@ -16,6 +16,7 @@
 #include "engine/core/event_span.h"
 #include "engine/core/progress.h"
 #include "engine/core/status.h"
+#include "engine/io/read_options.h"
 #include "engine/io/recording.h"
 
 namespace saccade::io {
@@ -52,6 +53,13 @@ Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptio
                  const Progress& progress = Progress());
 Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptions& options = {},
                  const Progress& progress = Progress());
+
+// Decodes `in_path` straight into the CSV file `out` (events in [t0_us, t1_us)),
+// without holding the recording in memory: what `convert IN OUT.csv --no-cache`
+// does. The same checks as opening the file apply. Returns the events written.
+Result<uint64_t> DecodeToCsv(const std::string& in_path, const ReadOptions& read, const std::string& out,
+                             int64_t t0_us, int64_t t1_us, const WriteOptions& options = {},
+                             const Progress& progress = Progress());
 
 // Picks the writer by the extension of `path`: .csv/.txt, .h5/.hdf5, .raw (the
 // encoding from the options).

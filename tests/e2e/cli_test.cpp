@@ -136,6 +136,62 @@ TEST(CliConvertTest, CutToCsvAndBackToRaw) {
   EXPECT_LT(a["t_last_us"].get<int64_t>(), 1330000);
   EXPECT_EQ(b["format"], "evt2");
   EXPECT_EQ(b["width"], 640);
+  // Through the cache the same cut comes out byte for byte.
+  r = RunProcess({SACCADE_CLI_PATH, "convert", Real("evt2_sample.raw"), dir + "/cached.csv", "--from", "1320000",
+                  "--to", "1330000", "--cache-dir", dir + "/cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::ReadFile(dir + "/cached.csv"), test::ReadFile(csv));
+}
+
+TEST(CliConvertTest, EncodingAndCompressionApplyToTheirFormatsOnly) {
+  const std::string dir = test::ScratchDir("");
+  auto r = RunProcess({SACCADE_CLI_PATH, "convert", Real("evt2_sample.raw"), dir + "/o.raw", "--encoding", "evt3",
+                       "--no-cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(InfoJson(dir + "/o.raw")["format"], "evt3");
+  EXPECT_EQ(InfoJson(dir + "/o.raw")["events"], 539481);
+  r = RunProcess({SACCADE_CLI_PATH, "convert", Real("evt2_sample.raw"), dir + "/o.h5", "--compression", "zstd",
+                  "--no-cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(InfoJson(dir + "/o.h5")["events"], 539481);
+  r = RunProcess({SACCADE_CLI_PATH, "convert", Real("evt2_sample.raw"), dir + "/o.csv", "--compression", "zstd"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--compression applies to .h5"), std::string::npos) << r.err;
+  r = RunProcess({SACCADE_CLI_PATH, "convert", Real("evt2_sample.raw"), dir + "/o2.raw", "--encoding", "evt4"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("evt2 or evt3"), std::string::npos) << r.err;
+}
+
+TEST(CliCacheTest, ListPruneLimitAndClear) {
+  const std::string dir = test::ScratchDir("");
+  const std::string cache = dir + "/cache";
+  for (const char* f : {"evt2_sample.raw", "sample_ncars.dat"})
+    ASSERT_EQ(RunProcess({SACCADE_CLI_PATH, "info", Real(f), "--cache-dir", cache}).exit_code, 0);
+  test::WriteFile(cache + "/0000000000000000-x.raw.sxc.tmp.1", std::string(5000, 'x'));  // a killed writer's
+  auto r = RunProcess({SACCADE_CLI_PATH, "cache", "--dir", cache, "list", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["entries"].size(), 2u);
+  EXPECT_EQ(j["temporaries"], 1);
+  EXPECT_EQ(j["limit_origin"], "default");
+  r = RunProcess({SACCADE_CLI_PATH, "cache", "--dir", cache, "limit", "64M"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("limit 64.0 MiB (settings)"), std::string::npos) << r.out;
+  // Pruning to less than the larger cache keeps the smaller one (the N-CARS crop, used last).
+  const uint64_t small = j["entries"][1]["bytes"].get<uint64_t>();
+  r = RunProcess({SACCADE_CLI_PATH, "cache", "--dir", cache, "prune", "--max-size", std::to_string(small)});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("removed 1 cache(s)"), std::string::npos) << r.out;
+  j = nlohmann::json::parse(RunProcess({SACCADE_CLI_PATH, "cache", "--dir", cache, "list", "--json"}).out);
+  ASSERT_EQ(j["entries"].size(), 1u);
+  EXPECT_NE(j["entries"][0]["source"].get<std::string>().find("sample_ncars.dat"), std::string::npos);
+  EXPECT_EQ(j["temporaries"], 0);
+  r = RunProcess({SACCADE_CLI_PATH, "cache", "--dir", cache, "prune", "--max-size", "12Q"});
+  EXPECT_EQ(r.exit_code, 2);
+  r = RunProcess({SACCADE_CLI_PATH, "cache", "--dir", cache, "clear"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(RunProcess({SACCADE_CLI_PATH, "cache", "--dir", cache, "list", "--json"}).out)
+                ["entries"].size(), 0u);
 }
 
 TEST(CliBadInputTest, ClearMessageAndExitCode3) {

@@ -137,6 +137,31 @@ TEST(WritersTest, LargeCsvSpansManyBuffersInOrder) {
   EXPECT_EQ(test::ToVector(r->events.span()), test::ToVector(in.events));
 }
 
+TEST(WritersTest, DecodingStraightToCsvWritesWhatOpeningAndWritingDoes) {
+  // 700 k events in a RAW file: several rounds of both cores' groups.
+  const auto ev = test::RandomEvents(700000, 1280, 720, 1'000, 5'000'000, 8);
+  const std::string dir = test::ScratchDir("");
+  const std::string raw = dir + "/in.raw";
+  test::WriteFile(raw, test::RawFile({"evt 2.0", "geometry 1280x720"}, test::EncodeEvt2(ev)));
+  auto rec = test::OpenOrDie(raw);
+  ASSERT_TRUE(rec);
+  for (const auto& [t0, t1] : {std::pair<int64_t, int64_t>{INT64_MIN, INT64_MAX}, {1'234'567, 3'000'001}}) {
+    ASSERT_TRUE(WriteCsv(dir + "/opened.csv", SliceForWriting(*rec, t0, t1)).ok());
+    auto n = DecodeToCsv(raw, {}, dir + "/streamed.csv", t0, t1);
+    ASSERT_TRUE(n.ok()) << n.status().ToString();
+    EXPECT_EQ(*n, rec->events.slice(t0, t1).size());
+    EXPECT_EQ(test::ReadFile(dir + "/streamed.csv"), test::ReadFile(dir + "/opened.csv"));
+  }
+  // The checks of opening apply: an event outside the declared sensor is bad input, and nothing is left behind.
+  ReadOptions small;
+  ASSERT_TRUE(small.set_size("640x480").ok());
+  auto bad = DecodeToCsv(raw, small, dir + "/bad.csv", INT64_MIN, INT64_MAX);
+  EXPECT_EQ(bad.status().code(), StatusCode::kBadInput);
+  EXPECT_NE(bad.status().message().find("outside the 640x480 sensor"), std::string::npos)
+      << bad.status().message();
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad.csv"));
+}
+
 TEST(WritersTest, Hdf5EveryCompressionReadsBack) {
   Fixture f = Make();
   for (const char* z : {"none", "gzip", "lz4", "zstd"}) {
