@@ -56,10 +56,15 @@ Status WriteEvents(const ScenarioSpec& spec, unsigned seed, const std::string& d
   CountingSink counter(writer->get());
   Renderer renderer(spec.rig.event_camera);
   EventSimulator sim(spec.events, spec.rig.event_camera.width(), spec.rig.event_camera.height(), seed);
+  RenderMemo memo;
   const LuminanceFn render = [&](double t, cv::Mat* lum) {
+    const RigidTransform pose = EventCameraPose(spec, t);
+    std::vector<double> key = RenderKey(spec.scene, t, pose);
+    if (memo.find(key, lum)) return;
     RenderTargets out;
     out.luminance = lum;
-    renderer.render(spec.scene, t, EventCameraPose(spec, t), out);
+    renderer.render(spec.scene, t, pose, out);
+    memo.store(std::move(key), *lum);
   };
   SACCADE_RETURN_IF_ERROR(sim.run(render, -spec.warmup_s, spec.duration_s, &counter, progress));
   io::SourceInfo info;
@@ -74,6 +79,7 @@ Status WriteEvents(const ScenarioSpec& spec, unsigned seed, const std::string& d
   info.metadata["scenario"] = spec.name;
   info.metadata["seed"] = std::to_string(seed);
   info.metadata["renders"] = std::to_string(sim.renders());
+  info.metadata["renders_reused"] = std::to_string(memo.hits());
   info.streams.push_back(io::StreamInfo{"events", "events", counter.count, counter.t_first, counter.t_last});
   io::SourceIdentity id;  // a generated file has no source to follow
   id.decode_key = "generated";
@@ -84,6 +90,7 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
   const fs::path frames = fs::path(dir) / "frames";
   fs::create_directories(frames);
   Renderer renderer(spec.rig.rgb_camera);
+  RenderMemo memo(2);
   const int n = static_cast<int>(std::floor(spec.duration_s * spec.rgb_fps + 1e-9)) + 1;
   std::ofstream list(frames / "images.txt");
   if (!list) return Status::IoError("cannot create " + (frames / "images.txt").string());
@@ -99,9 +106,14 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
     if (t > spec.duration_s) break;
     for (int s = 0; s < subframes; ++s) {
       const double ts = t + spec.rgb_exposure_s * ((s + 0.5) / subframes - 0.5);
-      RenderTargets o;
-      o.rgb = &rgb;
-      renderer.render(spec.scene, ts, RgbCameraPose(spec, ts), o);
+      const RigidTransform pose = RgbCameraPose(spec, ts);
+      std::vector<double> key = RenderKey(spec.scene, ts, pose);
+      if (!memo.find(key, &rgb)) {
+        RenderTargets o;
+        o.rgb = &rgb;
+        renderer.render(spec.scene, ts, pose, o);
+        memo.store(std::move(key), rgb);
+      }
       // The first render is the sum so far (0 + x, but for the sign of a zero, which
       // the encoding's clamp does not see).
       if (s == 0)

@@ -386,4 +386,50 @@ double ObjectVisibility(const Scene& scene, size_t object, double t, const Rigid
   return on_object == 0 ? 0.0 : static_cast<double>(seen) / on_object;
 }
 
+namespace {
+
+void AppendPose(const RigidTransform& x, std::vector<double>* key) {
+  key->insert(key->end(), x.rotation.data(), x.rotation.data() + 9);
+  key->insert(key->end(), x.translation.data(), x.translation.data() + 3);
+}
+
+}  // namespace
+
+std::vector<double> RenderKey(const Scene& scene, double t, const RigidTransform& world_from_camera) {
+  std::vector<double> key;
+  key.reserve(12 * (scene.objects.size() + 1) + 8);
+  AppendPose(world_from_camera, &key);
+  for (const Object& ob : scene.objects) {
+    AppendPose(ob.motion(t).world_from_body, &key);
+    for (const TexturePtr& tex : ob.textures) tex->append_state(t, &key);
+  }
+  return key;
+}
+
+bool RenderMemo::find(const std::vector<double>& key, cv::Mat* out) {
+  for (Entry& e : entries_) {
+    // Compared as bits: -0 and 0, or two NaNs, are different keys (never a wrong hit).
+    if (e.key.size() != key.size() || std::memcmp(e.key.data(), key.data(), key.size() * sizeof(double)) != 0) continue;
+    e.used = ++clock_;
+    e.image.copyTo(*out);
+    ++hits_;
+    return true;
+  }
+  return false;
+}
+
+void RenderMemo::store(std::vector<double> key, const cv::Mat& image) {
+  if (capacity_ == 0) return;
+  Entry* slot = nullptr;
+  if (entries_.size() < capacity_) {
+    slot = &entries_.emplace_back();
+  } else {
+    slot = &*std::min_element(entries_.begin(), entries_.end(),
+                              [](const Entry& a, const Entry& b) { return a.used < b.used; });
+  }
+  slot->key = std::move(key);
+  image.copyTo(slot->image);
+  slot->used = ++clock_;
+}
+
 }  // namespace saccade::sim

@@ -73,6 +73,33 @@ class Renderer {
   std::unique_ptr<RenderScratch> scratch_;
 };
 
+// Everything a render of `scene` at t from `world_from_camera` depends on: the
+// camera's pose, every object's pose and its textures' state (Texture::append_state).
+// Two renders with equal keys are equal to the bit.
+std::vector<double> RenderKey(const Scene& scene, double t_s, const RigidTransform& world_from_camera);
+
+// The last few renders of a Renderer with their keys, so that a scene that
+// stands still (a rig held at a pose, a screen that is either white or a board)
+// is not cast again. Outputs are exactly those of rendering anew.
+class RenderMemo {
+ public:
+  explicit RenderMemo(size_t capacity = 4) : capacity_(capacity) {}
+  // Copies the render stored under `key` into *out; false when there is none.
+  bool find(const std::vector<double>& key, cv::Mat* out);
+  void store(std::vector<double> key, const cv::Mat& image);
+  uint64_t hits() const { return hits_; }
+
+ private:
+  struct Entry {
+    std::vector<double> key;
+    cv::Mat image;
+    uint64_t used = 0;
+  };
+  size_t capacity_;
+  std::vector<Entry> entries_;
+  uint64_t clock_ = 0, hits_ = 0;
+};
+
 // Pixel-space box of an object (amodal: occlusion ignored), from its silhouette
 // points projected through the camera; clipped to the image. False if it is not
 // in front of the camera or not in the image.

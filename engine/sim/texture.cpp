@@ -492,16 +492,8 @@ class BlinkingBoardTex final : public Texture {
       : cols_(cols), rows_(rows), sq_(sq), margin_(margin), period_(period), ramp_(ramp) {}
   Rgb at(double u, double v, double fp, double t) const override {
     const Rgb white(0.9f, 0.9f, 0.9f), black(0.08f, 0.08f, 0.08f);
-    // How white the screen is: 0 showing the board, 1 all white; an LCD takes
-    // `ramp_` seconds to switch, in both directions.
-    double to_white = 0;
-    if (period_ > 0) {
-      const double in = (t / period_ - std::floor(t / period_)) * period_;  // seconds into the period
-      const double half = period_ / 2;
-      to_white = in >= half ? std::clamp((in - half) / ramp_, 0.0, 1.0) : 1.0 - std::clamp(in / ramp_, 0.0, 1.0);
-      if (t < ramp_ && in < half) to_white = 0;  // the recording starts on the board
-      if (to_white >= 1) return white;
-    }
+    const double to_white = whiteness(t);
+    if (to_white >= 1) return white;
     const double x = u - margin_, y = v - margin_;
     const double inside = FilteredStep(x, 0, cols_ * sq_, fp) * FilteredStep(y, 0, rows_ * sq_, fp);
     const double w = fp / sq_;
@@ -510,8 +502,19 @@ class BlinkingBoardTex final : public Texture {
     const Rgb board = Mix(white, Mix(white, black, 0.5 + 0.5 * s), inside);
     return Mix(board, white, to_white);
   }
+  void append_state(double t, std::vector<double>* state) const override { state->push_back(whiteness(t)); }
 
  private:
+  // How white the screen is: 0 showing the board, 1 all white; an LCD takes
+  // `ramp_` seconds to switch, in both directions.
+  double whiteness(double t) const {
+    if (period_ <= 0) return 0;
+    const double in = (t / period_ - std::floor(t / period_)) * period_;  // seconds into the period
+    const double half = period_ / 2;
+    if (t < ramp_ && in < half) return 0;  // the recording starts on the board
+    return in >= half ? std::clamp((in - half) / ramp_, 0.0, 1.0) : 1.0 - std::clamp(in / ramp_, 0.0, 1.0);
+  }
+
   int cols_, rows_;
   double sq_, margin_, period_, ramp_;
 };
@@ -527,6 +530,10 @@ class PatchTex final : public Texture {
       case kInner: return inner_->at(u, v, fp, t);
       default: return Mix(outer_->at(u, v, fp, t), inner_->at(u, v, fp, t), m);
     }
+  }
+  void append_state(double t, std::vector<double>* state) const override {
+    outer_->append_state(t, state);
+    inner_->append_state(t, state);
   }
   // Blocks of points: the points that need the outer texture (outside, or mixed)
   // go to its at_many together, likewise the inner, then each point takes at()'s case.
@@ -587,6 +594,11 @@ class BlendTex final : public Texture {
     if (m <= 0) return a_->at(u, v, fp, t);
     if (m >= 1) return b_->at(u, v, fp, t);
     return Mix(a_->at(u, v, fp, t), b_->at(u, v, fp, t), m);
+  }
+  void append_state(double t, std::vector<double>* state) const override {
+    mask_->append_state(t, state);
+    a_->append_state(t, state);
+    b_->append_state(t, state);
   }
   // Each texture's at_many over the whole block: the mask varies slowly, so a
   // block is rarely on one side only, and the vectorised noise beats gathering.

@@ -21,6 +21,13 @@ class Texture {
   // at() at n points (u[k], v[k], footprint fp[k]), to the bit; textures that
   // gain from it (value noise) compute many points at once.
   virtual void at_many(const double* u, const double* v, const double* fp, size_t n, double t_s, Rgb* out) const;
+  // Appends what makes the texture look as it does at t: two times with equal
+  // values look the same everywhere (a screen's whiteness, say). A texture that
+  // does not change with time appends nothing. Renders are reused on this.
+  virtual void append_state(double t_s, std::vector<double>* state) const {
+    (void)t_s;
+    (void)state;
+  }
 };
 
 using TexturePtr = std::shared_ptr<const Texture>;

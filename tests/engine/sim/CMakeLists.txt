@@ -3,6 +3,7 @@ saccade_add_test(engine_sim_test
     event_simulator_test.cpp
     scenario_test.cpp
     ray_cast_test.cpp
+    render_memo_test.cpp
     scene_test.cpp
     sensor_noise_test.cpp
   LIBS saccade_engine
