@@ -68,3 +68,11 @@ if(SACCADE_GUI)
   target_link_libraries(saccade PRIVATE saccade_app)
   vtk_module_autoinit(TARGETS saccade MODULES ${VTK_LIBRARIES})
 endif()
+
+# `cmake --install build --prefix P`: P/bin/saccade-cli (and saccade), and the
+# media module in P/lib/saccade, where engine/core/media.cpp looks beside bin/.
+install(TARGETS saccade-cli RUNTIME DESTINATION bin)
+if(SACCADE_GUI)
+  install(TARGETS saccade RUNTIME DESTINATION bin)
+endif()
+install(TARGETS saccade_media LIBRARY DESTINATION lib/saccade)

@@ -2,12 +2,13 @@
 #include "engine/media/module_api.h"
 
 #include <dlfcn.h>
-#include <unistd.h>
+#include <sys/stat.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
-#include <sys/stat.h>
+#include <string>
+#include <vector>
 
 namespace saccade::media {
 
