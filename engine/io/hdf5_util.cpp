@@ -1,9 +1,11 @@
 #include "engine/io/hdf5_util.h"
 
+#include <dlfcn.h>
 #include <lzf.h>
 
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <mutex>
 
 namespace saccade::io::h5 {
@@ -70,6 +72,24 @@ void RegisterLzf() {
 }
 
 }  // namespace
+
+bool FilterAvailable(H5Z_filter_t id) {
+  if (H5Zfilter_avail(id) <= 0) return false;
+  // Mark every plugin library that is loaded as never to be unloaded
+  // (RTLD_NOLOAD: nothing new is loaded; the handle taken here is given back).
+  unsigned paths = 0;
+  if (H5PLsize(&paths) < 0) return true;
+  for (unsigned i = 0; i < paths; ++i) {
+    char dir[4096];
+    if (H5PLget(i, dir, sizeof dir) <= 0) continue;
+    std::error_code ec;
+    for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      if (it->path().extension() != ".so") continue;
+      if (void* h = ::dlopen(it->path().c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE)) ::dlclose(h);
+    }
+  }
+  return true;
+}
 
 void SilenceErrors() {
   static std::once_flag once;
@@ -144,7 +164,7 @@ std::string MissingFilters(hid_t dataset, const std::string& name) {
     size_t ncd = 16;
     char fname[128] = {0};
     const H5Z_filter_t id = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags, &ncd, cd, sizeof(fname), fname, nullptr);
-    if (id < 0 || H5Zfilter_avail(id) > 0) continue;
+    if (id < 0 || FilterAvailable(id)) continue;
     std::string what;
     switch (id) {
       case 32001: what = "Blosc (filter 32001): install the Debian package hdf5-filter-plugin-blosc-serial"; break;

@@ -39,6 +39,12 @@ class Handle {
 // filter (once per process). Call before opening HDF5 files.
 void SilenceErrors();
 
+// Whether filter `id` can be used, loading its plugin if need be. A plugin it
+// loads stays loaded for the life of the process: HDF5 unloads its plugins when
+// the library closes at exit, and Blosc's keeps buffers for the process's life
+// that would then be left unreachable (reported as leaks by LeakSanitizer).
+bool FilterAvailable(H5Z_filter_t id);
+
 bool Exists(hid_t loc, const std::string& path);
 // Number of elements along the first dimension (-1 on error).
 long long Length(hid_t dataset);

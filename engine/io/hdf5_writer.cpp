@@ -41,11 +41,11 @@ Result<Handle> CreationProperties(const std::string& compression, hsize_t rows, 
     H5Pset_shuffle(dcpl.get());
     H5Pset_deflate(dcpl.get(), 1);
   } else if (compression == "lz4") {
-    if (H5Zfilter_avail(kLz4Filter) <= 0)
+    if (!h5::FilterAvailable(kLz4Filter))
       return Status::Unsupported(path + ": the HDF5 LZ4 filter plugin (32004) is not installed (Debian: hdf5-filter-plugin)");
     H5Pset_filter(dcpl.get(), kLz4Filter, H5Z_FLAG_MANDATORY, 0, nullptr);
   } else if (compression == "zstd") {
-    if (H5Zfilter_avail(kBloscFilter) <= 0)
+    if (!h5::FilterAvailable(kBloscFilter))
       return Status::Unsupported(path + ": the HDF5 Blosc filter plugin (32001) is not installed "
                                  "(Debian: hdf5-filter-plugin-blosc-serial)");
     // Blosc's parameters: four it fills in itself, then level 5, byte shuffle, zstd (code 5).
