@@ -141,6 +141,8 @@ set_target_properties(saccade_media PROPERTIES PREFIX "lib" OUTPUT_NAME saccade_
 target_include_directories(saccade_media PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(saccade_media PRIVATE ${SACCADE_WARNINGS})
 target_link_libraries(saccade_media PRIVATE saccade_opencv_media)
+set_source_files_properties(core/media.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SACCADE_MEDIA_BUILD_MODULE=\"$<TARGET_FILE:saccade_media>\"")
 # `#pragma omp simd` reductions in the hot per-window loops (no OpenMP runtime).
 set_source_files_properties(motion/normal_flow.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 # The per-pixel selects of the obstacle images vectorise only without trapping

@@ -21,8 +21,10 @@ struct Loaded {
   std::string error;
 };
 
-// $SACCADE_MEDIA_MODULE, else the library search path of the executable (the
-// build tree's lib/ is in its RUNPATH), else lib/saccade beside an installed bin/.
+// $SACCADE_MEDIA_MODULE, else lib/saccade beside an installed bin/, else the
+// build tree's module (its path is compiled in), else the library search path.
+// (Not the executable's RUNPATH alone: under a sanitizer whose runtime is a
+// shared library, dlopen is called from that library and searches its paths.)
 const Loaded& Load() {
   static Loaded loaded;
   static std::once_flag once;
@@ -31,10 +33,14 @@ const Loaded& Load() {
     if (const char* p = std::getenv("SACCADE_MEDIA_MODULE"); p && *p) {
       tried.push_back(p);
     } else {
-      tried.push_back(kModuleFile);
       std::error_code ec;
       const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-      if (!ec) tried.push_back((exe.parent_path().parent_path() / "lib" / "saccade" / kModuleFile).string());
+      const fs::path installed = exe.parent_path().parent_path() / "lib" / "saccade" / kModuleFile;
+      if (!ec && fs::exists(installed, ec)) tried.push_back(installed.string());
+#ifdef SACCADE_MEDIA_BUILD_MODULE
+      tried.push_back(SACCADE_MEDIA_BUILD_MODULE);
+#endif
+      tried.push_back(kModuleFile);
     }
     std::string errors;
     for (const std::string& path : tried) {
