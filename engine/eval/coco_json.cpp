@@ -1,7 +1,9 @@
 #include "engine/eval/coco_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <sstream>
 
 #include "engine/core/json_file.h"
@@ -166,6 +168,65 @@ Status ReadCocoDetections(const std::string& path, CocoData* out) {
   auto j = ReadJsonFile(path);
   if (!j.ok()) return j.status();
   return ParseCocoDetections(*j, path, out);
+}
+
+json CocoDataJson(const CocoData& data, const json& extra) {
+  json j = extra.is_object() ? extra : json::object();
+  json images = json::array(), cats = json::array(), anns = json::array(), dets = json::array();
+  for (int64_t id : data.image_ids) images.push_back({{"id", id}});
+  for (size_t i = 0; i < data.category_ids.size(); ++i)
+    cats.push_back({{"id", data.category_ids[i]},
+                    {"name", i < data.category_names.size() ? data.category_names[i] : std::to_string(data.category_ids[i])}});
+  for (const CocoGt& g : data.gt)
+    anns.push_back({{"id", g.id}, {"image_id", g.image_id}, {"category_id", g.category_id},
+                    {"bbox", {g.bbox.x, g.bbox.y, g.bbox.w, g.bbox.h}}, {"area", g.area}, {"iscrowd", g.iscrowd ? 1 : 0}});
+  for (const CocoDt& d : data.dt)
+    dets.push_back({{"image_id", d.image_id}, {"category_id", d.category_id},
+                    {"bbox", {d.bbox.x, d.bbox.y, d.bbox.w, d.bbox.h}}, {"score", d.score}});
+  j["images"] = std::move(images);
+  j["categories"] = std::move(cats);
+  j["annotations"] = std::move(anns);
+  j["detections"] = std::move(dets);
+  return j;
+}
+
+Result<CocoData> ReadCocoData(const std::string& path, json* whole) {
+  auto j = ReadJsonFile(path);
+  if (!j.ok()) return j.status();
+  CocoData d;
+  SACCADE_RETURN_IF_ERROR(ParseCocoGroundTruth(*j, path, &d));
+  if (!j->contains("detections")) return Status::BadInput(path + ": no \"detections\" list");
+  SACCADE_RETURN_IF_ERROR(ParseCocoDetections((*j)["detections"], path, &d));
+  if (whole) *whole = std::move(j).value();
+  return d;
+}
+
+void AppendCocoData(const CocoData& part, CocoData* pooled) {
+  int64_t next_image = 1, next_gt = 1;
+  for (int64_t id : pooled->image_ids) next_image = std::max(next_image, id + 1);
+  for (const CocoGt& g : pooled->gt) next_gt = std::max(next_gt, g.id + 1);
+  std::map<int64_t, int64_t> image_of;
+  for (int64_t id : part.image_ids) {
+    image_of[id] = next_image;
+    pooled->image_ids.push_back(next_image++);
+  }
+  for (size_t i = 0; i < part.category_ids.size(); ++i) {
+    if (std::find(pooled->category_ids.begin(), pooled->category_ids.end(), part.category_ids[i]) != pooled->category_ids.end())
+      continue;
+    pooled->category_ids.push_back(part.category_ids[i]);
+    pooled->category_names.push_back(i < part.category_names.size() ? part.category_names[i] : std::string());
+  }
+  for (CocoGt g : part.gt) {
+    g.image_id = image_of.count(g.image_id) ? image_of[g.image_id] : -g.image_id;  // unlisted image: stays unmatched
+    g.id = next_gt++;
+    pooled->gt.push_back(g);
+  }
+  for (CocoDt d : part.dt) {
+    auto it = image_of.find(d.image_id);
+    if (it == image_of.end()) continue;  // on no image of its part: pycocotools would refuse it, pooling drops it
+    d.image_id = it->second;
+    pooled->dt.push_back(d);
+  }
 }
 
 Result<std::vector<double>> ParseIouThresholds(const std::string& spec) {

@@ -20,6 +20,16 @@ Status ParseCocoGroundTruth(const nlohmann::json& j, const std::string& where, C
 Status ReadCocoDetections(const std::string& path, CocoData* out);
 Status ParseCocoDetections(const nlohmann::json& j, const std::string& where, CocoData* out);
 
+// Ground truth and detections in one file: a COCO dataset (images, categories,
+// annotations) with the detections as a result list under "detections", plus
+// `extra` members (the evaluation's parameters). Evaluations pool such files.
+nlohmann::json CocoDataJson(const CocoData& data, const nlohmann::json& extra = nlohmann::json::object());
+Result<CocoData> ReadCocoData(const std::string& path, nlohmann::json* whole = nullptr);
+
+// Appends `part` to `pooled` as further images of one dataset: image and GT ids
+// are renumbered so that no two parts share one; categories are matched by id.
+void AppendCocoData(const CocoData& part, CocoData* pooled);
+
 // "0.5:0.05:0.95" (numpy.linspace of the range, as pycocotools builds its
 // thresholds) or a comma list "0.1,0.25,0.4".
 Result<std::vector<double>> ParseIouThresholds(const std::string& spec);

@@ -339,3 +339,51 @@ TEST_F(CocoJsonTest, MalformedFilesNameLineAndElement) {
 
 }  // namespace
 }  // namespace saccade::eval
+
+namespace saccade::eval {
+namespace {
+
+TEST(CocoPoolingTest, PooledSequencesEvaluateAsOneDatasetOfTheirImages) {
+  // Two sequences that both number their images and GT from 1.
+  const CocoData a = Builder().Gt(1, {10, 10, 100, 100}).Dt({10, 10, 100, 100}, 0.9).d;
+  const CocoData b = Builder().Gt(1, {0, 0, 50, 50}).Dt({300, 300, 50, 50}, 0.95).d;
+  CocoData pooled;
+  AppendCocoData(a, &pooled);
+  AppendCocoData(b, &pooled);
+  EXPECT_EQ(pooled.image_ids, (std::vector<int64_t>{1, 2}));
+  ASSERT_EQ(pooled.gt.size(), 2u);
+  EXPECT_EQ(pooled.gt[1].id, 2);
+  EXPECT_EQ(pooled.gt[1].image_id, 2);
+  EXPECT_EQ(pooled.category_ids, (std::vector<int64_t>{1}));
+  // The same data written as one dataset by hand.
+  const CocoData whole =
+      Builder(2).Gt(1, {10, 10, 100, 100}, 1).Dt({10, 10, 100, 100}, 0.9, 1).Gt(2, {0, 0, 50, 50}, 2).Dt({300, 300, 50, 50}, 0.95, 2).d;
+  const auto pe = EvaluateCoco(pooled), we = EvaluateCoco(whole);
+  ASSERT_TRUE(pe.ok() && we.ok());
+  EXPECT_EQ(pe->stats, we->stats);
+  // Not the mean of the sequences' APs: the false positive of b outranks a's hit.
+  const auto ae = EvaluateCoco(a), be = EvaluateCoco(b);
+  EXPECT_NE(pe->stats[0], 0.5 * (ae->stats[0] + be->stats[0]));
+}
+
+TEST(CocoPoolingTest, DataFileRoundTripsGroundTruthDetectionsAndParameters) {
+  const CocoData d = Builder(2, 2).Gt(3, {1, 2, 30, 40}, 2, 2, true, 99).Dt({5, 6, 7, 8}, 0.25, 1, 1).d;
+  const std::string path = test::ScratchDir("coco_pooling") + "/data.json";
+  std::ofstream(path) << CocoDataJson(d, {{"iou_thrs", {0.1, 0.25}}}).dump();
+  nlohmann::json whole;
+  auto r = ReadCocoData(path, &whole);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->image_ids, d.image_ids);
+  EXPECT_EQ(r->category_names, d.category_names);
+  ASSERT_EQ(r->gt.size(), 1u);
+  EXPECT_EQ(r->gt[0].id, 3);
+  EXPECT_TRUE(r->gt[0].iscrowd);
+  EXPECT_EQ(r->gt[0].area, 99);
+  ASSERT_EQ(r->dt.size(), 1u);
+  EXPECT_EQ(r->dt[0].score, 0.25);
+  EXPECT_EQ(r->dt[0].bbox.h, 8);
+  EXPECT_EQ(whole["iou_thrs"][1], 0.25);
+}
+
+}  // namespace
+}  // namespace saccade::eval
