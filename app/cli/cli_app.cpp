@@ -1,8 +1,10 @@
 #include "app/cli/cli_app.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <exception>
 #include <ostream>
+#include <sstream>
 
 #include "app/cli/commands.h"
 #include "engine/core/check.h"
@@ -11,7 +13,10 @@
 
 namespace saccade::cli {
 
-int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+namespace {
+
+// Parses args; with `run`, runs the chosen subcommand. Returns the exit code.
+int ParseAndRun(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, bool run) {
   CLI::App app{"saccade-cli: the Saccade engine without the workstation (events, calibration, "
                "time-to-collision, detection, annotation, simulation)",
                "saccade-cli"};
@@ -26,10 +31,16 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
       "Run 'saccade-cli SUBCOMMAND --help' for the options of one subcommand.");
 
   CommandContext ctx{out, err};
+  std::vector<std::string> own(args.begin() + (args.empty() ? 0 : 1), args.end());
+  const auto batch = std::find(own.begin(), own.end(), "batch");
+  if (const auto dashes = std::find(batch, own.end(), "--"); batch != own.end() && dashes != own.end()) {
+    ctx.after_dashes.assign(dashes + 1, own.end());
+    own.erase(dashes, own.end());
+  }
   std::vector<std::unique_ptr<Command>> commands = MakeCommands(ctx);
   for (auto& c : commands) c->Register(app);
 
-  std::vector<std::string> rev(args.rbegin(), args.rend() - (args.empty() ? 0 : 1));
+  std::vector<std::string> rev(own.rbegin(), own.rend());
   try {
     app.parse(rev);
   } catch (const CLI::CallForHelp&) {
@@ -52,6 +63,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
     err << "saccade-cli: --log-level '" << log_level << "' is not one of trace, debug, info, warn, error, off\n";
     return kExitUsage;
   }
+  if (!run) return kExitOk;
   SetLogLevel(level);
 
   for (auto& c : commands) {
@@ -69,6 +81,17 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   }
   out << app.help();
   return app.get_subcommands().empty() ? kExitUsage : kExitOk;
+}
+
+}  // namespace
+
+int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  return ParseAndRun(args, out, err, true);
+}
+
+int CheckCliArgs(const std::vector<std::string>& args, std::ostream& err) {
+  std::ostringstream out;
+  return ParseAndRun(args, out, err, false);
 }
 
 }  // namespace saccade::cli

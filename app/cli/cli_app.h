@@ -17,4 +17,8 @@ inline constexpr int kExitBadInput = 3;
 // writing normal output to `out` and diagnostics to `err`. Returns the exit code.
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
+// Parses args as RunCli does, without running anything: kExitOk, or kExitUsage
+// with CLI11's message on `err` (a batch checks its tasks' options this way).
+int CheckCliArgs(const std::vector<std::string>& args, std::ostream& err);
+
 }  // namespace saccade::cli

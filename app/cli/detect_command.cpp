@@ -77,6 +77,8 @@ class DetectCommand final : public Command {
                      "with loose boxes, while --classifier was trained for sliding windows)");
     sub_->add_option("--onnx-size", onnx_.input_size, "ONNX model input size, px")->capture_default_str();
     sub_->add_option("--labels", labels_, "ONNX class names in index order, comma-separated");
+    sub_->add_option("--coco-data", coco_data_, "dbscan with ground truth: write the evaluated boxes (COCO GT and "
+                                                "detections in one JSON) for pooling over a dataset");
     sub_->add_option("--compare", compare_, "Write the comparison table (Markdown)");
     sub_->add_option("--gt", gt_, "Ground-truth boxes CSV / NPY (default: the session's)");
     sub_->add_option("--iou", iou_, "IoU thresholds of the AP table besides COCO's 0.50:0.95")->capture_default_str();
@@ -235,6 +237,10 @@ class DetectCommand final : public Command {
       e["images"] = data.image_ids.size();
       table.emplace_back("AP@[0.50:0.95]", ev->stats[0]);
       j["eval"] = e;
+      if (!coco_data_.empty()) {
+        const Status st = WriteFileAtomically(coco_data_, eval::CocoDataJson(data, {{"iou_thrs", thresholds}}).dump());
+        if (!st.ok()) return Fail(st);
+      }
     }
     if (!classifier_.empty()) {
       const Status st = Compare(*windows, gt, thresholds, &j);
@@ -269,7 +275,7 @@ class DetectCommand final : public Command {
   detect::ObstacleParams obstacle_;
   std::optional<double> rgb_depth_m_;
   double rgb_pad_px_ = 0;
-  std::string classifier_, proposal_classifier_, labels_, compare_;
+  std::string classifier_, proposal_classifier_, labels_, compare_, coco_data_;
   detect::OnnxDetectorOptions onnx_;
   bool fixed_ = false, no_depth_ = false;
   std::optional<SessionFile> session_;

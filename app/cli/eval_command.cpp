@@ -7,6 +7,7 @@
 
 #include "engine/core/json_file.h"
 #include "app/cli/commands.h"
+#include "engine/core/atomic_file.h"
 #include "engine/eval/coco.h"
 #include "engine/eval/coco_boxes.h"
 #include "engine/eval/coco_json.h"
@@ -55,6 +56,7 @@ class EvalCommand final : public Command {
     coco_->add_option("--time-tol-us", tol_us_, "Boxes input: a detection counts for GT times within this, us")->capture_default_str();
     coco_->add_option("--camera", camera_, "Boxes input: only the boxes of this camera (event or rgb)");
     coco_->add_flag("--no-cats", no_cats_, "Ignore categories (pycocotools' useCats = 0)");
+    coco_->add_option("--coco-data", coco_data_, "Also write the evaluated GT and detections as one JSON (for pooling)");
     coco_->add_flag("--json", json_, "Print the figures as JSON instead of the summary lines");
   }
 
@@ -86,6 +88,11 @@ class EvalCommand final : public Command {
     }
     auto ev = eval::EvaluateCoco(data, p);
     if (!ev.ok()) return Fail(ev.status());
+    if (!coco_data_.empty()) {
+      const nlohmann::json params = {{"iou_thrs", p.iou_thrs}, {"max_dets", p.max_dets}, {"use_cats", p.use_cats}};
+      const Status st = WriteFileAtomically(coco_data_, eval::CocoDataJson(data, params).dump());
+      if (!st.ok()) return Fail(st);
+    }
     if (json_) {
       nlohmann::json j = eval::CocoEvaluationJson(*ev, data);
       j["images"] = data.image_ids.size();
@@ -100,7 +107,7 @@ class EvalCommand final : public Command {
 
  private:
   CLI::App* coco_ = nullptr;
-  std::string gt_, dt_, camera_;
+  std::string gt_, dt_, camera_, coco_data_;
   std::string iou_ = "0.5:0.05:0.95";
   std::string max_dets_ = "1,10,100";
   int64_t tol_us_ = 50000;

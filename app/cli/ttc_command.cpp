@@ -75,6 +75,10 @@ class TtcCommand final : public Command {
     sub_->add_option("--camera", camera_, "Event camera model (camera or rig JSON; default: the session's rig, "
                                           "else pixels with the principal point at the image centre)");
     sub_->add_option("--method", method_, "ettc, ettc-cmax, cmax-affine, cmax-tv-affine, scaling, rgb-foe, or all (a comparison table)")
+        ->check([](const std::string& m) {
+          return m == "all" || ttc::ParseTtcMethod(m) ? std::string()
+                                                      : "'" + m + "' is not ettc, ettc-cmax, cmax-affine, cmax-tv-affine, scaling, rgb-foe or all";
+        })
         ->capture_default_str();
     auto* n = sub_->add_option("--events-per-estimate", opt_.events_per_estimate, "Windows of this many box events");
     auto* g = sub_->add_option("--growth", opt_.growth, "Windows over which the box grew by this fraction (e.g. 0.1)")->excludes(n);
