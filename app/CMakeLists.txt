@@ -1,6 +1,14 @@
 # saccade-cli: the headless front end of the engine.
 add_library(saccade_cli_commands STATIC
   cli/annot_command.cpp
+  cli/batch/batch_command.cpp
+  cli/batch/manifest.cpp
+  cli/batch/merge.cpp
+  cli/batch/plan.cpp
+  cli/batch/process.cpp
+  cli/batch/runner.cpp
+  cli/batch/slurm.cpp
+  cli/batch/status.cpp
   cli/calibrate_command.cpp
   cli/calibrate_event.cpp
   cli/cli_app.cpp

@@ -17,6 +17,7 @@ std::unique_ptr<Command> MakeCalibrateCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeEvalCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeDetectCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeAnnotCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeBatchCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeTrainDetectorCommand(CommandContext ctx);
 
 std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
@@ -32,6 +33,7 @@ std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   c.push_back(MakeTrainDetectorCommand(ctx));
   c.push_back(MakeEvalCommand(ctx));
   c.push_back(MakeAnnotCommand(ctx));
+  c.push_back(MakeBatchCommand(ctx));
   return c;
 }
 

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <memory>
 #include <ostream>
+#include <string>
 #include <vector>
 
 #include "app/cli/cli_app.h"
@@ -15,6 +16,9 @@ namespace saccade::cli {
 struct CommandContext {
   std::ostream& out;
   std::ostream& err;
+  // `saccade-cli batch ... -- ARGS`: the ARGS, the task's own options, which
+  // CLI11 would otherwise read as positionals of the top-level command.
+  std::vector<std::string> after_dashes = {};
 };
 
 class Command {
