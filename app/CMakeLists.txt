@@ -5,7 +5,6 @@ add_library(saccade_cli_commands STATIC
   cli/batch/manifest.cpp
   cli/batch/merge.cpp
   cli/batch/plan.cpp
-  cli/batch/process.cpp
   cli/batch/runner.cpp
   cli/batch/slurm.cpp
   cli/batch/status.cpp

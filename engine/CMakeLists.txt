@@ -41,6 +41,7 @@ saccade_add_library(saccade_engine
     core/mapped_file.cpp
     core/ms_index.cpp
     core/parallel.cpp
+    core/process.cpp
     core/status.cpp
     io/aedat2_reader.cpp
     io/aedat3_reader.cpp

@@ -9,11 +9,11 @@
 #include "app/cli/batch/manifest.h"
 #include "app/cli/batch/merge.h"
 #include "app/cli/batch/plan.h"
-#include "app/cli/batch/process.h"
 #include "app/cli/batch/runner.h"
 #include "app/cli/batch/slurm.h"
 #include "app/cli/batch/status.h"
 #include "app/cli/commands.h"
+#include "engine/core/json_file.h"
 
 namespace saccade::cli {
 
@@ -157,7 +157,7 @@ class BatchCommand final : public Command {
       nlohmann::json jobs = nlohmann::json::array();
       for (const auto& s : v.submissions) jobs.push_back(s.job_id);
       j["slurm_jobs"] = jobs;
-      ctx_.out << j.dump(2) << "\n";
+      ctx_.out << DumpJson(j, 2) << "\n";
       return kExitOk;
     }
     ctx_.out << "batch " << plan->Describe() << " (" << plan->tasks.size() << " sequences)\n";

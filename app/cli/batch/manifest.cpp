@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 
+#include "engine/io/reader.h"
+
 namespace saccade::cli::batch {
 
 namespace fs = std::filesystem;
@@ -266,7 +268,7 @@ std::vector<ManifestEntry> ScanFolder(const fs::path& root) {
       }
       continue;
     }
-    if (name == "session.saccade" || RecordingExtensions().count(Lower(p.extension().string())))
+    if (name == "session.saccade" || RecordingExtensions().count(io::LowerExtension(p.string())))
       found.push_back(p.string());
   }
   std::sort(found.begin(), found.end());
@@ -296,7 +298,7 @@ Result<Manifest> ReadManifest(const std::string& path) {
     if (m.entries.empty())
       return Status::BadInput(path + ": no session.saccade or event recording (.raw .dat .aedat .aedat4 .h5) below it");
   } else {
-    const std::string ext = Lower(abs.extension().string());
+    const std::string ext = io::LowerExtension(abs.string());
     Result<std::vector<ManifestEntry>> r = ext == ".yaml" || ext == ".yml" ? ReadYamlManifest(abs)
                                            : ext == ".csv" || ext == ".txt"
                                                ? ReadCsvManifest(abs)

@@ -318,7 +318,7 @@ Result<std::vector<std::string>> WriteMerged(const Plan& plan, const MergedTable
   const std::vector<std::pair<std::string, std::string>> files = {
       {plan.results + "/merged.csv", MergedCsv(t)},
       {plan.results + "/merged.md", MergedMarkdown(plan, t)},
-      {plan.results + "/merged.json", MergedJson(plan, t).dump(2) + "\n"}};
+      {plan.results + "/merged.json", DumpJson(MergedJson(plan, t), 2) + "\n"}};
   std::vector<std::string> paths;
   for (const auto& [path, text] : files) {
     SACCADE_RETURN_IF_ERROR(WriteFileAtomically(path, text));

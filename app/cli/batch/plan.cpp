@@ -3,11 +3,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <sstream>
 
-#include "app/cli/batch/process.h"
 #include "app/cli/cli_app.h"
 #include "engine/core/atomic_file.h"
 #include "engine/core/json_file.h"
@@ -83,7 +83,7 @@ json StringsJson(const std::vector<std::string>& v) { return json(v); }
 std::vector<std::string> Strings(const json& j, const char* key) {
   std::vector<std::string> v;
   if (j.contains(key) && j[key].is_array())
-    for (const auto& x : j[key]) v.push_back(x.get<std::string>());
+    for (const auto& x : j[key]) v.push_back(x.is_string() ? x.get<std::string>() : x.dump());
   return v;
 }
 
@@ -164,7 +164,7 @@ Status WritePlan(const Plan& p) {
   std::error_code ec;
   fs::create_directories(p.results + "/tasks", ec);
   if (ec) return Status::IoError("cannot create " + p.results + "/tasks: " + ec.message());
-  return WriteFileAtomically(p.results + "/batch.json", PlanJson(p).dump(2) + "\n");
+  return WriteFileAtomically(p.results + "/batch.json", DumpJson(PlanJson(p), 2) + "\n");
 }
 
 Result<Plan> ReadPlan(const std::string& results) {
@@ -214,14 +214,14 @@ std::optional<TaskStatus> ReadTaskStatus(const std::string& dir) {
   auto j = ReadJsonFile(dir + "/status.json");
   if (!j.ok()) return std::nullopt;  // torn or foreign: the task counts as not done
   TaskStatus s;
-  s.state = j->value("state", "");
-  s.exit_code = j->value("exit_code", 0);
-  s.signal = j->value("signal", 0);
-  s.reason = j->value("reason", "");
-  s.runtime_s = j->value("runtime_s", 0.0);
-  s.host = j->value("host", "");
-  s.finished_utc = j->value("finished_utc", "");
-  s.slurm_job = j->value("slurm_job", "");
+  s.state = JsonValueOr<std::string>(*j, "state", "");
+  s.exit_code = JsonValueOr<int>(*j, "exit_code", 0);
+  s.signal = JsonValueOr<int>(*j, "signal", 0);
+  s.reason = JsonValueOr<std::string>(*j, "reason", "");
+  s.runtime_s = JsonValueOr<double>(*j, "runtime_s", 0.0);
+  s.host = JsonValueOr<std::string>(*j, "host", "");
+  s.finished_utc = JsonValueOr<std::string>(*j, "finished_utc", "");
+  s.slurm_job = JsonValueOr<std::string>(*j, "slurm_job", "");
   s.argv = Strings(*j, "argv");
   return s;
 }
@@ -231,7 +231,7 @@ Status WriteTaskStatus(const std::string& dir, const TaskStatus& s) {
             {"reason", s.reason},     {"runtime_s", s.runtime_s}, {"host", s.host},
             {"finished_utc", s.finished_utc}, {"argv", StringsJson(s.argv)}};
   if (!s.slurm_job.empty()) j["slurm_job"] = s.slurm_job;
-  return WriteFileAtomically(dir + "/status.json", j.dump(2) + "\n");
+  return WriteFileAtomically(dir + "/status.json", DumpJson(j, 2) + "\n");
 }
 
 bool TaskStarted(const std::string& dir) {
@@ -251,6 +251,13 @@ std::string UtcNow() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
+}
+
+std::string CliExecutable() {
+  if (const char* e = std::getenv("SACCADE_CLI"); e && *e) return e;
+  std::error_code ec;
+  const auto self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("saccade-cli") : self.string();
 }
 
 }  // namespace saccade::cli::batch

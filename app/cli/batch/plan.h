@@ -68,4 +68,7 @@ bool TaskDone(const Plan& plan, size_t i);
 
 std::string UtcNow();
 
+// The saccade-cli executable that runs the tasks: $SACCADE_CLI, else this process's own.
+std::string CliExecutable();
+
 }  // namespace saccade::cli::batch

@@ -19,9 +19,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/cli/batch/process.h"
+#include "engine/core/process.h"
+#include "app/cli/batch/status.h"
 #include "app/cli/cli_app.h"
 #include "engine/core/atomic_file.h"
+#include "engine/core/json_file.h"
 
 namespace saccade::cli::batch {
 
@@ -51,12 +53,6 @@ class StopSignals {
  private:
   std::map<int, struct sigaction> old_;
 };
-
-std::string Hostname() {
-  char h[256] = {};
-  gethostname(h, sizeof h - 1);
-  return h;
-}
 
 std::string SlurmTaskId() {
   const char* job = std::getenv("SLURM_ARRAY_JOB_ID");
@@ -113,7 +109,7 @@ int RunOne(const Plan& plan, size_t i, std::ostream& err) {
     fs::remove(dir + "/" + stale, ec);
 
   TaskStatus s;
-  s.host = Hostname();
+  s.host = HostName();
   s.slurm_job = SlurmTaskId();
   s.argv = t.argv;
   if (!t.error.empty()) {
@@ -129,7 +125,7 @@ int RunOne(const Plan& plan, size_t i, std::ostream& err) {
 
   const json started = {{"host", s.host}, {"pid", static_cast<int64_t>(getpid())}, {"started_utc", UtcNow()},
                         {"slurm_job", s.slurm_job}};
-  if (Status st = WriteFileAtomically(dir + "/started.json", started.dump(2) + "\n"); !st.ok()) {
+  if (Status st = WriteFileAtomically(dir + "/started.json", DumpJson(started, 2) + "\n"); !st.ok()) {
     err << "saccade-cli batch: " << st.message() << "\n";
     return kExitFailure;
   }
@@ -142,18 +138,10 @@ int RunOne(const Plan& plan, size_t i, std::ostream& err) {
   auto pid = Spawn(argv, out_tmp, log_tmp);
   ExitStatus e;
   if (pid.ok()) {
-    bool forwarded = false;
-    for (;;) {
-      int status = 0;
-      const pid_t r = waitpid(*pid, &status, 0);
-      if (r == *pid) {
-        if (WIFEXITED(status)) e.code = WEXITSTATUS(status);
-        else if (WIFSIGNALED(status)) e.signal = WTERMSIG(status), e.code = 128 + e.signal;
-        break;
-      }
-      if (r < 0 && errno != EINTR) break;
+    bool forwarded = false;  // a stop request reaches the task's process once
+    e = Wait(*pid, [&] {
       if (g_stop_signal && !forwarded) kill(*pid, SIGTERM), forwarded = true;
-    }
+    });
   }
   s.runtime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.finished_utc = UtcNow();
@@ -174,7 +162,7 @@ int RunOne(const Plan& plan, size_t i, std::ostream& err) {
     result_ok = !ec;
     if (result_ok) {
       const json r = {{"output", output}, {"bytes", static_cast<int64_t>(bytes)}};
-      (void)WriteFileAtomically(dir + "/result.json", r.dump(2) + "\n");
+      (void)WriteFileAtomically(dir + "/result.json", DumpJson(r, 2) + "\n");
     } else {
       why = "no output file " + output;
     }
@@ -208,16 +196,16 @@ int RunOne(const Plan& plan, size_t i, std::ostream& err) {
 
 int RunLocal(const Plan& plan, const LocalRunOptions& o, std::ostream& out, std::ostream& err) {
   int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<size_t> todo;
+  std::vector<size_t> to_run;
   size_t skipped = 0;
   for (size_t i = 0; i < plan.tasks.size(); ++i) {
     if (!o.force && TaskDone(plan, i)) ++skipped;
-    else todo.push_back(i);
+    else to_run.push_back(i);
   }
   const bool tty = isatty(STDERR_FILENO) && &err == &std::cerr;
   const std::string label = "batch " + plan.task;
   if (skipped) out << label << ": " << skipped << " of " << plan.tasks.size() << " tasks already done (--force redoes them)\n";
-  if (todo.empty()) {
+  if (to_run.empty()) {
     out << label << ": nothing to do\n";
     return kExitOk;
   }
@@ -230,14 +218,14 @@ int RunLocal(const Plan& plan, const LocalRunOptions& o, std::ostream& out, std:
   const auto progress = [&] {
     if (!tty) return;
     std::string eta = "";
-    if (finished > 0) eta = ", ETA " + Clock(elapsed() / static_cast<double>(finished) * static_cast<double>(todo.size() - finished));
-    err << "\r\033[K" << label << ": " << finished << "/" << todo.size() << " finished (" << failed << " failed), "
+    if (finished > 0) eta = ", ETA " + Clock(elapsed() / static_cast<double>(finished) * static_cast<double>(to_run.size() - finished));
+    err << "\r\033[K" << label << ": " << finished << "/" << to_run.size() << " finished (" << failed << " failed), "
         << running.size() << " running, " << Clock(elapsed()) << " elapsed" << eta << std::flush;
   };
   const std::string self = CliExecutable();
-  while ((next < todo.size() || !running.empty())) {
-    while (!g_stop_signal && next < todo.size() && static_cast<int>(running.size()) < jobs) {
-      const size_t i = todo[next++];
+  while ((next < to_run.size() || !running.empty())) {
+    while (!g_stop_signal && next < to_run.size() && static_cast<int>(running.size()) < jobs) {
+      const size_t i = to_run[next++];
       auto pid = Spawn({self, "batch", "run-one", plan.results, "--index", std::to_string(i)}, "/dev/null", "/dev/null");
       if (!pid.ok()) {
         err << "\n" << label << ": " << pid.status().message() << "\n";
@@ -267,7 +255,7 @@ int RunLocal(const Plan& plan, const LocalRunOptions& o, std::ostream& out, std:
     const bool ok = st && st->state == "done";
     if (!ok) ++failed;
     if (!tty) {
-      out << label << ": [" << finished << "/" << todo.size() << "] " << plan.tasks[i].name << " "
+      out << label << ": [" << finished << "/" << to_run.size() << "] " << plan.tasks[i].name << " "
           << (ok ? "done" : "failed");
       if (st) out << " (" << Clock(st->runtime_s) << ")";
       if (!ok) out << ": " << (st ? st->reason : std::string("no record written"));
@@ -276,24 +264,17 @@ int RunLocal(const Plan& plan, const LocalRunOptions& o, std::ostream& out, std:
   }
   if (tty) err << "\r\033[K" << std::flush;
   if (g_stop_signal) {
-    err << label << ": interrupted after " << finished << " of " << todo.size()
+    err << label << ": interrupted after " << finished << " of " << to_run.size()
         << " tasks; run the same command again to finish the rest\n";
     return 130;
   }
-  size_t done = 0;
-  std::vector<size_t> failures;
-  for (size_t i = 0; i < plan.tasks.size(); ++i) {
-    if (TaskDone(plan, i)) ++done;
-    else failures.push_back(i);
-  }
-  out << label << ": " << plan.tasks.size() << " tasks, " << done << " done, " << failures.size() << " failed, "
-      << Clock(elapsed()) << " with " << jobs << " worker" << (jobs == 1 ? "" : "s") << "\n";
-  for (size_t i : failures) {
-    const auto st = ReadTaskStatus(plan.TaskDir(i));
-    out << "  failed " << plan.tasks[i].name << " (exit " << (st ? st->exit_code : -1)
-        << "): " << (st ? st->reason : std::string("no record written")) << "\n";
-  }
-  return failures.empty() ? kExitOk : kExitFailure;
+  const BatchView v = ViewBatch(plan, false);
+  out << label << ": " << plan.tasks.size() << " tasks, " << v.Count("done") << " done, " << v.Count("failed")
+      << " failed, " << Clock(elapsed()) << " with " << jobs << " worker" << (jobs == 1 ? "" : "s") << "\n";
+  for (size_t i = 0; i < plan.tasks.size(); ++i)
+    if (v.tasks[i].state == "failed")
+      out << "  failed " << plan.tasks[i].name << " (exit " << v.tasks[i].exit_code << "): " << v.tasks[i].reason << "\n";
+  return v.Count("done") == plan.tasks.size() ? kExitOk : kExitFailure;
 }
 
 }  // namespace saccade::cli::batch

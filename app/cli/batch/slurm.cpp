@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/cli/batch/process.h"
+#include "engine/core/process.h"
 #include "engine/core/atomic_file.h"
 #include "engine/core/json_file.h"
 
@@ -117,14 +117,15 @@ std::vector<Submission> ReadSubmissions(const std::string& results) {
   if (!fs::exists(results + "/slurm.json", ec)) return out;
   auto j = ReadJsonFile(results + "/slurm.json");
   if (!j.ok() || !j->contains("submissions")) return out;
-  for (const auto& x : (*j)["submissions"]) {
+  const auto list = (*j)["submissions"];
+  if (!list.is_array()) return out;
+  for (const auto& x : list) {
     Submission s;
-    s.job_id = x.value("job_id", "");
-    s.script = x.value("script", "");
-    s.submitted_utc = x.value("submitted_utc", "");
-    if (x.contains("indices"))
-      for (const auto& i : x["indices"]) s.indices.push_back(i.get<size_t>());
-    out.push_back(std::move(s));
+    s.job_id = JsonValueOr<std::string>(x, "job_id", "");
+    s.script = JsonValueOr<std::string>(x, "script", "");
+    s.submitted_utc = JsonValueOr<std::string>(x, "submitted_utc", "");
+    s.indices = JsonValueOr<std::vector<size_t>>(x, "indices", {});
+    if (!s.job_id.empty()) out.push_back(std::move(s));
   }
   return out;
 }
@@ -155,7 +156,7 @@ Result<Submission> Submit(const Plan& plan, const std::vector<size_t>& indices, 
   json list = json::array();
   for (const auto& s : all)
     list.push_back({{"job_id", s.job_id}, {"script", s.script}, {"submitted_utc", s.submitted_utc}, {"indices", s.indices}});
-  SACCADE_RETURN_IF_ERROR(WriteFileAtomically(plan.results + "/slurm.json", json{{"submissions", list}}.dump(2) + "\n"));
+  SACCADE_RETURN_IF_ERROR(WriteFileAtomically(plan.results + "/slurm.json", DumpJson(json{{"submissions", list}}, 2) + "\n"));
   return sub;
 }
 

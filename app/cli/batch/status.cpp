@@ -1,11 +1,11 @@
 #include "app/cli/batch/status.h"
 
 #include <signal.h>
-#include <unistd.h>
 
 #include <filesystem>
 
 #include "engine/core/json_file.h"
+#include "engine/core/process.h"
 
 namespace saccade::cli::batch {
 
@@ -15,10 +15,8 @@ namespace {
 bool RunningHere(const std::string& dir) {
   auto j = ReadJsonFile(dir + "/started.json");
   if (!j.ok()) return false;
-  char h[256] = {};
-  gethostname(h, sizeof h - 1);
-  const int64_t pid = j->value("pid", int64_t{0});
-  return j->value("host", "") == h && pid > 0 && kill(static_cast<pid_t>(pid), 0) == 0;
+  const int64_t pid = JsonValueOr<int64_t>(*j, "pid", 0);
+  return JsonValueOr<std::string>(*j, "host", "") == HostName() && pid > 0 && kill(static_cast<pid_t>(pid), 0) == 0;
 }
 
 }  // namespace

@@ -1,15 +1,17 @@
-// Child processes of a batch: every task runs in its own process, so a crash or
-// a bad file fails that task only; and the scheduler's commands (sbatch, squeue).
+// Child processes: starting a program with its output in files, waiting for it,
+// and running one to its end with its output captured (batch tasks, the
+// scheduler's commands, end-to-end tests).
 #pragma once
 
 #include <sys/types.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "engine/core/status.h"
 
-namespace saccade::cli::batch {
+namespace saccade {
 
 // Starts argv[0] (searched on PATH when it has no '/') with stdout and stderr
 // written to the files given ("" = inherited) and stdin from /dev/null.
@@ -19,8 +21,9 @@ struct ExitStatus {
   int code = -1;    // the exit status, or 128 + the signal
   int signal = 0;   // the signal that ended it, 0 if it exited
 };
-// Waits for the child (through EINTR); `nohang` returns code -1 while it runs.
-ExitStatus Wait(pid_t pid, bool nohang = false);
+// Waits for the child. A signal that interrupts the wait calls `on_interrupt`
+// (to pass a stop request on to the child, say) and the wait goes on.
+ExitStatus Wait(pid_t pid, const std::function<void()>& on_interrupt = {});
 
 struct Captured {
   int exit_code = -1;
@@ -29,7 +32,7 @@ struct Captured {
 // Runs argv to its end and returns what it printed.
 Result<Captured> RunCapture(const std::vector<std::string>& argv);
 
-// The saccade-cli executable that runs the tasks: $SACCADE_CLI, else this process's own.
-std::string CliExecutable();
+// This machine's host name.
+std::string HostName();
 
-}  // namespace saccade::cli::batch
+}  // namespace saccade

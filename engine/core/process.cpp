@@ -1,4 +1,4 @@
-#include "app/cli/batch/process.h"
+#include "engine/core/process.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -14,7 +13,7 @@
 
 extern char** environ;
 
-namespace saccade::cli::batch {
+namespace saccade {
 
 Result<pid_t> Spawn(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path) {
   if (argv.empty()) return Status::InvalidArgument("no program to run");
@@ -44,15 +43,13 @@ Result<pid_t> Spawn(const std::vector<std::string>& argv, const std::string& out
   return pid;
 }
 
-ExitStatus Wait(pid_t pid, bool nohang) {
+ExitStatus Wait(pid_t pid, const std::function<void()>& on_interrupt) {
   ExitStatus e;
   int status = 0;
   for (;;) {
-    const pid_t r = waitpid(pid, &status, nohang ? WNOHANG : 0);
-    if (r == 0) return e;
-    if (r < 0 && errno == EINTR) continue;
-    if (r < 0) return e;
-    break;
+    if (waitpid(pid, &status, 0) == pid) break;
+    if (errno != EINTR) return e;
+    if (on_interrupt) on_interrupt();
   }
   if (WIFEXITED(status)) e.code = WEXITSTATUS(status);
   else if (WIFSIGNALED(status)) e.signal = WTERMSIG(status), e.code = 128 + e.signal;
@@ -87,11 +84,10 @@ Result<Captured> RunCapture(const std::vector<std::string>& argv) {
   return c;
 }
 
-std::string CliExecutable() {
-  if (const char* e = std::getenv("SACCADE_CLI"); e && *e) return e;
-  std::error_code ec;
-  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("saccade-cli") : self.string();
+std::string HostName() {
+  char h[256] = {};
+  gethostname(h, sizeof h - 1);
+  return h;
 }
 
-}  // namespace saccade::cli::batch
+}  // namespace saccade
