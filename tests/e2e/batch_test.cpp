@@ -228,6 +228,48 @@ TEST_F(BatchTest, YamlManifestOverridesAndDryRunScript) {
   EXPECT_NE(joined.find("--method ettc --from 100000 --ttc-max 30 --json"), std::string::npos) << joined;
 }
 
+TEST_F(BatchTest, ConvertRenderAndEvalCocoTasksRecordTheirOutputs) {
+  const std::string dir = root_ + "/outputs";
+  fs::create_directories(dir);
+  std::ofstream(dir + "/two.csv") << "path,name\n"
+                                  << dataset_ << "/slider-500/session.saccade,a\n"
+                                  << dataset_ << "/drone-1/session.saccade,b\n";
+  auto r = Cli({"batch", "run", dir + "/two.csv", "--task", "convert", "--output-ext", "h5", "-o", dir + "/convert"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (const char* name : {"a", "b"}) {
+    const json res = ReadJson(dir + "/convert/tasks/" + name + "/result.json");
+    const std::string out = res["output"];
+    EXPECT_EQ(out, dir + "/convert/tasks/" + name + "/" + name + ".h5");
+    ASSERT_TRUE(fs::exists(out));
+    EXPECT_EQ(res["bytes"].get<uintmax_t>(), fs::file_size(out));
+  }
+  r = Cli({"batch", "run", dir + "/two.csv", "--task", "convert", "-o", dir + "/convert2"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--output-ext"), std::string::npos) << r.err;
+
+  r = Cli({"batch", "run", dir + "/two.csv", "--task", "render", "-o", dir + "/render", "--", "--window-us", "20000"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_GT(fs::file_size(dir + "/render/tasks/a/render.png"), 1000u);
+
+  // Ground truth evaluated against itself, per sequence and pooled: every box found.
+  const std::string gt_a = dataset_ + "/slider-500/gt/boxes.csv", gt_b = dataset_ + "/slider-750/gt/boxes.csv";
+  std::ofstream(dir + "/eval.yaml") << "- {path: " << gt_a << ", gt: " << gt_a << ", name: a}\n"
+                                    << "- {path: " << gt_b << ", gt: " << gt_b << ", name: b}\n";
+  r = Cli({"batch", "run", dir + "/eval.yaml", "--task", "eval-coco", "-o", dir + "/eval", "--", "--camera", "event",
+                "--time-tol-us", "0"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  ASSERT_EQ(Cli({"batch", "merge", dir + "/eval"}).exit_code, 0);
+  const json merged = ReadJson(dir + "/eval/merged.json");
+  ASSERT_EQ(merged["rows"].size(), 2u);
+  ASSERT_EQ(merged["pooled"].size(), 1u);
+  const json& pooled = merged["pooled"][0];
+  EXPECT_EQ(pooled["images"].get<int>(), merged["rows"][0]["images"].get<int>() + merged["rows"][1]["images"].get<int>());
+  EXPECT_EQ(pooled["gt_boxes"].get<int>(),
+            merged["rows"][0]["gt_boxes"].get<int>() + merged["rows"][1]["gt_boxes"].get<int>());
+  EXPECT_EQ(pooled["AR100"], 1.0);
+  EXPECT_GT(pooled["AP"].get<double>(), 0.99);
+}
+
 // ---- a real Slurm ----------------------------------------------------------
 
 class SlurmCluster {

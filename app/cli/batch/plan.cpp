@@ -25,6 +25,14 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 
 bool Has(const std::vector<std::string>& v, const std::string& x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
+// The file convert and render write ("" for the other tasks).
+std::string OutputFile(const std::string& task, const ManifestEntry& e, const std::string& output_ext,
+                       const std::string& dir) {
+  if (task == "convert") return dir + "/" + e.name + "." + output_ext;
+  if (task == "render") return dir + "/render.png";
+  return "";
+}
+
 // The full command of one sequence's task.
 std::vector<std::string> TaskArgv(const std::string& task, const ManifestEntry& e, const std::vector<std::string>& args,
                                   const std::vector<std::string>& overrides, const std::string& output_ext,
@@ -42,9 +50,9 @@ std::vector<std::string> TaskArgv(const std::string& task, const ManifestEntry& 
     a = {"calibrate", "event-rgb", EndsWith(e.path, ".saccade") ? "--session" : "--events", e.path, "-o",
          dir + "/rig.json"};
   } else if (task == "convert") {
-    a = {"convert", e.path, dir + "/" + e.name + "." + output_ext};
+    a = {"convert", e.path, OutputFile(task, e, output_ext, dir)};
   } else if (task == "render") {
-    a = {"render", e.path, "-o", dir + "/render.png"};
+    a = {"render", e.path, "-o", OutputFile(task, e, output_ext, dir)};
   }
   append(args);
   append(overrides);
@@ -126,6 +134,7 @@ Result<Plan> MakePlan(const Manifest& manifest, const std::string& task, const s
     t.input = e.path;
     const std::string dir = p.results + "/tasks/" + e.name;
     t.argv = TaskArgv(task, e, args, e.args, output_ext, dir);
+    t.output = OutputFile(task, e, output_ext, dir);
     t.error = e.error;
     t.error_exit = t.error.empty() ? 0 : kExitBadInput;
     if (t.error.empty()) {
@@ -153,7 +162,7 @@ Result<Plan> MakePlan(const Manifest& manifest, const std::string& task, const s
 json PlanJson(const Plan& p) {
   json tasks = json::array();
   for (const auto& t : p.tasks)
-    tasks.push_back({{"name", t.name}, {"input", t.input}, {"argv", StringsJson(t.argv)}, {"error", t.error},
+    tasks.push_back({{"name", t.name}, {"input", t.input}, {"argv", StringsJson(t.argv)}, {"output", t.output}, {"error", t.error},
                      {"error_exit", t.error_exit}, {"input_bytes", t.input_bytes}});
   return {{"format", "saccade-batch"}, {"version", 1},       {"task", p.task},
           {"args", StringsJson(p.args)}, {"output_ext", p.output_ext}, {"manifest", p.manifest},
@@ -188,6 +197,7 @@ Result<Plan> ReadPlan(const std::string& results) {
       x.name = t["name"].get<std::string>();
       x.input = t.value("input", "");
       x.argv = Strings(t, "argv");
+      x.output = t.value("output", "");
       x.error = t.value("error", "");
       x.error_exit = t.value("error_exit", 0);
       x.input_bytes = t.value("input_bytes", int64_t{0});

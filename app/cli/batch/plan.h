@@ -22,6 +22,7 @@ bool IsJsonTask(const std::string& task);  // its command prints a JSON summary
 struct PlannedTask {
   std::string name, input;
   std::vector<std::string> argv;  // saccade-cli's arguments, without the program
+  std::string output;             // convert, render: the file the command writes
   std::string error;              // set: the task fails with this and is not run
   int error_exit = 0;             // and this exit code: 3 a bad entry, 2 options that do not parse
   int64_t input_bytes = 0;        // the sequence's size (a session: its folder)

@@ -105,7 +105,8 @@ int RunOne(const Plan& plan, size_t i, std::ostream& err) {
     err << "saccade-cli batch: cannot create " << dir << ": " << ec.message() << "\n";
     return kExitFailure;
   }
-  for (const char* stale : {"status.json", "result.json", "log.txt", "stdout.txt", "started.json"})
+  // A previous attempt's records (and its COCO boxes, which a detect run without ground truth does not rewrite).
+  for (const char* stale : {"status.json", "result.json", "log.txt", "stdout.txt", "started.json", "coco.json"})
     fs::remove(dir + "/" + stale, ec);
 
   TaskStatus s;
@@ -157,14 +158,14 @@ int RunOne(const Plan& plan, size_t i, std::ostream& err) {
     else fs::rename(out_tmp, dir + "/stdout.txt", ec), why = "the command printed no JSON summary";
   } else {
     // convert and render: the file written, and its size.
-    const std::string output = t.argv.size() > 2 ? (plan.task == "render" ? t.argv[3] : t.argv[2]) : "";
-    const auto bytes = fs::file_size(output, ec);
-    result_ok = !ec;
-    if (result_ok) {
-      const json r = {{"output", output}, {"bytes", static_cast<int64_t>(bytes)}};
-      (void)WriteFileAtomically(dir + "/result.json", DumpJson(r, 2) + "\n");
+    const auto bytes = fs::file_size(t.output, ec);
+    if (ec) {
+      why = "no output file " + t.output;
     } else {
-      why = "no output file " + output;
+      const json r = {{"output", t.output}, {"bytes", static_cast<int64_t>(bytes)}};
+      const Status st = WriteFileAtomically(dir + "/result.json", DumpJson(r, 2) + "\n");
+      result_ok = st.ok();
+      if (!st.ok()) why = st.message();
     }
     fs::rename(out_tmp, dir + "/stdout.txt", ec);
   }
