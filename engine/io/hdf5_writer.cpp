@@ -87,8 +87,8 @@ struct Column {
   const char* name;
 };
 
-Status WriteEvents(hid_t file, const EventSpan& ev, const std::string& compression, const std::string& path,
-                   const Progress& progress) {
+Status WriteEvents(hid_t file, const EventSpan& ev, int64_t t_offset, const std::string& compression,
+                   const std::string& path, const Progress& progress) {
   Handle g(H5Gcreate2(file, "/events", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
   if (!g.valid()) return H5Fail(path, "group /events");
   const hsize_t n = ev.size();
@@ -110,7 +110,7 @@ Status WriteEvents(hid_t file, const EventSpan& ev, const std::string& compressi
     const hsize_t k = std::min(kSlab, n - at);
     for (hsize_t i = 0; i < k; ++i) {
       const Event& e = ev[at + i];
-      t[i] = e.t_us;
+      t[i] = e.t_us - t_offset;
       x[i] = e.x;
       y[i] = e.y;
       p[i] = e.polarity ? 1 : 0;
@@ -151,22 +151,26 @@ Status WriteHdf5(const std::string& path, const WriteInput& in, const WriteOptio
     SACCADE_RETURN_IF_ERROR(IntAttribute(file.get(), "width", in.width, path));
     SACCADE_RETURN_IF_ERROR(IntAttribute(file.get(), "height", in.height, path));
     const EventSpan& ev = in.events;
-    SACCADE_RETURN_IF_ERROR(WriteEvents(file.get(), ev, z, path, progress));
-    // DSEC's ms_to_idx: ms_to_idx[ms] is the first event with t >= ms * 1000 (t relative to t_offset = 0).
-    std::vector<uint64_t> ms;
+    // As DSEC's files: /events/t is relative to /t_offset, here the first event's
+    // whole millisecond, so that a recording on an absolute clock (a Unix-time
+    // AEDAT4, say) does not need a ms_to_idx from 1970 on.
     const size_t n = ev.size();
+    const int64_t t_offset = n > 0 && ev.front().t_us >= 0 ? ev.front().t_us / 1000 * 1000 : 0;
+    SACCADE_RETURN_IF_ERROR(WriteEvents(file.get(), ev, t_offset, z, path, progress));
+    // DSEC's ms_to_idx: ms_to_idx[ms] is the first event with t - t_offset >= ms * 1000.
+    std::vector<uint64_t> ms;
     if (n > 0 && ev.front().t_us >= 0) {
-      const int64_t last_ms = ev.back().t_us / 1000;
+      const int64_t last_ms = (ev.back().t_us - t_offset) / 1000;
       ms.resize(static_cast<size_t>(last_ms) + 1);
       size_t i = 0;
       for (int64_t k = 0; k <= last_ms; ++k) {
-        while (i < n && ev[i].t_us < k * 1000) ++i;
+        while (i < n && ev[i].t_us - t_offset < k * 1000) ++i;
         ms[static_cast<size_t>(k)] = i;
       }
     }
     SACCADE_RETURN_IF_ERROR(WriteDataset(file.get(), "/ms_to_idx", H5T_NATIVE_UINT64, ms.data(), ms.size(), 1, z, path));
-    const long long zero = 0;
-    SACCADE_RETURN_IF_ERROR(WriteDataset(file.get(), "/t_offset", H5T_NATIVE_LLONG, &zero, 1, 1, "none", path));
+    const long long offset = t_offset;
+    SACCADE_RETURN_IF_ERROR(WriteDataset(file.get(), "/t_offset", H5T_NATIVE_LLONG, &offset, 1, 1, "none", path));
     if (!in.triggers.empty()) {
       Handle tg(H5Gcreate2(file.get(), "/triggers", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
       std::vector<int64_t> tt;

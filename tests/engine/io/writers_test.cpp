@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <hdf5.h>
+
 #include <filesystem>
 
 #include "engine/core/event_buffer.h"
@@ -196,6 +198,38 @@ TEST(WritersTest, Hdf5SlabsCoverMoreThanOneMillionEvents) {
   auto r = test::OpenOrDie(p);
   ASSERT_TRUE(r);
   EXPECT_EQ(test::ToVector(r->events.span()), test::ToVector(in.events));
+}
+
+// A recording on a Unix-time clock (as DV's AEDAT4 files are): /events/t and
+// /ms_to_idx are relative to /t_offset, as DSEC's are, and read back absolute.
+TEST(WritersTest, Hdf5OfAnAbsoluteClockStoresTimesRelativeToTOffset) {
+  const int64_t t0 = 1'605'537'493'718'345;
+  EventBuffer b = std::move(EventBuffer::FromVector(test::RandomEvents(20000, 320, 240, t0, t0 + 589'917, 3))).value();
+  WriteInput in;
+  in.events = b.span();
+  in.width = 320;
+  in.height = 240;
+  const std::string p = test::ScratchDir("") + "/unix_time.h5";
+  ASSERT_TRUE(WriteHdf5(p, in).ok());
+  auto r = test::OpenOrDie(p);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(test::ToVector(r->events.span()), test::ToVector(in.events));
+
+  const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  long long offset = 0;
+  const hid_t off = H5Dopen2(f, "/t_offset", H5P_DEFAULT);
+  ASSERT_GE(H5Dread(off, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, &offset), 0);
+  EXPECT_EQ(offset, b.span().front().t_us / 1000 * 1000);
+  const hid_t ms = H5Dopen2(f, "/ms_to_idx", H5P_DEFAULT);
+  const hid_t space = H5Dget_space(ms);
+  hsize_t dims = 0;
+  H5Sget_simple_extent_dims(space, &dims, nullptr);
+  EXPECT_EQ(dims, static_cast<hsize_t>((b.span().back().t_us - offset) / 1000 + 1));  // 0.59 s: 591 entries
+  H5Sclose(space);
+  H5Dclose(ms);
+  H5Dclose(off);
+  H5Fclose(f);
 }
 
 // Events that make EVT 3.0 use each of its words: runs along a row (vectors),
