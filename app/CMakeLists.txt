@@ -19,6 +19,7 @@ add_library(saccade_cli_commands STATIC
   cli/eval_command.cpp
   cli/info_command.cpp
   cli/input_options.cpp
+  cli/live_commands.cpp
   cli/render_command.cpp
   cli/train_command.cpp
   cli/ttc_command.cpp
@@ -48,6 +49,8 @@ if(SACCADE_GUI)
     gui/dock_fit.cpp
     gui/detection_panel.cpp
     gui/main_window.cpp
+    gui/main_window_live.cpp
+    gui/live_controller.cpp
     gui/sequence_job.cpp
     gui/cache_dialog.cpp
     gui/text_import_dialog.cpp

@@ -34,6 +34,7 @@ saccade_add_library(saccade_engine
     core/event_buffer.cpp
     core/event_span.cpp
     core/event_store.cpp
+    core/live_event_store.cpp
     core/json_file.cpp
     core/opencv_text.cpp
     core/log.cpp
@@ -46,6 +47,7 @@ saccade_add_library(saccade_engine
     io/aedat2_reader.cpp
     io/aedat3_reader.cpp
     io/aedat4_format.cpp
+    io/aedat4_packets.cpp
     io/aedat_legacy.cpp
     io/aedat4_reader.cpp
     io/boxes.cpp
@@ -75,6 +77,11 @@ saccade_add_library(saccade_engine
     io/text_reader.cpp
     io/ttc_series.cpp
     io/writers.cpp
+    live/live_source.cpp
+    live/net.cpp
+    live/replay_server.cpp
+    live/stream_encoder.cpp
+    live/stream_decoder.cpp
     motion/cmax.cpp
     motion/contrast.cpp
     motion/normal_flow.cpp

@@ -160,6 +160,10 @@ void ImageView::set_text_scale(double scale) {
 }
 
 void ImageView::paintEvent(QPaintEvent*) {
+  struct Painted {
+    ImageView* v;
+    ~Painted() { emit v->painted(); }
+  } painted_guard{this};
   QPainter p(this);
   p.fillRect(rect(), QColor(22, 27, 38));
   if (image_.isNull()) return;

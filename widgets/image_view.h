@@ -88,6 +88,8 @@ class ImageView : public QWidget {
   void mouse_pressed(QPointF image_pos, Qt::MouseButton button, Qt::KeyboardModifiers mods);
   void mouse_moved(QPointF image_pos, Qt::MouseButtons buttons);
   void mouse_released(QPointF image_pos, Qt::MouseButton button);
+  // The image set last has been painted on screen (latency measurements).
+  void painted();
 
  protected:
   void paintEvent(QPaintEvent* event) override;

@@ -75,6 +75,11 @@ void TimelineWidget::set_keyframes(std::vector<qint64> t) {
   update();
 }
 
+void TimelineWidget::set_gaps(std::vector<std::pair<qint64, qint64>> gaps) {
+  gaps_ = std::move(gaps);
+  update();
+}
+
 void TimelineWidget::set_coverage(std::vector<std::pair<qint64, qint64>> intervals, const QString& label) {
   coverage_ = std::move(intervals);
   coverage_label_ = label;
@@ -97,6 +102,17 @@ void TimelineWidget::paintEvent(QPaintEvent*) {
     for (size_t c = 0; c < counts_.size(); ++c) {
       const int h = static_cast<int>(std::lround(counts_[c] * (s.height() - 4) / static_cast<double>(peak)));
       if (h > 0) p.drawRect(s.left() + static_cast<int>(c), s.bottom() - h, 1, h);
+    }
+  }
+  // Gaps of a live stream (a drop): no events there.
+  for (const auto& [a, b] : gaps_) {
+    const int x0 = std::clamp(x_of(a), s.left(), s.right()), x1 = std::clamp(x_of(b), s.left(), s.right());
+    if (x1 < s.left() || x0 > s.right()) continue;
+    const QRect band(x0, s.top(), std::max(2, x1 - x0), s.height());
+    p.fillRect(band, QColor(220, 70, 70, 90));
+    if (band.width() > 30) {
+      p.setPen(QColor(255, 170, 170));
+      p.drawText(band, Qt::AlignCenter, "gap");
     }
   }
   // Markers.

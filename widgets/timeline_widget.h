@@ -35,6 +35,13 @@ class TimelineWidget : public QWidget {
   // with its label (jAER's progress bar: "annotated 40 %").
   void set_coverage(std::vector<std::pair<qint64, qint64>> intervals, const QString& label);
 
+  // Stretches where a live stream had dropped (events are missing), drawn as
+  // red bands with "gap" across the strip.
+  void set_gaps(std::vector<std::pair<qint64, qint64>> gaps);
+  const std::vector<std::pair<qint64, qint64>>& gaps() const { return gaps_; }
+  // The events grew (a live recording): the overview is counted again.
+  void events_grew() { recount(); update(); }
+
   qint64 time_at(int x) const;  // widget x -> time
   int x_of(qint64 t_us) const;  // time -> widget x
   // Events per pixel column of the current visible range (what the overview draws).
@@ -59,7 +66,7 @@ class TimelineWidget : public QWidget {
   qint64 t_ = 0, v0_ = 0, v1_ = 1, in_ = 0, out_ = 1;
   qint64 origin_ = 0;  // tick labels: seconds since this
   std::vector<qint64> markers_, keyframes_;
-  std::vector<std::pair<qint64, qint64>> coverage_;
+  std::vector<std::pair<qint64, qint64>> coverage_, gaps_;
   QString coverage_label_;
   std::vector<uint64_t> counts_;
   int drag_x_ = -1;

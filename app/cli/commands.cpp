@@ -19,6 +19,8 @@ std::unique_ptr<Command> MakeDetectCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeAnnotCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeBatchCommand(CommandContext ctx);
 std::unique_ptr<Command> MakeTrainDetectorCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeServeCommand(CommandContext ctx);
+std::unique_ptr<Command> MakeRecordCommand(CommandContext ctx);
 
 std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   std::vector<std::unique_ptr<Command>> c;
@@ -34,6 +36,8 @@ std::vector<std::unique_ptr<Command>> MakeCommands(CommandContext ctx) {
   c.push_back(MakeEvalCommand(ctx));
   c.push_back(MakeAnnotCommand(ctx));
   c.push_back(MakeBatchCommand(ctx));
+  c.push_back(MakeServeCommand(ctx));
+  c.push_back(MakeRecordCommand(ctx));
   return c;
 }
 

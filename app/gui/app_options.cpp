@@ -31,7 +31,9 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
   p.setApplicationDescription("Saccade: analysis workstation for event cameras paired with RGB cameras.");
   p.addHelpOption();
   p.addVersionOption();
-  p.addPositionalArgument("input", "Session file or recording to open.", "[SESSION|FILE]");
+  p.addPositionalArgument("input", "Session file or recording to open, or a network event stream tcp://HOST:PORT "
+                                    "(DV's AEDAT 4.0 output, or RAW EVT 2.0 / 3.0 words), shown live.",
+                           "[SESSION|FILE|tcp://HOST:PORT]");
   const QCommandLineOption demo("demo", "Open a generated demo scenario.", "SCENARIO");
   const QCommandLineOption mode("mode", "Start in this mode: inspect, calibrate, annotate or demo.", "MODE", "inspect");
   const QCommandLineOption at("at", "Put the playhead at this time (microseconds).", "T_US");
@@ -56,7 +58,15 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
                                         "other options set up).",
                                         "SESSION");
   const QCommandLineOption no_autosave("no-autosave", "Do not autosave the session file of the workspace.");
-  p.addOptions({demo, mode, at, shot, quit, size, outside, detect, classifier, ttc, rep, save_session, no_autosave});
+  const QCommandLineOption follow("follow",
+                                  "FILE is still being written (RAW, AEDAT 4.0 / 2.0, CSV): follow it in Live mode, "
+                                  "the view growing with the file.");
+  const QCommandLineOption wait("wait-s", "With --screenshot / --quit: wait this long after loading first (a live view filling).",
+                                "S", "0");
+  const QCommandLineOption record("record", "Record the live stream (or followed file) to this file (.raw, .csv, .h5).",
+                                  "FILE");
+  p.addOptions({demo, mode, at, shot, quit, size, outside, detect, classifier, ttc, rep, save_session, no_autosave,
+                follow, record, wait});
   *help_shown = false;
   if (!p.parse(arguments)) {
     *error = p.errorText();
@@ -94,6 +104,20 @@ bool ParseAppOptions(const QStringList& arguments, AppOptions* o, QString* error
       return false;
     }
     o->at_us = t;
+  }
+  o->follow = p.isSet(follow);
+  {
+    bool ok = false;
+    o->wait_s = p.value(wait).toDouble(&ok);
+    if (!ok || o->wait_s < 0) {
+      *error = "--wait-s '" + p.value(wait) + "' is not a number of seconds";
+      return false;
+    }
+  }
+  o->record = p.value(record);
+  if ((o->follow || !o->record.isEmpty()) && o->input.isEmpty()) {
+    *error = QString(o->follow ? "--follow" : "--record") + " needs a FILE or tcp://HOST:PORT to read";
+    return false;
   }
   o->screenshot_path = p.value(shot);
   o->quit = p.isSet(quit);

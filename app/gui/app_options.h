@@ -2,7 +2,8 @@
 //   saccade [SESSION|FILE] [--demo SCENARIO] [--mode inspect|calibrate|annotate|demo]
 //           [--at T_US] [--screenshot PNG] [--quit] [--allow-outside-paths]
 //           [--detect dbscan|mreq|fast|falanga [--classifier MODEL.json]] [--ttc METHOD]
-//           [--representation polarity|count|time-surface|mreq]
+//           [--representation polarity|count|time-surface|mreq] [--follow] [--record FILE]
+//   saccade tcp://HOST:PORT [--record FILE]
 #pragma once
 
 #include <QSize>
@@ -33,6 +34,9 @@ struct AppOptions {
   QString save_session;     // once loaded, save the workspace as this session file
   bool autosave = true;     // autosave the workspace's session file (off with --quit or --no-autosave)
   QSize window_size{1600, 1000};
+  double wait_s = 0;        // before the screenshot / quit, after loading
+  bool follow = false;      // follow FILE while it is being written (Live mode)
+  QString record;           // record the live stream to this file
 };
 
 // Parses the arguments; on failure returns false and sets *error to what to print.

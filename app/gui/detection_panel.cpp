@@ -233,10 +233,17 @@ void DetectionPanel::set_sequence(std::shared_ptr<Sequence> seq) {
     set_method(DetectionMethod::kMreq);
 }
 
+void DetectionPanel::set_live(bool on) {
+  live_mode_ = on;
+  playhead_timer_->setInterval(on ? 30 : 120);
+  if (on && at_playhead_->isChecked()) playhead_timer_->start();
+}
+
 void DetectionPanel::set_time(qint64 t_us) {
   time_us_ = t_us;
   if (at_playhead_->isChecked()) {
-    playhead_timer_->start();
+    // Live: throttled rather than restarted, so a playhead moving every frame is followed.
+    if (!(live_mode_ && playhead_timer_->isActive())) playhead_timer_->start();
   } else {
     show_range_result(t_us);
   }

@@ -41,6 +41,8 @@ class DetectionPanel : public QWidget {
 
   void set_sequence(std::shared_ptr<Sequence> seq);
   void set_time(qint64 t_us);
+  // Live mode: "Detect at playhead" follows the newest window continuously.
+  void set_live(bool on);
   void set_range(qint64 from_us, qint64 to_us);
 
   DetectionSettings settings() const;
@@ -87,6 +89,7 @@ class DetectionPanel : public QWidget {
   QTableWidget* class_table_;
   QTimer* playhead_timer_;
   bool playhead_pending_ = false, playhead_busy_ = false;
+  bool live_mode_ = false;
   DetectionMethod range_method_ = DetectionMethod::kDbscan;  // of the results shown
   qint64 time_us_ = 0, from_us_ = 0, to_us_ = 0;
 };

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   });
   const auto finish = [&] {
     // Let the window lay out and the OpenGL views render before grabbing.
-    QTimer::singleShot(300, &window, [&] {
+    QTimer::singleShot(300 + static_cast<int>(options.wait_s * 1000), &window, [&] {
       if (!options.screenshot_path.isEmpty()) {
         QString err;
         if (saccade::app::SaveScreenshot(&window, options.screenshot_path, &err)) {
@@ -143,6 +143,8 @@ int main(int argc, char** argv) {
   }
   // With no input, the workstation opens on the built-in demo. (After the
   // connection above: a refused session reports at once.)
+  window.set_follow_next(options.follow);
+  if (!options.record.isEmpty()) window.set_record_on_open(options.record);
   if (!options.input.isEmpty()) window.open_path(options.input);
   else window.open_demo(options.demo_scenario.isEmpty() ? "forward-collision" : options.demo_scenario);
   const int rc = app.exec();

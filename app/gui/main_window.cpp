@@ -58,6 +58,8 @@
 
 #include "engine/core/log.h"
 #include "engine/core/version.h"
+#include "engine/live/net.h"
+#include "app/gui/live_controller.h"
 #include "widgets/log_view.h"
 #include "widgets/message_panel.h"
 #include "widgets/space_time_view.h"
@@ -88,6 +90,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   });
   demo_ = new DemoController(this, event_view_, frame_view_);
   build_menus();
+  build_live();
   mode_label_ = new QLabel(this);
   progress_ = new QProgressBar(this);
   progress_->setRange(0, 1000);
@@ -119,7 +122,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   cloud_timer_ = new QTimer(this);
   cloud_timer_->setSingleShot(true);
   cloud_timer_->setInterval(60);
-  connect(cloud_timer_, &QTimer::timeout, this, [this] { views_->show_cloud(timeline_->time()); });
+  // The 3-D cloud is rebuilt only while its view is shown (and when it is shown again).
+  connect(cloud_timer_, &QTimer::timeout, this, [this] {
+    if (space_time_->isVisible()) views_->show_cloud(timeline_->time());
+  });
+  connect(docks_["SpaceTimeDock"], &QDockWidget::visibilityChanged, this, [this](bool on) {
+    if (on) views_->show_cloud(timeline_->time());
+  });
   connect(timeline_, &TimelineController::visible_changed, plots_, &widgets::PlotPanel::set_visible);
   connect(plots_, &widgets::PlotPanel::seek_requested, timeline_, &TimelineController::seek);
   connect(timeline_, &TimelineController::in_out_changed, ttc_panel_, &TtcPanel::set_range);
@@ -498,6 +507,10 @@ void MainWindow::import_annotations() {
 QDockWidget* MainWindow::dock(const QString& name) const { return docks_.value(name, nullptr); }
 
 void MainWindow::open_path(const QString& path) {
+  if (live::IsStreamUrl(path.toStdString()) || std::exchange(follow_next_, false)) {
+    open_live(path);
+    return;
+  }
   // A session that reaches outside its folder opens only with the user's consent.
   bool allow_outside = allow_outside_paths_;
   if (!allow_outside && IsSessionFile(path.toStdString())) {
@@ -593,10 +606,11 @@ void MainWindow::choose_file() {
   const QString path = QFileDialog::getOpenFileName(
       this, "Open a recording or session", QString(),
       "Sessions and recordings (*.saccade *.raw *.dat *.aedat4 *.h5 *.hdf5 *.csv *.txt *.npy *.sxc);;All files (*)");
-  if (!path.isEmpty()) open_path(path);
+  if (!path.isEmpty() && !offer_follow(path)) open_path(path);
 }
 
 void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
+  if (live_->active() && seq != live_->sequence()) live_->stop();  // another sequence replaces the live one
   session_->leave();  // before the views change for the new sequence
   progress_->hide();
   cancel_->hide();
@@ -637,7 +651,8 @@ void MainWindow::on_loaded(std::shared_ptr<Sequence> seq) {
     for (const char* log : {"imu", "odometry"})
       if (const std::string p = seq->session->source(log); !p.empty()) files << QString::fromStdString(p);
   }
-  watcher_->watch(files);
+  // A live file grows on purpose: the live source reports a replaced or cut file itself.
+  watcher_->watch(seq->events->events.is_live() ? QStringList() : files);
   reload_action_->setEnabled(true);
   LogInfo("{}", views_->summary().toStdString());
   emit ready(true);

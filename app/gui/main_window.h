@@ -37,6 +37,7 @@ class CalibrationWizard;
 class RoiTool;
 class DemoController;
 class DetectionPanel;
+class LiveController;
 class RecentFiles;
 class SequenceJob;
 class SessionController;
@@ -54,6 +55,14 @@ class MainWindow : public QMainWindow {
 
   // Opens a session or recording in the background (progress in the status bar).
   void open_path(const QString& path);
+  // Follows a recording that is still arriving: a growing file, or a network
+  // stream (tcp://HOST:PORT), in Live mode (see LiveController).
+  void open_live(const QString& input);
+  // The next open_path follows its file live (--follow).
+  void set_follow_next(bool on) { follow_next_ = on; }
+  // Records the live stream from its start to this file (--record).
+  void set_record_on_open(const QString& path) { record_on_open_ = path; }
+  LiveController* live() const { return live_; }
   // Opens the built-in demo of `scenario`, generating it into the cache on first use.
   void open_demo(const QString& scenario);
   // The playhead to show once the sequence is loaded (default: 60 % into it).
@@ -107,6 +116,16 @@ class MainWindow : public QMainWindow {
  private:
   bool allow_outside_paths_ = false;
   bool interactive_ = true;
+  bool follow_next_ = false;
+  QString record_on_open_;
+  LiveController* live_ = nullptr;
+  QLabel* live_label_ = nullptr;
+  QAction* record_action_ = nullptr;
+  void build_live();  // main_window_live.cpp
+  void open_stream_dialog();
+  void toggle_recording();
+  // File > Open of a file still being written: offers to follow it.
+  bool offer_follow(const QString& path);
   void build_central();
   void build_docks();
   void build_menus();

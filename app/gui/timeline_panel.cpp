@@ -23,10 +23,29 @@ TimelinePanel::TimelinePanel(TimelineController* c, QWidget* window, QWidget* pa
     speed_->addItem(s < 1 ? QString("1/%1x").arg(std::lround(1 / s)) : QString("%1x").arg(s), s);
   speed_->setCurrentIndex(5);
   speed_->setToolTip("Playback speed (+ / -)");
+  // Live mode (a recording still arriving): lit while the playhead follows the
+  // newest data; a click (or End, Ctrl+L) brings it back after scrubbing.
+  auto* live = new QToolButton(this);
+  live->setObjectName("LiveButton");
+  live->setText("Back to live");
+  live->setCheckable(true);
+  live->setToolTip("Follow the newest data (End, Ctrl+L); scrubbing leaves Live mode");
+  live->hide();
+  connect(live, &QToolButton::clicked, this, [this, live] {
+    c_->back_to_live();
+    live->setChecked(c_->live());
+  });
+  connect(c_, &TimelineController::live_available_changed, live, &QWidget::setVisible);
+  connect(c_, &TimelineController::live_changed, live, [live](bool on) {
+    live->setChecked(on);
+    live->setText(on ? "LIVE" : "Back to live");
+    live->setStyleSheet(on ? "QToolButton { color: rgb(255, 96, 96); font-weight: bold; }" : "");
+  });
   auto* controls = new QHBoxLayout();
   controls->setContentsMargins(6, 2, 6, 0);
   controls->addWidget(play_);
   controls->addWidget(speed_);
+  controls->addWidget(live);
   controls->addSpacing(12);
   controls->addWidget(label_, 1);
   auto* layout = new QVBoxLayout(this);
@@ -45,6 +64,7 @@ TimelinePanel::TimelinePanel(TimelineController* c, QWidget* window, QWidget* pa
     update_label();
   });
   connect(c_, &TimelineController::time_changed, this, [this] { update_label(); });
+  connect(c_, &TimelineController::range_changed, this, [this] { update_label(); });
   connect(c_, &TimelineController::visible_changed, timeline_, &widgets::TimelineWidget::set_visible);
   connect(c_, &TimelineController::in_out_changed, timeline_, &widgets::TimelineWidget::set_in_out);
   connect(timeline_, &widgets::TimelineWidget::seek_requested, c_, &TimelineController::seek);
@@ -65,7 +85,10 @@ TimelinePanel::TimelinePanel(TimelineController* c, QWidget* window, QWidget* pa
   key(Qt::SHIFT | Qt::Key_Right, [step] { step(1, true); });
   key(Qt::SHIFT | Qt::Key_Left, [step] { step(-1, true); });
   key(Qt::Key_Home, [this] { c_->seek(c_->range().begin_us); });
-  key(Qt::Key_End, [this] { c_->seek(c_->range().end_us); });
+  key(Qt::Key_End, [this] {
+    if (c_->live_available()) c_->back_to_live();
+    else c_->seek(c_->range().end_us);
+  });
   key(Qt::Key_BracketLeft, [this] { c_->set_in(c_->time()); });
   key(Qt::Key_BracketRight, [this] { c_->set_out(c_->time()); });
   key(Qt::Key_Plus, [this] { speed_->setCurrentIndex(std::min(speed_->count() - 1, speed_->currentIndex() + 1)); });

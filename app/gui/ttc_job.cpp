@@ -41,6 +41,7 @@ Result<ttc::TtcInputs> TtcJob::Inputs(const std::shared_ptr<Sequence>& seq, cons
     cache_ = std::move(c);
   }
   ttc::TtcInputs in = cache_->inputs;
+  in.events = seq->events->events.span();  // a live recording has grown since the inputs were made
   if (frames_shift_us) in.frames_shift_us = *frames_shift_us;
   return in;
 }
@@ -167,6 +168,8 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
     QPointF foe_ev(nan, nan), foe_rgb(nan, nan);
     QRectF region;
     QVector<double> a;
+    double ttc_s = nan, contrast = nan;
+    bool valid = false;
     auto in = Inputs(seq, target, options.method == ttc::TtcMethod::kRgb, frames_shift_us);
     if (!in.ok()) {
       text = QString::fromStdString(in.status().message());
@@ -180,6 +183,9 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
         text = "No estimate at this time: " + QString::fromStdString(why) + ".";
       } else {
         text = PlayheadEstimateText(*e);
+        valid = e->valid;
+        ttc_s = e->ttc_s;
+        contrast = e->iwe_contrast;
         if (w.size() > 0 && !roi.empty()) {
           motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi);
           const double zero[3] = {0, 0, 0};
@@ -201,8 +207,9 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
         }
       }
     }
-    post([this, t_us, text, before, after, foe_ev, foe_rgb, region, label, a](TtcJob* j) {
+    post([this, t_us, text, before, after, foe_ev, foe_rgb, region, label, a, ttc_s, contrast, valid](TtcJob* j) {
       running_ = false;
+      emit j->playhead_estimate(t_us, ttc_s, contrast, valid);
       emit j->playhead_result(t_us, text, before, after, foe_ev, foe_rgb, region, label, a);
     });
   });

@@ -51,6 +51,9 @@ class TtcJob : public QObject {
   // The playhead estimate: text summary, the IWE without and with the warp, the focus
   // of expansion in both cameras (NaN when there is none) and the box region.
   // `a`: the estimate's time-variant affine parameters (a_x, a_y, a_z), empty without one.
+  // The playhead estimate's numbers (before playhead_result): TTC (s; NaN or inf
+  // without one), IWE contrast, and whether it is valid.
+  void playhead_estimate(qint64 t_us, double ttc_s, double contrast, bool valid);
   void playhead_result(qint64 t_us, const QString& summary, const QImage& before, const QImage& after,
                        const QPointF& foe_event, const QPointF& foe_rgb, const QRectF& region, const QString& label,
                        const QVector<double>& a);

@@ -167,8 +167,11 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
     progress_->setValue(static_cast<int>(1000 * f));
     progress_->setFormat(m + "  %p%");
   });
+  connect(job_, &TtcJob::playhead_estimate, this, [this](qint64 t, double ttc_s, double contrast, bool valid) {
+    if (live_mode_) add_live_estimate(t, ttc_s, contrast, valid);
+  });
   connect(job_, &TtcJob::playhead_result, this,
-          [this](qint64, const QString& text, const QImage& before, const QImage& after, const QPointF& foe_ev,
+          [this](qint64 t_us, const QString& text, const QImage& before, const QImage& after, const QPointF& foe_ev,
                  const QPointF& foe_rgb, const QRectF& region, const QString& label, const QVector<double>& a) {
             result_->setText(text);
             if (at_playhead_->isChecked() && !before.isNull()) {
@@ -182,6 +185,7 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
             };
             fit(iwe_before_, before);
             fit(iwe_after_, after);
+            emit playhead_shown(t_us);
             if (playhead_pending_) {
               playhead_pending_ = false;
               playhead_timer_->start();
@@ -197,6 +201,7 @@ void TtcPanel::set_sequence(std::shared_ptr<Sequence> seq) {
   seq_ = std::move(seq);
   ttc_ceiling_ = seq_ ? TtcPlotCeiling(*seq_) : 10.0;
   live_.clear();
+  live_at_ = Live();
   run_at_time_->clear();
   run_at_time_->hide();
   table_->setRowCount(0);
@@ -215,7 +220,9 @@ void TtcPanel::set_sequence(std::shared_ptr<Sequence> seq) {
 
 void TtcPanel::set_time(qint64 t_us) {
   time_us_ = t_us;
-  if (at_playhead_->isChecked()) playhead_timer_->start();
+  // Scrubbing: once the playhead rests (the timer restarts). Live: throttled, so
+  // that a playhead moving every frame still gets estimates.
+  if (at_playhead_->isChecked() && !(live_mode_ && playhead_timer_->isActive())) playhead_timer_->start();
   show_run_at_time();
 }
 
@@ -239,6 +246,11 @@ void TtcPanel::set_range(qint64 from_us, qint64 to_us) {
   to_us_ = to_us;
 }
 
+void TtcPanel::set_events_per_estimate(int events) {
+  window_kind_->setCurrentIndex(1);
+  window_value_->setValue(events);
+}
+
 void TtcPanel::set_method(ttc::TtcMethod m) { method_->setCurrentIndex(method_->findData(static_cast<int>(m))); }
 void TtcPanel::set_fixed_box(int x0, int y0, int x1, int y1) {
   target_kind_->setCurrentIndex(1);
@@ -250,6 +262,29 @@ QString TtcPanel::fixed_box() const { return fixed_box_->text(); }
 bool TtcPanel::targets_fixed_box() const { return target_kind_->currentIndex() == 1; }
 
 void TtcPanel::set_at_playhead(bool on) { at_playhead_->setChecked(on); }
+bool TtcPanel::at_playhead() const { return at_playhead_->isChecked(); }
+
+void TtcPanel::set_live(bool on) {
+  live_mode_ = on;
+  // Between the end of one estimate and the next request: leaves the cores to the
+  // decoding and drawing while keeping estimates closer than 100 ms of data at 1x.
+  playhead_timer_->setInterval(on ? 30 : 120);
+  if (on && at_playhead_->isChecked()) playhead_timer_->start();
+}
+
+void TtcPanel::add_live_estimate(qint64 t_us, double ttc_s, double contrast, bool valid) {
+  if (!live_at_.t.empty() && t_us <= live_at_.t.back()) return;  // the playhead was moved back meanwhile
+  live_at_.t.push_back(t_us);
+  live_at_.ttc.push_back(valid && std::isfinite(ttc_s) ? std::min(ttc_s, ttc_ceiling_) : std::nan(""));
+  live_at_.contrast.push_back(valid ? contrast : std::nan(""));
+  const QString name = QString(ttc::TtcMethodName(options().method)) + " live";
+  int p = plots_->find_plot(kTtcPlot);
+  if (p < 0) p = plots_->add_plot(kTtcPlot, {});
+  plots_->set_series(p, {"TTC " + name, "s", QColor(255, 214, 80), live_at_.t, live_at_.ttc});
+  int c = plots_->find_plot(kContrastPlot);
+  if (c < 0) c = plots_->add_plot(kContrastPlot, {});
+  plots_->set_series(c, {"contrast " + name, "", QColor(255, 214, 80), live_at_.t, live_at_.contrast});
+}
 
 ttc::TtcRunOptions TtcPanel::options() const {
   ttc::TtcRunOptions o;

@@ -49,7 +49,17 @@ class TtcPanel : public QWidget {
   ttc::TtcRunOptions options() const;
   ttc::TargetChoice target(QString* error = nullptr) const;
   void set_method(ttc::TtcMethod m);
+  // The window: this many box events per estimate (the form's "events").
+  void set_events_per_estimate(int events);
   void set_at_playhead(bool on);
+  bool at_playhead() const;
+  // Live mode: the playhead estimate runs continuously on the newest window (a
+  // new request waits for the running one rather than queueing), and each
+  // estimate is added to the TTC and IWE-contrast plots as "METHOD live".
+  void set_live(bool on);
+  bool live() const { return live_mode_; }
+  // The live series' estimates so far (time, TTC), e.g. for tests.
+  const std::vector<qint64>& live_times() const { return live_at_.t; }
   // The RGB frames' current shift onto the event timeline (the views'), for the
   // pipelines that read frames.
   void set_frames_shift_us(qint64 us) { frames_shift_us_ = us; }
@@ -73,6 +83,8 @@ class TtcPanel : public QWidget {
   void status(const QString& message);
   // The playhead estimate to draw over the views (nullopt: clear).
   void overlay_changed(const std::optional<TtcOverlay>& overlay);
+  // A playhead estimate of the window ending at t_us is on screen now.
+  void playhead_shown(qint64 t_us);
 
  private:
   void start(std::vector<ttc::TtcMethod> methods);
@@ -114,6 +126,9 @@ class TtcPanel : public QWidget {
     std::vector<double> ttc, contrast;
   };
   std::map<QString, Live> live_;
+  bool live_mode_ = false;
+  Live live_at_;  // Live mode's playhead estimates
+  void add_live_estimate(qint64 t_us, double ttc_s, double contrast, bool valid);
 };
 
 }  // namespace saccade::app

@@ -45,13 +45,20 @@ Result<EventBuffer> EventBuffer::Map(std::shared_ptr<const MappedFile> file, siz
   return b;
 }
 
+EventBuffer EventBuffer::Live(std::shared_ptr<const LiveEventStore> store) {
+  SACCADE_CHECK(store != nullptr);
+  EventBuffer b;
+  b.live_ = std::move(store);
+  return b;
+}
+
 void EventBuffer::reserve(size_t n) {
-  SACCADE_CHECK_MSG(!mapped_, "a mapped EventBuffer is read-only");
+  SACCADE_CHECK_MSG(!mapped_ && !live_, "a mapped or live EventBuffer is read-only");
   events_.reserve(n);
 }
 
 Status EventBuffer::append(const Event& e) {
-  SACCADE_CHECK_MSG(!mapped_, "a mapped EventBuffer is read-only");
+  SACCADE_CHECK_MSG(!mapped_ && !live_, "a mapped or live EventBuffer is read-only");
   if (!events_.empty() && e.t_us < events_.back().t_us) return OutOfOrder(events_.size(), e.t_us, events_.back().t_us);
   if (!index_.add(e.t_us, events_.size())) return MsIndexBuilder::SpanTooLong(events_.size(), e.t_us, index_.first_t_us());
   events_.push_back(e);
@@ -59,7 +66,7 @@ Status EventBuffer::append(const Event& e) {
 }
 
 Status EventBuffer::append(const Event* events, size_t n) {
-  SACCADE_CHECK_MSG(!mapped_, "a mapped EventBuffer is read-only");
+  SACCADE_CHECK_MSG(!mapped_ && !live_, "a mapped or live EventBuffer is read-only");
   // Check the whole run first, then copy it in one go; on a bad event, what came
   // before it is kept (as one-by-one appending would).
   const size_t base = events_.size();
@@ -83,9 +90,10 @@ void EventBuffer::clear() {
   *this = EventBuffer();
 }
 
-const Event* EventBuffer::data() const { return mapped_ ? mapped_events_ : events_.data(); }
+const Event* EventBuffer::data() const { return live_ ? live_->data() : mapped_ ? mapped_events_ : events_.data(); }
 
 MsIndexView EventBuffer::index() const {
+  if (live_) return live_->index(live_->count());
   MsIndexView v;
   v.total = count();
   if (mapped_) {
@@ -101,6 +109,7 @@ MsIndexView EventBuffer::index() const {
 }
 
 EventSpan EventBuffer::span() const {
+  if (live_) return live_->span(live_->count());
   const MsIndexView ix = index();
   if (!ix.valid()) return EventSpan(data(), size());
   return EventSpan(data(), ix, 0, size());
@@ -114,6 +123,7 @@ uint64_t EventBuffer::events_in_bin(uint64_t k) const {
 }
 
 size_t EventBuffer::storage_bytes() const {
+  if (live_) return live_->count() * sizeof(Event);
   if (mapped_) return mapped_count_ * sizeof(Event) + mapped_bins_ * sizeof(uint64_t);
   return events_.capacity() * sizeof(Event) + index_.bins().capacity() * sizeof(uint64_t);
 }

@@ -11,6 +11,7 @@
 
 #include "engine/core/event_span.h"
 #include "engine/core/event_store.h"
+#include "engine/core/live_event_store.h"
 #include "engine/core/mapped_file.h"
 #include "engine/core/ms_index.h"
 #include "engine/core/status.h"
@@ -35,6 +36,10 @@ class EventBuffer {
                                  uint64_t count, size_t index_offset, uint64_t bins,
                                  int64_t index_base_us);
 
+  // Views the events of a live store published so far; count() and span() follow
+  // it as it grows (read-only here: the store's writer appends).
+  static EventBuffer Live(std::shared_ptr<const LiveEventStore> store);
+
   void reserve(size_t n);
   // Appends one event. Rejects (and does not store) an event older than the last one,
   // naming its index and both timestamps. Mapped buffers are read-only.
@@ -44,9 +49,11 @@ class EventBuffer {
   void clear();
 
   size_t size() const { return static_cast<size_t>(count()); }
-  uint64_t count() const { return mapped_ ? mapped_count_ : events_.size(); }
+  uint64_t count() const { return live_ ? live_->count() : mapped_ ? mapped_count_ : events_.size(); }
   bool empty() const { return count() == 0; }
   bool is_mapped() const { return mapped_ != nullptr; }
+  bool is_live() const { return live_ != nullptr; }
+  const std::shared_ptr<const LiveEventStore>& live_store() const { return live_; }
   const Event* data() const;
   TimeRange time_range() const { return span().time_range(); }
 
@@ -68,6 +75,7 @@ class EventBuffer {
   EventStore events_;
   MsIndexBuilder index_;  // heap index, grown while appending
 
+  std::shared_ptr<const LiveEventStore> live_;
   std::shared_ptr<const MappedFile> mapped_;
   const Event* mapped_events_ = nullptr;
   const uint64_t* mapped_index_ = nullptr;

@@ -28,6 +28,69 @@ constexpr uint32_t kDavisApsFlag = 0x80000000u;
 constexpr uint32_t kDavisImuCycle = 0xC00u;  // read cycle bits 10-11 both set
 constexpr uint32_t kDavisExternal = 1u << 10;
 
+std::string Hex(uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%08x", v);
+  return b;
+}
+
+}  // namespace
+
+Status Aedat2RecordDecoder::decode(const uint8_t* data, size_t n, uint64_t file_offset, EventBatch& batch) {
+  const uint32_t w = static_cast<uint32_t>(width_), h = static_cast<uint32_t>(height_);
+  const bool dvs128 = layout_ == JaerLayout::kDvs128;
+  for (size_t k = 0; k + 8 <= n; k += 8, ++records_) {
+    const uint64_t off = file_offset + k;
+    const uint64_t i = records_;
+    const uint32_t a = BigEndian32(data + k), t32 = BigEndian32(data + k + 4);
+    if (!dvs128 && (a & kDavisApsFlag)) {  // APS and IMU words carry their own clocks: not ordered with the DVS
+      ++((a & kDavisImuCycle) == kDavisImuCycle ? imu_words : aps);
+      continue;
+    }
+    if (any_ && t32 < prev_raw_ && prev_raw_ - t32 > 0x80000000u) wraps_ += int64_t{1} << 32;
+    prev_raw_ = t32;
+    any_ = true;
+    const int64_t t = wraps_ + t32;
+    if (t < last_t_)
+      return Status::BadInput("byte " + std::to_string(off) + ": record " + std::to_string(i) + " at t=" +
+                              std::to_string(t) + " us is older than the previous event at t=" +
+                              std::to_string(last_t_) + " us");
+    last_t_ = t;
+    const bool external = dvs128 ? (a & 0x8000u) != 0 : (a & kDavisExternal) != 0;
+    if (external) {
+      Trigger tr;
+      tr.t_us = t;
+      tr.value = 1;
+      triggers.push_back(tr);
+      continue;
+    }
+    uint32_t x, y;
+    int8_t p;
+    if (dvs128) {
+      if (a > 0xFFFFu)
+        return Status::BadInput("byte " + std::to_string(off) + ": record " + std::to_string(i) + ": address 0x" +
+                                Hex(a) + " has bits above 15, which a DVS128 address has not");
+      x = 127u - ((a >> 1) & 0x7Fu);
+      y = 127u - ((a >> 8) & 0x7Fu);
+      p = static_cast<int8_t>(a & 1u);
+    } else {
+      const uint32_t rx = (a >> 12) & 0x3FFu, ry = (a >> 22) & 0x1FFu;
+      if (rx >= w || ry >= h)
+        return Status::BadInput("byte " + std::to_string(off) + ": record " + std::to_string(i) + " at (" +
+                                std::to_string(rx) + ", " + std::to_string(ry) + ") lies outside the " +
+                                std::to_string(w) + "x" + std::to_string(h) + " sensor");
+      x = rx;
+      y = h - 1 - ry;
+      p = static_cast<int8_t>((a >> 11) & 1u);
+    }
+    if (batch.room() == 0) SACCADE_RETURN_IF_ERROR(batch.flush());
+    batch.push(Event(t, static_cast<uint16_t>(x), static_cast<uint16_t>(y), p));
+  }
+  return Status::Ok();
+}
+
+namespace {
+
 class Aedat2Reader final : public EventReader {
  public:
   static Result<std::unique_ptr<EventReader>> Create(const std::string& path, const ReadOptions& opts) {
@@ -43,89 +106,31 @@ class Aedat2Reader final : public EventReader {
   Status decode(DecodeSink& sink, const Progress& progress) override {
     const uint8_t* data = file_->data();
     const size_t begin = header_.data_offset, end = file_->size();
-    const size_t records = (end - begin) / 8;
-    const uint32_t w = static_cast<uint32_t>(info_.width), h = static_cast<uint32_t>(info_.height);
-    const bool dvs128 = layout_ == JaerLayout::kDvs128;
+    Aedat2RecordDecoder dec(layout_, info_.width, info_.height);
     EventBatch batch(&sink);
-    std::vector<Trigger> triggers;
-    uint64_t aps = 0, imu_words = 0;
-    int64_t wraps = 0, last_t = INT64_MIN;
-    uint32_t prev_raw = 0;
-    bool any = false;
     Status damage;
-    for (size_t i = 0; i < records; ++i) {
-      const size_t off = begin + 8 * i;
-      const uint32_t a = BigEndian32(data + off), t32 = BigEndian32(data + off + 4);
-      if (!dvs128 && (a & kDavisApsFlag)) {  // APS and IMU words carry their own clocks: not ordered with the DVS
-        ++((a & kDavisImuCycle) == kDavisImuCycle ? imu_words : aps);
-        continue;
-      }
-      if (any && t32 < prev_raw && prev_raw - t32 > 0x80000000u) wraps += int64_t{1} << 32;
-      prev_raw = t32;
-      any = true;
-      const int64_t t = wraps + t32;
-      if (t < last_t) {
-        damage = Status::BadInput("byte " + std::to_string(off) + ": record " + std::to_string(i) + " at t=" +
-                                  std::to_string(t) + " us is older than the previous event at t=" +
-                                  std::to_string(last_t) + " us");
-        break;
-      }
-      last_t = t;
-      const bool external = dvs128 ? (a & 0x8000u) != 0 : (a & kDavisExternal) != 0;
-      if (external) {
-        Trigger tr;
-        tr.t_us = t;
-        tr.value = 1;
-        triggers.push_back(tr);
-        continue;
-      }
-      uint32_t x, y;
-      int8_t p;
-      if (dvs128) {
-        if (a > 0xFFFFu) {
-          damage = Status::BadInput("byte " + std::to_string(off) + ": record " + std::to_string(i) + ": address 0x" +
-                                    Hex(a) + " has bits above 15, which a DVS128 address has not");
-          break;
-        }
-        x = 127u - ((a >> 1) & 0x7Fu);
-        y = 127u - ((a >> 8) & 0x7Fu);
-        p = static_cast<int8_t>(a & 1u);
-      } else {
-        const uint32_t rx = (a >> 12) & 0x3FFu, ry = (a >> 22) & 0x1FFu;
-        if (rx >= w || ry >= h) {
-          damage = Status::BadInput("byte " + std::to_string(off) + ": record " + std::to_string(i) + " at (" +
-                                    std::to_string(rx) + ", " + std::to_string(ry) + ") lies outside the " +
-                                    std::to_string(w) + "x" + std::to_string(h) + " sensor");
-          break;
-        }
-        x = rx;
-        y = h - 1 - ry;
-        p = static_cast<int8_t>((a >> 11) & 1u);
-      }
-      if (batch.room() == 0) {
-        SACCADE_RETURN_IF_ERROR(batch.flush());
-        if (!progress.report(static_cast<double>(i) / records, "decoding")) return CancelledReading(info_.path);
-      }
-      batch.push(Event(t, static_cast<uint16_t>(x), static_cast<uint16_t>(y), p));
+    constexpr size_t kChunk = 8 << 20;
+    size_t pos = begin;
+    while (pos + 8 <= end) {
+      const size_t n = std::min(kChunk, (end - pos) / 8 * 8);
+      damage = dec.decode(data + pos, n, pos, batch);
+      if (!damage.ok()) break;
+      pos += n;
+      if (!progress.report(static_cast<double>(pos - begin) / std::max<size_t>(1, end - begin), "decoding"))
+        return CancelledReading(info_.path);
     }
-    if (damage.ok() && (end - begin) % 8 != 0)
-      damage = Status::BadInput("byte " + std::to_string(begin + records * 8) + ": file ends inside an 8-byte record (" +
-                                std::to_string((end - begin) % 8) + " trailing bytes): truncated?");
-    if (aps) info_.metadata["aps_samples_skipped"] = std::to_string(aps);
-    if (imu_words) info_.metadata["imu_words_skipped"] = std::to_string(imu_words);
+    if (damage.ok() && pos < end)
+      damage = Status::BadInput("byte " + std::to_string(pos) + ": file ends inside an 8-byte record (" +
+                                std::to_string(end - pos) + " trailing bytes): truncated?");
+    if (dec.aps) info_.metadata["aps_samples_skipped"] = std::to_string(dec.aps);
+    if (dec.imu_words) info_.metadata["imu_words_skipped"] = std::to_string(dec.imu_words);
     if (!damage.ok()) SACCADE_RETURN_IF_ERROR(DamageOrSalvage(damage, opts_.salvage, batch.emitted(), &info_));
     SACCADE_RETURN_IF_ERROR(batch.flush());
-    return sink.on_triggers(triggers.data(), triggers.size());
+    return sink.on_triggers(dec.triggers.data(), dec.triggers.size());
   }
 
  private:
   Aedat2Reader() = default;
-
-  static std::string Hex(uint32_t v) {
-    char b[16];
-    std::snprintf(b, sizeof b, "%08x", v);
-    return b;
-  }
 
   Status read_header(const std::string& path) {
     const uint8_t* data = file_->data();

@@ -13,6 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/status.h"
+#include "engine/io/decode_sink.h"
+#include "engine/io/recording.h"
+
 namespace saccade::io {
 
 struct AedatTextHeader {
@@ -42,5 +46,27 @@ struct JaerChip {
 JaerChip ChipFromHeader(const AedatTextHeader& h);
 // The geometry and layout of a chip name (case-insensitive substring match).
 JaerChip ChipFromName(const std::string& name);
+
+// Decodes jAER AEDAT 2.0 records (big-endian int32 address, int32 timestamp)
+// in the frame rule above. Stateful across calls (timestamp wraps), so a file
+// or a stream can be fed in pieces of whole records.
+class Aedat2RecordDecoder {
+ public:
+  Aedat2RecordDecoder(JaerLayout layout, int width, int height) : layout_(layout), width_(width), height_(height) {}
+  // Decodes the whole records of [data, data + n); `file_offset` is data[0]'s byte
+  // in the file (for messages). Damage is BadInput naming the byte and record.
+  Status decode(const uint8_t* data, size_t n, uint64_t file_offset, EventBatch& batch);
+
+  std::vector<Trigger> triggers;  // special (external) events
+  uint64_t aps = 0, imu_words = 0;  // DAVIS words skipped
+
+ private:
+  JaerLayout layout_;
+  int width_, height_;
+  uint64_t records_ = 0;
+  int64_t wraps_ = 0, last_t_ = INT64_MIN;
+  uint32_t prev_raw_ = 0;
+  bool any_ = false;
+};
 
 }  // namespace saccade::io

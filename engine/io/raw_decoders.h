@@ -11,6 +11,7 @@
 #include "engine/core/status.h"
 #include "engine/io/decode_sink.h"
 #include "engine/io/raw_header.h"
+#include "engine/io/read_options.h"
 #include "engine/io/recording.h"
 
 namespace saccade::io {
@@ -33,6 +34,12 @@ class RawDecoder {
   // EVT3 TIME_HIGH words that stepped back a little and were ignored.
   uint64_t time_high_glitches = 0;
 };
+
+// The encoding, geometry and metadata of a RAW file's header, as the RAW reader
+// takes them (options first, then the header, then the sensor ids, then each
+// encoding's documented default with a warning). BadInput when no encoding is known.
+Status RawInfoFromHeader(const RawHeader& h, const ReadOptions& opts, const std::string& path, RawEncoding* encoding,
+                         SourceInfo* info);
 
 // width/height bound the coordinates (0 disables the check).
 // `time_high_restarts_low` (EVT 3.0 only): see Evt3Decoder; true for files whose

@@ -9,6 +9,44 @@
 
 namespace saccade::io {
 
+Status RawInfoFromHeader(const RawHeader& h, const ReadOptions& opts, const std::string& path, RawEncoding* encoding,
+                         SourceInfo* out) {
+  RawEncoding enc = h.encoding;
+  if (opts.format == "evt2") enc = RawEncoding::kEvt2;
+  if (opts.format == "evt21") enc = RawEncoding::kEvt21;
+  if (opts.format == "evt21-legacy") enc = RawEncoding::kEvt21Legacy;
+  if (opts.format == "evt3") enc = RawEncoding::kEvt3;
+  if (enc == RawEncoding::kUnknown) {
+    return Status::BadInput(path + ": RAW header (" + std::to_string(h.data_offset) +
+                            " bytes) has no 'evt' or 'format' key naming the encoding; pass "
+                            "--format evt2, evt21 or evt3");
+  }
+  *encoding = enc;
+  SourceInfo& info = *out;
+  info.path = path;
+  info.format = RawEncodingName(enc);
+  info.metadata = h.keys;
+  info.metadata["header_bytes"] = std::to_string(h.data_offset);
+  if (opts.width > 0) {
+    info.width = opts.width;
+    info.height = opts.height;
+  } else if (h.width > 0) {
+    info.width = h.width;
+    info.height = h.height;
+  } else {
+    RawSensorFromIds(h, &info.width, &info.height);
+    if (info.width == 0) {
+      // No geometry anywhere: the documented defaults of each encoding.
+      const bool evt3 = enc == RawEncoding::kEvt3;
+      info.width = evt3 ? 1280 : 640;
+      info.height = evt3 ? 720 : 480;
+      info.warnings.push_back("header gives no geometry: assuming " + std::to_string(info.width) + "x" +
+                              std::to_string(info.height) + " (use --size to override)");
+    }
+  }
+  return Status::Ok();
+}
+
 namespace {
 
 class RawReader final : public EventReader {
@@ -21,39 +59,7 @@ class RawReader final : public EventReader {
     r->opts_ = opts;
     const RawHeader h = ParseRawHeader(r->file_->data(), r->file_->size());
     r->header_ = h;
-    RawEncoding enc = h.encoding;
-    if (opts.format == "evt2") enc = RawEncoding::kEvt2;
-    if (opts.format == "evt21") enc = RawEncoding::kEvt21;
-    if (opts.format == "evt21-legacy") enc = RawEncoding::kEvt21Legacy;
-    if (opts.format == "evt3") enc = RawEncoding::kEvt3;
-    if (enc == RawEncoding::kUnknown) {
-      return Status::BadInput(path + ": RAW header (" + std::to_string(h.data_offset) +
-                              " bytes) has no 'evt' or 'format' key naming the encoding; pass "
-                              "--format evt2, evt21 or evt3");
-    }
-    r->encoding_ = enc;
-    SourceInfo& info = r->info_;
-    info.path = path;
-    info.format = RawEncodingName(enc);
-    info.metadata = h.keys;
-    info.metadata["header_bytes"] = std::to_string(h.data_offset);
-    if (opts.width > 0) {
-      info.width = opts.width;
-      info.height = opts.height;
-    } else if (h.width > 0) {
-      info.width = h.width;
-      info.height = h.height;
-    } else {
-      RawSensorFromIds(h, &info.width, &info.height);
-      if (info.width == 0) {
-        // No geometry anywhere: the documented defaults of each encoding.
-        const bool evt3 = enc == RawEncoding::kEvt3;
-        info.width = evt3 ? 1280 : 640;
-        info.height = evt3 ? 720 : 480;
-        info.warnings.push_back("header gives no geometry: assuming " + std::to_string(info.width) + "x" +
-                                std::to_string(info.height) + " (use --size to override)");
-      }
-    }
+    SACCADE_RETURN_IF_ERROR(RawInfoFromHeader(h, opts, path, &r->encoding_, &r->info_));
     return std::unique_ptr<EventReader>(std::move(r));
   }
 

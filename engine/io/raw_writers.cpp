@@ -43,9 +43,9 @@ Status StartRaw(const WriteInput& in, const char* what, const char* evt, const c
 // at its time; triggers before 0 are dropped): put_trigger(trigger) for each
 // trigger, put_events(i) for the events from i on, returning the index after
 // the ones it encoded. The words go to the file whenever the buffer nearly fills.
-template <class WordT, class PutTrigger, class PutEvents>
+template <class WordT, class Out, class PutTrigger, class PutEvents>
 Status EncodeInTimeOrder(const WriteInput& in, std::vector<WordT>* words, const char* stage, const Progress& progress,
-                         AtomicFile* f, PutTrigger put_trigger, PutEvents put_events) {
+                         Out* f, PutTrigger put_trigger, PutEvents put_events) {
   constexpr size_t kFlushWords = size_t{1} << 16;
   words->reserve(kFlushWords + 64);
   const EventSpan& ev = in.events;
@@ -67,15 +67,21 @@ Status EncodeInTimeOrder(const WriteInput& in, std::vector<WordT>* words, const 
   return f->commit();
 }
 
-}  // namespace
+// Bytes in memory, for streams: what the encoders write to instead of a file.
+struct StringOut {
+  std::string* s;
+  Status write(const void* d, size_t n) {
+    s->append(static_cast<const char*>(d), n);
+    return Status::Ok();
+  }
+  Status commit() { return Status::Ok(); }
+};
 
-Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptions& options, const Progress& progress) {
+template <class Out>
+Status EncodeEvt2(const WriteInput& in, Out* f, const Progress& progress, int64_t* high_state) {
   const EventSpan& ev = in.events;
-  AtomicFile f(path, FileOptionsFor(options));
-  SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 2.0", "2.0", "EVT2", &f));
-
   std::vector<uint32_t> words;
-  int64_t current_high = -1;
+  int64_t& current_high = *high_state;
   const auto time_high = [&](int64_t t) {
     const int64_t high = t >> 6;
     if (high != current_high) {
@@ -84,7 +90,7 @@ Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptio
     }
   };
   return EncodeInTimeOrder(
-      in, &words, "writing EVT2", progress, &f,
+      in, &words, "writing EVT2", progress, f,
       [&](const Trigger& tr) {
         time_high(tr.t_us);
         words.push_back((0xAu << 28) | static_cast<uint32_t>(tr.t_us & 0x3F) << 22 |
@@ -97,6 +103,15 @@ Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptio
                         static_cast<uint32_t>(e.x & 0x7FF) << 11 | static_cast<uint32_t>(e.y & 0x7FF));
         return i + 1;
       });
+}
+
+}  // namespace
+
+Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptions& options, const Progress& progress) {
+  AtomicFile f(path, FileOptionsFor(options));
+  SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 2.0", "2.0", "EVT2", &f));
+  int64_t high = -1;
+  return EncodeEvt2(in, &f, progress, &high);
 }
 
 namespace {
@@ -159,17 +174,11 @@ class Evt3Encoder {
   int y_ = -1;
 };
 
-}  // namespace
-
-Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptions& options, const Progress& progress) {
+template <class Out>
+Status EncodeEvt3(const WriteInput& in, Out* f, const Progress& progress, Evt3Encoder& enc, std::vector<uint16_t>& words) {
   const EventSpan& ev = in.events;
-  AtomicFile f(path, FileOptionsFor(options));
-  SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 3.0", "3.0", "EVT3", &f));
-
-  std::vector<uint16_t> words;
-  Evt3Encoder enc(&words);
   return EncodeInTimeOrder(
-      in, &words, "writing EVT3", progress, &f,
+      in, &words, "writing EVT3", progress, f,
       [&](const Trigger& tr) {
         enc.time(tr.t_us);
         enc.trigger(tr.id, tr.value);
@@ -195,6 +204,39 @@ Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptio
         enc.vector(e.x, e.polarity > 0, mask);
         return j;
       });
+}
+
+}  // namespace
+
+Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptions& options, const Progress& progress) {
+  AtomicFile f(path, FileOptionsFor(options));
+  SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 3.0", "3.0", "EVT3", &f));
+  std::vector<uint16_t> words;
+  Evt3Encoder enc(&words);
+  return EncodeEvt3(in, &f, progress, enc, words);
+}
+
+std::string RawStreamHeader(const WriteInput& in, const std::string& encoding) {
+  return encoding == "evt3" ? HeaderFor(in, "3.0", "EVT3") : HeaderFor(in, "2.0", "EVT2");
+}
+
+struct RawWordEncoder::State {
+  int64_t evt2_high = -1;
+  std::vector<uint16_t> words16;
+  Evt3Encoder evt3{&words16};
+};
+
+RawWordEncoder::RawWordEncoder(std::string encoding) : encoding_(std::move(encoding)), state_(new State) {}
+RawWordEncoder::~RawWordEncoder() = default;
+
+Status RawWordEncoder::encode(const WriteInput& in, std::string* out) {
+  StringOut o{out};
+  if (encoding_ == "evt3") {
+    state_->words16.clear();
+    return EncodeEvt3(in, &o, Progress(), state_->evt3, state_->words16);
+  }
+  if (encoding_ == "evt2") return EncodeEvt2(in, &o, Progress(), &state_->evt2_high);
+  return Status::InvalidArgument("RAW encoding '" + encoding_ + "' cannot be written (evt2 or evt3)");
 }
 
 }  // namespace saccade::io

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,23 @@ Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptio
                  const Progress& progress = Progress());
 Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptions& options = {},
                  const Progress& progress = Progress());
+
+// RAW bytes for a stream: the text header a RAW file starts with, and an
+// encoder of consecutive slices of events and triggers ("evt2" or "evt3") whose
+// words, appended in order, are the words a RAW file of all of them holds.
+std::string RawStreamHeader(const WriteInput& in, const std::string& encoding);
+class RawWordEncoder {
+ public:
+  explicit RawWordEncoder(std::string encoding);
+  ~RawWordEncoder();
+  // Appends the words of the next slice (later than the previous ones) to *out.
+  Status encode(const WriteInput& slice, std::string* out);
+
+ private:
+  struct State;
+  std::string encoding_;
+  std::unique_ptr<State> state_;
+};
 
 // Decodes `in_path` straight into the CSV file `out` (events in [t0_us, t1_us)),
 // without holding the recording in memory: what `convert IN OUT.csv --no-cache`

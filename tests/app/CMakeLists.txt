@@ -35,3 +35,6 @@ vtk_module_autoinit(TARGETS app_layout_test MODULES ${VTK_LIBRARIES})
 
 saccade_add_test(app_cache_dialog_test GUI SOURCES cache_dialog_test.cpp LIBS saccade_app)
 vtk_module_autoinit(TARGETS app_cache_dialog_test MODULES ${VTK_LIBRARIES})
+
+saccade_add_test(app_live_test GUI SOURCES live_test.cpp LIBS saccade_app)
+vtk_module_autoinit(TARGETS app_live_test MODULES ${VTK_LIBRARIES})
