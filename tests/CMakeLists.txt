@@ -1,6 +1,6 @@
 # Test support: the gtest main (seeded RNGs), matchers, generators, data paths.
 if(SACCADE_TESTS)
-  add_library(saccade_test_support STATIC support/test_data.cpp support/generators.cpp support/run_process.cpp support/event_encoders.cpp support/aedat4_writer.cpp support/aedat_legacy_writer.cpp support/motion_generators.cpp support/detection_scenes.cpp support/annotation_sets.cpp)
+  add_library(saccade_test_support STATIC support/test_data.cpp support/generators.cpp support/run_process.cpp support/event_encoders.cpp support/aedat4_writer.cpp support/aedat_legacy_writer.cpp support/motion_generators.cpp support/detection_scenes.cpp support/annotation_sets.cpp support/stream_server.cpp)
   target_include_directories(saccade_test_support PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(saccade_test_support PUBLIC saccade_engine saccade_opencv_media GTest::gtest GTest::gmock
     PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers)

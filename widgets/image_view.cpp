@@ -241,6 +241,31 @@ void ImageView::paintEvent(QPaintEvent*) {
       p.drawText(end + QPointF(8, -6), path.label);
     }
   }
+  // The caption wraps at word boundaries when the view is narrower than it, never
+  // cut mid-word; insets stack in the top-right corner below it.
+  const QRectF caption_box =
+      caption_.isEmpty() ? QRectF()
+                         : p.boundingRect(QRectF(r.left() + 8, r.top() + 6, std::max(40.0, r.width() - 16.0), 10 * line),
+                                          Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap, caption_);
+  // Where the insets go (top-right, below the caption), for the markers' labels to keep clear of.
+  std::vector<QRectF> inset_boxes;
+  {
+    double iy = r.top() + (caption_.isEmpty() ? 6 : 6 + caption_box.height());
+    for (const auto& inset : insets_) {
+      const QImage& img = inset.second;
+      if (img.isNull()) continue;
+      const double w = std::min(0.28 * r.width(), 2.0 * img.width());
+      const double h = w * img.height() / std::max(1, img.width());
+      inset_boxes.emplace_back(r.right() - w - 8, iy, w + 4, h + line + 2);
+      iy += h + line + 8;
+    }
+  }
+  const auto covered = [&](const QRectF& t) {
+    if (t.intersects(caption_box)) return true;
+    for (const QRectF& b : inset_boxes)
+      if (t.intersects(b)) return true;
+    return false;
+  };
   for (const auto& m : markers_) {
     const QPointF c = to_widget(m.pos);
     p.setPen(QPen(m.color, 2));
@@ -248,14 +273,21 @@ void ImageView::paintEvent(QPaintEvent*) {
     p.drawEllipse(c, 9, 9);
     p.drawLine(c - QPointF(14, 0), c + QPointF(14, 0));
     p.drawLine(c - QPointF(0, 14), c + QPointF(0, 14));
-    p.drawText(c + QPointF(12, -10), m.label);
+    // Above right of the marker; where that runs into the caption, an inset or
+    // out of the view: below right, above left, below left.
+    const QRectF text = p.boundingRect(QRectF(), Qt::AlignLeft, m.label);
+    const QPointF tries[4] = {c + QPointF(12, -10), c + QPointF(12, 14 + text.height()),
+                              c + QPointF(-12 - text.width(), -10), c + QPointF(-12 - text.width(), 14 + text.height())};
+    QPointF at = tries[0];
+    for (const QPointF& t : tries) {
+      const QRectF box(t - QPointF(0, text.height()), text.size());
+      if (r.contains(box) && !covered(box)) {
+        at = t;
+        break;
+      }
+    }
+    p.drawText(at, m.label);
   }
-  // The caption wraps at word boundaries when the view is narrower than it, never
-  // cut mid-word; insets stack in the top-right corner below it.
-  const QRectF caption_box =
-      caption_.isEmpty() ? QRectF()
-                         : p.boundingRect(QRectF(r.left() + 8, r.top() + 6, std::max(40.0, r.width() - 16.0), 10 * line),
-                                          Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap, caption_);
   double y = r.top() + (caption_.isEmpty() ? 6 : 6 + caption_box.height());
   for (const auto& [label, img] : insets_) {
     if (img.isNull()) continue;

@@ -1,6 +1,7 @@
 #include "widgets/plot_panel.h"
 
 #include <QAction>
+#include <QTimer>
 
 #include <QChart>
 #include <QChartView>
@@ -36,6 +37,9 @@ struct PlotPanel::Plot {
 };
 
 PlotPanel::PlotPanel(QWidget* parent) : QWidget(parent), layout_(new QVBoxLayout(this)) {
+  redraw_timer_ = new QTimer(this);
+  redraw_timer_->setSingleShot(true);
+  connect(redraw_timer_, &QTimer::timeout, this, &PlotPanel::redraw_all);
   layout_->setContentsMargins(0, 0, 0, 0);
   layout_->setSpacing(0);
   // Right-click: export the picture or the visible data.
@@ -190,6 +194,17 @@ void PlotPanel::remove_series(int pi, const QString& name) {
 void PlotPanel::set_visible(qint64 t0, qint64 t1) {
   t0_ = t0;
   t1_ = std::max(t1, t0 + 1);
+  constexpr int kMinRedrawMs = 40;
+  if (since_redraw_.isValid() && since_redraw_.elapsed() < kMinRedrawMs) {
+    if (!redraw_timer_->isActive()) redraw_timer_->start(kMinRedrawMs - static_cast<int>(since_redraw_.elapsed()));
+    return;
+  }
+  redraw_all();
+}
+
+void PlotPanel::redraw_all() {
+  redraw_timer_->stop();
+  since_redraw_.start();
   for (Plot* p : plots_) redraw(*p);
 }
 

@@ -5,11 +5,13 @@
 #pragma once
 
 #include <QColor>
+#include <QElapsedTimer>
 #include <QString>
 #include <QWidget>
 #include <utility>
 #include <vector>
 
+class QTimer;
 class QVBoxLayout;
 
 namespace QtCharts {
@@ -51,7 +53,9 @@ class PlotPanel : public QWidget {
   void remove_series(int p, const QString& name);
   int series_count(int p) const;
   const TimeSeries& series(int p, int s) const;
-  // Time range every plot shows (linked zoom), microseconds.
+  // Time range every plot shows (linked zoom), microseconds. The plots are
+  // redrawn at once, or, when the range moves faster than 25 times a second (a
+  // live view scrolling every frame), 40 ms after the last redraw.
   void set_visible(qint64 t0_us, qint64 t1_us);
   void set_cursor(qint64 t_us);
   // The x axes show seconds since this time (the application's one time base).
@@ -80,6 +84,9 @@ class PlotPanel : public QWidget {
  private:
   struct Plot;
   void redraw(Plot& p);
+  void redraw_all();
+  QElapsedTimer since_redraw_;
+  QTimer* redraw_timer_ = nullptr;
   void apply_style(Plot& p);
   // Sets plot p's y axis to show [lo, hi] (the data's extent).
   void set_y_range(Plot* p, double lo, double hi);

@@ -60,6 +60,8 @@ class ServeCommand final : public Command {
         ->capture_default_str();
     sub_->add_option("--slice-us", o_.slice_us, "Stream time per packet, us")->capture_default_str();
     sub_->add_flag("--loop", o_.loop, "Repeat the recording (its clock carries on)");
+    sub_->add_flag("--preencode", o_.preencode,
+                   "Encode the whole stream before serving, so that high rates keep their pace (memory: the stream)");
     sub_->add_option("--clients", clients_, "Exit after serving this many clients to the end (0: until Ctrl-C)")
         ->capture_default_str();
     sub_->add_option("--input-format", input_.open.read.format, "How to read INPUT (as --format of the other commands)")

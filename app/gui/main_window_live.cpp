@@ -1,7 +1,9 @@
 // MainWindow's wiring of live sources: File > Open stream / Follow / Record,
 // the Live state in the status bar, Back to live, and the live pipelines.
 #include <QAction>
+#include <QActionGroup>
 #include <QDateTime>
+#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QInputDialog>
@@ -43,7 +45,10 @@ void MainWindow::build_live() {
   });
   connect(live_, &LiveController::failed, this, &MainWindow::on_failed);
   connect(live_, &LiveController::message, this, [this](const QString& text, bool error) {
-    statusBar()->showMessage(text, error ? 15000 : 6000);
+    // An error stays in the status bar a while: a note that follows it goes to the log only.
+    static QElapsedTimer since_error;
+    if (error) since_error.restart();
+    if (error || !since_error.isValid() || since_error.elapsed() > 8000) statusBar()->showMessage(text, error ? 15000 : 6000);
     (error ? LogWarn("{}", text.toStdString()) : LogInfo("{}", text.toStdString()));
   });
   connect(live_, &LiveController::state_changed, this, [this](const QString& text) {
@@ -94,8 +99,22 @@ void MainWindow::build_live() {
   connect(back, &QAction::triggered, timeline_, &TimelineController::back_to_live);
   connect(timeline_, &TimelineController::live_available_changed, back, &QAction::setEnabled);
   addAction(back);
-  for (QAction* a : menuBar()->actions())
-    if (a->text() == "&View" && a->menu()) a->menu()->addAction(back);
+  for (QAction* a : menuBar()->actions()) {
+    if (a->text() != "&View" || !a->menu()) continue;
+    a->menu()->addSeparator();
+    a->menu()->addAction(back);
+    // How much of the newest data Live mode shows on the timeline and the plots.
+    QMenu* history = a->menu()->addMenu("Live &history");
+    auto* group = new QActionGroup(history);
+    for (int s : {2, 5, 10, 30, 60}) {
+      QAction* h = history->addAction(QString("Last %1 s").arg(s));
+      h->setObjectName(QString("live-history-%1s").arg(s));
+      h->setCheckable(true);
+      h->setChecked(s * 1'000'000LL == timeline_->history_us());
+      group->addAction(h);
+      connect(h, &QAction::triggered, this, [this, s] { timeline_->set_history_us(s * 1'000'000LL); });
+    }
+  }
 }
 
 void MainWindow::open_live(const QString& input) {

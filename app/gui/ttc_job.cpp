@@ -152,13 +152,13 @@ void TtcJob::run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, 
 }
 
 void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options, qint64 t_us,
-                    std::optional<qint64> frames_shift_us) {
+                    std::optional<qint64> frames_shift_us, bool images) {
   if (running_) return;
   join();
   cancel_ = false;
   running_ = true;
   QPointer<TtcJob> self(this);
-  worker_ = std::thread([this, self, seq, target, options, t_us, frames_shift_us] {
+  worker_ = std::thread([this, self, seq, target, options, t_us, frames_shift_us, images] {
     const auto post = [self](auto fn) {
       QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
     };
@@ -186,7 +186,7 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
         valid = e->valid;
         ttc_s = e->ttc_s;
         contrast = e->iwe_contrast;
-        if (w.size() > 0 && !roi.empty()) {
+        if (images && w.size() > 0 && !roi.empty()) {
           motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi);
           const double zero[3] = {0, 0, 0};
           before = IweImage(fn.Iwe(zero));
@@ -209,8 +209,8 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
     }
     post([this, t_us, text, before, after, foe_ev, foe_rgb, region, label, a, ttc_s, contrast, valid](TtcJob* j) {
       running_ = false;
-      emit j->playhead_estimate(t_us, ttc_s, contrast, valid);
       emit j->playhead_result(t_us, text, before, after, foe_ev, foe_rgb, region, label, a);
+      emit j->playhead_estimate(t_us, ttc_s, contrast, valid);
     });
   });
 }

@@ -34,8 +34,9 @@ class TtcJob : public QObject {
                  std::vector<ttc::TtcMethod> methods, qint64 from_us, qint64 to_us,
                  std::optional<qint64> frames_shift_us = std::nullopt);
   // One estimate of the window ending at t_us; ignored while a job runs.
+  // `images`: also the IWE before and after warping (null images without).
   void run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc::TtcRunOptions options, qint64 t_us,
-              std::optional<qint64> frames_shift_us = std::nullopt);
+              std::optional<qint64> frames_shift_us = std::nullopt, bool images = true);
   void cancel();
   bool running() const { return running_; }
 
@@ -51,7 +52,7 @@ class TtcJob : public QObject {
   // The playhead estimate: text summary, the IWE without and with the warp, the focus
   // of expansion in both cameras (NaN when there is none) and the box region.
   // `a`: the estimate's time-variant affine parameters (a_x, a_y, a_z), empty without one.
-  // The playhead estimate's numbers (before playhead_result): TTC (s; NaN or inf
+  // The playhead estimate's numbers (after playhead_result): TTC (s; NaN or inf
   // without one), IWE contrast, and whether it is valid.
   void playhead_estimate(qint64 t_us, double ttc_s, double contrast, bool valid);
   void playhead_result(qint64 t_us, const QString& summary, const QImage& before, const QImage& after,

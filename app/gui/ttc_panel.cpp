@@ -148,6 +148,10 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
   layout->addLayout(exports);
   layout->addStretch(1);
 
+  live_plot_timer_ = new QTimer(this);
+  live_plot_timer_->setSingleShot(true);
+  live_plot_timer_->setInterval(100);
+  connect(live_plot_timer_, &QTimer::timeout, this, &TtcPanel::update_live_plots);
   playhead_timer_ = new QTimer(this);
   playhead_timer_->setSingleShot(true);
   playhead_timer_->setInterval(120);
@@ -174,8 +178,14 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
           [this](qint64 t_us, const QString& text, const QImage& before, const QImage& after, const QPointF& foe_ev,
                  const QPointF& foe_rgb, const QRectF& region, const QString& label, const QVector<double>& a) {
             result_->setText(text);
-            if (at_playhead_->isChecked() && !before.isNull()) {
-              TtcOverlay o{foe_ev, foe_rgb, region, before, after, label};
+            // Live estimates without images keep the last ones as insets.
+            const bool fresh = !before.isNull();
+            if (fresh) {
+              last_before_ = before;
+              last_after_ = after;
+            }
+            if (at_playhead_->isChecked() && (fresh || (live_mode_ && !last_before_.isNull()))) {
+              TtcOverlay o{foe_ev, foe_rgb, region, last_before_, last_after_, label};
               if (a.size() == 3) o.a = std::array<double, 3>{a[0], a[1], a[2]};
               emit overlay_changed(o);
             }
@@ -183,8 +193,10 @@ TtcPanel::TtcPanel(widgets::PlotPanel* plots, QWidget* parent)
               if (img.isNull()) l->clear();
               else l->setPixmap(QPixmap::fromImage(img).scaled(l->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
             };
-            fit(iwe_before_, before);
-            fit(iwe_after_, after);
+            if (fresh || !live_mode_) {
+              fit(iwe_before_, before);
+              fit(iwe_after_, after);
+            }
             emit playhead_shown(t_us);
             if (playhead_pending_) {
               playhead_pending_ = false;
@@ -266,9 +278,15 @@ bool TtcPanel::at_playhead() const { return at_playhead_->isChecked(); }
 
 void TtcPanel::set_live(bool on) {
   live_mode_ = on;
+  // A fixed box does not grow: windows by box growth would reach back seconds
+  // for every estimate. Live, they are counted in events instead (and said so).
+  if (on && targets_fixed_box() && window_kind_->currentIndex() == 0) {
+    set_events_per_estimate(100000);
+    result_->setText("Live: windows of 100 000 events (a fixed box does not grow)");
+  }
   // Between the end of one estimate and the next request: leaves the cores to the
   // decoding and drawing while keeping estimates closer than 100 ms of data at 1x.
-  playhead_timer_->setInterval(on ? 30 : 120);
+  playhead_timer_->setInterval(on ? 2 : 120);
   if (on && at_playhead_->isChecked()) playhead_timer_->start();
 }
 
@@ -277,6 +295,12 @@ void TtcPanel::add_live_estimate(qint64 t_us, double ttc_s, double contrast, boo
   live_at_.t.push_back(t_us);
   live_at_.ttc.push_back(valid && std::isfinite(ttc_s) ? std::min(ttc_s, ttc_ceiling_) : std::nan(""));
   live_at_.contrast.push_back(valid ? contrast : std::nan(""));
+  // The plots follow at most ten times a second (each update redraws them).
+  if (!live_plot_timer_->isActive()) live_plot_timer_->start();
+}
+
+void TtcPanel::update_live_plots() {
+  if (live_at_.t.empty()) return;
   const QString name = QString(ttc::TtcMethodName(options().method)) + " live";
   int p = plots_->find_plot(kTtcPlot);
   if (p < 0) p = plots_->add_plot(kTtcPlot, {});
@@ -439,7 +463,13 @@ void TtcPanel::request_playhead() {
     result_->setText("Target: " + error);
     return;
   }
-  job_->run_at(seq_, t, options(), time_us_, frames_shift_us_);
+  // Live: the IWE insets are refreshed a few times a second, the estimate every time.
+  const bool images = !live_mode_ || !images_clock_.isValid() || images_clock_.elapsed() >= 250;
+  if (images) images_clock_.start();
+  // Live: the newest window there is (fresher than the last frame's playhead).
+  qint64 at = time_us_;
+  if (live_mode_ && !seq_->events->events.empty()) at = std::max<qint64>(at, seq_->events->events.span().back().t_us);
+  job_->run_at(seq_, t, options(), at, frames_shift_us_, images);
 }
 
 }  // namespace saccade::app

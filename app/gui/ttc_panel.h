@@ -5,6 +5,8 @@
 // and a method comparison table exportable as CSV or Markdown.
 #pragma once
 
+#include <QElapsedTimer>
+#include <QImage>
 #include <QWidget>
 #include <map>
 #include <memory>
@@ -128,7 +130,11 @@ class TtcPanel : public QWidget {
   std::map<QString, Live> live_;
   bool live_mode_ = false;
   Live live_at_;  // Live mode's playhead estimates
+  QElapsedTimer images_clock_;  // Live mode: when the IWE insets were last made
+  QImage last_before_, last_after_;
   void add_live_estimate(qint64 t_us, double ttc_s, double contrast, bool valid);
+  void update_live_plots();
+  QTimer* live_plot_timer_ = nullptr;
 };
 
 }  // namespace saccade::app

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 #include "engine/core/log.h"
@@ -210,7 +211,7 @@ struct Feeder {
 
   Status feed(const uint8_t* d, size_t n, io::DecodeSink& sink, bool at_end) {
     if (!dec) {
-      head.append(reinterpret_cast<const char*>(d), n);
+      if (n > 0) head.append(reinterpret_cast<const char*>(d), n);
       if (head.size() < kStreamSniffBytes && !at_end) return Status::Ok();
       auto made = MakeStreamDecoder(head.substr(0, 64), read, name);
       if (!made.ok()) return made.status();
@@ -367,8 +368,9 @@ void LiveSource::run_file() {
         message(true, "the cache of " + path + " was not kept: " + st.message());
       }
     }
-    message(false, path + ": no growth for " + std::to_string(opts_.idle_finish_s) + " s: finished, " +
-                       std::to_string(sink.count_) + " events");
+    char idle[32];
+    std::snprintf(idle, sizeof idle, "%g", opts_.idle_finish_s);
+    message(false, path + ": no growth for " + idle + " s: finished, " + std::to_string(sink.count_) + " events");
   }
   set_state(end_state);
 }
@@ -383,8 +385,10 @@ void LiveSource::run_stream() {
   uint64_t bytes = 0;
   LiveState end_state = LiveState::kStopped;
   bool said_unreachable = false;
+  std::string last_error;
   while (!stop_) {
-    auto sock = ConnectTcp(addr, opts_.connect_timeout_ms);
+    auto sock = ConnectTcp(addr, opts_.connect_timeout_ms, &stop_);
+    if (stop_) break;
     if (!sock.ok()) {
       if (!said_unreachable) message(true, sock.status().message() + (opts_.reconnect ? "; trying again" : ""));
       said_unreachable = true;
@@ -398,7 +402,7 @@ void LiveSource::run_stream() {
     }
     said_unreachable = false;
     ++connections;
-    if (connections > 1) message(false, addr.url() + ": connected again");
+    if (connections > 1 && last_error.empty()) message(false, addr.url() + ": connected again");
     Feeder feeder{addr.url(), opts_.read, nullptr, {}};
     LazyStats stats(&sink, &feeder);
     auto last_data = std::chrono::steady_clock::now();
@@ -464,15 +468,22 @@ void LiveSource::run_stream() {
         broke = st;
         break;
       }
+      if (sink.count_ > before) last_error.clear();  // data flows again: a new error is worth saying
     }
     if (stop_) break;
-    // The connection ended: say how, keep what came.
+    // The connection ended: say how, keep what came. A close inside a record is a break.
+    if (closed && broke.ok() && feeder.dec) {
+      const Status fin = feeder.dec->finish();
+      if (!fin.ok()) broke = fin;
+    }
     if (!broke.ok()) {
-      message(true, broke.message() + "; the " + std::to_string(sink.count_) + " events received before are kept");
+      // A sender that sends the same garbage at every connection is said once.
+      if (broke.message() != last_error) {
+        message(true, broke.message() + "; the " + std::to_string(sink.count_) + " events received before are kept");
+        last_error = broke.message();
+      }
     } else if (closed) {
-      const Status fin = feeder.dec ? feeder.dec->finish() : Status::Ok();
-      if (!fin.ok()) message(true, fin.message() + "; the events received before are kept");
-      else message(false, addr.url() + ": the sender closed the stream");
+      message(false, addr.url() + ": the sender closed the stream");
     }
     if (sink.count_ > 0) {
       gap_open = true;

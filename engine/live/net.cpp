@@ -9,6 +9,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -65,7 +66,7 @@ std::string Errno(const char* what) { return std::string(what) + ": " + std::str
 
 }  // namespace
 
-Result<Socket> ConnectTcp(const TcpAddress& a, int timeout_ms) {
+Result<Socket> ConnectTcp(const TcpAddress& a, int timeout_ms, const std::atomic<bool>* stop) {
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
@@ -83,7 +84,15 @@ Result<Socket> ConnectTcp(const TcpAddress& a, int timeout_ms) {
     int rc = ::connect(s.fd(), ai->ai_addr, ai->ai_addrlen);
     if (rc != 0 && errno == EINPROGRESS) {
       pollfd p{s.fd(), POLLOUT, 0};
-      rc = ::poll(&p, 1, timeout_ms);
+      // In slices, so that a stop request is not kept waiting for the timeout.
+      rc = 0;
+      for (int waited = 0; waited < timeout_ms && rc == 0; waited += 50) {
+        if (stop && stop->load()) {
+          ::freeaddrinfo(res);
+          return Status::Cancelled("stopped");
+        }
+        rc = ::poll(&p, 1, std::min(50, timeout_ms - waited));
+      }
       if (rc == 0) {
         why = "no answer within " + std::to_string(timeout_ms) + " ms";
         continue;

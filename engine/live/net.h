@@ -43,8 +43,9 @@ class Socket {
   int fd_ = -1;
 };
 
-// Connects within `timeout_ms`. IoError naming the address and the reason.
-Result<Socket> ConnectTcp(const TcpAddress& a, int timeout_ms);
+// Connects within `timeout_ms` (given up early when *stop). IoError naming the
+// address and the reason.
+Result<Socket> ConnectTcp(const TcpAddress& a, int timeout_ms, const std::atomic<bool>* stop = nullptr);
 // Listens on host:port (port 0: any free one; *bound_port receives it).
 Result<Socket> ListenTcp(const std::string& host, int port, int* bound_port);
 // Waits up to timeout_ms for a connection; an invalid Socket when none came.

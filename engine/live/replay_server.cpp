@@ -8,6 +8,19 @@
 
 namespace saccade::live {
 
+namespace {
+
+template <class T>
+std::vector<T> SliceOf(const std::vector<T>& v, int64_t t0, int64_t t1, int64_t shift) {
+  const auto lo = std::lower_bound(v.begin(), v.end(), t0, [](const T& x, int64_t t) { return x.t_us < t; });
+  const auto hi = std::lower_bound(lo, v.end(), t1, [](const T& x, int64_t t) { return x.t_us < t; });
+  std::vector<T> out(lo, hi);
+  for (T& x : out) x.t_us += shift;
+  return out;
+}
+
+}  // namespace
+
 Result<std::unique_ptr<ReplayServer>> ReplayServer::Start(const io::Recording& rec, const ServeOptions& options) {
   if (!(options.speed >= 0)) return Status::InvalidArgument("--speed must be 0 (as fast as possible) or more");
   if (options.slice_us <= 0) return Status::InvalidArgument("the slice must be at least 1 us");
@@ -18,7 +31,9 @@ Result<std::unique_ptr<ReplayServer>> ReplayServer::Start(const io::Recording& r
   about.metadata = rec.info.metadata;
   auto enc = MakeStreamEncoder(options.format, about, rec.info.t_last_us, options.compression);
   if (!enc.ok()) return enc.status();
+  if (options.preencode && options.loop) return Status::InvalidArgument("--preencode and --loop do not go together");
   std::unique_ptr<ReplayServer> s(new ReplayServer(rec, options));
+  if (options.preencode) SACCADE_RETURN_IF_ERROR(s->preencode());
   auto l = ListenTcp(options.host, options.port, &s->port_);
   if (!l.ok()) return l.status();
   s->listener_ = std::move(l).value();
@@ -76,18 +91,28 @@ void ReplayServer::accept_loop() {
     if (t.joinable()) t.join();
 }
 
-namespace {
 
-template <class T>
-std::vector<T> SliceOf(const std::vector<T>& v, int64_t t0, int64_t t1, int64_t shift) {
-  const auto lo = std::lower_bound(v.begin(), v.end(), t0, [](const T& x, int64_t t) { return x.t_us < t; });
-  const auto hi = std::lower_bound(lo, v.end(), t1, [](const T& x, int64_t t) { return x.t_us < t; });
-  std::vector<T> out(lo, hi);
-  for (T& x : out) x.t_us += shift;
-  return out;
+Status ReplayServer::preencode() {
+  io::WriteInput about;
+  about.width = rec_.info.width;
+  about.height = rec_.info.height;
+  about.metadata = rec_.info.metadata;
+  auto enc = MakeStreamEncoder(opts_.format, about, rec_.info.t_last_us, opts_.compression);
+  if (!enc.ok()) return enc.status();
+  pre_header_ = (*enc)->header();
+  const EventSpan all = rec_.events.span();
+  for (int64_t t0 = all.front().t_us; t0 <= all.back().t_us; t0 += opts_.slice_us) {
+    io::WriteInput slice = about;
+    slice.events = all.slice(t0, t0 + opts_.slice_us);
+    slice.triggers = SliceOf(rec_.triggers, t0, t0 + opts_.slice_us, 0);
+    slice.imu = SliceOf(rec_.imu, t0, t0 + opts_.slice_us, 0);
+    if (slice.events.empty() && slice.triggers.empty() && slice.imu.empty()) continue;
+    PreSlice p{t0, slice.events.size(), {}};
+    SACCADE_RETURN_IF_ERROR((*enc)->encode(slice, &p.bytes));
+    pre_.push_back(std::move(p));
+  }
+  return Status::Ok();
 }
-
-}  // namespace
 
 void ReplayServer::serve_client(Socket s) {
   io::WriteInput about;
@@ -104,6 +129,24 @@ void ReplayServer::serve_client(Socket s) {
     ++finished_;
   };
   if (!enc.ok()) {
+    done();
+    return;
+  }
+  if (opts_.preencode) {
+    const auto start = std::chrono::steady_clock::now();
+    const int64_t t_first = rec_.events.span().front().t_us;
+    bool ok = SendAll(s, reinterpret_cast<const uint8_t*>(pre_header_.data()), pre_header_.size(), &stop_).ok();
+    bytes += pre_header_.size();
+    for (size_t k = 0; ok && k < pre_.size() && !stop_; ++k) {
+      if (opts_.speed > 0)
+        std::this_thread::sleep_until(start + std::chrono::microseconds(
+                                                  static_cast<int64_t>((pre_[k].t0_us - t_first) / opts_.speed)));
+      ok = SendAll(s, reinterpret_cast<const uint8_t*>(pre_[k].bytes.data()), pre_[k].bytes.size(), &stop_).ok();
+      if (ok) {
+        events += pre_[k].events;
+        bytes += pre_[k].bytes.size();
+      }
+    }
     done();
     return;
   }

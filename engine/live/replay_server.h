@@ -29,6 +29,10 @@ struct ServeOptions {
   bool loop = false;
   int64_t slice_us = 1000;         // stream time per packet
   int max_clients = 8;             // at once
+  // Encode every slice before serving (memory: about the stream's bytes), so that
+  // sending is all the serving thread does: the pace holds at high event rates
+  // on a machine that also runs the viewer. Not with `loop`.
+  bool preencode = false;
 };
 
 struct ServeStats {
@@ -54,6 +58,7 @@ class ReplayServer {
   ReplayServer(const io::Recording& rec, const ServeOptions& o) : rec_(rec), opts_(o) {}
   void accept_loop();
   void serve_client(Socket s);
+  Status preencode();
 
   const io::Recording& rec_;
   ServeOptions opts_;
@@ -65,6 +70,14 @@ class ReplayServer {
   mutable std::mutex mu_;
   std::vector<std::thread> clients_;
   ServeStats stats_;
+  // With preencode: the header, and each slice's bytes with its start time and event count.
+  std::string pre_header_;
+  struct PreSlice {
+    int64_t t0_us;
+    uint64_t events;
+    std::string bytes;
+  };
+  std::vector<PreSlice> pre_;
 };
 
 }  // namespace saccade::live

@@ -31,6 +31,7 @@
 #include "engine/sim/scenario.h"
 #include "engine/ttc/ttc_runner.h"
 #include "tests/support/generators.h"
+#include "tests/support/stream_server.h"
 #include "tests/support/test_data.h"
 
 namespace saccade::app {
@@ -218,6 +219,59 @@ TEST(LiveTest, ServedForwardCollisionKeepsTheLiveTtcPlotAndTheEventLoopUpToDate)
   EXPECT_TRUE(state->text().startsWith("LIVE")) << state->text().toStdString();
   EXPECT_FALSE(w.live()->latency().drawn_ms.empty());
   EXPECT_FALSE(w.live()->latency().ttc_ms.empty());
+}
+
+// The longest gap of a 10 ms timer while `ms` pass (the event loop's latency).
+qint64 LongestGap(int ms) {
+  QElapsedTimer clock;
+  clock.start();
+  qint64 last = 0, worst = 0;
+  int ticks = 0;
+  QTimer probe;
+  probe.setInterval(10);
+  QObject::connect(&probe, &QTimer::timeout, [&] {
+    const qint64 now = clock.elapsed();
+    if (ticks++ > 0) worst = std::max(worst, now - last);
+    last = now;
+  });
+  probe.start();
+  QTest::qWait(ms);
+  return worst;
+}
+
+TEST(LiveTest, ABrokenOrGarbledStreamIsReportedAndWhatCameIsKept) {
+  const auto stream = test::MakeAedat4TestStream(0, 50000);
+  std::string whole;
+  for (int k = 0; k < 30; ++k) whole += stream.packets[k];
+  const size_t kept = EventBuffer::FromVector(stream.events)->slice(0, 30000).size();
+  const std::string half = stream.packets[30].substr(0, stream.packets[30].size() / 2);
+  test::ScriptedStreamServer server({{{0, stream.header}, {0, whole}, {400, half}}});
+  MainWindow w;
+  w.set_interactive(false);
+  w.resize(1280, 800);
+  w.dock("SpaceTimeDock")->hide();
+  w.show();
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+  QSignalSpy ready(&w, &MainWindow::ready);
+  QStringList messages;
+  QObject::connect(w.live(), &LiveController::message, [&](const QString& m, bool) { messages << m; });
+  w.open_path(QString::fromStdString(server.url()));
+  ASSERT_TRUE(ready.wait(10000) && ready[0][0].toBool());
+  EXPECT_LT(LongestGap(1500), 100);  // through the break and the reconnection attempts
+  const QString all = messages.join("\n");
+  EXPECT_TRUE(all.contains("ended inside a record")) << all.toStdString();
+  EXPECT_EQ(w.live()->sequence()->events->events.size(), kept);
+  EXPECT_TRUE(w.statusBar()->currentMessage().contains("ended inside a record"))
+      << w.statusBar()->currentMessage().toStdString();
+
+  // Garbage from the start: said in the status bar, and the window goes on.
+  test::ScriptedStreamServer garbage({{{0, std::string(64, '\x07') + "garbage"}}});
+  messages.clear();
+  w.open_path(QString::fromStdString(garbage.url()));
+  EXPECT_LT(LongestGap(800), 100);
+  EXPECT_TRUE(messages.join("\n").contains("none of RAW")) << messages.join("\n").toStdString();
+  EXPECT_TRUE(w.statusBar()->currentMessage().contains("none of RAW")) << w.statusBar()->currentMessage().toStdString();
+  w.live()->stop();
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ saccade_fuzz_target(fuzz-hdf5 reader_fuzz.cpp SACCADE_FUZZ_FORMAT="hdf5" SACCADE
 saccade_fuzz_target(fuzz-csv reader_fuzz.cpp SACCADE_FUZZ_FORMAT="csv" SACCADE_FUZZ_EXT=".csv")
 saccade_fuzz_target(fuzz-npy reader_fuzz.cpp SACCADE_FUZZ_FORMAT="npy" SACCADE_FUZZ_EXT=".npy")
 saccade_fuzz_target(fuzz-sxc reader_fuzz.cpp SACCADE_FUZZ_FORMAT="sxc" SACCADE_FUZZ_EXT=".sxc")
+saccade_fuzz_target(fuzz-stream stream_fuzz.cpp)
 saccade_fuzz_target(fuzz-session files_fuzz.cpp SACCADE_FUZZ_KIND="session")
 saccade_fuzz_target(fuzz-rig files_fuzz.cpp SACCADE_FUZZ_KIND="rig")
 saccade_fuzz_target(fuzz-boxes files_fuzz.cpp SACCADE_FUZZ_KIND="boxes")
