@@ -64,6 +64,8 @@ class EventBatch {
  public:
   static constexpr size_t kCapacity = 1 << 15;
   explicit EventBatch(DecodeSink* sink) : sink_(sink), buf_(kCapacity) {}
+  // Where the next flush goes (a batch kept across calls that bring their own sink).
+  void set_sink(DecodeSink* sink) { sink_ = sink; }
   Event* data() { return buf_.data(); }
   // Number of free slots at the end.
   size_t room() const { return kCapacity - n_; }

@@ -29,7 +29,10 @@ Status StreamDecoder::feed(const uint8_t* data, size_t n, io::DecodeSink& sink) 
     consumed_ += used;
     if (!ready_) return Status::Ok();
   }
-  EventBatch batch(&sink);
+  // One batch for the stream's life: a piece of a few bytes must not cost a 512 kB buffer.
+  if (!batch_) batch_ = std::make_unique<EventBatch>(&sink);
+  EventBatch& batch = *batch_;
+  batch.set_sink(&sink);
   std::vector<Trigger> triggers;
   std::vector<ImuSample> imu;
   size_t used = 0;

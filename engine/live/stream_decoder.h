@@ -53,6 +53,7 @@ class StreamDecoder {
 
  private:
   std::vector<uint8_t> buf_;
+  std::unique_ptr<io::EventBatch> batch_;
   size_t start_ = 0;
   uint64_t consumed_ = 0;
 };

@@ -255,12 +255,28 @@ TEST(LiveTest, ABrokenOrGarbledStreamIsReportedAndWhatCameIsKept) {
   QSignalSpy ready(&w, &MainWindow::ready);
   QStringList messages;
   QObject::connect(w.live(), &LiveController::message, [&](const QString& m, bool) { messages << m; });
+  // Recorded while viewed (--record): the file holds exactly what was received.
+  const std::string recorded = test::ScratchDir("live_record") + "/broken.csv";
+  std::filesystem::remove(recorded);
+  w.set_record_on_open(QString::fromStdString(recorded));
   w.open_path(QString::fromStdString(server.url()));
   ASSERT_TRUE(ready.wait(10000) && ready[0][0].toBool());
   EXPECT_LT(LongestGap(1500), 100);  // through the break and the reconnection attempts
   const QString all = messages.join("\n");
   EXPECT_TRUE(all.contains("ended inside a record")) << all.toStdString();
   EXPECT_EQ(w.live()->sequence()->events->events.size(), kept);
+  ASSERT_TRUE(w.live()->recording());
+  auto written = w.live()->stop_recording();
+  ASSERT_TRUE(written.ok()) << written.status().message();
+  EXPECT_EQ(*written, kept);
+  io::OpenOptions cold;
+  cold.use_cache = false;
+  cold.read.width = cold.read.height = 64;
+  auto back = io::OpenRecording(recorded, cold);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  ASSERT_EQ((*back)->events.size(), kept);
+  EXPECT_TRUE(std::equal(stream.events.begin(), stream.events.begin() + static_cast<ptrdiff_t>(kept),
+                         (*back)->events.span().begin()));
   EXPECT_TRUE(w.statusBar()->currentMessage().contains("ended inside a record"))
       << w.statusBar()->currentMessage().toStdString();
 
