@@ -58,3 +58,6 @@ endif()
 include(SaccadeCheckNoQt)
 saccade_check_no_qt(saccade_engine)
 saccade_check_no_qt(saccade_calibration)
+if(TARGET _saccade)
+  saccade_check_no_qt(_saccade)  # the Python module is a Qt-free front end too
+endif()

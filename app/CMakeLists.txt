@@ -29,6 +29,10 @@ target_compile_options(saccade_cli_commands PRIVATE ${SACCADE_WARNINGS})
 target_link_libraries(saccade_cli_commands PUBLIC saccade_engine saccade_calibration CLI11::CLI11)
 
 add_executable(saccade-cli cli/main.cpp)
+option(SACCADE_PYTHON "Build the saccade Python module (pybind11)" ON)
+if(SACCADE_PYTHON)
+  add_subdirectory(python)
+endif()
 target_compile_options(saccade-cli PRIVATE ${SACCADE_WARNINGS})
 target_link_libraries(saccade-cli PRIVATE saccade_cli_commands)
 
