@@ -16,6 +16,8 @@
 
 #include "app/cli/cli_app.h"
 #include "engine/core/json_file.h"
+#include "engine/annot/formats.h"
+#include "engine/annot/saccade_json.h"
 #include "engine/core/rig.h"
 #include "engine/io/writers.h"
 #include "engine/repr/event_frame.h"
@@ -40,7 +42,7 @@ struct StatusError : std::runtime_error {
 };
 
 [[noreturn]] void Throw(const Status& st) {
-  if (st.code() == StatusCode::kCancelled) throw py::error_already_set();
+  if (st.code() == StatusCode::kCancelled && PyErr_Occurred()) throw py::error_already_set();  // Ctrl-C
   throw StatusError(st);
 }
 
@@ -65,16 +67,29 @@ static_assert(sizeof(Event) == 16 && offsetof(Event, x) == 8 && offsetof(Event, 
                   offsetof(Event, polarity) == 12,
               "the NumPy dtype mirrors Event");
 
-// A progress that lets Ctrl-C (Python's SIGINT) stop a long call: checked at
-// most every 100 ms, with the GIL taken for the check only.
-Progress Interruptible() {
-  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
-  return Progress([last](double, const std::string&) {
+// A progress that lets Ctrl-C (Python's SIGINT) stop a long call, and reports to
+// `callback(fraction, stage)` when one is given (returning False cancels): at
+// most every 100 ms, with the GIL taken only then.
+Progress Interruptible(py::object callback = py::none()) {
+  // A callback hears the first report at once, then at most every 100 ms.
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(
+      callback.is_none() ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point());
+  auto cb = std::make_shared<py::object>(std::move(callback));
+  return Progress([last, cb](double f, const std::string& stage) {
     const auto now = std::chrono::steady_clock::now();
     if (now - *last < std::chrono::milliseconds(100)) return true;
     *last = now;
     py::gil_scoped_acquire gil;
-    return PyErr_CheckSignals() == 0;
+    if (PyErr_CheckSignals() != 0) return false;
+    if (!cb->is_none()) {
+      try {
+        const py::object r = (*cb)(f, stage);
+        if (!r.is_none() && !r.cast<bool>()) return false;
+      } catch (py::error_already_set&) {
+        return false;  // the callback raised: stop (its exception is lost; the call says cancelled)
+      }
+    }
+    return true;
   });
 }
 
@@ -194,9 +209,11 @@ class PyRecording {
 
 std::shared_ptr<PyRecording> Open(const std::string& path, const py::dict& kw) {
   io::OpenOptions o;
+  py::object callback = py::none();
   for (const auto& [k, v] : kw) {
     const std::string key = py::str(k);
-    if (key == "cache") o.use_cache = v.cast<bool>();
+    if (key == "progress") callback = py::reinterpret_borrow<py::object>(v);
+    else if (key == "cache") o.use_cache = v.cast<bool>();
     else if (key == "cache_dir") o.cache_dir = v.cast<std::string>();
     else if (key == "allow_outside_paths") o.allow_outside_paths = v.cast<bool>();
     else if (key == "format") o.read.format = v.cast<std::string>();
@@ -212,10 +229,10 @@ std::shared_ptr<PyRecording> Open(const std::string& path, const py::dict& kw) {
     } else {
       Throw(Status::InvalidArgument("open(): unknown option '" + key +
                                     "' (format, columns, separator, header, time_unit, subpixel, size, salvage, "
-                                    "cache, cache_dir, allow_outside_paths)"));
+                                    "cache, cache_dir, allow_outside_paths, progress)"));
     }
   }
-  const Progress progress = Interruptible();
+  const Progress progress = Interruptible(callback);
   Result<std::unique_ptr<Sequence>> seq = [&] {
     py::gil_scoped_release release;
     return LoadSequence(path, o, progress);
@@ -323,6 +340,46 @@ py::array Representation(const py::array& events, int width, int height, F make)
   return FromMat(m);
 }
 
+// Annotations in any format Saccade reads, as Saccade's JSON document (a str)
+// with the import's notes; and written back in any format.
+py::tuple LoadAnnotations(const std::string& path, const std::string& format, const std::string& camera) {
+  annot::ImportOptions o;
+  o.camera = camera;
+  auto r = [&] {
+    py::gil_scoped_release release;
+    if (format.empty() || format == "auto") return annot::ImportAnnotations(path, o);
+    const auto f = annot::ParseFormat(format);
+    if (!f) return Result<annot::ImportResult>(Status::InvalidArgument("annotation format '" + format + "'"));
+    return annot::ImportAnnotations(path, *f, o);
+  }();
+  if (!r.ok()) Throw(r.status());
+  return py::make_tuple(DumpJson(annot::ToJson(r->annotations), -1), r->notes);
+}
+
+std::vector<std::string> SaveAnnotations(const std::string& json_text, const std::string& path,
+                                         const std::string& format, const std::string& camera, int width, int height) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(json_text);
+  } catch (const std::exception& e) {
+    Throw(Status::InvalidArgument(std::string("the annotations are not JSON: ") + e.what()));
+  }
+  auto a = annot::AnnotationsFromJson(j, "annotations");
+  if (!a.ok()) Throw(a.status());
+  const auto f = annot::ParseFormat(format);
+  if (!f) Throw(Status::InvalidArgument("annotation format '" + format + "' (saccade, coco, cvat-video, yolo, mot, npy, csv)"));
+  annot::ExportOptions o;
+  o.camera = camera;
+  o.width = width;
+  o.height = height;
+  auto r = [&] {
+    py::gil_scoped_release release;
+    return annot::ExportAnnotations(*a, path, *f, o);
+  }();
+  if (!r.ok()) Throw(r.status());
+  return *r;
+}
+
 // saccade-cli in process: (exit code, stdout, stderr).
 py::tuple RunCliInProcess(const std::vector<std::string>& args) {
   std::ostringstream out, err;
@@ -380,6 +437,9 @@ PYBIND11_MODULE(_saccade, m) {
   m.def("write", &Write, py::arg("path"), py::arg("events"), py::arg("width"), py::arg("height"),
         py::arg("encoding") = "evt2", py::arg("compression") = "none");
   m.def("run_cli", &RunCliInProcess, py::arg("args"));
+  m.def("load_annotations", &LoadAnnotations, py::arg("path"), py::arg("format") = "auto", py::arg("camera") = "");
+  m.def("save_annotations", &SaveAnnotations, py::arg("json"), py::arg("path"), py::arg("format") = "saccade",
+        py::arg("camera") = "", py::arg("width") = 0, py::arg("height") = 0);
   py::module_ r = m.def_submodule("representations", "Event images of a window of events (the workstation's views)");
   r.def(
       "polarity_image",

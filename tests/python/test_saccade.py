@@ -137,3 +137,29 @@ def test_representations_of_a_window():
     assert saccade.representations.count(mine, 4, 4).sum() == 3
     with pytest.raises(saccade.InvalidArgument):
         saccade.representations.count(mine, 2, 2)
+
+
+def test_annotations_round_trip_through_formats(tmp_path):
+    src = tmp_path / "boxes.csv"
+    src.write_text("t_us,track_id,class,x,y,w,h,score\n0,1,car,10,10,20,20,1\n1000,1,car,12,10,20,20,1\n"
+                   "0,2,person,50,50,10,10,1\n")
+    a = saccade.Annotations.load(src)
+    assert a.labels == ["car", "person"] and len(a) == 2
+    assert list(a.boxes())[1] == (1, "car", "event", 1000, 12.0, 10.0, 20.0, 20.0, False)
+    assert a.save(tmp_path / "a.json") == []
+    assert saccade.Annotations.load(tmp_path / "a.json").document == a.document
+    lost = a.save(tmp_path / "a_coco.json", format="coco", width=640, height=480)
+    assert isinstance(lost, list)
+    with pytest.raises(saccade.InvalidArgument):
+        a.save(tmp_path / "x", format="nope")
+
+
+def test_open_reports_progress_and_a_false_answer_cancels(tmp_path):
+    big = tmp_path / "big.csv"
+    ev = saccade.open(real("evt2_sample.raw"), cache=False).events()
+    saccade.write(big, ev, 640, 480)
+    seen = []
+    rec = saccade.open(big, cache=False, progress=lambda f, stage: seen.append(f))
+    assert len(rec.events()) == len(ev) and seen and 0 <= seen[0] <= 1
+    with pytest.raises(saccade.Error):
+        saccade.open(big, cache=False, progress=lambda f, stage: False)

@@ -22,7 +22,7 @@ import numpy as _np
 from . import _saccade
 from ._saccade import BadInput, Error, InvalidArgument, NotFound, Recording, event_dtype, representations
 
-__all__ = ["open", "write", "ttc", "detect", "eval_coco", "demo", "cli", "Recording", "event_dtype",
+__all__ = ["open", "write", "Annotations", "ttc", "detect", "eval_coco", "demo", "cli", "Recording", "event_dtype",
            "representations", "Error", "BadInput", "NotFound", "InvalidArgument"]
 
 
@@ -179,3 +179,44 @@ def demo(scenario, out_dir, seed=1, duration_s=None, **options):
         args += ["--option", "%s=%s" % (key, value)]
     cli(*args)
     return open(_os.path.join(_os.fspath(out_dir), "session.saccade"))
+
+
+class Annotations:
+    """Bounding-box annotations (labels, cameras, objects with keyframes) in
+    Saccade's model, read from and written to every format Saccade knows
+    (saccade, coco, cvat-video, yolo, mot, npy, csv). ``document`` is Saccade's
+    JSON document as a dict; ``notes`` says what an import assumed."""
+
+    def __init__(self, document, notes=()):
+        self.document = document
+        self.notes = list(notes)
+
+    @classmethod
+    def load(cls, path, format="auto", camera=""):
+        text, notes = _saccade.load_annotations(_os.fspath(path), format, camera)
+        return cls(_json.loads(text), notes)
+
+    def save(self, path, format="saccade", camera="", width=0, height=0):
+        """Writes the annotations; returns what the format could not hold."""
+        return _saccade.save_annotations(_json.dumps(self.document), _os.fspath(path), format, camera, width, height)
+
+    @property
+    def labels(self):
+        return [l["name"] for l in self.document.get("labels", [])]
+
+    @property
+    def objects(self):
+        return self.document.get("objects", [])
+
+    def __iter__(self):
+        return iter(self.objects)
+
+    def __len__(self):
+        return len(self.objects)
+
+    def boxes(self):
+        """Every keyframe's box: (object id, label, camera, t_us, x, y, w, h, outside)."""
+        for o in self.objects:
+            for k in o.get("keyframes", []):
+                x, y, w, h = k["box"]
+                yield (o.get("id"), o.get("label"), o.get("camera"), k.get("t_us"), x, y, w, h, k.get("outside", False))
