@@ -20,6 +20,9 @@
 #include "engine/annot/saccade_json.h"
 #include "engine/core/rig.h"
 #include "engine/io/writers.h"
+#include "engine/detect/obstacle.h"
+#include "engine/motion/contrast.h"
+#include "engine/motion/window_events.h"
 #include "engine/repr/event_frame.h"
 #include "engine/repr/linear_time_surface.h"
 #include "engine/session/sequence.h"
@@ -472,5 +475,33 @@ PYBIND11_MODULE(_saccade, m) {
         return Representation(ev, w, h, [&](const EventSpan& s) { return repr::LinearTimeSurfaceImage(s, w, h); });
       },
       py::arg("events"), py::arg("width"), py::arg("height"), "Paper 000's linear time surface of the window, as an image");
+  r.def(
+      "mreq",
+      [](const py::array& ev, int w, int h, int k) {
+        if (k < 1) Throw(Status::InvalidArgument("mreq: k must be at least 1"));
+        return Representation(ev, w, h, [&](const EventSpan& s) { return detect::MreqDisplayImage(s, w, h, k); });
+      },
+      py::arg("events"), py::arg("width"), py::arg("height"), py::arg("k") = 4,
+      "Paper 002's Most Recent Event Queue image of the window (the K-queue mean, as the workstation draws it)");
+  r.def(
+      "iwe",
+      [](const py::array& ev, int w, int h, std::array<double, 3> a, std::optional<int64_t> t_ref_us) {
+        return Representation(ev, w, h, [&](const EventSpan& s) {
+          // The ideal camera the TTC methods use without a rig: principal point at the centre.
+          const motion::Undistorter und(w, h, motion::PixelFrame::ImageCentre(w, h));
+          const motion::WindowEvents win =
+              motion::MakeWindow(s, und, t_ref_us.value_or(s.empty() ? 0 : s.back().t_us));
+          motion::PixelRoi roi{0, 0, w, h};
+          motion::ContrastFunction fn(win, {motion::WarpKind::kTimeVariantAffine}, roi);
+          cv::Mat iwe = fn.Iwe(a.data());
+          cv::Mat f;
+          iwe.convertTo(f, CV_32F);
+          return f;
+        });
+      },
+      py::arg("events"), py::arg("width"), py::arg("height"), py::arg("a") = std::array<double, 3>{0, 0, 0},
+      py::arg("t_ref_us") = py::none(),
+      "The image of warped events (H x W, float32): the window carried to t_ref (default its last event) by\n"
+      "paper 000's time-variant affine motion a = (a_x, a_y, a_z), as ttc's estimate gives it");
   m.attr("event_dtype") = EventDtype();
 }

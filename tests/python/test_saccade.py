@@ -131,6 +131,13 @@ def test_representations_of_a_window():
     assert img.shape == (720, 1280, 3) and img.dtype == np.uint8
     ts = saccade.representations.time_surface(win, 1280, 720, t_ref_us=11_740_000, tau_us=50_000)
     assert 0 < ts.max() <= 1
+    assert saccade.representations.mreq(win, 1280, 720).shape[:2] == (720, 1280)
+    # The IWE: unwarped (a = 0) it holds every event once; the TTC estimate's motion sharpens it.
+    est = saccade.ttc(rec, method="ettc", single=True)
+    flat = saccade.representations.iwe(win, 1280, 720)
+    warped = saccade.representations.iwe(win, 1280, 720, a=est["a"])
+    assert flat.shape == (720, 1280) and abs(float(flat.sum()) - len(win)) < 0.01 * len(win)
+    assert warped.var() > 0
     # Any structured array with t, x, y, p works, not only Saccade's own layout.
     mine = np.zeros(3, dtype=[("t", "i8"), ("x", "i4"), ("y", "i4"), ("p", "i4")])
     mine["x"] = [1, 2, 3]
