@@ -19,7 +19,7 @@ class CMakeBuild(build_ext):
         subprocess.check_call(["cmake", "-S", ROOT, "-B", build, "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release",
                                "-DSACCADE_GUI=OFF", "-DSACCADE_TESTS=OFF", "-DSACCADE_BENCH=OFF",
                                "-DPython3_EXECUTABLE=" + sys.executable])
-        subprocess.check_call(["cmake", "--build", build, "--parallel", jobs, "--target", "_saccade"])
+        subprocess.check_call(["cmake", "--build", build, "--parallel", jobs, "--target", "_saccade"])  # and saccade-cli
         package = os.path.join(build, "python", "saccade")
         out = os.path.join(os.path.abspath(os.path.dirname(self.get_ext_fullpath(ext.name))))
         os.makedirs(out, exist_ok=True)

@@ -87,6 +87,15 @@ def test_ttc_equals_the_cli_json(tmp_path):
         assert mine[k] == theirs[k], k
 
 
+def test_ttc_of_an_events_array_equals_that_of_its_file():
+    rec = saccade.open(real("evt3_sample.raw"), cache=False)
+    from_array = saccade.ttc(rec.events(), method="ettc", single=True, width=1280, height=720)
+    from_file = saccade.ttc(rec, method="ettc", single=True)
+    assert from_array["ttc_s"] == from_file["ttc_s"] and from_array["n_events"] == from_file["n_events"]
+    with pytest.raises(saccade.InvalidArgument):
+        saccade.ttc(rec.events(), single=True)
+
+
 def test_ttc_over_a_range_gives_its_estimates_as_an_array():
     r = saccade.ttc(real("evt2_sample.raw"), method="ettc", box=(0, 0, 640, 480), window_us=10000)
     table = r["estimates_table"]

@@ -15,6 +15,7 @@ unreadable file (saccade-cli's exit code 3), ``NotFound``, ``InvalidArgument``.
 import csv as _csv
 import json as _json
 import os as _os
+import subprocess as _subprocess
 import tempfile as _tempfile
 
 import numpy as _np
@@ -72,18 +73,50 @@ def write(path, events, width, height, encoding="evt2", compression="none"):
     _saccade.write(_os.fspath(path), _np.asarray(events), int(width), int(height), encoding, compression)
 
 
+_CLI = _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), "saccade-cli")
+
+
 def cli(*args):
-    """Runs ``saccade-cli ARGS`` in this process; returns its standard output.
-    A failure raises the Error subclass of its exit code with its message."""
-    rc, out, err = _saccade.run_cli([str(a) for a in args])
+    """Runs ``saccade-cli ARGS`` (the one built with this module, as a child
+    process: Ctrl-C stops it at once; in this process when it is not there);
+    returns its standard output. A failure raises the Error subclass of its exit
+    code with its message."""
+    args = [str(a) for a in args]
+    if _os.access(_CLI, _os.X_OK):
+        done = _subprocess.run([_CLI] + args, capture_output=True, text=True, stdin=_subprocess.DEVNULL)
+        rc, out, err = done.returncode, done.stdout, done.stderr
+    else:
+        rc, out, err = _saccade.run_cli(args)
     if rc != 0:
         kind = {2: InvalidArgument, 3: BadInput}.get(rc, Error)
         raise kind(err.strip().replace("saccade-cli ", "", 1) or "saccade-cli exited with %d" % rc)
     return out
 
 
-def _path_of(recording):
-    return recording.path if isinstance(recording, Recording) else _os.fspath(recording)
+class _Input:
+    """A recording, a path, or an events array (written to a temporary HDF5 file
+    for the CLI; width and height are then needed)."""
+
+    def __init__(self, recording, width=None, height=None):
+        self.tmp = None
+        if isinstance(recording, Recording):
+            self.path = recording.path
+        elif isinstance(recording, _np.ndarray):
+            if width is None or height is None:
+                raise InvalidArgument("an events array needs width= and height=")
+            fd, self.tmp = _tempfile.mkstemp(suffix=".h5")
+            _os.close(fd)
+            write(self.tmp, recording, width, height)
+            self.path = self.tmp
+        else:
+            self.path = _os.fspath(recording)
+
+    def __enter__(self):
+        return self.path
+
+    def __exit__(self, *exc):
+        if self.tmp:
+            _os.unlink(self.tmp)
 
 
 def _options(options):
@@ -120,14 +153,20 @@ def _read_estimates(path):
     return _np.array(rows, dtype=_ESTIMATE_FIELDS)
 
 
-def ttc(recording, method="ettc", box=None, single=False, batches_us=None, **options):
+def ttc(recording, method="ettc", box=None, single=False, batches_us=None, width=None, height=None, **options):
     """Time to collision, as ``saccade-cli ttc --json`` computes it: the same
     fields (a dict), plus, for a run over the sequence, ``estimates_table``: every
     estimate as a structured array (t_us, ttc_s, a_x, a_y, a_z, iwe_contrast,
     n_events, runtime_ms, valid, fallback_ttc_s, reason). ``box`` is
     (x0, y0, x1, y1) in event pixels; other options as the CLI's
-    (from_=..., to=..., events_per_estimate=..., gt_divergence=..., ...)."""
-    args = ["ttc", _path_of(recording), "--json", "--method", method]
+    (from_=..., to=..., events_per_estimate=..., gt_divergence=..., ...).
+    ``recording`` may also be a path, or an events array with width= and height=."""
+    with _Input(recording, width, height) as path:
+        return _ttc(path, method, box, single, batches_us, options)
+
+
+def _ttc(path, method, box, single, batches_us, options):
+    args = ["ttc", path, "--json", "--method", method]
     if box is not None:
         args += ["--box", ",".join(str(v) for v in box)]
     if single:
@@ -152,9 +191,11 @@ def ttc(recording, method="ettc", box=None, single=False, batches_us=None, **opt
             _os.unlink(table)
 
 
-def detect(recording, method="dbscan", **options):
-    """Detection as ``saccade-cli detect --json`` reports it (a dict)."""
-    return _json.loads(cli("detect", _path_of(recording), "--json", "--method", method, *_options(options)))
+def detect(recording, method="dbscan", width=None, height=None, **options):
+    """Detection as ``saccade-cli detect --json`` reports it (a dict); a
+    recording, a path, or an events array with width= and height=."""
+    with _Input(recording, width, height) as path:
+        return _json.loads(cli("detect", path, "--json", "--method", method, *_options(options)))
 
 
 def eval_coco(gt, dt, iou=None, max_dets=None, **options):
