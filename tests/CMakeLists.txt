@@ -26,7 +26,7 @@ endif()
 add_subdirectory(bench)
 
 # The Python module's tests (pytest), with the build's module and saccade-cli.
-if(SACCADE_TESTS AND TARGET _saccade)
+if(SACCADE_TESTS AND TARGET _saccade AND Python3_EXECUTABLE)
   add_test(NAME python_test COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(python_test PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SACCADE_CLI=$<TARGET_FILE:saccade-cli>;SACCADE_SHARED_DIR=${SACCADE_SHARED_DIR};SACCADE_CACHE_DIR=${PROJECT_BINARY_DIR}/test-cache")

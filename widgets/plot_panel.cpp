@@ -194,9 +194,8 @@ void PlotPanel::remove_series(int pi, const QString& name) {
 void PlotPanel::set_visible(qint64 t0, qint64 t1) {
   t0_ = t0;
   t1_ = std::max(t1, t0 + 1);
-  constexpr int kMinRedrawMs = 40;
-  if (since_redraw_.isValid() && since_redraw_.elapsed() < kMinRedrawMs) {
-    if (!redraw_timer_->isActive()) redraw_timer_->start(kMinRedrawMs - static_cast<int>(since_redraw_.elapsed()));
+  if (min_redraw_ms_ > 0 && since_redraw_.isValid() && since_redraw_.elapsed() < min_redraw_ms_) {
+    if (!redraw_timer_->isActive()) redraw_timer_->start(min_redraw_ms_ - static_cast<int>(since_redraw_.elapsed()));
     return;
   }
   redraw_all();

@@ -53,10 +53,12 @@ class PlotPanel : public QWidget {
   void remove_series(int p, const QString& name);
   int series_count(int p) const;
   const TimeSeries& series(int p, int s) const;
-  // Time range every plot shows (linked zoom), microseconds. The plots are
-  // redrawn at once, or, when the range moves faster than 25 times a second (a
-  // live view scrolling every frame), 40 ms after the last redraw.
+  // Time range every plot shows (linked zoom), microseconds; the plots are
+  // redrawn at once, or, with a redraw interval set, at most that often.
   void set_visible(qint64 t0_us, qint64 t1_us);
+  // The least time between two redraws of a moving range (0: every change, the
+  // default; a live view scrolling every frame sets 40 ms).
+  void set_min_redraw_ms(int ms) { min_redraw_ms_ = ms; }
   void set_cursor(qint64 t_us);
   // The x axes show seconds since this time (the application's one time base).
   // Until it is set, the first plot's first sample.
@@ -86,6 +88,7 @@ class PlotPanel : public QWidget {
   void redraw(Plot& p);
   void redraw_all();
   QElapsedTimer since_redraw_;
+  int min_redraw_ms_ = 0;
   QTimer* redraw_timer_ = nullptr;
   void apply_style(Plot& p);
   // Sets plot p's y axis to show [lo, hi] (the data's extent).

@@ -24,6 +24,7 @@
 #include "engine/core/log.h"
 #include "engine/live/net.h"
 #include "widgets/image_view.h"
+#include "widgets/plot_panel.h"
 #include "widgets/timeline_widget.h"
 
 namespace saccade::app {
@@ -66,6 +67,8 @@ void MainWindow::build_live() {
   connect(timeline_, &TimelineController::live_changed, this, [this](bool on) {
     ttc_panel_->set_live(on);
     detection_panel_->set_live(on);
+    plots_->set_min_redraw_ms(on ? 40 : 0);  // the range scrolls every frame while live
+    if (!on) plots_->set_visible(timeline_->visible().begin_us, timeline_->visible().end_us);
   });
   // Latency: arrival to the event view's paint, and to the TTC estimate on screen.
   connect(event_view_, &widgets::ImageView::painted, live_, &LiveController::note_painted);

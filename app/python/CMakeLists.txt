@@ -3,7 +3,7 @@
 # Debian's own Python (where python3-numpy and python3-pytest are), not one on
 # PATH from a version manager.
 if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python3_EXECUTABLE /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the saccade module is built for")
 endif()
 find_package(Python3 COMPONENTS Interpreter Development)
 find_package(pybind11 CONFIG QUIET)
