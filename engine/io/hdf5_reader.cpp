@@ -36,7 +36,10 @@ class Hdf5Reader final : public EventReader {
 
   Status decode(DecodeSink& sink, const Progress& progress) override {
     switch (layout_) {
-      case Layout::kColumns: return decode_columns(sink, progress);
+      case Layout::kColumns: {
+        SACCADE_RETURN_IF_ERROR(decode_columns(sink, progress));
+        return decode_side_streams(sink);
+      }
       case Layout::kMvsec: return decode_mvsec(sink, progress);
       case Layout::kProphesee: return decode_prophesee(sink, progress);
     }
@@ -183,6 +186,64 @@ class Hdf5Reader final : public EventReader {
     }
     if (!damage.ok()) SACCADE_RETURN_IF_ERROR(DamageOrSalvage(damage, opts_.salvage, batch.emitted(), &info_));
     return batch.flush();
+  }
+
+  // A whole dataset of `n` elements of `columns` values each, or BadInput naming it.
+  template <class T>
+  Status read_whole(const std::string& name, hid_t mem_type, size_t n, size_t columns, std::vector<T>* out) {
+    Handle ds;
+    SACCADE_RETURN_IF_ERROR(open_dataset(name, &ds));
+    if (static_cast<size_t>(h5::Elements(ds.get())) != n * columns)
+      return Status::BadInput(info_.path + ": HDF5 dataset " + name + " holds " + std::to_string(h5::Elements(ds.get())) +
+                              " values, not " + std::to_string(n * columns));
+    out->resize(n * columns);
+    if (n > 0 && H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out->data()) < 0)
+      return Status::BadInput(info_.path + ": cannot read HDF5 dataset " + name);
+    return Status::Ok();
+  }
+
+  // Saccade's /triggers {t, id, value} and /imu {t, gyro_rad_s, accel_m_s2,
+  // temperature_c}, where the file has them (times on the event clock).
+  Status decode_side_streams(DecodeSink& sink) {
+    if (h5::Exists(file_.get(), "/triggers") && h5::Exists(file_.get(), "/triggers/t")) {
+      Handle t;
+      SACCADE_RETURN_IF_ERROR(open_dataset("/triggers/t", &t));
+      const size_t n = static_cast<size_t>(h5::Elements(t.get()));
+      std::vector<int64_t> tt;
+      std::vector<uint8_t> id, value;
+      SACCADE_RETURN_IF_ERROR(read_whole("/triggers/t", H5T_NATIVE_INT64, n, 1, &tt));
+      SACCADE_RETURN_IF_ERROR(read_whole("/triggers/id", H5T_NATIVE_UINT8, n, 1, &id));
+      SACCADE_RETURN_IF_ERROR(read_whole("/triggers/value", H5T_NATIVE_UINT8, n, 1, &value));
+      std::vector<Trigger> out(n);
+      for (size_t i = 0; i < n; ++i) {
+        out[i].t_us = tt[i];
+        out[i].id = id[i];
+        out[i].value = value[i];
+      }
+      SACCADE_RETURN_IF_ERROR(sink.on_triggers(out.data(), out.size()));
+    }
+    if (h5::Exists(file_.get(), "/imu") && h5::Exists(file_.get(), "/imu/t")) {
+      Handle t;
+      SACCADE_RETURN_IF_ERROR(open_dataset("/imu/t", &t));
+      const size_t n = static_cast<size_t>(h5::Elements(t.get()));
+      std::vector<int64_t> tt;
+      std::vector<float> gyro, accel, temp;
+      SACCADE_RETURN_IF_ERROR(read_whole("/imu/t", H5T_NATIVE_INT64, n, 1, &tt));
+      SACCADE_RETURN_IF_ERROR(read_whole("/imu/gyro_rad_s", H5T_NATIVE_FLOAT, n, 3, &gyro));
+      SACCADE_RETURN_IF_ERROR(read_whole("/imu/accel_m_s2", H5T_NATIVE_FLOAT, n, 3, &accel));
+      SACCADE_RETURN_IF_ERROR(read_whole("/imu/temperature_c", H5T_NATIVE_FLOAT, n, 1, &temp));
+      std::vector<ImuSample> out(n);
+      for (size_t i = 0; i < n; ++i) {
+        out[i].t_us = tt[i];
+        for (int k = 0; k < 3; ++k) {
+          out[i].gyro_rad_s[k] = gyro[3 * i + k];
+          out[i].accel_m_s2[k] = accel[3 * i + k];
+        }
+        out[i].temperature_c = temp[i];
+      }
+      SACCADE_RETURN_IF_ERROR(sink.on_imu(out.data(), out.size()));
+    }
+    return Status::Ok();
   }
 
   Status decode_mvsec(DecodeSink& sink, const Progress& progress) {

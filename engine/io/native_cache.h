@@ -34,7 +34,7 @@ inline constexpr uint32_t kCacheHeaderBytes = 4096;
 inline constexpr const char* kCacheExtension = ".sxc";
 // Part of every cache key: bump it whenever a decoder's output changes, so that
 // caches written by the old decoder are rebuilt.
-inline constexpr int kDecoderRevision = 4;  // 4: EVT 3.0 time-low restarts at each TIME_HIGH
+inline constexpr int kDecoderRevision = 5;  // 5: HDF5 files give their /triggers and /imu
 
 struct CacheHeader {
   char magic[8];

@@ -64,6 +64,23 @@ TEST(WritersTest, Hdf5RoundTripKeepsGeometryTriggersAndImu) {
   EXPECT_EQ(r->info.height, 480);
   EXPECT_FALSE(r->info.geometry_from_data);
   EXPECT_EQ(test::ToVector(r->events.span()), test::ToVector(f.in.events));
+  // The side streams come back too.
+  ASSERT_EQ(r->triggers.size(), 2u);
+  EXPECT_EQ(r->triggers[0].t_us, 20000);
+  EXPECT_EQ(r->triggers[0].id, 3);
+  EXPECT_EQ(r->triggers[0].value, 1);
+  EXPECT_EQ(r->triggers[1].t_us, 2'500'000);
+  EXPECT_EQ(r->triggers[1].value, 0);
+  ASSERT_EQ(r->imu.size(), 1u);
+  EXPECT_EQ(r->imu[0].t_us, 40000);
+  EXPECT_FLOAT_EQ(r->imu[0].gyro_rad_s[2], 0.25f);
+  EXPECT_FLOAT_EQ(r->imu[0].accel_m_s2[1], -9.81f);
+  EXPECT_FLOAT_EQ(r->imu[0].temperature_c, 31.5f);
+  // And through the native cache.
+  auto cached = test::OpenOrDie(p, {}, test::ScratchDir("h5cache"));
+  ASSERT_TRUE(cached);
+  EXPECT_EQ(cached->triggers.size(), 2u);
+  EXPECT_EQ(cached->imu.size(), 1u);
 }
 
 TEST(WritersTest, Evt2RoundTripWithTriggersAndHeader) {
