@@ -19,17 +19,26 @@ std::vector<T> SliceOf(const std::vector<T>& v, int64_t t0, int64_t t1, int64_t 
   return out;
 }
 
+// What the stream's header says about the recording, and the encoder for it.
+io::WriteInput AboutOf(const io::Recording& rec) {
+  io::WriteInput about;
+  about.width = rec.info.width;
+  about.height = rec.info.height;
+  about.metadata = rec.info.metadata;
+  return about;
+}
+
+Result<std::unique_ptr<StreamEncoder>> EncoderFor(const io::Recording& rec, const ServeOptions& o) {
+  return MakeStreamEncoder(o.format, AboutOf(rec), rec.info.t_last_us, o.compression);
+}
+
 }  // namespace
 
 Result<std::unique_ptr<ReplayServer>> ReplayServer::Start(const io::Recording& rec, const ServeOptions& options) {
   if (!(options.speed >= 0)) return Status::InvalidArgument("--speed must be 0 (as fast as possible) or more");
   if (options.slice_us <= 0) return Status::InvalidArgument("the slice must be at least 1 us");
   if (rec.events.empty()) return Status::InvalidArgument(rec.info.path + ": no events to serve");
-  io::WriteInput about;
-  about.width = rec.info.width;
-  about.height = rec.info.height;
-  about.metadata = rec.info.metadata;
-  auto enc = MakeStreamEncoder(options.format, about, rec.info.t_last_us, options.compression);
+  auto enc = EncoderFor(rec, options);
   if (!enc.ok()) return enc.status();
   if (options.preencode && options.loop) return Status::InvalidArgument("--preencode and --loop do not go together");
   std::unique_ptr<ReplayServer> s(new ReplayServer(rec, options));
@@ -93,11 +102,8 @@ void ReplayServer::accept_loop() {
 
 
 Status ReplayServer::preencode() {
-  io::WriteInput about;
-  about.width = rec_.info.width;
-  about.height = rec_.info.height;
-  about.metadata = rec_.info.metadata;
-  auto enc = MakeStreamEncoder(opts_.format, about, rec_.info.t_last_us, opts_.compression);
+  const io::WriteInput about = AboutOf(rec_);
+  auto enc = EncoderFor(rec_, opts_);
   if (!enc.ok()) return enc.status();
   pre_header_ = (*enc)->header();
   const EventSpan all = rec_.events.span();
@@ -115,11 +121,8 @@ Status ReplayServer::preencode() {
 }
 
 void ReplayServer::serve_client(Socket s) {
-  io::WriteInput about;
-  about.width = rec_.info.width;
-  about.height = rec_.info.height;
-  about.metadata = rec_.info.metadata;
-  auto enc = MakeStreamEncoder(opts_.format, about, rec_.info.t_last_us, opts_.compression);
+  const io::WriteInput about = AboutOf(rec_);
+  auto enc = EncoderFor(rec_, opts_);
   uint64_t events = 0, bytes = 0;
   const auto done = [&] {
     std::lock_guard<std::mutex> lock(mu_);

@@ -49,6 +49,34 @@ bool WaitFor(F done, int ms) {
   return true;
 }
 
+// The longest gap of a 10 ms timer while `ms` pass (the event loop's latency).
+qint64 LongestGap(int ms) {
+  QElapsedTimer clock;
+  clock.start();
+  qint64 last = 0, worst = 0;
+  int ticks = 0;
+  QTimer probe;
+  probe.setInterval(10);
+  QObject::connect(&probe, &QTimer::timeout, [&] {
+    const qint64 now = clock.elapsed();
+    if (ticks++ > 0) worst = std::max(worst, now - last);
+    last = now;
+  });
+  probe.start();
+  QTest::qWait(ms);
+  return worst;
+}
+
+// A non-interactive window at 1280x800, shown, with the 3-D dock closed:
+// llvmpipe's software rendering is the test machine's, not the workstation's.
+bool ShowForLive(MainWindow& w) {
+  w.set_interactive(false);
+  w.resize(1280, 800);
+  w.dock("SpaceTimeDock")->hide();
+  w.show();
+  return QTest::qWaitForWindowExposed(&w);
+}
+
 TEST(LiveTest, FollowsARawFileWhileAnotherProcessAppendsToIt) {
   const std::string dir = test::ScratchDir("live_follow");
   const std::string src = dir + "/source.raw", grow = dir + "/growing.raw", cache = dir + "/cache";
@@ -73,11 +101,7 @@ TEST(LiveTest, FollowsARawFileWhileAnotherProcessAppendsToIt) {
   ASSERT_TRUE(writer.ok()) << writer.status().message();
 
   MainWindow w;
-  w.set_interactive(false);
-  w.resize(1280, 800);
-  w.dock("SpaceTimeDock")->hide();  // llvmpipe's 3-D rendering is the test machine's, not the workstation's
-  w.show();
-  ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+  ASSERT_TRUE(ShowForLive(w));
   QSignalSpy ready(&w, &MainWindow::ready);
   live::LiveOptions o;
   o.cache_dir = cache;
@@ -172,11 +196,7 @@ TEST(LiveTest, ServedForwardCollisionKeepsTheLiveTtcPlotAndTheEventLoopUpToDate)
   ASSERT_TRUE(server.ok()) << server.status().message();
 
   MainWindow w;
-  w.set_interactive(false);
-  w.resize(1280, 800);
-  w.dock("SpaceTimeDock")->hide();
-  w.show();
-  ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+  ASSERT_TRUE(ShowForLive(w));
   // The TTC of the car ahead at the playhead, continuously (its box in the event camera).
   w.ttc_panel()->set_method(ttc::TtcMethod::kEttc);
   w.ttc_panel()->set_fixed_box(96, 97, 350, 251);
@@ -189,22 +209,9 @@ TEST(LiveTest, ServedForwardCollisionKeepsTheLiveTtcPlotAndTheEventLoopUpToDate)
   EXPECT_TRUE(w.ttc_panel()->live());
 
   // 1.6 s of the stream at real pace: the event loop's longest gap (a 10 ms timer).
-  QElapsedTimer clock;
-  clock.start();
-  qint64 last = 0, worst = 0;
-  int ticks = 0;
-  QTimer probe;
-  probe.setInterval(10);
-  QObject::connect(&probe, &QTimer::timeout, [&] {
-    const qint64 now = clock.elapsed();
-    if (ticks++ > 0) worst = std::max(worst, now - last);
-    last = now;
-  });
-  probe.start();
   w.live()->clear_latency();
-  QTest::qWait(1600);
-  probe.stop();
-  std::printf("live: longest event-loop gap %lld ms over %d ticks\n", static_cast<long long>(worst), ticks);
+  const qint64 worst = LongestGap(1600);
+  std::printf("live: longest event-loop gap %lld ms\n", static_cast<long long>(worst));
   EXPECT_LT(worst, 50);
   // The live TTC series: an estimate at least every 100 ms of data.
   const std::vector<qint64> t = w.ttc_panel()->live_times();
@@ -221,24 +228,6 @@ TEST(LiveTest, ServedForwardCollisionKeepsTheLiveTtcPlotAndTheEventLoopUpToDate)
   EXPECT_FALSE(w.live()->latency().ttc_ms.empty());
 }
 
-// The longest gap of a 10 ms timer while `ms` pass (the event loop's latency).
-qint64 LongestGap(int ms) {
-  QElapsedTimer clock;
-  clock.start();
-  qint64 last = 0, worst = 0;
-  int ticks = 0;
-  QTimer probe;
-  probe.setInterval(10);
-  QObject::connect(&probe, &QTimer::timeout, [&] {
-    const qint64 now = clock.elapsed();
-    if (ticks++ > 0) worst = std::max(worst, now - last);
-    last = now;
-  });
-  probe.start();
-  QTest::qWait(ms);
-  return worst;
-}
-
 TEST(LiveTest, ABrokenOrGarbledStreamIsReportedAndWhatCameIsKept) {
   const auto stream = test::MakeAedat4TestStream(0, 50000);
   std::string whole;
@@ -247,11 +236,7 @@ TEST(LiveTest, ABrokenOrGarbledStreamIsReportedAndWhatCameIsKept) {
   const std::string half = stream.packets[30].substr(0, stream.packets[30].size() / 2);
   test::ScriptedStreamServer server({{{0, stream.header}, {0, whole}, {400, half}}});
   MainWindow w;
-  w.set_interactive(false);
-  w.resize(1280, 800);
-  w.dock("SpaceTimeDock")->hide();
-  w.show();
-  ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+  ASSERT_TRUE(ShowForLive(w));
   QSignalSpy ready(&w, &MainWindow::ready);
   QStringList messages;
   QObject::connect(w.live(), &LiveController::message, [&](const QString& m, bool) { messages << m; });
