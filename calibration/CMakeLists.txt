@@ -1,6 +1,7 @@
 saccade_add_library(saccade_calibration
   SOURCES
     blink.cpp
+    blink_latency.cpp
     event_only.cpp
     board.cpp
     calibrate.cpp

@@ -25,21 +25,27 @@ std::optional<Detector> ParseDetector(const std::string& name) {
   return std::nullopt;
 }
 
+double SmallestCornerSpacing(const std::vector<cv::Point2f>& c, const cv::Size& pattern) {
+  double spacing = 1e9;
+  for (int r = 0; r < pattern.height; ++r)
+    for (int k = 0; k < pattern.width; ++k) {
+      const size_t i = static_cast<size_t>(r * pattern.width + k);
+      if (i >= c.size()) return spacing;
+      if (k + 1 < pattern.width && i + 1 < c.size())
+        spacing = std::min(spacing, static_cast<double>(cv::norm(c[i + 1] - c[i])));
+      if (r + 1 < pattern.height && i + static_cast<size_t>(pattern.width) < c.size())
+        spacing = std::min(spacing, static_cast<double>(cv::norm(c[i + static_cast<size_t>(pattern.width)] - c[i])));
+    }
+  return spacing;
+}
+
 namespace {
 
 // cornerSubPix's half window for a board: about a third of the smallest spacing
 // of neighbouring corners (the window must stay inside the squares around a
 // corner), within 2..11 px.
 int SubPixHalfWindow(const std::vector<cv::Point2f>& c, const cv::Size& pattern) {
-  double spacing = 1e9;
-  for (int r = 0; r < pattern.height; ++r)
-    for (int k = 0; k < pattern.width; ++k) {
-      const size_t i = static_cast<size_t>(r * pattern.width + k);
-      if (k + 1 < pattern.width) spacing = std::min(spacing, static_cast<double>(cv::norm(c[i + 1] - c[i])));
-      if (r + 1 < pattern.height)
-        spacing = std::min(spacing, static_cast<double>(cv::norm(c[i + static_cast<size_t>(pattern.width)] - c[i])));
-    }
-  return std::clamp(static_cast<int>(spacing / 3), 2, 11);
+  return std::clamp(static_cast<int>(SmallestCornerSpacing(c, pattern) / 3), 2, 11);
 }
 
 }  // namespace

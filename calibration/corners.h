@@ -35,6 +35,9 @@ struct CornerView {
 // erred by 0.49 px RMS against 0.19 px).
 enum class CornerRefinement { kSubPix, kSectorBased };
 
+// The smallest distance between neighbouring corners of a row-major board, px.
+double SmallestCornerSpacing(const std::vector<cv::Point2f>& corners, const cv::Size& pattern);
+
 // 8-bit grey or colour image.
 CornerView DetectCorners(const cv::Mat& image, const CheckerboardOptions& board, Detector detector,
                          const std::string& name = std::string(),

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "calibration/blink_latency.h"
 #include "calibration/diagnostics.h"
 
 namespace saccade::calib {
@@ -38,6 +40,21 @@ double FoldedVariance(const std::vector<double>& s, double period, int phases) {
 std::string Ms(int64_t us) { return std::to_string(us / 1000) + "." + std::to_string((us % 1000) / 100) + " ms"; }
 
 }  // namespace
+
+const char* CornerSourceName(CornerSource s) {
+  switch (s) {
+    case CornerSource::kAuto: return "auto";
+    case CornerSource::kShare: return "share";
+    case CornerSource::kLatency: return "latency";
+  }
+  return "?";
+}
+
+std::optional<CornerSource> ParseCornerSource(const std::string& name) {
+  for (CornerSource s : {CornerSource::kAuto, CornerSource::kShare, CornerSource::kLatency})
+    if (name == CornerSourceName(s)) return s;
+  return std::nullopt;
+}
 
 Result<BlinkPeriod> EstimateBlinkPeriod(const EventSpan& all, int64_t min_us, int64_t max_us) {
   if (all.size() < 100) return Status::Failure("too few events (" + std::to_string(all.size()) + ") to see a blink");
@@ -174,6 +191,9 @@ Result<EventCalibration> CalibrateEventCamera(const std::vector<EventRecordingIn
   if (recordings.empty()) return Status::InvalidArgument("no recordings to calibrate from");
   EventCalibration out;
   std::vector<CornerView> corner_views;
+  // latency_views[l][i]: corner_views[i] refined on the latency image of lead LatencyLeads()[l].
+  std::vector<std::vector<CornerView>> latency_views(LatencyLeads().size());
+  std::vector<size_t> view_of;  // corner_views[i] belongs to out.views[view_of[i]]
   const int width = recordings.front().width, height = recordings.front().height;
   for (size_t r = 0; r < recordings.size(); ++r) {
     const EventRecordingInput& in = recordings[r];
@@ -238,6 +258,18 @@ Result<EventCalibration> CalibrateEventCamera(const std::vector<EventRecordingIn
         v.note = "the " + std::to_string(board.inner_cols) + "x" + std::to_string(board.inner_rows) +
                  " board was not found in the blink image";
       corner_views.push_back(v.corners);
+      view_of.push_back(out.views.size());
+      BlinkDelays delays;
+      if (v.corners.found && opt.corners != CornerSource::kShare)
+        delays = MeasureBlinkDelays(in.events, width, height, frames, stills[s]);
+      bool refined = false;
+      for (size_t l = 0; l < latency_views.size(); ++l) {
+        latency_views[l].push_back(v.corners);
+        if (!delays.empty())
+          refined |= RefineCornersByLatency(LatencyImage(delays, LatencyLeads()[l]),
+                                            cv::Size(board.inner_cols, board.inner_rows), &latency_views[l].back().corners);
+      }
+      out.latency_views += refined;
       out.views.push_back(std::move(v));
     }
   }
@@ -256,6 +288,39 @@ Result<EventCalibration> CalibrateEventCamera(const std::vector<EventRecordingIn
     for (const auto& v : out.views)
       if (!v.note.empty() && !v.corners.found) why += "; " + v.name + ": " + v.note;
     return Status(mono.status().code(), mono.status().message() + why);
+  }
+  out.share_rms_px = mono->rms_px;
+  out.corners = CornerSource::kShare;
+  if (out.latency_views > 0) {
+    // Each lead's corners; the one the camera model fits best competes with the share image's.
+    std::optional<MonoResult> best;
+    std::map<size_t, CornerView> best_corners;  // by index in out.views
+    Status failed = Status::Ok();
+    for (size_t l = 0; l < latency_views.size(); ++l) {
+      auto refined = CalibrateMono(latency_views[l], board, mono_options);
+      if (!refined.ok()) {
+        failed = refined.status();
+        continue;
+      }
+      if (!best || refined->rms_px < best->rms_px) {
+        best = std::move(refined).value();
+        out.latency_lead = LatencyLeads()[l];
+        for (size_t i = 0; i < latency_views[l].size(); ++i) best_corners[view_of[i]] = latency_views[l][i];
+      }
+    }
+    if (best) {
+      out.latency_rms_px = best->rms_px;
+      if (opt.corners == CornerSource::kLatency || best->rms_px < mono->rms_px) {
+        mono = std::move(*best);
+        out.corners = CornerSource::kLatency;
+        for (const auto& [view, corners] : best_corners) out.views[view].corners = corners;
+      }
+    } else if (opt.corners == CornerSource::kLatency) {
+      return Status(failed.code(), "with the latency-refined corners: " + failed.message());
+    }
+  } else if (opt.corners == CornerSource::kLatency) {
+    return Status::InvalidArgument("no view's corners could be refined on its latency image (too few events per "
+                                   "switch to time them)");
   }
   out.mono = std::move(mono).value();
   for (auto& v : out.views) {

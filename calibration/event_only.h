@@ -8,6 +8,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ struct BlinkPeriod {
 // events show no periodic blink between min_us and max_us.
 Result<BlinkPeriod> EstimateBlinkPeriod(const EventSpan& events, int64_t min_us = 2000, int64_t max_us = 500000);
 
+enum class CornerSource { kAuto, kShare, kLatency };
+const char* CornerSourceName(CornerSource s);  // "auto", "share", "latency"
+std::optional<CornerSource> ParseCornerSource(const std::string& name);
+
 struct EventRecordingInput {
   std::string source;  // shown in the views' names (a file name)
   EventSpan events;    // must outlive the call
@@ -46,6 +51,12 @@ struct EventCalibrationOptions {
   // by at most 2.2 px (0.8).
   size_t few_views = 10;
   bool full_distortion = false;
+  // Which corners calibrate the camera: those of the share image, those refined on
+  // the latency image (blink_latency.h), or (kAuto) whichever set the camera model
+  // fits with the smaller RMS reprojection error. On calibration-rig the latency
+  // corners are 0.075 px RMS from the truth against 0.17-0.20 px; on the real
+  // DVS128 poses (squares of 6-9 px, noisy delays) they fit worse and are not taken.
+  CornerSource corners = CornerSource::kAuto;
 };
 
 struct EventCalibrationView {
@@ -66,6 +77,11 @@ struct EventCalibration {
   cv::Mat coverage;              // CoverageMap of the used views, 8 x 8 cells
   double coverage_fraction = 0;
   std::string model_note;        // set when the distortion model was reduced (few_views)
+  CornerSource corners = CornerSource::kShare;  // the corners the result was fitted to (never kAuto)
+  // The RMS reprojection error of each corner set that was fitted (0: not fitted).
+  double share_rms_px = 0, latency_rms_px = 0;
+  size_t latency_views = 0;      // views whose corners the latency image refined
+  double latency_lead = 0;       // the lead (LatencyImage) of the best-fitting latency corners
 };
 
 // The board image of a still interval: 255 * (1 - share of its flash periods in

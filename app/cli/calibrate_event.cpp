@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "app/cli/cli_app.h"
+#include "calibration/corner_truth.h"
 #include "calibration/event_only.h"
 #include "calibration/rig_files.h"
 #include "engine/core/json_file.h"
@@ -28,6 +29,11 @@ void AddCalibrateEventOptions(CLI::App* app, CalibrateEventArgs* a) {
   app->add_option("--blink-period-us", a->period_us, "The screen's flash period, us (default: measured in each recording)");
   app->add_option("--detector", a->detector, "sb, classic or auto")->capture_default_str();
   app->add_option("--model", a->model, "radtan or equidistant")->capture_default_str();
+  app->add_option("--corners", a->corners,
+                  "share (the share of flash periods each pixel fired in), latency (refined on how late each pixel "
+                  "fired after the switch: sub-pixel where the share image is nearly binary) or auto (whichever the "
+                  "camera model fits better)")
+      ->capture_default_str();
   app->add_flag("--fix-k3", a->fix_k3, "Hold k3 at zero");
   app->add_flag("--fix-aspect", a->fix_aspect, "Hold the aspect ratio fx / fy");
   app->add_flag("--zero-tangential", a->zero_tangential, "No tangential distortion (p1 = p2 = 0)");
@@ -57,7 +63,7 @@ std::string SafeName(std::string s) {
 
 int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext ctx) {
   std::vector<std::string> paths = a.recordings;
-  std::string board_text = a.board, true_rig;
+  std::string board_text = a.board, true_rig, gt_poses, gt_corners;
   double square = a.square;
   bool square_given = app.count("--square") > 0;
   if (!a.session.empty()) {
@@ -67,6 +73,8 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
     if (ev.empty()) return Fail(ctx, Status::InvalidArgument(a.session + ": the session has no events"));
     paths = {ev};
     if (!s->rig.empty()) true_rig = s->resolve(s->rig);
+    if (s->gt.count("poses") && s->gt.count("corners"))
+      gt_poses = s->resolve(s->gt.at("poses")), gt_corners = s->resolve(s->gt.at("corners"));
     if (s->board.is_object()) {
       if (board_text.empty() && s->board.contains("inner_cols"))
         board_text = std::to_string(s->board["inner_cols"].get<int>()) + "x" + std::to_string(s->board["inner_rows"].get<int>());
@@ -84,6 +92,9 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
   const auto detector = calib::ParseDetector(a.detector);
   if (!detector) return Fail(ctx, Status::InvalidArgument("--detector '" + a.detector + "' is not sb, classic or auto"));
   opt.detector = *detector;
+  const auto corners = calib::ParseCornerSource(a.corners);
+  if (!corners) return Fail(ctx, Status::InvalidArgument("--corners '" + a.corners + "' is not share, latency or auto"));
+  opt.corners = *corners;
   if (a.model == "equidistant") opt.mono.model = DistortionModel::kEquidistant;
   else if (a.model != "radtan") return Fail(ctx, Status::InvalidArgument("--model '" + a.model + "' is not radtan or equidistant"));
   opt.mono.fix_k3 = a.fix_k3;
@@ -128,6 +139,21 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
   if (!true_rig.empty()) {
     auto t = ReadRigJson(true_rig);
     if (t.ok()) truth = t->event_camera;
+  }
+  // The corners found against the simulator's true corners (sessions that have them).
+  std::optional<calib::CornerError> corner_error;
+  if (!gt_poses.empty()) {
+    auto poses = calib::ReadCornerTruth(gt_poses, gt_corners);
+    if (!poses.ok()) return Fail(ctx, poses.status());
+    std::vector<calib::PosePair> found;
+    for (const auto& v : r->views) {
+      calib::PosePair p;
+      p.still.t0_us = v.t0_us;
+      p.still.t1_us = v.t1_us;
+      p.event = v.corners;
+      found.push_back(std::move(p));
+    }
+    corner_error = calib::CornerErrors(found, *poses);
   }
   if (!a.out.empty()) {
     Rig rig;
@@ -174,11 +200,19 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
     j["views_used"] = used;
     j["outlier_views"] = m.outlier_views;
     j["coverage"] = r->coverage_fraction;
+    j["corners"] = {{"used", calib::CornerSourceName(r->corners)}, {"share_rms_px", r->share_rms_px},
+                    {"latency_rms_px", r->latency_rms_px > 0 ? nlohmann::json(r->latency_rms_px) : nlohmann::json()},
+                    {"latency_views", r->latency_views},
+                    {"latency_lead", r->latency_rms_px > 0 ? nlohmann::json(r->latency_lead) : nlohmann::json()}};
     if (!r->model_note.empty()) j["model_note"] = r->model_note;
     if (truth)
       j["vs_truth"] = {{"fx_percent", 100.0 * (cam.fx() - truth->fx()) / truth->fx()},
                        {"fy_percent", 100.0 * (cam.fy() - truth->fy()) / truth->fy()},
                        {"cx_px", cam.cx() - truth->cx()}, {"cy_px", cam.cy() - truth->cy()}};
+    if (corner_error)
+      j["corners_vs_truth"] = {{"rms_px", corner_error->event_rms_px}, {"max_px", corner_error->event_max_px},
+                               {"views", corner_error->event_views},
+                               {"bias_px", {corner_error->event_bias_px.x, corner_error->event_bias_px.y}}};
     ctx.out << DumpJson(j, 2) << "\n";
     return kExitOk;
   }
@@ -200,11 +234,19 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
     ctx.out << "\n";
   }
   if (!r->model_note.empty()) ctx.out << "note: " << r->model_note << " (--full-distortion fits them)\n";
+  ctx.out << "corners: " << (r->corners == calib::CornerSource::kLatency ? "refined on the latency image" : "of the share image");
+  if (r->latency_rms_px > 0)
+    ctx.out << " (RMS " << r->share_rms_px << " px with the share image's, " << r->latency_rms_px << " px refined on "
+            << r->latency_views << " views' latency images)";
+  ctx.out << "\n";
   ctx.out << "corners cover " << std::lround(100 * r->coverage_fraction) << " % of the sensor's 8 x 8 cells\n";
   if (truth)
     ctx.out << "against the session's camera: fx " << 100.0 * (cam.fx() - truth->fx()) / truth->fx() << " %, fy "
             << 100.0 * (cam.fy() - truth->fy()) / truth->fy() << " %, cx " << cam.cx() - truth->cx() << " px, cy "
             << cam.cy() - truth->cy() << " px\n";
+  if (corner_error)
+    ctx.out << "corners against the session's true corners: RMS " << corner_error->event_rms_px << " px, max "
+            << corner_error->event_max_px << " px over " << corner_error->event_views << " views\n";
   if (!a.out.empty()) ctx.out << "wrote " << a.out << "\n";
   if (!a.views_dir.empty()) ctx.out << "wrote the views and coverage.png to " << a.views_dir << "\n";
   return kExitOk;

@@ -14,7 +14,7 @@ namespace saccade::cli {
 
 struct CalibrateEventArgs {
   std::vector<std::string> recordings;
-  std::string session, board, detector = "auto", model = "radtan", out, views_dir;
+  std::string session, board, detector = "auto", model = "radtan", out, views_dir, corners = "auto";
   double square = 0;
   int64_t period_us = 0;  // 0: measured per recording
   bool json = false, full_distortion = false, fix_k3 = false, fix_aspect = false, zero_tangential = false;

@@ -1,2 +1,2 @@
 saccade_add_test(calibration_board_test SOURCES board_test.cpp rig_files_test.cpp LIBS saccade_calibration)
-saccade_add_test(calibration_stereo_test SOURCES stereo_test.cpp paper001_transfer_test.cpp time_offset_test.cpp blink_test.cpp diagnostics_test.cpp corner_truth_test.cpp joint_refine_test.cpp LIBS saccade_calibration)
+saccade_add_test(calibration_stereo_test SOURCES stereo_test.cpp paper001_transfer_test.cpp time_offset_test.cpp blink_test.cpp blink_latency_test.cpp diagnostics_test.cpp corner_truth_test.cpp joint_refine_test.cpp LIBS saccade_calibration)

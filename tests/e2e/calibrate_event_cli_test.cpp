@@ -37,6 +37,10 @@ TEST(CalibrateEventCli, TheRealDvs128PosesGiveACameraWithItsUncertainty) {
   ASSERT_TRUE(j.is_object());
   ASSERT_EQ(j["views"].size(), 6u);
   EXPECT_GE(j["views_used"].get<int>(), 5);
+  // The DVS128's delays are too noisy on 6-9 px squares to refine the corners: refined, the camera fits
+  // them worse (0.43 against 0.21 px RMS when measured), so the share image's are kept.
+  EXPECT_EQ(j["corners"]["used"], "share") << j["corners"];
+  EXPECT_GT(j["corners"]["latency_rms_px"].get<double>(), j["corners"]["share_rms_px"].get<double>());
   for (const auto& v : j["views"]) {
     // jAER's 30 Hz board: every pose shows the same flash period.
     EXPECT_NEAR(v["period_us"].get<double>(), 33333, 100) << v["source"];

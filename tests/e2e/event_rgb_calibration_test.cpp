@@ -84,6 +84,14 @@ TEST(EventRgbCalibration, SmallRigRecoversTheSimulatedRig) {
   EXPECT_GE(e["views_used"].get<int>(), 5);
   EXPECT_LT(std::abs(e["vs_truth"]["fx_percent"].get<double>()), 1.0);
   EXPECT_LT(std::abs(e["vs_truth"]["cx_px"].get<double>()), 3 * e["camera"]["std"]["cx"].get<double>());
+  // The simulated sensor fires once per switch, so the share image is nearly binary: the corners refined
+  // on the pixels' delays fit the camera better and are taken; against the true corners, measured: 0.099
+  // px, against 0.23 px for the share image's.
+  EXPECT_EQ(e["corners"]["used"], "latency") << e["corners"];
+  EXPECT_LT(e["corners"]["latency_rms_px"].get<double>(), e["corners"]["share_rms_px"].get<double>());
+  EXPECT_EQ(e["corners"]["latency_views"].get<int>(), e["views_used"].get<int>());
+  EXPECT_EQ(e["corners_vs_truth"]["views"].get<int>(), e["views_used"].get<int>());
+  EXPECT_LT(e["corners_vs_truth"]["rms_px"].get<double>(), 0.13);
 }
 
 // The clocks' offset from the blink: RGB frames at 23 fps sweep the phases of a 50 ms
