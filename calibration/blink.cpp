@@ -1,5 +1,7 @@
 #include "calibration/blink.h"
 
+#include "calibration/blink_latency.h"
+
 #include <algorithm>
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
@@ -147,6 +149,17 @@ Result<std::vector<PosePair>> ExtractPosePairs(const EventSpan& events, int widt
     const std::string name = "pose" + std::to_string(s + 1) + "@" + std::to_string(p.still.t0_us / 1000) + "ms";
     p.event_image = EventViewImage(blink, p.still, opt.median_ksize);
     p.event = DetectCorners(p.event_image, board, detector, name, CornerRefinement::kSectorBased);
+    if (opt.latency_corners && p.event.found) {
+      const BlinkDelays delays = MeasureBlinkDelays(events, width, height, blink, p.still);
+      bool refined = false;
+      for (double lead : LatencyLeads()) {
+        p.event_by_lead.push_back(p.event);
+        if (!delays.empty())
+          refined |= RefineCornersByLatency(LatencyImage(delays, lead), cv::Size(board.inner_cols, board.inner_rows),
+                                            &p.event_by_lead.back().corners);
+      }
+      if (!refined) p.event_by_lead.clear();
+    }
     p.rgb.name = name;
     if (frames) {
       const auto& ts = frames->timestamps();

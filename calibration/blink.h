@@ -29,6 +29,9 @@ struct BlinkOptions {
   int64_t edge_margin_us = 50000;   // RGB frames this close to a still interval's ends are not used
   int64_t rgb_time_offset_us = 0;   // added to RGB timestamps to put them on the event clock
   int rgb_candidates = 2;           // RGB frames tried per still interval, nearest its middle first
+  // Also refine each pose's event corners on its latency image at every lead
+  // (PosePair::event_by_lead, blink_latency.h); for an event camera calibrated alone.
+  bool latency_corners = false;
 };
 
 struct BlinkFrame {
@@ -62,6 +65,9 @@ struct PosePair {
   int64_t rgb_frame = -1;           // index of the RGB frame in its source (-1: none)
   int64_t rgb_time_offset_us = 0;   // the offset the RGB frames were paired with (BlinkOptions)
   cv::Mat event_image;              // the event view the corners were found in (EventViewImage)
+  // The event corners refined on the pose's latency image, one per LatencyLeads()
+  // (BlinkOptions::latency_corners; empty when not asked or when no lead refined them).
+  std::vector<CornerView> event_by_lead;
 };
 
 // Views of every still interval: the event view and the sharpest RGB frame with the board.

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <cstdio>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -184,6 +184,60 @@ CornerView DetectBoardInBlinkImage(const cv::Mat& image, const CheckerboardOptio
   return v;
 }
 
+Result<CornerChoice> CalibrateWithBestCorners(const std::vector<CornerView>& share,
+                                              const std::vector<std::vector<CornerView>>& by_lead,
+                                              const CheckerboardOptions& board, const MonoOptions& options,
+                                              CornerSource want) {
+  auto mono = CalibrateMono(share, board, options);
+  if (!mono.ok()) return mono.status();
+  CornerChoice out;
+  out.share_rms_px = mono->rms_px;
+  out.corners = share;
+  if (want != CornerSource::kShare && !by_lead.empty()) {
+    // Each lead's corners; the one the camera model fits best competes with the share image's.
+    std::optional<MonoResult> best;
+    size_t best_lead = 0;
+    Status failed = Status::Ok();
+    for (size_t l = 0; l < by_lead.size() && l < LatencyLeads().size(); ++l) {
+      auto refined = CalibrateMono(by_lead[l], board, options);
+      if (!refined.ok()) {
+        failed = refined.status();
+        continue;
+      }
+      if (!best || refined->rms_px < best->rms_px) best = std::move(refined).value(), best_lead = l;
+    }
+    if (best) {
+      out.latency_rms_px = best->rms_px;
+      out.lead = LatencyLeads()[best_lead];
+      if (want == CornerSource::kLatency || best->rms_px < mono->rms_px) {
+        out.mono = std::move(*best);
+        out.used = CornerSource::kLatency;
+        out.corners = by_lead[best_lead];
+        return out;
+      }
+    } else if (want == CornerSource::kLatency) {
+      return Status(failed.code(), "with the latency-refined corners: " + failed.message());
+    }
+  } else if (want == CornerSource::kLatency) {
+    return Status::InvalidArgument("no view's corners could be refined on its latency image (too few events per "
+                                   "switch to time them)");
+  }
+  out.mono = std::move(mono).value();
+  return out;
+}
+
+std::string DescribeCornerChoice(const CornerChoice& c) {
+  const auto px = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f px", v);
+    return std::string(b);
+  };
+  std::string s = c.used == CornerSource::kLatency ? "corners refined on the pixels' delays" : "corners of the share image";
+  if (c.latency_rms_px > 0)
+    s += " (RMS " + px(c.share_rms_px) + " with the share image's, " + px(c.latency_rms_px) + " refined on the delays)";
+  return s;
+}
+
 Result<EventCalibration> CalibrateEventCamera(const std::vector<EventRecordingInput>& recordings,
                                               const CheckerboardOptions& board, const EventCalibrationOptions& opt,
                                               const Progress& progress) {
@@ -282,47 +336,20 @@ Result<EventCalibration> CalibrateEventCamera(const std::vector<EventRecordingIn
     mono_options.fix_k3 = mono_options.zero_tangential = true;
     out.model_note = std::to_string(found) + " views are few for five distortion coefficients: k3, p1 and p2 held at zero";
   }
-  auto mono = CalibrateMono(corner_views, board, mono_options);
-  if (!mono.ok()) {
+  if (out.latency_views == 0) latency_views.clear();
+  auto choice = CalibrateWithBestCorners(corner_views, latency_views, board, mono_options, opt.corners);
+  if (!choice.ok()) {
     std::string why;
     for (const auto& v : out.views)
       if (!v.note.empty() && !v.corners.found) why += "; " + v.name + ": " + v.note;
-    return Status(mono.status().code(), mono.status().message() + why);
+    return Status(choice.status().code(), choice.status().message() + why);
   }
-  out.share_rms_px = mono->rms_px;
-  out.corners = CornerSource::kShare;
-  if (out.latency_views > 0) {
-    // Each lead's corners; the one the camera model fits best competes with the share image's.
-    std::optional<MonoResult> best;
-    std::map<size_t, CornerView> best_corners;  // by index in out.views
-    Status failed = Status::Ok();
-    for (size_t l = 0; l < latency_views.size(); ++l) {
-      auto refined = CalibrateMono(latency_views[l], board, mono_options);
-      if (!refined.ok()) {
-        failed = refined.status();
-        continue;
-      }
-      if (!best || refined->rms_px < best->rms_px) {
-        best = std::move(refined).value();
-        out.latency_lead = LatencyLeads()[l];
-        for (size_t i = 0; i < latency_views[l].size(); ++i) best_corners[view_of[i]] = latency_views[l][i];
-      }
-    }
-    if (best) {
-      out.latency_rms_px = best->rms_px;
-      if (opt.corners == CornerSource::kLatency || best->rms_px < mono->rms_px) {
-        mono = std::move(*best);
-        out.corners = CornerSource::kLatency;
-        for (const auto& [view, corners] : best_corners) out.views[view].corners = corners;
-      }
-    } else if (opt.corners == CornerSource::kLatency) {
-      return Status(failed.code(), "with the latency-refined corners: " + failed.message());
-    }
-  } else if (opt.corners == CornerSource::kLatency) {
-    return Status::InvalidArgument("no view's corners could be refined on its latency image (too few events per "
-                                   "switch to time them)");
-  }
-  out.mono = std::move(mono).value();
+  out.corners = choice->used;
+  out.share_rms_px = choice->share_rms_px;
+  out.latency_rms_px = choice->latency_rms_px;
+  out.latency_lead = choice->lead;
+  for (size_t i = 0; i < choice->corners.size(); ++i) out.views[view_of[i]].corners = choice->corners[i];
+  out.mono = std::move(choice->mono);
   for (auto& v : out.views) {
     const auto it = std::find(out.mono.views.begin(), out.mono.views.end(), v.name);
     if (it == out.mono.views.end()) continue;

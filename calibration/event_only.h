@@ -84,6 +84,24 @@ struct EventCalibration {
   double latency_lead = 0;       // the lead (LatencyImage) of the best-fitting latency corners
 };
 
+// Calibrates one camera from the share image's corners and from each lead's
+// latency-refined ones (by_lead[l][i] is share[i] refined at LatencyLeads()[l];
+// by_lead may be empty) and keeps, per `want`, the share corners, the best-fitting
+// lead's, or (kAuto) whichever set the camera model fits with the smaller RMS.
+struct CornerChoice {
+  MonoResult mono;
+  CornerSource used = CornerSource::kShare;
+  double share_rms_px = 0, latency_rms_px = 0;  // 0: that set was not fitted
+  double lead = 0;                              // of the best latency corners
+  std::vector<CornerView> corners;              // the views' corners used (share's order)
+};
+Result<CornerChoice> CalibrateWithBestCorners(const std::vector<CornerView>& share,
+                                              const std::vector<std::vector<CornerView>>& by_lead,
+                                              const CheckerboardOptions& board, const MonoOptions& options,
+                                              CornerSource want);
+// One line for a person: which corners were used and the RMS of each set.
+std::string DescribeCornerChoice(const CornerChoice& choice);
+
 // The board image of a still interval: 255 * (1 - share of its flash periods in
 // which a pixel fired both polarities), so the flashing squares are dark and their
 // edges grey (unlike the median-filtered masks, whose corners are rounded).

@@ -8,6 +8,8 @@
 
 #include "app/gui/progress_throttle.h"
 #include "app/gui/sequence_views.h"
+#include "calibration/blink_latency.h"
+#include "calibration/event_only.h"
 #include "engine/session/open_input.h"
 #include "engine/session/sequence.h"
 
@@ -117,8 +119,10 @@ void CalibrationJob::extract(ExtractRequest req) {
     out->event_size = cv::Size(rec->info.width, rec->info.height);
     if (*frames) out->rgb_size = cv::Size((*frames)->width(), (*frames)->height());
     std::vector<calib::BlinkFrame> blink;  // the flash periods, for the clocks' offset
+    calib::BlinkOptions blink_options = req.blink;
+    blink_options.latency_corners = out->event_only;
     auto pairs = calib::ExtractPosePairs(rec->events.span(), rec->info.width, rec->info.height,
-                                         frames->get(), req.board, req.blink, req.detector,
+                                         frames->get(), req.board, blink_options, req.detector,
                                          progress.sub(own ? 0.3 : 0.0, 0.95), &blink);
     if (!pairs.ok()) return fail(pairs.status().message());
     out->poses = std::move(pairs).value();
@@ -169,9 +173,18 @@ void CalibrationJob::calibrate(std::vector<int> indices, calib::CheckerboardOpti
             chosen.push_back(poses->poses[static_cast<size_t>(i)]);
         if (poses->event_only) {
           std::vector<calib::CornerView> ev;
-          for (size_t k = 0; k < chosen.size(); ++k)
-            if (chosen[k].event.found) ev.push_back(chosen[k].event), out->pose_indices.push_back(indices[k]);
-          auto m = calib::CalibrateMono(ev, board, options);
+          std::vector<std::vector<calib::CornerView>> by_lead(calib::LatencyLeads().size());
+          bool refined = false;
+          for (size_t k = 0; k < chosen.size(); ++k) {
+            if (!chosen[k].event.found) continue;
+            ev.push_back(chosen[k].event);
+            out->pose_indices.push_back(indices[k]);
+            const auto& lead = chosen[k].event_by_lead;
+            refined |= !lead.empty();
+            for (size_t l = 0; l < by_lead.size(); ++l) by_lead[l].push_back(l < lead.size() ? lead[l] : chosen[k].event);
+          }
+          if (!refined) by_lead.clear();
+          auto m = calib::CalibrateWithBestCorners(ev, by_lead, board, options, calib::CornerSource::kAuto);
           if (!m.ok()) {
             post([msg = QString::fromStdString(m.status().message()), this](CalibrationJob* j) {
               running_ = false;
@@ -179,10 +192,13 @@ void CalibrationJob::calibrate(std::vector<int> indices, calib::CheckerboardOpti
             });
             return;
           }
-          out->event_only = *m;
-          out->event_residuals = calib::Residuals(*m, ev, board);
+          ev = m->corners;
+          out->event_corners = calib::DescribeCornerChoice(*m);
+          out->event_only = m->mono;
+          out->event_residuals = calib::Residuals(m->mono, ev, board);
           out->event_coverage = calib::CoverageMap(ev, poses->event_size, 16, 12);
-          for (size_t k = 0; k < m->rvecs.size(); ++k) out->event_from_board.push_back(FromCv(m->rvecs[k], m->tvecs[k]));
+          for (size_t k = 0; k < m->mono.rvecs.size(); ++k)
+            out->event_from_board.push_back(FromCv(m->mono.rvecs[k], m->mono.tvecs[k]));
           progress.report(1.0, "done");
           post([out, this](CalibrationJob* j) {
             outcome_ = out;

@@ -194,6 +194,7 @@ QString CalibrationResults::summary_text() const {
     t += QString("The event camera alone, from %1 poses; corners cover %2 % of the sensor")
              .arg(m.views.size())
              .arg(100 * calib::CoverageFraction(o.event_coverage), 0, 'f', 0);
+    if (!o.event_corners.empty()) t += "<br>" + QString::fromStdString(o.event_corners).toHtmlEscaped();
     if (!m.outlier_views.empty())
       t += QString("<br>Proposed outliers: %1").arg(QString::fromStdString([&] {
              std::string l;

@@ -34,6 +34,7 @@
 #include "engine/core/rig.h"
 #include "app/gui/timeline_controller.h"
 #include "calibration/event_rgb.h"
+#include "calibration/blink_latency.h"
 #include "calibration/rig_files.h"
 #include "engine/session/sequence.h"
 #include "engine/sim/scenario.h"
@@ -372,6 +373,11 @@ TEST(CalibrationWizardTest, AnEventCameraAloneWithoutRgbFrames) {
   ASSERT_TRUE(wiz.job()->outcome().event_only.has_value());
   EXPECT_EQ(wiz.step(), CalibrationWizard::kResults);
   EXPECT_TRUE(wiz.results()->summary_text().contains("The event camera alone"));
+  // As calibrate event does: the simulated sensor's corners refined on the pixels' delays fit better.
+  EXPECT_TRUE(wiz.results()->summary_text().contains("corners refined on the pixels' delays (RMS"))
+      << wiz.results()->summary_text().toStdString();
+  for (const auto& p : wiz.job()->poses().poses)
+    if (p.event.found) EXPECT_EQ(p.event_by_lead.size(), calib::LatencyLeads().size()) << p.event.name;
   EXPECT_EQ(wiz.results()->chart()->pose_count(), wiz.job()->outcome().event_only->views.size());
   ASSERT_TRUE(wiz.rig().has_value());
   EXPECT_FALSE(wiz.rig()->has_rgb());
