@@ -41,6 +41,7 @@ void PutEstimate(const ttc::TtcEstimate& e, nlohmann::json* j) {
   else if (!ttc) (*j)["ttc_reason"] = "divergence <= 0: no expansion, so no collision ahead";
   if (!e.init.empty()) (*j)["init"] = e.init;
   if (!e.normal_flow.empty()) (*j)["normal_flow"] = e.normal_flow;
+  if (!e.registration.empty()) (*j)["registration"] = e.registration;
   (*j)["n_events"] = e.n_events;
   (*j)["runtime_ms"] = e.runtime_ms;
 }

@@ -280,11 +280,15 @@ std::optional<NormalFlow> FitNormalFlowConsensus(const PixelEventIndex& index, i
     rng ^= rng << 13, rng ^= rng >> 17, rng ^= rng << 5;
     return rng;
   };
-  // A hypothesis scores count x log(span / (2 tol)), the log-likelihood ratio of its
-  // events against events spread evenly over the window's time (MSAC-like): a steep
-  // plane's wide time tolerance takes in other edges' events too and would win on
-  // the count alone, while the count less the events expected within the tolerance
-  // by chance over-penalised it (slow flows came out too fast).
+  // A hypothesis scores the log-likelihood ratio of the window's events under a
+  // mixture, against all of them spread evenly over the window's time: a share
+  // pi = count / n of inliers spread evenly within the plane's time tolerance, the
+  // rest over the span,
+  //   count log(1 + pi / (1 - pi) span / (2 tol)) + (n - count) log(1 - pi).
+  // A steep plane's wide time tolerance takes in other edges' events too and would
+  // win on the count alone; the ratio without the mixture, count log(span / (2 tol)),
+  // favoured flat planes through the anchor's neighbours where the window holds few
+  // events besides the plane's (sparse, slow looming: normal flows 1.5x too fast).
   double best_score = 0;
   int best = 0;
   int i = 0, j = 1;
@@ -305,7 +309,9 @@ std::optional<NormalFlow> FitNormalFlowConsensus(const PixelEventIndex& index, i
     if (!(g >= g_min && g <= g_max)) continue;
     const double tol = co.inlier_px * g;
     const int count = MarkInliers(X, Y, T, n, a, b, 0.0, tol, use);
-    const double score = count * std::log(std::max(span_s, 1e-9) / (2 * tol));
+    const double others = std::max(1, n - count);
+    const double score = count * std::log(1.0 + count / others * std::max(span_s, 1e-9) / (2 * tol)) +
+                         (n - count) * std::log(others / n);
     if (score > best_score) best_score = score, best = count, std::copy(use, use + n, best_use);
   }
   if (best < co.min_inliers) return std::nullopt;

@@ -137,6 +137,21 @@ std::string CmaxNotConverged(const motion::CmaxResult& r) {
          (why.empty() ? std::string() : " (" + why + ")");
 }
 
+// ettc's estimate: its registration on the LTS, or the linear estimate the
+// registration started from when that one's warp sharpens the window's events more
+// (*how says which). On sparse windows the LTS (each pixel's latest event) drags the
+// registration towards faster expansion (ventral-landing's slowest batches: 38-65 %
+// from the truth against 26-50 % for the linear step); on dense ones it improves the
+// linear step, as paper 000 has it.
+Eigen::Vector3d SharperEttc(const motion::WindowEvents& w, const motion::PixelRoi& roi, const EttcEstimate& est,
+                            std::string* how) {
+  if (!est.ok || !est.registration.ok || est.a == est.a_linear) return est.a;
+  motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi, {});
+  const double linear = fn.Evaluate(est.a_linear.data()), registered = fn.Evaluate(est.a.data());
+  *how = linear > registered ? "kept the linear estimate (sharper)" : "applied";
+  return linear > registered ? est.a_linear : est.a;
+}
+
 }  // namespace
 
 std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, const motion::PixelRoi& roi) {
@@ -164,7 +179,7 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
   switch (opt_.method) {
     case TtcMethod::kEttc: {
       const EttcEstimate est = EstimateEttc(w, roi, opt_.ettc);
-      e.a = est.a;
+      e.a = SharperEttc(w, roi, est, &e.registration);
       ok = est.ok;
       e.reason = est.reason;
       e.normal_flow = est.normal_flow;
@@ -177,7 +192,8 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
       const bool linear = est.ok;
       e.init = linear ? "linear" : "grid";
       e.normal_flow = est.normal_flow;
-      const auto r = linear ? cmax({motion::WarpKind::kTimeVariantAffine}, est.a.data(), {})
+      const Eigen::Vector3d start = SharperEttc(w, roi, est, &e.registration);
+      const auto r = linear ? cmax({motion::WarpKind::kTimeVariantAffine}, start.data(), {})
                             : cmax({motion::WarpKind::kTimeVariantAffine}, zero, {{}, {}, DivergenceGrid()}, true);
       e.a = Eigen::Vector3d(r.theta[0], r.theta[1], r.theta[2]);
       // From ettc's estimate, CMax may rightly stay there; from the grid it must move.

@@ -191,6 +191,9 @@ TEST(TtcCli, SingleWithoutABoxTakesTheWholeSensor) {
   EXPECT_EQ(j["box"], nlohmann::json({0, 0, 320, 240}));
   EXPECT_TRUE(j["valid"].get<bool>());
   EXPECT_NEAR(j["divergence"].get<double>(), 0.8, 0.04);
+  // ettc says whether its registration on the LTS was kept or the sharper linear estimate.
+  const std::string reg = j.value("registration", "");
+  EXPECT_TRUE(reg == "applied" || reg == "kept the linear estimate (sharper)") << j.dump();
 }
 
 TEST(TtcCli, BatchesAreScoredAgainstTheGroundTruthDivergence) {

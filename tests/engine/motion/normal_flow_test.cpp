@@ -125,6 +125,45 @@ TEST(NormalFlow, ConsensusFitFollowsOneOfSeveralEdgesCrossingEachPixel) {
   }
 }
 
+// A slow edge seen sparsely, as a landing camera's texture is: 10 px/s over a 0.5 s
+// window, so it sweeps 5 px; half the pixels fire, once, where the edge passes them
+// within +-0.6 px. The window's other events are few, and a plane through the
+// centre's event and its neighbours along the edge, nearly flat in time, must not
+// win over the edge's own. Measured, the mean speed of the 25 central fits: 10.5-11.5
+// px/s; scored without the mixture, 11.6-12.6 px/s.
+TEST(NormalFlow, ConsensusFitKeepsASparseSlowEdgesSpeed) {
+  for (double angle : {0.2, 1.3, 2.6}) {
+    WindowEvents w;
+    w.frame = {1, 1, 0, 0};
+    const double c = std::cos(angle), s = std::sin(angle), speed = 10, span = 0.5;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> U(0, 1);
+    for (int y = 0; y < 40; ++y)
+      for (int x = 0; x < 40; ++x) {
+        const double jitter = (U(rng) - 0.5) * 1.2;
+        const double t = ((x - 20) * c + (y - 20) * s + jitter) / speed;  // t - t_ref
+        if (U(rng) < 0.5 && std::fabs(t) <= span / 2)
+          w.push(Eigen::Vector2f(static_cast<float>(x), static_cast<float>(y)), static_cast<float>(-t), -1);
+      }
+    w.span_s = span;
+    SortByRow(&w);
+    const PixelEventIndex index(w, {0, 0, 40, 40});
+    NormalFlowOptions o;
+    o.radius_px = 4;
+    int fits = 0;
+    double sum = 0;
+    for (int v = 18; v <= 22; ++v)
+      for (int u = 18; u <= 22; ++u) {
+        const auto f = FitNormalFlowConsensus(index, u, v, 0.0, w.span_s, o);
+        if (!f) continue;
+        ++fits;
+        sum += std::hypot(f->nx, f->ny);
+      }
+    ASSERT_GE(fits, 5) << angle;
+    EXPECT_NEAR(sum / fits, speed, 0.15 * speed) << angle;
+  }
+}
+
 TEST(NormalFlow, RecrossedShareTellsOutlinesFromSlowTexture) {
   const WindowEvents edge = MovingEdge(0.7, 250, 0, 1);  // one event per pixel
   EXPECT_DOUBLE_EQ(PixelEventIndex(edge, {0, 0, 40, 40}).RecrossedShare(edge.span_s), 0.0);
