@@ -320,6 +320,8 @@ void ImageView::paintEvent(QPaintEvent*) {
     p.setFont(f);
   }
   if (!caption_.isEmpty()) {
+    // On a dark backing: the light text must stay readable over a bright image too.
+    p.fillRect(caption_box.adjusted(-4, -2, 4, 2), QColor(16, 20, 28, 200));
     p.setPen(QColor(230, 235, 245));
     p.drawText(caption_box, Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap, caption_);
   }
