@@ -140,9 +140,9 @@ std::string CmaxNotConverged(const motion::CmaxResult& r) {
 // ettc's estimate: its registration on the LTS, or the linear estimate the
 // registration started from when that one's warp sharpens the window's events more
 // (*how says which). On sparse windows the LTS (each pixel's latest event) drags the
-// registration towards faster expansion (ventral-landing's slowest batches: 38-65 %
-// from the truth against 26-50 % for the linear step); on dense ones it improves the
-// linear step, as paper 000 has it.
+// registration towards faster expansion, and the linear estimate is the sharper (on
+// ventral-landing's first six batches, where it is also the closer to the truth); on
+// dense ones the registration improves the linear step, as paper 000 has it.
 Eigen::Vector3d SharperEttc(const motion::WindowEvents& w, const motion::PixelRoi& roi, const EttcEstimate& est,
                             std::string* how) {
   if (!est.ok || !est.registration.ok || est.a == est.a_linear) return est.a;

@@ -75,7 +75,7 @@ struct TtcEstimate {
   std::string reason;          // why the estimate is not valid (empty when valid)
   std::string init;            // ettc-cmax: where CMax started, "linear" (ettc's estimate) or "grid"
   std::string normal_flow;     // ettc, ettc-cmax: the normal-flow fit used ("band", "consensus" or "lts")
-  std::string registration;    // ettc: "applied", or "kept the linear estimate (sharper)" (empty: not run)
+  std::string registration;    // ettc, ettc-cmax: "applied", or "kept the linear estimate (sharper)" (empty: not run)
 };
 
 // CSV header and row: t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid,fallback_ttc_s,reason.
