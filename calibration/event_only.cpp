@@ -191,7 +191,7 @@ Result<CornerChoice> CalibrateWithBestCorners(const std::vector<CornerView>& sha
   auto mono = CalibrateMono(share, board, options);
   if (!mono.ok()) return mono.status();
   CornerChoice out;
-  out.share_rms_px = mono->rms_px;
+  out.fits.share_rms_px = mono->rms_px;
   out.corners = share;
   if (want != CornerSource::kShare && !by_lead.empty()) {
     // Each lead's corners; the one the camera model fits best competes with the share image's.
@@ -207,11 +207,11 @@ Result<CornerChoice> CalibrateWithBestCorners(const std::vector<CornerView>& sha
       if (!best || refined->rms_px < best->rms_px) best = std::move(refined).value(), best_lead = l;
     }
     if (best) {
-      out.latency_rms_px = best->rms_px;
-      out.lead = LatencyLeads()[best_lead];
+      out.fits.latency_rms_px = best->rms_px;
+      out.fits.lead = LatencyLeads()[best_lead];
       if (want == CornerSource::kLatency || best->rms_px < mono->rms_px) {
         out.mono = std::move(*best);
-        out.used = CornerSource::kLatency;
+        out.fits.used = CornerSource::kLatency;
         out.corners = by_lead[best_lead];
         return out;
       }
@@ -226,7 +226,7 @@ Result<CornerChoice> CalibrateWithBestCorners(const std::vector<CornerView>& sha
   return out;
 }
 
-std::string DescribeCornerChoice(const CornerChoice& c) {
+std::string DescribeCornerFits(const CornerFits& c) {
   const auto px = [](double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.3f px", v);
@@ -344,10 +344,7 @@ Result<EventCalibration> CalibrateEventCamera(const std::vector<EventRecordingIn
       if (!v.note.empty() && !v.corners.found) why += "; " + v.name + ": " + v.note;
     return Status(choice.status().code(), choice.status().message() + why);
   }
-  out.corners = choice->used;
-  out.share_rms_px = choice->share_rms_px;
-  out.latency_rms_px = choice->latency_rms_px;
-  out.latency_lead = choice->lead;
+  out.corner_fits = choice->fits;
   for (size_t i = 0; i < choice->corners.size(); ++i) out.views[view_of[i]].corners = choice->corners[i];
   out.mono = std::move(choice->mono);
   for (auto& v : out.views) {

@@ -71,17 +71,22 @@ struct EventCalibrationView {
   std::string note;              // why it has no corners or was not used
 };
 
+// Which corner set a camera was fitted to (never kAuto), and the RMS reprojection
+// error of each set that was fitted (0: not fitted).
+struct CornerFits {
+  CornerSource used = CornerSource::kShare;
+  double share_rms_px = 0, latency_rms_px = 0;
+  double lead = 0;  // the lead (LatencyImage) of the best-fitting latency corners
+};
+
 struct EventCalibration {
   MonoResult mono;
   std::vector<EventCalibrationView> views;
   cv::Mat coverage;              // CoverageMap of the used views, 8 x 8 cells
   double coverage_fraction = 0;
   std::string model_note;        // set when the distortion model was reduced (few_views)
-  CornerSource corners = CornerSource::kShare;  // the corners the result was fitted to (never kAuto)
-  // The RMS reprojection error of each corner set that was fitted (0: not fitted).
-  double share_rms_px = 0, latency_rms_px = 0;
+  CornerFits corner_fits;        // which corners the result was fitted to, and how well each set fitted
   size_t latency_views = 0;      // views whose corners the latency image refined
-  double latency_lead = 0;       // the lead (LatencyImage) of the best-fitting latency corners
 };
 
 // Calibrates one camera from the share image's corners and from each lead's
@@ -90,17 +95,15 @@ struct EventCalibration {
 // lead's, or (kAuto) whichever set the camera model fits with the smaller RMS.
 struct CornerChoice {
   MonoResult mono;
-  CornerSource used = CornerSource::kShare;
-  double share_rms_px = 0, latency_rms_px = 0;  // 0: that set was not fitted
-  double lead = 0;                              // of the best latency corners
-  std::vector<CornerView> corners;              // the views' corners used (share's order)
+  CornerFits fits;
+  std::vector<CornerView> corners;  // the views' corners used (share's order)
 };
 Result<CornerChoice> CalibrateWithBestCorners(const std::vector<CornerView>& share,
                                               const std::vector<std::vector<CornerView>>& by_lead,
                                               const CheckerboardOptions& board, const MonoOptions& options,
                                               CornerSource want);
 // One line for a person: which corners were used and the RMS of each set.
-std::string DescribeCornerChoice(const CornerChoice& choice);
+std::string DescribeCornerFits(const CornerFits& fits);
 
 // The board image of a still interval: 255 * (1 - share of its flash periods in
 // which a pixel fired both polarities), so the flashing squares are dark and their

@@ -200,10 +200,12 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
     j["views_used"] = used;
     j["outlier_views"] = m.outlier_views;
     j["coverage"] = r->coverage_fraction;
-    j["corners"] = {{"used", calib::CornerSourceName(r->corners)}, {"share_rms_px", r->share_rms_px},
-                    {"latency_rms_px", r->latency_rms_px > 0 ? nlohmann::json(r->latency_rms_px) : nlohmann::json()},
+    const calib::CornerFits& fits = r->corner_fits;
+    const bool refined = fits.latency_rms_px > 0;
+    j["corners"] = {{"used", calib::CornerSourceName(fits.used)}, {"share_rms_px", fits.share_rms_px},
+                    {"latency_rms_px", refined ? nlohmann::json(fits.latency_rms_px) : nlohmann::json()},
                     {"latency_views", r->latency_views},
-                    {"latency_lead", r->latency_rms_px > 0 ? nlohmann::json(r->latency_lead) : nlohmann::json()}};
+                    {"latency_lead", refined ? nlohmann::json(fits.lead) : nlohmann::json()}};
     if (!r->model_note.empty()) j["model_note"] = r->model_note;
     if (truth)
       j["vs_truth"] = {{"fx_percent", 100.0 * (cam.fx() - truth->fx()) / truth->fx()},
@@ -234,11 +236,7 @@ int RunCalibrateEvent(CalibrateEventArgs& a, const CLI::App& app, CommandContext
     ctx.out << "\n";
   }
   if (!r->model_note.empty()) ctx.out << "note: " << r->model_note << " (--full-distortion fits them)\n";
-  ctx.out << "corners: " << (r->corners == calib::CornerSource::kLatency ? "refined on the latency image" : "of the share image");
-  if (r->latency_rms_px > 0)
-    ctx.out << " (RMS " << r->share_rms_px << " px with the share image's, " << r->latency_rms_px << " px refined on "
-            << r->latency_views << " views' latency images)";
-  ctx.out << "\n";
+  ctx.out << calib::DescribeCornerFits(r->corner_fits) << "; " << r->latency_views << " views refined\n";
   ctx.out << "corners cover " << std::lround(100 * r->coverage_fraction) << " % of the sensor's 8 x 8 cells\n";
   if (truth)
     ctx.out << "against the session's camera: fx " << 100.0 * (cam.fx() - truth->fx()) / truth->fx() << " %, fy "

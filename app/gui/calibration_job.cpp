@@ -193,7 +193,7 @@ void CalibrationJob::calibrate(std::vector<int> indices, calib::CheckerboardOpti
             return;
           }
           ev = m->corners;
-          out->event_corners = calib::DescribeCornerChoice(*m);
+          out->event_corners = calib::DescribeCornerFits(m->fits);
           out->event_only = m->mono;
           out->event_residuals = calib::Residuals(m->mono, ev, board);
           out->event_coverage = calib::CoverageMap(ev, poses->event_size, 16, 12);

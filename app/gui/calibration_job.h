@@ -61,7 +61,7 @@ struct CalibrationOutcome {
   calib::EventRgbResult result;
   // An event camera alone (ExtractedPoses::event_only): its calibration; `result` stays empty.
   std::optional<calib::MonoResult> event_only;
-  std::string event_corners;  // which corners calibrated it (calib::DescribeCornerChoice)
+  std::string event_corners;  // which corners calibrated it (calib::DescribeCornerFits)
   std::vector<int> pose_indices;  // into ExtractedPoses::poses, per calibrated pair
   std::vector<calib::ViewResiduals> event_residuals, rgb_residuals;  // per pair (by name)
   cv::Mat event_coverage, rgb_coverage;  // corners per cell (calib::CoverageMap)

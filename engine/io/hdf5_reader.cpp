@@ -202,13 +202,22 @@ class Hdf5Reader final : public EventReader {
     return Status::Ok();
   }
 
+  // The rows of a side stream: the length of its time dataset, 0 when the file has none.
+  Status side_stream_rows(const char* group, const char* times, size_t* n) {
+    *n = 0;
+    if (!h5::Exists(file_.get(), group) || !h5::Exists(file_.get(), times)) return Status::Ok();
+    Handle t;
+    SACCADE_RETURN_IF_ERROR(open_dataset(times, &t));
+    *n = static_cast<size_t>(h5::Elements(t.get()));
+    return Status::Ok();
+  }
+
   // Saccade's /triggers {t, id, value} and /imu {t, gyro_rad_s, accel_m_s2,
   // temperature_c}, where the file has them (times on the event clock).
   Status decode_side_streams(DecodeSink& sink) {
-    if (h5::Exists(file_.get(), "/triggers") && h5::Exists(file_.get(), "/triggers/t")) {
-      Handle t;
-      SACCADE_RETURN_IF_ERROR(open_dataset("/triggers/t", &t));
-      const size_t n = static_cast<size_t>(h5::Elements(t.get()));
+    size_t n = 0;
+    SACCADE_RETURN_IF_ERROR(side_stream_rows("/triggers", "/triggers/t", &n));
+    if (n > 0) {
       std::vector<int64_t> tt;
       std::vector<uint8_t> id, value;
       SACCADE_RETURN_IF_ERROR(read_whole("/triggers/t", H5T_NATIVE_INT64, n, 1, &tt));
@@ -222,10 +231,8 @@ class Hdf5Reader final : public EventReader {
       }
       SACCADE_RETURN_IF_ERROR(sink.on_triggers(out.data(), out.size()));
     }
-    if (h5::Exists(file_.get(), "/imu") && h5::Exists(file_.get(), "/imu/t")) {
-      Handle t;
-      SACCADE_RETURN_IF_ERROR(open_dataset("/imu/t", &t));
-      const size_t n = static_cast<size_t>(h5::Elements(t.get()));
+    SACCADE_RETURN_IF_ERROR(side_stream_rows("/imu", "/imu/t", &n));
+    if (n > 0) {
       std::vector<int64_t> tt;
       std::vector<float> gyro, accel, temp;
       SACCADE_RETURN_IF_ERROR(read_whole("/imu/t", H5T_NATIVE_INT64, n, 1, &tt));

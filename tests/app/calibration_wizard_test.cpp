@@ -376,8 +376,11 @@ TEST(CalibrationWizardTest, AnEventCameraAloneWithoutRgbFrames) {
   // As calibrate event does: the simulated sensor's corners refined on the pixels' delays fit better.
   EXPECT_TRUE(wiz.results()->summary_text().contains("corners refined on the pixels' delays (RMS"))
       << wiz.results()->summary_text().toStdString();
-  for (const auto& p : wiz.job()->poses().poses)
-    if (p.event.found) EXPECT_EQ(p.event_by_lead.size(), calib::LatencyLeads().size()) << p.event.name;
+  for (const auto& p : wiz.job()->poses().poses) {
+    if (p.event.found) {
+      EXPECT_EQ(p.event_by_lead.size(), calib::LatencyLeads().size()) << p.event.name;
+    }
+  }
   EXPECT_EQ(wiz.results()->chart()->pose_count(), wiz.job()->outcome().event_only->views.size());
   ASSERT_TRUE(wiz.rig().has_value());
   EXPECT_FALSE(wiz.rig()->has_rgb());
