@@ -30,8 +30,37 @@ const cv::Mat& DiffKernel() { static const cv::Mat k = (cv::Mat_<double>(3, 1) <
 const cv::Mat& DiffKernelFlipped() { static const cv::Mat k = (cv::Mat_<double>(3, 1) << 0.5, 0.0, -0.5); return k; }
 const cv::Mat& SmoothKernel() { static const cv::Mat k = (cv::Mat_<double>(3, 1) << 0.25, 0.5, 0.25); return k; }
 
+// In the image's own precision (the kernels are converted to it).
 void Filter(const cv::Mat& src, cv::Mat* dst, const cv::Mat& kx, const cv::Mat& ky) {
-  cv::sepFilter2D(src, *dst, CV_64F, kx, ky, cv::Point(-1, -1), 0, cv::BORDER_CONSTANT | cv::BORDER_ISOLATED);
+  cv::sepFilter2D(src, *dst, src.depth(), kx, ky, cv::Point(-1, -1), 0, cv::BORDER_CONSTANT | cv::BORDER_ISOLATED);
+}
+
+// Sum and sum of squares of an image in one pass (four accumulators each, in double).
+template <typename T>
+void SumsOf(const cv::Mat& img, double* sum, double* sum_sq) {
+  double s[4] = {0, 0, 0, 0}, q[4] = {0, 0, 0, 0};
+  for (int r = 0; r < img.rows; ++r) {
+    const T* p = img.ptr<T>(r);
+    int c = 0;
+    for (; c + 4 <= img.cols; c += 4)
+      for (int k = 0; k < 4; ++k) {
+        const double x = p[c + k];
+        s[k] += x;
+        q[k] += x * x;
+      }
+    for (; c < img.cols; ++c) {
+      const double x = p[c];
+      s[0] += x;
+      q[0] += x * x;
+    }
+  }
+  *sum = (s[0] + s[1]) + (s[2] + s[3]);
+  *sum_sq = (q[0] + q[1]) + (q[2] + q[3]);
+}
+
+void Sums(const cv::Mat& img, double* sum, double* sum_sq) {
+  if (img.depth() == CV_32F) SumsOf<float>(img, sum, sum_sq);
+  else SumsOf<double>(img, sum, sum_sq);
 }
 
 }  // namespace
@@ -60,16 +89,15 @@ ContrastFunction::ContrastFunction(const WindowEvents& events, const WarpModel& 
   if (roi_.empty()) roi_ = {0, 0, 1, 1};
   if (opt_.sigma_px > 0) {
     const int half = std::max(1, static_cast<int>(std::ceil(3 * opt_.sigma_px)));
-    kernel_ = cv::getGaussianKernel(2 * half + 1, opt_.sigma_px, CV_64F);
+    kernel_ = cv::getGaussianKernel(2 * half + 1, opt_.sigma_px, opt_.single_precision ? CV_32F : CV_64F);
   }
   // Votes go to an image with a one-pixel zero border, so that the four bilinear
   // neighbours of any event inside (-1, w) x (-1, h) exist without checks; the
   // border is not part of the ROI (its votes are dropped, its adjoint is zero).
-  padded_.create(roi_.height() + 2, roi_.width() + 2, CV_64F);
-  padded_.setTo(0);
+  // Vote() clears the image each time; the adjoint's border is cleared before the
+  // first gradient (a whole-sensor image costs as much to clear as to vote into).
+  padded_.create(roi_.height() + 2, roi_.width() + 2, opt_.single_precision ? CV_32F : CV_64F);
   votes_ = padded_(cv::Rect(1, 1, roi_.width(), roi_.height()));
-  adj_padded_.create(roi_.height() + 2, roi_.width() + 2, CV_64F);
-  adj_padded_.setTo(0);
   // Events in the order of their unwarped image row (a counting sort), so that the
   // votes of consecutive events land in nearby memory.
   const size_t n = ev_.size();
@@ -146,19 +174,25 @@ void ContrastFunction::WarpBlock(const double A[6], size_t begin, size_t count, 
 }
 
 void ContrastFunction::Vote(const double* theta) {
-  padded_.setTo(0);
+  if (opt_.single_precision) VoteInto<float>(theta);
+  else VoteInto<double>(theta);
+}
+
+template <typename T>
+void ContrastFunction::VoteInto(const double* theta) {
+  std::fill_n(padded_.ptr<T>(), padded_.total(), T(0));  // continuous; quicker than setTo
   const int w = roi_.width(), h = roi_.height(), stride = w + 2;
-  double* V = padded_.ptr<double>();
+  T* V = padded_.ptr<T>();
   const size_t n = u_.size();
   const auto vote = [&](double qx, double qy) {
     if (!(qx > 0 && qy > 0 && qx < w + 1 && qy < h + 1)) return;
     const int ix = static_cast<int>(qx), iy = static_cast<int>(qy);
     const double ax = qx - ix, ay = qy - iy;
-    double* p = V + static_cast<ptrdiff_t>(iy) * stride + ix;
-    p[0] += (1 - ax) * (1 - ay);
-    p[1] += ax * (1 - ay);
-    p[stride] += (1 - ax) * ay;
-    p[stride + 1] += ax * ay;
+    T* p = V + static_cast<ptrdiff_t>(iy) * stride + ix;
+    p[0] += static_cast<T>((1 - ax) * (1 - ay));
+    p[1] += static_cast<T>(ax * (1 - ay));
+    p[stride] += static_cast<T>((1 - ax) * ay);
+    p[stride + 1] += static_cast<T>(ax * ay);
   };
   double A[6];
   if (PixelFlow(theta, A)) {
@@ -183,28 +217,45 @@ void ContrastFunction::Vote(const double* theta) {
 void ContrastFunction::Gradient(const double* theta, double* grad) const {
   const int P = model_.num_params();
   const int w = roi_.width(), h = roi_.height(), stride = w + 2;
-  // The slope table of the adjoint (its last row and column see zeros past the border).
-  slopes_.resize(static_cast<size_t>(stride) * static_cast<size_t>(h + 2));
-  for (int r = 0; r < h + 2; ++r) {
-    const double* a = adj_padded_.ptr<double>(r);
-    const double* b = r + 1 < h + 2 ? adj_padded_.ptr<double>(r + 1) : nullptr;
-    Slope* out = slopes_.data() + static_cast<size_t>(r) * static_cast<size_t>(stride);
-    for (int c = 0; c < stride; ++c) {
-      const double h00 = a[c], h10 = c + 1 < stride ? a[c + 1] : 0.0;
-      const double h01 = b ? b[c] : 0.0, h11 = b && c + 1 < stride ? b[c + 1] : 0.0;
-      out[c] = {h10 - h00, h01 - h00, (h11 - h01) - (h10 - h00), 0.0};
+  const size_t n = u_.size();
+  // The bilinear slopes of the adjoint at an event come from its four pixels. A window
+  // with more events than pixels (a dense box) reads them from a table made once per
+  // pixel; a sparse one (a whole-sensor batch: 75 k events, 925 k pixels) computes them
+  // per event, the same arithmetic without a 30 MB table to write and read back.
+  const bool table = n > static_cast<size_t>(stride) * static_cast<size_t>(h + 2);
+  if (table) {
+    // Its last row and column see zeros past the border.
+    slopes_.resize(static_cast<size_t>(stride) * static_cast<size_t>(h + 2));
+    for (int r = 0; r < h + 2; ++r) {
+      const double* a = adj_padded_.ptr<double>(r);
+      const double* b = r + 1 < h + 2 ? adj_padded_.ptr<double>(r + 1) : nullptr;
+      Slope* out = slopes_.data() + static_cast<size_t>(r) * static_cast<size_t>(stride);
+      for (int c = 0; c < stride; ++c) {
+        const double h00 = a[c], h10 = c + 1 < stride ? a[c + 1] : 0.0;
+        const double h01 = b ? b[c] : 0.0, h11 = b && c + 1 < stride ? b[c + 1] : 0.0;
+        out[c] = {h10 - h00, h01 - h00, (h11 - h01) - (h10 - h00), 0.0};
+      }
     }
   }
   const Slope* S = slopes_.data();
-  const size_t n = u_.size();
+  const double* H = adj_padded_.ptr<double>();
   // d(sum H * votes)/d(position) of one event: the bilinear interpolant's derivatives.
+  // Inside the padded image (qx < w + 1, qy < h + 1) all four pixels exist.
   const auto slope = [&](double qx, double qy, double* dx, double* dy) {
     if (!(qx > 0 && qy > 0 && qx < w + 1 && qy < h + 1)) return false;
     const int ix = static_cast<int>(qx), iy = static_cast<int>(qy);
     const double ax = qx - ix, ay = qy - iy;
-    const Slope& p = S[static_cast<ptrdiff_t>(iy) * stride + ix];
-    *dx = p.top + ay * p.cross;
-    *dy = p.left + ax * p.cross;
+    const ptrdiff_t at = static_cast<ptrdiff_t>(iy) * stride + ix;
+    if (table) {
+      const Slope& p = S[at];
+      *dx = p.top + ay * p.cross;
+      *dy = p.left + ax * p.cross;
+      return true;
+    }
+    const double h00 = H[at], h10 = H[at + 1], h01 = H[at + stride], h11 = H[at + stride + 1];
+    const double top = h10 - h00, left = h01 - h00, cross = (h11 - h01) - (h10 - h00);
+    *dx = top + ay * cross;
+    *dy = left + ax * cross;
     return true;
   };
   double A[6];
@@ -261,10 +312,15 @@ double ContrastFunction::Phi(cv::Mat* dphi, double* dphi_scale) {
   *dphi_scale = 2.0 / npx;
   switch (opt_.objective) {
     case Objective::kVariance: {
-      const double mean = cv::sum(blurred_)[0] / npx;
-      cv::subtract(blurred_, cv::Scalar(mean), work_);
-      if (dphi) *dphi = work_;
-      return work_.dot(work_) / npx;
+      // From the sums in one pass; the centred copy only for the gradient.
+      double sum, sum_sq;
+      Sums(blurred_, &sum, &sum_sq);
+      const double mean = sum / npx;
+      if (dphi) {
+        cv::subtract(blurred_, cv::Scalar(mean), work_);
+        *dphi = work_;
+      }
+      return std::max(0.0, sum_sq / npx - mean * mean);
     }
     case Objective::kMeanSquare: {
       if (dphi) *dphi = blurred_;
@@ -296,9 +352,15 @@ double ContrastFunction::Evaluate(const double* theta, double* grad) {
   const double scale = opt_.normalized ? 1.0 / identity_ : 1.0;
   f *= scale;
   if (!grad) return f;
+  CV_Assert(!opt_.single_precision);  // a solver needs the double objective (contrast.h)
+  if (!adjoint_ready_) {
+    adj_padded_.create(roi_.height() + 2, roi_.width() + 2, CV_64F);
+    adj_padded_.setTo(0);
+    adjoint_ready_ = true;
+  }
   cv::Mat adj = adj_padded_(cv::Rect(1, 1, roi_.width(), roi_.height()));
-  Blur(dphi, &adj_);
-  adj_.copyTo(adj);
+  Blur(dphi, &adj);  // into the padded image's interior (its size and type: no reallocation)
+  CV_DbgAssert(adj.data == adj_padded_.ptr<uchar>(1) + sizeof(double));
   Gradient(theta, grad);
   const int P = model_.num_params();
   for (int j = 0; j < P; ++j) grad[j] *= scale * dphi_scale;
@@ -309,7 +371,8 @@ cv::Mat ContrastFunction::Iwe(const double* theta) {
   Vote(theta);
   cv::Mat out;
   Blur(votes_, &out);
-  if (kernel_.empty()) out = out.clone();
+  if (out.depth() != CV_64F) out.convertTo(out, CV_64F);
+  else if (kernel_.empty()) out = out.clone();
   return out;
 }
 

@@ -35,6 +35,12 @@ struct ContrastOptions {
   Objective objective = Objective::kVariance;
   bool normalized = false;  // divide by the identity warp's value
   double sigma_px = 1.0;    // Gaussian blur of the IWE; 0: none
+  // Single-precision images: about twice as fast on a whole-sensor IWE (half the bytes,
+  // twice the SIMD width of the blur), for values that are compared or reported. Not
+  // for a solver, so no gradient: float votes make the objective a staircase at about
+  // 1e-7 of its value, which a line search on a flat objective (a sparse window far
+  // from any sharp warp) climbs as if it were real.
+  bool single_precision = false;
 };
 
 class ContrastFunction {
@@ -50,7 +56,8 @@ class ContrastFunction {
   const WarpModel& model() const { return model_; }
   const WindowEvents& events() const { return ev_; }
   const PixelRoi& roi() const { return roi_; }
-  // The objective at theta; its gradient in `grad` (num_params values) when given.
+  // The objective at theta; its gradient in `grad` (num_params values) when given
+  // (not with single_precision).
   double Evaluate(const double* theta, double* grad = nullptr);
   // The blurred IWE (CV_64F, ROI size) at theta.
   cv::Mat Iwe(const double* theta);
@@ -60,6 +67,8 @@ class ContrastFunction {
 
  private:
   void Vote(const double* theta);
+  template <typename T>
+  void VoteInto(const double* theta);
   void Gradient(const double* theta, double* grad) const;  // of sum(adjoint * votes)
   bool PixelFlow(const double* theta, double A[6]) const;   // false for rotation
   // Padded-ROI positions of events [begin, begin + count) moved by the pixel flow A.
@@ -78,7 +87,7 @@ class ContrastFunction {
   // runner does) reuses the last one's memory instead of faulting in fresh pages.
   struct Buffers {
     std::vector<float> u, v, dt;
-    cv::Mat padded, blurred, work, work2, gx, gy, adj, adj_padded;
+    cv::Mat padded, blurred, work, work2, gx, gy, adj_padded;
     std::vector<Slope> slopes;
   };
   static std::unique_ptr<Buffers> TakeBuffers();
@@ -94,10 +103,11 @@ class ContrastFunction {
   cv::Mat& padded_ = buf_->padded;
   cv::Mat votes_;                  // the ROI inside padded_
   cv::Mat &blurred_ = buf_->blurred, &work_ = buf_->work, &work2_ = buf_->work2, &gx_ = buf_->gx, &gy_ = buf_->gy,
-          &adj_ = buf_->adj, &adj_padded_ = buf_->adj_padded;
+          &adj_padded_ = buf_->adj_padded;
   std::vector<Slope>& slopes_ = buf_->slopes;
   double identity_ = 1;
   size_t evaluations_ = 0;
+  bool adjoint_ready_ = false;  // adj_padded_ allocated, its border zero
 };
 
 }  // namespace saccade::motion

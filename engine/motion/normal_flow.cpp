@@ -1,6 +1,7 @@
 #include "engine/motion/normal_flow.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -216,6 +217,25 @@ bool FitPlaneLs(const float* X, const float* Y, const float* T, const uint8_t* u
 }
 
 // Flags the samples within inlier_px of the plane's edge (time residual <= inlier_px |g|) and counts them.
+// The events within tol of the plane t = a x + b y + c, counted (the loop vectorises).
+int CountInliers(const float* X, const float* Y, const float* T, int n, double a, double b, double c, double tol) {
+  const float fa = static_cast<float>(a), fb = static_cast<float>(b), fc = static_cast<float>(c);
+  const float ftol = static_cast<float>(tol);
+  int count = 0;
+  for (int k = 0; k < n; ++k) count += std::fabs(T[k] - (fa * X[k] + fb * Y[k] + fc)) <= ftol;
+  return count;
+}
+
+// log k for k = 0..1024 (log 0 is never used).
+const std::array<double, 1025>& LogTable() {
+  static const std::array<double, 1025> table = [] {
+    std::array<double, 1025> t{};
+    for (size_t k = 1; k < t.size(); ++k) t[k] = std::log(static_cast<double>(k));
+    return t;
+  }();
+  return table;
+}
+
 int MarkInliers(const float* X, const float* Y, const float* T, int n, double a, double b, double c, double tol,
                 uint8_t* use) {
   const float fa = static_cast<float>(a), fb = static_cast<float>(b), fc = static_cast<float>(c);
@@ -289,8 +309,9 @@ std::optional<NormalFlow> FitNormalFlowConsensus(const PixelEventIndex& index, i
   // win on the count alone; the ratio without the mixture, count log(span / (2 tol)),
   // favoured flat planes through the anchor's neighbours where the window holds few
   // events besides the plane's (sparse, slow looming: normal flows 1.5x too fast).
-  double best_score = 0;
+  double best_score = 0, best_a = 0, best_b = 0, best_tol = 0;
   int best = 0;
+  const std::array<double, 1025>& log_k = LogTable();
   int i = 0, j = 1;
   for (int h = 0; h < hypotheses; ++h) {
     if (all) {
@@ -308,13 +329,14 @@ std::optional<NormalFlow> FitNormalFlowConsensus(const PixelEventIndex& index, i
     const double g = std::sqrt(a * a + b * b);  // hypot's care for overflow is not needed here
     if (!(g >= g_min && g <= g_max)) continue;
     const double tol = co.inlier_px * g;
-    const int count = MarkInliers(X, Y, T, n, a, b, 0.0, tol, use);
-    const double others = std::max(1, n - count);
-    const double score = count * std::log(1.0 + count / others * std::max(span_s, 1e-9) / (2 * tol)) +
-                         (n - count) * std::log(others / n);
-    if (score > best_score) best_score = score, best = count, std::copy(use, use + n, best_use);
+    const int count = CountInliers(X, Y, T, n, a, b, 0.0, tol);
+    const int others = std::max(1, n - count);
+    const double score = count * std::log(1.0 + static_cast<double>(count) / others * std::max(span_s, 1e-9) / (2 * tol)) +
+                         (n - count) * (log_k[static_cast<size_t>(others)] - log_k[static_cast<size_t>(n)]);
+    if (score > best_score) best_score = score, best = count, best_a = a, best_b = b, best_tol = tol;
   }
   if (best < co.min_inliers) return std::nullopt;
+  MarkInliers(X, Y, T, n, best_a, best_b, 0.0, best_tol, best_use);
   // Least squares on the consensus, its inliers taken again from the refined plane once.
   double p[3];
   if (!FitPlaneLs(X, Y, T, best_use, n, p)) return std::nullopt;

@@ -60,11 +60,25 @@ inline __attribute__((always_inline)) void Store(float* p, VF v) {
 
 // The range weights of the pairs (a[k], b[k]) of one vector, into w: pointers only, so
 // that an AVX2 caller passes no vector to this baseline-compiled template.
+// Where every argument of a vector is zero (both ends of each pair equal: most pairs
+// of a sparse surface, whose empty pixels share one value) the weights are the space
+// weight itself, which ExpNonPositive(0) = 1 would give to the bit.
 template <typename VF, typename VI>
 inline __attribute__((always_inline)) void PairWeights(const float* a, const float* b, float range_coeff,
                                                        float space_weight, float* w) {
   const VF d = Load<VF>(b) - Load<VF>(a);
-  Store(w, space_weight * ExpNonPositive<VF, VI>(range_coeff * (d * d)));
+  const VF x = range_coeff * (d * d);
+  const VI nonzero = x != 0.0f;
+  constexpr int kN = static_cast<int>(sizeof(VF) / sizeof(float));
+  int32_t lanes[kN];
+  std::memcpy(lanes, &nonzero, sizeof lanes);
+  int32_t any = 0;
+  for (int k = 0; k < kN; ++k) any |= lanes[k];
+  if (any == 0) {
+    for (int k = 0; k < kN; ++k) w[k] = space_weight;
+    return;
+  }
+  Store(w, space_weight * ExpNonPositive<VF, VI>(x));
 }
 
 // For x in [x0, x1): the weight of the pair (a[x], b[x]) added to both ends' sums.

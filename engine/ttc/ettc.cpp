@@ -18,6 +18,49 @@ double Median(std::vector<double>* v) {
   return *mid;
 }
 
+// The 3x3 Sobel / 8 at an inner pixel of a float image, as cv::Sobel computes it to the
+// bit (its separable passes in float, the scale on the smoothing kernel; the powers of
+// two make the products exact, so fused or not the result is the same). Only pixels with
+// events need the derivatives, a few per cent of a whole-sensor surface, so no
+// derivative image is made.
+float SobelX(const cv::Mat& img, int u, int v) {
+  const float *r0 = img.ptr<float>(v - 1), *r1 = img.ptr<float>(v), *r2 = img.ptr<float>(v + 1);
+  const float d0 = r0[u + 1] - r0[u - 1], d1 = r1[u + 1] - r1[u - 1], d2 = r2[u + 1] - r2[u - 1];
+  return (d0 + d2) * 0.125f + d1 * 0.25f;
+}
+float SobelY(const cv::Mat& img, int u, int v) {
+  const float *r0 = img.ptr<float>(v - 1), *r2 = img.ptr<float>(v + 1);
+  const float s0 = (r0[u - 1] + r0[u + 1]) * 0.125f + r0[u] * 0.25f;
+  const float s2 = (r2[u - 1] + r2[u + 1]) * 0.125f + r2[u] * 0.25f;
+  return s2 - s0;
+}
+
+struct Gradient {
+  float x, y;
+};
+Gradient GradientAt(const cv::Mat& S, int u, int v) { return {SobelX(S, u, v), SobelY(S, u, v)}; }
+
+// (d2S/dx2, d2S/dy2, d2S/dxdy) at a pixel two or more from the border: the same Sobel
+// of the first derivatives around it (of gx in x and y, of gy in y).
+Eigen::Vector3d SecondDerivatives(const cv::Mat& S, int u, int v) {
+  float gx[3][3], gy[3][3];  // [dy + 1][dx + 1]
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      gx[dy + 1][dx + 1] = SobelX(S, u + dx, v + dy);
+      gy[dy + 1][dx + 1] = SobelY(S, u + dx, v + dy);
+    }
+  const auto sobel_x = [](const float g[3][3]) {
+    const float d0 = g[0][2] - g[0][0], d1 = g[1][2] - g[1][0], d2 = g[2][2] - g[2][0];
+    return (d0 + d2) * 0.125f + d1 * 0.25f;
+  };
+  const auto sobel_y = [](const float g[3][3]) {
+    const float s0 = (g[0][0] + g[0][2]) * 0.125f + g[0][1] * 0.25f;
+    const float s2 = (g[2][0] + g[2][2]) * 0.125f + g[2][1] * 0.25f;
+    return s2 - s0;
+  };
+  return {sobel_x(gx), sobel_y(gy), sobel_y(gx)};
+}
+
 }  // namespace
 
 LinearSolve SolveLinear(const std::vector<FlowRow>& rows, int irls_iterations, int min_rows) {
@@ -172,12 +215,6 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
   out.normal_flow = !index ? "lts" : consensus ? "consensus" : "band";
   motion::NormalFlowOptions wide = opt.flow;
   wide.radius_px = std::min(16, opt.flow.radius_px + 1);  // the consensus tolerates other edges in a wider window
-  thread_local cv::Mat gx, gy, gxx, gyy, gxy;
-  cv::Sobel(S, gx, CV_32F, 1, 0, 3, 1.0 / 8);
-  cv::Sobel(S, gy, CV_32F, 0, 1, 3, 1.0 / 8);
-  cv::Sobel(gx, gxx, CV_32F, 1, 0, 3, 1.0 / 8);
-  cv::Sobel(gy, gyy, CV_32F, 0, 1, 3, 1.0 / 8);
-  cv::Sobel(gx, gxy, CV_32F, 0, 1, 3, 1.0 / 8);
 
   // Contour band: steep enough, smooth enough, an event there, away from the sentinel.
   std::vector<std::pair<int, int>> quadrant[4];
@@ -186,17 +223,15 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
   for (int v = margin; v < S.rows - margin; ++v) {
     const float* s = S.ptr<float>(v);
     const int* cnt = lts.count.ptr<int>(v);
-    const float *ax = gx.ptr<float>(v), *ay = gy.ptr<float>(v);
-    const float *bxx = gxx.ptr<float>(v), *byy = gyy.ptr<float>(v), *bxy = gxy.ptr<float>(v);
     for (int u = margin; u < S.cols - margin; ++u) {
       if (cnt[u] == 0 || std::fabs(s[u] - sentinel) < 0.1 * sentinel) continue;
-      const double g2 = static_cast<double>(ax[u]) * ax[u] + static_cast<double>(ay[u]) * ay[u];
+      const Gradient g = GradientAt(S, u, v);
+      const double g2 = static_cast<double>(g.x) * g.x + static_cast<double>(g.y) * g.y;
       if (g2 <= opt.min_gradient_sq) continue;
-      const double e2 = static_cast<double>(bxx[u]) * bxx[u] + static_cast<double>(byy[u]) * byy[u] +
-                        2.0 * static_cast<double>(bxy[u]) * bxy[u];
-      if (e2 >= opt.max_second_derivative) continue;
-      if (ax[u] == 0 || ay[u] == 0) continue;
-      const int q = (ax[u] > 0 ? 0 : 1) + (ay[u] > 0 ? 0 : 2);
+      const Eigen::Vector3d d2 = SecondDerivatives(S, u, v);
+      if (d2.x() * d2.x() + d2.y() * d2.y() + 2.0 * d2.z() * d2.z() >= opt.max_second_derivative) continue;
+      if (g.x == 0 || g.y == 0) continue;
+      const int q = (g.x > 0 ? 0 : 1) + (g.y > 0 ? 0 : 2);
       quadrant[q].emplace_back(u, v);
     }
   }
@@ -226,7 +261,8 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
     const double x = (u + roi.x0 - fr.cx) / fr.fx, y = (v + roi.y0 - fr.cy) / fr.fy;
     const double t_s = S.at<float>(v, u);
     // The local plane t = a dx + b dy + t_point (s, px).
-    double a = gx.at<float>(v, u), b = gy.at<float>(v, u), t_point = t_s;
+    const Gradient g = GradientAt(S, u, v);
+    double a = g.x, b = g.y, t_point = t_s;
     if (index) {
       const auto f = consensus
                          ? motion::FitNormalFlowConsensus(*index, u, v, t_s, ev.span_s, wide, opt.consensus)

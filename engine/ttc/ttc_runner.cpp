@@ -143,13 +143,18 @@ std::string CmaxNotConverged(const motion::CmaxResult& r) {
 // registration towards faster expansion, and the linear estimate is the sharper (on
 // ventral-landing's first six batches, where it is also the closer to the truth); on
 // dense ones the registration improves the linear step, as paper 000 has it.
-Eigen::Vector3d SharperEttc(const motion::WindowEvents& w, const motion::PixelRoi& roi, const EttcEstimate& est,
-                            std::string* how) {
+Eigen::Vector3d SharperEttc(motion::ContrastFunction& fn, const EttcEstimate& est, std::string* how,
+                            std::optional<double>* contrast) {
   if (!est.ok || !est.registration.ok || est.a == est.a_linear) return est.a;
-  motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi, {});
   const double linear = fn.Evaluate(est.a_linear.data()), registered = fn.Evaluate(est.a.data());
   *how = linear > registered ? "kept the linear estimate (sharper)" : "applied";
+  *contrast = std::max(linear, registered);
   return linear > registered ? est.a_linear : est.a;
+}
+
+bool DefaultContrast(const motion::ContrastOptions& o) {
+  const motion::ContrastOptions d;
+  return o.objective == d.objective && o.normalized == d.normalized && o.sigma_px == d.sigma_px;
 }
 
 }  // namespace
@@ -160,13 +165,34 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
   e.n_events = w.size();
   const auto start = std::chrono::steady_clock::now();
   bool ok = false;
+  // The time-variant affine contrast of the window in single precision, made once when
+  // first needed: ettc's choice of estimate and the reported IWE contrast share it (a
+  // whole-sensor function costs an event sort and image buffers, and each double
+  // evaluation twice a float one). `known` is its value at e.a when already evaluated.
+  std::optional<motion::ContrastFunction> tv_fn;
+  const auto tv = [&]() -> motion::ContrastFunction& {
+    motion::ContrastOptions o;
+    o.single_precision = true;
+    if (!tv_fn) tv_fn.emplace(w, motion::WarpModel{motion::WarpKind::kTimeVariantAffine}, roi, o);
+    return *tv_fn;
+  };
+  std::optional<double> known;
+  // The IWE contrast of a time-variant affine CMax result with the default options,
+  // from its own (double) function.
+  std::optional<double> cmax_iwe;
   // The grid is used with --grid, or always when `use_grid` says so.
   const auto cmax = [&](motion::WarpModel model, const double* theta0, std::vector<std::vector<double>> grid,
                         bool use_grid = false) {
     motion::ContrastFunction fn(w, model, roi, opt_.cmax.contrast);
     motion::CmaxOptions co = opt_.cmax;
     if (opt_.cmax_grid || use_grid) co.grid = std::move(grid);
-    return motion::MaximizeContrast(fn, theta0, co);
+    const auto r = motion::MaximizeContrast(fn, theta0, co);
+    if (model.kind == motion::WarpKind::kTimeVariantAffine && DefaultContrast(opt_.cmax.contrast)) {
+      const double zero[motion::kMaxWarpParams] = {0, 0, 0, 0, 0, 0};
+      const double identity = fn.Evaluate(zero);
+      cmax_iwe = identity > 0 ? r.contrast / identity : r.contrast;
+    }
+    return r;
   };
   const double zero[motion::kMaxWarpParams] = {0, 0, 0, 0, 0, 0};
   // A CMax result that never left its start is no estimate: the start's zero
@@ -179,7 +205,7 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
   switch (opt_.method) {
     case TtcMethod::kEttc: {
       const EttcEstimate est = EstimateEttc(w, roi, opt_.ettc);
-      e.a = SharperEttc(w, roi, est, &e.registration);
+      e.a = SharperEttc(tv(), est, &e.registration, &known);
       ok = est.ok;
       e.reason = est.reason;
       e.normal_flow = est.normal_flow;
@@ -192,7 +218,8 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
       const bool linear = est.ok;
       e.init = linear ? "linear" : "grid";
       e.normal_flow = est.normal_flow;
-      const Eigen::Vector3d start = SharperEttc(w, roi, est, &e.registration);
+      std::optional<double> start_contrast;  // of the start, not of CMax's result
+      const Eigen::Vector3d start = linear ? SharperEttc(tv(), est, &e.registration, &start_contrast) : est.a;
       const auto r = linear ? cmax({motion::WarpKind::kTimeVariantAffine}, start.data(), {})
                             : cmax({motion::WarpKind::kTimeVariantAffine}, zero, {{}, {}, DivergenceGrid()}, true);
       e.a = Eigen::Vector3d(r.theta[0], r.theta[1], r.theta[2]);
@@ -229,11 +256,13 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
   e.runtime_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   e.valid = ok && e.a.allFinite();
   if (ok && !e.a.allFinite()) e.reason = "the estimate is not a finite number";
-  if (e.valid) {
-    motion::ContrastOptions co;
-    co.normalized = true;
-    motion::ContrastFunction fn(w, {motion::WarpKind::kTimeVariantAffine}, roi, co);
-    e.iwe_contrast = fn.Evaluate(e.a.data());
+  if (e.valid && cmax_iwe) {
+    e.iwe_contrast = *cmax_iwe;
+  } else if (e.valid) {
+    // The variance at e.a over the identity warp's (1 where that is not positive).
+    const double value = known ? *known : tv().Evaluate(e.a.data());
+    const double identity = tv().Evaluate(zero);
+    e.iwe_contrast = identity > 0 ? value / identity : value;
   }
   e.ttc_s = e.a.z() > 0 ? 1.0 / e.a.z() : std::numeric_limits<double>::infinity();
   return e;

@@ -156,7 +156,7 @@ const Batch& TheBatch() {
     sim::ScenarioParams p;
     p.seed = 1;
     p.duration_s = 1.0;
-    p.options = {{"divergence_start", "0.055"}, {"divergence_end", "0.055"}};
+    p.options = {{"divergence_start", "0.065"}, {"divergence_end", "0.065"}};
     if (!sim::GenerateOnce(*sim::FindScenario("ventral-landing"), p, dir, Progress()).ok()) std::abort();
     io::OpenOptions o;
     o.use_cache = false;

@@ -47,6 +47,27 @@ TEST(Contrast, BlurKeepsTheMassOfInteriorEvents) {
   EXPECT_NEAR(cv::sum(fn.Iwe(th))[0], 3000.0, 1e-6);
 }
 
+TEST(Contrast, SinglePrecisionGivesTheDoubleValues) {
+  const double th[3] = {0.1, -0.05, 0.4};
+  const WindowEvents w = test::SpotWindow({WarpKind::kTimeVariantAffine}, th, kFrame, kRoi, 3000, 20, 0.2, 3);
+  for (Objective o : {Objective::kVariance, Objective::kMeanSquare, Objective::kGradientMagnitude}) {
+    ContrastOptions opt;
+    opt.objective = o;
+    ContrastFunction d(w, {WarpKind::kTimeVariantAffine}, kRoi, opt);
+    opt.single_precision = true;
+    ContrastFunction f(w, {WarpKind::kTimeVariantAffine}, kRoi, opt);
+    for (double scale : {0.0, 0.5, 1.0}) {
+      const double t[3] = {th[0] * scale, th[1] * scale, th[2] * scale};
+      const double vd = d.Evaluate(t), vf = f.Evaluate(t);
+      EXPECT_GT(vd, 0) << ObjectiveName(o);
+      EXPECT_NEAR(vf / vd, 1.0, 1e-5) << ObjectiveName(o) << " at " << scale;
+    }
+    const cv::Mat iwe = f.Iwe(th);
+    EXPECT_EQ(iwe.type(), CV_64F);
+    EXPECT_NEAR(cv::norm(iwe, d.Iwe(th), cv::NORM_INF), 0.0, 1e-5);
+  }
+}
+
 TEST(Contrast, TrueWarpMaximisesEveryObjective) {
   const double th[3] = {0.1, -0.05, 0.4};
   const WindowEvents w = test::SpotWindow({WarpKind::kTimeVariantAffine}, th, kFrame, kRoi, 5000, 30, 0.2, 4);
