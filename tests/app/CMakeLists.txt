@@ -38,3 +38,6 @@ vtk_module_autoinit(TARGETS app_cache_dialog_test MODULES ${VTK_LIBRARIES})
 
 saccade_add_test(app_live_test GUI SOURCES live_test.cpp LIBS saccade_app)
 vtk_module_autoinit(TARGETS app_live_test MODULES ${VTK_LIBRARIES})
+# Both measure the event loop's gaps while work runs behind it: on a 2-core machine a
+# concurrent test takes the core the worker needs, so they run alone.
+set_tests_properties(app_live_test app_responsiveness_test PROPERTIES RUN_SERIAL TRUE)
