@@ -116,6 +116,7 @@ saccade_add_library(saccade_engine
     ttc/ttc_batches.cpp
     ttc/ttc_inputs.cpp
     ttc/ettc.cpp
+    ttc/scale_search.cpp
     ttc/rgb_ttc.cpp
     ttc/ttc_runner.cpp
     detect/box_transfer.cpp

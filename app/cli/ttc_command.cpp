@@ -42,6 +42,7 @@ void PutEstimate(const ttc::TtcEstimate& e, nlohmann::json* j) {
   if (!e.init.empty()) (*j)["init"] = e.init;
   if (!e.normal_flow.empty()) (*j)["normal_flow"] = e.normal_flow;
   if (!e.registration.empty()) (*j)["registration"] = e.registration;
+  if (!std::isnan(e.scale)) (*j)["scale"] = e.scale;
   (*j)["n_events"] = e.n_events;
   (*j)["runtime_ms"] = e.runtime_ms;
 }
@@ -131,6 +132,9 @@ class TtcCommand final : public Command {
                      "ettc plane fits: events within the time the edge needs to cross this many pixels")
         ->capture_default_str();
     sub_->add_flag("--no-registration", no_registration_, "ettc: the linear estimate alone, without the LTS registration");
+    sub_->add_flag("--no-scale-search", no_scale_search_,
+                   "ettc: keep the normal flows' magnitude (default: where the median normal flow moves under 12 px "
+                   "over the window, the scale of the estimate in [0.5, 1.3] that warps the events sharpest)");
     sub_->add_option("--consensus-px", opt_.ettc.consensus.inlier_px,
                      "ettc --flow consensus: an event lies on a plane within this many pixels of its edge")
         ->capture_default_str()
@@ -175,6 +179,7 @@ class TtcCommand final : public Command {
     if (opt_.box_shrink < 0 || opt_.box_shrink >= 0.5 || opt_.inner_fraction < 0 || opt_.inner_fraction >= 0.5)
       return Fail(Status::InvalidArgument("--shrink and --inner must be in [0, 0.5)"));
     if (no_registration_) opt_.ettc.refine = false;
+    if (no_scale_search_) opt_.ettc.scale_search.iterations = 0;
     cv::setNumThreads(1);  // per-estimate runtimes are single-core figures
 
     auto rec = OpenInput(in_, input_, ctx_.err);
@@ -346,7 +351,7 @@ class TtcCommand final : public Command {
   ttc::TtcEstimate estimates_of_single_;
   int64_t track_ = -1;
   std::optional<int64_t> window_us_, from_us_, to_us_;
-  bool single_ = false, json_ = false, no_registration_ = false;
+  bool single_ = false, json_ = false, no_registration_ = false, no_scale_search_ = false;
   ttc::TtcRunOptions opt_;
   InputArgs input_;
 };

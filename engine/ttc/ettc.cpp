@@ -256,6 +256,8 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
   const motion::PixelFrame& fr = ev.frame;
   std::vector<FlowRow> rows;
   rows.reserve(picked.size());
+  std::vector<double> displacement;  // px over the window
+  displacement.reserve(picked.size());
   out.contour.reserve(picked.size());
   for (const auto& [u, v] : picked) {
     const double x = (u + roi.x0 - fr.cx) / fr.fx, y = (v + roi.y0 - fr.cy) / fr.fy;
@@ -277,11 +279,13 @@ EttcEstimate EstimateEttc(const motion::WindowEvents& ev, const motion::PixelRoi
       t_point = f->t;
     }
     out.contour.push_back({x, y, -t_point});
+    if (const double g = std::hypot(a, b); g > 0) displacement.push_back(ev.span_s / g);
     const double ga = a * fr.fx, gb = b * fr.fy;  // time gradient in normalised coordinates
     const double g2 = ga * ga + gb * gb;
     rows.push_back({x, y, -t_point, ga / g2, gb / g2});
   }
   out.flows = static_cast<int>(rows.size());
+  if (!displacement.empty()) out.flow_px = Median(&displacement);
   out.linear = SolveLinear(rows, opt.linear_iterations, opt.min_points);
   out.linear_ok = out.linear.ok;
   out.a_linear = out.linear.a;

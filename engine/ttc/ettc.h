@@ -17,6 +17,7 @@
 #include "engine/motion/normal_flow.h"
 #include "engine/motion/window_events.h"
 #include "engine/repr/linear_time_surface.h"
+#include "engine/ttc/scale_search.h"
 
 namespace saccade::ttc {
 
@@ -97,6 +98,9 @@ struct EttcOptions {
   int linear_iterations = 6;
   bool refine = true;                   // registration after the linear solve
   RegistrationOptions registration;
+  // The estimate's magnitude taken from the events' sharpness (scale_search.h):
+  // normal flows of slowly moving, sparse edges come out too fast.
+  ScaleSearchOptions scale_search;
   unsigned seed = 1;
 };
 
@@ -109,6 +113,7 @@ struct EttcEstimate {
   int flows = 0;    // normal flows fitted
   const char* normal_flow = "";  // which fit gave them: "band", "consensus" or "lts"
   double recrossed = 0;          // the window's share of re-crossed pixels (plane fits)
+  double flow_px = 0;            // median normal-flow displacement over the window, px
   LinearSolve linear;
   Registration registration;
   std::vector<ContourPoint> contour;  // the sampled points (for display and for CMax)

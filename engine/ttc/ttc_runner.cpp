@@ -152,6 +152,22 @@ Eigen::Vector3d SharperEttc(motion::ContrastFunction& fn, const EttcEstimate& es
   return linear > registered ? est.a_linear : est.a;
 }
 
+// ettc's motion: the sharper of the linear and the registered estimate, then its
+// magnitude from the sharpest warp along it (scale_search.h), both judged by the
+// cheap unblurred sharpness (a whole-sensor batch: a tenth of a blurred variance).
+Eigen::Vector3d SharpestEttc(const motion::WindowEvents& w, const motion::PixelRoi& roi, const EttcEstimate& est,
+                             const ScaleSearchOptions& o, std::string* how, double* scale) {
+  TvAffineSharpness sharpness(w, roi, o.max_events);
+  Eigen::Vector3d a = est.a;
+  if (est.registration.ok && est.a != est.a_linear) {
+    const bool linear = sharpness(est.a_linear) > sharpness(est.a);
+    *how = linear ? "kept the linear estimate (sharper)" : "applied";
+    if (linear) a = est.a_linear;
+  }
+  *scale = SharpestScale(sharpness, a, o).scale;
+  return *scale * a;
+}
+
 bool DefaultContrast(const motion::ContrastOptions& o) {
   const motion::ContrastOptions d;
   return o.objective == d.objective && o.normalized == d.normalized && o.sigma_px == d.sigma_px;
@@ -205,7 +221,13 @@ std::optional<TtcEstimate> TtcRunner::Estimate(const motion::WindowEvents& w, co
   switch (opt_.method) {
     case TtcMethod::kEttc: {
       const EttcEstimate est = EstimateEttc(w, roi, opt_.ettc);
-      e.a = SharperEttc(tv(), est, &e.registration, &known);
+      // Normal flows that move only a few pixels over the window come out too fast:
+      // there the magnitude is searched.
+      const ScaleSearchOptions& so = opt_.ettc.scale_search;
+      if (est.ok && so.iterations > 0 && est.flow_px < so.max_flow_px)
+        e.a = SharpestEttc(w, roi, est, so, &e.registration, &e.scale);
+      else
+        e.a = SharperEttc(tv(), est, &e.registration, &known);
       ok = est.ok;
       e.reason = est.reason;
       e.normal_flow = est.normal_flow;

@@ -21,7 +21,7 @@
 namespace saccade::ttc {
 
 enum class TtcMethod {
-  kEttc,          // paper 000: LTS, normal flow, linear solve, LTS registration
+  kEttc,          // paper 000: LTS, normal flow, linear solve, LTS registration; magnitude by sharpness
   kEttcCmax,      // paper 000's "Our Init + CMax": ettc, then CMax with the time-variant affine model
   kCmaxAffine,    // CMax, constant affine flow (6 parameters) from zero; divergence = trace / 2
   kCmaxTvAffine,  // CMax, time-variant affine model from zero
@@ -76,6 +76,7 @@ struct TtcEstimate {
   std::string init;            // ettc-cmax: where CMax started, "linear" (ettc's estimate) or "grid"
   std::string normal_flow;     // ettc, ettc-cmax: the normal-flow fit used ("band", "consensus" or "lts")
   std::string registration;    // ettc, ettc-cmax: "applied", or "kept the linear estimate (sharper)" (empty: not run)
+  double scale = std::numeric_limits<double>::quiet_NaN();  // ettc: the factor the sharpness search applied (NaN: not run)
 };
 
 // CSV header and row: t_us,ttc_s,a_x,a_y,a_z,iwe_contrast,n_events,runtime_ms,valid,fallback_ttc_s,reason.

@@ -196,6 +196,31 @@ TEST(TtcCli, SingleWithoutABoxTakesTheWholeSensor) {
   EXPECT_TRUE(reg == "applied" || reg == "kept the linear estimate (sharper)") << j.dump();
 }
 
+TEST(TtcCli, SlowEdgesHaveTheirMagnitudeSearched) {
+  const std::string dir = test::ScratchDir("ttc_cli");
+  test::LoomingScene sc;
+  sc.frame = {400, 400, 159.5, 119.5};
+  sc.a_z = 0.1;  // edges 150 px from the centre move 7.5 px over the window
+  sc.rings = 16;
+  sc.span_s = 0.5;
+  sc.t_ref_us = 500000;
+  const std::string rec = WriteRecording(test::LoomingEvents(sc), dir + "/slow_looming.csv");
+  const std::vector<std::string> args = {"ttc", rec, "--single", "--json", "--size", "320x240", "--cache-dir",
+                                         dir + "/cache"};
+  const auto j = RunJson(args);
+  ASSERT_FALSE(j.contains("error")) << j.dump();
+  ASSERT_TRUE(j.contains("scale")) << j.dump();
+  EXPECT_GE(j["scale"].get<double>(), 0.5);
+  EXPECT_LE(j["scale"].get<double>(), 1.3);
+  EXPECT_NEAR(j["divergence"].get<double>(), 0.1, 0.01);
+  std::vector<std::string> off = args;
+  off.push_back("--no-scale-search");
+  const auto k = RunJson(off);
+  ASSERT_FALSE(k.contains("error")) << k.dump();
+  EXPECT_FALSE(k.contains("scale")) << k.dump();
+  EXPECT_TRUE(k["valid"].get<bool>());
+}
+
 TEST(TtcCli, BatchesAreScoredAgainstTheGroundTruthDivergence) {
   const std::string dir = test::ScratchDir("ttc_cli");
   const std::string rec = LoomingRecording(dir);
