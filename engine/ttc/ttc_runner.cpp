@@ -154,7 +154,7 @@ Eigen::Vector3d SharperEttc(motion::ContrastFunction& fn, const EttcEstimate& es
 
 // ettc's motion: the sharper of the linear and the registered estimate, then its
 // magnitude from the sharpest warp along it (scale_search.h), both judged by the
-// cheap unblurred sharpness (a whole-sensor batch: a tenth of a blurred variance).
+// cheap unblurred sharpness (a whole-sensor batch: an eighth of a blurred variance).
 Eigen::Vector3d SharpestEttc(const motion::WindowEvents& w, const motion::PixelRoi& roi, const EttcEstimate& est,
                              const ScaleSearchOptions& o, std::string* how, double* scale) {
   TvAffineSharpness sharpness(w, roi, o.max_events);
