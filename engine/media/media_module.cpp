@@ -5,7 +5,9 @@
 #include <opencv2/videoio.hpp>
 
 #include <exception>
+#include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "engine/media/module_api.h"
@@ -24,10 +26,25 @@ bool ReadImage(const char* path, int mode, cv::Mat* out) {
   return !out->empty();
 }
 
+// Why imwrite returned false. An extension without a writer throws instead, so a
+// false is the file system's: a missing folder, a full disk, no permission.
+std::string WriteFailure(const char* path, const cv::Mat& image) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return "its folder " + dir.string() + " does not exist";
+  const fs::space_info space = fs::space(dir, ec);
+  const double bytes = static_cast<double>(image.total() * image.elemSize());
+  if (!ec && static_cast<double>(space.available) < bytes)
+    return "the disk is full (" + std::to_string(space.available) + " bytes free for an image of " +
+           std::to_string(static_cast<long long>(bytes)) + " bytes)";
+  return "OpenCV could not write it (is the folder writable, the disk not full?)";
+}
+
 bool WriteImage(const char* path, const cv::Mat& image, const int* params, size_t n, std::string* error) {
   try {
     if (cv::imwrite(path, image, std::vector<int>(params, params + n))) return true;
-    *error = "OpenCV could not write it (unknown extension or unsupported image type)";
+    *error = WriteFailure(path, image);
   } catch (const std::exception& e) {
     *error = e.what();
   }

@@ -113,6 +113,11 @@ TEST(MediaTest, ImagesGoThroughTheModule) {
   EXPECT_EQ(media::ReadImage(p + ".none").status().code(), StatusCode::kNotFound);
   const Status bad = media::WriteImage(test::ScratchDir("") + "/x.unknownext", img);
   EXPECT_EQ(bad.code(), StatusCode::kIoError);
+  // A failed write says why: here the folder is missing.
+  const std::string missing = test::ScratchDir("") + "/no_such_folder/m.png";
+  const Status nowhere = media::WriteImage(missing, img);
+  EXPECT_EQ(nowhere.code(), StatusCode::kIoError);
+  EXPECT_NE(nowhere.message().find("no_such_folder does not exist"), std::string::npos) << nowhere.message();
 }
 
 }  // namespace
