@@ -8,26 +8,13 @@ namespace saccade::ttc {
 TvAffineSharpness::TvAffineSharpness(const motion::WindowEvents& ev, const motion::PixelRoi& roi, size_t max_events)
     : w_(roi.width()), h_(roi.height()), fx_(ev.frame.fx), fy_(ev.frame.fy) {
   const motion::PixelFrame& f = ev.frame;
-  const size_t stride = std::max<size_t>(1, (ev.size() + std::max<size_t>(1, max_events) - 1) / std::max<size_t>(1, max_events));
+  const size_t cap = std::max<size_t>(1, max_events);
+  const size_t stride = std::max<size_t>(1, (ev.size() + cap - 1) / cap);
   const size_t n = (ev.size() + stride - 1) / stride;
-  // The events by image row (a counting sort): the votes then sweep the image once.
-  std::vector<uint32_t> start(static_cast<size_t>(std::max(0, h_)) + 2, 0), order(n);
-  std::vector<uint32_t> row(n);
-  for (size_t i = 0; i < n; ++i) {
-    const double v = f.fy * ev.y[i * stride] + f.cy - roi.y0;
-    row[i] = static_cast<uint32_t>(std::clamp(std::floor(v) + 1, 0.0, static_cast<double>(h_ + 1)));
-    ++start[row[i]];
-  }
-  uint32_t acc = 0;
-  for (uint32_t& c : start) {
-    const uint32_t here = c;
-    c = acc;
-    acc += here;
-  }
-  for (size_t i = 0; i < n; ++i) order[start[row[i]]++] = static_cast<uint32_t>(i * stride);
+  // Windows come sorted by image row (motion::SortByRow), so the votes sweep the image once.
   u_.resize(n), v_.resize(n), px_.resize(n), py_.resize(n), dt_.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    const size_t k = order[i];
+    const size_t k = i * stride;
     px_[i] = static_cast<float>(f.fx * ev.x[k]), py_[i] = static_cast<float>(f.fy * ev.y[k]);
     u_[i] = static_cast<float>(px_[i] + f.cx - roi.x0), v_[i] = static_cast<float>(py_[i] + f.cy - roi.y0);
     dt_[i] = ev.dt[k];
@@ -92,9 +79,10 @@ double TvAffineSharpness::operator()(const Eigen::Vector3d& a) {
   return ((sq[0] + sq[1]) + (sq[2] + sq[3])) / pixels - mean * mean;
 }
 
-ScaleSearch SharpestScale(TvAffineSharpness& f, const Eigen::Vector3d& a, const ScaleSearchOptions& o) {
+ScaleSearch SharpestScale(TvAffineSharpness& f, const Eigen::Vector3d& a, const ScaleSearchOptions& o,
+                          std::optional<double> start) {
   ScaleSearch out;
-  out.start = out.sharpness = f(a);
+  out.start = out.sharpness = start ? *start : f(a);
   if (o.iterations <= 0 || !(o.max_scale > o.min_scale) || f.events() == 0) return out;
   const auto at = [&](double s) {
     const double value = f(s * a);

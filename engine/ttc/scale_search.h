@@ -12,6 +12,7 @@
 // sharpest.
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "engine/motion/window_events.h"
@@ -33,7 +34,7 @@ class TvAffineSharpness {
  private:
   int w_, h_;
   double fx_, fy_;
-  // Per event (by image row): its ROI position, its offset from the principal point
+  // Per event (in the window's order: by image row): its ROI position, its offset from the principal point
   // and its dt.
   std::vector<float> u_, v_, px_, py_, dt_;
   std::vector<float> ax_, ay_;
@@ -61,6 +62,8 @@ struct ScaleSearch {
   double start = 0;      // the estimate's own (scale 1)
 };
 
-ScaleSearch SharpestScale(TvAffineSharpness& sharpness, const Eigen::Vector3d& a, const ScaleSearchOptions& options = {});
+// `start`: f(a), when the caller has it already.
+ScaleSearch SharpestScale(TvAffineSharpness& sharpness, const Eigen::Vector3d& a, const ScaleSearchOptions& options = {},
+                          std::optional<double> start = std::nullopt);
 
 }  // namespace saccade::ttc

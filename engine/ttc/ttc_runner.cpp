@@ -159,12 +159,14 @@ Eigen::Vector3d SharpestEttc(const motion::WindowEvents& w, const motion::PixelR
                              const ScaleSearchOptions& o, std::string* how, double* scale) {
   TvAffineSharpness sharpness(w, roi, o.max_events);
   Eigen::Vector3d a = est.a;
+  std::optional<double> value;  // sharpness(a), once known
   if (est.registration.ok && est.a != est.a_linear) {
-    const bool linear = sharpness(est.a_linear) > sharpness(est.a);
-    *how = linear ? "kept the linear estimate (sharper)" : "applied";
-    if (linear) a = est.a_linear;
+    const double linear = sharpness(est.a_linear), registered = sharpness(est.a);
+    *how = linear > registered ? "kept the linear estimate (sharper)" : "applied";
+    if (linear > registered) a = est.a_linear;
+    value = std::max(linear, registered);
   }
-  *scale = SharpestScale(sharpness, a, o).scale;
+  *scale = SharpestScale(sharpness, a, o, value).scale;
   return *scale * a;
 }
 

@@ -32,6 +32,17 @@ cached_json() {
   cat "$dir/$key.json"
 }
 
+# rig_calibrations: RIG_RUNS[0..2], the JSON of `calibrate event-rgb` on calibration-rig seeds 1-3
+# (20 poses, 640x480 events, 1440x1080 RGB), made once for the tables that share them.
+rig_calibrations() {
+  RIG_RUNS=()
+  local s
+  for s in 1 2 3; do
+    sequence "rig$s" calibration-rig --seed "$s"
+    RIG_RUNS+=("$(cached_json "calibrate-rig$s" calibrate event-rgb --session "$OUT/rig$s/session.saccade" --json)")
+  done
+}
+
 # The drone-obstacle scenes of the obstacle tables: folder|label|demo options (seed 1, 2 s).
 # shellcheck disable=SC2034
 DRONE_SCENES=("do-ball|ball, hovering|" "do-ball-moving|ball, moving drone|--option moving=true"

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "engine/core/event_span.h"
+
 namespace saccade::test {
 
 void InverseWarp(const motion::WarpModel& m, const double* th, double qx, double qy, double dt, double* px,
@@ -124,6 +126,12 @@ std::vector<Event> LoomingEvents(const LoomingScene& sc) {
   }
   std::stable_sort(out.begin(), out.end(), [](const Event& x, const Event& y) { return x.t_us < y.t_us; });
   return out;
+}
+
+motion::WindowEvents LoomingWindow(const LoomingScene& sc) {
+  const std::vector<Event> events = LoomingEvents(sc);
+  const motion::Undistorter und(320, 240, sc.frame);
+  return motion::MakeWindow(EventSpan(events.data(), events.size()), und, sc.t_ref_us);
 }
 
 }  // namespace saccade::test

@@ -38,5 +38,7 @@ struct LoomingScene {
   unsigned seed = 1;
 };
 std::vector<Event> LoomingEvents(const LoomingScene& scene);
+// Its events as the estimators take them: a 320x240 window referenced to t_ref_us.
+motion::WindowEvents LoomingWindow(const LoomingScene& scene);
 
 }  // namespace saccade::test

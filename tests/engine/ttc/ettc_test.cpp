@@ -70,9 +70,7 @@ TEST(EttcLinear, TooFewRowsFail) {
 TEST(EttcRegistration, GradientMatchesFiniteDifferences) {
   test::LoomingScene sc;
   sc.a_z = 0.8;
-  const auto events = test::LoomingEvents(sc);
-  const motion::Undistorter und(320, 240, sc.frame);
-  const motion::WindowEvents w = motion::MakeWindow(EventSpan(events.data(), events.size()), und, sc.t_ref_us);
+  const motion::WindowEvents w = test::LoomingWindow(sc);
   const EttcEstimate est = EstimateEttc(w, sc.roi);
   ASSERT_GT(est.contour.size(), 100u);
   const repr::LinearTimeSurface lts = repr::BuildLinearTimeSurface(w, sc.roi);
@@ -101,9 +99,7 @@ TEST_P(EttcLooming, FullEstimateRecoversTtc) {
   sc.a_x = c.a_x;
   sc.a_y = c.a_y;
   sc.a_z = c.a_z;
-  const auto events = test::LoomingEvents(sc);
-  const motion::Undistorter und(320, 240, sc.frame);
-  const motion::WindowEvents w = motion::MakeWindow(EventSpan(events.data(), events.size()), und, sc.t_ref_us);
+  const motion::WindowEvents w = test::LoomingWindow(sc);
   const EttcEstimate est = EstimateEttc(w, sc.roi);
   ASSERT_TRUE(est.linear_ok) << "points " << est.points << " flows " << est.flows;
   EXPECT_GT(est.flows, 400);

@@ -49,9 +49,7 @@ TEST(TvAffineSharpness, EventsLeavingTheRoiAreNotCounted) {
 TEST(SharpestScale, FindsTheTrueMagnitudeOfAnOverstatedExpansion) {
   test::LoomingScene sc;
   sc.a_x = 0.02, sc.a_y = -0.01, sc.a_z = 0.8;
-  const auto events = test::LoomingEvents(sc);
-  const motion::Undistorter und(320, 240, sc.frame);
-  const motion::WindowEvents w = motion::MakeWindow(EventSpan(events.data(), events.size()), und, sc.t_ref_us);
+  const motion::WindowEvents w = test::LoomingWindow(sc);
   const Eigen::Vector3d truth(sc.a_x, sc.a_y, sc.a_z);
   for (double overstated : {1.3, 1.0, 0.85}) {
     TvAffineSharpness s(w, sc.roi);
@@ -79,9 +77,7 @@ TEST(SharpestScale, KeepsTheEstimateWhenNothingIsSharper) {
 TEST(SharpestScale, AMaximumAgainstTheBracketsEdgeIsNotApplied) {
   test::LoomingScene sc;
   sc.a_z = 0.8;
-  const auto events = test::LoomingEvents(sc);
-  const motion::Undistorter und(320, 240, sc.frame);
-  const motion::WindowEvents w = motion::MakeWindow(EventSpan(events.data(), events.size()), und, sc.t_ref_us);
+  const motion::WindowEvents w = test::LoomingWindow(sc);
   // An estimate 2.5x the truth: the true scale 0.4 lies below the bracket [0.5, 1.3].
   TvAffineSharpness s(w, sc.roi);
   const ScaleSearch r = SharpestScale(s, {0, 0, 2.0});
