@@ -97,6 +97,7 @@ saccade_add_library(saccade_engine
     session/sequence.cpp
     session/session_file.cpp
     sim/event_simulator.cpp
+    sim/event_simulator_tiles.cpp
     sim/generate.cpp
     sim/motion.cpp
     sim/scenario.cpp

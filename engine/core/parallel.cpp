@@ -33,11 +33,18 @@ class Pool {
   // `chunk` items in turn until none is left (for work of uneven cost).
   void run(size_t n, size_t chunk, const std::function<void(size_t, size_t)>& fn) {
     if (n == 0) return;
-    if (threads_ == 1 || n < 2) {
+    if (threads_ == 1 || n < 2 || (chunk > 0 && n <= chunk)) {  // one block or one chunk: no hand-off
       fn(0, n);
       return;
     }
-    std::unique_lock<std::mutex> call(call_m_);  // one ParallelFor at a time
+    std::unique_lock<std::mutex> call(call_m_, std::defer_lock);  // the pool serves one call at a time
+    if (chunk > 0 && !call.try_lock()) {
+      // Chunks go to whichever thread is free, so a second caller works through
+      // its own on its thread rather than wait for the pool.
+      for (size_t b = 0; b < n; b += chunk) fn(b, std::min(n, b + chunk));
+      return;
+    }
+    if (!call.owns_lock()) call.lock();
     {
       std::lock_guard<std::mutex> lock(m_);
       fn_ = &fn;

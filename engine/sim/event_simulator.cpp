@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "engine/core/parallel.h"
+#include "engine/sim/event_pixels.h"
 
 namespace saccade::sim {
 
@@ -27,7 +28,9 @@ const OptionFields<EventSimOptions>& EventSimOptions::Fields() {
           .add("log_eps", &EventSimOptions::log_eps, "", "offset inside the log", 1e-6, 1)
           .add("adaptive_lambda", &EventSimOptions::adaptive_lambda, "", "target change per step / threshold", 0.05, 10)
           .add("min_step_us", &EventSimOptions::min_step_us, "us", "smallest render step", 1, 1e6)
-          .add("max_step_us", &EventSimOptions::max_step_us, "us", "largest render step", 1, 1e7);
+          .add("max_step_us", &EventSimOptions::max_step_us, "us", "largest render step", 1, 1e7)
+          .add("tile_px", &EventSimOptions::tile_px, "pixels", "tile side for per-tile render steps (0: whole frame)", 0, 4096)
+          .add("tile_max_step_us", &EventSimOptions::tile_max_step_us, "us", "longest a tile goes without a render", 1, 1e7);
   return f;
 }
 
@@ -55,13 +58,7 @@ void EventSimulator::to_log(const cv::Mat& lum, cv::Mat* out, const cv::Mat* pre
     for (size_t y = r0; y < r1; ++y) {
       const float* s = lum.ptr<float>(static_cast<int>(y));
       float* d = out->ptr<float>(static_cast<int>(y));
-      // Runs of one value (the sky) take one log.
-      float arg = std::numeric_limits<float>::quiet_NaN(), log_arg = 0;
-      for (int x = 0; x < lum.cols; ++x) {
-        const float a = eps + std::max(0.0f, s[x]);
-        if (a != arg) arg = a, log_arg = std::log(a);
-        d[x] = log_arg;
-      }
+      LogSpan(s, d, lum.cols, eps);
       if (!prev) continue;
       const float* p = prev->ptr<float>(static_cast<int>(y));
       float mx = 0;
@@ -118,9 +115,80 @@ void CrossingPixels(const float* __restrict l, const float* __restrict ref, cons
 
 }  // namespace
 
+void SortEvents(std::vector<Event>* events) {
+  // A total order, so the output does not depend on how rows were split.
+  std::sort(events->begin(), events->end(), [](const Event& l, const Event& m) {
+    if (l.t_us != m.t_us) return l.t_us < m.t_us;
+    if (l.y != m.y) return l.y < m.y;
+    if (l.x != m.x) return l.x < m.x;
+    return l.polarity < m.polarity;
+  });
+}
+
+void LogSpan(const float* s, float* d, int n, float eps) {
+  // Runs of one value (the sky) take one log.
+  float arg = std::numeric_limits<float>::quiet_NaN(), log_arg = 0;
+  for (int x = 0; x < n; ++x) {
+    const float a = eps + std::max(0.0f, s[x]);
+    if (a != arg) arg = a, log_arg = std::log(a);
+    d[x] = log_arg;
+  }
+}
+
+void SpanEvents(const StepSpan& s, uint8_t* crossing, std::vector<Event>* out) {
+  const float* a = s.a;
+  const float* b = s.b;
+  float* ref = s.ref;
+  const float* cp = s.c_pos;
+  const float* cn = s.c_neg;
+  int64_t* last = s.last_us;
+  // The pixels that cross a threshold, found by a loop the compiler vectorises.
+  CrossingPixels(b + s.x0, ref + s.x0, cp + s.x0, cn + s.x0, s.x1 - s.x0, crossing + s.x0);
+  for (int x = s.x0; x < s.x1; ++x) {
+    if (x + 8 <= s.x1 && (x & 7) == 0) {  // most pixels cross nothing: eight flags at a time
+      uint64_t eight;
+      std::memcpy(&eight, &crossing[static_cast<size_t>(x)], sizeof eight);
+      if (!eight) {
+        x += 7;
+        continue;
+      }
+    }
+    if (!crossing[static_cast<size_t>(x)]) continue;
+    const float l0 = a[x], l1 = b[x];
+    float r = ref[x];
+    const float dl = l1 - l0;
+    while (true) {
+      float level;
+      int8_t p;
+      if (l1 >= r + cp[x]) {
+        level = r + cp[x];
+        p = 1;
+      } else if (l1 <= r - cn[x]) {
+        level = r - cn[x];
+        p = 0;
+      } else {
+        break;
+      }
+      // Linear interpolation of the crossing time inside the step.
+      double frac = std::abs(dl) > 1e-12 ? (level - l0) / dl : 1.0;
+      frac = std::clamp(frac, 0.0, 1.0);
+      const int64_t te = s.t_us0 + static_cast<int64_t>(std::floor(frac * (s.t_us1 - s.t_us0)));
+      r = level;
+      if (te - last[x] >= s.refractory_us) {
+        out->emplace_back(te, static_cast<uint16_t>(x), static_cast<uint16_t>(s.y), p);
+        last[x] = te;
+      }
+    }
+    ref[x] = r;
+  }
+}
+
 Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, io::DecodeSink* sink,
                            const Progress& progress) {
   SACCADE_RETURN_IF_ERROR(o_.Check());
+  if (o_.tile_px > 0)
+    return run_tiles([&render](double t, const TileMask&, cv::Mat* lum, cv::Mat*) { render(t, lum); }, t0_s, t1_s,
+                     sink, progress);
   cv::Mat lum, prev_log, next_log;
   render(t0_s, &lum);
   ++renders_;
@@ -176,52 +244,11 @@ Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, 
       for (size_t y = r0; y < r1; ++y) {
         std::vector<Event>& out = row_events[y];
         out.clear();
-        const float* a = prev_log.ptr<float>(static_cast<int>(y));
-        const float* b = next_log.ptr<float>(static_cast<int>(y));
-        float* ref = reference_.ptr<float>(static_cast<int>(y));
-        const float* cp = c_pos_.ptr<float>(static_cast<int>(y));
-        const float* cn = c_neg_.ptr<float>(static_cast<int>(y));
-        int64_t* last = &last_event_us_[y * static_cast<size_t>(width_)];
-        // The pixels that cross a threshold, found by a loop the compiler vectorises.
-        CrossingPixels(b, ref, cp, cn, width_, crossing.data());
-        for (int x = 0; x < width_; ++x) {
-          if (x + 8 <= width_ && (x & 7) == 0) {  // most pixels cross nothing: eight flags at a time
-            uint64_t eight;
-            std::memcpy(&eight, &crossing[static_cast<size_t>(x)], sizeof eight);
-            if (!eight) {
-              x += 7;
-              continue;
-            }
-          }
-          const float l0 = a[x], l1 = b[x];
-          float r = ref[x];
-          if (crossing[static_cast<size_t>(x)]) {
-            const float dl = l1 - l0;
-            while (true) {
-              float level;
-              int8_t p;
-              if (l1 >= r + cp[x]) {
-                level = r + cp[x];
-                p = 1;
-              } else if (l1 <= r - cn[x]) {
-                level = r - cn[x];
-                p = 0;
-              } else {
-                break;
-              }
-              // Linear interpolation of the crossing time inside the step.
-              double frac = std::abs(dl) > 1e-12 ? (level - l0) / dl : 1.0;
-              frac = std::clamp(frac, 0.0, 1.0);
-              const int64_t te = t_us0 + static_cast<int64_t>(std::floor(frac * (t_us1 - t_us0)));
-              r = level;
-              if (te - last[x] >= refractory) {
-                out.emplace_back(te, static_cast<uint16_t>(x), static_cast<uint16_t>(y), p);
-                last[x] = te;
-              }
-            }
-            ref[x] = r;
-          }
-        }
+        const int row = static_cast<int>(y);
+        const StepSpan span{prev_log.ptr<float>(row), next_log.ptr<float>(row), reference_.ptr<float>(row),
+                            c_pos_.ptr<float>(row),   c_neg_.ptr<float>(row),   &last_event_us_[y * static_cast<size_t>(width_)],
+                            row, 0, width_, t_us0, t_us1, refractory};
+        SpanEvents(span, crossing.data(), &out);
       }
     });
     step_events.clear();
@@ -231,13 +258,7 @@ Status EventSimulator::run(const LuminanceFn& render, double t0_s, double t1_s, 
     SACCADE_RETURN_IF_ERROR(wait_pending());
     std::swap(writing, step_events);
     pending = std::async(std::launch::async, [&writing, sink]() -> Status {
-      // A total order, so the output does not depend on how rows were split.
-      std::sort(writing.begin(), writing.end(), [](const Event& l, const Event& m) {
-        if (l.t_us != m.t_us) return l.t_us < m.t_us;
-        if (l.y != m.y) return l.y < m.y;
-        if (l.x != m.x) return l.x < m.x;
-        return l.polarity < m.polarity;
-      });
+      SortEvents(&writing);
       return writing.empty() ? Status::Ok() : sink->on_events(writing.data(), writing.size());
     });
 

@@ -56,17 +56,29 @@ Status WriteEvents(const ScenarioSpec& spec, unsigned seed, const std::string& d
   CountingSink counter(writer->get());
   Renderer renderer(spec.rig.event_camera);
   EventSimulator sim(spec.events, spec.rig.event_camera.width(), spec.rig.event_camera.height(), seed);
-  RenderMemo memo;
-  const LuminanceFn render = [&](double t, cv::Mat* lum) {
+  // Whole-frame renders are kept for reuse; with tiled steps, with their object
+  // ids, which a later render of some tiles reads at the tiles' borders, and outlines.
+  const bool tiled = spec.events.tile_px > 0;
+  RenderMemo memo, memo_ids, memo_outline;
+  cv::Mat ids;
+  const TiledLuminanceFn render = [&](double t, const TileMask& due, cv::Mat* lum, cv::Mat* outline) {
     const RigidTransform pose = EventCameraPose(spec, t);
-    std::vector<double> key = RenderKey(spec.scene, t, pose);
-    if (memo.find(key, lum)) return;
+    const bool whole = due.all();
+    std::vector<double> key;
+    if (whole) {
+      key = RenderKey(spec.scene, t, pose);
+      if (memo.find(key, lum) && (!tiled || (memo_ids.find(key, &ids) && memo_outline.find(key, outline)))) return;
+    }
     RenderTargets out;
     out.luminance = lum;
+    if (tiled) out.object_id = &ids, out.silhouette = outline;
+    out.tiles = whole ? nullptr : &due;
     renderer.render(spec.scene, t, pose, out);
+    if (!whole) return;
+    if (tiled) memo_ids.store(key, ids), memo_outline.store(key, *outline);
     memo.store(std::move(key), *lum);
   };
-  SACCADE_RETURN_IF_ERROR(sim.run(render, -spec.warmup_s, spec.duration_s, &counter, progress));
+  SACCADE_RETURN_IF_ERROR(sim.run_tiles(render, -spec.warmup_s, spec.duration_s, &counter, progress));
   io::SourceInfo info;
   info.path = "events.sxc";
   info.format = "sim";
@@ -80,6 +92,7 @@ Status WriteEvents(const ScenarioSpec& spec, unsigned seed, const std::string& d
   info.metadata["seed"] = std::to_string(seed);
   info.metadata["renders"] = std::to_string(sim.renders());
   info.metadata["renders_reused"] = std::to_string(memo.hits());
+  if (spec.events.tile_px > 0) info.metadata["tile_renders"] = std::to_string(sim.tile_renders());
   info.streams.push_back(io::StreamInfo{"events", "events", counter.count, counter.t_first, counter.t_last});
   io::SourceIdentity id;  // a generated file has no source to follow
   id.decode_key = "generated";

@@ -358,9 +358,13 @@ PlaneNormals::PlaneNormals(const Posed& p)
 
 void RowCast::set_rays(const float* x, const float* y, const float* z, size_t n) {
   resize(n);
-  double* __restrict ox = rx.data();
-  double* __restrict oy = ry.data();
-  double* __restrict oz = rz.data();
+  set_rays_at(0, x, y, z, n);
+}
+
+void RowCast::set_rays_at(size_t offset, const float* x, const float* y, const float* z, size_t n) {
+  double* __restrict ox = rx.data() + offset;
+  double* __restrict oy = ry.data() + offset;
+  double* __restrict oz = rz.data() + offset;
   for (size_t k = 0; k < n; ++k) {
     ox[k] = static_cast<double>(x[k]);
     oy[k] = static_cast<double>(y[k]);

@@ -75,6 +75,8 @@ struct RowCast {
   void resize(size_t n);
   // Sets the rays to (x[k], y[k], z[k]), k < n.
   void set_rays(const float* x, const float* y, const float* z, size_t n);
+  // Sets rays [offset, offset + n) to (x[k], y[k], z[k]); the size stays.
+  void set_rays_at(size_t offset, const float* x, const float* y, const float* z, size_t n);
   void set_ray(size_t k, const Eigen::Vector3d& ray) { rx[k] = ray.x(), ry[k] = ray.y(), rz[k] = ray.z(); }
   // Ray k's whole Hit, as Cast gives it.
   Hit hit(const Scene& scene, const PosedScene& ps, size_t k) const;

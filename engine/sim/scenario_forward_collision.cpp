@@ -40,6 +40,9 @@ class ForwardCollision final : public Scenario {
     const double d0 = v0 * t_brake + v0 * v0 / (2 * decel) + gap;
 
     s.rig.event_camera = CameraWithFov(1280, 720, OptionNumber(p, "hfov_deg", 22));
+    // Tiled event steps: the sky and the far facades are not rendered at the pace of
+    // the road under the car (15 % of the pixels; docs/SIMULATION.md, "Tiled steps").
+    s.events.tile_px = 16;
     s.rig.rgb_camera = CameraWithFov(1920, 1200, 30);
     s.rig.rgb_from_event.translation = Eigen::Vector3d(-0.075, 0, 0);  // the RGB camera sits 7.5 cm to the right
     s.event_camera_motion = BrakeToStop(Pose(Eigen::Vector3d::Zero()), Eigen::Vector3d::UnitZ(), v0, t_brake, decel);

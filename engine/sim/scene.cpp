@@ -84,6 +84,7 @@ struct RowScratch {
   std::vector<RenderSample> samples;
   std::vector<uint8_t> on_edge;
   std::vector<int> edges;
+  std::vector<std::pair<int, int>> spans;  // a row's runs of due pixels, [begin, end)
 };
 
 RowScratch& ThreadRowScratch(int pass) {
@@ -102,31 +103,47 @@ size_t RunEnd(const int64_t* object, size_t k, size_t n) {
   return e;
 }
 
-// The pixels of a row of object ids whose neighbour left, right, above or below sees
-// another object (a neighbour past the image's edge is the pixel itself).
+// The pixels [b, e) of a row of object ids whose neighbour left, right, above or
+// below sees another object (a neighbour past the image's edge is the pixel
+// itself), appended to `edges`.
 void SilhouettePixels(const int16_t* __restrict line, const int16_t* __restrict above,
-                      const int16_t* __restrict below, int w, uint8_t* __restrict flags, std::vector<int>* edges) {
+                      const int16_t* __restrict below, int w, int b, int e, uint8_t* __restrict flags,
+                      std::vector<int>* edges) {
   const auto edge_at = [&](int u) {
     const int16_t id = line[u], left = u > 0 ? line[u - 1] : id, right = u + 1 < w ? line[u + 1] : id;
     return static_cast<uint8_t>((left != id) | (right != id) | (above[u] != id) | (below[u] != id));
   };
-  flags[0] = edge_at(0);
-  for (int u = 1; u + 1 < w; ++u) {  // the same test, in a loop the compiler vectorises
+  const int in0 = std::max(b, 1), in1 = std::min(e, w - 1);
+  for (int u = b; u < std::min(e, in0); ++u) flags[u] = edge_at(u);
+  for (int u = in0; u < in1; ++u) {  // the same test, in a loop the compiler vectorises
     const int16_t id = line[u];
     flags[u] = static_cast<uint8_t>((line[u - 1] != id) | (line[u + 1] != id) | (above[u] != id) | (below[u] != id));
   }
-  flags[w - 1] = edge_at(w - 1);
-  edges->clear();
-  int u = 0;
-  for (; u + 8 <= w; u += 8) {  // most of a row is no edge: eight flags at a time
+  for (int u = std::max(in1, b); u < e; ++u) flags[u] = edge_at(u);
+  int u = b;
+  for (; u + 8 <= e; u += 8) {  // most of a row is no edge: eight flags at a time
     uint64_t eight;
     std::memcpy(&eight, flags + u, sizeof eight);
     if (!eight) continue;
     for (int k = 0; k < 8; ++k)
       if (flags[u + k]) edges->push_back(u + k);
   }
-  for (; u < w; ++u)
+  for (; u < e; ++u)
     if (flags[u]) edges->push_back(u);
+}
+
+// The runs of row v's pixels that lie in due tiles (neighbouring tiles merged).
+void DueSpans(const TileMask& tiles, int v, int width, std::vector<std::pair<int, int>>* spans) {
+  spans->clear();
+  const uint8_t* due = &tiles.due[static_cast<size_t>(v / tiles.size) * tiles.cols];
+  for (int c = 0; c < tiles.cols; ++c) {
+    if (!due[c]) continue;
+    const int b = c * tiles.size, e = std::min(width, b + tiles.size);
+    if (!spans->empty() && spans->back().second == b)
+      spans->back().second = e;
+    else
+      spans->emplace_back(b, e);
+  }
 }
 
 }  // namespace
@@ -137,6 +154,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   if (out.luminance) out.luminance->create(H, W, CV_32FC1);
   if (out.object_id) out.object_id->create(H, W, CV_16SC1);
   if (out.depth) out.depth->create(H, W, CV_32FC1);
+  if (out.silhouette) out.silhouette->create(H, W, CV_8UC1);
 
   const PosedScene ps = PoseScene(scene, t, world_from_camera);
   const Eigen::Vector3d light = scene.light_dir.normalized();
@@ -244,26 +262,63 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   RenderScratch spare;
   std::vector<int16_t>& id_scratch = (own.owns_lock() ? *scratch_ : spare).ids;
   if (!out.object_id) id_scratch.resize(static_cast<size_t>(W) * H);  // every id is written below
+  // Without the other tiles' ids, or with a grid of another image: the whole frame.
+  if (out.tiles && (!out.object_id || out.tiles->size <= 0 || out.tiles->cols != (W + out.tiles->size - 1) / out.tiles->size ||
+                    out.tiles->rows != (H + out.tiles->size - 1) / out.tiles->size))
+    out.tiles = nullptr;
   const auto id_row = [&](size_t v) {
     return out.object_id ? out.object_id->ptr<int16_t>(static_cast<int>(v)) : id_scratch.data() + v * W;
   };
-  ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
+  // With tiles, only the rows that cross a due tile are visited.
+  std::vector<size_t> due_rows;
+  if (out.tiles)
+    for (int ty = 0; ty < out.tiles->rows; ++ty) {
+      const auto first = out.tiles->due.begin() + static_cast<std::ptrdiff_t>(ty) * out.tiles->cols;
+      if (std::find(first, first + out.tiles->cols, uint8_t{1}) == first + out.tiles->cols) continue;
+      for (int v = ty * out.tiles->size; v < std::min(H, (ty + 1) * out.tiles->size); ++v) due_rows.push_back(static_cast<size_t>(v));
+    }
+  const size_t rows = out.tiles ? due_rows.size() : static_cast<size_t>(H);
+  // A render of a few tiles is cast on this thread: handing it to the pool costs more.
+  const size_t chunk = out.tiles && out.tiles->count() <= 4 ? std::max<size_t>(rows, 1) : kRows;
+  const auto row_at = [&](size_t i) { return out.tiles ? due_rows[i] : i; };
+  ParallelForChunks(rows, chunk, [&](size_t r0, size_t r1) {
     RowScratch& scratch = ThreadRowScratch(0);
     RowCast& row = scratch.row;
     ShadeBuffers& buffers = scratch.buffers;
     std::vector<RenderSample>& line = scratch.samples;
-    line.resize(static_cast<size_t>(W));
-    for (size_t v = r0; v < r1; ++v) {
-      row.set_rays(&ray_x_[v * W], &ray_y_[v * W], &ray_z_[v * W], static_cast<size_t>(W));
+    std::vector<std::pair<int, int>>& spans = scratch.spans;
+    for (size_t i = r0; i < r1; ++i) {
+      const size_t v = row_at(i);
+      if (out.tiles) {
+        DueSpans(*out.tiles, static_cast<int>(v), W, &spans);
+        if (spans.empty()) continue;
+        size_t n = 0;
+        for (const auto& [b, e] : spans) n += static_cast<size_t>(e - b);
+        row.resize(n);
+        n = 0;
+        for (const auto& [b, e] : spans) {
+          const size_t k = v * W + static_cast<size_t>(b);
+          row.set_rays_at(n, &ray_x_[k], &ray_y_[k], &ray_z_[k], static_cast<size_t>(e - b));
+          n += static_cast<size_t>(e - b);
+        }
+      } else {
+        spans.assign(1, {0, W});
+        row.set_rays(&ray_x_[v * W], &ray_y_[v * W], &ray_z_[v * W], static_cast<size_t>(W));
+      }
+      line.resize(row.size());
       shade_row(row, buffers, line.data());
       const auto target = row_targets(static_cast<int>(v));
       int16_t* id = id_row(v);
-      for (int u = 0; u < W; ++u) {
-        const RenderSample& sample = line[static_cast<size_t>(u)];
-        if (target.rgb) target.rgb[u] = sample.color;
-        if (target.luminance) target.luminance[u] = luminance_of(sample.color);
-        if (target.depth) target.depth[u] = sample.depth;
-        id[u] = sample.id;
+      const RenderSample* sample = line.data();
+      uint8_t* outline = out.silhouette ? out.silhouette->ptr<uint8_t>(static_cast<int>(v)) : nullptr;
+      for (const auto& [b, e] : spans) {
+        if (outline) std::fill(outline + b, outline + e, uint8_t{0});
+        for (int u = b; u < e; ++u, ++sample) {
+          if (target.rgb) target.rgb[u] = sample->color;
+          if (target.luminance) target.luminance[u] = luminance_of(sample->color);
+          if (target.depth) target.depth[u] = sample->depth;
+          id[u] = sample->id;
+        }
       }
     }
   });
@@ -272,7 +327,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   // sub-pixel rays, as a real pixel integrates light over its area; this keeps
   // moving outlines from jumping by a whole contrast step. A row's sub-pixel
   // rays are shaded together; the pixel keeps its centre's object and depth.
-  ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
+  ParallelForChunks(rows, chunk, [&](size_t r0, size_t r1) {
     RowScratch& scratch = ThreadRowScratch(1);
     RowCast& row = scratch.row;
     ShadeBuffers& buffers = scratch.buffers;
@@ -280,12 +335,20 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     on_edge.resize(static_cast<size_t>(W));
     std::vector<int>& edges = scratch.edges;
     std::vector<RenderSample>& sub_samples = scratch.samples;
-    for (size_t v = r0; v < r1; ++v) {
+    std::vector<std::pair<int, int>>& spans = scratch.spans;
+    for (size_t i = r0; i < r1; ++i) {
+      const size_t v = row_at(i);
       const int16_t* line = id_row(v);
       // A row's neighbours (the pixel itself past the image's edges, which never differs).
       const int16_t* above = v > 0 ? id_row(v - 1) : line;
       const int16_t* below = v + 1 < static_cast<size_t>(H) ? id_row(v + 1) : line;
-      SilhouettePixels(line, above, below, W, on_edge.data(), &edges);
+      edges.clear();
+      if (out.tiles) {
+        DueSpans(*out.tiles, static_cast<int>(v), W, &spans);
+        for (const auto& [b, e] : spans) SilhouettePixels(line, above, below, W, b, e, on_edge.data(), &edges);
+      } else {
+        SilhouettePixels(line, above, below, W, 0, W, on_edge.data(), &edges);
+      }
       if (edges.empty()) continue;
       row.resize(4 * edges.size());
       for (size_t e = 0; e < edges.size(); ++e)
@@ -301,6 +364,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
         for (int k = 0; k < 4; ++k) color += sub_samples[4 * e + k].color * 0.25f;
         if (target.rgb) target.rgb[edges[e]] = color;
         if (target.luminance) target.luminance[edges[e]] = luminance_of(color);
+        if (out.silhouette) out.silhouette->ptr<uint8_t>(static_cast<int>(v))[edges[e]] = 1;
       }
     }
   });

@@ -12,6 +12,7 @@
 #include "engine/core/camera_model.h"
 #include "engine/sim/motion.h"
 #include "engine/sim/texture.h"
+#include "engine/sim/tile_mask.h"
 
 namespace saccade::sim {
 
@@ -46,6 +47,11 @@ struct RenderTargets {
   cv::Mat* luminance = nullptr;  // CV_32FC1
   cv::Mat* object_id = nullptr;  // CV_16SC1, index into Scene::objects, -1 = sky
   cv::Mat* depth = nullptr;      // CV_32FC1, metres along the optical axis (0 = sky)
+  cv::Mat* silhouette = nullptr; // CV_8UC1, 1 where a pixel is on an outline (its sub-pixel rays averaged)
+  // When set, only the pixels of its due tiles are cast and written; the targets
+  // keep the other pixels. Needs `object_id` holding the ids of the last render of
+  // every other tile: a due pixel on a tile's border is a silhouette against them.
+  const TileMask* tiles = nullptr;
 };
 
 // Casts one ray per pixel centre. Rays are computed once from the camera model.

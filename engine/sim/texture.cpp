@@ -100,8 +100,12 @@ inline __attribute__((always_inline)) void NoiseManyBody(const float* lattice, d
       const double fade = Clamp01((s - 2 * fp[k]) / (2 * fp[k] + 1e-12));
       on = on & !(fade <= 0);
       const double val = ValueNoise(lattice, u[k] / s + 17.3 * o, v[k] / s - 9.1 * o);
-      // Computed unconditionally, then selected.
-      const double sum_on = sum + amp * fade * val, norm_on = norm + amp;
+      // Computed unconditionally, then selected. A finer octave's share of the
+      // normalisation fades in with it (fully from a quarter of its fade): counted
+      // whole from its first trace on, it made the mean jump where it faded out,
+      // a step of a row of pixels across the road at one instant.
+      const double weight = o == 0 ? 1.0 : std::min(1.0, 4.0 * fade);
+      const double sum_on = sum + amp * fade * val, norm_on = norm + amp * weight;
       sum = on ? sum_on : sum;
       norm = on ? norm_on : norm;
       amp *= 0.55;
@@ -232,7 +236,8 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
       const __m256d y = _mm256_sub_pd(scaled ? _mm256_mul_pd(sv, p4) : _mm256_div_pd(v4, s4), _mm256_set1_pd(9.1 * o));
       const __m256d val = ValueNoise4(lattice, x, y);
       sum = Select(on, _mm256_add_pd(sum, _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(amp), fade), val)), sum);
-      norm = Select(on, _mm256_add_pd(norm, _mm256_set1_pd(amp)), norm);
+      const __m256d weight = o == 0 ? one : _mm256_min_pd(_mm256_mul_pd(_mm256_set1_pd(4.0), fade), one);
+      norm = Select(on, _mm256_add_pd(norm, _mm256_mul_pd(_mm256_set1_pd(amp), weight)), norm);
       amp *= 0.55;
       s *= 0.5;
       pow2 *= 2;

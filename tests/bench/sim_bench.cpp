@@ -155,16 +155,20 @@ class Discard final : public io::DecodeSink {
 void BM_SimulateForwardCollision50ms(benchmark::State& state) {
   const ScenarioSpec& s = ForwardCollision();
   Renderer r(s.rig.event_camera);
-  const LuminanceFn render = [&](double t, cv::Mat* lum) {
+  cv::Mat ids;
+  const TiledLuminanceFn render = [&](double t, const TileMask& due, cv::Mat* lum, cv::Mat* outline) {
     RenderTargets out;
     out.luminance = lum;
+    out.object_id = &ids;
+    out.silhouette = outline;
+    out.tiles = due.all() ? nullptr : &due;
     r.render(s.scene, t, s.event_camera_motion(t).world_from_body, out);
   };
   uint64_t events = 0, renders = 0;
   for (auto _ : state) {
     EventSimulator sim(s.events, s.rig.event_camera.width(), s.rig.event_camera.height(), 1);
     Discard sink;
-    if (!sim.run(render, 8.0, 8.05, &sink, Progress()).ok()) state.SkipWithError("simulation failed");
+    if (!sim.run_tiles(render, 8.0, 8.05, &sink, Progress()).ok()) state.SkipWithError("simulation failed");
     events += sink.count;
     renders += sim.renders();
   }

@@ -5,6 +5,7 @@ saccade_add_test(engine_sim_test
     ray_cast_test.cpp
     render_memo_test.cpp
     scene_test.cpp
+    tiled_steps_test.cpp
     sensor_noise_test.cpp
   LIBS saccade_engine
 )

@@ -49,6 +49,7 @@ TEST(RenderMemoTest, EventsAreTheSameWithReusedRenders) {
     RenderMemo memo;
     EventSimOptions o;
     o.noise_rate_hz = 1;
+    o.tile_px = 0;  // whole frames, the renders a memo keeps
     EventSimulator sim(o, camera.width(), camera.height(), 7);
     io::MemorySink sink;
     const LuminanceFn render = [&](double t, cv::Mat* lum) {
