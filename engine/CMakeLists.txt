@@ -60,6 +60,7 @@ saccade_add_library(saccade_engine
     io/hdf5_reader.cpp
     io/hdf5_util.cpp
     io/hdf5_writer.cpp
+    io/hdf5_event_writer.cpp
     io/isolated_reader.cpp
     io/native_cache.cpp
     io/npy.cpp

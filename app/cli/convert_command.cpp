@@ -39,12 +39,14 @@ class ConvertCommand final : public Command {
       return Fail(Status::InvalidArgument("--encoding applies to .raw output only"));
     if (write_.compression != "none" && ext != ".h5" && ext != ".hdf5")
       return Fail(Status::InvalidArgument("--compression applies to .h5 / .hdf5 output only"));
-    // Without the cache, text goes out as the decoder gives the events: the
-    // recording is never held in memory.
-    if (input_.no_cache && (ext == ".csv" || ext == ".txt") && !IsSessionFile(in_) && !io::IsCacheFile(in_)) {
+    // Without the cache, text and HDF5 go out as the decoder gives the events:
+    // the recording is never held in memory.
+    const bool text = ext == ".csv" || ext == ".txt", hdf5 = ext == ".h5" || ext == ".hdf5";
+    if (input_.no_cache && (text || hdf5) && !IsSessionFile(in_) && !io::IsCacheFile(in_)) {
       if (Status st = ApplyInputArgs(input_); !st.ok()) return Fail(st);
       TerminalProgress line(ctx_.err);
-      auto n = io::DecodeToCsv(in_, input_.open.read, out_, from_, to_, write_, line.progress());
+      auto n = text ? io::DecodeToCsv(in_, input_.open.read, out_, from_, to_, write_, line.progress())
+                    : io::DecodeToHdf5(in_, input_.open.read, out_, from_, to_, write_, line.progress());
       if (!n.ok()) return Fail(n.status());
       ctx_.out << "wrote " << *n << " events to " << out_ << "\n";
       return kExitOk;

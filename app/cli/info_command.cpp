@@ -7,7 +7,9 @@
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
 #include "engine/io/frames.h"
+#include "engine/io/open.h"
 #include "engine/io/reader.h"
+#include "engine/session/session_file.h"
 
 namespace saccade::cli {
 
@@ -25,12 +27,24 @@ class InfoCommand final : public Command {
 
   int Run() override {
     if (LooksLikeFrames(path_)) return RunFrames();
+    // Without the cache, the facts come from a decoding pass that keeps no events.
+    if (input_.no_cache && !IsSessionFile(path_)) {
+      if (Status st = ApplyInputArgs(input_); !st.ok()) return Fail(st);
+      TerminalProgress line(ctx_.err);
+      auto info = io::ScanRecording(path_, input_.open.read, line.progress());
+      if (!info.ok()) return Fail(info.status());
+      return Print(*info, "");
+    }
     auto rec = OpenInput(path_, input_, ctx_.err);
     if (!rec.ok()) return Fail(rec.status());
-    const io::SourceInfo& i = (*rec)->info;
+    return Print((*rec)->info, (*rec)->cache_path);
+  }
+
+ private:
+  int Print(const io::SourceInfo& i, const std::string& cache_path) {
     if (json_) {
       nlohmann::json j = i;
-      j["cache"] = (*rec)->cache_path;
+      j["cache"] = cache_path;
       ctx_.out << DumpJson(j, 2) << "\n";
       return kExitOk;
     }
@@ -56,7 +70,6 @@ class InfoCommand final : public Command {
     return kExitOk;
   }
 
- private:
   static bool LooksLikeFrames(const std::string& path) {
     if (std::filesystem::is_directory(path)) return true;
     const std::string ext = io::LowerExtension(path);

@@ -105,16 +105,11 @@ void AtomicFile::WriterLoop() {
     if (stop_) return;  // abandoned (the temporary file is removed): what is queued is not written
     Buffer b = std::move(queue_.front());
     queue_.pop_front();
-    const uint64_t offset = queued_offset_;
-    queued_offset_ += b.size;
     busy_ = true;
     const bool failed = !error_.ok();
     lock.unlock();
     Status st;
-    if (!failed) {
-      if (options_.observer) options_.observer(offset, b.data.get(), b.size);
-      st = WriteAll(b.data.get(), b.size);
-    }
+    if (!failed) st = WriteAll(b.data.get(), b.size);
     b.size = 0;
     lock.lock();
     if (!st.ok() && error_.ok()) error_ = st;
@@ -127,7 +122,6 @@ void AtomicFile::WriterLoop() {
 Status AtomicFile::flush() {
   if (buf_.size == 0) return Status::Ok();
   if (!thread_.joinable()) {
-    if (options_.observer) options_.observer(flushed_, buf_.data.get(), buf_.size);
     SACCADE_RETURN_IF_ERROR(WriteAll(buf_.data.get(), buf_.size));
     flushed_ += buf_.size;
     buf_.size = 0;

@@ -12,7 +12,6 @@
 #include <cstdlib>
 #include <cstdint>
 #include <deque>
-#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -31,9 +30,6 @@ class AtomicFile {
     // fsync before the rename. A file whose contents are checked at every use
     // (the native cache, by its body checksum) can do without.
     bool durable = true;
-    // Called on the writing thread with every buffer, in file order, before it is
-    // written (offset = where the buffer starts in the file). Not for write_at().
-    std::function<void(uint64_t offset, const char* data, size_t n)> observer;
     // Hold an exclusive flock on the temporary while writing, so that others can
     // tell a file being written from one abandoned (engine/io/cache_dir.h).
     bool lock = false;
@@ -67,7 +63,7 @@ class AtomicFile {
   const std::string& temporary_path() const { return tmp_; }
   // Flushes, syncs (if durable) and renames into place.
   Status commit();
-  // Hands over the buffer and waits until everything is written (and observed).
+  // Hands over the buffer and waits until everything is written.
   Status drain();
 
  private:
@@ -100,7 +96,6 @@ class AtomicFile {
   std::condition_variable cv_;
   std::deque<Buffer> queue_;   // handed over, in file order
   std::vector<Buffer> spare_;  // written, ready for reuse
-  uint64_t queued_offset_ = 0;           // file offset of the first queued buffer
   bool busy_ = false, stop_ = false;
   Status error_;
 };

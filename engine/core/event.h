@@ -1,6 +1,7 @@
 // The event record every stream of the engine is made of.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <type_traits>
 
@@ -26,5 +27,22 @@ struct Event {
 
 static_assert(sizeof(Event) == 16, "Event must stay 16 bytes: the cache format depends on it");
 static_assert(std::is_trivially_copyable<Event>::value, "Event must be trivially copyable");
+
+// The index of the first of e[0..n) older than the event before it (the one
+// before e[0] has time `prev`), or n when the batch keeps time order. Blocks are
+// compared without a branch per event; only a block out of order is looked into.
+inline size_t FirstOutOfOrder(const Event* e, size_t n, int64_t prev) {
+  constexpr size_t kBlock = 64;
+  size_t i = 0;
+  for (; i + kBlock <= n; i += kBlock) {
+    bool back = e[i].t_us < prev;
+    for (size_t k = 1; k < kBlock; ++k) back |= e[i + k].t_us < e[i + k - 1].t_us;
+    if (back) break;
+    prev = e[i + kBlock - 1].t_us;
+  }
+  for (; i < n; prev = e[i].t_us, ++i)
+    if (e[i].t_us < prev) return i;
+  return n;
+}
 
 }  // namespace saccade

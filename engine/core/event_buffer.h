@@ -69,8 +69,10 @@ class EventBuffer {
   // Bytes of storage in use (heap or mapped).
   size_t storage_bytes() const;
 
- private:
+  // The message for event i, older than event i - 1 (every check of order says it so).
   static Status OutOfOrder(size_t i, int64_t t, int64_t t_prev);
+
+ private:
 
   EventStore events_;
   MsIndexBuilder index_;  // heap index, grown while appending

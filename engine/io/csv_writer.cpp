@@ -117,17 +117,10 @@ class CsvFormatter {
 // Decoded events in [t0, t1) into a CsvFormatter; the events must come in time order.
 class CsvSink final : public DecodeSink {
  public:
-  CsvSink(CsvFormatter* out, int64_t t0, int64_t t1) : out_(out), t0_(t0), t1_(t1) {}
+  CsvSink(CsvFormatter* out, int64_t t0, int64_t t1) : out_(out), cut_(t0, t1) {}
   Status on_events(const Event* e, size_t n) override {
-    for (size_t i = 0; i < n; ++i) {
-      if (e[i].t_us < last_t_)
-        return Status::BadInput("event " + std::to_string(seen_ + i) + " at t=" + std::to_string(e[i].t_us) +
-                                " us is older than the one before it at t=" + std::to_string(last_t_) + " us");
-      last_t_ = e[i].t_us;
-    }
-    seen_ += n;
-    const Event* b = std::lower_bound(e, e + n, t0_, [](const Event& a, int64_t t) { return a.t_us < t; });
-    const Event* end = std::lower_bound(b, e + n, t1_, [](const Event& a, int64_t t) { return a.t_us < t; });
+    const Event *b, *end;
+    SACCADE_RETURN_IF_ERROR(cut_.take(e, n, &b, &end));
     written_ += static_cast<uint64_t>(end - b);
     return out_->add(b, static_cast<size_t>(end - b));
   }
@@ -135,9 +128,8 @@ class CsvSink final : public DecodeSink {
 
  private:
   CsvFormatter* out_;
-  int64_t t0_, t1_;
-  int64_t last_t_ = INT64_MIN;
-  uint64_t seen_ = 0, written_ = 0;
+  TimeCut cut_;
+  uint64_t written_ = 0;
 };
 
 }  // namespace

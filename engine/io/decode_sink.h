@@ -2,10 +2,13 @@
 // time order; the sink may write a cache file, fill memory, or count.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "engine/core/event.h"
+#include "engine/core/event_buffer.h"
 #include "engine/core/status.h"
 #include "engine/io/recording.h"
 
@@ -33,6 +36,29 @@ class DecodeSink {
     (void)n;
     return Status::Ok();
   }
+};
+
+// What a sink that writes the cut [t0, t1) of a stream does with each batch:
+// checks time order (across batches too), then finds the batch's part in the cut.
+class TimeCut {
+ public:
+  TimeCut(int64_t t0_us, int64_t t1_us) : t0_(t0_us), t1_(t1_us) {}
+  Status take(const Event* e, size_t n, const Event** begin, const Event** end) {
+    const size_t sorted = FirstOutOfOrder(e, n, last_t_);
+    if (sorted < n)
+      return EventBuffer::OutOfOrder(seen_ + sorted, e[sorted].t_us, sorted > 0 ? e[sorted - 1].t_us : last_t_);
+    if (n > 0) last_t_ = e[n - 1].t_us;
+    seen_ += n;
+    *begin = std::lower_bound(e, e + n, t0_, [](const Event& a, int64_t t) { return a.t_us < t; });
+    *end = std::lower_bound(*begin, e + n, t1_, [](const Event& a, int64_t t) { return a.t_us < t; });
+    return Status::Ok();
+  }
+  bool contains(int64_t t_us) const { return t_us >= t0_ && t_us < t1_; }
+
+ private:
+  int64_t t0_, t1_;
+  int64_t last_t_ = INT64_MIN;
+  uint64_t seen_ = 0;
 };
 
 // Collects everything in memory (tests, small files, and decoding without a cache).

@@ -128,18 +128,14 @@ Result<std::unique_ptr<CacheWriter>> CacheWriter::Create(const std::string& fina
   if (!dir.empty()) fs::create_directories(dir, ec);
   if (ec) return Status::IoError("cannot create cache folder " + dir.string() + ": " + ec.message());
   std::unique_ptr<CacheWriter> w(new CacheWriter());
-  // Written on a thread of its own, hashed there on the way. No fsync: a cache
-  // torn by a crash fails its body checksum at the next open and is rebuilt.
+  // Written on a thread of its own; hashed here, as the bytes are handed over
+  // (still in the processor's caches, and off the writing thread, which the
+  // kernel's copy into the page cache keeps busy). No fsync: a cache torn by a
+  // crash fails its body checksum at the next open and is rebuilt.
   AtomicFile::Options o;
   o.background = true;
   o.durable = false;
   o.lock = true;
-  StreamHash64* hash = &w->body_hash_;
-  o.observer = [hash](uint64_t offset, const char* data, size_t n) {
-    if (offset + n <= kCacheHeaderBytes) return;
-    const size_t skip = offset < kCacheHeaderBytes ? static_cast<size_t>(kCacheHeaderBytes - offset) : 0;
-    hash->update(data + skip, n - skip);
-  };
   w->file_ = std::make_unique<AtomicFile>(final_path, std::move(o));
   SACCADE_RETURN_IF_ERROR(w->file_->open());
   // Reserve the header block; it is written last.
@@ -152,15 +148,18 @@ CacheWriter::~CacheWriter() = default;
 
 Status CacheWriter::on_events(const Event* e, size_t n) {
   for (size_t i = 0; i < n; ++i) {
-    if (e[i].t_us < last_t_)
-      return Status::BadInput("event " + std::to_string(events_ + i) + " at t=" + std::to_string(e[i].t_us) +
-                              " us is older than the one before it at t=" + std::to_string(last_t_) + " us");
+    if (e[i].t_us < last_t_) return EventBuffer::OutOfOrder(events_ + i, e[i].t_us, last_t_);
     last_t_ = e[i].t_us;
     if (!index_.add(e[i].t_us, events_ + i))
       return MsIndexBuilder::SpanTooLong(events_ + i, e[i].t_us, index_.first_t_us());
   }
   events_ += n;
-  return file_->write(e, n * sizeof(Event));
+  return WriteBody(e, n * sizeof(Event));
+}
+
+Status CacheWriter::WriteBody(const void* data, size_t n) {
+  body_hash_.update(data, n);
+  return file_->write(data, n);
 }
 
 Status CacheWriter::on_subpixel(const float* xy, size_t n) {
@@ -194,8 +193,8 @@ Status CacheWriter::finish(const SourceInfo& info, const SourceIdentity& id) {
   h.index_base_us = index_.base_us();
   h.index_bins = index_.bins().size();
   h.events_offset = kCacheHeaderBytes;
-  // Every section goes into the body checksum in file order (on the writing thread).
-  const auto write = [this](const void* data, size_t n) { return file_->write(data, n); };
+  // Every section goes into the body checksum in file order.
+  const auto write = [this](const void* data, size_t n) { return WriteBody(data, n); };
   h.index_offset = file_->size();
   SACCADE_RETURN_IF_ERROR(write(index_.bins().data(), index_.bins().size() * sizeof(uint64_t)));
   h.triggers_offset = file_->size();

@@ -110,8 +110,10 @@ class CacheWriter final : public DecodeSink {
 
  private:
   CacheWriter() = default;
+  // Everything after the header goes through here: into the body checksum, then the file.
+  Status WriteBody(const void* data, size_t n);
 
-  StreamHash64 body_hash_;  // fed by file_'s writing thread: declared first, destroyed last
+  StreamHash64 body_hash_;
   std::unique_ptr<AtomicFile> file_;  // temporary until finish() renames it into place
   uint64_t events_ = 0;
   int64_t last_t_ = INT64_MIN;

@@ -4,7 +4,9 @@
 #include <fstream>
 #include <limits>
 
+#include "engine/core/event_buffer.h"
 #include "engine/core/log.h"
+#include "engine/core/ms_index.h"
 #include "engine/io/cache_dir.h"
 #include "engine/io/native_cache.h"
 #include "engine/io/reader.h"
@@ -42,7 +44,49 @@ Result<std::unique_ptr<Recording>> DecodeToMemory(EventReader& reader, const Pro
   return rec;
 }
 
+// Checks what decoding into memory checks (time order, the index's span) and
+// keeps nothing.
+class CheckingSink final : public DecodeSink {
+ public:
+  Status on_events(const Event* e, size_t n) override {
+    if (n == 0) return Status::Ok();
+    if (events_ == 0) first_t_ = e[0].t_us;
+    const size_t sorted = FirstOutOfOrder(e, n, last_t_);
+    // Of a sorted run, the last event is the farthest from the first one.
+    if (sorted > 0 && e[sorted - 1].t_us - first_t_ > MsIndexBuilder::kMaxSpanUs)
+      for (size_t i = 0; i < sorted; ++i)
+        if (e[i].t_us - first_t_ > MsIndexBuilder::kMaxSpanUs)
+          return MsIndexBuilder::SpanTooLong(events_ + i, e[i].t_us, first_t_);
+    if (sorted < n)
+      return EventBuffer::OutOfOrder(events_ + sorted, e[sorted].t_us, sorted > 0 ? e[sorted - 1].t_us : last_t_);
+    last_t_ = e[n - 1].t_us;
+    events_ += n;
+    return Status::Ok();
+  }
+
+ private:
+  uint64_t events_ = 0;
+  int64_t first_t_ = 0, last_t_ = INT64_MIN;
+};
+
 }  // namespace
+
+Result<SourceInfo> ScanRecording(const std::string& path, const ReadOptions& read, const Progress& progress) {
+  SACCADE_RETURN_IF_ERROR(read.Check());
+  if (IsCacheFile(path)) {
+    auto mapped = MapCache(path, nullptr);
+    if (!mapped.ok()) return mapped.status();
+    return (*mapped)->info;
+  }
+  auto reader = CreateReader(path, read);
+  if (!reader.ok()) return reader.status();
+  CheckingSink check;
+  StatsSink stats(&check, (*reader)->info().width, (*reader)->info().height);
+  SACCADE_RETURN_IF_ERROR((*reader)->decode(stats, progress).WithContext(path));
+  SourceInfo info = (*reader)->info();
+  SACCADE_RETURN_IF_ERROR(stats.finish(&info));
+  return info;
+}
 
 Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const OpenOptions& options,
                                                  const Progress& progress) {

@@ -29,4 +29,9 @@ bool IsCacheFile(const std::string& path);
 Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const OpenOptions& options,
                                                  const Progress& progress = Progress());
 
+// What opening `path` without the cache would put in Recording::info, with the
+// same checks, from one decoding pass that keeps no events (`info --no-cache`:
+// memory stays bounded whatever the recording's size).
+Result<SourceInfo> ScanRecording(const std::string& path, const ReadOptions& read, const Progress& progress = Progress());
+
 }  // namespace saccade::io

@@ -20,17 +20,28 @@ class StatsSink final : public DecodeSink {
   Status on_events(const Event* e, size_t n) override {
     if (n == 0) return Status::Ok();
     if (count_ == 0) t_first_ = e[0].t_us;
-    const uint32_t w = width_ > 0 ? width_ : 0xFFFFFFFFu, h = height_ > 0 ? height_ : 0xFFFFFFFFu;
+    // One pass without branches for the counts and the largest coordinates; the
+    // geometry is checked on those, and only a batch that breaks it is searched.
+    uint64_t on = 0;
+    int mx = max_x_, my = max_y_;
     for (size_t i = 0; i < n; ++i) {
-      on_ += e[i].polarity > 0;
-      max_x_ = std::max<int>(max_x_, e[i].x);
-      max_y_ = std::max<int>(max_y_, e[i].y);
-      if (e[i].x >= w || e[i].y >= h)
-        return Status::BadInput("event " + std::to_string(count_ + i) + " at t=" + std::to_string(e[i].t_us) +
-                                " us: (" + std::to_string(e[i].x) + ", " + std::to_string(e[i].y) +
-                                ") lies outside the declared " + std::to_string(width_) + "x" +
-                                std::to_string(height_) + " sensor (--size overrides the geometry)");
+      on += e[i].polarity > 0;
+      mx = std::max<int>(mx, e[i].x);
+      my = std::max<int>(my, e[i].y);
     }
+    const int w = width_ > 0 ? width_ : std::numeric_limits<int>::max();
+    const int h = height_ > 0 ? height_ : std::numeric_limits<int>::max();
+    if (mx >= w || my >= h) {
+      for (size_t i = 0; i < n; ++i)
+        if (e[i].x >= w || e[i].y >= h)
+          return Status::BadInput("event " + std::to_string(count_ + i) + " at t=" + std::to_string(e[i].t_us) +
+                                  " us: (" + std::to_string(e[i].x) + ", " + std::to_string(e[i].y) +
+                                  ") lies outside the declared " + std::to_string(width_) + "x" +
+                                  std::to_string(height_) + " sensor (--size overrides the geometry)");
+    }
+    on_ += on;
+    max_x_ = mx;
+    max_y_ = my;
     t_last_ = e[n - 1].t_us;
     count_ += n;
     return next_->on_events(e, n);

@@ -79,6 +79,12 @@ Result<uint64_t> DecodeToCsv(const std::string& in_path, const ReadOptions& read
                              int64_t t0_us, int64_t t1_us, const WriteOptions& options = {},
                              const Progress& progress = Progress());
 
+// The same for an HDF5 file (`convert IN OUT.h5 --no-cache`): the file is decoded
+// twice, once for the count, index and side streams, once for the event columns.
+Result<uint64_t> DecodeToHdf5(const std::string& in_path, const ReadOptions& read, const std::string& out,
+                              int64_t t0_us, int64_t t1_us, const WriteOptions& options = {},
+                              const Progress& progress = Progress());
+
 // Picks the writer by the extension of `path`: .csv/.txt, .h5/.hdf5, .raw (the
 // encoding from the options).
 Status WriteByExtension(const std::string& path, const WriteInput& in, const WriteOptions& options = {},

@@ -113,6 +113,22 @@ TEST(CliInfoTest, AFileNameThatIsNotUtf8OpensAndPrintsValidJson) {
   EXPECT_EQ(again.exit_code, 0) << again.err;
 }
 
+// Without the cache, info decodes once and keeps no events; it says what the
+// opened recording says.
+TEST(CliInfoTest, WithoutTheCacheItSaysWhatOpeningSays) {
+  const std::string cache = test::ScratchDir("cache");
+  for (const char* file : {"evt2_sample.raw", "sample.aedat4", "sample_ncars.dat"}) {
+    const auto r = RunProcess({SACCADE_CLI_PATH, "info", Real(file), "--json", "--cache-dir", cache});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto cached = nlohmann::json::parse(r.out), scanned = InfoJson(Real(file));
+    EXPECT_NE(cached["cache"], "") << file;
+    EXPECT_EQ(scanned["cache"], "") << file;
+    cached.erase("cache");
+    scanned.erase("cache");
+    EXPECT_EQ(scanned, cached) << file;
+  }
+}
+
 TEST(CliInfoTest, TextOutputHasOneFactPerLine) {
   const auto r = RunProcess({SACCADE_CLI_PATH, "info", Real("evt3_sample.raw"), "--no-cache"});
   ASSERT_EQ(r.exit_code, 0) << r.err;

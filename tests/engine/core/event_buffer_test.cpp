@@ -122,3 +122,26 @@ TEST(EventBufferTest, RejectsTimestampsThatWouldExplodeTheIndex) {
 
 }  // namespace
 }  // namespace saccade
+
+namespace saccade {
+namespace {
+
+// The first event older than its predecessor, found wherever it falls: in a
+// block of 64, at a block's edge, in the tail, or against the previous batch.
+TEST(FirstOutOfOrderTest, FindsTheExactEventWhereverItFalls) {
+  std::vector<Event> ev(300);
+  for (size_t i = 0; i < ev.size(); ++i) ev[i].t_us = 1000 + static_cast<int64_t>(i / 3);  // ties are in order
+  EXPECT_EQ(FirstOutOfOrder(ev.data(), ev.size(), INT64_MIN), ev.size());
+  EXPECT_EQ(FirstOutOfOrder(ev.data(), ev.size(), 1000), ev.size());
+  EXPECT_EQ(FirstOutOfOrder(ev.data(), ev.size(), 1001), 0u);  // older than the previous batch's last
+  EXPECT_EQ(FirstOutOfOrder(ev.data(), 0, 5000), 0u);
+  for (size_t at : {1u, 63u, 64u, 65u, 127u, 128u, 200u, 255u, 256u, 299u}) {
+    std::vector<Event> bad = ev;
+    bad[at].t_us -= 5;
+    if (at + 1 < bad.size()) bad[at + 1].t_us -= 7;  // a second one after it does not hide the first
+    EXPECT_EQ(FirstOutOfOrder(bad.data(), bad.size(), INT64_MIN), at) << at;
+  }
+}
+
+}  // namespace
+}  // namespace saccade

@@ -50,19 +50,12 @@ std::string Slurp(const std::string& p) {
   return ss.str();
 }
 
-TEST(AtomicFileTest, BackgroundWritingKeepsTheOrderAndTheObserverSeesEveryByte) {
+TEST(AtomicFileTest, BackgroundWritingKeepsTheOrder) {
   const std::string p = test::ScratchDir("") + "/bg.bin";
   std::string expect;
-  uint64_t observed = 0, next_offset = 0;
-  bool in_order = true;
   AtomicFile::Options o;
   o.background = true;
   o.durable = false;
-  o.observer = [&](uint64_t offset, const char*, size_t n) {
-    in_order = in_order && offset == next_offset;
-    next_offset = offset + n;
-    observed += n;
-  };
   {
     AtomicFile f(p, o);
     ASSERT_TRUE(f.open().ok());
@@ -84,8 +77,6 @@ TEST(AtomicFileTest, BackgroundWritingKeepsTheOrderAndTheObserverSeesEveryByte) 
     EXPECT_FALSE(std::filesystem::exists(p));  // not before commit
     ASSERT_TRUE(f.commit().ok());
   }
-  EXPECT_TRUE(in_order);
-  EXPECT_EQ(observed, expect.size());
   EXPECT_EQ(Slurp(p), expect);
 }
 

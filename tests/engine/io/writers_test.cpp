@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "engine/core/event_buffer.h"
+#include "engine/io/hdf5_event_writer.h"
 #include "tests/engine/io/io_test_util.h"
 #include "tests/support/event_encoders.h"
 #include "tests/support/generators.h"
@@ -215,6 +216,95 @@ TEST(WritersTest, Hdf5SlabsCoverMoreThanOneMillionEvents) {
   auto r = test::OpenOrDie(p);
   ASSERT_TRUE(r);
   EXPECT_EQ(test::ToVector(r->events.span()), test::ToVector(in.events));
+}
+
+// The datasets of `name` in an HDF5 file, as bytes (for comparing two files
+// whose object headers differ in their creation times).
+std::vector<uint8_t> DatasetBytes(const std::string& file, const char* name) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+  const hid_t type = H5Dget_type(d);
+  const hid_t space = H5Dget_space(d);
+  std::vector<uint8_t> bytes(static_cast<size_t>(H5Sget_simple_extent_npoints(space)) * H5Tget_size(type));
+  if (!bytes.empty()) H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
+  H5Sclose(space);
+  H5Tclose(type);
+  H5Dclose(d);
+  H5Fclose(f);
+  return bytes;
+}
+
+TEST(WritersTest, DecodingStraightToHdf5WritesWhatOpeningAndWritingDoes) {
+  // More events than one slab of the columns' positioned writes (2^21), and a
+  // count that leaves every column a tail shorter than a 4 KiB block.
+  const auto ev = test::RandomEvents(2'300'001, 1280, 720, 1'000, 5'000'000, 8);
+  std::vector<Trigger> triggers(3);
+  for (int i = 0; i < 3; ++i) triggers[i].t_us = 1'000'000 * (i + 1), triggers[i].value = static_cast<uint8_t>(i % 2);
+  const std::string dir = test::ScratchDir("");
+  const std::string raw = dir + "/in.raw";
+  test::WriteFile(raw, test::RawFile({"evt 2.0", "geometry 1280x720"}, test::EncodeEvt2(ev, triggers)));
+  auto rec = test::OpenOrDie(raw);
+  ASSERT_TRUE(rec);
+  ASSERT_EQ(rec->triggers.size(), 3u);
+  for (const char* z : {"none", "lz4"}) {
+    for (const auto& [t0, t1] : {std::pair<int64_t, int64_t>{INT64_MIN, INT64_MAX}, {1'234'567, 3'000'001}}) {
+      SCOPED_TRACE(std::string(z) + " from " + std::to_string(t0));
+      WriteOptions o;
+      o.compression = z;
+      const WriteInput slice = SliceForWriting(*rec, t0, t1);
+      ASSERT_TRUE(WriteHdf5(dir + "/opened.h5", slice, o).ok());
+      auto n = DecodeToHdf5(raw, {}, dir + "/streamed.h5", t0, t1, o);
+      ASSERT_TRUE(n.ok()) << n.status().ToString();
+      EXPECT_EQ(*n, slice.events.size());
+      for (const char* name : {"/events/t", "/events/x", "/events/y", "/events/p", "/ms_to_idx", "/t_offset",
+                               "/triggers/t", "/triggers/value"})
+        EXPECT_EQ(DatasetBytes(dir + "/streamed.h5", name), DatasetBytes(dir + "/opened.h5", name)) << name;
+      auto back = test::OpenOrDie(dir + "/streamed.h5");
+      ASSERT_TRUE(back);
+      EXPECT_EQ(test::ToVector(back->events.span()), test::ToVector(slice.events));
+      EXPECT_EQ(back->triggers.size(), slice.triggers.size());
+      EXPECT_EQ(back->info.width, 1280);
+    }
+  }
+  ReadOptions small;
+  ASSERT_TRUE(small.set_size("640x480").ok());
+  auto bad = DecodeToHdf5(raw, small, dir + "/bad.h5", INT64_MIN, INT64_MAX);
+  EXPECT_EQ(bad.status().code(), StatusCode::kBadInput);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad.h5"));
+}
+
+// Uncompressed columns start on 4 KiB boundaries (so that they can be written
+// past the page cache), and the writer holds the count it was given.
+TEST(WritersTest, Hdf5ColumnsAreBlockAlignedAndTheCountIsKept) {
+  EventBuffer b = std::move(EventBuffer::FromVector(test::RandomEvents(50'000, 640, 480, 0, 1'000'000, 2))).value();
+  const std::string dir = test::ScratchDir("");
+  WriteInput in;
+  in.events = b.span();
+  in.width = 640;
+  in.height = 480;
+  ASSERT_TRUE(WriteHdf5(dir + "/a.h5", in).ok());
+  const hid_t f = H5Fopen((dir + "/a.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  for (const char* name : {"/events/t", "/events/x", "/events/y", "/events/p"}) {
+    const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    const haddr_t at = H5Dget_offset(d);
+    EXPECT_NE(at, HADDR_UNDEF) << name;
+    EXPECT_EQ(at % 4096, 0u) << name;
+    H5Dclose(d);
+  }
+  H5Fclose(f);
+
+  Hdf5Plan plan;
+  plan.add_events(b.span().data(), 1000);
+  EXPECT_EQ(plan.events, 1000u);
+  Hdf5EventWriter few(dir + "/few.h5", "few.h5", "none");
+  ASSERT_TRUE(few.create(plan).ok());
+  ASSERT_TRUE(few.append(b.span().data(), 999).ok());
+  const Status short_by_one = few.finish();
+  EXPECT_FALSE(short_by_one.ok());
+  EXPECT_NE(short_by_one.message().find("999 events of the 1000 planned"), std::string::npos) << short_by_one.message();
+  Hdf5EventWriter many(dir + "/many.h5", "many.h5", "none");
+  ASSERT_TRUE(many.create(plan).ok());
+  EXPECT_FALSE(many.append(b.span().data(), 1001).ok());
 }
 
 // A recording on a Unix-time clock (as DV's AEDAT4 files are): /events/t and
