@@ -116,13 +116,39 @@ void CrossingPixels(const float* __restrict l, const float* __restrict ref, cons
 }  // namespace
 
 void SortEvents(std::vector<Event>* events) {
-  // A total order, so the output does not depend on how rows were split.
-  std::sort(events->begin(), events->end(), [](const Event& l, const Event& m) {
-    if (l.t_us != m.t_us) return l.t_us < m.t_us;
-    if (l.y != m.y) return l.y < m.y;
-    if (l.x != m.x) return l.x < m.x;
-    return l.polarity < m.polarity;
-  });
+  // A total order, so the output does not depend on how rows were split. The
+  // events of a step fit one 64-bit key each (time from the step's first, row,
+  // column, polarity, in that order of significance), and an event is its key:
+  // sorting the keys is sorting the events, without a comparison per field.
+  std::vector<Event>& ev = *events;
+  if (ev.size() < 2) return;
+  int64_t t0 = ev[0].t_us, t1 = ev[0].t_us;
+  bool packable = true;
+  for (const Event& e : ev) {
+    t0 = std::min(t0, e.t_us);
+    t1 = std::max(t1, e.t_us);
+    packable &= e.x < 8192 && e.y < 8192 && (e.polarity == 0 || e.polarity == 1);
+  }
+  constexpr int kPixelBits = 13 + 13 + 1;
+  if (!packable || static_cast<uint64_t>(t1 - t0) >> (64 - kPixelBits) != 0) {
+    std::sort(ev.begin(), ev.end(), [](const Event& l, const Event& m) {
+      if (l.t_us != m.t_us) return l.t_us < m.t_us;
+      if (l.y != m.y) return l.y < m.y;
+      if (l.x != m.x) return l.x < m.x;
+      return l.polarity < m.polarity;
+    });
+    return;
+  }
+  std::vector<uint64_t> keys(ev.size());
+  for (size_t i = 0; i < ev.size(); ++i)
+    keys[i] = static_cast<uint64_t>(ev[i].t_us - t0) << kPixelBits | uint64_t{ev[i].y} << 14 | uint64_t{ev[i].x} << 1 |
+              static_cast<uint64_t>(ev[i].polarity);
+  std::sort(keys.begin(), keys.end());
+  for (size_t i = 0; i < ev.size(); ++i) {
+    const uint64_t k = keys[i];
+    ev[i] = Event(t0 + static_cast<int64_t>(k >> kPixelBits), static_cast<uint16_t>(k >> 1 & 0x1FFF),
+                  static_cast<uint16_t>(k >> 14 & 0x1FFF), static_cast<int8_t>(k & 1));
+  }
 }
 
 void LogSpan(const float* s, float* d, int n, float eps) {

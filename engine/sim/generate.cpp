@@ -121,18 +121,22 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
       const double ts = t + spec.rgb_exposure_s * ((s + 0.5) / subframes - 0.5);
       const RigidTransform pose = RgbCameraPose(spec, ts);
       std::vector<double> key = RenderKey(spec.scene, ts, pose);
-      if (!memo.find(key, &rgb)) {
+      // A render the memo holds is read where it is; a new one goes into the
+      // memo as it is, and the buffer it replaces takes the next render.
+      const cv::Mat* kept = memo.lookup(key);
+      if (!kept) {
         RenderTargets o;
         o.rgb = &rgb;
         renderer.render(spec.scene, ts, pose, o);
-        memo.store(std::move(key), rgb);
       }
+      const cv::Mat& image = kept ? *kept : rgb;
       // The first render is the sum so far (0 + x, but for the sign of a zero, which
       // the encoding's clamp does not see).
       if (s == 0)
-        rgb.copyTo(acc);
+        image.copyTo(acc);
       else
-        acc += rgb;
+        acc += image;
+      if (!kept) memo.store_swap(std::move(key), &rgb);
     }
     acc /= static_cast<double>(subframes);
     const cv::Mat out8 = EncodeRgbFrame(acc, static_cast<float>(spec.rgb_noise), seed, static_cast<unsigned>(k));

@@ -470,30 +470,42 @@ std::vector<double> RenderKey(const Scene& scene, double t, const RigidTransform
   return key;
 }
 
-bool RenderMemo::find(const std::vector<double>& key, cv::Mat* out) {
+const cv::Mat* RenderMemo::lookup(const std::vector<double>& key) {
   for (Entry& e : entries_) {
     // Compared as bits: -0 and 0, or two NaNs, are different keys (never a wrong hit).
     if (e.key.size() != key.size() || std::memcmp(e.key.data(), key.data(), key.size() * sizeof(double)) != 0) continue;
     e.used = ++clock_;
-    e.image.copyTo(*out);
     ++hits_;
-    return true;
+    return &e.image;
   }
-  return false;
+  return nullptr;
+}
+
+bool RenderMemo::find(const std::vector<double>& key, cv::Mat* out) {
+  const cv::Mat* image = lookup(key);
+  if (image) image->copyTo(*out);
+  return image != nullptr;
+}
+
+RenderMemo::Entry* RenderMemo::slot() {
+  if (entries_.size() < capacity_) return &entries_.emplace_back();
+  return &*std::min_element(entries_.begin(), entries_.end(), [](const Entry& a, const Entry& b) { return a.used < b.used; });
 }
 
 void RenderMemo::store(std::vector<double> key, const cv::Mat& image) {
   if (capacity_ == 0) return;
-  Entry* slot = nullptr;
-  if (entries_.size() < capacity_) {
-    slot = &entries_.emplace_back();
-  } else {
-    slot = &*std::min_element(entries_.begin(), entries_.end(),
-                              [](const Entry& a, const Entry& b) { return a.used < b.used; });
-  }
-  slot->key = std::move(key);
-  image.copyTo(slot->image);
-  slot->used = ++clock_;
+  Entry* e = slot();
+  e->key = std::move(key);
+  image.copyTo(e->image);
+  e->used = ++clock_;
+}
+
+void RenderMemo::store_swap(std::vector<double> key, cv::Mat* image) {
+  if (capacity_ == 0) return;
+  Entry* e = slot();
+  e->key = std::move(key);
+  std::swap(e->image, *image);
+  e->used = ++clock_;
 }
 
 }  // namespace saccade::sim

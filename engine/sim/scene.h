@@ -92,7 +92,12 @@ class RenderMemo {
   explicit RenderMemo(size_t capacity = 4) : capacity_(capacity) {}
   // Copies the render stored under `key` into *out; false when there is none.
   bool find(const std::vector<double>& key, cv::Mat* out);
+  // The render stored under `key` (valid until the next store), or nullptr.
+  const cv::Mat* lookup(const std::vector<double>& key);
   void store(std::vector<double> key, const cv::Mat& image);
+  // Stores *image under `key` without a copy: *image gets the buffer of the entry
+  // it replaces (empty while the memo fills), for the next render to reuse.
+  void store_swap(std::vector<double> key, cv::Mat* image);
   uint64_t hits() const { return hits_; }
 
  private:
@@ -101,6 +106,7 @@ class RenderMemo {
     cv::Mat image;
     uint64_t used = 0;
   };
+  Entry* slot();  // a new entry, or the least recently used one
   size_t capacity_;
   std::vector<Entry> entries_;
   uint64_t clock_ = 0, hits_ = 0;

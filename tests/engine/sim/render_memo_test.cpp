@@ -3,7 +3,11 @@
 // bit as when every render is cast anew.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <tuple>
+
 #include "engine/io/decode_sink.h"
+#include "engine/sim/event_pixels.h"
 #include "engine/sim/event_simulator.h"
 #include "engine/sim/scene.h"
 
@@ -89,6 +93,55 @@ TEST(RenderMemoTest, TheLeastRecentlyUsedLookMakesRoom) {
   out.at<float>(0, 0) = 9;  // a copy: the stored look is not changed through it
   ASSERT_TRUE(memo.find({1.0}, &out));
   EXPECT_EQ(out.at<float>(0, 0), 1.0f);
+}
+
+// Stored without a copy: the image goes into the memo, and the caller gets back
+// the buffer of the entry it replaced (none while the memo fills), unshared.
+TEST(RenderMemoTest, AStoreBySwapHandsBackTheReplacedBuffer) {
+  RenderMemo memo(2);
+  cv::Mat a(2, 2, CV_32F, cv::Scalar(1)), b(2, 2, CV_32F, cv::Scalar(2)), c(2, 2, CV_32F, cv::Scalar(3));
+  const float* b_data = b.ptr<float>();
+  memo.store_swap({1.0}, &a);
+  memo.store_swap({2.0}, &b);
+  EXPECT_TRUE(a.empty());
+  EXPECT_TRUE(b.empty());
+  const cv::Mat* one = memo.lookup({1.0});  // 1 is now the more recent
+  ASSERT_NE(one, nullptr);
+  EXPECT_EQ(one->at<float>(1, 0), 1.0f);
+  memo.store_swap({3.0}, &c);  // evicts 2, whose buffer comes back
+  EXPECT_EQ(c.ptr<float>(), b_data);
+  EXPECT_EQ(c.at<float>(0, 1), 2.0f);
+  EXPECT_EQ(memo.lookup({2.0}), nullptr);
+  c.setTo(7);  // the caller's buffer is its own now
+  ASSERT_NE(memo.lookup({3.0}), nullptr);
+  EXPECT_EQ(memo.lookup({3.0})->at<float>(0, 0), 3.0f);
+  EXPECT_EQ(memo.lookup({1.0})->at<float>(0, 0), 1.0f);
+  EXPECT_EQ(memo.hits(), 4u);
+}
+
+// The step's events in (time, row, column, polarity) order, through packed keys
+// and, where an event does not fit one, through the comparison of fields.
+TEST(SortEventsTest, PackedKeysGiveTheOrderOfTheFields) {
+  std::vector<Event> ev;
+  uint32_t r = 12345;
+  const auto next = [&r] { return r = r * 1664525u + 1013904223u; };
+  for (int i = 0; i < 5000; ++i)
+    ev.emplace_back(1'000'000 + next() % 97, static_cast<uint16_t>(next() % 1280), static_cast<uint16_t>(next() % 4),
+                    static_cast<int8_t>(next() % 2));
+  const auto by_fields = [](std::vector<Event> v) {
+    std::sort(v.begin(), v.end(), [](const Event& l, const Event& m) {
+      return std::tie(l.t_us, l.y, l.x, l.polarity) < std::tie(m.t_us, m.y, m.x, m.polarity);
+    });
+    return v;
+  };
+  for (int variant = 0; variant < 3; ++variant) {
+    std::vector<Event> v = ev;
+    if (variant == 1) v[17].x = 8200;                   // wider than a key's 13 bits
+    if (variant == 2) v[29].t_us = int64_t{1} << 50;    // a span longer than a key holds
+    const std::vector<Event> want = by_fields(v);
+    SortEvents(&v);
+    EXPECT_EQ(v, want) << variant;
+  }
 }
 
 }  // namespace
