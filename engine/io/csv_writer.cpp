@@ -119,7 +119,7 @@ class CsvSink final : public DecodeSink {
  public:
   CsvSink(CsvFormatter* out, int64_t t0, int64_t t1) : out_(out), cut_(t0, t1) {}
   Status on_events(const Event* e, size_t n) override {
-    const Event *b, *end;
+    const Event *b = nullptr, *end = nullptr;
     SACCADE_RETURN_IF_ERROR(cut_.take(e, n, &b, &end));
     written_ += static_cast<uint64_t>(end - b);
     return out_->add(b, static_cast<size_t>(end - b));

@@ -1,10 +1,11 @@
-// The body of an HDF5 export in DSEC's layout (/events/{t,x,y,p}, /ms_to_idx,
-// /t_offset, geometry attributes, /triggers, /imu), written in two steps: first
-// everything whose size is known from the plan, then the event columns, appended
-// in time order. Without compression the columns are contiguous datasets at
-// 4 KiB-aligned places in the file, and their bytes go there past libhdf5 and
-// past the page cache (O_DIRECT, on a thread of their own), the way the other
-// exports write; with compression they go through libhdf5 chunk by chunk.
+// An HDF5 export in DSEC's layout (/events/{t,x,y,p}, /ms_to_idx, /t_offset,
+// geometry attributes, /triggers, /imu), written in one pass over the events:
+// they are appended in time order, and the rest is written when they are all
+// there. The event columns are chunked datasets that grow as events come.
+// Without compression their chunks are allocated as they grow, on 4 KiB
+// boundaries, and their bytes are written there past libhdf5 and past the page
+// cache (O_DIRECT, on a thread of their own), as the other exports write; with
+// compression they go through libhdf5 chunk by chunk.
 #pragma once
 
 #include <cstdint>
@@ -18,19 +19,15 @@
 
 namespace saccade::io {
 
-// What an export holds besides the event columns' contents.
-struct Hdf5Plan {
-  int width = 0, height = 0;
+// DSEC's time base and index, built as the events go by. /events/t is relative
+// to t_offset, the first event's whole millisecond, so that a recording on an
+// absolute clock (a Unix-time AEDAT4, say) does not need a ms_to_idx from 1970
+// on. ms_to_idx[ms] is the first event with t - t_offset >= ms * 1000 (empty
+// for negative times).
+struct Hdf5TimeIndex {
   uint64_t events = 0;
-  // As DSEC's files: /events/t is relative to /t_offset, here the first event's
-  // whole millisecond, so that a recording on an absolute clock (a Unix-time
-  // AEDAT4, say) does not need a ms_to_idx from 1970 on. ms_to_idx[ms] is the
-  // first event with t - t_offset >= ms * 1000 (empty for negative times).
   int64_t t_offset = 0;
   std::vector<uint64_t> ms_to_idx;
-  std::vector<Trigger> triggers;
-  std::vector<ImuSample> imu;
-
   // Takes the next time-sorted events into the count, t_offset and ms_to_idx.
   void add_events(const Event* e, size_t n);
 
@@ -39,21 +36,30 @@ struct Hdf5Plan {
   int64_t next_ms_ = 0;
 };
 
+// What the file holds besides the events, known once they have all gone by.
+struct Hdf5Extras {
+  int width = 0, height = 0;
+  std::vector<Trigger> triggers;
+  std::vector<ImuSample> imu;
+};
+
 class Hdf5EventWriter {
  public:
   // `file` is written (a temporary, renamed by the caller); messages name `path`.
-  Hdf5EventWriter(std::string file, std::string path, std::string compression);
+  // `expected_events`, when known, keeps the chunks of a small file small.
+  Hdf5EventWriter(std::string file, std::string path, std::string compression, uint64_t expected_events = 0);
   ~Hdf5EventWriter();
   Hdf5EventWriter(const Hdf5EventWriter&) = delete;
   Hdf5EventWriter& operator=(const Hdf5EventWriter&) = delete;
 
-  // Creates the file with everything in `plan` and room for plan.events events.
-  Status create(const Hdf5Plan& plan);
-  // The next events, in time order (plan.events of them in all).
+  // Creates the file and its (empty) event columns.
+  Status create();
+  // The next events, in time order.
   Status append(const Event* e, size_t n);
-  // Writes what is left and closes the file; fails if fewer events came than planned.
-  Status finish();
+  // Writes what is left, the index and `extras`, and closes the file.
+  Status finish(const Hdf5Extras& extras);
 
+  uint64_t events() const;
   // Whether the columns went past the page cache (for tests: false where the
   // file system refuses O_DIRECT, or with compression).
   bool wrote_direct() const;

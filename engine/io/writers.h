@@ -34,7 +34,7 @@ struct WriteInput {
 struct WriteOptions {
   // RAW files: "evt2" (EVT 2.0, the default) or "evt3" (EVT 3.0).
   std::string encoding = "evt2";
-  // HDF5 datasets: "none" (contiguous, the fastest, readable everywhere), "gzip"
+  // HDF5 datasets: "none" (no filter, the fastest, readable everywhere), "gzip"
   // (deflate level 1 with shuffle, built into every HDF5), "lz4" (filter 32004)
   // or "zstd" (Blosc with zstd and byte shuffle, filter 32001, as DSEC's files);
   // the last two through the system's HDF5 filter plugins.
@@ -79,8 +79,7 @@ Result<uint64_t> DecodeToCsv(const std::string& in_path, const ReadOptions& read
                              int64_t t0_us, int64_t t1_us, const WriteOptions& options = {},
                              const Progress& progress = Progress());
 
-// The same for an HDF5 file (`convert IN OUT.h5 --no-cache`): the file is decoded
-// twice, once for the count, index and side streams, once for the event columns.
+// The same for an HDF5 file (`convert IN OUT.h5 --no-cache`).
 Result<uint64_t> DecodeToHdf5(const std::string& in_path, const ReadOptions& read, const std::string& out,
                               int64_t t0_us, int64_t t1_us, const WriteOptions& options = {},
                               const Progress& progress = Progress());

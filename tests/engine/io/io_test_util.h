@@ -32,7 +32,9 @@ inline Status OpenError(const std::string& path, io::ReadOptions read = {}) {
   // A scan (`info --no-cache`) checks what opening checks, and says it the same way.
   auto scan = io::ScanRecording(path, read);
   EXPECT_EQ(scan.ok(), r.ok()) << (scan.ok() ? r.status().ToString() : scan.status().ToString());
-  if (!scan.ok() && !r.ok()) EXPECT_EQ(scan.status().ToString(), r.status().ToString());
+  if (!scan.ok() && !r.ok()) {
+    EXPECT_EQ(scan.status().ToString(), r.status().ToString());
+  }
   return r.ok() ? Status::Ok() : r.status();
 }
 

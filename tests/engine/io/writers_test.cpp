@@ -273,10 +273,10 @@ TEST(WritersTest, DecodingStraightToHdf5WritesWhatOpeningAndWritingDoes) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/bad.h5"));
 }
 
-// Uncompressed columns start on 4 KiB boundaries (so that they can be written
-// past the page cache), and the writer holds the count it was given.
-TEST(WritersTest, Hdf5ColumnsAreBlockAlignedAndTheCountIsKept) {
-  EventBuffer b = std::move(EventBuffer::FromVector(test::RandomEvents(50'000, 640, 480, 0, 1'000'000, 2))).value();
+// Uncompressed columns grow in chunks that start on 4 KiB boundaries (so that
+// they can be written past the page cache), with the events where they belong.
+TEST(WritersTest, Hdf5ColumnChunksAreBlockAligned) {
+  EventBuffer b = std::move(EventBuffer::FromVector(test::RandomEvents(150'000, 640, 480, 0, 1'000'000, 2))).value();
   const std::string dir = test::ScratchDir("");
   WriteInput in;
   in.events = b.span();
@@ -286,25 +286,34 @@ TEST(WritersTest, Hdf5ColumnsAreBlockAlignedAndTheCountIsKept) {
   const hid_t f = H5Fopen((dir + "/a.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   for (const char* name : {"/events/t", "/events/x", "/events/y", "/events/p"}) {
     const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
-    const haddr_t at = H5Dget_offset(d);
-    EXPECT_NE(at, HADDR_UNDEF) << name;
-    EXPECT_EQ(at % 4096, 0u) << name;
+    hsize_t chunks = 0;
+    const hid_t space = H5Dget_space(d);
+    ASSERT_GE(H5Dget_num_chunks(d, space, &chunks), 0);
+    EXPECT_EQ(chunks, 3u) << name;  // 150 k events in chunks of 65,536
+    for (hsize_t k = 0; k < chunks; ++k) {
+      hsize_t offset = 0, bytes = 0;
+      haddr_t at = HADDR_UNDEF;
+      ASSERT_GE(H5Dget_chunk_info(d, space, k, &offset, nullptr, &at, &bytes), 0);
+      EXPECT_EQ(at % 4096, 0u) << name << " chunk " << k;
+    }
+    H5Sclose(space);
     H5Dclose(d);
   }
   H5Fclose(f);
+  // A file system that refuses O_DIRECT still gets every byte (the buffered path).
+  auto r = test::OpenOrDie(dir + "/a.h5");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(test::ToVector(r->events.span()), test::ToVector(in.events));
 
-  Hdf5Plan plan;
-  plan.add_events(b.span().data(), 1000);
-  EXPECT_EQ(plan.events, 1000u);
-  Hdf5EventWriter few(dir + "/few.h5", "few.h5", "none");
-  ASSERT_TRUE(few.create(plan).ok());
-  ASSERT_TRUE(few.append(b.span().data(), 999).ok());
-  const Status short_by_one = few.finish();
-  EXPECT_FALSE(short_by_one.ok());
-  EXPECT_NE(short_by_one.message().find("999 events of the 1000 planned"), std::string::npos) << short_by_one.message();
-  Hdf5EventWriter many(dir + "/many.h5", "many.h5", "none");
-  ASSERT_TRUE(many.create(plan).ok());
-  EXPECT_FALSE(many.append(b.span().data(), 1001).ok());
+  // The writer's own count and index, fed in pieces.
+  Hdf5EventWriter w(dir + "/pieces.h5", "pieces.h5", "none");
+  ASSERT_TRUE(w.create().ok());
+  for (size_t i = 0; i < 150'000; i += 7'001) ASSERT_TRUE(w.append(b.span().data() + i, std::min<size_t>(7'001, 150'000 - i)).ok());
+  EXPECT_EQ(w.events(), 150'000u);
+  ASSERT_TRUE(w.finish(Hdf5Extras{640, 480, {}, {}}).ok());
+  auto back = test::OpenOrDie(dir + "/pieces.h5");
+  ASSERT_TRUE(back);
+  EXPECT_EQ(test::ToVector(back->events.span()), test::ToVector(in.events));
 }
 
 // A recording on a Unix-time clock (as DV's AEDAT4 files are): /events/t and
