@@ -3,7 +3,6 @@
 #include "app/gui/progress_throttle.h"
 
 #include <QMetaObject>
-#include <QPointer>
 
 #include "engine/core/log.h"
 #include "engine/io/native_cache.h"
@@ -49,16 +48,12 @@ void SequenceJob::start(const QString& path, const QString& demo, bool allow_out
   running_ = true;
   const std::string p = path.toStdString(), scenario = demo.toStdString();
   const std::string folder = DemoFolder(demo).toStdString();
-  QPointer<SequenceJob> self(this);
-  worker_ = std::thread([this, self, p, scenario, folder, allow_outside_paths, read] {
-    const auto post = [self](auto fn) {
-      QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
-    };
+  worker_ = std::thread([this, p, scenario, folder, allow_outside_paths, read] {
     auto throttle = std::make_shared<ProgressThrottle>();
-    const auto report = [this, post, throttle](double f, const std::string& stage) {
+    const auto report = [this, throttle](double f, const std::string& stage) {
       if (throttle->due(f)) {
         const QString s = QString::fromStdString(stage);
-        post([f, s](SequenceJob* j) { emit j->progress(f, s); });
+        post([this, f, s] { emit progress(f, s); });
       }
       return !cancel_.load();
     };
@@ -82,12 +77,31 @@ void SequenceJob::start(const QString& path, const QString& demo, bool allow_out
     }
     running_ = false;
     if (seq) {
-      post([seq](SequenceJob* j) { emit j->loaded(seq); });
+      post([this, seq] { emit loaded(seq); });
     } else {
       const QString msg = QString::fromStdString(st.message());
-      post([msg](SequenceJob* j) { emit j->failed(msg); });
+      post([this, msg] { emit failed(msg); });
     }
   });
+}
+
+void SequenceJob::post(std::function<void()> fn) {
+  {
+    std::lock_guard<std::mutex> lock(handed_mutex_);
+    handed_.push_back(std::move(fn));
+  }
+  // A call by name carries nothing built on this thread; a job destroyed before
+  // it is delivered takes the call with it (QObject drops its posted events).
+  QMetaObject::invokeMethod(this, "deliver", Qt::QueuedConnection);
+}
+
+void SequenceJob::deliver() {
+  std::vector<std::function<void()>> handed;
+  {
+    std::lock_guard<std::mutex> lock(handed_mutex_);
+    handed.swap(handed_);
+  }
+  for (auto& fn : handed) fn();
 }
 
 }  // namespace saccade::app
