@@ -22,10 +22,10 @@ namespace saccade::app {
 namespace {
 
 TEST(ResponsivenessTest, ScrubbingDuringABackgroundDecodeKeepsTheEventLoopUnder50ms) {
-  // A recording that takes a while to decode: 3 M events as text.
+  // A recording that takes a while to decode: 8 M events as text (a few hundred ms).
   const std::string csv = test::ScratchDir("responsiveness") + "/big.csv";
   {
-    auto events = EventBuffer::FromVector(test::RandomEvents(3'000'000, 640, 480, 0, 3'000'000, 11));
+    auto events = EventBuffer::FromVector(test::RandomEvents(8'000'000, 640, 480, 0, 3'000'000, 11));
     ASSERT_TRUE(events.ok());
     io::WriteInput in;
     in.events = events->span();
