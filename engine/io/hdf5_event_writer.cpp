@@ -173,22 +173,16 @@ Status PwriteAll(int fd, const char* data, size_t n, uint64_t offset, const std:
 }  // namespace
 
 
-void Hdf5TimeIndex::add_events(const Event* e, size_t n) {
-  if (n == 0) return;
+Status Hdf5TimeIndex::add_events(const Event* e, size_t n) {
+  if (n == 0) return Status::Ok();
   if (events == 0) {
     indexed_ = e[0].t_us >= 0;
-    t_offset = indexed_ ? e[0].t_us / 1000 * 1000 : 0;
+    t_offset = indexed_ ? e[0].t_us / 1000 * 1000 : 0;  // the index's own base, floor(t_first / 1000) * 1000
   }
-  if (indexed_) {
-    for (size_t i = 0; i < n; ++i) {
-      const int64_t rel = e[i].t_us - t_offset;
-      while (next_ms_ * 1000 <= rel) {
-        ms_to_idx.push_back(events + i);
-        ++next_ms_;
-      }
-    }
-  }
+  for (size_t i = 0; indexed_ && i < n; ++i)
+    if (!ms_.add(e[i].t_us, events + i)) return MsIndexBuilder::SpanTooLong(events + i, e[i].t_us, ms_.first_t_us());
   events += n;
+  return Status::Ok();
 }
 
 struct Hdf5EventWriter::State {
@@ -405,7 +399,7 @@ Status Hdf5EventWriter::create() {
 Status Hdf5EventWriter::append(const Event* e, size_t n) {
   State& s = *s_;
   if (s.slabs.empty()) return Status::Failure("writing " + s.path + ": events appended before the file was created");
-  s.index.add_events(e, n);
+  SACCADE_RETURN_IF_ERROR(s.index.add_events(e, n));
   const int64_t t_offset = s.index.t_offset;
   while (n > 0) {
     Slab& slab = s.slabs[s.filling];
@@ -438,7 +432,7 @@ Status Hdf5EventWriter::finish(const Hdf5Extras& extras) {
   SACCADE_RETURN_IF_ERROR(IntAttribute(file, "saccade_version", 1, s.path));
   SACCADE_RETURN_IF_ERROR(IntAttribute(file, "width", extras.width, s.path));
   SACCADE_RETURN_IF_ERROR(IntAttribute(file, "height", extras.height, s.path));
-  const auto& ms = s.index.ms_to_idx;
+  const auto& ms = s.index.ms_to_idx();
   SACCADE_RETURN_IF_ERROR(WriteDataset(file, "/ms_to_idx", H5T_NATIVE_UINT64, ms.data(), ms.size(), 1, z, s.path));
   const long long offset = s.index.t_offset;
   SACCADE_RETURN_IF_ERROR(WriteDataset(file, "/t_offset", H5T_NATIVE_LLONG, &offset, 1, 1, "none", s.path));
