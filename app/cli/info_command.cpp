@@ -35,6 +35,9 @@ class InfoCommand final : public Command {
       if (!info.ok()) return Fail(info.status());
       return Print(*info, "");
     }
+    // `info` reads no events back: a cache it builds is for the next open, and
+    // goes to the disk without filling the page cache on the way.
+    input_.open.cache_past_page_cache = true;
     auto rec = OpenInput(path_, input_, ctx_.err);
     if (!rec.ok()) return Fail(rec.status());
     return Print((*rec)->info, (*rec)->cache_path);

@@ -154,6 +154,11 @@ Status AtomicFile::drain() {
 Status AtomicFile::write_at(uint64_t offset, const void* data, size_t n) {
   if (offset + n > size()) return Status::InvalidArgument("writing " + path_ + ": past what was written");
   SACCADE_RETURN_IF_ERROR(drain());
+  // A patch (a header) is small and its memory not aligned: through the page cache.
+  if (direct_) {
+    direct_ = false;
+    ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_DIRECT);
+  }
   if (::pwrite(fd_, data, n, static_cast<off_t>(offset)) != static_cast<ssize_t>(n))
     return Status::IoError("writing " + path_ + ": " + std::strerror(errno));
   return Status::Ok();

@@ -122,7 +122,7 @@ std::string CachePathFor(const SourceIdentity& id, const std::string& cache_dir)
 
 // ----------------------------------------------------------------- writer
 
-Result<std::unique_ptr<CacheWriter>> CacheWriter::Create(const std::string& final_path) {
+Result<std::unique_ptr<CacheWriter>> CacheWriter::Create(const std::string& final_path, bool past_page_cache) {
   std::error_code ec;
   const fs::path dir = fs::path(final_path).parent_path();
   if (!dir.empty()) fs::create_directories(dir, ec);
@@ -136,6 +136,7 @@ Result<std::unique_ptr<CacheWriter>> CacheWriter::Create(const std::string& fina
   o.background = true;
   o.durable = false;
   o.lock = true;
+  o.direct = past_page_cache;
   w->file_ = std::make_unique<AtomicFile>(final_path, std::move(o));
   SACCADE_RETURN_IF_ERROR(w->file_->open());
   // Reserve the header block; it is written last.

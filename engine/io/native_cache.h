@@ -94,10 +94,13 @@ class StreamHash64 {
 
 // A DecodeSink that streams events into a new cache file (under a temporary
 // name) and builds the index on the way; finish() writes the rest and renames
-// it into place. Memory stays bounded whatever the recording's size.
+// it into place. Memory stays bounded whatever the recording's size. With
+// `past_page_cache`, the file is written with O_DIRECT where the file system
+// allows it, for a caller that will not read the events back at once (see
+// OpenOptions::cache_past_page_cache).
 class CacheWriter final : public DecodeSink {
  public:
-  static Result<std::unique_ptr<CacheWriter>> Create(const std::string& final_path);
+  static Result<std::unique_ptr<CacheWriter>> Create(const std::string& final_path, bool past_page_cache = false);
   ~CacheWriter() override;  // removes the temporary file unless finish() succeeded
 
   Status on_events(const Event* e, size_t n) override;

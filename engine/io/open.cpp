@@ -113,7 +113,7 @@ Result<std::unique_ptr<Recording>> OpenRecording(const std::string& path, const 
   if (!reader.ok()) return reader.status();
   if (!options.use_cache) return DecodeToMemory(**reader, progress);
 
-  auto writer = CacheWriter::Create(cache_path);
+  auto writer = CacheWriter::Create(cache_path, options.cache_past_page_cache);
   if (!writer.ok()) {
     LogWarn("{}; decoding into memory instead", writer.status().message());
     return InMemoryBecause(writer.status(), DecodeToMemory(**reader, progress));

@@ -15,6 +15,12 @@ struct OpenOptions {
   ReadOptions read;
   bool use_cache = true;   // false: decode into memory every time
   std::string cache_dir;   // "" = DefaultCacheDir()
+  // Write a new cache past the page cache (O_DIRECT), for a caller that does not
+  // read the events right after (`info`, which only prints the facts). Filling
+  // the page cache with a recording's 16 bytes per event costs more than the disk
+  // on a machine whose memory is cold, and evicts what others were using; a
+  // later open reads the cache from the disk instead of memory.
+  bool cache_past_page_cache = false;
   // Sessions may name files outside their own folder ("../x"); see ReadSessionFile.
   bool allow_outside_paths = false;
 };

@@ -80,6 +80,32 @@ TEST(AtomicFileTest, BackgroundWritingKeepsTheOrder) {
   EXPECT_EQ(Slurp(p), expect);
 }
 
+TEST(AtomicFileTest, PastThePageCacheAWholeBlockFileTakesAHeaderPatch) {
+  // Whole 4 KiB blocks to the end, so that O_DIRECT (where the scratch file system
+  // allows it) is still on when the header, from unaligned memory, goes in.
+  const std::string p = test::ScratchDir("") + "/direct.bin";
+  AtomicFile::Options o;
+  o.background = true;
+  o.durable = false;
+  o.direct = true;
+  std::string expect;
+  {
+    AtomicFile f(p, o);
+    ASSERT_TRUE(f.open().ok());
+    for (int i = 0; i < 7; ++i) {
+      std::string piece(size_t{3} << 20, static_cast<char>('a' + i));
+      ASSERT_TRUE(f.write(piece).ok());
+      expect += piece;
+    }
+    ASSERT_EQ(expect.size() % 4096, 0u);
+    const char header[] = "xHEADER";
+    ASSERT_TRUE(f.write_at(1, header + 1, 6).ok());
+    expect.replace(1, 6, "HEADER");
+    ASSERT_TRUE(f.commit().ok());
+  }
+  EXPECT_EQ(Slurp(p), expect);
+}
+
 TEST(AtomicFileTest, AnAbandonedBackgroundFileLeavesNothing) {
   const std::string dir = test::ScratchDir("");
   {

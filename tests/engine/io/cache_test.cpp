@@ -50,6 +50,29 @@ TEST(CacheTest, FirstOpenWritesTheCacheAndTheSecondMapsIt) {
   EXPECT_EQ(files, 1);
 }
 
+TEST(CacheTest, ACacheWrittenPastThePageCacheIsTheSameFile) {
+  // 300 k events: a body of many 8 MiB buffers written with O_DIRECT, then a tail.
+  const std::string dir = test::ScratchDir("");
+  const std::string src = MakeSource(dir, 300000);
+  OpenOptions o;
+  o.cache_dir = dir + "/direct";
+  o.cache_past_page_cache = true;
+  auto direct = OpenRecording(src, o);
+  ASSERT_TRUE(direct.ok()) << direct.status().ToString();
+  EXPECT_FALSE((*direct)->from_cache);
+  auto buffered = test::OpenOrDie(src, {}, dir + "/buffered");
+  ASSERT_TRUE(buffered);
+  // Mapped again, its body checked against its checksum now.
+  auto again = MapCache((*direct)->cache_path, nullptr, BodyCheck::kNow);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ((*again)->info.event_count, 300000u);
+  EXPECT_EQ(test::ToVector((*again)->events.span()), test::ToVector(buffered->events.span()));
+  std::ifstream a((*direct)->cache_path, std::ios::binary), b(buffered->cache_path, std::ios::binary);
+  const std::string da((std::istreambuf_iterator<char>(a)), {}), db((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_EQ(da.size(), db.size());
+  EXPECT_TRUE(da == db) << "the two caches differ";
+}
+
 TEST(CacheTest, ChangedSourceOrOptionsRebuild) {
   const std::string dir = test::ScratchDir("");
   const std::string src = MakeSource(dir);
