@@ -68,6 +68,7 @@ saccade_add_library(saccade_engine
     io/open.cpp
     io/raw_decoders.cpp
     io/raw_writers.cpp
+    io/raw_stream_writer.cpp
     io/raw_header.cpp
     io/raw_reader.cpp
     io/read_options.cpp

@@ -39,14 +39,16 @@ class ConvertCommand final : public Command {
       return Fail(Status::InvalidArgument("--encoding applies to .raw output only"));
     if (write_.compression != "none" && ext != ".h5" && ext != ".hdf5")
       return Fail(Status::InvalidArgument("--compression applies to .h5 / .hdf5 output only"));
-    // Without the cache, text and HDF5 go out as the decoder gives the events:
+    // Without the cache, every format goes out as the decoder gives the events:
     // the recording is never held in memory.
-    const bool text = ext == ".csv" || ext == ".txt", hdf5 = ext == ".h5" || ext == ".hdf5";
-    if (input_.no_cache && (text || hdf5) && !IsSessionFile(in_) && !io::IsCacheFile(in_)) {
+    const bool text = ext == ".csv" || ext == ".txt", hdf5 = ext == ".h5" || ext == ".hdf5", raw = ext == ".raw";
+    if (input_.no_cache && (text || hdf5 || raw) && !IsSessionFile(in_) && !io::IsCacheFile(in_)) {
       if (Status st = ApplyInputArgs(input_); !st.ok()) return Fail(st);
       TerminalProgress line(ctx_.err);
-      auto n = text ? io::DecodeToCsv(in_, input_.open.read, out_, from_, to_, write_, line.progress())
-                    : io::DecodeToHdf5(in_, input_.open.read, out_, from_, to_, write_, line.progress());
+      const io::ReadOptions& read = input_.open.read;
+      auto n = text   ? io::DecodeToCsv(in_, read, out_, from_, to_, write_, line.progress())
+               : hdf5 ? io::DecodeToHdf5(in_, read, out_, from_, to_, write_, line.progress())
+                      : io::DecodeToRaw(in_, read, out_, from_, to_, write_, line.progress());
       if (!n.ok()) return Fail(n.status());
       ctx_.out << "wrote " << *n << " events to " << out_ << "\n";
       return kExitOk;

@@ -39,6 +39,17 @@ Status StartRaw(const WriteInput& in, const char* what, const char* evt, const c
   return f->write(HeaderFor(in, evt, format));
 }
 
+// `in` with its triggers in time order (a stable sort: triggers at one time keep
+// theirs). RAW words carry time deltas, so a trigger out of order would move the
+// time of every event after it.
+const WriteInput& WithTriggersInOrder(const WriteInput& in, WriteInput* copy) {
+  const auto earlier = [](const Trigger& a, const Trigger& b) { return a.t_us < b.t_us; };
+  if (std::is_sorted(in.triggers.begin(), in.triggers.end(), earlier)) return in;
+  *copy = in;
+  std::stable_sort(copy->triggers.begin(), copy->triggers.end(), earlier);
+  return *copy;
+}
+
 // Walks the events and the triggers in time order (a trigger before the events
 // at its time; triggers before 0 are dropped): put_trigger(trigger) for each
 // trigger, put_events(i) for the events from i on, returning the index after
@@ -107,7 +118,9 @@ Status EncodeEvt2(const WriteInput& in, Out* f, const Progress& progress, int64_
 
 }  // namespace
 
-Status WriteEvt2(const std::string& path, const WriteInput& in, const WriteOptions& options, const Progress& progress) {
+Status WriteEvt2(const std::string& path, const WriteInput& given, const WriteOptions& options, const Progress& progress) {
+  WriteInput copy;
+  const WriteInput& in = WithTriggersInOrder(given, &copy);
   AtomicFile f(path, FileOptionsFor(options));
   SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 2.0", "2.0", "EVT2", &f));
   int64_t high = -1;
@@ -208,7 +221,9 @@ Status EncodeEvt3(const WriteInput& in, Out* f, const Progress& progress, Evt3En
 
 }  // namespace
 
-Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptions& options, const Progress& progress) {
+Status WriteEvt3(const std::string& path, const WriteInput& given, const WriteOptions& options, const Progress& progress) {
+  WriteInput copy;
+  const WriteInput& in = WithTriggersInOrder(given, &copy);
   AtomicFile f(path, FileOptionsFor(options));
   SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 3.0", "3.0", "EVT3", &f));
   std::vector<uint16_t> words;
@@ -229,7 +244,9 @@ struct RawWordEncoder::State {
 RawWordEncoder::RawWordEncoder(std::string encoding) : encoding_(std::move(encoding)), state_(new State) {}
 RawWordEncoder::~RawWordEncoder() = default;
 
-Status RawWordEncoder::encode(const WriteInput& in, std::string* out) {
+Status RawWordEncoder::encode(const WriteInput& given, std::string* out) {
+  WriteInput copy;
+  const WriteInput& in = WithTriggersInOrder(given, &copy);
   StringOut o{out};
   if (encoding_ == "evt3") {
     state_->words16.clear();

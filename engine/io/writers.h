@@ -84,6 +84,15 @@ Result<uint64_t> DecodeToHdf5(const std::string& in_path, const ReadOptions& rea
                               int64_t t0_us, int64_t t1_us, const WriteOptions& options = {},
                               const Progress& progress = Progress());
 
+// The same for a RAW file, EVT 2.0 or 3.0 by `options.encoding`
+// (`convert IN OUT.raw --no-cache`): the bytes WriteEvt2 / WriteEvt3 write for
+// the whole recording. A trigger that the decoder gives after events it must
+// precede costs a second decoding pass; triggers out of time order, the
+// recording in memory.
+Result<uint64_t> DecodeToRaw(const std::string& in_path, const ReadOptions& read, const std::string& out,
+                             int64_t t0_us, int64_t t1_us, const WriteOptions& options = {},
+                             const Progress& progress = Progress());
+
 // Picks the writer by the extension of `path`: .csv/.txt, .h5/.hdf5, .raw (the
 // encoding from the options).
 Status WriteByExtension(const std::string& path, const WriteInput& in, const WriteOptions& options = {},

@@ -166,6 +166,11 @@ TEST(CliConvertTest, EncodingAndCompressionApplyToTheirFormatsOnly) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(InfoJson(dir + "/o.raw")["format"], "evt3");
   EXPECT_EQ(InfoJson(dir + "/o.raw")["events"], 539481);
+  // Streamed from the decoder (--no-cache) or written from the cache: the same bytes.
+  r = RunProcess({SACCADE_CLI_PATH, "convert", Real("evt2_sample.raw"), dir + "/cached.raw", "--encoding", "evt3",
+                  "--cache-dir", dir + "/cache"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(test::ReadFile(dir + "/cached.raw") == test::ReadFile(dir + "/o.raw"));
   r = RunProcess({SACCADE_CLI_PATH, "convert", Real("evt2_sample.raw"), dir + "/o.h5", "--compression", "zstd",
                   "--no-cache"});
   ASSERT_EQ(r.exit_code, 0) << r.err;

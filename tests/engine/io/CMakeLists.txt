@@ -16,5 +16,6 @@ saccade_add_test(engine_io_test
     layering_test.cpp
     text_test.cpp
     writers_test.cpp
+    raw_stream_test.cpp
   LIBS saccade_engine saccade_calibration saccade_hdf5
 )
