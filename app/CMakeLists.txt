@@ -56,6 +56,7 @@ if(SACCADE_GUI)
     gui/main_window_live.cpp
     gui/live_controller.cpp
     gui/sequence_job.cpp
+    gui/gui_handover.cpp
     gui/cache_dialog.cpp
     gui/text_import_dialog.cpp
     gui/sequence_views.cpp

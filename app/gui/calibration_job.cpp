@@ -1,7 +1,6 @@
 #include "app/gui/calibration_job.h"
 
 #include <QMetaObject>
-#include <QPointer>
 #include <algorithm>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -70,16 +69,8 @@ void CalibrationJob::start(std::function<void(const Post&, const Progress&)> wor
   join();
   cancel_ = false;
   running_ = true;
-  QPointer<CalibrationJob> self(this);
-  worker_ = std::thread([this, self, work = std::move(work)] {
-    const Post post = [self](std::function<void(CalibrationJob*)> fn) {
-      QMetaObject::invokeMethod(
-          self.data(),
-          [self, fn] {
-            if (self) fn(self.data());
-          },
-          Qt::QueuedConnection);
-    };
+  worker_ = std::thread([this, work = std::move(work)] {
+    const Post post = [this](std::function<void(CalibrationJob*)> fn) { handover_.post([this, fn] { fn(this); }); };
     auto throttle = std::make_shared<ProgressThrottle>();
     const Progress progress([this, post, throttle](double f, const std::string& stage) {
       if (throttle->due(f))

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/gui/gui_handover.h"
 #include "calibration/blink.h"
 #include "calibration/corner_truth.h"
 #include "calibration/diagnostics.h"
@@ -101,6 +102,7 @@ class CalibrationJob : public QObject {
   using Post = std::function<void(std::function<void(CalibrationJob*)>)>;
   void start(std::function<void(const Post&, const Progress&)> work);
   void join();
+  GuiHandover handover_;  // before the worker: it outlives the join
   std::thread worker_;
   std::atomic<bool> cancel_{false};
   std::atomic<bool> running_{false};

@@ -2,7 +2,6 @@
 
 #include "app/gui/progress_throttle.h"
 
-#include <QPointer>
 #include <chrono>
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -125,11 +124,8 @@ void DetectionJob::run_range(std::shared_ptr<Sequence> seq, DetectionSettings se
   windows_.clear();
   metrics_.clear();
   class_metrics_.clear();
-  QPointer<DetectionJob> self(this);
-  worker_ = std::thread([this, self, seq, settings, from_us, to_us] {
-    const auto post = [self](auto fn) {
-      QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
-    };
+  worker_ = std::thread([this, seq, settings, from_us, to_us] {
+    const auto post = [this](auto fn) { handover_.post([this, fn] { fn(this); }); };
     auto throttle = std::make_shared<ProgressThrottle>();
     const Progress progress([this, post, throttle](double f, const std::string&) {
       if (throttle->due(f)) post([f](DetectionJob* j) { emit j->progress(f); });
@@ -233,8 +229,7 @@ void DetectionJob::run_at(std::shared_ptr<Sequence> seq, DetectionSettings setti
   if (running_) return;
   join();
   cancel_ = false;
-  QPointer<DetectionJob> self(this);
-  worker_ = std::thread([this, self, seq, settings, t_us] {
+  worker_ = std::thread([this, seq, settings, t_us] {
     std::vector<QRectF> boxes;
     QImage image;
     QString summary;
@@ -270,9 +265,7 @@ void DetectionJob::run_at(std::shared_ptr<Sequence> seq, DetectionSettings setti
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     summary += QString(", %1 ms").arg(ms, 0, 'f', 2);
-    QMetaObject::invokeMethod(
-        self.data(), [self, t_us, boxes, image, summary] { if (self) emit self->playhead_result(t_us, boxes, image, summary); },
-        Qt::QueuedConnection);
+    handover_.post([this, t_us, boxes, image, summary] { emit playhead_result(t_us, boxes, image, summary); });
   });
 }
 

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/gui/gui_handover.h"
 #include "engine/detect/obstacle.h"
 #include "engine/detect/obstacle_sensors.h"
 #include "engine/detect/proposals.h"
@@ -99,6 +100,7 @@ class DetectionJob : public QObject {
   // at every playhead detection. Worker thread only: runs never overlap.
   Result<detect::ObstacleSensors*> SensorsFor(const std::shared_ptr<Sequence>& seq);
   std::optional<std::pair<std::weak_ptr<Sequence>, std::unique_ptr<detect::ObstacleSensors>>> sensors_;
+  GuiHandover handover_;  // before the worker: it outlives the join
   std::thread worker_;
   std::atomic<bool> cancel_{false};
   std::atomic<bool> running_{false};

@@ -2,8 +2,6 @@
 
 #include "app/gui/progress_throttle.h"
 
-#include <QMetaObject>
-
 #include "engine/core/log.h"
 #include "engine/io/native_cache.h"
 #include "engine/sim/scenario.h"
@@ -53,7 +51,7 @@ void SequenceJob::start(const QString& path, const QString& demo, bool allow_out
     const auto report = [this, throttle](double f, const std::string& stage) {
       if (throttle->due(f)) {
         const QString s = QString::fromStdString(stage);
-        post([this, f, s] { emit progress(f, s); });
+        handover_.post([this, f, s] { emit progress(f, s); });
       }
       return !cancel_.load();
     };
@@ -77,31 +75,12 @@ void SequenceJob::start(const QString& path, const QString& demo, bool allow_out
     }
     running_ = false;
     if (seq) {
-      post([this, seq] { emit loaded(seq); });
+      handover_.post([this, seq] { emit loaded(seq); });
     } else {
       const QString msg = QString::fromStdString(st.message());
-      post([this, msg] { emit failed(msg); });
+      handover_.post([this, msg] { emit failed(msg); });
     }
   });
-}
-
-void SequenceJob::post(std::function<void()> fn) {
-  {
-    std::lock_guard<std::mutex> lock(handed_mutex_);
-    handed_.push_back(std::move(fn));
-  }
-  // A call by name carries nothing built on this thread; a job destroyed before
-  // it is delivered takes the call with it (QObject drops its posted events).
-  QMetaObject::invokeMethod(this, "deliver", Qt::QueuedConnection);
-}
-
-void SequenceJob::deliver() {
-  std::vector<std::function<void()>> handed;
-  {
-    std::lock_guard<std::mutex> lock(handed_mutex_);
-    handed.swap(handed_);
-  }
-  for (auto& fn : handed) fn();
 }
 
 }  // namespace saccade::app

@@ -1,19 +1,15 @@
 // SequenceJob: opens a sequence (or generates the built-in demo first) on a
 // worker thread, so the window stays responsive; progress and the result come
-// back to the GUI thread as signals. The worker hands them over through a queue
-// under a mutex of its own, and only a payload-free queued call goes through
-// Qt's event queue: the handover is then visible to ThreadSanitizer, which does
-// not see the locks inside Qt.
+// back to the GUI thread as signals, through a GuiHandover.
 #pragma once
 
 #include <QObject>
 #include <QString>
 #include <atomic>
-#include <functional>
 #include <memory>
-#include <mutex>
 #include <thread>
-#include <vector>
+
+#include "app/gui/gui_handover.h"
 
 #include "engine/session/sequence.h"
 
@@ -43,12 +39,7 @@ class SequenceJob : public QObject {
   void failed(const QString& message);
 
  private:
-  // Runs on the GUI thread: what the worker handed over, in order.
-  Q_INVOKABLE void deliver();
-  void post(std::function<void()> fn);  // from the worker
-
-  std::mutex handed_mutex_;
-  std::vector<std::function<void()>> handed_;
+  GuiHandover handover_;  // before the worker: it outlives the join
   std::thread worker_;
   std::atomic<bool> cancel_{false};
   std::atomic<bool> running_{false};

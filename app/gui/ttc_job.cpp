@@ -2,7 +2,6 @@
 
 #include "app/gui/progress_throttle.h"
 
-#include <QPointer>
 #include <algorithm>
 #include <cmath>
 
@@ -103,11 +102,8 @@ void TtcJob::run_range(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, 
   running_ = true;
   table_.clear();
   results_.clear();
-  QPointer<TtcJob> self(this);
-  worker_ = std::thread([this, self, seq, target, options, methods, from_us, to_us, frames_shift_us] {
-    const auto post = [self](auto fn) {
-      QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
-    };
+  worker_ = std::thread([this, seq, target, options, methods, from_us, to_us, frames_shift_us] {
+    const auto post = [this](auto fn) { handover_.post([this, fn] { fn(this); }); };
     io::TtcSeries gt{seq->gt_ttc_t_us, seq->gt_ttc_s};
     QString error;
     for (size_t mi = 0; mi < methods.size() && !cancel_; ++mi) {
@@ -157,11 +153,8 @@ void TtcJob::run_at(std::shared_ptr<Sequence> seq, ttc::TargetChoice target, ttc
   join();
   cancel_ = false;
   running_ = true;
-  QPointer<TtcJob> self(this);
-  worker_ = std::thread([this, self, seq, target, options, t_us, frames_shift_us, images] {
-    const auto post = [self](auto fn) {
-      QMetaObject::invokeMethod(self.data(), [self, fn] { if (self) fn(self.data()); }, Qt::QueuedConnection);
-    };
+  worker_ = std::thread([this, seq, target, options, t_us, frames_shift_us, images] {
+    const auto post = [this](auto fn) { handover_.post([this, fn] { fn(this); }); };
     QString text, label;
     QImage before, after;
     const double nan = std::nan("");

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/gui/gui_handover.h"
 #include "engine/session/sequence.h"
 #include "engine/ttc/ablation.h"
 #include "engine/ttc/ttc_inputs.h"
@@ -74,6 +75,7 @@ class TtcJob : public QObject {
     std::unique_ptr<io::FrameSource> frames;  // when opened for rgb-foe
   };
   std::optional<CachedInputs> cache_;
+  GuiHandover handover_;  // before the worker: it outlives the join
   std::thread worker_;
   std::atomic<bool> cancel_{false};
   std::atomic<bool> running_{false};
