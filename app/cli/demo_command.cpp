@@ -6,7 +6,7 @@
 #include <unistd.h>
 
 #include "app/cli/commands.h"
-#include "engine/session/open_input.h"
+#include "engine/io/native_cache.h"
 #include "engine/io/open.h"
 #include "engine/sim/scenario.h"
 
@@ -60,9 +60,9 @@ class DemoCommand final : public Command {
     std::signal(SIGINT, SIG_DFL);
     if (!st.ok()) return Fail(st);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    io::OpenOptions o;
-    o.use_cache = false;
-    auto rec = OpenEventInput(out_ + "/session.saccade", o);
+    // The events this process has just written and hashed: the header's facts,
+    // without reading the file back (it went to the disk past the page cache).
+    auto rec = io::MapCache(out_ + "/events.sxc", nullptr, io::BodyCheck::kNone);
     if (!rec.ok()) return Fail(rec.status());
     ctx_.out << "wrote " << out_ << "/session.saccade: " << (*rec)->info.event_count << " events ("
              << (*rec)->info.width << "x" << (*rec)->info.height << ", "

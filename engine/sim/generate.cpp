@@ -51,7 +51,9 @@ RigidTransform RgbCameraPose(const ScenarioSpec& s, double t) {
 
 Status WriteEvents(const ScenarioSpec& spec, unsigned seed, const std::string& dir, const Progress& progress) {
   const std::string path = (fs::path(dir) / "events.sxc").string();
-  auto writer = io::CacheWriter::Create(path);
+  // Past the page cache: a generated sequence is read back later, if at all, and
+  // its 16 bytes per event would otherwise be fresh pages to fill (docs/PERFORMANCE.md).
+  auto writer = io::CacheWriter::Create(path, /*past_page_cache=*/true);
   if (!writer.ok()) return writer.status();
   CountingSink counter(writer->get());
   Renderer renderer(spec.rig.event_camera);
