@@ -192,10 +192,15 @@ Result<uint64_t> DecodeToRaw(const std::string& in_path, const ReadOptions& read
   auto first = StreamPass(in_path, read, out, t0_us, t1_us, options, progress, nullptr, nullptr);
   if (!first.ok()) return first.status();
   if (first->complete) return first->events;
-  auto second = StreamPass(in_path, read, out, t0_us, t1_us, options, progress, &first->triggers, &first->header);
+  // Its own stage, so that the progress shown starts again rather than waiting at 100 %.
+  const Progress again([progress](double f, const std::string& stage) {
+    return progress.report(f, stage + " again, placing the triggers");
+  });
+  auto second = StreamPass(in_path, read, out, t0_us, t1_us, options, again, &first->triggers, &first->header);
   if (!second.ok()) return second.status();
   if (!second->complete)  // the file changed between the passes
-    return Status::IoError(in_path + ": changed while it was being converted (its triggers or header differ in a second reading)");
+    return Status::IoError(in_path + ": changed while it was being converted "
+                                     "(its triggers or header differ in a second reading)");
   return second->events;
 }
 

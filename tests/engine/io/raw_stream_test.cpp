@@ -4,8 +4,10 @@
 // (for which the whole-recording writers were wrong too).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
+#include "engine/core/progress.h"
 #include "engine/io/writers.h"
 #include "tests/engine/io/io_test_util.h"
 #include "tests/support/event_encoders.h"
@@ -17,12 +19,12 @@ namespace {
 // Runs of 3-14 events at one microsecond, row and polarity with x rising (what
 // EVT 3.0 puts into vectors), 300 k in all over about 23 ms: the decoder's
 // batches of 32 k end inside runs.
-std::vector<Event> Runs(int width, int height) {
+std::vector<Event> Runs(int width, int height, size_t count = 300000) {
   std::vector<Event> ev;
   uint32_t s = 12345;
   const auto next = [&s] { return s = s * 1664525u + 1013904223u, s >> 8; };
   int64_t t = 10;
-  while (ev.size() < 300000) {
+  while (ev.size() < count) {
     t += 1 + next() % 3;
     for (int r = 0; r < 3; ++r) {
       const auto y = static_cast<uint16_t>(next() % static_cast<uint32_t>(height));
@@ -85,6 +87,24 @@ TEST(RawStreamTest, TriggersThatComeAfterTheEventsAndVectorsAcrossBatches) {
   ASSERT_TRUE(rec);
   ASSERT_EQ(rec->triggers.size(), 5u);
   ExpectStreamedIsWritten(raw, dir);
+  // The second pass shows its own progress from the start: 3 M events, more
+  // than one of the decoder's 8 MiB pieces of a file.
+  const std::string big = dir + "/big.raw";
+  const auto many = Runs(640, 480, 3'000'000);
+  test::WriteFile(big, test::RawFile({"evt 2.0", "geometry 640x480"}, test::EncodeEvt2(many, Triggers())));
+  std::vector<std::pair<double, std::string>> seen;
+  const Progress progress([&seen](double f, const std::string& stage) {
+    seen.emplace_back(f, stage);
+    return true;
+  });
+  ASSERT_TRUE(DecodeToRaw(big, {}, dir + "/p.raw", INT64_MIN, INT64_MAX, {}, progress).ok());
+  const auto second = std::find_if(seen.begin(), seen.end(), [](const auto& s) {
+    return s.second.find("again, placing the triggers") != std::string::npos;
+  });
+  ASSERT_NE(second, seen.end());
+  EXPECT_LT(second->first, 1.0);  // the first pass had reached 1
+  EXPECT_GE(seen.back().first, 1.0);
+  EXPECT_NE(seen.back().second.find("again"), std::string::npos);
 }
 
 TEST(RawStreamTest, WithoutTriggersAndWithTheGeometryFromTheData) {
