@@ -62,7 +62,7 @@ class DemoCommand final : public Command {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // The events this process has just written and hashed: the header's facts,
     // without reading the file back (it went to the disk past the page cache).
-    auto rec = io::MapCache(out_ + "/events.sxc", nullptr, io::BodyCheck::kNone);
+    auto rec = io::MapCache(out_ + "/" + sim::kEventsFile, nullptr, io::BodyCheck::kNone);
     if (!rec.ok()) return Fail(rec.status());
     ctx_.out << "wrote " << out_ << "/session.saccade: " << (*rec)->info.event_count << " events ("
              << (*rec)->info.width << "x" << (*rec)->info.height << ", "

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 
+#include "engine/core/ms_index.h"
 #include "engine/io/hdf5_util.h"
 
 namespace saccade::io {
@@ -102,12 +103,12 @@ Status IntAttribute(hid_t obj, const char* name, long long v, const std::string&
   return Status::Ok();
 }
 
-Status SideStreams(hid_t file, const Hdf5Extras& plan, const std::string& z, const std::string& path) {
-  if (!plan.triggers.empty()) {
+Status SideStreams(hid_t file, const Hdf5Extras& extras, const std::string& z, const std::string& path) {
+  if (!extras.triggers.empty()) {
     Handle tg(H5Gcreate2(file, "/triggers", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
     std::vector<int64_t> tt;
     std::vector<uint8_t> id, val;
-    for (const auto& tr : plan.triggers) {
+    for (const auto& tr : extras.triggers) {
       tt.push_back(tr.t_us);
       id.push_back(tr.id);
       val.push_back(tr.value);
@@ -116,11 +117,11 @@ Status SideStreams(hid_t file, const Hdf5Extras& plan, const std::string& z, con
     SACCADE_RETURN_IF_ERROR(WriteDataset(tg.get(), "id", H5T_NATIVE_UINT8, id.data(), id.size(), 1, z, path));
     SACCADE_RETURN_IF_ERROR(WriteDataset(tg.get(), "value", H5T_NATIVE_UINT8, val.data(), val.size(), 1, z, path));
   }
-  if (!plan.imu.empty()) {
+  if (!extras.imu.empty()) {
     Handle ig(H5Gcreate2(file, "/imu", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
     std::vector<int64_t> it;
     std::vector<float> gyro, accel, temp;
-    for (const auto& s : plan.imu) {
+    for (const auto& s : extras.imu) {
       it.push_back(s.t_us);
       gyro.insert(gyro.end(), s.gyro_rad_s, s.gyro_rad_s + 3);
       accel.insert(accel.end(), s.accel_m_s2, s.accel_m_s2 + 3);
@@ -170,8 +171,23 @@ Status PwriteAll(int fd, const char* data, size_t n, uint64_t offset, const std:
   return Status::Ok();
 }
 
-}  // namespace
+// DSEC's time base and index, built as the events go by. /events/t is relative
+// to t_offset, the first event's whole millisecond, so that a recording on an
+// absolute clock (a Unix-time AEDAT4, say) does not need a ms_to_idx from 1970
+// on. ms_to_idx[ms] is the first event with t - t_offset >= ms * 1000 (empty
+// for negative times): the per-millisecond index every event buffer keeps
+// (MsIndexBuilder), whose base is that same whole millisecond.
+struct Hdf5TimeIndex {
+  uint64_t events = 0;
+  int64_t t_offset = 0;
+  // Takes the next time-sorted events into the count, t_offset and ms_to_idx.
+  Status add_events(const Event* e, size_t n);
+  const std::vector<uint64_t>& ms_to_idx() const { return ms_.bins(); }
 
+ private:
+  bool indexed_ = false;
+  MsIndexBuilder ms_;
+};
 
 Status Hdf5TimeIndex::add_events(const Event* e, size_t n) {
   if (n == 0) return Status::Ok();
@@ -184,6 +200,8 @@ Status Hdf5TimeIndex::add_events(const Event* e, size_t n) {
   events += n;
   return Status::Ok();
 }
+
+}  // namespace
 
 struct Hdf5EventWriter::State {
   std::string file, path, compression;

@@ -14,29 +14,10 @@
 #include <vector>
 
 #include "engine/core/event.h"
-#include "engine/core/ms_index.h"
 #include "engine/core/status.h"
 #include "engine/io/recording.h"
 
 namespace saccade::io {
-
-// DSEC's time base and index, built as the events go by. /events/t is relative
-// to t_offset, the first event's whole millisecond, so that a recording on an
-// absolute clock (a Unix-time AEDAT4, say) does not need a ms_to_idx from 1970
-// on. ms_to_idx[ms] is the first event with t - t_offset >= ms * 1000 (empty
-// for negative times): the per-millisecond index every event buffer keeps
-// (MsIndexBuilder), whose base is that same whole millisecond.
-struct Hdf5TimeIndex {
-  uint64_t events = 0;
-  int64_t t_offset = 0;
-  // Takes the next time-sorted events into the count, t_offset and ms_to_idx.
-  Status add_events(const Event* e, size_t n);
-  const std::vector<uint64_t>& ms_to_idx() const { return ms_.bins(); }
-
- private:
-  bool indexed_ = false;
-  MsIndexBuilder ms_;
-};
 
 // What the file holds besides the events, known once they have all gone by.
 struct Hdf5Extras {

@@ -35,7 +35,7 @@ class RawStreamSink final : public DecodeSink {
   // second pass); the decoder's own are then ignored.
   RawStreamSink(AtomicFile* file, const std::string& encoding, int64_t t0_us, int64_t t1_us,
                 const std::vector<Trigger>* known)
-      : file_(file), encoder_(encoding), what_(encoding == "evt3" ? "EVT 3.0" : "EVT 2.0"), cut_(t0_us, t1_us) {
+      : file_(file), encoder_(encoding), encoding_(encoding), cut_(t0_us, t1_us) {
     if (known) {
       pending_ = *known;
       known_ = true;
@@ -46,9 +46,7 @@ class RawStreamSink final : public DecodeSink {
     const Event *b = nullptr, *end = nullptr;
     SACCADE_RETURN_IF_ERROR(cut_.take(e, n, &b, &end));
     if (b == end) return Status::Ok();
-    if (written_ == 0 && held_.empty() && b->t_us < 0)
-      return Status::InvalidArgument(what_ + " cannot hold negative timestamps (first event at t=" +
-                                     std::to_string(b->t_us) + " us)");
+    if (written_ == 0 && held_.empty()) SACCADE_RETURN_IF_ERROR(RawCanHold(encoding_, 0, 0, b));
     held_.insert(held_.end(), b, end);
     // The events at the last microsecond wait: the next batch may continue them.
     const int64_t last = held_.back().t_us;
@@ -114,7 +112,7 @@ class RawStreamSink final : public DecodeSink {
 
   AtomicFile* file_;
   RawWordEncoder encoder_;
-  std::string what_;
+  std::string encoding_;
   TimeCut cut_;
   std::vector<Event> held_;
   std::vector<Trigger> pending_;  // in time order; [next_trigger_, end) not yet encoded
@@ -135,47 +133,43 @@ struct PassResult {
   std::string header;  // the header the decoded recording calls for
 };
 
+// The RAW header a recording with `info` calls for.
+std::string HeaderOf(const SourceInfo& info, const std::string& encoding) {
+  WriteInput in;
+  in.width = info.width;
+  in.height = info.height;
+  in.metadata = info.metadata;
+  return RawStreamHeader(in, encoding);
+}
+
+// One decoding pass into `out`. The second pass has `known` triggers and the
+// `header` the first found.
 Result<PassResult> StreamPass(const std::string& in_path, const ReadOptions& read, const std::string& out,
                               int64_t t0_us, int64_t t1_us, const WriteOptions& options, const Progress& progress,
                               const std::vector<Trigger>* known, const std::string* header) {
   auto reader = CreateReader(in_path, read);
   if (!reader.ok()) return reader.status();
   const SourceInfo& start = (*reader)->info();
-  WriteInput head;
-  head.width = start.width;
-  head.height = start.height;
-  head.metadata = start.metadata;
-  const char* what = options.encoding == "evt3" ? "EVT 3.0" : "EVT 2.0";
-  const auto fits = [&](int w, int h) -> Status {
-    if (w > 2048 || h > 2048)
-      return Status::InvalidArgument(std::string(what) + " holds coordinates up to 2047; the sensor is " +
-                                     std::to_string(w) + "x" + std::to_string(h));
-    return Status::Ok();
-  };
-  SACCADE_RETURN_IF_ERROR(fits(head.width, head.height));
+  SACCADE_RETURN_IF_ERROR(RawCanHold(options.encoding, start.width, start.height, nullptr));
+  const std::string written_header = header ? *header : HeaderOf(start, options.encoding);
   AtomicFile f(out, FileOptionsFor(options));
   SACCADE_RETURN_IF_ERROR(f.open());
-  SACCADE_RETURN_IF_ERROR(f.write(header ? *header : RawStreamHeader(head, options.encoding)));
+  SACCADE_RETURN_IF_ERROR(f.write(written_header));
   RawStreamSink sink(&f, options.encoding, t0_us, t1_us, known);
   StatsSink stats(&sink, start.width, start.height);
   SACCADE_RETURN_IF_ERROR((*reader)->decode(stats, progress).WithContext(in_path));
   SourceInfo info = (*reader)->info();
   SACCADE_RETURN_IF_ERROR(stats.finish(&info));  // the same checks as opening the file
-  SACCADE_RETURN_IF_ERROR(fits(info.width, info.height));
+  SACCADE_RETURN_IF_ERROR(RawCanHold(options.encoding, info.width, info.height, nullptr));
   PassResult r;
-  WriteInput final_head;
-  final_head.width = info.width;
-  final_head.height = info.height;
-  final_head.metadata = info.metadata;
-  r.header = RawStreamHeader(final_head, options.encoding);
+  r.header = HeaderOf(info, options.encoding);
   r.triggers = sink.triggers();
   const auto same = [](const std::vector<Trigger>& a, const std::vector<Trigger>& b) {
     return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const Trigger& x, const Trigger& y) {
       return x.t_us == y.t_us && x.id == y.id && x.value == y.value;
     });
   };
-  r.complete = (known ? same(r.triggers, *known) : sink.complete()) &&
-               r.header == (header ? *header : RawStreamHeader(head, options.encoding));
+  r.complete = (known ? same(r.triggers, *known) : sink.complete()) && r.header == written_header;
   if (!r.complete) return r;  // the temporary file is dropped
   SACCADE_RETURN_IF_ERROR(sink.finish());
   SACCADE_RETURN_IF_ERROR(f.commit());

@@ -28,15 +28,10 @@ std::string HeaderFor(const WriteInput& in, const char* evt, const char* format)
 }
 
 // Checks what RAW cannot hold, opens the file and writes its header.
-Status StartRaw(const WriteInput& in, const char* what, const char* evt, const char* format, AtomicFile* f) {
-  if (!in.events.empty() && in.events.front().t_us < 0)
-    return Status::InvalidArgument(std::string(what) + " cannot hold negative timestamps (first event at t=" +
-                                   std::to_string(in.events.front().t_us) + " us)");
-  if (in.width > 2048 || in.height > 2048)
-    return Status::InvalidArgument(std::string(what) + " holds coordinates up to 2047; the sensor is " +
-                                   std::to_string(in.width) + "x" + std::to_string(in.height));
+Status StartRaw(const WriteInput& in, const std::string& encoding, AtomicFile* f) {
+  SACCADE_RETURN_IF_ERROR(RawCanHold(encoding, in.width, in.height, in.events.empty() ? nullptr : &in.events.front()));
   SACCADE_RETURN_IF_ERROR(f->open());
-  return f->write(HeaderFor(in, evt, format));
+  return f->write(RawStreamHeader(in, encoding));
 }
 
 // `in` with its triggers in time order (a stable sort: triggers at one time keep
@@ -118,11 +113,22 @@ Status EncodeEvt2(const WriteInput& in, Out* f, const Progress& progress, int64_
 
 }  // namespace
 
+Status RawCanHold(const std::string& encoding, int width, int height, const Event* first) {
+  const std::string what = encoding == "evt3" ? "EVT 3.0" : "EVT 2.0";
+  if (first && first->t_us < 0)
+    return Status::InvalidArgument(what + " cannot hold negative timestamps (first event at t=" +
+                                   std::to_string(first->t_us) + " us)");
+  if (width > 2048 || height > 2048)
+    return Status::InvalidArgument(what + " holds coordinates up to 2047; the sensor is " + std::to_string(width) +
+                                   "x" + std::to_string(height));
+  return Status::Ok();
+}
+
 Status WriteEvt2(const std::string& path, const WriteInput& given, const WriteOptions& options, const Progress& progress) {
   WriteInput copy;
   const WriteInput& in = WithTriggersInOrder(given, &copy);
   AtomicFile f(path, FileOptionsFor(options));
-  SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 2.0", "2.0", "EVT2", &f));
+  SACCADE_RETURN_IF_ERROR(StartRaw(in, "evt2", &f));
   int64_t high = -1;
   return EncodeEvt2(in, &f, progress, &high);
 }
@@ -225,7 +231,7 @@ Status WriteEvt3(const std::string& path, const WriteInput& given, const WriteOp
   WriteInput copy;
   const WriteInput& in = WithTriggersInOrder(given, &copy);
   AtomicFile f(path, FileOptionsFor(options));
-  SACCADE_RETURN_IF_ERROR(StartRaw(in, "EVT 3.0", "3.0", "EVT3", &f));
+  SACCADE_RETURN_IF_ERROR(StartRaw(in, "evt3", &f));
   std::vector<uint16_t> words;
   Evt3Encoder enc(&words);
   return EncodeEvt3(in, &f, progress, enc, words);

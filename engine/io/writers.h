@@ -59,6 +59,9 @@ Status WriteEvt3(const std::string& path, const WriteInput& in, const WriteOptio
 // encoder of consecutive slices of events and triggers ("evt2" or "evt3") whose
 // words, appended in order, are the words a RAW file of all of them holds.
 std::string RawStreamHeader(const WriteInput& in, const std::string& encoding);
+// InvalidArgument when a RAW file of `encoding` cannot hold a sensor of this size
+// or a recording whose first event is `first` (null: none); what every RAW writer checks.
+Status RawCanHold(const std::string& encoding, int width, int height, const Event* first);
 class RawWordEncoder {
  public:
   explicit RawWordEncoder(std::string encoding);
@@ -86,9 +89,8 @@ Result<uint64_t> DecodeToHdf5(const std::string& in_path, const ReadOptions& rea
 
 // The same for a RAW file, EVT 2.0 or 3.0 by `options.encoding`
 // (`convert IN OUT.raw --no-cache`): the bytes WriteEvt2 / WriteEvt3 write for
-// the whole recording. A trigger that the decoder gives after events it must
-// precede costs a second decoding pass; triggers out of time order, the
-// recording in memory.
+// the whole recording. Triggers that the decoder gives after events they must
+// precede, or out of time order, cost a second decoding pass.
 Result<uint64_t> DecodeToRaw(const std::string& in_path, const ReadOptions& read, const std::string& out,
                              int64_t t0_us, int64_t t1_us, const WriteOptions& options = {},
                              const Progress& progress = Progress());

@@ -50,7 +50,7 @@ RigidTransform RgbCameraPose(const ScenarioSpec& s, double t) {
 }
 
 Status WriteEvents(const ScenarioSpec& spec, unsigned seed, const std::string& dir, const Progress& progress) {
-  const std::string path = (fs::path(dir) / "events.sxc").string();
+  const std::string path = (fs::path(dir) / kEventsFile).string();
   // Past the page cache: a generated sequence is read back later, if at all, and
   // its 16 bytes per event would otherwise be fresh pages to fill (docs/PERFORMANCE.md).
   auto writer = io::CacheWriter::Create(path, /*past_page_cache=*/true);
@@ -82,7 +82,7 @@ Status WriteEvents(const ScenarioSpec& spec, unsigned seed, const std::string& d
   };
   SACCADE_RETURN_IF_ERROR(sim.run_tiles(render, -spec.warmup_s, spec.duration_s, &counter, progress));
   io::SourceInfo info;
-  info.path = "events.sxc";
+  info.path = kEventsFile;
   info.format = "sim";
   info.width = spec.rig.event_camera.width();
   info.height = spec.rig.event_camera.height();
@@ -254,7 +254,7 @@ Status Generate(const Scenario& scenario, const ScenarioParams& params, const st
   if (ec) return Status::IoError("cannot create " + dir + ": " + ec.message());
 
   SessionFile session;
-  session.sources["events"] = "events.sxc";
+  session.sources["events"] = kEventsFile;
   session.rig = "rig.json";
   nlohmann::json opts = params.options;
   session.scenario = {{"name", scenario.name()}, {"seed", params.seed}, {"duration_s", spec->duration_s},

@@ -85,6 +85,9 @@ Status ValidateOptions(const Scenario& s, const ScenarioParams& p);
 // Applies the common options (scale, rgb, event simulator fields) to a built spec.
 Status ApplyCommonOptions(const ScenarioParams& p, ScenarioSpec* spec);
 
+// The events file Generate writes into its folder (a native cache file).
+inline constexpr const char* kEventsFile = "events.sxc";
+
 // Renders the scenario into `dir`: events.sxc, frames/ + images.txt, rig.json,
 // gt/boxes.csv, gt/ttc.csv, the extras, and session.saccade. Uses every core,
 // reports progress, stops on cancel. Same seed and options -> same bytes.

@@ -154,18 +154,22 @@ TEST(RawStreamTest, WhatRawCannotHoldAndBadInputLeaveNoFile) {
 
   const std::string raw = dir + "/in.raw";
   test::WriteFile(raw, test::RawFile({"evt 2.0", "geometry 640x480"}, test::EncodeEvt2(Runs(640, 480))));
-  ReadOptions small;
-  ASSERT_TRUE(small.set_size("320x240").ok());
-  auto bad = DecodeToRaw(raw, small, dir + "/bad.raw", INT64_MIN, INT64_MAX);
-  EXPECT_EQ(bad.status().code(), StatusCode::kBadInput);
-  EXPECT_NE(bad.status().message().find("outside the 320x240 sensor"), std::string::npos) << bad.status().message();
-  EXPECT_FALSE(std::filesystem::exists(dir + "/bad.raw"));
-  ReadOptions big;
-  ASSERT_TRUE(big.set_size("4096x480").ok());
-  auto wide = DecodeToRaw(raw, big, dir + "/wide.raw", INT64_MIN, INT64_MAX);
-  EXPECT_EQ(wide.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(wide.status().message().find("up to 2047"), std::string::npos) << wide.status().message();
-  EXPECT_FALSE(std::filesystem::exists(dir + "/wide.raw"));
+  struct Case {
+    const char* size;
+    StatusCode code;
+    const char* says;
+  };
+  for (const Case& c : {Case{"320x240", StatusCode::kBadInput, "outside the 320x240 sensor"},
+                        Case{"4096x480", StatusCode::kInvalidArgument, "up to 2047"}}) {
+    SCOPED_TRACE(c.size);
+    ReadOptions read;
+    ASSERT_TRUE(read.set_size(c.size).ok());
+    const std::string out = dir + "/" + c.size + ".raw";
+    auto r = DecodeToRaw(raw, read, out, INT64_MIN, INT64_MAX);
+    EXPECT_EQ(r.status().code(), c.code);
+    EXPECT_NE(r.status().message().find(c.says), std::string::npos) << r.status().message();
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
 }
 
 }  // namespace
