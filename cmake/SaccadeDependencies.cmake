@@ -42,8 +42,8 @@ if(SACCADE_GUI)
     CommonDataModel)
 endif()
 
-if(SACCADE_TESTS)
-  find_package(GTest REQUIRED)
+if(SACCADE_TESTS OR SACCADE_BENCH)
+  find_package(GTest REQUIRED)  # the test support library, which the benchmarks use too
 endif()
 if(SACCADE_BENCH)
   find_package(benchmark REQUIRED)

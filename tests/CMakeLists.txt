@@ -1,5 +1,6 @@
-# Test support: the gtest main (seeded RNGs), matchers, generators, data paths.
-if(SACCADE_TESTS)
+# Test support: the gtest main (seeded RNGs), matchers, generators, data paths
+# (the benchmarks use the generators too).
+if(SACCADE_TESTS OR SACCADE_BENCH)
   add_library(saccade_test_support STATIC support/test_data.cpp support/generators.cpp support/run_process.cpp support/event_encoders.cpp support/aedat4_writer.cpp support/aedat_legacy_writer.cpp support/motion_generators.cpp support/detection_scenes.cpp support/annotation_sets.cpp support/stream_server.cpp)
   target_include_directories(saccade_test_support PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(saccade_test_support PUBLIC saccade_engine saccade_opencv_media GTest::gtest GTest::gmock
@@ -16,12 +17,16 @@ if(SACCADE_BENCH)
   target_link_libraries(saccade-bench PRIVATE saccade_engine saccade_opencv_media benchmark::benchmark)
 endif()
 
-add_subdirectory(engine)
-add_subdirectory(calibration)
-add_subdirectory(e2e)
-add_subdirectory(cmake)
-if(SACCADE_GUI)
-  add_subdirectory(app)
+# The suites only with SACCADE_TESTS (some set properties of their targets); a
+# benchmark-only build (SACCADE_TESTS=OFF, SACCADE_BENCH=ON) has just the benchmarks.
+if(SACCADE_TESTS)
+  add_subdirectory(engine)
+  add_subdirectory(calibration)
+  add_subdirectory(e2e)
+  add_subdirectory(cmake)
+  if(SACCADE_GUI)
+    add_subdirectory(app)
+  endif()
 endif()
 add_subdirectory(bench)
 
