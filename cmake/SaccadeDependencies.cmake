@@ -14,6 +14,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+# ISA-L's deflate for the PNG frames the simulator writes (engine/io/png_writer.h).
+pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
 find_package(FlatBuffers REQUIRED)
 find_package(tinyxml2 REQUIRED)
 find_package(liblzf REQUIRED)
@@ -44,6 +46,7 @@ endif()
 
 if(SACCADE_TESTS OR SACCADE_BENCH)
   find_package(GTest REQUIRED)  # the test support library, which the benchmarks use too
+  find_package(ZLIB REQUIRED)  # the PNG writer's tests check its CRCs and stream with zlib
 endif()
 if(SACCADE_BENCH)
   find_package(benchmark REQUIRED)

@@ -66,6 +66,7 @@ saccade_add_library(saccade_engine
     io/npy.cpp
     io/npy_reader.cpp
     io/open.cpp
+    io/png_writer.cpp
     io/raw_decoders.cpp
     io/raw_writers.cpp
     io/raw_stream_writer.cpp
@@ -141,7 +142,7 @@ saccade_add_library(saccade_engine
   PUBLIC_LIBS
     Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt saccade_opencv Threads::Threads
   PRIVATE_LIBS
-    spdlog::spdlog saccade_hdf5 PkgConfig::LZ4 PkgConfig::ZSTD flatbuffers::flatbuffers tinyxml2::tinyxml2 liblzf::liblzf Ceres::ceres
+    spdlog::spdlog saccade_hdf5 PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::ISAL flatbuffers::flatbuffers tinyxml2::tinyxml2 liblzf::liblzf Ceres::ceres
 )
 add_dependencies(saccade_engine saccade_aedat4_schemas saccade_media)
 target_link_libraries(saccade_engine PRIVATE ${CMAKE_DL_LIBS})

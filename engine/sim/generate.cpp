@@ -7,14 +7,13 @@
 #include <future>
 #include <mutex>
 #include <iomanip>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "engine/core/log.h"
-#include "engine/core/media.h"
 #include "engine/core/parallel.h"
 #include "engine/io/boxes.h"
 #include "engine/io/native_cache.h"
+#include "engine/io/png_writer.h"
 #include "engine/sim/scenario.h"
 #include "engine/sim/sensor_noise.h"
 
@@ -147,10 +146,10 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
     SACCADE_RETURN_IF_ERROR(wait_pending());
     const std::string path = (frames / name).string();
     pending = std::async(std::launch::async, [path, out8]() {
-      // No level given, OpenCV encodes for speed (the "sub" filter, zlib level 1); on
-      // frames with sensor noise, string matching finds little, so the Huffman code alone
-      // is as small and half the time of level 1 with libpng's adaptive filters.
-      return media::WriteImage(path, out8, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
+      // Past the page cache, as the events: a sequence's frames are read later, if at all.
+      io::PngOptions png;
+      png.past_page_cache = true;
+      return io::WritePng(path, out8, png);
     });
     list << std::fixed << std::setprecision(6) << t - spec.rgb_clock_offset_s << " " << name << "\n";
     if (!progress.report(static_cast<double>(k + 1) / n, "rendering RGB frames")) {

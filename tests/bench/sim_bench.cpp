@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "engine/io/decode_sink.h"
+#include "engine/io/png_writer.h"
 #include "engine/sim/scenario.h"
 #include "engine/sim/sensor_noise.h"
 
@@ -97,8 +98,22 @@ void BM_EncodeRgbFrameMemcpy(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeRgbFrameMemcpy)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The simulator's PNG encoding of an RGB frame (Huffman only, as Generate writes
-// them), on the 8-bit frame EncodeRgbFrame makes.
+// The PNG writing of an RGB frame, on the 8-bit frame EncodeRgbFrame makes: as
+// Generate writes them (io::WritePng, to a file past the page cache), and as
+// OpenCV's imencode would with its fastest setting for such frames (Huffman only).
+void BM_WritePngRgbFrame1920x1200(benchmark::State& state) {
+  const cv::Mat frame = EncodeRgbFrame(LinearRgbFrame(), 2.0f, 1u, 0);
+  const std::string path = (std::filesystem::temp_directory_path() / "saccade-bench-frame.png").string();
+  io::PngOptions o;
+  o.past_page_cache = true;
+  for (auto _ : state)
+    if (!io::WritePng(path, frame, o).ok()) state.SkipWithError("writing the PNG failed");
+  state.counters["png_MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
+  std::filesystem::remove(path);
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * frame.total() * frame.elemSize()));
+}
+BENCHMARK(BM_WritePngRgbFrame1920x1200)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_EncodePngRgbFrame1920x1200(benchmark::State& state) {
   const cv::Mat frame = EncodeRgbFrame(LinearRgbFrame(), 2.0f, 1u, 0);
   std::vector<unsigned char> png;

@@ -17,5 +17,6 @@ saccade_add_test(engine_io_test
     text_test.cpp
     writers_test.cpp
     raw_stream_test.cpp
-  LIBS saccade_engine saccade_calibration saccade_hdf5
+    png_writer_test.cpp
+  LIBS saccade_engine saccade_calibration saccade_hdf5 ZLIB::ZLIB
 )
