@@ -9,8 +9,8 @@
 #include <iomanip>
 #include <random>
 
+#include "engine/io/png_writer.h"
 #include "engine/io/sensors.h"
-#include "engine/core/media.h"
 #include "engine/sim/scenarios.h"
 
 namespace saccade::sim {
@@ -158,7 +158,7 @@ class DroneObstacle final : public Scenario {
       depth.convertTo(mm, CV_16U, 1000.0);
       char name[32];
       std::snprintf(name, sizeof(name), "depth_%06d.png", k);
-      SACCADE_RETURN_IF_ERROR(media::WriteImage((depth_dir / name).string(), mm));
+      SACCADE_RETURN_IF_ERROR(io::WritePng((depth_dir / name).string(), mm));
       list << std::fixed << std::setprecision(6) << t << ' ' << name << '\n';
       if (!progress.report(0.5 * (k + 1) / frames, "rendering depth")) return Status::Cancelled();
     }
