@@ -32,14 +32,21 @@ void PutU32(uint8_t* p, uint32_t v) {
 // CRC-32 of the PNG specification (reflected, polynomial 0xEDB88320, as zlib's crc32).
 uint32_t Crc(uint32_t crc, const uint8_t* p, size_t n) { return crc32_gzip_refl(crc, p, n); }
 
+// Closes the chunk whose n data bytes are at c + 8: its length and type before them, its CRC after.
+void FinishChunk(uint8_t* c, const char type[4], size_t n) {
+  PutU32(c, static_cast<uint32_t>(n));
+  std::memcpy(c + 4, type, 4);
+  PutU32(c + 8 + n, Crc(0, c + 4, 4 + n));
+}
+
+// A small chunk (IHDR, IEND) written whole.
 Status WriteChunk(AtomicFile* f, const char type[4], const uint8_t* data, size_t n) {
-  uint8_t head[8], tail[4];
-  PutU32(head, static_cast<uint32_t>(n));
-  std::memcpy(head + 4, type, 4);
-  PutU32(tail, Crc(Crc(0, head + 4, 4), data, n));
-  SACCADE_RETURN_IF_ERROR(f->write(head, 8));
-  if (n) SACCADE_RETURN_IF_ERROR(f->write(data, n));
-  return f->write(tail, 4);
+  auto space = f->space(12 + n);
+  if (!space.ok()) return space.status();
+  uint8_t* c = reinterpret_cast<uint8_t*>(*space);
+  if (n) std::memcpy(c + 8, data, n);
+  FinishChunk(c, type, n);
+  return f->commit_space(12 + n);
 }
 
 // Row y of `image` in PNG's byte order: RGB(A) for OpenCV's BGR(A), 16-bit samples big-endian.
@@ -88,9 +95,7 @@ class IdatChunks {
     uint8_t* c = chunk_;
     chunk_ = nullptr;
     if (used_ == 0) return Status::Ok();  // nothing was put in it: no chunk
-    PutU32(c, static_cast<uint32_t>(used_));
-    std::memcpy(c + 4, "IDAT", 4);
-    PutU32(c + 8 + used_, Crc(0, c + 4, 4 + used_));
+    FinishChunk(c, "IDAT", used_);
     return f_->commit_space(12 + used_);
   }
 
