@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include "engine/core/cpu_dispatch.h"
@@ -50,11 +51,15 @@ double FilteredStep(double x, double a, double b, double w) {
 Rgb Mix(const Rgb& a, const Rgb& b, double t) { return a * static_cast<float>(1 - t) + b * static_cast<float>(t); }
 
 // Band-limited value noise, written without branches, the form the AVX2 version
-// below computes four points at a time. Octaves finer than two pixel footprints
-// are left out: an octave is used while every coarser one was (the masks stand
-// for a loop's break). Of the lattice hash ((i * 73856093) ^ (j * 19349663)) &
-// 1023 only the low 10 bits count, so it is computed from the cell's coordinates
-// modulo 1024 (exact for |x| < 2^53; the octaves it is wrong for are masked out).
+// below computes eight points at a time. A point's lattice coordinates are double
+// (a cell's position to 2^-52 of the coordinate, wherever the point is); from the
+// cell's corner on it is float: the offset in the cell, the smoothstep, the lattice
+// (float) and the octave sum, which need no more. Octaves finer than two pixel
+// footprints are left out: an octave is used while every coarser one was (the masks
+// stand for a loop's break). Of the lattice hash ((i * 73856093) ^ (j * 19349663)) &
+// 1023 only the low 10 bits count, so it is computed from the cell index modulo 1024,
+// the low 10 bits of the index as a 32-bit integer (0 for cells past 2^31, where no
+// scene reaches, and for what is not a number).
 constexpr size_t kLattice = 1024;
 
 // The textures' at_many work through blocks of this many points (stack buffers).
@@ -65,54 +70,70 @@ void ForBlocks(size_t n, F&& f) {
   for (size_t k0 = 0; k0 < n; k0 += kBlock) f(k0, std::min(kBlock, n - k0));
 }
 
+// A block's colours, left uninitialised: Rgb's constructor zeroes, which cost as
+// much as a short run's texturing when every call cleared its buffers.
+struct RgbBlock {
+  union {
+    Rgb v[kBlock];
+  };
+  RgbBlock() {}
+};
+
 inline __attribute__((always_inline)) double Clamp01(double x) { return x < 0.0 ? 0.0 : (1.0 < x ? 1.0 : x); }
 
-// floor(x) modulo 1024, in [0, 1024); 0 where that is not a finite number.
-inline __attribute__((always_inline)) int32_t CellMod1024(double fx) {
-  const double r = fx - 1024.0 * std::floor(fx / 1024.0);
-  return static_cast<int32_t>(((r >= 0.0) & (r < 1024.0)) ? r : 0.0);
+// The cell index floor(x) modulo 1024, as the vector version's truncation to int32
+// (whose out-of-range value 0x80000000 has no low bits) and & 1023.
+inline __attribute__((always_inline)) int32_t Cell1024(double fx) {
+  const bool in_range = fx >= -2147483648.0 && fx < 2147483648.0;
+  return (in_range ? static_cast<int32_t>(fx) : INT32_MIN) & 1023;
 }
 
-inline __attribute__((always_inline)) double ValueNoise(const float* lattice, double x, double y) {
+inline __attribute__((always_inline)) float ValueNoise(const float* lattice, double x, double y) {
   constexpr int32_t kA = 73856093 & 1023, kB = 19349663 & 1023;  // the hash's factors modulo 1024
   const double fx = std::floor(x), fy = std::floor(y);
-  const int32_t i = CellMod1024(fx), j = CellMod1024(fy);
+  const int32_t i = Cell1024(fx), j = Cell1024(fy);
   const int32_t a0 = (i * kA) & 1023, a1 = ((i + 1) * kA) & 1023;
   const int32_t b0 = (j * kB) & 1023, b1 = ((j + 1) * kB) & 1023;
   const float l00 = lattice[a0 ^ b0], l10 = lattice[a1 ^ b0], l01 = lattice[a0 ^ b1], l11 = lattice[a1 ^ b1];
-  double tx = x - fx, ty = y - fy;
-  tx = tx * tx * (3 - 2 * tx);
-  ty = ty * ty * (3 - 2 * ty);
-  const double a = l00 + (l10 - l00) * tx;
-  const double b = l01 + (l11 - l01) * tx;
+  float tx = static_cast<float>(x - fx), ty = static_cast<float>(y - fy);
+  tx = tx * tx * (3.0f - 2.0f * tx);
+  ty = ty * ty * (3.0f - 2.0f * ty);
+  const float a = l00 + (l10 - l00) * tx;
+  const float b = l01 + (l11 - l01) * tx;
   return a + (b - a) * ty;
 }
 
 // The normalised octave sum at n points (NoiseTex::at, the build without AVX2,
-// and the last points of a run).
+// and the last points of a run). u / s for s = scale / 2^o is u * (1 / scale) * 2^o.
 inline __attribute__((always_inline)) void NoiseManyBody(const float* lattice, double scale, const double* u,
                                                          const double* v, const double* fp, size_t n, double* out) {
+  const double inv = 1.0 / scale;
+  const float sc = static_cast<float>(scale);
   for (size_t k = 0; k < n; ++k) {
-    double sum = 0, amp = 1, norm = 0, s = scale;
+    float sum = 0, amp = 1, norm = 0, s = sc;
+    double pow2 = 1;
     bool on = true;
+    const float fp2 = 2.0f * static_cast<float>(fp[k]);
+    const double su = u[k] * inv, sv = v[k] * inv;
 #pragma GCC unroll 3
     for (int o = 0; o < 3; ++o) {
-      const double fade = Clamp01((s - 2 * fp[k]) / (2 * fp[k] + 1e-12));
-      on = on & !(fade <= 0);
-      const double val = ValueNoise(lattice, u[k] / s + 17.3 * o, v[k] / s - 9.1 * o);
+      const float f = (s - fp2) / (fp2 + 1e-12f);
+      const float fade = f < 0.0f ? 0.0f : (1.0f < f ? 1.0f : f);
+      on = on & !(fade <= 0.0f);
+      const float val = ValueNoise(lattice, su * pow2 + 17.3 * o, sv * pow2 - 9.1 * o);
       // Computed unconditionally, then selected. A finer octave's share of the
       // normalisation fades in with it (fully from a quarter of its fade): counted
       // whole from its first trace on, it made the mean jump where it faded out,
       // a step of a row of pixels across the road at one instant.
-      const double weight = o == 0 ? 1.0 : std::min(1.0, 4.0 * fade);
-      const double sum_on = sum + amp * fade * val, norm_on = norm + amp * weight;
+      const float weight = o == 0 ? 1.0f : std::min(1.0f, 4.0f * fade);
+      const float sum_on = sum + amp * fade * val, norm_on = norm + amp * weight;
       sum = on ? sum_on : sum;
       norm = on ? norm_on : norm;
-      amp *= 0.55;
-      s *= 0.5;
+      amp *= 0.55f;
+      s *= 0.5f;
+      pow2 *= 2.0;
     }
-    const double mean = sum / (norm > 0 ? norm : 1.0);
-    out[k] = norm > 0 ? mean : 0.0;
+    out[k] = norm > 0.0f ? static_cast<double>(sum / norm) : 0.0;
   }
 }
 
@@ -159,92 +180,87 @@ void CheckerManyBaseline(const double* u, const double* v, const double* fp, siz
 }
 
 #if SACCADE_X86_DISPATCH
-// Four points at a time with AVX2 (the compiler does not vectorise the loop
-// above): the same operations in the same order, without FMA, which would round
+// Four points at a time with AVX2, eight for the value noise (the compiler does
+// not vectorise the loops above): the same operations in the same order, without FMA, which would round
 // differently from at(). Selects replace the branches; the lattice is gathered.
 #define SACCADE_AVX2 __attribute__((target("avx2"), always_inline)) inline
 
 SACCADE_AVX2 __m256d Select(__m256d mask, __m256d yes, __m256d no) { return _mm256_blendv_pd(no, yes, mask); }
 
-// CellMod1024 of four cell indices, as 64-bit integers: r + 2^52 holds r (an
-// integer in [0, 1024)) in its low mantissa bits.
-SACCADE_AVX2 __m256i Cell4(__m256d f) {
-  // f / 1024 as f * 2^-10: both are exact (f is a whole number), so they are the same value.
-  const __m256d k1024 = _mm256_set1_pd(1024.0);
-  __m256d r = _mm256_sub_pd(f, _mm256_mul_pd(k1024, _mm256_floor_pd(_mm256_mul_pd(f, _mm256_set1_pd(1.0 / 1024.0)))));
-  const __m256d ok = _mm256_and_pd(_mm256_cmp_pd(r, _mm256_setzero_pd(), _CMP_GE_OQ), _mm256_cmp_pd(r, k1024, _CMP_LT_OQ));
-  r = _mm256_and_pd(r, ok);
-  return _mm256_and_si256(_mm256_castpd_si256(_mm256_add_pd(r, _mm256_set1_pd(4503599627370496.0))),
-                          _mm256_set1_epi64x(1023));
+// Eight doubles as floats, and the float select.
+SACCADE_AVX2 __m256 Load8(const double* p) {
+  return _mm256_set_m128(_mm256_cvtpd_ps(_mm256_loadu_pd(p + 4)), _mm256_cvtpd_ps(_mm256_loadu_pd(p)));
+}
+SACCADE_AVX2 __m256 Sel8(__m256 mask, __m256 yes, __m256 no) { return _mm256_blendv_ps(no, yes, mask); }
+
+// Cell1024 of eight coordinates (two halves of four), and their offsets in the cell as floats.
+SACCADE_AVX2 void Cells8(__m256d lo, __m256d hi, __m256i* cell, __m256* offset) {
+  const __m256d flo = _mm256_floor_pd(lo), fhi = _mm256_floor_pd(hi);
+  *cell = _mm256_and_si256(_mm256_set_m128i(_mm256_cvttpd_epi32(fhi), _mm256_cvttpd_epi32(flo)),
+                           _mm256_set1_epi32(1023));
+  *offset = _mm256_set_m128(_mm256_cvtpd_ps(_mm256_sub_pd(hi, fhi)), _mm256_cvtpd_ps(_mm256_sub_pd(lo, flo)));
 }
 
-// t * t * (3 - 2 * t).
-SACCADE_AVX2 __m256d Smooth4(__m256d t) {
-  return _mm256_mul_pd(_mm256_mul_pd(t, t), _mm256_sub_pd(_mm256_set1_pd(3.0), _mm256_mul_pd(_mm256_set1_pd(2.0), t)));
-}
-
-// ValueNoise for four points.
-SACCADE_AVX2 __m256d ValueNoise4(const float* lattice, __m256d x, __m256d y) {
-  const __m256d fx = _mm256_floor_pd(x), fy = _mm256_floor_pd(y);
-  const __m256i i = Cell4(fx), j = Cell4(fy), one = _mm256_set1_epi64x(1), mask = _mm256_set1_epi64x(1023);
-  const __m256i ka = _mm256_set1_epi64x(73856093 & 1023), kb = _mm256_set1_epi64x(19349663 & 1023);
-  const __m256i a0 = _mm256_and_si256(_mm256_mul_epu32(i, ka), mask);
-  const __m256i a1 = _mm256_and_si256(_mm256_mul_epu32(_mm256_add_epi64(i, one), ka), mask);
-  const __m256i b0 = _mm256_and_si256(_mm256_mul_epu32(j, kb), mask);
-  const __m256i b1 = _mm256_and_si256(_mm256_mul_epu32(_mm256_add_epi64(j, one), kb), mask);
-  const __m128 l00 = _mm256_i64gather_ps(lattice, _mm256_xor_si256(a0, b0), 4);
-  const __m128 l10 = _mm256_i64gather_ps(lattice, _mm256_xor_si256(a1, b0), 4);
-  const __m128 l01 = _mm256_i64gather_ps(lattice, _mm256_xor_si256(a0, b1), 4);
-  const __m128 l11 = _mm256_i64gather_ps(lattice, _mm256_xor_si256(a1, b1), 4);
-  const __m256d tx = Smooth4(_mm256_sub_pd(x, fx)), ty = Smooth4(_mm256_sub_pd(y, fy));
-  const __m256d a = _mm256_add_pd(_mm256_cvtps_pd(l00), _mm256_mul_pd(_mm256_cvtps_pd(_mm_sub_ps(l10, l00)), tx));
-  const __m256d b = _mm256_add_pd(_mm256_cvtps_pd(l01), _mm256_mul_pd(_mm256_cvtps_pd(_mm_sub_ps(l11, l01)), tx));
-  return _mm256_add_pd(a, _mm256_mul_pd(_mm256_sub_pd(b, a), ty));
-}
-
-// Lanes where q * 2^k (k = 1, 2) is exact: q is 0 or neither subnormal-near nor near overflow.
-SACCADE_AVX2 __m256d Scalable4(__m256d q) {
-  const __m256d a = _mm256_andnot_pd(_mm256_set1_pd(-0.0), q);
-  return _mm256_and_pd(_mm256_or_pd(_mm256_cmp_pd(a, _mm256_set1_pd(0x1p-1000), _CMP_GE_OQ),
-                                    _mm256_cmp_pd(a, _mm256_setzero_pd(), _CMP_EQ_OQ)),
-                       _mm256_cmp_pd(a, _mm256_set1_pd(0x1p1000), _CMP_LE_OQ));
+// ValueNoise of eight points.
+SACCADE_AVX2 __m256 ValueNoise8(const float* lattice, __m256d xlo, __m256d xhi, __m256d ylo, __m256d yhi) {
+  __m256i i, j;
+  __m256 tx, ty;
+  Cells8(xlo, xhi, &i, &tx);
+  Cells8(ylo, yhi, &j, &ty);
+  const __m256i one = _mm256_set1_epi32(1), mask = _mm256_set1_epi32(1023);
+  const __m256i ka = _mm256_set1_epi32(73856093 & 1023), kb = _mm256_set1_epi32(19349663 & 1023);
+  const __m256i a0 = _mm256_and_si256(_mm256_mullo_epi32(i, ka), mask);
+  const __m256i a1 = _mm256_and_si256(_mm256_mullo_epi32(_mm256_add_epi32(i, one), ka), mask);
+  const __m256i b0 = _mm256_and_si256(_mm256_mullo_epi32(j, kb), mask);
+  const __m256i b1 = _mm256_and_si256(_mm256_mullo_epi32(_mm256_add_epi32(j, one), kb), mask);
+  const __m256 l00 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a0, b0), 4);
+  const __m256 l10 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a1, b0), 4);
+  const __m256 l01 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a0, b1), 4);
+  const __m256 l11 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a1, b1), 4);
+  const __m256 three = _mm256_set1_ps(3.0f), two = _mm256_set1_ps(2.0f);
+  tx = _mm256_mul_ps(_mm256_mul_ps(tx, tx), _mm256_sub_ps(three, _mm256_mul_ps(two, tx)));
+  ty = _mm256_mul_ps(_mm256_mul_ps(ty, ty), _mm256_sub_ps(three, _mm256_mul_ps(two, ty)));
+  const __m256 a = _mm256_add_ps(l00, _mm256_mul_ps(_mm256_sub_ps(l10, l00), tx));
+  const __m256 b = _mm256_add_ps(l01, _mm256_mul_ps(_mm256_sub_ps(l11, l01), tx));
+  return _mm256_add_ps(a, _mm256_mul_ps(_mm256_sub_ps(b, a), ty));
 }
 
 __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double scale, const double* u,
                                                    const double* v, const double* fp, size_t n, double* out) {
-  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const __m256d inv = _mm256_set1_pd(1.0 / scale);
+  const float sc = static_cast<float>(scale);
   size_t k = 0;
-  for (; k + 4 <= n; k += 4) {
-    const __m256d u4 = _mm256_loadu_pd(u + k), v4 = _mm256_loadu_pd(v + k);
-    const __m256d fp2 = _mm256_mul_pd(_mm256_set1_pd(2.0), _mm256_loadu_pd(fp + k));
-    __m256d sum = zero, norm = zero, on = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-    // u / s for s = scale / 2^o is (u / scale) * 2^o, to the bit, unless u / scale is
-    // subnormal or near overflow: then every octave divides.
-    const __m256d su = _mm256_div_pd(u4, _mm256_set1_pd(scale)), sv = _mm256_div_pd(v4, _mm256_set1_pd(scale));
-    const bool scaled = _mm256_movemask_pd(_mm256_and_pd(Scalable4(su), Scalable4(sv))) == 0xF;
-    double amp = 1, s = scale, pow2 = 1;
+  for (; k + 8 <= n; k += 8) {
+    const __m256 fp2 = _mm256_mul_ps(_mm256_set1_ps(2.0f), Load8(fp + k));
+    const __m256 den = _mm256_add_ps(fp2, _mm256_set1_ps(1e-12f));
+    const __m256d su_lo = _mm256_mul_pd(_mm256_loadu_pd(u + k), inv), su_hi = _mm256_mul_pd(_mm256_loadu_pd(u + k + 4), inv);
+    const __m256d sv_lo = _mm256_mul_pd(_mm256_loadu_pd(v + k), inv), sv_hi = _mm256_mul_pd(_mm256_loadu_pd(v + k + 4), inv);
+    __m256 sum = zero, norm = zero, on = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    float amp = 1, s = sc;
+    double pow2 = 1;
     for (int o = 0; o < 3; ++o) {
-      const __m256d s4 = _mm256_set1_pd(s);
-      const __m256d f = _mm256_div_pd(_mm256_sub_pd(s4, fp2), _mm256_add_pd(fp2, _mm256_set1_pd(1e-12)));
-      // Clamp01: f < 0 ? 0 : (1 < f ? 1 : f).
-      const __m256d fade = Select(_mm256_cmp_pd(f, zero, _CMP_LT_OQ), zero,
-                                  Select(_mm256_cmp_pd(one, f, _CMP_LT_OQ), one, f));
-      on = _mm256_and_pd(on, _mm256_cmp_pd(fade, zero, _CMP_NLE_UQ));  // !(fade <= 0)
-      if (_mm256_testz_pd(on, on)) break;  // no point uses this octave or a finer one
-      const __m256d p4 = _mm256_set1_pd(pow2);
-      const __m256d x = _mm256_add_pd(scaled ? _mm256_mul_pd(su, p4) : _mm256_div_pd(u4, s4), _mm256_set1_pd(17.3 * o));
-      const __m256d y = _mm256_sub_pd(scaled ? _mm256_mul_pd(sv, p4) : _mm256_div_pd(v4, s4), _mm256_set1_pd(9.1 * o));
-      const __m256d val = ValueNoise4(lattice, x, y);
-      sum = Select(on, _mm256_add_pd(sum, _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(amp), fade), val)), sum);
-      const __m256d weight = o == 0 ? one : _mm256_min_pd(_mm256_mul_pd(_mm256_set1_pd(4.0), fade), one);
-      norm = Select(on, _mm256_add_pd(norm, _mm256_mul_pd(_mm256_set1_pd(amp), weight)), norm);
-      amp *= 0.55;
-      s *= 0.5;
-      pow2 *= 2;
+      const __m256 f = _mm256_div_ps(_mm256_sub_ps(_mm256_set1_ps(s), fp2), den);
+      // f < 0 ? 0 : (1 < f ? 1 : f)
+      const __m256 fade = Sel8(_mm256_cmp_ps(f, zero, _CMP_LT_OQ), zero, Sel8(_mm256_cmp_ps(one, f, _CMP_LT_OQ), one, f));
+      on = _mm256_and_ps(on, _mm256_cmp_ps(fade, zero, _CMP_NLE_UQ));  // !(fade <= 0)
+      if (_mm256_testz_ps(on, on)) break;  // no point uses this octave or a finer one
+      const __m256d p4 = _mm256_set1_pd(pow2), ox = _mm256_set1_pd(17.3 * o), oy = _mm256_set1_pd(9.1 * o);
+      const __m256 val = ValueNoise8(lattice, _mm256_add_pd(_mm256_mul_pd(su_lo, p4), ox),
+                                     _mm256_add_pd(_mm256_mul_pd(su_hi, p4), ox),
+                                     _mm256_sub_pd(_mm256_mul_pd(sv_lo, p4), oy),
+                                     _mm256_sub_pd(_mm256_mul_pd(sv_hi, p4), oy));
+      sum = Sel8(on, _mm256_add_ps(sum, _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(amp), fade), val)), sum);
+      const __m256 weight = o == 0 ? one : _mm256_min_ps(_mm256_mul_ps(_mm256_set1_ps(4.0f), fade), one);
+      norm = Sel8(on, _mm256_add_ps(norm, _mm256_mul_ps(_mm256_set1_ps(amp), weight)), norm);
+      amp *= 0.55f;
+      s *= 0.5f;
+      pow2 *= 2.0;
     }
-    const __m256d positive = _mm256_cmp_pd(norm, zero, _CMP_GT_OQ);
-    const __m256d mean = _mm256_div_pd(sum, Select(positive, norm, one));
-    _mm256_storeu_pd(out + k, Select(positive, mean, zero));
+    const __m256 positive = _mm256_cmp_ps(norm, zero, _CMP_GT_OQ);
+    const __m256 mean = Sel8(positive, _mm256_div_ps(sum, Sel8(positive, norm, one)), zero);
+    _mm256_storeu_pd(out + k, _mm256_cvtps_pd(_mm256_castps256_ps128(mean)));
+    _mm256_storeu_pd(out + k + 4, _mm256_cvtps_pd(_mm256_extractf128_ps(mean, 1)));
   }
   NoiseManyBody(lattice, scale, u + k, v + k, fp + k, n - k, out + k);
 }
@@ -540,13 +556,17 @@ class PatchTex final : public Texture {
     outer_->append_state(t, state);
     inner_->append_state(t, state);
   }
-  // Blocks of points: the points that need the outer texture (outside, or mixed)
-  // go to its at_many together, likewise the inner, then each point takes at()'s case.
+  // Blocks of points: each texture is evaluated over the runs of points that need it
+  // (the outer outside the rectangle and on its edge, the inner inside and on the
+  // edge), in place; then each point takes at()'s case. A block is a run of pixels
+  // along an image row, so the rectangle's edges cut it into a few runs.
   void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
     static const RectMaskManyFn rect_mask = SACCADE_AVX2_OR(RectMaskManyAvx2, RectMaskManyBaseline);
-    double m[kBlock], gu[kBlock], gv[kBlock], gfp[kBlock];
+    double m[kBlock];
     int side[kBlock];
-    Rgb outer[kBlock], inner[kBlock];
+    RgbBlock outer_block, inner_block;
+    Rgb* const outer = outer_block.v;
+    Rgb* const inner = inner_block.v;
     ForBlocks(n, [&](size_t k0, size_t nb) {
       rect_mask(u + k0, v + k0, fp + k0, nb, rect_, m);
       size_t outside = 0, inside = 0;
@@ -560,28 +580,31 @@ class PatchTex final : public Texture {
         (outside == nb ? *outer_ : *inner_).at_many(u + k0, v + k0, fp + k0, nb, t, out + k0);
         return;
       }
-      // Each texture's points, in order: gather, evaluate, and place back.
-      const auto evaluate = [&](const Texture& tex, int alone, Rgb* result) {
-        size_t g = 0;
-        for (size_t k = 0; k < nb; ++k)
-          if (side[k] == alone || side[k] == kMixed) gu[g] = u[k0 + k], gv[g] = v[k0 + k], gfp[g] = fp[k0 + k], ++g;
-        tex.at_many(gu, gv, gfp, g, t, result);
+      // tex at every point not on the side `other`, run by run.
+      const auto evaluate = [&](const Texture& tex, int other, Rgb* result) {
+        for (size_t k = 0; k < nb;) {
+          if (side[k] == other) {
+            ++k;
+            continue;
+          }
+          size_t end = k + 1;
+          while (end < nb && side[end] != other) ++end;
+          tex.at_many(u + k0 + k, v + k0 + k, fp + k0 + k, end - k, t, result + k);
+          k = end;
+        }
       };
-      evaluate(*outer_, kOuter, outer);
-      evaluate(*inner_, kInner, inner);
-      size_t io = 0, ii = 0;
-      for (size_t k = 0; k < nb; ++k) {
-        if (side[k] == kOuter) out[k0 + k] = outer[io++];
-        else if (side[k] == kInner) out[k0 + k] = inner[ii++];
-        else out[k0 + k] = Mix(outer[io++], inner[ii++], m[k]);
-      }
+      evaluate(*outer_, kInner, outer);
+      evaluate(*inner_, kOuter, inner);
+      for (size_t k = 0; k < nb; ++k)
+        out[k0 + k] = side[k] == kOuter ? outer[k] : (side[k] == kInner ? inner[k] : Mix(outer[k], inner[k], m[k]));
     });
   }
 
  private:
   // at()'s three cases of the mask m.
   enum { kOuter, kInner, kMixed };
-  static int Side(double m) { return m <= 0 ? kOuter : (m >= 1 ? kInner : kMixed); }
+  // m <= 0 ? kOuter : (m >= 1 ? kInner : kMixed), without branches (NaN: mixed).
+  static int Side(double m) { return static_cast<int>(!(m <= 0)) * (kMixed - static_cast<int>(m >= 1)); }
   TexturePtr outer_, inner_;
   double rect_[4];  // u0, v0, u1, v1
 };
@@ -608,7 +631,10 @@ class BlendTex final : public Texture {
   // Each texture's at_many over the whole block: the mask varies slowly, so a
   // block is rarely on one side only, and the vectorised noise beats gathering.
   void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
-    Rgb m[kBlock], a[kBlock], b[kBlock];
+    RgbBlock m_block, a_block, b_block;
+    Rgb* const m = m_block.v;
+    Rgb* const a = a_block.v;
+    Rgb* const b = b_block.v;
     ForBlocks(n, [&](size_t k0, size_t nb) {
       mask_->at_many(u + k0, v + k0, fp + k0, nb, t, m);
       a_->at_many(u + k0, v + k0, fp + k0, nb, t, a);
