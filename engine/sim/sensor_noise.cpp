@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
+#include <cstring>
 #include <vector>
 
 #include "engine/core/cpu_dispatch.h"
@@ -12,33 +12,164 @@
 #include <immintrin.h>
 #endif
 
-// This file is compiled with -ffp-contract=off: the draws must round like the
-// standard library's, one operation at a time.  -fno-math-errno and
-// -fno-trapping-math let the loops vectorise and change no value.
+// This file is compiled with -ffp-contract=off: the scalar and the vector noise
+// round one operation at a time, alike. -fno-math-errno and -fno-trapping-math let
+// the loops vectorise and change no value.
 
 namespace saccade::sim {
 
 namespace {
 
-constexpr uint32_t kUpper = 0x80000000u;  // MT19937: w = 32, r = 31
-constexpr uint32_t kLower = 0x7fffffffu;
-constexpr uint32_t kMatrixA = 0x9908b0dfu;
-constexpr size_t kN = Mt19937Rounds::kRound, kM = 397;
+// The noise is counter-based: value i of a row is a function of the row's key and i
+// alone, so a row's values are computed eight pairs at a time with no state between
+// them. Value i's 32 random bits are H(i) = Mix(Mix(key.a + i * kWeyl) ^ key.b),
+// with Mix the 32-bit finaliser of Appleby's MurmurHash3; a pair (2j, 2j + 1) makes two
+// normal values by the Box-Muller transform (Box and Muller 1958):
+//   u = ((H(2j) >> 8) + 1) / 2^24 in (0, 1],  r = sqrt(-2 ln u),
+//   theta = q pi/2 + phi,  q the top 2 bits of H(2j + 1), phi uniform in (-pi/4, pi/4)
+//   from its next 23 bits (uniform on the circle: a quadrant, and an angle within it),
+//   values 2j and 2j + 1 = sigma r cos theta, sigma r sin theta.
+// ln, sin and cos are polynomials (below); the scalar and the vector code do the same
+// float operations in the same order, so they agree to the bit.
+constexpr uint32_t kWeyl = 0x9e3779b9u;
 
-inline uint32_t Twist(uint32_t cur, uint32_t next, uint32_t far) {
-  const uint32_t y = (cur & kUpper) | (next & kLower);
-  return far ^ (y >> 1) ^ ((0u - (y & 1u)) & kMatrixA);
+inline uint32_t Mix(uint32_t h) {
+  h ^= h >> 16;
+  h *= 0x85ebca6bu;
+  h ^= h >> 13;
+  h *= 0xc2b2ae35u;
+  return h ^ (h >> 16);
 }
 
-// std::generate_canonical<float, 24> of one 32-bit output: float(r) / 2^32, and the
-// largest float below 1 where that rounds to 1. float(r) is computed from two exact
-// halves, so that its one rounding is the conversion's.
-inline float Canonical(uint32_t r) {
-  const float f = static_cast<float>(static_cast<int32_t>(r >> 16)) * 65536.0f +
-                  static_cast<float>(static_cast<int32_t>(r & 0xffffu));
-  const float u = f * 0x1p-32f;
-  return u >= 1.0f ? 0x1.fffffep-1f : u;
+inline uint32_t Bits(NoiseKey key, uint32_t i) { return Mix(Mix(key.a + i * kWeyl) ^ key.b); }
+
+// ln m = 2 atanh s, s = (m - 1) / (m + 1), for m in [1/sqrt 2, sqrt 2): |s| < 0.172, so
+// the series to s^9 is exact to 1e-9; then ln u = e ln 2 + ln m.
+constexpr float kSqrt2 = 1.41421356f, kLn2f = 0.693147181f;
+constexpr float kAtanh[5] = {2.0f, 2.0f / 3.0f, 2.0f / 5.0f, 2.0f / 7.0f, 2.0f / 9.0f};
+// sin and cos of |phi| <= pi/4 by their Taylor series to phi^7 and phi^8 (remainders
+// below 3.2e-7 and 2.5e-8).
+constexpr float kSin[4] = {1.0f, -1.0f / 6.0f, 1.0f / 120.0f, -1.0f / 5040.0f};
+constexpr float kCos[5] = {1.0f, -1.0f / 2.0f, 1.0f / 24.0f, -1.0f / 720.0f, 1.0f / 40320.0f};
+// phi = (t - (2^22 - 1/2)) * pi / 2^24 for the 23-bit t: the difference is exact.
+constexpr float kPhiCentre = 4194303.5f, kPhiScale = static_cast<float>(3.14159265358979323846 / 16777216.0);
+
+inline float FloatOf(uint32_t b) {
+  float f;
+  std::memcpy(&f, &b, sizeof f);
+  return f;
 }
+inline uint32_t BitsOf(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
+}
+
+// Values 2j and 2j + 1 of the row (before sigma).
+inline void NormalPair(NoiseKey key, uint32_t j, float* z0, float* z1) {
+  const uint32_t h1 = Bits(key, 2 * j), h2 = Bits(key, 2 * j + 1);
+  // -2 ln u
+  const float u = static_cast<float>(static_cast<int32_t>((h1 >> 8) + 1)) * 0x1p-24f;
+  const uint32_t ub = BitsOf(u);
+  int32_t e = static_cast<int32_t>(ub >> 23) - 127;
+  float m = FloatOf((ub & 0x007fffffu) | 0x3f800000u);
+  if (m > kSqrt2) m = m * 0.5f, e += 1;
+  const float sm = (m - 1.0f) / (m + 1.0f), s2 = sm * sm;
+  const float atanh = (((kAtanh[4] * s2 + kAtanh[3]) * s2 + kAtanh[2]) * s2 + kAtanh[1]) * s2 + kAtanh[0];
+  const float ln_u = static_cast<float>(e) * kLn2f + atanh * sm;
+  const float r = std::sqrt(-2.0f * ln_u);
+  // cos and sin of theta
+  const float phi = (static_cast<float>(static_cast<int32_t>((h2 >> 7) & 0x007fffffu)) - kPhiCentre) * kPhiScale;
+  const float p2 = phi * phi;
+  const float sn = (((kSin[3] * p2 + kSin[2]) * p2 + kSin[1]) * p2 + kSin[0]) * phi;
+  const float cs = (((kCos[4] * p2 + kCos[3]) * p2 + kCos[2]) * p2 + kCos[1]) * p2 + kCos[0];
+  const uint32_t q = h2 >> 30;  // (cos, sin) turned by q quarter turns
+  const float x = (q & 1u) ? sn : cs, y = (q & 1u) ? cs : sn;
+  *z0 = r * (((q ^ (q >> 1)) & 1u) ? -x : x);
+  *z1 = r * ((q >> 1) ? -y : y);
+}
+
+// Values 2 first_pair ... 2 first_pair + n - 1 (sigma r cos theta + 0, which is +0 for -0).
+void DrawNormalFrom(NoiseKey key, float sigma, uint32_t first_pair, float* out, size_t n) {
+  for (size_t i = 0; i < n; i += 2) {
+    float z0, z1;
+    NormalPair(key, first_pair + static_cast<uint32_t>(i / 2), &z0, &z1);
+    out[i] = z0 * sigma + 0.0f;
+    if (i + 1 < n) out[i + 1] = z1 * sigma + 0.0f;
+  }
+}
+
+void DrawNormalBaseline(NoiseKey key, float sigma, float* out, size_t n) { DrawNormalFrom(key, sigma, 0, out, n); }
+
+#if SACCADE_X86_DISPATCH
+__attribute__((target("avx2"), always_inline)) inline __m256i Mix8(__m256i h) {
+  h = _mm256_xor_si256(h, _mm256_srli_epi32(h, 16));
+  h = _mm256_mullo_epi32(h, _mm256_set1_epi32(static_cast<int32_t>(0x85ebca6bu)));
+  h = _mm256_xor_si256(h, _mm256_srli_epi32(h, 13));
+  h = _mm256_mullo_epi32(h, _mm256_set1_epi32(static_cast<int32_t>(0xc2b2ae35u)));
+  return _mm256_xor_si256(h, _mm256_srli_epi32(h, 16));
+}
+
+__attribute__((target("avx2"), always_inline)) inline __m256 Splat(float v) { return _mm256_set1_ps(v); }
+
+// NormalPair for eight pairs at a time, the same operations as selects.
+__attribute__((target("avx2"))) void DrawNormalAvx2(NoiseKey key, float sigma, float* out, size_t n) {
+  const __m256i ka = _mm256_set1_epi32(static_cast<int32_t>(key.a)), kb = _mm256_set1_epi32(static_cast<int32_t>(key.b));
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256 one = _mm256_set1_ps(1.0f), sig = _mm256_set1_ps(sigma), zero = _mm256_setzero_ps();
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m256i j = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int32_t>(i / 2)), lanes);
+    const __m256i i1 = _mm256_add_epi32(j, j), i2 = _mm256_add_epi32(i1, _mm256_set1_epi32(1));
+    const __m256i weyl = _mm256_set1_epi32(static_cast<int32_t>(kWeyl));
+    const __m256i h1 = Mix8(_mm256_xor_si256(Mix8(_mm256_add_epi32(ka, _mm256_mullo_epi32(i1, weyl))), kb));
+    const __m256i h2 = Mix8(_mm256_xor_si256(Mix8(_mm256_add_epi32(ka, _mm256_mullo_epi32(i2, weyl))), kb));
+    const __m256 u = _mm256_mul_ps(
+        _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_srli_epi32(h1, 8), _mm256_set1_epi32(1))), Splat(0x1p-24f));
+    const __m256i ub = _mm256_castps_si256(u);
+    __m256i e = _mm256_sub_epi32(_mm256_srli_epi32(ub, 23), _mm256_set1_epi32(127));
+    __m256 m = _mm256_castsi256_ps(
+        _mm256_or_si256(_mm256_and_si256(ub, _mm256_set1_epi32(0x007fffff)), _mm256_set1_epi32(0x3f800000)));
+    const __m256 big = _mm256_cmp_ps(m, Splat(kSqrt2), _CMP_GT_OQ);
+    m = _mm256_blendv_ps(m, _mm256_mul_ps(m, Splat(0.5f)), big);
+    e = _mm256_sub_epi32(e, _mm256_castps_si256(big));  // the mask is -1 where halved
+    const __m256 sm = _mm256_div_ps(_mm256_sub_ps(m, one), _mm256_add_ps(m, one)), s2 = _mm256_mul_ps(sm, sm);
+    __m256 at = _mm256_add_ps(_mm256_mul_ps(Splat(kAtanh[4]), s2), Splat(kAtanh[3]));
+    at = _mm256_add_ps(_mm256_mul_ps(at, s2), Splat(kAtanh[2]));
+    at = _mm256_add_ps(_mm256_mul_ps(at, s2), Splat(kAtanh[1]));
+    at = _mm256_add_ps(_mm256_mul_ps(at, s2), Splat(kAtanh[0]));
+    const __m256 ln_u = _mm256_add_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(e), Splat(kLn2f)), _mm256_mul_ps(at, sm));
+    const __m256 r = _mm256_sqrt_ps(_mm256_mul_ps(Splat(-2.0f), ln_u));
+    const __m256 phi = _mm256_mul_ps(
+        _mm256_sub_ps(_mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(h2, 7), _mm256_set1_epi32(0x007fffff))),
+                      Splat(kPhiCentre)),
+        Splat(kPhiScale));
+    const __m256 p2 = _mm256_mul_ps(phi, phi);
+    __m256 sn = _mm256_add_ps(_mm256_mul_ps(Splat(kSin[3]), p2), Splat(kSin[2]));
+    sn = _mm256_add_ps(_mm256_mul_ps(sn, p2), Splat(kSin[1]));
+    sn = _mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(sn, p2), Splat(kSin[0])), phi);
+    __m256 cs = _mm256_add_ps(_mm256_mul_ps(Splat(kCos[4]), p2), Splat(kCos[3]));
+    cs = _mm256_add_ps(_mm256_mul_ps(cs, p2), Splat(kCos[2]));
+    cs = _mm256_add_ps(_mm256_mul_ps(cs, p2), Splat(kCos[1]));
+    cs = _mm256_add_ps(_mm256_mul_ps(cs, p2), Splat(kCos[0]));
+    const __m256i q = _mm256_srli_epi32(h2, 30);
+    const __m256 odd = _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(q, _mm256_set1_epi32(1)), _mm256_set1_epi32(1)));
+    const __m256 x = _mm256_blendv_ps(cs, sn, odd), y = _mm256_blendv_ps(sn, cs, odd);
+    // Negation flips the sign bit, as the scalar code's unary minus does.
+    const __m256i flip_x = _mm256_and_si256(_mm256_xor_si256(q, _mm256_srli_epi32(q, 1)), _mm256_set1_epi32(1));
+    const __m256 nx = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(flip_x, _mm256_set1_epi32(1))), sign);
+    const __m256 ny = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(q, _mm256_set1_epi32(1))), sign);
+    const __m256 z0 = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(r, _mm256_xor_ps(x, nx)), sig), zero);
+    const __m256 z1 = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(r, _mm256_xor_ps(y, ny)), sig), zero);
+    // Interleave: pairs 0-3 then 4-7.
+    const __m256 lo = _mm256_unpacklo_ps(z0, z1), hi = _mm256_unpackhi_ps(z0, z1);
+    _mm256_storeu_ps(out + i, _mm256_permute2f128_ps(lo, hi, 0x20));
+    _mm256_storeu_ps(out + i + 8, _mm256_permute2f128_ps(lo, hi, 0x31));
+  }
+  DrawNormalFrom(key, sigma, static_cast<uint32_t>(i / 2), out + i, n - i);
+}
+#endif
 
 // The exact value, as the frame was first defined.
 inline uint8_t EncodeExact(float linear, float noise) {
@@ -134,77 +265,15 @@ using EncodeFn = void (*)(const float*, const float*, uint8_t*, size_t);
 
 }  // namespace
 
-Mt19937Rounds::Mt19937Rounds(std::initializer_list<uint32_t> seed) {
-  // std::seed_seq::generate as [rand.util.seedseq] defines it, for the 624 words,
-  // with the indices wrapped by hand (no divisions).
-  constexpr size_t n = kRound, t = 11, p = (n - t) / 2, q = p + t;
-  const uint32_t* v = seed.begin();
-  const size_t s = seed.size(), m = std::max(s + 1, n);
-  const auto mix = [](uint32_t z) { return z ^ (z >> 27); };
-  std::fill(x_, x_ + n, 0x8b8b8b8bu);
-  size_t i = 0, ip = p, iq = q, im = n - 1;  // k, k + p, k + q, k - 1, each modulo n
-  const auto advance = [&] {
-    im = i;
-    i = i + 1 == n ? 0 : i + 1, ip = ip + 1 == n ? 0 : ip + 1, iq = iq + 1 == n ? 0 : iq + 1;
-  };
-  for (size_t k = 0; k < m; ++k, advance()) {
-    const uint32_t r1 = 1664525u * mix(x_[i] ^ x_[ip] ^ x_[im]);
-    const uint32_t r2 = r1 + (k == 0 ? static_cast<uint32_t>(s)
-                                     : static_cast<uint32_t>(i) + (k <= s ? v[k - 1] : 0u));
-    x_[ip] += r1, x_[iq] += r2, x_[i] = r2;
-  }
-  for (size_t k = m; k < m + n; ++k, advance()) {
-    const uint32_t r3 = 1566083941u * mix(x_[i] + x_[ip] + x_[im]);
-    const uint32_t r4 = r3 - static_cast<uint32_t>(i);
-    x_[ip] ^= r3, x_[iq] ^= r4, x_[i] = r4;
-  }
-  // [rand.eng.mersenne]: a state that is zero but for x_0's low r bits becomes 2^(w-1).
-  bool zero = (x_[0] & kUpper) == 0;
-  for (size_t k = 1; k < n && zero; ++k) zero = x_[k] == 0;
-  if (zero) x_[0] = kUpper;
+NoiseKey RowNoiseKey(unsigned seed, unsigned frame, unsigned row) {
+  const uint32_t a = Mix(Mix(Mix(seed ^ kWeyl) + frame) ^ row);
+  return {a, Mix(a + kWeyl)};
 }
 
-void Mt19937Rounds::next(uint32_t* out) {
-  // The recurrence in place: the first n - m words read words not yet replaced,
-  // the rest read replaced ones n - m behind, so each loop vectorises.
-  for (size_t i = 0; i < kN - kM; ++i) x_[i] = Twist(x_[i], x_[i + 1], x_[i + kM]);
-  for (size_t i = kN - kM; i < kN - 1; ++i) x_[i] = Twist(x_[i], x_[i + 1], x_[i + kM - kN]);
-  x_[kN - 1] = Twist(x_[kN - 1], x_[0], x_[kM - 1]);
-  for (size_t i = 0; i < kN; ++i) {  // tempering
-    uint32_t z = x_[i];
-    z ^= z >> 11;
-    z ^= (z << 7) & 0x9d2c5680u;
-    z ^= (z << 15) & 0xefc60000u;
-    out[i] = z ^ (z >> 18);
-  }
-}
-
-void DrawNormal(Mt19937Rounds* rng, float sigma, float* out, size_t n) {
-  constexpr size_t kRound = Mt19937Rounds::kRound, kPairs = kRound / 2;  // a round is whole attempts
-  uint32_t r[kRound];
-  float w[kRound], x[kPairs], y[kPairs], r2[kPairs], mult[kPairs];
-  size_t done = 0;
-  while (done < n) {
-    rng->next(r);
-    // Every attempt of the round at once: x, y uniform in [-1, 1), accepted inside the unit circle.
-    for (size_t i = 0; i < kRound; ++i) w[i] = 2.0f * Canonical(r[i]) - 1.0f;
-    size_t accepted = 0;
-    for (size_t j = 0; j < kPairs; ++j) {
-      const float xj = w[2 * j], yj = w[2 * j + 1], rj = xj * xj + yj * yj;
-      x[accepted] = xj, y[accepted] = yj, r2[accepted] = rj;
-      accepted += static_cast<size_t>((rj <= 1.0f) & (rj != 0.0f));
-    }
-    const size_t use = std::min(accepted, (n - done + 1) / 2);
-    for (size_t j = 0; j < use; ++j) mult[j] = std::log(r2[j]);
-    for (size_t j = 0; j < use; ++j) mult[j] = std::sqrt(-2.0f * mult[j] / r2[j]);
-    const size_t pairs = std::min(use, (n - done) / 2);
-    for (size_t j = 0; j < pairs; ++j) {
-      out[done + 2 * j] = y[j] * mult[j] * sigma + 0.0f;
-      out[done + 2 * j + 1] = x[j] * mult[j] * sigma + 0.0f;
-    }
-    done += 2 * pairs;
-    if (pairs < use) out[done++] = y[pairs] * mult[pairs] * sigma + 0.0f;  // n odd: the last value alone
-  }
+void DrawNormal(NoiseKey key, float sigma, float* out, size_t n) {
+  using DrawFn = void (*)(NoiseKey, float, float*, size_t);
+  static const DrawFn draw = SACCADE_AVX2_OR(DrawNormalAvx2, DrawNormalBaseline);
+  draw(key, sigma, out, n);
 }
 
 cv::Mat EncodeRgbFrame(const cv::Mat& linear_rgb, float sigma, unsigned seed, unsigned frame) {
@@ -216,8 +285,7 @@ cv::Mat EncodeRgbFrame(const cv::Mat& linear_rgb, float sigma, unsigned seed, un
     std::vector<float> noise(row_values);
     std::vector<uint8_t> rgb(row_values);
     for (size_t y = r0; y < r1; ++y) {
-      Mt19937Rounds rng({seed ^ 0x9e3779b9u, frame, static_cast<uint32_t>(y)});
-      DrawNormal(&rng, sigma, noise.data(), row_values);
+      DrawNormal(RowNoiseKey(seed, frame, static_cast<unsigned>(y)), sigma, noise.data(), row_values);
       encode(linear_rgb.ptr<float>(static_cast<int>(y)), noise.data(), rgb.data(), row_values);
       uint8_t* o = out.ptr<uint8_t>(static_cast<int>(y));
       for (size_t i = 0; i < row_values; i += 3) o[i] = rgb[i + 2], o[i + 1] = rgb[i + 1], o[i + 2] = rgb[i];
@@ -238,20 +306,18 @@ bool GammaPowerFast(const float* a, float* p, size_t n) {
   return false;
 }
 
-cv::Mat EncodeRgbFrameWithStd(const cv::Mat& linear_rgb, float sigma, unsigned seed, unsigned frame) {
+void DrawNormalScalar(NoiseKey key, float sigma, float* out, size_t n) { DrawNormalBaseline(key, sigma, out, n); }
+
+cv::Mat EncodeRgbFrameExact(const cv::Mat& linear_rgb, float sigma, unsigned seed, unsigned frame) {
   CV_Assert(linear_rgb.type() == CV_32FC3);
   cv::Mat out(linear_rgb.rows, linear_rgb.cols, CV_8UC3);
+  std::vector<float> noise(static_cast<size_t>(linear_rgb.cols) * 3);
   for (int y = 0; y < linear_rgb.rows; ++y) {
-    std::seed_seq seq{seed ^ 0x9e3779b9u, frame, static_cast<unsigned>(y)};
-    std::mt19937 rng(seq);
-    std::normal_distribution<float> noise(0.0f, sigma);
+    DrawNormalBaseline(RowNoiseKey(seed, frame, static_cast<unsigned>(y)), sigma, noise.data(), noise.size());
     const cv::Vec3f* a = linear_rgb.ptr<cv::Vec3f>(y);
     cv::Vec3b* o = out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < linear_rgb.cols; ++x)
-      for (int c = 0; c < 3; ++c) {
-        const float n = noise(rng);
-        o[x][2 - c] = EncodeExact(a[x][c], n);
-      }
+      for (int c = 0; c < 3; ++c) o[x][2 - c] = EncodeExact(a[x][c], noise[3 * static_cast<size_t>(x) + c]);
   }
   return out;
 }

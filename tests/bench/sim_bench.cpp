@@ -76,13 +76,13 @@ void BM_EncodeRgbFrame1920x1200(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeRgbFrame1920x1200)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_EncodeRgbFrameWithStd1920x1200(benchmark::State& state) {
+void BM_EncodeRgbFrameExact1920x1200(benchmark::State& state) {
   const cv::Mat& rgb = LinearRgbFrame();
   unsigned frame = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(detail::EncodeRgbFrameWithStd(rgb, 2.0f, 1u, frame++).data);
+  for (auto _ : state) benchmark::DoNotOptimize(detail::EncodeRgbFrameExact(rgb, 2.0f, 1u, frame++).data);
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * rgb.total() * rgb.elemSize()));
 }
-BENCHMARK(BM_EncodeRgbFrameWithStd1920x1200)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_EncodeRgbFrameExact1920x1200)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The physical reference: a copy of the linear frame's bytes.
 void BM_EncodeRgbFrameMemcpy(benchmark::State& state) {
