@@ -52,7 +52,8 @@ constexpr float kAtanh[5] = {2.0f, 2.0f / 3.0f, 2.0f / 5.0f, 2.0f / 7.0f, 2.0f /
 constexpr float kSin[4] = {1.0f, -1.0f / 6.0f, 1.0f / 120.0f, -1.0f / 5040.0f};
 constexpr float kCos[5] = {1.0f, -1.0f / 2.0f, 1.0f / 24.0f, -1.0f / 720.0f, 1.0f / 40320.0f};
 // phi = (t - (2^22 - 1/2)) * pi / 2^24 for the 23-bit t: the difference is exact.
-constexpr float kPhiCentre = 4194303.5f, kPhiScale = static_cast<float>(3.14159265358979323846 / 16777216.0);
+constexpr float kPhiCentre = 4194303.5f,
+                kPhiScale = static_cast<float>(3.14159265358979323846 / 16777216.0);
 
 inline float FloatOf(uint32_t b) {
   float f;
@@ -75,11 +76,13 @@ inline void NormalPair(NoiseKey key, uint32_t j, float* z0, float* z1) {
   float m = FloatOf((ub & 0x007fffffu) | 0x3f800000u);
   if (m > kSqrt2) m = m * 0.5f, e += 1;
   const float sm = (m - 1.0f) / (m + 1.0f), s2 = sm * sm;
-  const float atanh = (((kAtanh[4] * s2 + kAtanh[3]) * s2 + kAtanh[2]) * s2 + kAtanh[1]) * s2 + kAtanh[0];
+  const float atanh =
+      (((kAtanh[4] * s2 + kAtanh[3]) * s2 + kAtanh[2]) * s2 + kAtanh[1]) * s2 + kAtanh[0];
   const float ln_u = static_cast<float>(e) * kLn2f + atanh * sm;
   const float r = std::sqrt(-2.0f * ln_u);
   // cos and sin of theta
-  const float phi = (static_cast<float>(static_cast<int32_t>((h2 >> 7) & 0x007fffffu)) - kPhiCentre) * kPhiScale;
+  const float phi =
+      (static_cast<float>(static_cast<int32_t>((h2 >> 7) & 0x007fffffu)) - kPhiCentre) * kPhiScale;
   const float p2 = phi * phi;
   const float sn = (((kSin[3] * p2 + kSin[2]) * p2 + kSin[1]) * p2 + kSin[0]) * phi;
   const float cs = (((kCos[4] * p2 + kCos[3]) * p2 + kCos[2]) * p2 + kCos[1]) * p2 + kCos[0];
@@ -99,7 +102,9 @@ void DrawNormalFrom(NoiseKey key, float sigma, uint32_t first_pair, float* out, 
   }
 }
 
-void DrawNormalBaseline(NoiseKey key, float sigma, float* out, size_t n) { DrawNormalFrom(key, sigma, 0, out, n); }
+void DrawNormalBaseline(NoiseKey key, float sigma, float* out, size_t n) {
+  DrawNormalFrom(key, sigma, 0, out, n);
+}
 
 #if SACCADE_X86_DISPATCH
 __attribute__((target("avx2"), always_inline)) inline __m256i Mix8(__m256i h) {
@@ -110,11 +115,15 @@ __attribute__((target("avx2"), always_inline)) inline __m256i Mix8(__m256i h) {
   return _mm256_xor_si256(h, _mm256_srli_epi32(h, 16));
 }
 
-__attribute__((target("avx2"), always_inline)) inline __m256 Splat(float v) { return _mm256_set1_ps(v); }
+__attribute__((target("avx2"), always_inline)) inline __m256 Splat(float v) {
+  return _mm256_set1_ps(v);
+}
 
 // NormalPair for eight pairs at a time, the same operations as selects.
-__attribute__((target("avx2"))) void DrawNormalAvx2(NoiseKey key, float sigma, float* out, size_t n) {
-  const __m256i ka = _mm256_set1_epi32(static_cast<int32_t>(key.a)), kb = _mm256_set1_epi32(static_cast<int32_t>(key.b));
+__attribute__((target("avx2"))) void DrawNormalAvx2(NoiseKey key, float sigma, float* out,
+                                                    size_t n) {
+  const __m256i ka = _mm256_set1_epi32(static_cast<int32_t>(key.a)),
+                kb = _mm256_set1_epi32(static_cast<int32_t>(key.b));
   const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256 one = _mm256_set1_ps(1.0f), sig = _mm256_set1_ps(sigma), zero = _mm256_setzero_ps();
   const __m256 sign = _mm256_set1_ps(-0.0f);
@@ -123,28 +132,34 @@ __attribute__((target("avx2"))) void DrawNormalAvx2(NoiseKey key, float sigma, f
     const __m256i j = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int32_t>(i / 2)), lanes);
     const __m256i i1 = _mm256_add_epi32(j, j), i2 = _mm256_add_epi32(i1, _mm256_set1_epi32(1));
     const __m256i weyl = _mm256_set1_epi32(static_cast<int32_t>(kWeyl));
-    const __m256i h1 = Mix8(_mm256_xor_si256(Mix8(_mm256_add_epi32(ka, _mm256_mullo_epi32(i1, weyl))), kb));
-    const __m256i h2 = Mix8(_mm256_xor_si256(Mix8(_mm256_add_epi32(ka, _mm256_mullo_epi32(i2, weyl))), kb));
+    const __m256i h1 =
+        Mix8(_mm256_xor_si256(Mix8(_mm256_add_epi32(ka, _mm256_mullo_epi32(i1, weyl))), kb));
+    const __m256i h2 =
+        Mix8(_mm256_xor_si256(Mix8(_mm256_add_epi32(ka, _mm256_mullo_epi32(i2, weyl))), kb));
     const __m256 u = _mm256_mul_ps(
-        _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_srli_epi32(h1, 8), _mm256_set1_epi32(1))), Splat(0x1p-24f));
+        _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_srli_epi32(h1, 8), _mm256_set1_epi32(1))),
+        Splat(0x1p-24f));
     const __m256i ub = _mm256_castps_si256(u);
     __m256i e = _mm256_sub_epi32(_mm256_srli_epi32(ub, 23), _mm256_set1_epi32(127));
-    __m256 m = _mm256_castsi256_ps(
-        _mm256_or_si256(_mm256_and_si256(ub, _mm256_set1_epi32(0x007fffff)), _mm256_set1_epi32(0x3f800000)));
+    __m256 m = _mm256_castsi256_ps(_mm256_or_si256(
+        _mm256_and_si256(ub, _mm256_set1_epi32(0x007fffff)), _mm256_set1_epi32(0x3f800000)));
     const __m256 big = _mm256_cmp_ps(m, Splat(kSqrt2), _CMP_GT_OQ);
     m = _mm256_blendv_ps(m, _mm256_mul_ps(m, Splat(0.5f)), big);
     e = _mm256_sub_epi32(e, _mm256_castps_si256(big));  // the mask is -1 where halved
-    const __m256 sm = _mm256_div_ps(_mm256_sub_ps(m, one), _mm256_add_ps(m, one)), s2 = _mm256_mul_ps(sm, sm);
+    const __m256 sm = _mm256_div_ps(_mm256_sub_ps(m, one), _mm256_add_ps(m, one)),
+                 s2 = _mm256_mul_ps(sm, sm);
     __m256 at = _mm256_add_ps(_mm256_mul_ps(Splat(kAtanh[4]), s2), Splat(kAtanh[3]));
     at = _mm256_add_ps(_mm256_mul_ps(at, s2), Splat(kAtanh[2]));
     at = _mm256_add_ps(_mm256_mul_ps(at, s2), Splat(kAtanh[1]));
     at = _mm256_add_ps(_mm256_mul_ps(at, s2), Splat(kAtanh[0]));
-    const __m256 ln_u = _mm256_add_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(e), Splat(kLn2f)), _mm256_mul_ps(at, sm));
+    const __m256 ln_u =
+        _mm256_add_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(e), Splat(kLn2f)), _mm256_mul_ps(at, sm));
     const __m256 r = _mm256_sqrt_ps(_mm256_mul_ps(Splat(-2.0f), ln_u));
-    const __m256 phi = _mm256_mul_ps(
-        _mm256_sub_ps(_mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(h2, 7), _mm256_set1_epi32(0x007fffff))),
-                      Splat(kPhiCentre)),
-        Splat(kPhiScale));
+    const __m256 phi =
+        _mm256_mul_ps(_mm256_sub_ps(_mm256_cvtepi32_ps(_mm256_and_si256(
+                                        _mm256_srli_epi32(h2, 7), _mm256_set1_epi32(0x007fffff))),
+                                    Splat(kPhiCentre)),
+                      Splat(kPhiScale));
     const __m256 p2 = _mm256_mul_ps(phi, phi);
     __m256 sn = _mm256_add_ps(_mm256_mul_ps(Splat(kSin[3]), p2), Splat(kSin[2]));
     sn = _mm256_add_ps(_mm256_mul_ps(sn, p2), Splat(kSin[1]));
@@ -154,14 +169,20 @@ __attribute__((target("avx2"))) void DrawNormalAvx2(NoiseKey key, float sigma, f
     cs = _mm256_add_ps(_mm256_mul_ps(cs, p2), Splat(kCos[1]));
     cs = _mm256_add_ps(_mm256_mul_ps(cs, p2), Splat(kCos[0]));
     const __m256i q = _mm256_srli_epi32(h2, 30);
-    const __m256 odd = _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(q, _mm256_set1_epi32(1)), _mm256_set1_epi32(1)));
+    const __m256 odd = _mm256_castsi256_ps(
+        _mm256_cmpeq_epi32(_mm256_and_si256(q, _mm256_set1_epi32(1)), _mm256_set1_epi32(1)));
     const __m256 x = _mm256_blendv_ps(cs, sn, odd), y = _mm256_blendv_ps(sn, cs, odd);
     // Negation flips the sign bit, as the scalar code's unary minus does.
-    const __m256i flip_x = _mm256_and_si256(_mm256_xor_si256(q, _mm256_srli_epi32(q, 1)), _mm256_set1_epi32(1));
-    const __m256 nx = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(flip_x, _mm256_set1_epi32(1))), sign);
-    const __m256 ny = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(q, _mm256_set1_epi32(1))), sign);
-    const __m256 z0 = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(r, _mm256_xor_ps(x, nx)), sig), zero);
-    const __m256 z1 = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(r, _mm256_xor_ps(y, ny)), sig), zero);
+    const __m256i flip_x =
+        _mm256_and_si256(_mm256_xor_si256(q, _mm256_srli_epi32(q, 1)), _mm256_set1_epi32(1));
+    const __m256 nx =
+        _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(flip_x, _mm256_set1_epi32(1))), sign);
+    const __m256 ny =
+        _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(q, _mm256_set1_epi32(1))), sign);
+    const __m256 z0 =
+        _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(r, _mm256_xor_ps(x, nx)), sig), zero);
+    const __m256 z1 =
+        _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(r, _mm256_xor_ps(y, ny)), sig), zero);
     // Interleave: pairs 0-3 then 4-7.
     const __m256 lo = _mm256_unpacklo_ps(z0, z1), hi = _mm256_unpackhi_ps(z0, z1);
     _mm256_storeu_ps(out + i, _mm256_permute2f128_ps(lo, hi, 0x20));
@@ -285,7 +306,8 @@ cv::Mat EncodeRgbFrame(const cv::Mat& linear_rgb, float sigma, unsigned seed, un
     std::vector<float> noise(row_values);
     std::vector<uint8_t> rgb(row_values);
     for (size_t y = r0; y < r1; ++y) {
-      DrawNormal(RowNoiseKey(seed, frame, static_cast<unsigned>(y)), sigma, noise.data(), row_values);
+      DrawNormal(RowNoiseKey(seed, frame, static_cast<unsigned>(y)), sigma, noise.data(),
+                 row_values);
       encode(linear_rgb.ptr<float>(static_cast<int>(y)), noise.data(), rgb.data(), row_values);
       uint8_t* o = out.ptr<uint8_t>(static_cast<int>(y));
       for (size_t i = 0; i < row_values; i += 3) o[i] = rgb[i + 2], o[i + 1] = rgb[i + 1], o[i + 2] = rgb[i];
@@ -306,18 +328,22 @@ bool GammaPowerFast(const float* a, float* p, size_t n) {
   return false;
 }
 
-void DrawNormalScalar(NoiseKey key, float sigma, float* out, size_t n) { DrawNormalBaseline(key, sigma, out, n); }
+void DrawNormalScalar(NoiseKey key, float sigma, float* out, size_t n) {
+  DrawNormalBaseline(key, sigma, out, n);
+}
 
 cv::Mat EncodeRgbFrameExact(const cv::Mat& linear_rgb, float sigma, unsigned seed, unsigned frame) {
   CV_Assert(linear_rgb.type() == CV_32FC3);
   cv::Mat out(linear_rgb.rows, linear_rgb.cols, CV_8UC3);
   std::vector<float> noise(static_cast<size_t>(linear_rgb.cols) * 3);
   for (int y = 0; y < linear_rgb.rows; ++y) {
-    DrawNormalBaseline(RowNoiseKey(seed, frame, static_cast<unsigned>(y)), sigma, noise.data(), noise.size());
+    DrawNormalBaseline(RowNoiseKey(seed, frame, static_cast<unsigned>(y)), sigma, noise.data(),
+                       noise.size());
     const cv::Vec3f* a = linear_rgb.ptr<cv::Vec3f>(y);
     cv::Vec3b* o = out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < linear_rgb.cols; ++x)
-      for (int c = 0; c < 3; ++c) o[x][2 - c] = EncodeExact(a[x][c], noise[3 * static_cast<size_t>(x) + c]);
+      for (int c = 0; c < 3; ++c)
+        o[x][2 - c] = EncodeExact(a[x][c], noise[3 * static_cast<size_t>(x) + c]);
   }
   return out;
 }

@@ -181,28 +181,34 @@ void CheckerManyBaseline(const double* u, const double* v, const double* fp, siz
 
 #if SACCADE_X86_DISPATCH
 // Four points at a time with AVX2, eight for the value noise (the compiler does
-// not vectorise the loops above): the same operations in the same order, without FMA, which would round
-// differently from at(). Selects replace the branches; the lattice is gathered.
+// not vectorise the loops above): the same operations in the same order, without
+// FMA, which would round differently from at(). Selects replace the branches; the
+// lattice is gathered.
 #define SACCADE_AVX2 __attribute__((target("avx2"), always_inline)) inline
 
 SACCADE_AVX2 __m256d Select(__m256d mask, __m256d yes, __m256d no) { return _mm256_blendv_pd(no, yes, mask); }
 
 // Eight doubles as floats, and the float select.
 SACCADE_AVX2 __m256 Load8(const double* p) {
-  return _mm256_set_m128(_mm256_cvtpd_ps(_mm256_loadu_pd(p + 4)), _mm256_cvtpd_ps(_mm256_loadu_pd(p)));
+  return _mm256_set_m128(_mm256_cvtpd_ps(_mm256_loadu_pd(p + 4)),
+                         _mm256_cvtpd_ps(_mm256_loadu_pd(p)));
 }
-SACCADE_AVX2 __m256 Sel8(__m256 mask, __m256 yes, __m256 no) { return _mm256_blendv_ps(no, yes, mask); }
+SACCADE_AVX2 __m256 Sel8(__m256 mask, __m256 yes, __m256 no) {
+  return _mm256_blendv_ps(no, yes, mask);
+}
 
 // Cell1024 of eight coordinates (two halves of four), and their offsets in the cell as floats.
 SACCADE_AVX2 void Cells8(__m256d lo, __m256d hi, __m256i* cell, __m256* offset) {
   const __m256d flo = _mm256_floor_pd(lo), fhi = _mm256_floor_pd(hi);
   *cell = _mm256_and_si256(_mm256_set_m128i(_mm256_cvttpd_epi32(fhi), _mm256_cvttpd_epi32(flo)),
                            _mm256_set1_epi32(1023));
-  *offset = _mm256_set_m128(_mm256_cvtpd_ps(_mm256_sub_pd(hi, fhi)), _mm256_cvtpd_ps(_mm256_sub_pd(lo, flo)));
+  *offset = _mm256_set_m128(_mm256_cvtpd_ps(_mm256_sub_pd(hi, fhi)),
+                            _mm256_cvtpd_ps(_mm256_sub_pd(lo, flo)));
 }
 
 // ValueNoise of eight points.
-SACCADE_AVX2 __m256 ValueNoise8(const float* lattice, __m256d xlo, __m256d xhi, __m256d ylo, __m256d yhi) {
+SACCADE_AVX2 __m256 ValueNoise8(const float* lattice, __m256d xlo, __m256d xhi, __m256d ylo,
+                                __m256d yhi) {
   __m256i i, j;
   __m256 tx, ty;
   Cells8(xlo, xhi, &i, &tx);
@@ -234,24 +240,31 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
   for (; k + 8 <= n; k += 8) {
     const __m256 fp2 = _mm256_mul_ps(_mm256_set1_ps(2.0f), Load8(fp + k));
     const __m256 den = _mm256_add_ps(fp2, _mm256_set1_ps(1e-12f));
-    const __m256d su_lo = _mm256_mul_pd(_mm256_loadu_pd(u + k), inv), su_hi = _mm256_mul_pd(_mm256_loadu_pd(u + k + 4), inv);
-    const __m256d sv_lo = _mm256_mul_pd(_mm256_loadu_pd(v + k), inv), sv_hi = _mm256_mul_pd(_mm256_loadu_pd(v + k + 4), inv);
+    const __m256d su_lo = _mm256_mul_pd(_mm256_loadu_pd(u + k), inv),
+                  su_hi = _mm256_mul_pd(_mm256_loadu_pd(u + k + 4), inv);
+    const __m256d sv_lo = _mm256_mul_pd(_mm256_loadu_pd(v + k), inv),
+                  sv_hi = _mm256_mul_pd(_mm256_loadu_pd(v + k + 4), inv);
     __m256 sum = zero, norm = zero, on = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
     float amp = 1, s = sc;
     double pow2 = 1;
     for (int o = 0; o < 3; ++o) {
       const __m256 f = _mm256_div_ps(_mm256_sub_ps(_mm256_set1_ps(s), fp2), den);
       // f < 0 ? 0 : (1 < f ? 1 : f)
-      const __m256 fade = Sel8(_mm256_cmp_ps(f, zero, _CMP_LT_OQ), zero, Sel8(_mm256_cmp_ps(one, f, _CMP_LT_OQ), one, f));
+      const __m256 fade = Sel8(_mm256_cmp_ps(f, zero, _CMP_LT_OQ), zero,
+                               Sel8(_mm256_cmp_ps(one, f, _CMP_LT_OQ), one, f));
       on = _mm256_and_ps(on, _mm256_cmp_ps(fade, zero, _CMP_NLE_UQ));  // !(fade <= 0)
       if (_mm256_testz_ps(on, on)) break;  // no point uses this octave or a finer one
-      const __m256d p4 = _mm256_set1_pd(pow2), ox = _mm256_set1_pd(17.3 * o), oy = _mm256_set1_pd(9.1 * o);
+      const __m256d p4 = _mm256_set1_pd(pow2), ox = _mm256_set1_pd(17.3 * o),
+                    oy = _mm256_set1_pd(9.1 * o);
       const __m256 val = ValueNoise8(lattice, _mm256_add_pd(_mm256_mul_pd(su_lo, p4), ox),
                                      _mm256_add_pd(_mm256_mul_pd(su_hi, p4), ox),
                                      _mm256_sub_pd(_mm256_mul_pd(sv_lo, p4), oy),
                                      _mm256_sub_pd(_mm256_mul_pd(sv_hi, p4), oy));
-      sum = Sel8(on, _mm256_add_ps(sum, _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(amp), fade), val)), sum);
-      const __m256 weight = o == 0 ? one : _mm256_min_ps(_mm256_mul_ps(_mm256_set1_ps(4.0f), fade), one);
+      sum =
+          Sel8(on, _mm256_add_ps(sum, _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(amp), fade), val)),
+               sum);
+      const __m256 weight =
+          o == 0 ? one : _mm256_min_ps(_mm256_mul_ps(_mm256_set1_ps(4.0f), fade), one);
       norm = Sel8(on, _mm256_add_ps(norm, _mm256_mul_ps(_mm256_set1_ps(amp), weight)), norm);
       amp *= 0.55f;
       s *= 0.5f;
@@ -596,7 +609,9 @@ class PatchTex final : public Texture {
       evaluate(*outer_, kInner, outer);
       evaluate(*inner_, kOuter, inner);
       for (size_t k = 0; k < nb; ++k)
-        out[k0 + k] = side[k] == kOuter ? outer[k] : (side[k] == kInner ? inner[k] : Mix(outer[k], inner[k], m[k]));
+        out[k0 + k] = side[k] == kOuter
+                          ? outer[k]
+                          : (side[k] == kInner ? inner[k] : Mix(outer[k], inner[k], m[k]));
     });
   }
 
@@ -604,7 +619,9 @@ class PatchTex final : public Texture {
   // at()'s three cases of the mask m.
   enum { kOuter, kInner, kMixed };
   // m <= 0 ? kOuter : (m >= 1 ? kInner : kMixed), without branches (NaN: mixed).
-  static int Side(double m) { return static_cast<int>(!(m <= 0)) * (kMixed - static_cast<int>(m >= 1)); }
+  static int Side(double m) {
+    return static_cast<int>(!(m <= 0)) * (kMixed - static_cast<int>(m >= 1));
+  }
   TexturePtr outer_, inner_;
   double rect_[4];  // u0, v0, u1, v1
 };

@@ -79,7 +79,8 @@ BENCHMARK(BM_EncodeRgbFrame1920x1200)->Unit(benchmark::kMillisecond)->UseRealTim
 void BM_EncodeRgbFrameExact1920x1200(benchmark::State& state) {
   const cv::Mat& rgb = LinearRgbFrame();
   unsigned frame = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(detail::EncodeRgbFrameExact(rgb, 2.0f, 1u, frame++).data);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(detail::EncodeRgbFrameExact(rgb, 2.0f, 1u, frame++).data);
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * rgb.total() * rgb.elemSize()));
 }
 BENCHMARK(BM_EncodeRgbFrameExact1920x1200)->Unit(benchmark::kMillisecond)->UseRealTime();

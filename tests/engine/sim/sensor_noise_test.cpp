@@ -15,14 +15,16 @@ namespace {
 TEST(SensorNoise, TheVectorDrawsAreTheScalarOnesToTheBit) {
   for (unsigned row : {0u, 1u, 599u}) {
     const NoiseKey key = RowNoiseKey(7u, 3u, row);
-    for (size_t n : {size_t{1}, size_t{2}, size_t{15}, size_t{16}, size_t{17}, size_t{31}, size_t{33}, size_t{5760}}) {
+    for (size_t n : {size_t{1}, size_t{2}, size_t{15}, size_t{16}, size_t{17}, size_t{31},
+                     size_t{33}, size_t{5760}}) {
       for (float sigma : {2.0f, 0.37f, 0.0f}) {
         std::vector<float> fast(n + 1, 99.0f), ref(n + 1, 99.0f);
         DrawNormal(key, sigma, fast.data(), n);
         detail::DrawNormalScalar(key, sigma, ref.data(), n);
         for (size_t i = 0; i < n; ++i)
           ASSERT_EQ(std::memcmp(&fast[i], &ref[i], sizeof(float)), 0)
-              << "row " << row << " n " << n << " value " << i << ": " << fast[i] << " vs " << ref[i];
+              << "row " << row << " n " << n << " value " << i << ": " << fast[i] << " vs "
+              << ref[i];
         EXPECT_EQ(fast[n], 99.0f) << "wrote past n = " << n;
       }
     }
@@ -59,17 +61,18 @@ TEST(SensorNoise, DrawsAreStandardNormal) {
   EXPECT_NEAR(m2, 1.0, 0.006);
   EXPECT_NEAR(m3, 0.0, 0.01);
   EXPECT_NEAR(m4, 3.0, 0.03);
-  EXPECT_NEAR(beyond1 / n, 2 * (1 - Phi(1)), 0.002);  // 0.3173
+  EXPECT_NEAR(beyond1 / n, 2 * (1 - Phi(1)), 0.002);   // 0.3173
   EXPECT_NEAR(beyond2 / n, 2 * (1 - Phi(2)), 0.0008);  // 0.0455
   EXPECT_NEAR(beyond3 / n, 2 * (1 - Phi(3)), 0.0002);  // 0.0027
-  EXPECT_LT(worst, 5.8);  // u >= 2^-24: r <= sqrt(48 ln 2) = 5.77
+  EXPECT_LT(worst, 5.8);                               // u >= 2^-24: r <= sqrt(48 ln 2) = 5.77
   EXPECT_GT(worst, 4.5);
   // Kolmogorov-Smirnov distance to the normal CDF: 1.36 / sqrt(n) = 0.0013 at 5 %.
   std::sort(z.begin(), z.end());
   double d = 0;
   for (size_t i = 0; i < z.size(); ++i) {
     const double f = Phi(z[i]);
-    d = std::max({d, std::abs(f - static_cast<double>(i) / n), std::abs(f - static_cast<double>(i + 1) / n)});
+    d = std::max({d, std::abs(f - static_cast<double>(i) / n),
+                  std::abs(f - static_cast<double>(i + 1) / n)});
   }
   EXPECT_LT(d, 0.0016);
 }
@@ -80,7 +83,8 @@ double Correlation(const std::vector<float>& a, const std::vector<float>& b) {
   const double n = static_cast<double>(a.size());
   for (size_t i = 0; i < a.size(); ++i)
     sa += a[i], sb += b[i], saa += a[i] * a[i], sbb += b[i] * b[i], sab += a[i] * b[i];
-  return (sab / n - sa / n * sb / n) / std::sqrt((saa / n - sa / n * sa / n) * (sbb / n - sb / n * sb / n));
+  return (sab / n - sa / n * sb / n) /
+         std::sqrt((saa / n - sa / n * sa / n) * (sbb / n - sb / n * sb / n));
 }
 
 TEST(SensorNoise, DrawsAreUncorrelatedAcrossValuesRowsAndFrames) {
@@ -97,7 +101,8 @@ TEST(SensorNoise, DrawsAreUncorrelatedAcrossValuesRowsAndFrames) {
       next_row.push_back(r1[i]), next_frame.push_back(f1[i]), other_seed.push_back(s1[i]);
     }
     // The two values of a pair share r: their squares must still be independent.
-    for (size_t i = 0; i + 1 < w; i += 2) square_a.push_back(r0[i] * r0[i]), square_pair.push_back(r0[i + 1] * r0[i + 1]);
+    for (size_t i = 0; i + 1 < w; i += 2)
+      square_a.push_back(r0[i] * r0[i]), square_pair.push_back(r0[i + 1] * r0[i + 1]);
   }
   // 576,000 values: the standard error of a correlation is 0.0013.
   EXPECT_LT(std::abs(Correlation(a, next_value)), 0.006);
