@@ -102,10 +102,6 @@ void DrawNormalFrom(NoiseKey key, float sigma, uint32_t first_pair, float* out, 
   }
 }
 
-void DrawNormalBaseline(NoiseKey key, float sigma, float* out, size_t n) {
-  DrawNormalFrom(key, sigma, 0, out, n);
-}
-
 #if SACCADE_X86_DISPATCH
 __attribute__((target("avx2"), always_inline)) inline __m256i Mix8(__m256i h) {
   h = _mm256_xor_si256(h, _mm256_srli_epi32(h, 16));
@@ -293,7 +289,7 @@ NoiseKey RowNoiseKey(unsigned seed, unsigned frame, unsigned row) {
 
 void DrawNormal(NoiseKey key, float sigma, float* out, size_t n) {
   using DrawFn = void (*)(NoiseKey, float, float*, size_t);
-  static const DrawFn draw = SACCADE_AVX2_OR(DrawNormalAvx2, DrawNormalBaseline);
+  static const DrawFn draw = SACCADE_AVX2_OR(DrawNormalAvx2, detail::DrawNormalScalar);
   draw(key, sigma, out, n);
 }
 
@@ -329,7 +325,7 @@ bool GammaPowerFast(const float* a, float* p, size_t n) {
 }
 
 void DrawNormalScalar(NoiseKey key, float sigma, float* out, size_t n) {
-  DrawNormalBaseline(key, sigma, out, n);
+  DrawNormalFrom(key, sigma, 0, out, n);
 }
 
 cv::Mat EncodeRgbFrameExact(const cv::Mat& linear_rgb, float sigma, unsigned seed, unsigned frame) {
@@ -337,7 +333,7 @@ cv::Mat EncodeRgbFrameExact(const cv::Mat& linear_rgb, float sigma, unsigned see
   cv::Mat out(linear_rgb.rows, linear_rgb.cols, CV_8UC3);
   std::vector<float> noise(static_cast<size_t>(linear_rgb.cols) * 3);
   for (int y = 0; y < linear_rgb.rows; ++y) {
-    DrawNormalBaseline(RowNoiseKey(seed, frame, static_cast<unsigned>(y)), sigma, noise.data(),
+    DrawNormalScalar(RowNoiseKey(seed, frame, static_cast<unsigned>(y)), sigma, noise.data(),
                        noise.size());
     const cv::Vec3f* a = linear_rgb.ptr<cv::Vec3f>(y);
     cv::Vec3b* o = out.ptr<cv::Vec3b>(y);
