@@ -15,7 +15,7 @@ class Pool {
  public:
   Pool() {
     const size_t n = std::max<size_t>(1, std::thread::hardware_concurrency());
-    for (size_t i = 1; i < n; ++i) workers_.emplace_back([this, i] { loop(i); });
+    for (size_t i = 1; i < n; ++i) workers_.emplace_back([this] { loop(); });
     threads_ = n;
   }
   ~Pool() {
@@ -29,8 +29,9 @@ class Pool {
 
   size_t threads() const { return threads_; }
 
-  // chunk == 0: one contiguous block per thread; otherwise threads take chunks of
-  // `chunk` items in turn until none is left (for work of uneven cost).
+  // chunk == 0: the range in as many contiguous blocks as there are threads;
+  // otherwise chunks of `chunk` items (for work of uneven cost). Either way the
+  // threads take them in turn until none is left.
   void run(size_t n, size_t chunk, const std::function<void(size_t, size_t)>& fn) {
     if (n == 0) return;
     if (threads_ == 1 || n < 2 || (chunk > 0 && n <= chunk)) {  // one block or one chunk: no hand-off
@@ -51,41 +52,51 @@ class Pool {
       n_ = n;
       chunk_ = chunk;
       next_.store(0, std::memory_order_relaxed);
-      pending_ = threads_ - 1;
+      open_ = true;
       ++generation_;
     }
     cv_.notify_all();
-    block(0, fn);
+    take(fn);
+    // Every item has been taken: the call waits only for the workers still on one,
+    // not for those not yet woken (on a busy core that could be a whole time slice),
+    // which find the call closed and sleep on.
     std::unique_lock<std::mutex> lock(m_);
-    done_cv_.wait(lock, [this] { return pending_ == 0; });
+    open_ = false;
+    done_cv_.wait(lock, [this] { return active_ == 0; });
     fn_ = nullptr;
   }
 
  private:
-  void block(size_t k, const std::function<void(size_t, size_t)>& fn) {
+  // Takes blocks or chunks until none is left. Without a chunk size the blocks are
+  // the threads' shares n * b / threads, taken as chunks are: which thread runs a
+  // block does not change where it begins and ends.
+  void take(const std::function<void(size_t, size_t)>& fn) {
     if (chunk_ == 0) {
-      const size_t b = n_ * k / threads_, e = n_ * (k + 1) / threads_;
-      if (b < e) fn(b, e);
+      for (size_t b = next_.fetch_add(1); b < threads_; b = next_.fetch_add(1)) {
+        const size_t begin = n_ * b / threads_, end = n_ * (b + 1) / threads_;
+        if (begin < end) fn(begin, end);
+      }
       return;
     }
     for (size_t b = next_.fetch_add(chunk_); b < n_; b = next_.fetch_add(chunk_)) fn(b, std::min(n_, b + chunk_));
   }
 
-  void loop(size_t k) {
+  void loop() {
     size_t seen = 0;
     while (true) {
       const std::function<void(size_t, size_t)>* fn;
       {
         std::unique_lock<std::mutex> lock(m_);
-        cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
+        cv_.wait(lock, [&] { return stop_ || (open_ && generation_ != seen); });
         if (stop_) return;
         seen = generation_;
         fn = fn_;
+        ++active_;
       }
-      block(k, *fn);
+      take(*fn);
       {
         std::lock_guard<std::mutex> lock(m_);
-        if (--pending_ == 0) done_cv_.notify_one();
+        if (--active_ == 0) done_cv_.notify_one();
       }
     }
   }
@@ -95,8 +106,9 @@ class Pool {
   std::mutex m_, call_m_;
   std::condition_variable cv_, done_cv_;
   const std::function<void(size_t, size_t)>* fn_ = nullptr;
-  size_t n_ = 0, chunk_ = 0, pending_ = 0, generation_ = 0;
+  size_t n_ = 0, chunk_ = 0, active_ = 0, generation_ = 0;
   std::atomic<size_t> next_{0};
+  bool open_ = false;  // a call's items may still be taken
   bool stop_ = false;
 };
 

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <mutex>
 #include <numeric>
 #include <thread>
 #include <vector>
@@ -19,6 +21,48 @@ TEST(ParallelFor, OneContiguousBlockPerThreadCoveringTheRangeOnce) {
   });
   for (int h : hits) EXPECT_EQ(h, 1);
   EXPECT_EQ(calls.load(), ParallelThreads());
+}
+
+TEST(ParallelFor, BlocksAreTheThreadsSharesWhoeverRunsThem) {
+  // Any thread may take any block, but the blocks begin and end where the shares do.
+  for (size_t n : {2u, 3u, 1000u, 1001u}) {
+    std::mutex m;
+    std::vector<std::pair<size_t, size_t>> blocks;
+    ParallelFor(n, [&](size_t b, size_t e) {
+      std::lock_guard<std::mutex> lock(m);
+      blocks.emplace_back(b, e);
+    });
+    std::sort(blocks.begin(), blocks.end());
+    const size_t T = ParallelThreads();
+    std::vector<std::pair<size_t, size_t>> expected;
+    for (size_t k = 0; k < T; ++k)
+      if (n * k / T < n * (k + 1) / T) expected.emplace_back(n * k / T, n * (k + 1) / T);
+    EXPECT_EQ(blocks, expected) << "n " << n;
+  }
+}
+
+TEST(ParallelForChunks, ManySmallCallsInARowEachFinishedWhenItReturns) {
+  // Calls come faster than a sleeping worker wakes: each returns only when no
+  // thread is still inside it, and a worker that wakes late touches no call that
+  // has returned (its function and data are gone; ASan and TSan watch this).
+  std::atomic<int> inside{0};
+  for (int rep = 0; rep < 20000; ++rep) {
+    std::vector<int> hits(3 + rep % 5, 0);
+    ParallelForChunks(hits.size(), 1, [&](size_t b, size_t e) {
+      ++inside;
+      for (size_t i = b; i < e; ++i) ++hits[i];
+      --inside;
+    });
+    ASSERT_EQ(inside.load(), 0) << "call " << rep;
+    ASSERT_EQ(std::count(hits.begin(), hits.end(), 1), static_cast<long>(hits.size()))
+        << "call " << rep;
+    std::vector<int> shares(4 + rep % 3, 0);
+    ParallelFor(shares.size(), [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) ++shares[i];
+    });
+    ASSERT_EQ(std::count(shares.begin(), shares.end(), 1), static_cast<long>(shares.size()))
+        << "call " << rep;
+  }
 }
 
 TEST(ParallelForChunks, EveryItemOnceWithChunksOfTheGivenSize) {
