@@ -8,6 +8,7 @@
 #include <map>
 
 #include "engine/core/parallel.h"
+#include "engine/core/prefetch.h"
 #include "engine/sim/event_pixels.h"
 #include "engine/sim/event_simulator.h"
 
@@ -23,6 +24,44 @@ TileRect RectOf(const TileMask& m, size_t k, int width, int height) {
   const int cx = static_cast<int>(k % static_cast<size_t>(m.cols)), cy = static_cast<int>(k / static_cast<size_t>(m.cols));
   return TileRect{cx * m.size, cy * m.size, std::min(width, (cx + 1) * m.size), std::min(height, (cy + 1) * m.size)};
 }
+
+// Loops over a list of tiles ask for their memory a few rows ahead: this walks the
+// rows of tiles list[i0, i1) in the loops' order and calls fetch(rect, y) for each,
+// kRowsAhead rows ahead of the row the loop is at (due tiles lie scattered over the
+// image, where the hardware prefetcher does not follow).
+constexpr int kRowsAhead = 3;
+
+template <typename F>
+class RowsAhead {
+ public:
+  RowsAhead(const TileMask& m, const std::vector<size_t>& list, size_t i0, size_t i1, int width,
+            int height, F fetch)
+      : m_(m),
+        list_(list),
+        i_(i0),
+        i1_(i1),
+        width_(width),
+        height_(height),
+        fetch_(std::move(fetch)) {
+    if (i_ < i1_) r_ = RectOf(m_, list_[i_], width_, height_), y_ = r_.y0;
+    for (int k = 0; k < kRowsAhead; ++k) step();
+  }
+  // Called as the loop starts a row: fetches the row kRowsAhead further on.
+  void step() {
+    while (i_ < i1_ && y_ >= r_.y1)
+      if (++i_ < i1_) r_ = RectOf(m_, list_[i_], width_, height_), y_ = r_.y0;
+    if (i_ < i1_) fetch_(r_, y_++);
+  }
+
+ private:
+  const TileMask& m_;
+  const std::vector<size_t>& list_;
+  size_t i_, i1_;
+  int width_, height_;
+  F fetch_;
+  TileRect r_{0, 0, 0, 0};
+  int y_ = 0;
+};
 
 // Each tile's fixed sample of pixels: in every row, every 15th column, shifted by
 // 7 columns from row to row (so a row-wide edge is a few per cent of a tile's
@@ -125,9 +164,16 @@ Status EventSimulator::run_tiles(const TiledLuminanceFn& render, double t0_s, do
   // The log of the listed tiles' pixels, from lum into next_log.
   const auto tiles_log = [&](const std::vector<size_t>& list) {
     ParallelForChunks(list.size(), 4, [&](size_t i0, size_t i1) {
+      RowsAhead ahead(mask, list, i0, i1, width_, height_, [&](const TileRect& r, int y) {
+        PrefetchPixels(lum.ptr<float>(y), r.x0, r.x1);
+        PrefetchPixels(next_log.ptr<float>(y), r.x0, r.x1, true);
+      });
       for (size_t i = i0; i < i1; ++i) {
         const TileRect r = RectOf(mask, list[i], width_, height_);
-        for (int y = r.y0; y < r.y1; ++y) LogSpan(lum.ptr<float>(y) + r.x0, next_log.ptr<float>(y) + r.x0, r.x1 - r.x0, eps);
+        for (int y = r.y0; y < r.y1; ++y) {
+          ahead.step();
+          LogSpan(lum.ptr<float>(y) + r.x0, next_log.ptr<float>(y) + r.x0, r.x1 - r.x0, eps);
+        }
       }
     });
   };
@@ -170,19 +216,45 @@ Status EventSimulator::run_tiles(const TiledLuminanceFn& render, double t0_s, do
   const auto measure_all = [&](const std::vector<size_t>& list) {
     ParallelForChunks(list.size(), 4, [&](size_t i0, size_t i1) {
       std::vector<float> buf, flow;
-      for (size_t i = i0; i < i1; ++i) change[list[i]] = measure(list[i], &buf, &flow);
+      // The next tile's rows while a tile is measured: its samples and their neighbours lie in
+      // them.
+      const auto fetch_tile = [&](size_t k) {
+        const TileRect r = RectOf(mask, k, width_, height_);
+        for (int y = std::max(0, r.y0 - 1); y < std::min(height_, r.y1 + 1); ++y) {
+          PrefetchPixels(prev_log.ptr<float>(y), r.x0, r.x1);
+          PrefetchPixels(next_log.ptr<float>(y), r.x0, r.x1);
+          PrefetchPixels(prev_outline.ptr<uint8_t>(y), r.x0, r.x1);
+          PrefetchPixels(outline.ptr<uint8_t>(y), r.x0, r.x1);
+        }
+      };
+      if (i0 < i1) fetch_tile(list[i0]);
+      for (size_t i = i0; i < i1; ++i) {
+        if (i + 1 < i1) fetch_tile(list[i + 1]);
+        change[list[i]] = measure(list[i], &buf, &flow);
+      }
     });
   };
   // The listed tiles' events over [tile_t, end_t], which then become their last render.
   const auto emit = [&](const std::vector<size_t>& list) {
     ParallelForChunks(list.size(), 2, [&](size_t i0, size_t i1) {
       std::vector<uint8_t> crossing(static_cast<size_t>(width_));
+      RowsAhead ahead(mask, list, i0, i1, width_, height_, [&](const TileRect& r, int y) {
+        PrefetchPixels(prev_log.ptr<float>(y), r.x0, r.x1, true);
+        PrefetchPixels(next_log.ptr<float>(y), r.x0, r.x1);
+        PrefetchPixels(reference_.ptr<float>(y), r.x0, r.x1, true);
+        PrefetchPixels(c_pos_.ptr<float>(y), r.x0, r.x1);
+        PrefetchPixels(c_neg_.ptr<float>(y), r.x0, r.x1);
+        PrefetchPixels(&last_event_us_[static_cast<size_t>(y) * width_], r.x0, r.x1, true);
+        PrefetchPixels(prev_outline.ptr<uint8_t>(y), r.x0, r.x1, true);
+        PrefetchPixels(outline.ptr<uint8_t>(y), r.x0, r.x1);
+      });
       for (size_t i = i0; i < i1; ++i) {
         const size_t k = list[i];
         const TileRect r = RectOf(mask, k, width_, height_);
         std::vector<Event>& out = tile_events[k];
         out.clear();
         for (int y = r.y0; y < r.y1; ++y) {
+          ahead.step();
           const StepSpan span{prev_log.ptr<float>(y), next_log.ptr<float>(y), reference_.ptr<float>(y),
                               c_pos_.ptr<float>(y),   c_neg_.ptr<float>(y),   &last_event_us_[static_cast<size_t>(y) * width_],
                               y, r.x0, r.x1, us(tile_t[k]), us(end_t[k]), refractory};

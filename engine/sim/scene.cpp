@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "engine/core/parallel.h"
+#include "engine/core/prefetch.h"
 #include "engine/sim/ray_cast.h"
 
 namespace saccade::sim {
@@ -84,7 +85,8 @@ struct RowScratch {
   std::vector<RenderSample> samples;
   std::vector<uint8_t> on_edge;
   std::vector<int> edges;
-  std::vector<std::pair<int, int>> spans;  // a row's runs of due pixels, [begin, end)
+  std::vector<std::pair<int, int>> spans;       // a row's runs of due pixels, [begin, end)
+  std::vector<std::pair<int, int>> next_spans;  // the next row's
 };
 
 RowScratch& ThreadRowScratch(int pass) {
@@ -287,10 +289,29 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     ShadeBuffers& buffers = scratch.buffers;
     std::vector<RenderSample>& line = scratch.samples;
     std::vector<std::pair<int, int>>& spans = scratch.spans;
+    std::vector<std::pair<int, int>>& next_spans = scratch.next_spans;
+    // With tiles, the next row's due rays and targets are asked for while a row is
+    // shaded: they lie in short runs scattered over the tables, where the hardware
+    // prefetcher does not look ahead, and the ray loads waited on memory.
+    const auto prefetch_row = [&](size_t i) {
+      const size_t v = row_at(i);
+      DueSpans(*out.tiles, static_cast<int>(v), W, &next_spans);
+      const size_t k = v * W;
+      for (const auto& [b, e] : next_spans) {
+        PrefetchPixels(&ray_x_[k], b, e);
+        PrefetchPixels(&ray_y_[k], b, e);
+        PrefetchPixels(&ray_z_[k], b, e);
+        PrefetchPixels(id_row(v), b, e, true);
+        if (out.luminance)
+          PrefetchPixels(out.luminance->ptr<float>(static_cast<int>(v)), b, e, true);
+      }
+    };
+    if (out.tiles && r0 < r1) prefetch_row(r0);
     for (size_t i = r0; i < r1; ++i) {
       const size_t v = row_at(i);
       if (out.tiles) {
-        DueSpans(*out.tiles, static_cast<int>(v), W, &spans);
+        std::swap(spans, next_spans);  // row i's, from the prefetch
+        if (i + 1 < r1) prefetch_row(i + 1);
         if (spans.empty()) continue;
         size_t n = 0;
         for (const auto& [b, e] : spans) n += static_cast<size_t>(e - b);
@@ -336,6 +357,18 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     std::vector<int>& edges = scratch.edges;
     std::vector<RenderSample>& sub_samples = scratch.samples;
     std::vector<std::pair<int, int>>& spans = scratch.spans;
+    std::vector<std::pair<int, int>>& next_spans = scratch.next_spans;
+    // With tiles, the next row's ids and the row below it are asked for while a row
+    // is looked at, as in pass 1.
+    const auto prefetch_row = [&](size_t i) {
+      const size_t v = row_at(i);
+      DueSpans(*out.tiles, static_cast<int>(v), W, &next_spans);
+      for (const auto& [b, e] : next_spans) {
+        PrefetchPixels(id_row(v), b, e);
+        if (v + 1 < static_cast<size_t>(H)) PrefetchPixels(id_row(v + 1), b, e);
+      }
+    };
+    if (out.tiles && r0 < r1) prefetch_row(r0);
     for (size_t i = r0; i < r1; ++i) {
       const size_t v = row_at(i);
       const int16_t* line = id_row(v);
@@ -344,7 +377,8 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       const int16_t* below = v + 1 < static_cast<size_t>(H) ? id_row(v + 1) : line;
       edges.clear();
       if (out.tiles) {
-        DueSpans(*out.tiles, static_cast<int>(v), W, &spans);
+        std::swap(spans, next_spans);  // row i's, from the prefetch
+        if (i + 1 < r1) prefetch_row(i + 1);
         for (const auto& [b, e] : spans) SilhouettePixels(line, above, below, W, b, e, on_edge.data(), &edges);
       } else {
         SilhouettePixels(line, above, below, W, 0, W, on_edge.data(), &edges);
