@@ -66,6 +66,7 @@ saccade_add_library(saccade_engine
     io/npy.cpp
     io/npy_reader.cpp
     io/open.cpp
+    io/deflate_literals.cpp
     io/png_writer.cpp
     io/raw_decoders.cpp
     io/raw_writers.cpp

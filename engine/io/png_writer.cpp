@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/core/atomic_file.h"
+#include "engine/io/deflate_literals.h"
 
 // The format is the PNG specification's (ISO/IEC 15948, W3C PNG 2nd edition):
 // the signature, chunks of {length, type, data, CRC-32 of type and data}, an IHDR,
@@ -136,20 +137,10 @@ Status WritePng(const std::string& path, const cv::Mat& image, const PngOptions&
   ihdr[10] = 0, ihdr[11] = 0, ihdr[12] = 0;  // deflate, adaptive filtering, no interlace
   SACCADE_RETURN_IF_ERROR(WriteChunk(&f, "IHDR", ihdr, sizeof ihdr));
 
-  auto stream = std::make_unique<isal_zstream>();
-  isal_deflate_init(stream.get());
-  std::vector<uint8_t> level_buf(ISAL_DEF_LVL1_DEFAULT);
-  stream->level = 1;
-  stream->level_buf = level_buf.data();
-  stream->level_buf_size = static_cast<uint32_t>(level_buf.size());
-  stream->gzip_flag = IGZIP_ZLIB;
-  stream->flush = NO_FLUSH;
-
+  // Each band of rows filtered, then handed to the compressor.
   const size_t rows_per_band = std::max<size_t>(1, kBandBytes / (row_bytes + 1));
   std::vector<uint8_t> band(rows_per_band * (row_bytes + 1)), above(row_bytes, 0), row(row_bytes);
-  IdatChunks idat(&f);
-  for (size_t y0 = 0; y0 < static_cast<size_t>(image.rows); y0 += rows_per_band) {
-    const size_t y1 = std::min(static_cast<size_t>(image.rows), y0 + rows_per_band);
+  const auto filter_band = [&](size_t y0, size_t y1) {
     uint8_t* b = band.data();
     for (size_t y = y0; y < y1; ++y, b += row_bytes + 1) {
       PngRow(image, static_cast<int>(y), row.data());
@@ -157,20 +148,63 @@ Status WritePng(const std::string& path, const cv::Mat& image, const PngOptions&
       for (size_t i = 0; i < row_bytes; ++i) b[1 + i] = static_cast<uint8_t>(row[i] - above[i]);
       std::swap(row, above);
     }
-    const bool last = y1 == static_cast<size_t>(image.rows);
-    stream->next_in = band.data();
-    stream->avail_in = static_cast<uint32_t>(b - band.data());
-    stream->end_of_stream = last ? 1 : 0;
-    while (stream->avail_in > 0 || (last && stream->internal_state.state != ZSTATE_END)) {
-      uint8_t* out = nullptr;
-      uint32_t avail = 0;
-      SACCADE_RETURN_IF_ERROR(idat.room(&out, &avail));
-      stream->next_out = out;
-      stream->avail_out = avail;
-      if (const int r = isal_deflate(stream.get()); r != COMP_OK)
-        return Status::Failure("cannot write " + path + ": the deflate compressor failed (ISA-L code " +
-                               std::to_string(r) + ")");
-      idat.produced(avail - stream->avail_out);
+    return static_cast<size_t>(b - band.data());
+  };
+  IdatChunks idat(&f);
+  const size_t rows = static_cast<size_t>(image.rows);
+  if (options.literals_only) {
+    // The zlib stream (RFC 1950) made here: its header (deflate, 32 KB window, the
+    // fastest level's flag), one block of literals per band, the Adler-32 of the rows.
+    std::vector<uint8_t> z = {0x78, 0x01};
+    LiteralDeflater deflater;
+    uint32_t adler = 1;
+    for (size_t y0 = 0; y0 < rows; y0 += rows_per_band) {
+      const size_t y1 = std::min(rows, y0 + rows_per_band), n = filter_band(y0, y1);
+      adler = isal_adler32(adler, band.data(), n);
+      deflater.add_block(band.data(), n, y1 == rows, &z);
+      if (y1 == rows) {
+        const size_t at = z.size();
+        z.resize(at + 4);
+        PutU32(&z[at], adler);
+      }
+      for (size_t at = 0; at < z.size();) {
+        uint8_t* out = nullptr;
+        uint32_t avail = 0;
+        SACCADE_RETURN_IF_ERROR(idat.room(&out, &avail));
+        const size_t k = std::min<size_t>(avail, z.size() - at);
+        std::memcpy(out, &z[at], k);
+        idat.produced(k);
+        at += k;
+      }
+      z.clear();
+    }
+  } else {
+    auto stream = std::make_unique<isal_zstream>();
+    isal_deflate_init(stream.get());
+    std::vector<uint8_t> level_buf(ISAL_DEF_LVL1_DEFAULT);
+    stream->level = 1;
+    stream->level_buf = level_buf.data();
+    stream->level_buf_size = static_cast<uint32_t>(level_buf.size());
+    stream->gzip_flag = IGZIP_ZLIB;
+    stream->flush = NO_FLUSH;
+    for (size_t y0 = 0; y0 < rows; y0 += rows_per_band) {
+      const size_t y1 = std::min(rows, y0 + rows_per_band);
+      const bool last = y1 == rows;
+      stream->next_in = band.data();
+      stream->avail_in = static_cast<uint32_t>(filter_band(y0, y1));
+      stream->end_of_stream = last ? 1 : 0;
+      while (stream->avail_in > 0 || (last && stream->internal_state.state != ZSTATE_END)) {
+        uint8_t* out = nullptr;
+        uint32_t avail = 0;
+        SACCADE_RETURN_IF_ERROR(idat.room(&out, &avail));
+        stream->next_out = out;
+        stream->avail_out = avail;
+        if (const int r = isal_deflate(stream.get()); r != COMP_OK)
+          return Status::Failure("cannot write " + path +
+                                 ": the deflate compressor failed (ISA-L code " +
+                                 std::to_string(r) + ")");
+        idat.produced(avail - stream->avail_out);
+      }
     }
   }
   SACCADE_RETURN_IF_ERROR(idat.close());

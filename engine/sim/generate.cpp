@@ -145,12 +145,14 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
     std::snprintf(name, sizeof(name), "frame_%06d.png", k);
     SACCADE_RETURN_IF_ERROR(wait_pending());
     const std::string path = (frames / name).string();
-    pending = std::async(std::launch::async, [path, out8]() {
-      // Past the page cache, as the events: a sequence's frames are read later, if at all.
-      io::PngOptions png;
-      png.past_page_cache = true;
-      return io::WritePng(path, out8, png);
-    });
+    // Past the page cache, as the events: a sequence's frames are read later, if at
+    // all. With sensor noise of half a level or more no two rows repeat, and Huffman
+    // codes alone make the smaller file, in less than half a matcher's time.
+    io::PngOptions png;
+    png.past_page_cache = true;
+    png.literals_only = spec.rgb_noise >= 0.5;
+    pending = std::async(std::launch::async,
+                         [path, out8, png]() { return io::WritePng(path, out8, png); });
     list << std::fixed << std::setprecision(6) << t - spec.rgb_clock_offset_s << " " << name << "\n";
     if (!progress.report(static_cast<double>(k + 1) / n, "rendering RGB frames")) {
       (void)wait_pending();

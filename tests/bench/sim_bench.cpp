@@ -100,20 +100,26 @@ void BM_EncodeRgbFrameMemcpy(benchmark::State& state) {
 BENCHMARK(BM_EncodeRgbFrameMemcpy)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The PNG writing of an RGB frame, on the 8-bit frame EncodeRgbFrame makes: as
-// Generate writes them (io::WritePng, to a file past the page cache), and as
-// OpenCV's imencode would with its fastest setting for such frames (Huffman only).
+// Generate writes them (io::WritePng, to a file past the page cache, Huffman codes
+// only; argument 0: with ISA-L's matching instead), and as OpenCV's imencode would
+// with its fastest setting for such frames (zlib's Huffman only).
 void BM_WritePngRgbFrame1920x1200(benchmark::State& state) {
   const cv::Mat frame = EncodeRgbFrame(LinearRgbFrame(), 2.0f, 1u, 0);
   const std::string path = (std::filesystem::temp_directory_path() / "saccade-bench-frame.png").string();
   io::PngOptions o;
   o.past_page_cache = true;
+  o.literals_only = state.range(0) != 0;
   for (auto _ : state)
     if (!io::WritePng(path, frame, o).ok()) state.SkipWithError("writing the PNG failed");
   state.counters["png_MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
   std::filesystem::remove(path);
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * frame.total() * frame.elemSize()));
 }
-BENCHMARK(BM_WritePngRgbFrame1920x1200)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WritePngRgbFrame1920x1200)
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_EncodePngRgbFrame1920x1200(benchmark::State& state) {
   const cv::Mat frame = EncodeRgbFrame(LinearRgbFrame(), 2.0f, 1u, 0);

@@ -18,5 +18,6 @@ saccade_add_test(engine_io_test
     writers_test.cpp
     raw_stream_test.cpp
     png_writer_test.cpp
+    deflate_literals_test.cpp
   LIBS saccade_engine saccade_calibration saccade_hdf5 ZLIB::ZLIB
 )

@@ -70,56 +70,92 @@ bool Same(const cv::Mat& a, const cv::Mat& b) {
 TEST(PngWriterTest, EveryTypeDecodesToTheSamePixels) {
   const std::string dir = test::ScratchDir("");
   int k = 0;
-  for (int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1})
-    for (const cv::Size size : {cv::Size(1, 1), cv::Size(1, 7), cv::Size(13, 1), cv::Size(37, 29), cv::Size(640, 481)}) {
-      // Half noise, half smooth ramps (which the matcher finds), to exercise both kinds of block.
-      cv::Mat m = Random(size.height, size.width, type, 7u + static_cast<unsigned>(k));
-      for (int y = m.rows / 2; y < m.rows; ++y)
-        for (int x = 0; x < m.cols * m.channels(); ++x) {
-          if (m.depth() == CV_16U) m.ptr<uint16_t>(y)[x] = static_cast<uint16_t>(x * 3 + y);
-          else m.ptr<uint8_t>(y)[x] = static_cast<uint8_t>(x + y);
-        }
-      const std::string p = dir + "/img" + std::to_string(k++) + ".png";
-      ASSERT_TRUE(WritePng(p, m).ok()) << p;
-      const cv::Mat back = cv::imread(p, cv::IMREAD_UNCHANGED);
-      EXPECT_TRUE(Same(m, back)) << "type " << type << " size " << size;
-    }
+  for (bool literals_only : {false, true})
+    for (int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1})
+      for (const cv::Size size : {cv::Size(1, 1), cv::Size(1, 7), cv::Size(13, 1), cv::Size(37, 29),
+                                  cv::Size(640, 481)}) {
+        // Half noise, half smooth ramps (which the matcher finds), to exercise both kinds of block.
+        cv::Mat m = Random(size.height, size.width, type, 7u + static_cast<unsigned>(k));
+        for (int y = m.rows / 2; y < m.rows; ++y)
+          for (int x = 0; x < m.cols * m.channels(); ++x) {
+            if (m.depth() == CV_16U)
+              m.ptr<uint16_t>(y)[x] = static_cast<uint16_t>(x * 3 + y);
+            else
+              m.ptr<uint8_t>(y)[x] = static_cast<uint8_t>(x + y);
+          }
+        const std::string p = dir + "/img" + std::to_string(k++) + ".png";
+        PngOptions o;
+        o.literals_only = literals_only;
+        ASSERT_TRUE(WritePng(p, m, o).ok()) << p;
+        const cv::Mat back = cv::imread(p, cv::IMREAD_UNCHANGED);
+        EXPECT_TRUE(Same(m, back))
+            << "type " << type << " size " << size << " literals only " << literals_only;
+      }
 }
 
 TEST(PngWriterTest, TheFileIsSignatureIhdrIdatChunksAndIend) {
-  const std::string p = test::ScratchDir("") + "/big.png";
-  // 1.2 MB of noise: more than one IDAT chunk and more than one band of rows.
-  const cv::Mat m = Random(400, 1000, CV_8UC3, 3u);
-  ASSERT_TRUE(WritePng(p, m).ok());
-  const std::vector<Chunk> c = Chunks(Slurp(p));
-  ASSERT_GE(c.size(), 4u);
-  EXPECT_EQ(c.front().type, "IHDR");
-  ASSERT_EQ(c.front().data.size(), 13u);
-  EXPECT_EQ(U32(&c.front().data[0]), 1000u);
-  EXPECT_EQ(U32(&c.front().data[4]), 400u);
-  EXPECT_EQ(c.front().data[8], 8);   // bit depth
-  EXPECT_EQ(c.front().data[9], 2);   // RGB
-  EXPECT_EQ(c.front().data[12], 0);  // not interlaced
-  EXPECT_EQ(c.back().type, "IEND");
-  EXPECT_TRUE(c.back().data.empty());
-  // The IDATs' concatenation is one zlib stream of the filtered rows: 1 + 3000 bytes each.
-  std::vector<uint8_t> z;
-  size_t idats = 0;
-  for (size_t i = 1; i + 1 < c.size(); ++i) {
-    EXPECT_EQ(c[i].type, "IDAT");
-    EXPECT_LE(c[i].data.size(), size_t{1} << 20);
-    z.insert(z.end(), c[i].data.begin(), c[i].data.end());
-    ++idats;
+  for (bool literals_only : {false, true}) {
+    SCOPED_TRACE(literals_only ? "literals only" : "ISA-L");
+    const std::string p = test::ScratchDir("") + "/big.png";
+    // 1.2 MB of noise: more than one IDAT chunk and more than one band of rows.
+    const cv::Mat m = Random(400, 1000, CV_8UC3, 3u);
+    PngOptions o;
+    o.literals_only = literals_only;
+    ASSERT_TRUE(WritePng(p, m, o).ok());
+    const std::vector<Chunk> c = Chunks(Slurp(p));
+    ASSERT_GE(c.size(), 4u);
+    EXPECT_EQ(c.front().type, "IHDR");
+    ASSERT_EQ(c.front().data.size(), 13u);
+    EXPECT_EQ(U32(&c.front().data[0]), 1000u);
+    EXPECT_EQ(U32(&c.front().data[4]), 400u);
+    EXPECT_EQ(c.front().data[8], 8);   // bit depth
+    EXPECT_EQ(c.front().data[9], 2);   // RGB
+    EXPECT_EQ(c.front().data[12], 0);  // not interlaced
+    EXPECT_EQ(c.back().type, "IEND");
+    EXPECT_TRUE(c.back().data.empty());
+    // The IDATs' concatenation is one zlib stream of the filtered rows: 1 + 3000 bytes each.
+    std::vector<uint8_t> z;
+    size_t idats = 0;
+    for (size_t i = 1; i + 1 < c.size(); ++i) {
+      EXPECT_EQ(c[i].type, "IDAT");
+      EXPECT_LE(c[i].data.size(), size_t{1} << 20);
+      z.insert(z.end(), c[i].data.begin(), c[i].data.end());
+      ++idats;
+    }
+    EXPECT_GE(idats, 2u);
+    std::vector<uint8_t> raw(400 * 3001 + 1);
+    uLongf n = raw.size();
+    ASSERT_EQ(uncompress(raw.data(), &n, z.data(), z.size()), Z_OK);
+    EXPECT_EQ(n, 400u * 3001u);
+    // Row 1, byte 0: the "up" filter, then R of pixel 0 less the R above it.
+    EXPECT_EQ(raw[3001], 2);
+    EXPECT_EQ(raw[3002], static_cast<uint8_t>(m.at<cv::Vec3b>(1, 0)[2] - m.at<cv::Vec3b>(0, 0)[2]));
+    EXPECT_EQ(raw[1], m.at<cv::Vec3b>(0, 0)[2]);  // the first row less zeros
   }
-  EXPECT_GE(idats, 2u);
-  std::vector<uint8_t> raw(400 * 3001 + 1);
-  uLongf n = raw.size();
-  ASSERT_EQ(uncompress(raw.data(), &n, z.data(), z.size()), Z_OK);
-  EXPECT_EQ(n, 400u * 3001u);
-  // Row 1, byte 0: the "up" filter, then R of pixel 0 less the R above it.
-  EXPECT_EQ(raw[3001], 2);
-  EXPECT_EQ(raw[3002], static_cast<uint8_t>(m.at<cv::Vec3b>(1, 0)[2] - m.at<cv::Vec3b>(0, 0)[2]));
-  EXPECT_EQ(raw[1], m.at<cv::Vec3b>(0, 0)[2]);  // the first row less zeros
+}
+
+TEST(PngWriterTest, LiteralsOnlyIsSmallerForNoisyFramesAndLargerForFlatOnes) {
+  const std::string dir = test::ScratchDir("");
+  // A frame with sensor noise (a smooth ramp plus noise of 3 levels) and a flat one.
+  cv::Mat noisy(480, 640, CV_8UC3), flat(480, 640, CV_8UC3, cv::Scalar(40, 90, 200));
+  cv::randn(noisy, cv::Scalar::all(0), cv::Scalar::all(3));
+  for (int y = 0; y < noisy.rows; ++y)
+    for (int x = 0; x < noisy.cols * 3; ++x)
+      noisy.ptr<uint8_t>(y)[x] = static_cast<uint8_t>(noisy.ptr<uint8_t>(y)[x] + 60 + x / 20);
+  PngOptions literals;
+  literals.literals_only = true;
+  for (const auto& [name, image] :
+       {std::pair<std::string, cv::Mat>{"noisy", noisy}, {"flat", flat}}) {
+    ASSERT_TRUE(WritePng(dir + "/" + name + "_match.png", image).ok());
+    ASSERT_TRUE(WritePng(dir + "/" + name + "_literals.png", image, literals).ok());
+    EXPECT_TRUE(Same(cv::imread(dir + "/" + name + "_literals.png", cv::IMREAD_UNCHANGED), image))
+        << name;
+  }
+  const auto size = [&](const std::string& f) {
+    return static_cast<double>(fs::file_size(dir + "/" + f));
+  };
+  EXPECT_LT(size("noisy_literals.png"), size("noisy_match.png"));
+  EXPECT_GT(size("flat_literals.png"), 3 * size("flat_match.png"));
 }
 
 TEST(PngWriterTest, PastThePageCacheTheBytesAreTheSame) {
