@@ -118,6 +118,7 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
   for (int k = 0; k < n; ++k) {
     const double t = k / spec.rgb_fps + spec.rgb_phase_s;
     if (t > spec.duration_s) break;
+    bool averaged = false;
     for (int s = 0; s < subframes; ++s) {
       const double ts = t + spec.rgb_exposure_s * ((s + 0.5) / subframes - 0.5);
       const RigidTransform pose = RgbCameraPose(spec, ts);
@@ -132,14 +133,16 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
       }
       const cv::Mat& image = kept ? *kept : rgb;
       // The first render is the sum so far (0 + x, but for the sign of a zero, which
-      // the encoding's clamp does not see).
+      // the encoding's clamp does not see); the last is added and the sum divided in one pass.
       if (s == 0)
         image.copyTo(acc);
+      else if (s + 1 == subframes && MeanOfSubframes(&acc, image, subframes))
+        averaged = true;
       else
         acc += image;
       if (!kept) memo.store_swap(std::move(key), &rgb);
     }
-    acc /= static_cast<double>(subframes);
+    if (!averaged) acc /= static_cast<double>(subframes);
     const cv::Mat out8 = EncodeRgbFrame(acc, static_cast<float>(spec.rgb_noise), seed, static_cast<unsigned>(k));
     char name[32];
     std::snprintf(name, sizeof(name), "frame_%06d.png", k);

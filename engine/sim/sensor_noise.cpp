@@ -293,6 +293,24 @@ void DrawNormal(NoiseKey key, float sigma, float* out, size_t n) {
   draw(key, sigma, out, n);
 }
 
+bool MeanOfSubframes(cv::Mat* sum, const cv::Mat& last, int n) {
+  if (n < 2 || (n & (n - 1)) != 0 || sum->type() != CV_32FC3 || last.type() != CV_32FC3 ||
+      sum->size() != last.size())
+    return false;
+  // The sum rounded to float as `+=` stores it, then times 1 / n, exact for a power of
+  // two, plus the zero offset of OpenCV's scaling (which makes a -0 +0).
+  const float scale = 1.0f / static_cast<float>(n);
+  const size_t w = static_cast<size_t>(sum->cols) * 3;
+  ParallelForChunks(static_cast<size_t>(sum->rows), 16, [&](size_t r0, size_t r1) {
+    for (size_t y = r0; y < r1; ++y) {
+      float* __restrict a = sum->ptr<float>(static_cast<int>(y));
+      const float* __restrict b = last.ptr<float>(static_cast<int>(y));
+      for (size_t i = 0; i < w; ++i) a[i] = (a[i] + b[i]) * scale + 0.0f;
+    }
+  });
+  return true;
+}
+
 cv::Mat EncodeRgbFrame(const cv::Mat& linear_rgb, float sigma, unsigned seed, unsigned frame) {
   CV_Assert(linear_rgb.type() == CV_32FC3);
   static const EncodeFn encode = SACCADE_AVX2_FMA_OR(EncodeAvx2, EncodeBaseline);

@@ -172,5 +172,39 @@ TEST(SensorNoise, FastPowerIsWellInsideItsRoundingMargin) {
   EXPECT_EQ(p_one, 1.0f);
 }
 
+TEST(SensorNoise, MeanOfSubframesIsOpenCvsSumAndDivisionToTheBit) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> unit(0.0f, 1.2f);
+  for (int n : {2, 4, 8}) {
+    cv::Mat sum(37, 53, CV_32FC3), last(37, 53, CV_32FC3);
+    for (int y = 0; y < sum.rows; ++y)
+      for (int x = 0; x < sum.cols * 3; ++x) {
+        sum.ptr<float>(y)[x] = unit(rng) * static_cast<float>(n - 1);
+        last.ptr<float>(y)[x] = unit(rng);
+      }
+    // Zeros of both signs, the smallest normal and subnormal values, a power of two.
+    const float special[] = {0.0f,
+                             -0.0f,
+                             std::numeric_limits<float>::min(),
+                             std::numeric_limits<float>::denorm_min(),
+                             3 * std::numeric_limits<float>::denorm_min(),
+                             0.5f};
+    for (int k = 0; k < 6; ++k)
+      for (int j = 0; j < 6; ++j)
+        sum.ptr<float>(k)[j] = special[k], last.ptr<float>(k)[j] = special[j];
+    cv::Mat expected = sum.clone();
+    expected += last;
+    expected /= static_cast<double>(n);
+    ASSERT_TRUE(MeanOfSubframes(&sum, last, n));
+    EXPECT_EQ(std::memcmp(sum.data, expected.data, sum.total() * sum.elemSize()), 0) << "n " << n;
+  }
+  // Other counts are left to OpenCV: nothing is done.
+  cv::Mat sum(4, 4, CV_32FC3, cv::Scalar::all(1)), last(4, 4, CV_32FC3, cv::Scalar::all(2));
+  for (int n : {1, 3, 6}) {
+    EXPECT_FALSE(MeanOfSubframes(&sum, last, n));
+    EXPECT_EQ(sum.at<cv::Vec3f>(2, 2)[1], 1.0f);
+  }
+}
+
 }  // namespace
 }  // namespace saccade::sim
