@@ -161,6 +161,10 @@ Hit Cast(const Scene& scene, const PosedScene& ps, const Eigen::Vector3d& ray_c,
 void RowCast::resize(size_t n) {
   for (auto* a : {&rx, &ry, &rz, &wx, &wy, &wz, &t}) a->resize(n);
   for (auto* a : {&object, &axis, &scratch}) a->resize(n);
+  if (fx == gx.data() && fx) {
+    for (auto* a : {&gx, &gy, &gz}) a->resize(n);
+    fx = gx.data(), fy = gy.data(), fz = gz.data();
+  }
 }
 
 Hit RowCast::hit(const Scene& scene, const PosedScene& ps, size_t k) const {
@@ -175,7 +179,8 @@ Hit RowCast::hit(const Scene& scene, const PosedScene& ps, size_t k) const {
     case ShapeKind::kPlane:
     case ShapeKind::kRect: PlaneHit(o, d, t[k], id, &h); break;
     case ShapeKind::kBox: BoxHit(o, d, ob.size, t[k], static_cast<int>(axis[k]), id, &h); break;
-    case ShapeKind::kSphere: return Cast(scene, ps, Eigen::Vector3d(rx[k], ry[k], rz[k]), w, id);
+    case ShapeKind::kSphere:
+      return Cast(scene, ps, ray(k), w, id);
   }
   return h;
 }
@@ -185,10 +190,10 @@ namespace {
 // Each ray's world direction, Rotate(m, ray) in its order. The arrays as restrict
 // parameters: the compiler vectorises the loop only when told this way that the
 // outputs alias no input.
-inline __attribute__((always_inline)) void WorldDirections(const Eigen::Matrix3d& m, size_t n,
-                                                           const double* __restrict cx, const double* __restrict cy,
-                                                           const double* __restrict cz, double* __restrict ox,
-                                                           double* __restrict oy, double* __restrict oz) {
+template <typename R>
+inline __attribute__((always_inline)) void WorldDirections(
+    const Eigen::Matrix3d& m, size_t n, const R* __restrict cx, const R* __restrict cy,
+    const R* __restrict cz, double* __restrict ox, double* __restrict oy, double* __restrict oz) {
   const double m00 = m(0, 0), m01 = m(0, 1), m02 = m(0, 2), m10 = m(1, 0), m11 = m(1, 1), m12 = m(1, 2);
   const double m20 = m(2, 0), m21 = m(2, 1), m22 = m(2, 2);
   for (size_t k = 0; k < n; ++k) {
@@ -213,13 +218,12 @@ inline __attribute__((always_inline)) void LiveRange(const int64_t* __restrict l
 // value each ray depends on is computed by the same operations in the same order,
 // and every test is the same comparison, so the nearest object and its distance
 // are Cast's to the bit; only the branches became selects.
-inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const PosedScene& ps, size_t n,
-                                                       RowCast* row) {
-  WorldDirections(ps.R, n, row->rx.data(), row->ry.data(), row->rz.data(), row->wx.data(), row->wy.data(),
-                  row->wz.data());
-  const double* __restrict rx = row->rx.data();
-  const double* __restrict ry = row->ry.data();
-  const double* __restrict rz = row->rz.data();
+template <typename R>
+inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const PosedScene& ps,
+                                                       size_t n, const R* __restrict rx,
+                                                       const R* __restrict ry,
+                                                       const R* __restrict rz, RowCast* row) {
+  WorldDirections(ps.R, n, rx, ry, rz, row->wx.data(), row->wy.data(), row->wz.data());
   const double* __restrict wx = row->wx.data();
   const double* __restrict wy = row->wy.data();
   const double* __restrict wz = row->wz.data();
@@ -339,14 +343,23 @@ inline __attribute__((always_inline)) void CastRowBody(const Scene& scene, const
 
 using CastRowFn = void (*)(const Scene&, const PosedScene&, size_t, RowCast*);
 
+// The rays as floats or doubles (a float widens to double exactly, so the values are the same).
+inline __attribute__((always_inline)) void CastRowRays(const Scene& scene, const PosedScene& ps,
+                                                       size_t n, RowCast* row) {
+  if (row->fx)
+    CastRowBody(scene, ps, n, row->fx, row->fy, row->fz, row);
+  else
+    CastRowBody(scene, ps, n, row->rx.data(), row->ry.data(), row->rz.data(), row);
+}
+
 void CastRowBaseline(const Scene& scene, const PosedScene& ps, size_t n, RowCast* row) {
-  CastRowBody(scene, ps, n, row);
+  CastRowRays(scene, ps, n, row);
 }
 
 #if SACCADE_X86_DISPATCH
 // AVX2 without FMA: a fused multiply-add would round differently from Cast.
 __attribute__((target("avx2"))) void CastRowAvx2(const Scene& scene, const PosedScene& ps, size_t n, RowCast* row) {
-  CastRowBody(scene, ps, n, row);
+  CastRowRays(scene, ps, n, row);
 }
 #endif
 
@@ -357,19 +370,18 @@ PlaneNormals::PlaneNormals(const Posed& p)
       up(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, 1))) {}
 
 void RowCast::set_rays(const float* x, const float* y, const float* z, size_t n) {
+  fx = nullptr;
   resize(n);
-  set_rays_at(0, x, y, z, n);
+  fx = x, fy = y, fz = z;
 }
 
 void RowCast::set_rays_at(size_t offset, const float* x, const float* y, const float* z, size_t n) {
-  double* __restrict ox = rx.data() + offset;
-  double* __restrict oy = ry.data() + offset;
-  double* __restrict oz = rz.data() + offset;
-  for (size_t k = 0; k < n; ++k) {
-    ox[k] = static_cast<double>(x[k]);
-    oy[k] = static_cast<double>(y[k]);
-    oz[k] = static_cast<double>(z[k]);
-  }
+  const size_t size = t.size();
+  for (auto* a : {&gx, &gy, &gz}) a->resize(size);
+  std::copy(x, x + n, gx.begin() + static_cast<std::ptrdiff_t>(offset));
+  std::copy(y, y + n, gy.begin() + static_cast<std::ptrdiff_t>(offset));
+  std::copy(z, z + n, gz.begin() + static_cast<std::ptrdiff_t>(offset));
+  fx = gx.data(), fy = gy.data(), fz = gz.data();
 }
 
 void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row) {

@@ -64,25 +64,40 @@ Hit Cast(const Scene& scene, const PosedScene& ps, const Eigen::Vector3d& ray_c,
 // The rays of one image row and, after CastRow, the nearest object each meets
 // (-1: none), its distance along the ray and, for boxes, the axis of the face it
 // enters. Structure of arrays, so the loops over the rays vectorise.
+// The camera-frame rays are doubles (set_ray) or floats: a renderer's table of
+// float rays is read where it is (set_rays) or gathered (set_rays_at), without a
+// conversion, since a float widens to double exactly in the arithmetic.
 struct RowCast {
-  std::vector<double> rx, ry, rz;  // camera-frame ray
+  std::vector<double> rx, ry, rz;  // camera-frame ray, where set by set_ray
+  std::vector<float> gx, gy, gz;   // the rays gathered by set_rays_at
+  const float* fx = nullptr;       // the float rays (set_rays, set_rays_at); null: rx, ry, rz
+  const float* fy = nullptr;
+  const float* fz = nullptr;
   std::vector<double> wx, wy, wz;  // world-frame direction, Rotate(R, ray)
   std::vector<double> t;
   std::vector<int64_t> object;
   std::vector<int64_t> axis;
   std::vector<int64_t> scratch;
-  size_t size() const { return rx.size(); }
+  size_t size() const { return t.size(); }
   void resize(size_t n);
-  // Sets the rays to (x[k], y[k], z[k]), k < n.
+  // The rays are (x[k], y[k], z[k]), k < n, read from there (which must outlive the casts).
   void set_rays(const float* x, const float* y, const float* z, size_t n);
-  // Sets rays [offset, offset + n) to (x[k], y[k], z[k]); the size stays.
+  // Sets rays [offset, offset + n) to (x[k], y[k], z[k]), copied; the size stays.
   void set_rays_at(size_t offset, const float* x, const float* y, const float* z, size_t n);
-  void set_ray(size_t k, const Eigen::Vector3d& ray) { rx[k] = ray.x(), ry[k] = ray.y(), rz[k] = ray.z(); }
+  // Sets ray k; the rays set so are the doubles rx, ry, rz.
+  void set_ray(size_t k, const Eigen::Vector3d& ray) {
+    fx = fy = fz = nullptr;
+    rx[k] = ray.x(), ry[k] = ray.y(), rz[k] = ray.z();
+  }
+  // Camera-frame ray k.
+  Eigen::Vector3d ray(size_t k) const {
+    return fx ? Eigen::Vector3d(fx[k], fy[k], fz[k]) : Eigen::Vector3d(rx[k], ry[k], rz[k]);
+  }
   // Ray k's whole Hit, as Cast gives it.
   Hit hit(const Scene& scene, const PosedScene& ps, size_t k) const;
 };
 
-// Fills `row` for its camera-frame rays (rx, ry, rz): each one's nearest object
+// Fills `row` for its camera-frame rays: each one's nearest object
 // and distance are exactly Cast's (the same arithmetic, the same order, the same ties).
 void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row);
 

@@ -226,12 +226,12 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
         }
         for (size_t j = k; j < e; ++j) {
           samples[j].id = static_cast<int16_t>(object);
-          samples[j].depth = depth_of(row.t[j], Eigen::Vector3d(row.rx[j], row.ry[j], row.rz[j]));
+          samples[j].depth = depth_of(row.t[j], row.ray(j));
         }
         k = e;
         continue;
       }
-      const Eigen::Vector3d ray_c(row.rx[k], row.ry[k], row.rz[k]), d_world(row.wx[k], row.wy[k], row.wz[k]);
+      const Eigen::Vector3d ray_c = row.ray(k), d_world(row.wx[k], row.wy[k], row.wz[k]);
       const Surface s = surface(row.hit(scene, ps, k), ray_c, d_world);
       b.add_run(k, k + 1, s.texture);
       b.u[k] = s.u, b.v[k] = s.v, b.footprint[k] = s.footprint, b.shading[k] = s.shading;
