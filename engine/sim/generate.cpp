@@ -115,10 +115,15 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
   const auto wait_pending = [&]() -> Status { return pending.valid() ? pending.get() : Status::Ok(); };
   cv::Mat acc, rgb;
   const int subframes = std::max(1, spec.rgb_subframes);
+  // Past the page cache, as the events: a sequence's frames are read later, if at
+  // all. With sensor noise of half a level or more no two rows repeat, and Huffman
+  // codes alone make the smaller file, in less than half a matcher's time.
+  io::PngOptions png;
+  png.past_page_cache = true;
+  png.literals_only = spec.rgb_noise >= 0.5;
   for (int k = 0; k < n; ++k) {
     const double t = k / spec.rgb_fps + spec.rgb_phase_s;
     if (t > spec.duration_s) break;
-    bool averaged = false;
     for (int s = 0; s < subframes; ++s) {
       const double ts = t + spec.rgb_exposure_s * ((s + 0.5) / subframes - 0.5);
       const RigidTransform pose = RgbCameraPose(spec, ts);
@@ -132,28 +137,22 @@ Status WriteFrames(const ScenarioSpec& spec, unsigned seed, const std::string& d
         renderer.render(spec.scene, ts, pose, o);
       }
       const cv::Mat& image = kept ? *kept : rgb;
-      // The first render is the sum so far (0 + x, but for the sign of a zero, which
-      // the encoding's clamp does not see); the last is added and the sum divided in one pass.
+      // The first render is the sum so far, and with one subframe the mean (0 + x and
+      // x / 1, but for the sign of a zero, which the encoding's clamp does not see); the
+      // last is added and the sum divided in one pass.
       if (s == 0)
         image.copyTo(acc);
-      else if (s + 1 == subframes && MeanOfSubframes(&acc, image, subframes))
-        averaged = true;
-      else
+      else if (s + 1 < subframes)
         acc += image;
+      else
+        MeanOfSubframes(&acc, image, subframes);
       if (!kept) memo.store_swap(std::move(key), &rgb);
     }
-    if (!averaged) acc /= static_cast<double>(subframes);
     const cv::Mat out8 = EncodeRgbFrame(acc, static_cast<float>(spec.rgb_noise), seed, static_cast<unsigned>(k));
     char name[32];
     std::snprintf(name, sizeof(name), "frame_%06d.png", k);
     SACCADE_RETURN_IF_ERROR(wait_pending());
     const std::string path = (frames / name).string();
-    // Past the page cache, as the events: a sequence's frames are read later, if at
-    // all. With sensor noise of half a level or more no two rows repeat, and Huffman
-    // codes alone make the smaller file, in less than half a matcher's time.
-    io::PngOptions png;
-    png.past_page_cache = true;
-    png.literals_only = spec.rgb_noise >= 0.5;
     pending = std::async(std::launch::async,
                          [path, out8, png]() { return io::WritePng(path, out8, png); });
     list << std::fixed << std::setprecision(6) << t - spec.rgb_clock_offset_s << " " << name << "\n";

@@ -161,10 +161,7 @@ Hit Cast(const Scene& scene, const PosedScene& ps, const Eigen::Vector3d& ray_c,
 void RowCast::resize(size_t n) {
   for (auto* a : {&rx, &ry, &rz, &wx, &wy, &wz, &t}) a->resize(n);
   for (auto* a : {&object, &axis, &scratch}) a->resize(n);
-  if (fx == gx.data() && fx) {
-    for (auto* a : {&gx, &gy, &gz}) a->resize(n);
-    fx = gx.data(), fy = gy.data(), fz = gz.data();
-  }
+  fx = fy = fz = nullptr;
 }
 
 Hit RowCast::hit(const Scene& scene, const PosedScene& ps, size_t k) const {
@@ -370,7 +367,6 @@ PlaneNormals::PlaneNormals(const Posed& p)
       up(Rotate(p.world_from_body_r, Eigen::Vector3d(0, 0, 1))) {}
 
 void RowCast::set_rays(const float* x, const float* y, const float* z, size_t n) {
-  fx = nullptr;
   resize(n);
   fx = x, fy = y, fz = z;
 }
@@ -386,9 +382,7 @@ void RowCast::set_rays_at(size_t offset, const float* x, const float* y, const f
 
 void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row) {
   static const CastRowFn body = SACCADE_AVX2_OR(CastRowAvx2, CastRowBaseline);
-  const size_t n = row->size();
-  row->resize(n);
-  body(scene, ps, n, row);
+  body(scene, ps, row->size(), row);
 }
 
 namespace {

@@ -79,14 +79,14 @@ struct RowCast {
   std::vector<int64_t> axis;
   std::vector<int64_t> scratch;
   size_t size() const { return t.size(); }
+  // Sizes every array for n rays; the rays are then to be set (set_rays, set_rays_at or set_ray).
   void resize(size_t n);
   // The rays are (x[k], y[k], z[k]), k < n, read from there (which must outlive the casts).
   void set_rays(const float* x, const float* y, const float* z, size_t n);
   // Sets rays [offset, offset + n) to (x[k], y[k], z[k]), copied; the size stays.
   void set_rays_at(size_t offset, const float* x, const float* y, const float* z, size_t n);
-  // Sets ray k; the rays set so are the doubles rx, ry, rz.
+  // Sets ray k, after resize; the rays set so are the doubles rx, ry, rz.
   void set_ray(size_t k, const Eigen::Vector3d& ray) {
-    fx = fy = fz = nullptr;
     rx[k] = ray.x(), ry[k] = ray.y(), rz[k] = ray.z();
   }
   // Camera-frame ray k.

@@ -283,35 +283,37 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   // A render of a few tiles is cast on this thread: handing it to the pool costs more.
   const size_t chunk = out.tiles && out.tiles->count() <= 4 ? std::max<size_t>(rows, 1) : kRows;
   const auto row_at = [&](size_t i) { return out.tiles ? due_rows[i] : i; };
+  // With tiles, row i's due spans in s.spans (of a thread's rows [r0, r1)), found a row
+  // ahead: the next row's go to s.next_spans, and fetch(v, b, e) asks for its memory
+  // while row i is worked on. The runs lie scattered over full-image tables, where the
+  // hardware prefetcher does not look ahead, and the ray loads waited on memory.
+  const auto due_spans_ahead = [&](RowScratch& s, size_t i, size_t r0, size_t r1,
+                                   const auto& fetch) {
+    if (i == r0) DueSpans(*out.tiles, static_cast<int>(row_at(i)), W, &s.next_spans);
+    std::swap(s.spans, s.next_spans);
+    if (i + 1 == r1) return;
+    const size_t v = row_at(i + 1);
+    DueSpans(*out.tiles, static_cast<int>(v), W, &s.next_spans);
+    for (const auto& [b, e] : s.next_spans) fetch(v, b, e);
+  };
   ParallelForChunks(rows, chunk, [&](size_t r0, size_t r1) {
     RowScratch& scratch = ThreadRowScratch(0);
     RowCast& row = scratch.row;
     ShadeBuffers& buffers = scratch.buffers;
     std::vector<RenderSample>& line = scratch.samples;
     std::vector<std::pair<int, int>>& spans = scratch.spans;
-    std::vector<std::pair<int, int>>& next_spans = scratch.next_spans;
-    // With tiles, the next row's due rays and targets are asked for while a row is
-    // shaded: they lie in short runs scattered over the tables, where the hardware
-    // prefetcher does not look ahead, and the ray loads waited on memory.
-    const auto prefetch_row = [&](size_t i) {
-      const size_t v = row_at(i);
-      DueSpans(*out.tiles, static_cast<int>(v), W, &next_spans);
-      const size_t k = v * W;
-      for (const auto& [b, e] : next_spans) {
-        PrefetchPixels(&ray_x_[k], b, e);
-        PrefetchPixels(&ray_y_[k], b, e);
-        PrefetchPixels(&ray_z_[k], b, e);
-        PrefetchPixels(id_row(v), b, e, true);
-        if (out.luminance)
-          PrefetchPixels(out.luminance->ptr<float>(static_cast<int>(v)), b, e, true);
-      }
+    // The rays and targets of the row ahead.
+    const auto fetch = [&](size_t v, int b, int e) {
+      PrefetchPixels(&ray_x_[v * W], b, e);
+      PrefetchPixels(&ray_y_[v * W], b, e);
+      PrefetchPixels(&ray_z_[v * W], b, e);
+      PrefetchPixels(id_row(v), b, e, true);
+      if (out.luminance) PrefetchPixels(out.luminance->ptr<float>(static_cast<int>(v)), b, e, true);
     };
-    if (out.tiles && r0 < r1) prefetch_row(r0);
     for (size_t i = r0; i < r1; ++i) {
       const size_t v = row_at(i);
       if (out.tiles) {
-        std::swap(spans, next_spans);  // row i's, from the prefetch
-        if (i + 1 < r1) prefetch_row(i + 1);
+        due_spans_ahead(scratch, i, r0, r1, fetch);
         if (spans.empty()) continue;
         size_t n = 0;
         for (const auto& [b, e] : spans) n += static_cast<size_t>(e - b);
@@ -357,18 +359,11 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     std::vector<int>& edges = scratch.edges;
     std::vector<RenderSample>& sub_samples = scratch.samples;
     std::vector<std::pair<int, int>>& spans = scratch.spans;
-    std::vector<std::pair<int, int>>& next_spans = scratch.next_spans;
-    // With tiles, the next row's ids and the row below it are asked for while a row
-    // is looked at, as in pass 1.
-    const auto prefetch_row = [&](size_t i) {
-      const size_t v = row_at(i);
-      DueSpans(*out.tiles, static_cast<int>(v), W, &next_spans);
-      for (const auto& [b, e] : next_spans) {
-        PrefetchPixels(id_row(v), b, e);
-        if (v + 1 < static_cast<size_t>(H)) PrefetchPixels(id_row(v + 1), b, e);
-      }
+    // The ids of the row ahead and of the row below it.
+    const auto fetch = [&](size_t v, int b, int e) {
+      PrefetchPixels(id_row(v), b, e);
+      if (v + 1 < static_cast<size_t>(H)) PrefetchPixels(id_row(v + 1), b, e);
     };
-    if (out.tiles && r0 < r1) prefetch_row(r0);
     for (size_t i = r0; i < r1; ++i) {
       const size_t v = row_at(i);
       const int16_t* line = id_row(v);
@@ -377,8 +372,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       const int16_t* below = v + 1 < static_cast<size_t>(H) ? id_row(v + 1) : line;
       edges.clear();
       if (out.tiles) {
-        std::swap(spans, next_spans);  // row i's, from the prefetch
-        if (i + 1 < r1) prefetch_row(i + 1);
+        due_spans_ahead(scratch, i, r0, r1, fetch);
         for (const auto& [b, e] : spans) SilhouettePixels(line, above, below, W, b, e, on_edge.data(), &edges);
       } else {
         SilhouettePixels(line, above, below, W, 0, W, on_edge.data(), &edges);

@@ -293,13 +293,12 @@ void DrawNormal(NoiseKey key, float sigma, float* out, size_t n) {
   draw(key, sigma, out, n);
 }
 
-bool MeanOfSubframes(cv::Mat* sum, const cv::Mat& last, int n) {
-  if (n < 2 || (n & (n - 1)) != 0 || sum->type() != CV_32FC3 || last.type() != CV_32FC3 ||
-      sum->size() != last.size())
-    return false;
-  // The sum rounded to float as `+=` stores it, then times 1 / n, exact for a power of
-  // two, plus the zero offset of OpenCV's scaling (which makes a -0 +0).
-  const float scale = 1.0f / static_cast<float>(n);
+void MeanOfSubframes(cv::Mat* sum, const cv::Mat& last, int n) {
+  CV_Assert(n >= 2 && sum->type() == CV_32FC3 && last.type() == CV_32FC3 &&
+            sum->size() == last.size());
+  // The sum rounded to float as `+=` stores it, then OpenCV's scaling: times float(1 / n),
+  // plus its zero offset (which makes a -0 +0).
+  const float scale = static_cast<float>(1.0 / n);
   const size_t w = static_cast<size_t>(sum->cols) * 3;
   ParallelForChunks(static_cast<size_t>(sum->rows), 16, [&](size_t r0, size_t r1) {
     for (size_t y = r0; y < r1; ++y) {
@@ -308,7 +307,6 @@ bool MeanOfSubframes(cv::Mat* sum, const cv::Mat& last, int n) {
       for (size_t i = 0; i < w; ++i) a[i] = (a[i] + b[i]) * scale + 0.0f;
     }
   });
-  return true;
 }
 
 cv::Mat EncodeRgbFrame(const cv::Mat& linear_rgb, float sigma, unsigned seed, unsigned frame) {

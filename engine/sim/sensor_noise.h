@@ -32,11 +32,10 @@ void DrawNormal(NoiseKey key, float sigma, float* out, size_t n);
 // enough to a rounding boundary for its error to matter is computed again exactly.
 cv::Mat EncodeRgbFrame(const cv::Mat& linear_rgb, float sigma, unsigned seed, unsigned frame);
 
-// An exposure's mean from the sum of its first n - 1 subframes (CV_32FC3) and its
-// last: sum = (sum + last) / n in one pass, to the bit what OpenCV's `sum += last;
-// sum /= n` gives. Only for n a power of two, where the scaling is exact whatever
-// precision OpenCV computes it in; false, and nothing done, for other n.
-bool MeanOfSubframes(cv::Mat* sum, const cv::Mat& last, int n);
+// An exposure's mean from the sum of its first n - 1 subframes (CV_32FC3, n >= 2)
+// and its last: sum = (sum + last) / n in one pass, to the bit what OpenCV's
+// `sum += last; sum /= n` gives (which scales a float image by float(1 / n)).
+void MeanOfSubframes(cv::Mat* sum, const cv::Mat& last, int n);
 
 namespace detail {
 // The fast power of EncodeRgbFrame, a^(1/2.2f) for a in [2^-40, 1], for n values (for

@@ -175,7 +175,8 @@ TEST(SensorNoise, FastPowerIsWellInsideItsRoundingMargin) {
 TEST(SensorNoise, MeanOfSubframesIsOpenCvsSumAndDivisionToTheBit) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<float> unit(0.0f, 1.2f);
-  for (int n : {2, 4, 8}) {
+  // Every count above one that calibration-rig's rgb_subframes allows.
+  for (int n = 2; n <= 64; ++n) {
     cv::Mat sum(37, 53, CV_32FC3), last(37, 53, CV_32FC3);
     for (int y = 0; y < sum.rows; ++y)
       for (int x = 0; x < sum.cols * 3; ++x) {
@@ -195,14 +196,8 @@ TEST(SensorNoise, MeanOfSubframesIsOpenCvsSumAndDivisionToTheBit) {
     cv::Mat expected = sum.clone();
     expected += last;
     expected /= static_cast<double>(n);
-    ASSERT_TRUE(MeanOfSubframes(&sum, last, n));
+    MeanOfSubframes(&sum, last, n);
     EXPECT_EQ(std::memcmp(sum.data, expected.data, sum.total() * sum.elemSize()), 0) << "n " << n;
-  }
-  // Other counts are left to OpenCV: nothing is done.
-  cv::Mat sum(4, 4, CV_32FC3, cv::Scalar::all(1)), last(4, 4, CV_32FC3, cv::Scalar::all(2));
-  for (int n : {1, 3, 6}) {
-    EXPECT_FALSE(MeanOfSubframes(&sum, last, n));
-    EXPECT_EQ(sum.at<cv::Vec3f>(2, 2)[1], 1.0f);
   }
 }
 
