@@ -102,6 +102,7 @@ saccade_add_library(saccade_engine
     session/session_file.cpp
     sim/event_simulator.cpp
     sim/event_simulator_tiles.cpp
+    sim/ranked_floats.cpp
     sim/generate.cpp
     sim/motion.cpp
     sim/scenario.cpp

@@ -11,6 +11,7 @@
 #include "engine/core/prefetch.h"
 #include "engine/sim/event_pixels.h"
 #include "engine/sim/event_simulator.h"
+#include "engine/sim/ranked_floats.h"
 
 namespace saccade::sim {
 
@@ -156,7 +157,9 @@ Status EventSimulator::run_tiles(const TiledLuminanceFn& render, double t0_s, do
   std::vector<double> rate(tiles, std::numeric_limits<double>::infinity());  // each tile's change per second
   std::vector<float> change(tiles, 0), moved(tiles, 0);
   std::vector<double> patience(tiles, 0);  // the longest a tile may wait, from its motion
-  std::vector<float> sample_change(samples.size(), 0), sample_rate(samples.size(), 0), scratch;
+  std::vector<float> sample_change(samples.size(), 0);
+  // The samples' change per second at their tile's last render.
+  RankedFloats sample_rate(samples.size());
   std::vector<std::vector<Event>> tile_events(tiles);
   std::vector<Event> held;  // events not yet older than every tile's last render
   double step = 0;          // the clock's step being settled
@@ -273,7 +276,7 @@ Status EventSimulator::run_tiles(const TiledLuminanceFn& render, double t0_s, do
         // and fall again unseen: the tile's wait keeps its motion below that.
         patience[k] = moved[k] > 0 ? std::min(cap, len * kMaxMotionPx / moved[k]) : cap;
         for (size_t s = samples.begin[k]; s < samples.begin[k + 1]; ++s)
-          sample_rate[s] = static_cast<float>(sample_change[s] / len);
+          sample_rate.set(s, static_cast<float>(sample_change[s] / len));
       }
       tile_t[k] = end_t[k];
     }
@@ -368,10 +371,9 @@ Status EventSimulator::run_tiles(const TiledLuminanceFn& render, double t0_s, do
     t = t_next;
     // The clock's step follows the whole-frame rule over every tile's last rates:
     // the image's high quantile of change (at least 2 % of its largest) near the target.
-    scratch = sample_rate;
-    const auto q = scratch.begin() + static_cast<std::ptrdiff_t>(kFrameQuantile * static_cast<double>(scratch.size() - 1));
-    std::nth_element(scratch.begin(), q, scratch.end());
-    const double high = std::max<double>(*q, 0.02 * *std::max_element(q, scratch.end()));
+    const auto [quantile, largest] = sample_rate.kth_and_max(
+        static_cast<size_t>(kFrameQuantile * static_cast<double>(sample_rate.size() - 1)));
+    const double high = std::max<double>(quantile, 0.02 * largest);
     dt = high > 1e-9 ? std::clamp(target / high, min_dt, max_dt) : max_dt;
     if (!progress.report((t - t0_s) / (t1_s - t0_s), "simulating events")) {
       (void)wait_pending();

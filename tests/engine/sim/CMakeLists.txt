@@ -7,5 +7,6 @@ saccade_add_test(engine_sim_test
     scene_test.cpp
     tiled_steps_test.cpp
     sensor_noise_test.cpp
+    ranked_floats_test.cpp
   LIBS saccade_engine
 )
