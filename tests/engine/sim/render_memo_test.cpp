@@ -134,10 +134,15 @@ TEST(SortEventsTest, PackedKeysGiveTheOrderOfTheFields) {
     });
     return v;
   };
-  for (int variant = 0; variant < 3; ++variant) {
+  for (int variant = 0; variant < 5; ++variant) {
     std::vector<Event> v = ev;
     if (variant == 1) v[17].x = 8200;                   // wider than a key's 13 bits
     if (variant == 2) v[29].t_us = int64_t{1} << 50;    // a span longer than a key holds
+    // Times over the most a key holds (every byte of the keys differs), and a few events
+    // (sorted without passes over bytes).
+    if (variant == 3)
+      for (Event& e : v) e.t_us = static_cast<int64_t>((uint64_t{next()} << 32 | next()) >> 28);
+    if (variant == 4) v.resize(40);
     const std::vector<Event> want = by_fields(v);
     SortEvents(&v);
     EXPECT_EQ(v, want) << variant;
