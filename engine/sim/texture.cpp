@@ -88,13 +88,24 @@ inline __attribute__((always_inline)) int32_t Cell1024(double fx) {
   return (in_range ? static_cast<int32_t>(fx) : INT32_MIN) & 1023;
 }
 
+// The hash's factors modulo 1024.
+constexpr int32_t kHashA = 73856093 & 1023, kHashB = 19349663 & 1023;
+
+// The lattice values at the corners of cell (i, j), i and j modulo 1024. Cell i + 1's
+// hash (i + 1) kA = i kA + kA, modulo 1024.
+struct CellCorners {
+  float l00, l10, l01, l11;
+  CellCorners(const float* lattice, int32_t i, int32_t j) {
+    const int32_t a0 = (i * kHashA) & 1023, a1 = (a0 + kHashA) & 1023;
+    const int32_t b0 = (j * kHashB) & 1023, b1 = (b0 + kHashB) & 1023;
+    l00 = lattice[a0 ^ b0], l10 = lattice[a1 ^ b0], l01 = lattice[a0 ^ b1], l11 = lattice[a1 ^ b1];
+  }
+};
+
 inline __attribute__((always_inline)) float ValueNoise(const float* lattice, double x, double y) {
-  constexpr int32_t kA = 73856093 & 1023, kB = 19349663 & 1023;  // the hash's factors modulo 1024
   const double fx = std::floor(x), fy = std::floor(y);
-  const int32_t i = Cell1024(fx), j = Cell1024(fy);
-  const int32_t a0 = (i * kA) & 1023, a1 = ((i + 1) * kA) & 1023;
-  const int32_t b0 = (j * kB) & 1023, b1 = ((j + 1) * kB) & 1023;
-  const float l00 = lattice[a0 ^ b0], l10 = lattice[a1 ^ b0], l01 = lattice[a0 ^ b1], l11 = lattice[a1 ^ b1];
+  const CellCorners c(lattice, Cell1024(fx), Cell1024(fy));
+  const float l00 = c.l00, l10 = c.l10, l01 = c.l01, l11 = c.l11;
   float tx = static_cast<float>(x - fx), ty = static_cast<float>(y - fy);
   tx = tx * tx * (3.0f - 2.0f * tx);
   ty = ty * ty * (3.0f - 2.0f * ty);
@@ -213,16 +224,33 @@ SACCADE_AVX2 __m256 ValueNoise8(const float* lattice, __m256d xlo, __m256d xhi, 
   __m256 tx, ty;
   Cells8(xlo, xhi, &i, &tx);
   Cells8(ylo, yhi, &j, &ty);
-  const __m256i one = _mm256_set1_epi32(1), mask = _mm256_set1_epi32(1023);
-  const __m256i ka = _mm256_set1_epi32(73856093 & 1023), kb = _mm256_set1_epi32(19349663 & 1023);
-  const __m256i a0 = _mm256_and_si256(_mm256_mullo_epi32(i, ka), mask);
-  const __m256i a1 = _mm256_and_si256(_mm256_mullo_epi32(_mm256_add_epi32(i, one), ka), mask);
-  const __m256i b0 = _mm256_and_si256(_mm256_mullo_epi32(j, kb), mask);
-  const __m256i b1 = _mm256_and_si256(_mm256_mullo_epi32(_mm256_add_epi32(j, one), kb), mask);
-  const __m256 l00 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a0, b0), 4);
-  const __m256 l10 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a1, b0), 4);
-  const __m256 l01 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a0, b1), 4);
-  const __m256 l11 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a1, b1), 4);
+  __m256 l00, l10, l01, l11;
+  // Eight neighbouring points mostly lie in one or two cells (nine times in ten in
+  // forward-collision): then the first and the last point's corners are read and each
+  // point takes its cell's, instead of gathering four times eight.
+  const __m256i ij = _mm256_or_si256(i, _mm256_slli_epi32(j, 10));
+  const __m256i first = _mm256_permutevar8x32_epi32(ij, _mm256_setzero_si256());
+  const __m256i last = _mm256_permutevar8x32_epi32(ij, _mm256_set1_epi32(7));
+  const __m256i is_first = _mm256_cmpeq_epi32(ij, first);
+  if (_mm256_movemask_epi8(_mm256_or_si256(is_first, _mm256_cmpeq_epi32(ij, last))) == -1) {
+    const CellCorners c0(lattice, _mm256_cvtsi256_si32(i), _mm256_cvtsi256_si32(j));
+    const CellCorners c7(lattice, _mm256_extract_epi32(i, 7), _mm256_extract_epi32(j, 7));
+    const __m256 pick = _mm256_castsi256_ps(is_first);
+    l00 = _mm256_blendv_ps(_mm256_set1_ps(c7.l00), _mm256_set1_ps(c0.l00), pick);
+    l10 = _mm256_blendv_ps(_mm256_set1_ps(c7.l10), _mm256_set1_ps(c0.l10), pick);
+    l01 = _mm256_blendv_ps(_mm256_set1_ps(c7.l01), _mm256_set1_ps(c0.l01), pick);
+    l11 = _mm256_blendv_ps(_mm256_set1_ps(c7.l11), _mm256_set1_ps(c0.l11), pick);
+  } else {
+    const __m256i mask = _mm256_set1_epi32(1023);
+    const __m256i a0 = _mm256_and_si256(_mm256_mullo_epi32(i, _mm256_set1_epi32(kHashA)), mask);
+    const __m256i a1 = _mm256_and_si256(_mm256_add_epi32(a0, _mm256_set1_epi32(kHashA)), mask);
+    const __m256i b0 = _mm256_and_si256(_mm256_mullo_epi32(j, _mm256_set1_epi32(kHashB)), mask);
+    const __m256i b1 = _mm256_and_si256(_mm256_add_epi32(b0, _mm256_set1_epi32(kHashB)), mask);
+    l00 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a0, b0), 4);
+    l10 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a1, b0), 4);
+    l01 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a0, b1), 4);
+    l11 = _mm256_i32gather_ps(lattice, _mm256_xor_si256(a1, b1), 4);
+  }
   const __m256 three = _mm256_set1_ps(3.0f), two = _mm256_set1_ps(2.0f);
   tx = _mm256_mul_ps(_mm256_mul_ps(tx, tx), _mm256_sub_ps(three, _mm256_mul_ps(two, tx)));
   ty = _mm256_mul_ps(_mm256_mul_ps(ty, ty), _mm256_sub_ps(three, _mm256_mul_ps(two, ty)));

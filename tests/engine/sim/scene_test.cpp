@@ -39,8 +39,9 @@ TEST(TextureTest, ManyPointsAtOnceAreAtToTheBit) {
       Clothing(Rgb(0.2f, 0.3f, 0.8f), Rgb(0.3f, 0.3f, 0.3f), 1.7, 2), BlinkingCheckerboard(9, 6, 0.03, 0.02, 0.01),
       Patch(noise, Checker(1.8, Rgb(0.2f, 0.3f, 0.4f), Rgb(0.6f, 0.6f, 0.5f)), 0, 1.0, 1e4, 5.0)};
   // Points across every octave's band limit (footprints from 0 to beyond the
-  // coarsest scale), negative and far coordinates (the lattice hash), and runs
-  // that enter and leave the patch.
+  // coarsest scale), negative and far coordinates (the lattice hash), runs
+  // that enter and leave the patch, and runs along an image row, whose eight
+  // neighbours lie in one or two lattice cells (or more, at small scales).
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> coord(-40, 40), logfp(-9, 1.5);
   std::vector<double> u, v, fp;
@@ -48,6 +49,11 @@ TEST(TextureTest, ManyPointsAtOnceAreAtToTheBit) {
     u.push_back(k % 500 == 0 ? 3.7e7 : coord(rng));
     v.push_back(k < 1500 ? 0.002 * k : coord(rng));
     fp.push_back(k % 97 == 0 ? 0.0 : std::exp(logfp(rng)));
+  }
+  for (int k = 0; k < 3000; ++k) {
+    u.push_back(-2.9 + 0.0031 * k);
+    v.push_back(1.3 - 0.0007 * k);
+    fp.push_back(k % 50 == 0 ? 0.0 : 0.002 + 0.0001 * (k % 7));
   }
   for (size_t i = 0; i < textures.size(); ++i) {
     std::vector<Rgb> many(u.size());
