@@ -9,6 +9,7 @@
 
 #include "engine/core/parallel.h"
 #include "engine/core/prefetch.h"
+#include "engine/core/small_copy.h"
 #include "engine/sim/event_pixels.h"
 #include "engine/sim/event_simulator.h"
 #include "engine/sim/ranked_floats.h"
@@ -101,7 +102,8 @@ constexpr double kFrameQuantile = 0.995;
 
 template <typename T>
 void CopyTile(const cv::Mat& from, cv::Mat* to, const TileRect& r) {
-  for (int y = r.y0; y < r.y1; ++y) std::copy(from.ptr<T>(y) + r.x0, from.ptr<T>(y) + r.x1, to->ptr<T>(y) + r.x0);
+  for (int y = r.y0; y < r.y1; ++y)
+    CopySmall(from.ptr<T>(y) + r.x0, static_cast<size_t>(r.x1 - r.x0), to->ptr<T>(y) + r.x0);
 }
 
 // The tiles' pixels of `image`, one tile after the other, to put back with Restore.

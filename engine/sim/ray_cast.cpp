@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/core/cpu_dispatch.h"
+#include "engine/core/small_copy.h"
 
 #if SACCADE_X86_DISPATCH
 #include <immintrin.h>
@@ -372,11 +373,11 @@ void RowCast::set_rays(const float* x, const float* y, const float* z, size_t n)
 }
 
 void RowCast::set_rays_at(size_t offset, const float* x, const float* y, const float* z, size_t n) {
-  const size_t size = t.size();
-  for (auto* a : {&gx, &gy, &gz}) a->resize(size);
-  std::copy(x, x + n, gx.begin() + static_cast<std::ptrdiff_t>(offset));
-  std::copy(y, y + n, gy.begin() + static_cast<std::ptrdiff_t>(offset));
-  std::copy(z, z + n, gz.begin() + static_cast<std::ptrdiff_t>(offset));
+  if (gx.size() != t.size())
+    for (auto* a : {&gx, &gy, &gz}) a->resize(t.size());
+  CopySmall(x, n, gx.data() + offset);
+  CopySmall(y, n, gy.data() + offset);
+  CopySmall(z, n, gz.data() + offset);
   fx = gx.data(), fy = gy.data(), fz = gz.data();
 }
 

@@ -38,6 +38,25 @@ Renderer::Renderer(const CameraModel& camera) : camera_(camera), scratch_(std::m
 
 Renderer::~Renderer() = default;
 
+const float* Renderer::tile_rays(int size) const {
+  std::lock_guard<std::mutex> lock(tile_rays_mutex_);
+  if (tile_rays_size_ != size) {
+    const int W = camera_.width(), H = camera_.height();
+    const int cols = (W + size - 1) / size, rows = (H + size - 1) / size;
+    const size_t block = static_cast<size_t>(size) * size;
+    tile_rays_.assign(static_cast<size_t>(cols) * rows * 3 * block, 0.0f);
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const size_t from = static_cast<size_t>(v) * W + u;
+        float* to = &tile_rays_[(static_cast<size_t>(v / size) * cols + u / size) * 3 * block +
+                                static_cast<size_t>(v % size) * size + u % size];
+        to[0] = ray_x_[from], to[block] = ray_y_[from], to[2 * block] = ray_z_[from];
+      }
+    tile_rays_size_ = size;
+  }
+  return tile_rays_.data();
+}
+
 namespace {
 
 struct Surface {
@@ -280,13 +299,31 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       for (int v = ty * out.tiles->size; v < std::min(H, (ty + 1) * out.tiles->size); ++v) due_rows.push_back(static_cast<size_t>(v));
     }
   const size_t rows = out.tiles ? due_rows.size() : static_cast<size_t>(H);
+  // Tiles' rays: the x of pixels [u, u + n) of row v, all in tile (u / size, v / size), and
+  // its y and z `block` further on.
+  const float* const tile_ray_table = out.tiles ? tile_rays(out.tiles->size) : nullptr;
+  const int tile = out.tiles ? out.tiles->size : 0;
+  const size_t block = static_cast<size_t>(tile) * tile;
+  const auto tile_ray_x = [&](size_t v, int u) {
+    return tile_ray_table +
+           (v / tile * out.tiles->cols + static_cast<size_t>(u / tile)) * 3 * block +
+           v % tile * tile + static_cast<size_t>(u % tile);
+  };
+  // Calls f(u0, u1, x) for the pieces of pixels [b, e) of row v in one tile each.
+  const auto for_tile_pieces = [&](size_t v, int b, int e, const auto& f) {
+    for (int u = b; u < e;) {
+      const int u1 = std::min(e, (u / tile + 1) * tile);
+      f(u, u1, tile_ray_x(v, u));
+      u = u1;
+    }
+  };
   // A render of a few tiles is cast on this thread: handing it to the pool costs more.
   const size_t chunk = out.tiles && out.tiles->count() <= 4 ? std::max<size_t>(rows, 1) : kRows;
   const auto row_at = [&](size_t i) { return out.tiles ? due_rows[i] : i; };
   // With tiles, row i's due spans in s.spans (of a thread's rows [r0, r1)), found a row
   // ahead: the next row's go to s.next_spans, and fetch(v, b, e) asks for its memory
-  // while row i is worked on. The runs lie scattered over full-image tables, where the
-  // hardware prefetcher does not look ahead, and the ray loads waited on memory.
+  // while row i is worked on. The runs lie scattered over full-image targets, where the
+  // hardware prefetcher does not look ahead.
   const auto due_spans_ahead = [&](RowScratch& s, size_t i, size_t r0, size_t r1,
                                    const auto& fetch) {
     if (i == r0) DueSpans(*out.tiles, static_cast<int>(row_at(i)), W, &s.next_spans);
@@ -304,9 +341,9 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     std::vector<std::pair<int, int>>& spans = scratch.spans;
     // The rays and targets of the row ahead.
     const auto fetch = [&](size_t v, int b, int e) {
-      PrefetchPixels(&ray_x_[v * W], b, e);
-      PrefetchPixels(&ray_y_[v * W], b, e);
-      PrefetchPixels(&ray_z_[v * W], b, e);
+      for_tile_pieces(v, b, e, [&](int u0, int u1, const float* x) {
+        for (int a = 0; a < 3; ++a) PrefetchPixels(x + a * block, 0, u1 - u0);
+      });
       PrefetchPixels(id_row(v), b, e, true);
       if (out.luminance) PrefetchPixels(out.luminance->ptr<float>(static_cast<int>(v)), b, e, true);
     };
@@ -319,11 +356,11 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
         for (const auto& [b, e] : spans) n += static_cast<size_t>(e - b);
         row.resize(n);
         n = 0;
-        for (const auto& [b, e] : spans) {
-          const size_t k = v * W + static_cast<size_t>(b);
-          row.set_rays_at(n, &ray_x_[k], &ray_y_[k], &ray_z_[k], static_cast<size_t>(e - b));
-          n += static_cast<size_t>(e - b);
-        }
+        for (const auto& [b, e] : spans)
+          for_tile_pieces(v, b, e, [&](int u0, int u1, const float* x) {
+            row.set_rays_at(n, x, x + block, x + 2 * block, static_cast<size_t>(u1 - u0));
+            n += static_cast<size_t>(u1 - u0);
+          });
       } else {
         spans.assign(1, {0, W});
         row.set_rays(&ray_x_[v * W], &ray_y_[v * W], &ray_z_[v * W], static_cast<size_t>(W));

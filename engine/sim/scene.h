@@ -73,6 +73,14 @@ class Renderer {
   // row's conversion to double vectorises).
   std::vector<float> ray_x_, ray_y_, ray_z_;
   float pixel_angle_ = 0;              // radians per pixel near the centre
+  // The same rays tile by tile, for renders of some tiles: each tile's x, y and z as
+  // size x size blocks, one after the other (partial tiles padded). A tile's rows then
+  // follow one another in a few pages, where in the row-major arrays each of its rows
+  // lies in another page, and the tiled renders waited on those loads.
+  const float* tile_rays(int size) const;
+  mutable std::mutex tile_rays_mutex_;
+  mutable int tile_rays_size_ = 0;
+  mutable std::vector<float> tile_rays_;
   // The per-pixel buffer of one render, kept for the next (a fresh one costs page
   // faults each time); a render that finds it taken uses its own.
   mutable std::mutex scratch_mutex_;

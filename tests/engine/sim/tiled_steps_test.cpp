@@ -33,6 +33,27 @@ bool SameBits(const cv::Mat& a, const cv::Mat& b) {
          std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
 }
 
+// Tiles cut short at the right and bottom edges (90 x 60 in tiles of 16) read their rays
+// from the padded tile table as the whole frame reads them from the image's.
+TEST(TileRenderTest, PartialEdgeTilesAreCastAsInAWholeFrame) {
+  const Scene scene = DrivingBox();
+  const CameraModel cam = CameraModel::Ideal(90, 60, 75);
+  Renderer r(cam);
+  const RigidTransform pose = Pose(Eigen::Vector3d::Zero());
+  cv::Mat lum_whole, ids_whole;
+  r.render(scene, 0.1, pose, RenderTargets{nullptr, &lum_whole, &ids_whole});
+  for (const int size : {16, 7}) {
+    TileMask all(90, 60, size);
+    all.set_all(true);
+    cv::Mat lum(60, 90, CV_32FC1, cv::Scalar(0)), ids(60, 90, CV_16SC1, cv::Scalar(0));
+    RenderTargets tiled{nullptr, &lum, &ids};
+    tiled.tiles = &all;
+    r.render(scene, 0.1, pose, tiled);
+    EXPECT_TRUE(SameBits(lum, lum_whole)) << size;
+    EXPECT_TRUE(SameBits(ids, ids_whole)) << size;
+  }
+}
+
 TEST(TileRenderTest, SomeTilesAreCastAsInAWholeFrameAndTheOthersKept) {
   const Scene scene = DrivingBox();
   const CameraModel cam = CameraModel::Ideal(96, 64, 80);
