@@ -1,6 +1,7 @@
 #include "engine/sim/scene.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -275,8 +276,8 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   };
   const auto luminance_of = [](const Rgb& c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; };
 
-  // Pass 1: one ray per pixel centre, a row at a time, written to the targets;
-  // each pixel's object goes to an id image for pass 2. Rows cost unevenly (sky
+  // Pass 1: one ray per pixel centre, a row (or a due tile) at a time, written to the
+  // targets; each pixel's object goes to an id image for pass 2. Rows cost unevenly (sky
   // against textured road), so threads take small runs of rows in turn.
   constexpr size_t kRows = 8;
   std::unique_lock<std::mutex> own(scratch_mutex_, std::try_to_lock);
@@ -299,24 +300,6 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       for (int v = ty * out.tiles->size; v < std::min(H, (ty + 1) * out.tiles->size); ++v) due_rows.push_back(static_cast<size_t>(v));
     }
   const size_t rows = out.tiles ? due_rows.size() : static_cast<size_t>(H);
-  // Tiles' rays: the x of pixels [u, u + n) of row v, all in tile (u / size, v / size), and
-  // its y and z `block` further on.
-  const float* const tile_ray_table = out.tiles ? tile_rays(out.tiles->size) : nullptr;
-  const int tile = out.tiles ? out.tiles->size : 0;
-  const size_t block = static_cast<size_t>(tile) * tile;
-  const auto tile_ray_x = [&](size_t v, int u) {
-    return tile_ray_table +
-           (v / tile * out.tiles->cols + static_cast<size_t>(u / tile)) * 3 * block +
-           v % tile * tile + static_cast<size_t>(u % tile);
-  };
-  // Calls f(u0, u1, x) for the pieces of pixels [b, e) of row v in one tile each.
-  const auto for_tile_pieces = [&](size_t v, int b, int e, const auto& f) {
-    for (int u = b; u < e;) {
-      const int u1 = std::min(e, (u / tile + 1) * tile);
-      f(u, u1, tile_ray_x(v, u));
-      u = u1;
-    }
-  };
   // A render of a few tiles is cast on this thread: handing it to the pool costs more.
   const size_t chunk = out.tiles && out.tiles->count() <= 4 ? std::max<size_t>(rows, 1) : kRows;
   const auto row_at = [&](size_t i) { return out.tiles ? due_rows[i] : i; };
@@ -333,55 +316,86 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     DueSpans(*out.tiles, static_cast<int>(v), W, &s.next_spans);
     for (const auto& [b, e] : s.next_spans) fetch(v, b, e);
   };
-  ParallelForChunks(rows, chunk, [&](size_t r0, size_t r1) {
-    RowScratch& scratch = ThreadRowScratch(0);
-    RowCast& row = scratch.row;
-    ShadeBuffers& buffers = scratch.buffers;
-    std::vector<RenderSample>& line = scratch.samples;
-    std::vector<std::pair<int, int>>& spans = scratch.spans;
-    // The rays and targets of the row ahead.
-    const auto fetch = [&](size_t v, int b, int e) {
-      for_tile_pieces(v, b, e, [&](int u0, int u1, const float* x) {
-        for (int a = 0; a < 3; ++a) PrefetchPixels(x + a * block, 0, u1 - u0);
-      });
-      PrefetchPixels(id_row(v), b, e, true);
-      if (out.luminance) PrefetchPixels(out.luminance->ptr<float>(static_cast<int>(v)), b, e, true);
-    };
-    for (size_t i = r0; i < r1; ++i) {
-      const size_t v = row_at(i);
-      if (out.tiles) {
-        due_spans_ahead(scratch, i, r0, r1, fetch);
-        if (spans.empty()) continue;
-        size_t n = 0;
-        for (const auto& [b, e] : spans) n += static_cast<size_t>(e - b);
-        row.resize(n);
-        n = 0;
-        for (const auto& [b, e] : spans)
-          for_tile_pieces(v, b, e, [&](int u0, int u1, const float* x) {
-            row.set_rays_at(n, x, x + block, x + 2 * block, static_cast<size_t>(u1 - u0));
-            n += static_cast<size_t>(u1 - u0);
-          });
-      } else {
-        spans.assign(1, {0, W});
-        row.set_rays(&ray_x_[v * W], &ray_y_[v * W], &ray_z_[v * W], static_cast<size_t>(W));
-      }
-      line.resize(row.size());
-      shade_row(row, buffers, line.data());
-      const auto target = row_targets(static_cast<int>(v));
-      int16_t* id = id_row(v);
-      const RenderSample* sample = line.data();
-      uint8_t* outline = out.silhouette ? out.silhouette->ptr<uint8_t>(static_cast<int>(v)) : nullptr;
-      for (const auto& [b, e] : spans) {
-        if (outline) std::fill(outline + b, outline + e, uint8_t{0});
-        for (int u = b; u < e; ++u, ++sample) {
-          if (target.rgb) target.rgb[u] = sample->color;
-          if (target.luminance) target.luminance[u] = luminance_of(sample->color);
-          if (target.depth) target.depth[u] = sample->depth;
-          id[u] = sample->id;
-        }
-      }
+  // Samples to the targets: pixels [b, e) of row v.
+  const auto write_samples = [&](size_t v, int b, int e, const RenderSample* sample) {
+    const auto target = row_targets(static_cast<int>(v));
+    int16_t* id = id_row(v);
+    if (out.silhouette) {
+      uint8_t* outline = out.silhouette->ptr<uint8_t>(static_cast<int>(v));
+      std::fill(outline + b, outline + e, uint8_t{0});
     }
-  });
+    for (int u = b; u < e; ++u, ++sample) {
+      if (target.rgb) target.rgb[u] = sample->color;
+      if (target.luminance) target.luminance[u] = luminance_of(sample->color);
+      if (target.depth) target.depth[u] = sample->depth;
+      id[u] = sample->id;
+    }
+  };
+  if (out.tiles) {
+    // With tiles, tile by tile: a tile's rays are cast together, read where they lie in
+    // the tile-major table (a whole tile) or gathered row by row (a tile cut short at the
+    // image's edge). Each ray's result does not depend on the others cast with it.
+    const int S = out.tiles->size;
+    const size_t block = static_cast<size_t>(S) * S;
+    const float* const table = tile_rays(S);
+    std::vector<size_t> due_tiles;
+    for (size_t k = 0; k < out.tiles->tiles(); ++k)
+      if (out.tiles->due[k]) due_tiles.push_back(k);
+    const auto rect_of = [&](size_t k) {
+      const int x0 = static_cast<int>(k % static_cast<size_t>(out.tiles->cols)) * S;
+      const int y0 = static_cast<int>(k / static_cast<size_t>(out.tiles->cols)) * S;
+      return std::array<int, 4>{x0, y0, std::min(W, x0 + S), std::min(H, y0 + S)};
+    };
+    // The next tile's rays and targets, asked for while a tile is cast.
+    const auto fetch = [&](size_t k) {
+      const auto [x0, y0, x1, y1] = rect_of(k);
+      PrefetchBytes(table + k * 3 * block, 3 * block * sizeof(float));
+      for (int y = y0; y < y1; ++y) {
+        PrefetchPixels(id_row(static_cast<size_t>(y)), x0, x1, true);
+        if (out.luminance) PrefetchPixels(out.luminance->ptr<float>(y), x0, x1, true);
+      }
+    };
+    const size_t tile_chunk = due_tiles.size() <= 4 ? std::max<size_t>(due_tiles.size(), 1) : 2;
+    ParallelForChunks(due_tiles.size(), tile_chunk, [&](size_t i0, size_t i1) {
+      RowScratch& scratch = ThreadRowScratch(0);
+      RowCast& row = scratch.row;
+      std::vector<RenderSample>& samples = scratch.samples;
+      for (size_t i = i0; i < i1; ++i) {
+        if (i + 1 < i1) fetch(due_tiles[i + 1]);
+        const size_t k = due_tiles[i];
+        const auto [x0, y0, x1, y1] = rect_of(k);
+        const int w = x1 - x0, h = y1 - y0;
+        const float* x = table + k * 3 * block;
+        if (w == S && h == S) {
+          row.set_rays(x, x + block, x + 2 * block, block);
+        } else {
+          row.resize(static_cast<size_t>(w) * h);
+          for (int y = 0; y < h; ++y) {
+            const size_t at = static_cast<size_t>(y) * S;
+            row.set_rays_at(static_cast<size_t>(y) * w, x + at, x + block + at, x + 2 * block + at,
+                            static_cast<size_t>(w));
+          }
+        }
+        samples.resize(row.size());
+        shade_row(row, scratch.buffers, samples.data());
+        for (int y = 0; y < h; ++y)
+          write_samples(static_cast<size_t>(y0 + y), x0, x1,
+                        samples.data() + static_cast<size_t>(y) * w);
+      }
+    });
+  } else {
+    ParallelForChunks(static_cast<size_t>(H), kRows, [&](size_t r0, size_t r1) {
+      RowScratch& scratch = ThreadRowScratch(0);
+      RowCast& row = scratch.row;
+      std::vector<RenderSample>& samples = scratch.samples;
+      for (size_t v = r0; v < r1; ++v) {
+        row.set_rays(&ray_x_[v * W], &ray_y_[v * W], &ray_z_[v * W], static_cast<size_t>(W));
+        samples.resize(row.size());
+        shade_row(row, scratch.buffers, samples.data());
+        write_samples(v, 0, W, samples.data());
+      }
+    });
+  }
 
   // Pass 2: pixels on a silhouette (a neighbour sees another object) average 4
   // sub-pixel rays, as a real pixel integrates light over its area; this keeps

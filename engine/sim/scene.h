@@ -74,9 +74,9 @@ class Renderer {
   std::vector<float> ray_x_, ray_y_, ray_z_;
   float pixel_angle_ = 0;              // radians per pixel near the centre
   // The same rays tile by tile, for renders of some tiles: each tile's x, y and z as
-  // size x size blocks, one after the other (partial tiles padded). A tile's rows then
-  // follow one another in a few pages, where in the row-major arrays each of its rows
-  // lies in another page, and the tiled renders waited on those loads.
+  // size x size blocks, one after the other (partial tiles padded), so that a tile is
+  // cast as one run of rays read in place, not 16 pieces of rows gathered from as many
+  // pages of the row-major arrays.
   const float* tile_rays(int size) const;
   mutable std::mutex tile_rays_mutex_;
   mutable int tile_rays_size_ = 0;
