@@ -359,6 +359,12 @@ void CastRowBaseline(const Scene& scene, const PosedScene& ps, size_t n, RowCast
 __attribute__((target("avx2"))) void CastRowAvx2(const Scene& scene, const PosedScene& ps, size_t n, RowCast* row) {
   CastRowRays(scene, ps, n, row);
 }
+// Eight doubles a step. The file is compiled with -ffp-contract=off: AVX-512 has fused
+// multiply-adds, and a * b + c must round twice, as in the other builds.
+SACCADE_AVX512_TARGET void CastRowAvx512(const Scene& scene, const PosedScene& ps, size_t n,
+                                         RowCast* row) {
+  CastRowRays(scene, ps, n, row);
+}
 #endif
 
 }  // namespace
@@ -382,7 +388,8 @@ void RowCast::set_rays_at(size_t offset, const float* x, const float* y, const f
 }
 
 void CastRow(const Scene& scene, const PosedScene& ps, RowCast* row) {
-  static const CastRowFn body = SACCADE_AVX2_OR(CastRowAvx2, CastRowBaseline);
+  static const CastRowFn body =
+      SACCADE_AVX512_OR(CastRowAvx512, SACCADE_AVX2_OR(CastRowAvx2, CastRowBaseline));
   body(scene, ps, row->size(), row);
 }
 
