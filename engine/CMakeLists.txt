@@ -168,7 +168,7 @@ set_source_files_properties(detect/obstacle.cpp PROPERTIES COMPILE_OPTIONS -fno-
 # which change no value.
 set_source_files_properties(sim/sensor_noise.cpp PROPERTIES COMPILE_OPTIONS
   "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
-# The ray caster's AVX-512 build has fused multiply-adds, which C++ mode would contract
-# a * b + c into: each build must round as the scalar intersections do.
-set_source_files_properties(sim/ray_cast.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The ray caster's and the textures' AVX-512 builds have fused multiply-adds, which C++
+# mode would contract a * b + c into: each build must round as the scalar code does.
+set_source_files_properties(sim/ray_cast.cpp sim/texture.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(saccade_engine PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -306,6 +306,124 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
   NoiseManyBody(lattice, scale, u + k, v + k, fp + k, n - k, out + k);
 }
 
+// GCC 12's AVX-512 conversions start from an undefined vector, which -Wmaybe-uninitialized
+// takes for a read of one.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// NoiseManyAvx2's operations sixteen points at a time with 512-bit vectors (full width
+// on recent cores), masks for selects; the last points go to the AVX2 build. The file is
+// compiled with -ffp-contract=off, so a * b + c rounds twice here too.
+SACCADE_AVX512_TARGET inline __m512 Load16(const double* p) {
+  return _mm512_insertf32x8(_mm512_castps256_ps512(_mm512_cvtpd_ps(_mm512_loadu_pd(p))),
+                            _mm512_cvtpd_ps(_mm512_loadu_pd(p + 8)), 1);
+}
+
+// Cells8 for sixteen coordinates.
+SACCADE_AVX512_TARGET inline void Cells16(__m512d lo, __m512d hi, __m512i* cell, __m512* offset) {
+  const __m512d flo = _mm512_roundscale_pd(lo, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+  const __m512d fhi = _mm512_roundscale_pd(hi, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+  *cell = _mm512_and_si512(_mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(flo)),
+                                              _mm512_cvttpd_epi32(fhi), 1),
+                           _mm512_set1_epi32(1023));
+  *offset = _mm512_insertf32x8(_mm512_castps256_ps512(_mm512_cvtpd_ps(_mm512_sub_pd(lo, flo))),
+                               _mm512_cvtpd_ps(_mm512_sub_pd(hi, fhi)), 1);
+}
+
+SACCADE_AVX512_TARGET inline __m512 ValueNoise16(const float* lattice, __m512d xlo, __m512d xhi,
+                                                 __m512d ylo, __m512d yhi) {
+  __m512i i, j;
+  __m512 tx, ty;
+  Cells16(xlo, xhi, &i, &tx);
+  Cells16(ylo, yhi, &j, &ty);
+  __m512 l00, l10, l01, l11;
+  const __m512i ij = _mm512_or_si512(i, _mm512_slli_epi32(j, 10));
+  const __mmask16 is_first =
+      _mm512_cmpeq_epi32_mask(ij, _mm512_permutexvar_epi32(_mm512_setzero_si512(), ij));
+  const __mmask16 is_last =
+      _mm512_cmpeq_epi32_mask(ij, _mm512_permutexvar_epi32(_mm512_set1_epi32(15), ij));
+  if (static_cast<__mmask16>(is_first | is_last) == 0xffff) {
+    const __m128i i3 = _mm512_extracti32x4_epi32(i, 3), j3 = _mm512_extracti32x4_epi32(j, 3);
+    const CellCorners c0(lattice, _mm512_cvtsi512_si32(i), _mm512_cvtsi512_si32(j));
+    const CellCorners c15(lattice, _mm_extract_epi32(i3, 3), _mm_extract_epi32(j3, 3));
+    l00 = _mm512_mask_blend_ps(is_first, _mm512_set1_ps(c15.l00), _mm512_set1_ps(c0.l00));
+    l10 = _mm512_mask_blend_ps(is_first, _mm512_set1_ps(c15.l10), _mm512_set1_ps(c0.l10));
+    l01 = _mm512_mask_blend_ps(is_first, _mm512_set1_ps(c15.l01), _mm512_set1_ps(c0.l01));
+    l11 = _mm512_mask_blend_ps(is_first, _mm512_set1_ps(c15.l11), _mm512_set1_ps(c0.l11));
+  } else {
+    const __m512i mask = _mm512_set1_epi32(1023);
+    const __m512i a0 = _mm512_and_si512(_mm512_mullo_epi32(i, _mm512_set1_epi32(kHashA)), mask);
+    const __m512i a1 = _mm512_and_si512(_mm512_add_epi32(a0, _mm512_set1_epi32(kHashA)), mask);
+    const __m512i b0 = _mm512_and_si512(_mm512_mullo_epi32(j, _mm512_set1_epi32(kHashB)), mask);
+    const __m512i b1 = _mm512_and_si512(_mm512_add_epi32(b0, _mm512_set1_epi32(kHashB)), mask);
+    l00 = _mm512_i32gather_ps(_mm512_xor_si512(a0, b0), lattice, 4);
+    l10 = _mm512_i32gather_ps(_mm512_xor_si512(a1, b0), lattice, 4);
+    l01 = _mm512_i32gather_ps(_mm512_xor_si512(a0, b1), lattice, 4);
+    l11 = _mm512_i32gather_ps(_mm512_xor_si512(a1, b1), lattice, 4);
+  }
+  const __m512 three = _mm512_set1_ps(3.0f), two = _mm512_set1_ps(2.0f);
+  tx = _mm512_mul_ps(_mm512_mul_ps(tx, tx), _mm512_sub_ps(three, _mm512_mul_ps(two, tx)));
+  ty = _mm512_mul_ps(_mm512_mul_ps(ty, ty), _mm512_sub_ps(three, _mm512_mul_ps(two, ty)));
+  const __m512 a = _mm512_add_ps(l00, _mm512_mul_ps(_mm512_sub_ps(l10, l00), tx));
+  const __m512 b = _mm512_add_ps(l01, _mm512_mul_ps(_mm512_sub_ps(l11, l01), tx));
+  return _mm512_add_ps(a, _mm512_mul_ps(_mm512_sub_ps(b, a), ty));
+}
+
+// The octave sum at the sixteen points u[0, 16), v, fp, to out[0, 16).
+SACCADE_AVX512_TARGET inline void NoiseBlock16(const float* lattice, __m512d inv, float sc,
+                                               const double* u, const double* v, const double* fp,
+                                               double* out) {
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+  const __m512 fp2 = _mm512_mul_ps(_mm512_set1_ps(2.0f), Load16(fp));
+  const __m512 den = _mm512_add_ps(fp2, _mm512_set1_ps(1e-12f));
+  const __m512d su_lo = _mm512_mul_pd(_mm512_loadu_pd(u), inv),
+                su_hi = _mm512_mul_pd(_mm512_loadu_pd(u + 8), inv);
+  const __m512d sv_lo = _mm512_mul_pd(_mm512_loadu_pd(v), inv),
+                sv_hi = _mm512_mul_pd(_mm512_loadu_pd(v + 8), inv);
+  __m512 sum = zero, norm = zero;
+  __mmask16 on = 0xffff;
+  float amp = 1, s = sc;
+  double pow2 = 1;
+  for (int o = 0; o < 3; ++o) {
+    const __m512 f = _mm512_div_ps(_mm512_sub_ps(_mm512_set1_ps(s), fp2), den);
+    // f < 0 ? 0 : (1 < f ? 1 : f)
+    const __m512 upper = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(one, f, _CMP_LT_OQ), f, one);
+    const __m512 fade = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(f, zero, _CMP_LT_OQ), upper, zero);
+    on &= _mm512_cmp_ps_mask(fade, zero, _CMP_NLE_UQ);  // !(fade <= 0)
+    if (!on) break;                                     // no point uses this octave or a finer one
+    const __m512d p4 = _mm512_set1_pd(pow2), ox = _mm512_set1_pd(17.3 * o),
+                  oy = _mm512_set1_pd(9.1 * o);
+    const __m512 val = ValueNoise16(lattice, _mm512_add_pd(_mm512_mul_pd(su_lo, p4), ox),
+                                    _mm512_add_pd(_mm512_mul_pd(su_hi, p4), ox),
+                                    _mm512_sub_pd(_mm512_mul_pd(sv_lo, p4), oy),
+                                    _mm512_sub_pd(_mm512_mul_pd(sv_hi, p4), oy));
+    sum = _mm512_mask_add_ps(sum, on, sum,
+                             _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(amp), fade), val));
+    const __m512 weight =
+        o == 0 ? one : _mm512_min_ps(_mm512_mul_ps(_mm512_set1_ps(4.0f), fade), one);
+    norm = _mm512_mask_add_ps(norm, on, norm, _mm512_mul_ps(_mm512_set1_ps(amp), weight));
+    amp *= 0.55f;
+    s *= 0.5f;
+    pow2 *= 2.0;
+  }
+  const __mmask16 positive = _mm512_cmp_ps_mask(norm, zero, _CMP_GT_OQ);
+  const __m512 mean = _mm512_maskz_div_ps(positive, sum, _mm512_mask_blend_ps(positive, one, norm));
+  _mm512_storeu_pd(out, _mm512_cvtps_pd(_mm512_castps512_ps256(mean)));
+  _mm512_storeu_pd(out + 8, _mm512_cvtps_pd(_mm512_extractf32x8_ps(mean, 1)));
+}
+
+SACCADE_AVX512_TARGET void NoiseManyAvx512(const float* lattice, double scale, const double* u,
+                                           const double* v, const double* fp, size_t n,
+                                           double* out) {
+  const __m512d inv = _mm512_set1_pd(1.0 / scale);
+  const float sc = static_cast<float>(scale);
+  size_t k = 0;
+  for (; k + 16 <= n; k += 16) NoiseBlock16(lattice, inv, sc, u + k, v + k, fp + k, out + k);
+  // The last points (runs are short: a silhouette's sub-pixel rays are often one to four
+  // points of a texture) in the AVX2 build, eight at a time and then one by one.
+  NoiseManyAvx2(lattice, scale, u + k, v + k, fp + k, n - k, out + k);
+}
+#pragma GCC diagnostic pop
+
 // FilteredStep(x, a, b, w) for four points, with its comparisons as selects.
 SACCADE_AVX2 __m256d FilteredStep4(__m256d x, __m256d va, __m256d vb, __m256d w) {
   // w / 2 as w * 0.5: halving rounds the same either way.
@@ -445,7 +563,8 @@ class NoiseTex final : public Texture {
     return Shade(n);
   }
   void at_many(const double* u, const double* v, const double* fp, size_t n, double, Rgb* out) const override {
-    static const NoiseManyFn many = SACCADE_AVX2_OR(NoiseManyAvx2, NoiseManyBaseline);
+    static const NoiseManyFn many =
+        SACCADE_AVX512_OR(NoiseManyAvx512, SACCADE_AVX2_OR(NoiseManyAvx2, NoiseManyBaseline));
     double noise[kBlock];
     ForBlocks(n, [&](size_t k0, size_t nb) {
       many(lattice_, scale_, u + k0, v + k0, fp + k0, nb, noise);
