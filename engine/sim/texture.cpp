@@ -418,9 +418,20 @@ SACCADE_AVX512_TARGET void NoiseManyAvx512(const float* lattice, double scale, c
   const float sc = static_cast<float>(scale);
   size_t k = 0;
   for (; k + 16 <= n; k += 16) NoiseBlock16(lattice, inv, sc, u + k, v + k, fp + k, out + k);
-  // The last points (runs are short: a silhouette's sub-pixel rays are often one to four
-  // points of a texture) in the AVX2 build, eight at a time and then one by one.
-  NoiseManyAvx2(lattice, scale, u + k, v + k, fp + k, n - k, out + k);
+  // Runs are often short (a silhouette's sub-pixel rays, a tile's row of a texture): the
+  // last points, padded with copies of the last one, make one more block (each point's
+  // value depends on it alone), but for one or two, which cost less one by one.
+  if (n - k <= 2) {
+    NoiseManyBody(lattice, scale, u + k, v + k, fp + k, n - k, out + k);
+    return;
+  }
+  double pu[16], pv[16], pf[16], po[16];
+  for (size_t j = 0; j < 16; ++j) {
+    const size_t from = std::min(k + j, n - 1);
+    pu[j] = u[from], pv[j] = v[from], pf[j] = fp[from];
+  }
+  NoiseBlock16(lattice, inv, sc, pu, pv, pf, po);
+  std::copy(po, po + (n - k), out + k);
 }
 #pragma GCC diagnostic pop
 
