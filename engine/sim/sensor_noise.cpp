@@ -186,6 +186,94 @@ __attribute__((target("avx2"))) void DrawNormalAvx2(NoiseKey key, float sigma, f
   }
   DrawNormalFrom(key, sigma, static_cast<uint32_t>(i / 2), out + i, n - i);
 }
+
+// GCC 12's AVX-512 conversions start from an undefined vector, which -Wmaybe-uninitialized
+// takes for a read of one.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+SACCADE_AVX512_TARGET inline __m512 Splat16(float v) { return _mm512_set1_ps(v); }
+
+SACCADE_AVX512_TARGET inline __m512i Mix16(__m512i h) {
+  h = _mm512_xor_si512(h, _mm512_srli_epi32(h, 16));
+  h = _mm512_mullo_epi32(h, _mm512_set1_epi32(static_cast<int32_t>(0x85ebca6bu)));
+  h = _mm512_xor_si512(h, _mm512_srli_epi32(h, 13));
+  h = _mm512_mullo_epi32(h, _mm512_set1_epi32(static_cast<int32_t>(0xc2b2ae35u)));
+  return _mm512_xor_si512(h, _mm512_srli_epi32(h, 16));
+}
+
+// DrawNormalAvx2 for sixteen pairs at a time, with masks for its selects (an image row's
+// values are a multiple of 32 where its width is of 32 / 3; the rest one pair at a time).
+SACCADE_AVX512_TARGET void DrawNormalAvx512(NoiseKey key, float sigma, float* out, size_t n) {
+  const __m512i ka = _mm512_set1_epi32(static_cast<int32_t>(key.a)),
+                kb = _mm512_set1_epi32(static_cast<int32_t>(key.b));
+  const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512 one = _mm512_set1_ps(1.0f), sig = _mm512_set1_ps(sigma), zero = _mm512_setzero_ps();
+  const __m512i sign = _mm512_set1_epi32(static_cast<int32_t>(0x80000000u));
+  const __m512i weyl = _mm512_set1_epi32(static_cast<int32_t>(kWeyl));
+  // Where the 32 values' pairs go: value 2j and 2j + 1 from lane j of z0 and z1.
+  const __m512i even = _mm512_setr_epi32(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+  const __m512i odd =
+      _mm512_setr_epi32(8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    const __m512i j = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int32_t>(i / 2)), lanes);
+    const __m512i i1 = _mm512_add_epi32(j, j), i2 = _mm512_add_epi32(i1, _mm512_set1_epi32(1));
+    const __m512i h1 =
+        Mix16(_mm512_xor_si512(Mix16(_mm512_add_epi32(ka, _mm512_mullo_epi32(i1, weyl))), kb));
+    const __m512i h2 =
+        Mix16(_mm512_xor_si512(Mix16(_mm512_add_epi32(ka, _mm512_mullo_epi32(i2, weyl))), kb));
+    const __m512 u = _mm512_mul_ps(
+        _mm512_cvtepi32_ps(_mm512_add_epi32(_mm512_srli_epi32(h1, 8), _mm512_set1_epi32(1))),
+        Splat16(0x1p-24f));
+    const __m512i ub = _mm512_castps_si512(u);
+    __m512i e = _mm512_sub_epi32(_mm512_srli_epi32(ub, 23), _mm512_set1_epi32(127));
+    __m512 m = _mm512_castsi512_ps(_mm512_or_si512(
+        _mm512_and_si512(ub, _mm512_set1_epi32(0x007fffff)), _mm512_set1_epi32(0x3f800000)));
+    const __mmask16 big = _mm512_cmp_ps_mask(m, Splat16(kSqrt2), _CMP_GT_OQ);
+    m = _mm512_mask_mul_ps(m, big, m, Splat16(0.5f));
+    e = _mm512_mask_add_epi32(e, big, e, _mm512_set1_epi32(1));
+    const __m512 sm = _mm512_div_ps(_mm512_sub_ps(m, one), _mm512_add_ps(m, one)),
+                 s2 = _mm512_mul_ps(sm, sm);
+    __m512 at = _mm512_add_ps(_mm512_mul_ps(Splat16(kAtanh[4]), s2), Splat16(kAtanh[3]));
+    at = _mm512_add_ps(_mm512_mul_ps(at, s2), Splat16(kAtanh[2]));
+    at = _mm512_add_ps(_mm512_mul_ps(at, s2), Splat16(kAtanh[1]));
+    at = _mm512_add_ps(_mm512_mul_ps(at, s2), Splat16(kAtanh[0]));
+    const __m512 ln_u =
+        _mm512_add_ps(_mm512_mul_ps(_mm512_cvtepi32_ps(e), Splat16(kLn2f)), _mm512_mul_ps(at, sm));
+    const __m512 r = _mm512_sqrt_ps(_mm512_mul_ps(Splat16(-2.0f), ln_u));
+    const __m512 phi =
+        _mm512_mul_ps(_mm512_sub_ps(_mm512_cvtepi32_ps(_mm512_and_si512(
+                                        _mm512_srli_epi32(h2, 7), _mm512_set1_epi32(0x007fffff))),
+                                    Splat16(kPhiCentre)),
+                      Splat16(kPhiScale));
+    const __m512 p2 = _mm512_mul_ps(phi, phi);
+    __m512 sn = _mm512_add_ps(_mm512_mul_ps(Splat16(kSin[3]), p2), Splat16(kSin[2]));
+    sn = _mm512_add_ps(_mm512_mul_ps(sn, p2), Splat16(kSin[1]));
+    sn = _mm512_mul_ps(_mm512_add_ps(_mm512_mul_ps(sn, p2), Splat16(kSin[0])), phi);
+    __m512 cs = _mm512_add_ps(_mm512_mul_ps(Splat16(kCos[4]), p2), Splat16(kCos[3]));
+    cs = _mm512_add_ps(_mm512_mul_ps(cs, p2), Splat16(kCos[2]));
+    cs = _mm512_add_ps(_mm512_mul_ps(cs, p2), Splat16(kCos[1]));
+    cs = _mm512_add_ps(_mm512_mul_ps(cs, p2), Splat16(kCos[0]));
+    const __m512i q = _mm512_srli_epi32(h2, 30);
+    const __mmask16 q_odd = _mm512_test_epi32_mask(q, _mm512_set1_epi32(1));
+    const __m512 x = _mm512_mask_blend_ps(q_odd, cs, sn), y = _mm512_mask_blend_ps(q_odd, sn, cs);
+    // Negation flips the sign bit, as the scalar code's unary minus does.
+    const __mmask16 flip_x =
+        _mm512_test_epi32_mask(_mm512_xor_si512(q, _mm512_srli_epi32(q, 1)), _mm512_set1_epi32(1));
+    const __mmask16 flip_y = _mm512_cmpgt_epi32_mask(q, _mm512_set1_epi32(1));
+    const __m512 nx = _mm512_castsi512_ps(_mm512_maskz_mov_epi32(flip_x, sign));
+    const __m512 ny = _mm512_castsi512_ps(_mm512_maskz_mov_epi32(flip_y, sign));
+    const __m512 z0 =
+        _mm512_add_ps(_mm512_mul_ps(_mm512_mul_ps(r, _mm512_xor_ps(x, nx)), sig), zero);
+    const __m512 z1 =
+        _mm512_add_ps(_mm512_mul_ps(_mm512_mul_ps(r, _mm512_xor_ps(y, ny)), sig), zero);
+    _mm512_storeu_ps(out + i, _mm512_permutex2var_ps(z0, even, z1));
+    _mm512_storeu_ps(out + i + 16, _mm512_permutex2var_ps(z0, odd, z1));
+  }
+  DrawNormalFrom(key, sigma, static_cast<uint32_t>(i / 2), out + i, n - i);
+}
+#pragma GCC diagnostic pop
 #endif
 
 // The exact value, as the frame was first defined.
@@ -268,6 +356,79 @@ __attribute__((target("avx2,fma"))) void EncodeAvx2(const float* linear, const f
   EncodeBaseline(linear + i, noise + i, out + i, n - i);
 }
 
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// PowGammaAvx2 on sixteen values: the same fused operations in the same order.
+SACCADE_AVX512_TARGET inline __m512 PowGammaAvx512(__m512 a) {
+  const __m512i bits = _mm512_castps_si512(a);
+  __m512i e = _mm512_sub_epi32(_mm512_srli_epi32(bits, 23), _mm512_set1_epi32(127));
+  __m512 m = _mm512_castsi512_ps(_mm512_or_si512(
+      _mm512_and_si512(bits, _mm512_set1_epi32(0x007fffff)), _mm512_set1_epi32(0x3f800000)));
+  const __mmask16 big = _mm512_cmp_ps_mask(m, _mm512_set1_ps(1.41421356f), _CMP_GT_OQ);
+  m = _mm512_mask_mul_ps(m, big, m, _mm512_set1_ps(0.5f));
+  e = _mm512_mask_add_epi32(e, big, e, _mm512_set1_epi32(1));
+  const __m512 s =
+      _mm512_div_ps(_mm512_sub_ps(m, _mm512_set1_ps(1.0f)), _mm512_add_ps(m, _mm512_set1_ps(1.0f)));
+  const __m512 s2 = _mm512_mul_ps(s, s);
+  constexpr float k2Ln2 = 2.8853900817779268f;  // 2 / ln 2
+  __m512 poly = _mm512_set1_ps(k2Ln2 / 9.0f);
+  poly = _mm512_fmadd_ps(poly, s2, _mm512_set1_ps(k2Ln2 / 7.0f));
+  poly = _mm512_fmadd_ps(poly, s2, _mm512_set1_ps(k2Ln2 / 5.0f));
+  poly = _mm512_fmadd_ps(poly, s2, _mm512_set1_ps(k2Ln2 / 3.0f));
+  poly = _mm512_fmadd_ps(poly, s2, _mm512_set1_ps(k2Ln2));
+  const __m512 log2m = _mm512_mul_ps(poly, s);
+  const __m512 gamma = _mm512_set1_ps(1.0f / 2.2f);
+  const __m512 y = _mm512_fmadd_ps(gamma, log2m, _mm512_mul_ps(gamma, _mm512_cvtepi32_ps(e)));
+  const __m512 k = _mm512_roundscale_ps(y, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const __m512 f = _mm512_sub_ps(y, k);
+  constexpr double kLn2 = 0.69314718055994531;
+  __m512 ex =
+      _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 * kLn2 * kLn2 * kLn2 / 5040.0));
+  ex = _mm512_fmadd_ps(
+      ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 * kLn2 * kLn2 / 720.0)));
+  ex = _mm512_fmadd_ps(
+      ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 * kLn2 / 120.0)));
+  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 / 24.0)));
+  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 / 6.0)));
+  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 / 2.0)));
+  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(static_cast<float>(kLn2)));
+  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(1.0f));
+  const __m512i scale =
+      _mm512_slli_epi32(_mm512_add_epi32(_mm512_cvtps_epi32(k), _mm512_set1_epi32(127)), 23);
+  return _mm512_mul_ps(ex, _mm512_castsi512_ps(scale));
+}
+
+// EncodeAvx2 on sixteen values a step; the last ones go to the AVX2 build.
+SACCADE_AVX512_TARGET void EncodeAvx512(const float* linear, const float* noise, uint8_t* out,
+                                        size_t n) {
+  const __m512 tiny = _mm512_set1_ps(0x1p-40f), one = _mm512_set1_ps(1.0f),
+               zero = _mm512_setzero_ps();
+  const __m512 c255 = _mm512_set1_ps(255.0f), limit = _mm512_set1_ps(0.5f - kBoundaryMargin);
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m512 a = _mm512_loadu_ps(linear + i);
+    const __mmask16 is_zero = _mm512_cmp_ps_mask(a, zero, _CMP_LE_OQ);
+    const __mmask16 in_range = _mm512_cmp_ps_mask(a, tiny, _CMP_GE_OQ);  // false for NaN
+    // min then max as the AVX2 build takes them (a NaN becomes 1; it is computed exactly below).
+    const __m512 p =
+        _mm512_maskz_mov_ps(static_cast<__mmask16>(~is_zero),
+                            PowGammaAvx512(_mm512_max_ps(_mm512_min_ps(a, one), tiny)));
+    const __m512 v = _mm512_fmadd_ps(c255, p, _mm512_loadu_ps(noise + i));
+    const __m512 r = _mm512_roundscale_ps(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    const __mmask16 far = _mm512_cmp_ps_mask(_mm512_abs_ps(_mm512_sub_ps(v, r)), limit, _CMP_LT_OQ);
+    const __mmask16 ok = far & (is_zero | in_range);
+    // Rounded to nearest, then saturated to 0..255 as packs and packus do.
+    const __m512i q = _mm512_cvtps_epi32(v);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i),
+                     _mm512_cvtusepi32_epi8(_mm512_max_epi32(q, _mm512_setzero_si512())));
+    if (ok != 0xffff)
+      for (int l = 0; l < 16; ++l)
+        if (!(ok >> l & 1)) out[i + l] = EncodeExact(linear[i + l], noise[i + l]);
+  }
+  EncodeAvx2(linear + i, noise + i, out + i, n - i);
+}
+#pragma GCC diagnostic pop
+
 __attribute__((target("avx2,fma"))) void GammaPowerAvx2(const float* a, float* p, size_t n) {
   size_t i = 0;
   for (; i + 8 <= n; i += 8) _mm256_storeu_ps(p + i, PowGammaAvx2(_mm256_loadu_ps(a + i)));
@@ -289,7 +450,8 @@ NoiseKey RowNoiseKey(unsigned seed, unsigned frame, unsigned row) {
 
 void DrawNormal(NoiseKey key, float sigma, float* out, size_t n) {
   using DrawFn = void (*)(NoiseKey, float, float*, size_t);
-  static const DrawFn draw = SACCADE_AVX2_OR(DrawNormalAvx2, detail::DrawNormalScalar);
+  static const DrawFn draw = SACCADE_AVX512_OR(
+      DrawNormalAvx512, SACCADE_AVX2_OR(DrawNormalAvx2, detail::DrawNormalScalar));
   draw(key, sigma, out, n);
 }
 
@@ -311,7 +473,8 @@ void MeanOfSubframes(cv::Mat* sum, const cv::Mat& last, int n) {
 
 cv::Mat EncodeRgbFrame(const cv::Mat& linear_rgb, float sigma, unsigned seed, unsigned frame) {
   CV_Assert(linear_rgb.type() == CV_32FC3);
-  static const EncodeFn encode = SACCADE_AVX2_FMA_OR(EncodeAvx2, EncodeBaseline);
+  static const EncodeFn encode =
+      SACCADE_AVX512_OR(EncodeAvx512, SACCADE_AVX2_FMA_OR(EncodeAvx2, EncodeBaseline));
   cv::Mat out(linear_rgb.rows, linear_rgb.cols, CV_8UC3);
   const size_t row_values = static_cast<size_t>(linear_rgb.cols) * 3;
   ParallelForChunks(static_cast<size_t>(linear_rgb.rows), 16, [&](size_t r0, size_t r1) {
