@@ -448,6 +448,55 @@ __attribute__((target("avx2"))) void PlaneRunAvx2(const PosedScene& ps, int obje
   }
   PlaneRunBaseline(ps, object, row, k, k1, pixel_angle, u, v, footprint, down);
 }
+
+// PlaneRunAvx2 eight rays at a time, masks for its selects; the last rays go to it.
+SACCADE_AVX512_TARGET void PlaneRunAvx512(const PosedScene& ps, int object, const RowCast& row,
+                                          size_t k0, size_t k1, double pixel_angle, double* u,
+                                          double* v, double* footprint, uint8_t* down) {
+  const Posed& p = ps.posed[object];
+  const PlaneNormals sides(p);
+  const Eigen::Matrix3d& m = p.body_from_world_r;
+  const __m512d m00 = _mm512_set1_pd(m(0, 0)), m01 = _mm512_set1_pd(m(0, 1)),
+                m02 = _mm512_set1_pd(m(0, 2));
+  const __m512d m10 = _mm512_set1_pd(m(1, 0)), m11 = _mm512_set1_pd(m(1, 1)),
+                m12 = _mm512_set1_pd(m(1, 2));
+  const __m512d m20 = _mm512_set1_pd(m(2, 0)), m21 = _mm512_set1_pd(m(2, 1)),
+                m22 = _mm512_set1_pd(m(2, 2));
+  const __m512d ox = _mm512_set1_pd(p.camera_in_body.x()),
+                oy = _mm512_set1_pd(p.camera_in_body.y());
+  const __m512d angle = _mm512_set1_pd(pixel_angle), floor_cos = _mm512_set1_pd(0.05),
+                zero = _mm512_setzero_pd();
+  size_t k = k0;
+  for (; k + 8 <= k1; k += 8) {
+    const __m512d wx = _mm512_loadu_pd(&row.wx[k]), wy = _mm512_loadu_pd(&row.wy[k]),
+                  wz = _mm512_loadu_pd(&row.wz[k]);
+    // Rotate's order: rows 0 and 1 left to right, row 2 right to left; no FMA.
+    const __m512d dx = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(m00, wx), _mm512_mul_pd(m01, wy)),
+                                     _mm512_mul_pd(m02, wz));
+    const __m512d dy = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(m10, wx), _mm512_mul_pd(m11, wy)),
+                                     _mm512_mul_pd(m12, wz));
+    const __m512d dz = _mm512_add_pd(_mm512_mul_pd(m20, wx),
+                                     _mm512_add_pd(_mm512_mul_pd(m21, wy), _mm512_mul_pd(m22, wz)));
+    const __m512d t = _mm512_loadu_pd(&row.t[k]);
+    _mm512_storeu_pd(u + k, _mm512_add_pd(ox, _mm512_mul_pd(t, dx)));
+    _mm512_storeu_pd(v + k, _mm512_add_pd(oy, _mm512_mul_pd(t, dy)));
+    const __mmask8 is_down = _mm512_cmp_pd_mask(dz, zero, _CMP_GT_OQ);
+    const __m512d nx =
+        _mm512_mask_blend_pd(is_down, _mm512_set1_pd(sides.up.x()), _mm512_set1_pd(sides.down.x()));
+    const __m512d ny =
+        _mm512_mask_blend_pd(is_down, _mm512_set1_pd(sides.up.y()), _mm512_set1_pd(sides.down.y()));
+    const __m512d nz =
+        _mm512_mask_blend_pd(is_down, _mm512_set1_pd(sides.up.z()), _mm512_set1_pd(sides.down.z()));
+    const __m512d dot = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(nx, wx), _mm512_mul_pd(ny, wy)),
+                                      _mm512_mul_pd(nz, wz));
+    const __m512d a = _mm512_abs_pd(dot);
+    const __m512d cos_view = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(floor_cos, a, _CMP_LT_OQ),
+                                                  floor_cos, a);  // std::max(0.05, a)
+    _mm512_storeu_pd(footprint + k, _mm512_div_pd(_mm512_mul_pd(t, angle), cos_view));
+    for (int j = 0; j < 8; ++j) down[k + j] = (is_down >> j) & 1;
+  }
+  PlaneRunAvx2(ps, object, row, k, k1, pixel_angle, u, v, footprint, down);
+}
 #endif
 
 using PlaneRunFn = void (*)(const PosedScene&, int, const RowCast&, size_t, size_t, double, double*, double*, double*,
@@ -457,7 +506,8 @@ using PlaneRunFn = void (*)(const PosedScene&, int, const RowCast&, size_t, size
 
 void PlaneRun(const PosedScene& ps, int object, const RowCast& row, size_t k0, size_t k1, double pixel_angle,
               double* u, double* v, double* footprint, uint8_t* down) {
-  static const PlaneRunFn run = SACCADE_AVX2_OR(PlaneRunAvx2, PlaneRunBaseline);
+  static const PlaneRunFn run =
+      SACCADE_AVX512_OR(PlaneRunAvx512, SACCADE_AVX2_OR(PlaneRunAvx2, PlaneRunBaseline));
   run(ps, object, row, k0, k1, pixel_angle, u, v, footprint, down);
 }
 

@@ -516,6 +516,112 @@ __attribute__((target("avx2"))) void CheckerManyAvx2(const double* u, const doub
   CheckerManyBaseline(u + k, v + k, fp + k, n - k, cell, out + k);
 }
 #undef SACCADE_AVX2
+
+// The masks and Checker kernels above, eight points at a time with AVX-512: the same
+// operations in the same order, with masks for the selects.
+#define SACCADE_AVX512 SACCADE_AVX512_TARGET inline
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // as above
+
+SACCADE_AVX512 __m512d Select8(__mmask8 mask, __m512d yes, __m512d no) {
+  return _mm512_mask_blend_pd(mask, no, yes);
+}
+
+SACCADE_AVX512 __m512d FilteredStep8(__m512d x, __m512d va, __m512d vb, __m512d w) {
+  const __m512d half = _mm512_mul_pd(w, _mm512_set1_pd(0.5));
+  const __m512d xm = _mm512_sub_pd(x, half), xp = _mm512_add_pd(x, half);
+  const __m512d lo = Select8(_mm512_cmp_pd_mask(va, xm, _CMP_LT_OQ), xm, va);  // std::max(a, xm)
+  const __m512d hi = Select8(_mm512_cmp_pd_mask(xp, vb, _CMP_LT_OQ), xp, vb);  // std::min(b, xp)
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const __m512d q = _mm512_div_pd(_mm512_sub_pd(hi, lo), w);
+  const __m512d clamped = Select8(_mm512_cmp_pd_mask(q, zero, _CMP_LT_OQ), zero,
+                                  Select8(_mm512_cmp_pd_mask(one, q, _CMP_LT_OQ), one, q));
+  const __mmask8 in = _mm512_cmp_pd_mask(x, va, _CMP_GE_OQ) & _mm512_cmp_pd_mask(x, vb, _CMP_LE_OQ);
+  const __m512d sharp = _mm512_maskz_mov_pd(in, one);
+  return Select8(_mm512_cmp_pd_mask(w, _mm512_set1_pd(1e-9), _CMP_LT_OQ), sharp, clamped);
+}
+
+SACCADE_AVX512_TARGET void RectMaskManyAvx512(const double* u, const double* v, const double* fp,
+                                              size_t n, const double* rect, double* out) {
+  const __m512d u0 = _mm512_set1_pd(rect[0]), v0 = _mm512_set1_pd(rect[1]);
+  const __m512d u1 = _mm512_set1_pd(rect[2]), v1 = _mm512_set1_pd(rect[3]);
+  size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const __m512d w = _mm512_loadu_pd(fp + k);
+    _mm512_storeu_pd(out + k, _mm512_mul_pd(FilteredStep8(_mm512_loadu_pd(u + k), u0, u1, w),
+                                            FilteredStep8(_mm512_loadu_pd(v + k), v0, v1, w)));
+  }
+  RectMaskManyAvx2(u + k, v + k, fp + k, n - k, rect, out + k);
+}
+
+SACCADE_AVX512 __m512d RoundHalfAway8(__m512d x) {
+  const __m512d r = _mm512_roundscale_pd(x, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+  const __mmask8 away =
+      _mm512_cmp_pd_mask(_mm512_abs_pd(_mm512_sub_pd(x, r)), _mm512_set1_pd(0.5), _CMP_GE_OQ);
+  const __m512d step = _mm512_castsi512_pd(
+      _mm512_or_si512(_mm512_castpd_si512(_mm512_set1_pd(1.0)),
+                      _mm512_and_si512(_mm512_castpd_si512(_mm512_set1_pd(-0.0)),
+                                       _mm512_castpd_si512(x))));  // copysign(1, x)
+  return Select8(away, _mm512_add_pd(r, step), r);
+}
+
+SACCADE_AVX512 __m512d Floor8(__m512d x) {
+  return _mm512_roundscale_pd(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+}
+
+SACCADE_AVX512_TARGET void MarkingMaskManyAvx512(const double* u, const double* v, const double* fp,
+                                                 size_t n, double lane, double* out) {
+  const __m512d vlane = _mm512_set1_pd(lane), half_width = _mm512_set1_pd(0.075),
+                nine = _mm512_set1_pd(9.0);
+  size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const __m512d x = _mm512_loadu_pd(u + k), y = _mm512_loadu_pd(v + k),
+                  w = _mm512_loadu_pd(fp + k);
+    const __m512d line = _mm512_mul_pd(RoundHalfAway8(_mm512_div_pd(x, vlane)), vlane);
+    const __m512d across =
+        FilteredStep8(x, _mm512_sub_pd(line, half_width), _mm512_add_pd(line, half_width), w);
+    const __m512d yy = _mm512_sub_pd(y, _mm512_mul_pd(nine, Floor8(_mm512_div_pd(y, nine))));
+    const __m512d along = FilteredStep8(yy, _mm512_setzero_pd(), _mm512_set1_pd(3.0), w);
+    _mm512_storeu_pd(out + k, _mm512_mul_pd(across, along));
+  }
+  MarkingMaskManyAvx2(u + k, v + k, fp + k, n - k, lane, out + k);
+}
+
+SACCADE_AVX512 __m512d SquareIntegral8(__m512d x) {
+  const __m512d periods = Floor8(_mm512_mul_pd(x, _mm512_set1_pd(0.5)));
+  const __m512d part = _mm512_sub_pd(x, _mm512_mul_pd(_mm512_set1_pd(2.0), periods));
+  const __m512d one = _mm512_set1_pd(1.0);
+  return _mm512_add_pd(periods, Select8(_mm512_cmp_pd_mask(part, one, _CMP_LT_OQ), part, one));
+}
+
+SACCADE_AVX512 __m512d FilteredSquare8(__m512d x, __m512d w) {
+  const __m512d one = _mm512_set1_pd(1.0), two = _mm512_set1_pd(2.0);
+  const __m512d y =
+      _mm512_sub_pd(x, _mm512_mul_pd(two, Floor8(_mm512_mul_pd(x, _mm512_set1_pd(0.5)))));
+  const __m512d sharp = Select8(_mm512_cmp_pd_mask(y, one, _CMP_LT_OQ), one, _mm512_set1_pd(-1.0));
+  const __m512d half = _mm512_mul_pd(w, _mm512_set1_pd(0.5));
+  const __m512d band = _mm512_div_pd(_mm512_sub_pd(SquareIntegral8(_mm512_add_pd(x, half)),
+                                                   SquareIntegral8(_mm512_sub_pd(x, half))),
+                                     w);
+  const __m512d smooth = _mm512_sub_pd(_mm512_mul_pd(band, two), one);
+  const __m512d wide = Select8(_mm512_cmp_pd_mask(w, two, _CMP_GE_OQ), _mm512_setzero_pd(), smooth);
+  return Select8(_mm512_cmp_pd_mask(w, _mm512_set1_pd(1e-6), _CMP_LT_OQ), sharp, wide);
+}
+
+SACCADE_AVX512_TARGET void CheckerManyAvx512(const double* u, const double* v, const double* fp,
+                                             size_t n, double cell, double* out) {
+  const __m512d vcell = _mm512_set1_pd(cell);
+  size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const __m512d w = _mm512_div_pd(_mm512_loadu_pd(fp + k), vcell);
+    _mm512_storeu_pd(
+        out + k, _mm512_mul_pd(FilteredSquare8(_mm512_div_pd(_mm512_loadu_pd(u + k), vcell), w),
+                               FilteredSquare8(_mm512_div_pd(_mm512_loadu_pd(v + k), vcell), w)));
+  }
+  CheckerManyAvx2(u + k, v + k, fp + k, n - k, cell, out + k);
+}
+#pragma GCC diagnostic pop
+#undef SACCADE_AVX512
 #endif
 
 class UniformTex final : public Texture {
@@ -536,7 +642,8 @@ class CheckerTex final : public Texture {
     return Mix(b_, a_, 0.5 + 0.5 * s);
   }
   void at_many(const double* u, const double* v, const double* fp, size_t n, double, Rgb* out) const override {
-    static const CheckerManyFn many = SACCADE_AVX2_OR(CheckerManyAvx2, CheckerManyBaseline);
+    static const CheckerManyFn many =
+        SACCADE_AVX512_OR(CheckerManyAvx512, SACCADE_AVX2_OR(CheckerManyAvx2, CheckerManyBaseline));
     double s[kBlock];
     ForBlocks(n, [&](size_t k0, size_t nb) {
       many(u + k0, v + k0, fp + k0, nb, cell_, s);
@@ -601,7 +708,8 @@ class RoadTex final : public Texture {
     return Mix(asphalt_.at(u, v, fp, t), kPaint, m);
   }
   void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
-    static const MarkingMaskManyFn marking = SACCADE_AVX2_OR(MarkingMaskManyAvx2, MarkingMaskManyBaseline);
+    static const MarkingMaskManyFn marking = SACCADE_AVX512_OR(
+        MarkingMaskManyAvx512, SACCADE_AVX2_OR(MarkingMaskManyAvx2, MarkingMaskManyBaseline));
     asphalt_.at_many(u, v, fp, n, t, out);
     double m[kBlock];
     ForBlocks(n, [&](size_t k0, size_t nb) {
@@ -634,7 +742,8 @@ class CarRearTex final : public Texture {
   }
   // Part by part over a block of points, each part's mask four points at a time.
   void at_many(const double* u, const double* v, const double* fp, size_t n, double, Rgb* out) const override {
-    static const RectMaskManyFn rect_mask = SACCADE_AVX2_OR(RectMaskManyAvx2, RectMaskManyBaseline);
+    static const RectMaskManyFn rect_mask = SACCADE_AVX512_OR(
+        RectMaskManyAvx512, SACCADE_AVX2_OR(RectMaskManyAvx2, RectMaskManyBaseline));
     double m[kBlock];
     ForBlocks(n, [&](size_t k0, size_t nb) {
       for (size_t k = 0; k < nb; ++k) out[k0 + k] = body_;
@@ -732,7 +841,8 @@ class PatchTex final : public Texture {
   // edge), in place; then each point takes at()'s case. A block is a run of pixels
   // along an image row, so the rectangle's edges cut it into a few runs.
   void at_many(const double* u, const double* v, const double* fp, size_t n, double t, Rgb* out) const override {
-    static const RectMaskManyFn rect_mask = SACCADE_AVX2_OR(RectMaskManyAvx2, RectMaskManyBaseline);
+    static const RectMaskManyFn rect_mask = SACCADE_AVX512_OR(
+        RectMaskManyAvx512, SACCADE_AVX2_OR(RectMaskManyAvx2, RectMaskManyBaseline));
     double m[kBlock];
     int side[kBlock];
     RgbBlock outer_block, inner_block;
