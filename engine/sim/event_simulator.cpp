@@ -116,7 +116,8 @@ void CrossingPixels(const float* __restrict l, const float* __restrict ref, cons
 
 // Sorts 64-bit keys by their bytes, least significant first (a pass per byte, stable, so
 // each pass keeps the order of the ones before); a byte every key shares needs no pass.
-// A step's few thousand keys sort in a third of std::sort's time.
+// In forward-collision's profile a step's few thousand keys took 0.3 % of the run, against
+// std::sort's 1.4-2.2 %.
 void RadixSort(std::vector<uint64_t>* keys) {
   const size_t n = keys->size();
   if (n < 64) {

@@ -36,8 +36,10 @@ void RankedFloats::count(uint32_t bits, int delta) {
 }
 
 void RankedFloats::set(size_t i, float v) {
-  const uint32_t bits = BitsOf(v);
-  assert(!(bits >> 31));  // +0 and up; -0 would be ordered as the largest
+  uint32_t bits = BitsOf(v);
+  // -0 is +0; a number below zero, outside the contract, is taken as +0 too rather than
+  // counted past the buckets.
+  if (bits >> 31) bits = 0;
   if (bits == bits_[i]) return;
   count(bits_[i], -1);
   count(bits, +1);

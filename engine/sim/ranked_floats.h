@@ -16,7 +16,8 @@ class RankedFloats {
 
   size_t size() const { return bits_.size(); }
   float operator[](size_t i) const;
-  // values[i] = v, v >= 0 (a NaN counts as larger than every number).
+  // values[i] = v, v >= 0 (a NaN counts as larger than every number; -0, and a value
+  // below zero, which is a caller's error, as +0).
   void set(size_t i, float v);
 
   // The k-th smallest value (k < size(), 0 the smallest) and the largest.

@@ -40,6 +40,20 @@ TEST(RankedFloats, EveryRankOfASmallSetWithTies) {
   EXPECT_EQ(r[5], 7.25f);
 }
 
+TEST(RankedFloats, NegativeZeroAndBelowCountAsZero) {
+  RankedFloats r(3);
+  r.set(0, 2.0f);
+  r.set(1, -0.0f);
+  r.set(2, -5.0f);
+  EXPECT_EQ(r[1], 0.0f);
+  EXPECT_FALSE(std::signbit(r[1]));
+  EXPECT_FALSE(std::signbit(r[2]));
+  EXPECT_EQ(r.kth_and_max(0).kth, 0.0f);
+  EXPECT_EQ(r.kth_and_max(1).kth, 0.0f);
+  EXPECT_EQ(r.kth_and_max(2).kth, 2.0f);
+  EXPECT_EQ(r.kth_and_max(0).max, 2.0f);
+}
+
 TEST(RankedFloats, ValuesInOneBucketAndAnInfinity) {
   // Floats that share their top 16 bits, so the rank is settled inside one bucket.
   RankedFloats r(6);
