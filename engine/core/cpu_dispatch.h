@@ -35,10 +35,26 @@ inline bool CpuHasAvx512() {
 
 #if SACCADE_X86_DISPATCH
 // A loop compiled again for AVX-512 with 512-bit vectors (full width on recent cores,
-// where the AVX2 build uses half the vector units).
+// where the AVX2 build uses half the vector units). Clang ignores a target attribute
+// that names GCC's vector-width option, and has its own attribute for it.
+#if defined(__clang__)
+#define SACCADE_AVX512_TARGET \
+  __attribute__((target("avx512f,avx512dq,avx512bw,avx512vl"), min_vector_width(512)))
+#else
 #define SACCADE_AVX512_TARGET \
   __attribute__((target("avx512f,avx512dq,avx512bw,avx512vl,prefer-vector-width=512")))
+#endif
 #define SACCADE_AVX512_OR(avx512, other) (::saccade::CpuHasAvx512() ? (avx512) : (other))
+// Around hand-written AVX-512 code: GCC 12's conversions start from an undefined vector,
+// which its -Wmaybe-uninitialized takes for a read of one (clang has no such warning).
+#if defined(__clang__)
+#define SACCADE_AVX512_CODE_BEGIN
+#define SACCADE_AVX512_CODE_END
+#else
+#define SACCADE_AVX512_CODE_BEGIN \
+  _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wmaybe-uninitialized\"")
+#define SACCADE_AVX512_CODE_END _Pragma("GCC diagnostic pop")
+#endif
 #define SACCADE_AVX2_OR(avx2, baseline) (__builtin_cpu_supports("avx2") ? (avx2) : (baseline))
 #define SACCADE_AVX2_FMA_OR(avx2_fma, baseline) \
   (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? (avx2_fma) : (baseline))

@@ -187,10 +187,7 @@ __attribute__((target("avx2"))) void DrawNormalAvx2(NoiseKey key, float sigma, f
   DrawNormalFrom(key, sigma, static_cast<uint32_t>(i / 2), out + i, n - i);
 }
 
-// GCC 12's AVX-512 conversions start from an undefined vector, which -Wmaybe-uninitialized
-// takes for a read of one.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+SACCADE_AVX512_CODE_BEGIN
 
 SACCADE_AVX512_TARGET inline __m512 Splat16(float v) { return _mm512_set1_ps(v); }
 
@@ -273,7 +270,7 @@ SACCADE_AVX512_TARGET void DrawNormalAvx512(NoiseKey key, float sigma, float* ou
   }
   DrawNormalFrom(key, sigma, static_cast<uint32_t>(i / 2), out + i, n - i);
 }
-#pragma GCC diagnostic pop
+SACCADE_AVX512_CODE_END
 #endif
 
 // The exact value, as the frame was first defined.
@@ -356,8 +353,7 @@ __attribute__((target("avx2,fma"))) void EncodeAvx2(const float* linear, const f
   EncodeBaseline(linear + i, noise + i, out + i, n - i);
 }
 
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+SACCADE_AVX512_CODE_BEGIN
 // PowGammaAvx2 on sixteen values: the same fused operations in the same order.
 SACCADE_AVX512_TARGET inline __m512 PowGammaAvx512(__m512 a) {
   const __m512i bits = _mm512_castps_si512(a);
@@ -427,7 +423,7 @@ SACCADE_AVX512_TARGET void EncodeAvx512(const float* linear, const float* noise,
   }
   EncodeAvx2(linear + i, noise + i, out + i, n - i);
 }
-#pragma GCC diagnostic pop
+SACCADE_AVX512_CODE_END
 
 __attribute__((target("avx2,fma"))) void GammaPowerAvx2(const float* a, float* p, size_t n) {
   size_t i = 0;

@@ -306,10 +306,7 @@ __attribute__((target("avx2"))) void NoiseManyAvx2(const float* lattice, double 
   NoiseManyBody(lattice, scale, u + k, v + k, fp + k, n - k, out + k);
 }
 
-// GCC 12's AVX-512 conversions start from an undefined vector, which -Wmaybe-uninitialized
-// takes for a read of one.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+SACCADE_AVX512_CODE_BEGIN
 // NoiseManyAvx2's operations sixteen points at a time with 512-bit vectors (full width
 // on recent cores), masks for selects; the last points go to the AVX2 build. The file is
 // compiled with -ffp-contract=off, so a * b + c rounds twice here too.
@@ -433,7 +430,7 @@ SACCADE_AVX512_TARGET void NoiseManyAvx512(const float* lattice, double scale, c
   NoiseBlock16(lattice, inv, sc, pu, pv, pf, po);
   std::copy(po, po + (n - k), out + k);
 }
-#pragma GCC diagnostic pop
+SACCADE_AVX512_CODE_END
 
 // FilteredStep(x, a, b, w) for four points, with its comparisons as selects.
 SACCADE_AVX2 __m256d FilteredStep4(__m256d x, __m256d va, __m256d vb, __m256d w) {
@@ -520,8 +517,7 @@ __attribute__((target("avx2"))) void CheckerManyAvx2(const double* u, const doub
 // The masks and Checker kernels above, eight points at a time with AVX-512: the same
 // operations in the same order, with masks for the selects.
 #define SACCADE_AVX512 SACCADE_AVX512_TARGET inline
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // as above
+SACCADE_AVX512_CODE_BEGIN
 
 SACCADE_AVX512 __m512d Select8(__mmask8 mask, __m512d yes, __m512d no) {
   return _mm512_mask_blend_pd(mask, no, yes);
@@ -620,7 +616,7 @@ SACCADE_AVX512_TARGET void CheckerManyAvx512(const double* u, const double* v, c
   }
   CheckerManyAvx2(u + k, v + k, fp + k, n - k, cell, out + k);
 }
-#pragma GCC diagnostic pop
+SACCADE_AVX512_CODE_END
 #undef SACCADE_AVX512
 #endif
 
