@@ -18,15 +18,6 @@ namespace saccade::sim {
 
 namespace {
 
-struct TileRect {
-  int x0, y0, x1, y1;
-};
-
-TileRect RectOf(const TileMask& m, size_t k, int width, int height) {
-  const int cx = static_cast<int>(k % static_cast<size_t>(m.cols)), cy = static_cast<int>(k / static_cast<size_t>(m.cols));
-  return TileRect{cx * m.size, cy * m.size, std::min(width, (cx + 1) * m.size), std::min(height, (cy + 1) * m.size)};
-}
-
 // Loops over a list of tiles ask for their memory a few rows ahead: this walks the
 // rows of tiles list[i0, i1) in the loops' order and calls fetch(rect, y) for each,
 // kRowsAhead rows ahead of the row the loop is at (due tiles lie scattered over the
@@ -45,13 +36,13 @@ class RowsAhead {
         width_(width),
         height_(height),
         fetch_(std::move(fetch)) {
-    if (i_ < i1_) r_ = RectOf(m_, list_[i_], width_, height_), y_ = r_.y0;
+    if (i_ < i1_) r_ = m_.rect(list_[i_], width_, height_), y_ = r_.y0;
     for (int k = 0; k < kRowsAhead; ++k) step();
   }
   // Called as the loop starts a row: fetches the row kRowsAhead further on.
   void step() {
     while (i_ < i1_ && y_ >= r_.y1)
-      if (++i_ < i1_) r_ = RectOf(m_, list_[i_], width_, height_), y_ = r_.y0;
+      if (++i_ < i1_) r_ = m_.rect(list_[i_], width_, height_), y_ = r_.y0;
     if (i_ < i1_) fetch_(r_, y_++);
   }
 
@@ -74,7 +65,7 @@ struct TileSamples {
   TileSamples(const TileMask& m, int width, int height) {
     for (size_t k = 0; k < m.tiles(); ++k) {
       begin.push_back(pixel.size());
-      const TileRect r = RectOf(m, k, width, height);
+      const TileRect r = m.rect(k, width, height);
       for (int y = r.y0; y < r.y1; ++y) {
         const int phase = (7 * y) % 15;
         for (int x = r.x0 + ((phase - r.x0 % 15) + 15) % 15; x < r.x1; x += 15)
@@ -174,7 +165,7 @@ Status EventSimulator::run_tiles(const TiledLuminanceFn& render, double t0_s, do
         PrefetchPixels(next_log.ptr<float>(y), r.x0, r.x1, true);
       });
       for (size_t i = i0; i < i1; ++i) {
-        const TileRect r = RectOf(mask, list[i], width_, height_);
+        const TileRect r = mask.rect(list[i], width_, height_);
         for (int y = r.y0; y < r.y1; ++y) {
           ahead.step();
           LogSpan(lum.ptr<float>(y) + r.x0, next_log.ptr<float>(y) + r.x0, r.x1 - r.x0, eps);
@@ -224,7 +215,7 @@ Status EventSimulator::run_tiles(const TiledLuminanceFn& render, double t0_s, do
       // The next tile's rows while a tile is measured: its samples and their neighbours lie in
       // them.
       const auto fetch_tile = [&](size_t k) {
-        const TileRect r = RectOf(mask, k, width_, height_);
+        const TileRect r = mask.rect(k, width_, height_);
         for (int y = std::max(0, r.y0 - 1); y < std::min(height_, r.y1 + 1); ++y) {
           PrefetchPixels(prev_log.ptr<float>(y), r.x0, r.x1);
           PrefetchPixels(next_log.ptr<float>(y), r.x0, r.x1);
@@ -255,7 +246,7 @@ Status EventSimulator::run_tiles(const TiledLuminanceFn& render, double t0_s, do
       });
       for (size_t i = i0; i < i1; ++i) {
         const size_t k = list[i];
-        const TileRect r = RectOf(mask, k, width_, height_);
+        const TileRect r = mask.rect(k, width_, height_);
         std::vector<Event>& out = tile_events[k];
         out.clear();
         for (int y = r.y0; y < r.y1; ++y) {
@@ -315,7 +306,7 @@ Status EventSimulator::run_tiles(const TiledLuminanceFn& render, double t0_s, do
     for (auto& [a, group] : split) {
       // The group's log and outlines at b, kept while its first half is settled.
       std::vector<TileRect> rects;
-      for (size_t k : group) rects.push_back(RectOf(mask, k, width_, height_));
+      for (size_t k : group) rects.push_back(mask.rect(k, width_, height_));
       const std::vector<float> log_b = Save<float>(next_log, rects);
       const std::vector<uint8_t> outline_b = Save<uint8_t>(outline, rects);
       TileMask part(width_, height_, o_.tile_px);

@@ -1,7 +1,6 @@
 #include "engine/sim/scene.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -341,18 +340,13 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
     std::vector<size_t> due_tiles;
     for (size_t k = 0; k < out.tiles->tiles(); ++k)
       if (out.tiles->due[k]) due_tiles.push_back(k);
-    const auto rect_of = [&](size_t k) {
-      const int x0 = static_cast<int>(k % static_cast<size_t>(out.tiles->cols)) * S;
-      const int y0 = static_cast<int>(k / static_cast<size_t>(out.tiles->cols)) * S;
-      return std::array<int, 4>{x0, y0, std::min(W, x0 + S), std::min(H, y0 + S)};
-    };
-    // The next tile's rays and targets, asked for while a tile is cast.
+    // The next tile's targets, asked for while a tile is cast (its rays lie together in
+    // the table; asking for them as well made no difference).
     const auto fetch = [&](size_t k) {
-      const auto [x0, y0, x1, y1] = rect_of(k);
-      PrefetchBytes(table + k * 3 * block, 3 * block * sizeof(float));
-      for (int y = y0; y < y1; ++y) {
-        PrefetchPixels(id_row(static_cast<size_t>(y)), x0, x1, true);
-        if (out.luminance) PrefetchPixels(out.luminance->ptr<float>(y), x0, x1, true);
+      const TileRect r = out.tiles->rect(k, W, H);
+      for (int y = r.y0; y < r.y1; ++y) {
+        PrefetchPixels(id_row(static_cast<size_t>(y)), r.x0, r.x1, true);
+        if (out.luminance) PrefetchPixels(out.luminance->ptr<float>(y), r.x0, r.x1, true);
       }
     };
     const size_t tile_chunk = due_tiles.size() <= 4 ? std::max<size_t>(due_tiles.size(), 1) : 2;
@@ -363,7 +357,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       for (size_t i = i0; i < i1; ++i) {
         if (i + 1 < i1) fetch(due_tiles[i + 1]);
         const size_t k = due_tiles[i];
-        const auto [x0, y0, x1, y1] = rect_of(k);
+        const auto [x0, y0, x1, y1] = out.tiles->rect(k, W, H);
         const int w = x1 - x0, h = y1 - y0;
         const float* x = table + k * 3 * block;
         if (w == S && h == S) {

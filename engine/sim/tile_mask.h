@@ -9,6 +9,11 @@
 
 namespace saccade::sim {
 
+// A tile's pixels: columns [x0, x1), rows [y0, y1).
+struct TileRect {
+  int x0, y0, x1, y1;
+};
+
 struct TileMask {
   int size = 0;  // tile side, pixels (the last column and row may be narrower)
   int cols = 0, rows = 0;
@@ -26,6 +31,12 @@ struct TileMask {
   void set_all(bool on) { std::fill(due.begin(), due.end(), static_cast<uint8_t>(on)); }
   // Whether pixel column x of pixel row y lies in a tile to cast.
   bool at(int x, int y) const { return due[static_cast<size_t>(y / size) * cols + x / size] != 0; }
+  // Tile k's pixels in a width x height image (the grid's), cut at the image's edges.
+  TileRect rect(size_t k, int width, int height) const {
+    const int x0 = static_cast<int>(k % static_cast<size_t>(cols)) * size;
+    const int y0 = static_cast<int>(k / static_cast<size_t>(cols)) * size;
+    return TileRect{x0, y0, std::min(width, x0 + size), std::min(height, y0 + size)};
+  }
 };
 
 }  // namespace saccade::sim
