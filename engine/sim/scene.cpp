@@ -290,31 +290,8 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
   const auto id_row = [&](size_t v) {
     return out.object_id ? out.object_id->ptr<int16_t>(static_cast<int>(v)) : id_scratch.data() + v * W;
   };
-  // With tiles, only the rows that cross a due tile are visited.
-  std::vector<size_t> due_rows;
-  if (out.tiles)
-    for (int ty = 0; ty < out.tiles->rows; ++ty) {
-      const auto first = out.tiles->due.begin() + static_cast<std::ptrdiff_t>(ty) * out.tiles->cols;
-      if (std::find(first, first + out.tiles->cols, uint8_t{1}) == first + out.tiles->cols) continue;
-      for (int v = ty * out.tiles->size; v < std::min(H, (ty + 1) * out.tiles->size); ++v) due_rows.push_back(static_cast<size_t>(v));
-    }
-  const size_t rows = out.tiles ? due_rows.size() : static_cast<size_t>(H);
   // A render of a few tiles is cast on this thread: handing it to the pool costs more.
-  const size_t chunk = out.tiles && out.tiles->count() <= 4 ? std::max<size_t>(rows, 1) : kRows;
-  const auto row_at = [&](size_t i) { return out.tiles ? due_rows[i] : i; };
-  // With tiles, row i's due spans in s.spans (of a thread's rows [r0, r1)), found a row
-  // ahead: the next row's go to s.next_spans, and fetch(v, b, e) asks for its memory
-  // while row i is worked on. The runs lie scattered over full-image targets, where the
-  // hardware prefetcher does not look ahead.
-  const auto due_spans_ahead = [&](RowScratch& s, size_t i, size_t r0, size_t r1,
-                                   const auto& fetch) {
-    if (i == r0) DueSpans(*out.tiles, static_cast<int>(row_at(i)), W, &s.next_spans);
-    std::swap(s.spans, s.next_spans);
-    if (i + 1 == r1) return;
-    const size_t v = row_at(i + 1);
-    DueSpans(*out.tiles, static_cast<int>(v), W, &s.next_spans);
-    for (const auto& [b, e] : s.next_spans) fetch(v, b, e);
-  };
+  const bool few_tiles = out.tiles && out.tiles->count() <= 4;
   // Samples to the targets: pixels [b, e) of row v.
   const auto write_samples = [&](size_t v, int b, int e, const RenderSample* sample) {
     const auto target = row_targets(static_cast<int>(v));
@@ -349,7 +326,7 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
         if (out.luminance) PrefetchPixels(out.luminance->ptr<float>(y), r.x0, r.x1, true);
       }
     };
-    const size_t tile_chunk = due_tiles.size() <= 4 ? std::max<size_t>(due_tiles.size(), 1) : 2;
+    const size_t tile_chunk = few_tiles ? std::max<size_t>(due_tiles.size(), 1) : 2;
     ParallelForChunks(due_tiles.size(), tile_chunk, [&](size_t i0, size_t i1) {
       RowScratch& scratch = ThreadRowScratch(0);
       RowCast& row = scratch.row;
@@ -390,6 +367,33 @@ void Renderer::render(const Scene& scene, double t, const RigidTransform& world_
       }
     });
   }
+
+  // Pass 2 visits, with tiles, only the rows that cross a due tile.
+  std::vector<size_t> due_rows;
+  if (out.tiles)
+    for (int ty = 0; ty < out.tiles->rows; ++ty) {
+      const auto first = out.tiles->due.begin() + static_cast<std::ptrdiff_t>(ty) * out.tiles->cols;
+      if (std::find(first, first + out.tiles->cols, uint8_t{1}) == first + out.tiles->cols)
+        continue;
+      for (int v = ty * out.tiles->size; v < std::min(H, (ty + 1) * out.tiles->size); ++v)
+        due_rows.push_back(static_cast<size_t>(v));
+    }
+  const size_t rows = out.tiles ? due_rows.size() : static_cast<size_t>(H);
+  const size_t chunk = few_tiles ? std::max<size_t>(rows, 1) : kRows;
+  const auto row_at = [&](size_t i) { return out.tiles ? due_rows[i] : i; };
+  // With tiles, row i's due spans in s.spans (of a thread's rows [r0, r1)), found a row
+  // ahead: the next row's go to s.next_spans, and fetch(v, b, e) asks for its memory
+  // while row i is worked on. The runs lie scattered over full-image targets, where the
+  // hardware prefetcher does not look ahead.
+  const auto due_spans_ahead = [&](RowScratch& s, size_t i, size_t r0, size_t r1,
+                                   const auto& fetch) {
+    if (i == r0) DueSpans(*out.tiles, static_cast<int>(row_at(i)), W, &s.next_spans);
+    std::swap(s.spans, s.next_spans);
+    if (i + 1 == r1) return;
+    const size_t v = row_at(i + 1);
+    DueSpans(*out.tiles, static_cast<int>(v), W, &s.next_spans);
+    for (const auto& [b, e] : s.next_spans) fetch(v, b, e);
+  };
 
   // Pass 2: pixels on a silhouette (a neighbour sees another object) average 4
   // sub-pixel rays, as a real pixel integrates light over its area; this keeps
