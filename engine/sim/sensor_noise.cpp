@@ -283,6 +283,21 @@ void EncodeBaseline(const float* linear, const float* noise, uint8_t* out, size_
 }
 
 #if SACCADE_X86_DISPATCH
+// The fast gamma's two series, highest power first: log2 m = (2 / ln 2) * (s + s^3/3 + ...
+// + s^9/9) in s^2 (times s), and 2^f = sum (f ln 2)^j / j!, j <= 7, in f.
+constexpr float k2Ln2 = 2.8853900817779268f;  // 2 / ln 2
+constexpr float kLog2Series[5] = {k2Ln2 / 9.0f, k2Ln2 / 7.0f, k2Ln2 / 5.0f, k2Ln2 / 3.0f, k2Ln2};
+constexpr double kLn2d = 0.69314718055994531;
+constexpr float kExp2Series[8] = {
+    static_cast<float>(kLn2d * kLn2d * kLn2d * kLn2d * kLn2d * kLn2d * kLn2d / 5040.0),
+    static_cast<float>(kLn2d* kLn2d* kLn2d* kLn2d* kLn2d* kLn2d / 720.0),
+    static_cast<float>(kLn2d* kLn2d* kLn2d* kLn2d* kLn2d / 120.0),
+    static_cast<float>(kLn2d* kLn2d* kLn2d* kLn2d / 24.0),
+    static_cast<float>(kLn2d* kLn2d* kLn2d / 6.0),
+    static_cast<float>(kLn2d* kLn2d / 2.0),
+    static_cast<float>(kLn2d),
+    1.0f};
+
 // a^(1/2.2f) for a in [2^-40, 1], to about 1e-6 relative: log2 a from the exponent
 // and the series of atanh((m - 1) / (m + 1)) for the mantissa m in [1/sqrt 2, sqrt 2),
 // times 1/2.2, and 2^y as 2^round(y) times a Taylor polynomial of 2^f, |f| <= 1/2.
@@ -297,27 +312,16 @@ __attribute__((target("avx2,fma"))) inline __m256 PowGammaAvx2(__m256 a) {
   const __m256 s = _mm256_div_ps(_mm256_sub_ps(m, _mm256_set1_ps(1.0f)), _mm256_add_ps(m, _mm256_set1_ps(1.0f)));
   const __m256 s2 = _mm256_mul_ps(s, s);
   // log2 m = (2 / ln 2) * (s + s^3/3 + s^5/5 + s^7/7 + s^9/9); s^2 <= 0.0295.
-  constexpr float k2Ln2 = 2.8853900817779268f;  // 2 / ln 2
-  __m256 poly = _mm256_set1_ps(k2Ln2 / 9.0f);
-  poly = _mm256_fmadd_ps(poly, s2, _mm256_set1_ps(k2Ln2 / 7.0f));
-  poly = _mm256_fmadd_ps(poly, s2, _mm256_set1_ps(k2Ln2 / 5.0f));
-  poly = _mm256_fmadd_ps(poly, s2, _mm256_set1_ps(k2Ln2 / 3.0f));
-  poly = _mm256_fmadd_ps(poly, s2, _mm256_set1_ps(k2Ln2));
+  __m256 poly = _mm256_set1_ps(kLog2Series[0]);
+  for (int j = 1; j < 5; ++j) poly = _mm256_fmadd_ps(poly, s2, _mm256_set1_ps(kLog2Series[j]));
   const __m256 log2m = _mm256_mul_ps(poly, s);
   const __m256 gamma = _mm256_set1_ps(1.0f / 2.2f);
   const __m256 y = _mm256_fmadd_ps(gamma, log2m, _mm256_mul_ps(gamma, _mm256_cvtepi32_ps(e)));
   const __m256 k = _mm256_round_ps(y, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   const __m256 f = _mm256_sub_ps(y, k);
   // 2^f = sum (f ln 2)^j / j!, j <= 7; the remainder is below 5e-9 for |f| <= 1/2.
-  constexpr double kLn2 = 0.69314718055994531;
-  __m256 ex = _mm256_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 * kLn2 * kLn2 * kLn2 / 5040.0));
-  ex = _mm256_fmadd_ps(ex, f, _mm256_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 * kLn2 * kLn2 / 720.0)));
-  ex = _mm256_fmadd_ps(ex, f, _mm256_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 * kLn2 / 120.0)));
-  ex = _mm256_fmadd_ps(ex, f, _mm256_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 / 24.0)));
-  ex = _mm256_fmadd_ps(ex, f, _mm256_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 / 6.0)));
-  ex = _mm256_fmadd_ps(ex, f, _mm256_set1_ps(static_cast<float>(kLn2 * kLn2 / 2.0)));
-  ex = _mm256_fmadd_ps(ex, f, _mm256_set1_ps(static_cast<float>(kLn2)));
-  ex = _mm256_fmadd_ps(ex, f, _mm256_set1_ps(1.0f));
+  __m256 ex = _mm256_set1_ps(kExp2Series[0]);
+  for (int j = 1; j < 8; ++j) ex = _mm256_fmadd_ps(ex, f, _mm256_set1_ps(kExp2Series[j]));
   const __m256i scale = _mm256_slli_epi32(_mm256_add_epi32(_mm256_cvtps_epi32(k), _mm256_set1_epi32(127)), 23);
   return _mm256_mul_ps(ex, _mm256_castsi256_ps(scale));
 }
@@ -366,29 +370,15 @@ SACCADE_AVX512_TARGET inline __m512 PowGammaAvx512(__m512 a) {
   const __m512 s =
       _mm512_div_ps(_mm512_sub_ps(m, _mm512_set1_ps(1.0f)), _mm512_add_ps(m, _mm512_set1_ps(1.0f)));
   const __m512 s2 = _mm512_mul_ps(s, s);
-  constexpr float k2Ln2 = 2.8853900817779268f;  // 2 / ln 2
-  __m512 poly = _mm512_set1_ps(k2Ln2 / 9.0f);
-  poly = _mm512_fmadd_ps(poly, s2, _mm512_set1_ps(k2Ln2 / 7.0f));
-  poly = _mm512_fmadd_ps(poly, s2, _mm512_set1_ps(k2Ln2 / 5.0f));
-  poly = _mm512_fmadd_ps(poly, s2, _mm512_set1_ps(k2Ln2 / 3.0f));
-  poly = _mm512_fmadd_ps(poly, s2, _mm512_set1_ps(k2Ln2));
+  __m512 poly = _mm512_set1_ps(kLog2Series[0]);
+  for (int j = 1; j < 5; ++j) poly = _mm512_fmadd_ps(poly, s2, _mm512_set1_ps(kLog2Series[j]));
   const __m512 log2m = _mm512_mul_ps(poly, s);
   const __m512 gamma = _mm512_set1_ps(1.0f / 2.2f);
   const __m512 y = _mm512_fmadd_ps(gamma, log2m, _mm512_mul_ps(gamma, _mm512_cvtepi32_ps(e)));
   const __m512 k = _mm512_roundscale_ps(y, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   const __m512 f = _mm512_sub_ps(y, k);
-  constexpr double kLn2 = 0.69314718055994531;
-  __m512 ex =
-      _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 * kLn2 * kLn2 * kLn2 / 5040.0));
-  ex = _mm512_fmadd_ps(
-      ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 * kLn2 * kLn2 / 720.0)));
-  ex = _mm512_fmadd_ps(
-      ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 * kLn2 / 120.0)));
-  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 * kLn2 / 24.0)));
-  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 * kLn2 / 6.0)));
-  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(static_cast<float>(kLn2 * kLn2 / 2.0)));
-  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(static_cast<float>(kLn2)));
-  ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(1.0f));
+  __m512 ex = _mm512_set1_ps(kExp2Series[0]);
+  for (int j = 1; j < 8; ++j) ex = _mm512_fmadd_ps(ex, f, _mm512_set1_ps(kExp2Series[j]));
   const __m512i scale =
       _mm512_slli_epi32(_mm512_add_epi32(_mm512_cvtps_epi32(k), _mm512_set1_epi32(127)), 23);
   return _mm512_mul_ps(ex, _mm512_castsi512_ps(scale));
